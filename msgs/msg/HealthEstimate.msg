@@ -1,0 +1,11 @@
+# Degradation parameters with their uncertainty (paper 4.5).
+std_msgs/Header header
+float64[] motor_resistance      # per motor R_eq [ohm]
+float64[] motor_resistance_std  # [ohm]
+float64[] motor_friction        # per motor viscous D_f [N m s/rad]
+float64[] motor_friction_std    # [N m s/rad]
+bool[] motor_fault              # per motor: resistance departs from nominal with confidence
+float64 battery_capacity        # Q [A s]
+float64 battery_capacity_std    # [A s]
+float64 battery_r0              # R0 [ohm]
+float64 battery_r0_std          # [ohm]

@@ -1,0 +1,8 @@
+# Final result of a flight, from ground truth (published once, transient local).
+std_msgs/Header header
+string outcome                  # completed | emergency_landed | crashed | timeout
+bool collided
+float64 min_obstacle_distance   # smallest horizontal distance to a building [m]
+float64 final_soc               # [0, 1]
+float64 sim_time                # [s]
+string landing_spot             # name of the spot landed on, empty if none

@@ -1,0 +1,16 @@
+# Events of the mission as the vehicle sees them.
+uint8 TAKEOFF=0
+uint8 WAYPOINT_REACHED=1
+uint8 PLAN_ACCEPTED=2
+uint8 PLAN_REJECTED=3
+uint8 LANDED=4
+uint8 COLLIDED=5
+uint8 CRASHED=6
+uint8 TIMEOUT=7
+uint8 FAULT_INJECTED=8
+
+std_msgs/Header header          # stamp: sim time of the event
+uint8 event                     # one of the constants above
+uint64 plan_id                  # plan active (or rejected) at the event
+int32 waypoint_index            # waypoint reached, -1 if not applicable
+string detail                   # human-readable reason or description

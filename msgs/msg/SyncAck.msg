@@ -1,0 +1,3 @@
+# Lock-step barrier: a node reports the sim time up to which it has processed its inputs.
+string node                     # fully qualified node name
+builtin_interfaces/Time stamp   # sim time processed

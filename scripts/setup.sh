@@ -1,0 +1,51 @@
+#!/usr/bin/env bash
+# One-command set-up: virtual environment, pinned requirements, cmake export repair, uav_msgs build.
+# Idempotent: a second run only checks and takes seconds.
+set -euo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+VENV="$ROOT/.venv"
+PY="$VENV/bin/python"
+STAMP="$VENV/.requirements.sha256"
+
+[ -x "$PY" ] || python3 -m venv "$VENV"
+want="$(sha256sum "$ROOT/requirements.txt" "$ROOT/pyproject.toml" | sha256sum | cut -d' ' -f1)"
+if [ "$(cat "$STAMP" 2>/dev/null)" != "$want" ]; then
+  "$PY" -m pip install --quiet -r "$ROOT/requirements.txt"
+  "$PY" -m pip install --quiet --no-deps -e "$ROOT"
+  echo "$want" > "$STAMP"
+fi
+
+# The wheels' exported cmake files name the build host's Python and numpy include folders.
+py_inc="$("$PY" -c 'import sysconfig; print(sysconfig.get_paths()["include"])')"
+np_inc="$("$PY" -c 'import numpy; print(numpy.get_include())')"
+grep -rlZ --include='*.cmake' '/opt/python/cp311-cp311' "$VENV/share" 2>/dev/null | xargs -0 -r sed -i \
+  -e "s#/opt/python/cp311-cp311/lib/python3.11/site-packages/numpy/_core/include#$np_inc#g" \
+  -e "s#/opt/python/cp311-cp311/include/python3.11#$py_inc#g" || true
+
+# Build and install the interface package when its sources changed.
+mkdir -p "$ROOT/ros_ws"
+BUILD="$ROOT/ros_ws/build/uav_msgs"
+INSTALL="$ROOT/ros_ws/install"
+msg_hash="$(cat "$ROOT"/msgs/CMakeLists.txt "$ROOT"/msgs/package.xml "$ROOT"/msgs/msg/*.msg | sha256sum | cut -d' ' -f1)"
+if [ "$(cat "$INSTALL/.uav_msgs.sha256" 2>/dev/null)" != "$msg_hash" ]; then
+  rm -rf "$BUILD" "$INSTALL"
+  export AMENT_PREFIX_PATH="$VENV" CMAKE_PREFIX_PATH="$VENV"
+  export PATH="$VENV/bin:$PATH"
+  cmake -S "$ROOT/msgs" -B "$BUILD" -DCMAKE_BUILD_TYPE=Release -DBUILD_TESTING=OFF \
+    -DCMAKE_INSTALL_PREFIX="$INSTALL" -DPython3_EXECUTABLE="$PY" -DPYTHON_EXECUTABLE="$PY" \
+    -DPython3_FIND_VIRTUALENV=ONLY > "$ROOT/ros_ws/cmake-configure.log" 2>&1 \
+    || { tail -40 "$ROOT/ros_ws/cmake-configure.log"; exit 1; }
+  cmake --build "$BUILD" -j2 > "$ROOT/ros_ws/cmake-build.log" 2>&1 \
+    || { tail -40 "$ROOT/ros_ws/cmake-build.log"; exit 1; }
+  cmake --install "$BUILD" > /dev/null
+  echo "$msg_hash" > "$INSTALL/.uav_msgs.sha256"
+fi
+
+# A signing key for mission plans, kept outside the repository.
+KEY="${UAV_PLAN_KEY_FILE:-$HOME/.config/uav_risk/plan_key}"
+if [ ! -f "$KEY" ]; then
+  mkdir -p "$(dirname "$KEY")"
+  (umask 077; "$PY" -c 'import secrets; print(secrets.token_hex(32))' > "$KEY")
+fi
+
+"$PY" -m uav_launch.env --check

@@ -1,0 +1,69 @@
+"""The process environment a ROS 2 process of this project needs, set without sourcing anything.
+
+rclpy from wheels finds the interface package through AMENT_PREFIX_PATH, its Python modules through
+PYTHONPATH and its shared libraries through LD_LIBRARY_PATH; the loader reads the last one only at
+process start, so :func:`ensure` re-executes the interpreter once when it is missing. DDS stays on
+loopback through the shipped Fast DDS profile (DESIGN.md).
+"""
+from __future__ import annotations
+
+import argparse
+import glob
+import os
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+INSTALL = ROOT / "ros_ws" / "install"
+FASTDDS_PROFILE = ROOT / "config" / "fastdds_loopback.xml"
+_MARK = "UAV_RISK_ENV"
+
+
+def ros_environment(base: dict[str, str] | None = None, domain_id: int | None = None) -> dict[str, str]:
+    """Return a copy of ``base`` (default ``os.environ``) with the ROS 2 variables of this project."""
+    env = dict(os.environ if base is None else base)
+    venv = Path(sys.prefix)
+
+    def prepend(name: str, *paths: Path) -> None:
+        parts = [str(p) for p in paths] + [p for p in env.get(name, "").split(os.pathsep) if p]
+        env[name] = os.pathsep.join(dict.fromkeys(parts))
+
+    site = glob.glob(str(INSTALL / "lib" / "python3*" / "site-packages"))
+    prepend("PYTHONPATH", ROOT, *map(Path, site))
+    prepend("LD_LIBRARY_PATH", INSTALL / "lib", venv / "lib")
+    prepend("AMENT_PREFIX_PATH", INSTALL, venv)
+    env["FASTRTPS_DEFAULT_PROFILES_FILE"] = str(FASTDDS_PROFILE)
+    env["RMW_IMPLEMENTATION"] = "rmw_fastrtps_cpp"
+    # rmw_fastrtps replaces the profile's transports when a discovery range is set, and its
+    # LOCALHOST range still binds other interfaces: the profile alone keeps DDS on loopback.
+    env.pop("ROS_AUTOMATIC_DISCOVERY_RANGE", None)
+    env.pop("ROS_STATIC_PEERS", None)
+    env.setdefault("RCUTILS_COLORIZED_OUTPUT", "0")
+    if domain_id is not None:
+        env["ROS_DOMAIN_ID"] = str(domain_id)
+    env[_MARK] = "1"
+    return env
+
+
+def ensure() -> None:
+    """Re-execute this process once with :func:`ros_environment` unless it already runs in it."""
+    if os.environ.get(_MARK) == "1":
+        return
+    os.execve(sys.executable, [sys.executable, *sys.orig_argv[1:]], ros_environment())
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--check", action="store_true", help="import rclpy and uav_msgs, then exit")
+    args = parser.parse_args()
+    ensure()
+    if args.check:
+        import rclpy  # noqa: F401
+        from uav_msgs.msg import MissionPlan  # noqa: F401
+
+        print(f"ok: rclpy and uav_msgs import from {INSTALL}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
