@@ -11,7 +11,7 @@ STAMP="$VENV/.requirements.sha256"
 want="$(sha256sum "$ROOT/requirements.txt" "$ROOT/pyproject.toml" | sha256sum | cut -d' ' -f1)"
 if [ "$(cat "$STAMP" 2>/dev/null)" != "$want" ]; then
   "$PY" -m pip install --quiet -r "$ROOT/requirements.txt"
-  "$PY" -m pip install --quiet --no-deps -e "$ROOT"
+  "$PY" -m pip install --quiet --no-deps --config-settings editable_mode=compat -e "$ROOT"
   echo "$want" > "$STAMP"
 fi
 

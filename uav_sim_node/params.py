@@ -1,0 +1,175 @@
+"""Vehicle parameters: the Tarot T18 octocopter of DESIGN.md, read from ``params/tarot_t18.yaml``."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+DEFAULT_PARAMS = Path(__file__).with_name("params") / "tarot_t18.yaml"
+RPM_PER_RAD_S = 60.0 / (2.0 * np.pi)
+
+
+@dataclass(frozen=True)
+class FrameParams:
+    mass: float
+    inertia: np.ndarray
+    arm_length: float
+    radius: float
+    drag_coefficient: float
+    drag_area: np.ndarray
+    air_density: float
+    gravity: float
+
+
+@dataclass(frozen=True)
+class MotorParams:
+    count: int
+    angle_deg: np.ndarray
+    spin: np.ndarray
+    resistance: float
+    back_emf: float
+    inertia: float
+    viscous_friction: float
+    static_friction: float
+    thrust_coefficient: float
+    load_torque_rpm: np.ndarray
+    current_limit: float
+
+    def load_torque(self, omega: np.ndarray) -> np.ndarray:
+        """Propeller load torque T_load(omega) [N m] (eq 5), the static-test polynomial in rpm, >= 0."""
+        rpm = omega * RPM_PER_RAD_S
+        a, b = self.load_torque_rpm
+        return np.maximum((a * rpm + b) * rpm, 0.0)
+
+    def load_torque_slope(self, omega: np.ndarray) -> np.ndarray:
+        """d T_load / d omega [N m s/rad]."""
+        a, b = self.load_torque_rpm
+        return np.maximum(2.0 * a * omega * RPM_PER_RAD_S + b, 0.0) * RPM_PER_RAD_S
+
+
+@dataclass(frozen=True)
+class BatteryParams:
+    cells: int
+    capacity_ah: float
+    nominal_voltage: float
+    cutoff_voltage: float
+    r0: float
+    rd: float
+    cd: float
+    ocv_soc: np.ndarray
+    ocv_voltage: np.ndarray
+    ocv_degree: int
+    ocv_coefficients: np.ndarray = field(init=False)
+
+    def __post_init__(self) -> None:
+        coeffs = np.polyfit(self.ocv_soc, self.ocv_voltage, self.ocv_degree)
+        object.__setattr__(self, "ocv_coefficients", coeffs)
+
+    @property
+    def capacity(self) -> float:
+        """Q of eq 7 [A s]."""
+        return self.capacity_ah * 3600.0
+
+    def ocv(self, soc: np.ndarray) -> np.ndarray:
+        """Pack open-circuit voltage V_ocv(SoC) [V]: the cell polynomial times the cell count."""
+        s = np.clip(soc, 0.0, 1.0)
+        v = np.zeros_like(s, dtype=float) + self.ocv_coefficients[0]
+        for c in self.ocv_coefficients[1:]:
+            v = v * s + c
+        return self.cells * v
+
+    def docv_dsoc(self, soc: np.ndarray) -> np.ndarray:
+        """d V_ocv / d SoC [V]."""
+        return self.cells * np.polyval(np.polyder(self.ocv_coefficients), np.clip(soc, 0.0, 1.0))
+
+
+@dataclass(frozen=True)
+class ControlParams:
+    position_kp: float
+    position_kd: float
+    position_ki: float
+    altitude_kp: float
+    altitude_kd: float
+    altitude_ki: float
+    max_tilt_deg: float
+    max_climb_accel: float
+    attitude_kp: np.ndarray
+    attitude_kd: np.ndarray
+    attitude_ki: np.ndarray
+    integrator_limit: np.ndarray
+
+
+@dataclass(frozen=True)
+class TrajectoryParams:
+    accel: float
+    climb_speed: float
+    corner_radius: float
+    sample_time: float
+
+
+@dataclass(frozen=True)
+class SensorParams:
+    imu_rate: float
+    accel_noise: float
+    accel_bias: float
+    gyro_noise: float
+    gyro_bias: float
+    mag_rate: float
+    mag_noise: float
+    mag_field: np.ndarray
+    gps_rate: float
+    gps_position_noise: float
+    gps_velocity_noise: float
+    battery_rate: float
+    battery_voltage_noise: float
+    battery_current_noise: float
+    esc_rate: float
+    esc_current_noise: float
+    esc_speed_noise: float
+
+
+@dataclass(frozen=True)
+class VehicleParams:
+    frame: FrameParams
+    motors: MotorParams
+    battery: BatteryParams
+    control: ControlParams
+    trajectory: TrajectoryParams
+    sensors: SensorParams
+    step: float
+
+    @property
+    def motor_xy(self) -> np.ndarray:
+        """Motor positions in base_link, shape (count, 2) [m] (Fig. 1)."""
+        a = np.deg2rad(self.motors.angle_deg)
+        return self.frame.arm_length * np.stack([np.cos(a), np.sin(a)], axis=1)
+
+    @property
+    def hover_thrust_per_motor(self) -> float:
+        return self.frame.mass * self.frame.gravity / self.motors.count
+
+
+def _build(cls, raw: dict, section: str):
+    fields = {f.name for f in cls.__dataclass_fields__.values() if f.init}
+    missing = fields - raw.keys()
+    unknown = raw.keys() - fields
+    if missing or unknown:
+        raise ValueError(f"vehicle parameters [{section}]: missing {sorted(missing)}, unknown {sorted(unknown)}")
+    values = {k: (np.asarray(v, dtype=float) if isinstance(v, list) else v) for k, v in raw.items()}
+    return cls(**values)
+
+
+def load_params(path: str | Path = DEFAULT_PARAMS) -> VehicleParams:
+    """Read a vehicle parameter file; a missing or unknown key raises ValueError naming it."""
+    raw = yaml.safe_load(Path(path).read_text())
+    return VehicleParams(
+        frame=_build(FrameParams, raw["frame"], "frame"),
+        motors=_build(MotorParams, raw["motors"], "motors"),
+        battery=_build(BatteryParams, raw["battery"], "battery"),
+        control=_build(ControlParams, raw["control"], "control"),
+        trajectory=_build(TrajectoryParams, raw["trajectory"], "trajectory"),
+        sensors=_build(SensorParams, raw["sensors"], "sensors"),
+        step=float(raw["simulation"]["step"]),
+    )

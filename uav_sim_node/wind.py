@@ -1,0 +1,101 @@
+"""Wind of eq 4: v_w = v_w,nom + v_w,rand, the random part from the Dryden turbulence model.
+
+The Dryden spectra and the low-altitude scale lengths and intensities are those of MIL-F-8785C
+(below 1000 ft):  L_w = h,  L_u = L_v = h / (0.177 + 0.000823 h)^1.2  (h in ft),
+sigma_w = 0.1 W20,  sigma_u = sigma_v = sigma_w / (0.177 + 0.000823 h)^0.4,
+with W20 the wind speed at 20 ft (light 15 kt, moderate 30 kt, severe 45 kt). The forming filters are
+
+    H_u(s) = sigma_u sqrt(2 L_u / (pi V)) / (1 + L_u/V s)
+    H_v(s) = sigma_v sqrt(L_v / (pi V)) (1 + sqrt(3) L_v/V s) / (1 + L_v/V s)^2     (w likewise)
+
+driven by white noise of intensity pi (the spectra are one-sided in rad/s), so that u has variance sigma_u^2 and autocorrelation exp(-V tau / L_u).
+They are discretised exactly (zero-order hold on the state, Van Loan for the noise), which keeps the
+stated variance at any step. u runs along the nominal wind (body x when calm), v across it, w up.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.linalg import expm, solve_discrete_lyapunov
+
+FT = 0.3048
+KNOT = 0.514444
+W20_PRESETS = {"none": 0.0, "light": 15 * KNOT, "moderate": 30 * KNOT, "severe": 45 * KNOT}
+
+
+@dataclass(frozen=True)
+class DrydenScales:
+    """Scale lengths [m] and intensities [m/s] of the three gust components."""
+
+    length: np.ndarray  # (3,) L_u, L_v, L_w
+    sigma: np.ndarray   # (3,) sigma_u, sigma_v, sigma_w
+
+
+def low_altitude_scales(altitude: float, w20: float) -> DrydenScales:
+    """MIL-F-8785C low-altitude scale lengths and intensities at ``altitude`` [m] for ``w20`` [m/s]."""
+    h = max(altitude, 10 * FT) / FT  # the model is stated from 10 ft up
+    k = 0.177 + 0.000823 * h
+    l_uv = h / k**1.2 * FT
+    sigma_w = 0.1 * w20
+    sigma_uv = sigma_w / k**0.4
+    return DrydenScales(np.array([l_uv, l_uv, h * FT]), np.array([sigma_uv, sigma_uv, sigma_w]))
+
+
+def _state_space(scales: DrydenScales, airspeed: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Continuous (A, B, C) of the three forming filters stacked: states [u, v1, v2, w1, w2]."""
+    a = np.zeros((5, 5))
+    b = np.zeros((5, 3))
+    c = np.zeros((3, 5))
+    lu, lv, lw = scales.length
+    su, sv, sw = scales.sigma
+    tu = lu / airspeed
+    a[0, 0] = -1.0 / tu
+    b[0, 0] = su * np.sqrt(2.0 * lu / (np.pi * airspeed)) / tu
+    c[0, 0] = 1.0
+    for row, (length, sigma), out in ((1, (lv, sv), 1), (3, (lw, sw), 2)):
+        tau = length / airspeed
+        gain = sigma * np.sqrt(length / (np.pi * airspeed))
+        # gain (1 + sqrt3 tau s) / (1 + tau s)^2 in controllable canonical form
+        a[row:row + 2, row:row + 2] = [[0.0, 1.0], [-1.0 / tau**2, -2.0 / tau]]
+        b[row + 1, out] = 1.0
+        c[out, row] = gain / tau**2
+        c[out, row + 1] = gain * np.sqrt(3.0) * tau / tau**2
+    return a, b, c
+
+
+class DrydenTurbulence:
+    """Batched Dryden gusts for ``n`` vehicles, advanced by a fixed step with exact discretisation."""
+
+    def __init__(self, scales: DrydenScales, airspeed: float, step: float, n: int,
+                 rng: np.random.Generator, heading: float = 0.0):
+        self.airspeed = max(airspeed, 0.5)
+        self.step = step
+        a, b, c = _state_space(scales, self.airspeed)
+        self.ad = expm(a * step)
+        # Van Loan: discrete covariance of the integrated white noise of intensity pi
+        m = np.zeros((10, 10))
+        m[:5, :5] = -a
+        m[:5, 5:] = np.pi * b @ b.T
+        m[5:, 5:] = a.T
+        e = expm(m * step)
+        qd = e[5:, 5:].T @ e[:5, 5:]
+        qd = 0.5 * (qd + qd.T)
+        self.noise = np.linalg.cholesky(qd + 1e-15 * np.eye(5))
+        self.c = c
+        ch, sh = np.cos(heading), np.sin(heading)
+        self.to_enu = np.array([[ch, -sh, 0.0], [sh, ch, 0.0], [0.0, 0.0, 1.0]]) @ c  # (3, 5)
+        self.rng = rng
+        # start in the stationary distribution so there is no transient
+        self._p_stationary = solve_discrete_lyapunov(self.ad, qd)
+        self.state = rng.standard_normal((n, 5)) @ np.linalg.cholesky(self._p_stationary + 1e-15 * np.eye(5)).T
+
+    def advance(self) -> np.ndarray:
+        """Advance one step and return the gust velocities in ENU, shape (n, 3) [m/s]."""
+        self.state = self.state @ self.ad.T + self.rng.standard_normal(self.state.shape) @ self.noise.T
+        return self.state @ self.to_enu.T
+
+    @property
+    def stationary_variance(self) -> np.ndarray:
+        """Variance of the u, v, w outputs in steady state [m^2/s^2]."""
+        return np.diag(self.c @ self._p_stationary @ self.c.T)
