@@ -48,4 +48,4 @@ if [ ! -f "$KEY" ]; then
   (umask 077; "$PY" -c 'import secrets; print(secrets.token_hex(32))' > "$KEY")
 fi
 
-"$PY" -m uav_launch.env --check
+"$PY" -m uav_graph.env --check

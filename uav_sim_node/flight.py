@@ -1,0 +1,268 @@
+"""One simulated flight, free of ROS: vehicle, wind, faults, sensors, the active plan and its events.
+
+:class:`Flight` owns the only ground truth of the graph. The node (``node.py``) steps it, turns its
+measurements into messages and feeds it the plans it receives.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .control import CascadedController
+from .params import VehicleParams
+from .scenario import Fault, Scenario
+from .sensors import SensorSuite
+from .trajectory import Trajectory, plan_trajectory
+from .vehicle import Degradation, OctocopterModel, StepOutput, VehicleState
+from .wind import DrydenTurbulence, low_altitude_scales
+
+REASON_INITIAL, REASON_COLLISION_RISK, REASON_BATTERY_RISK, REASON_FAILSAFE = 0, 1, 2, 3
+CRASH_TOUCHDOWN_SPEED = 2.0   # vertical speed at ground contact that breaks the vehicle [m/s]
+CRASH_TILT = np.deg2rad(60.0)  # attitude beyond which the vehicle is lost [rad]
+CUTOFF_HOLD = 1.0             # the pack protection opens after this long below cut-off [s]
+LANDED_SPOT_RADIUS = 5.0      # a landing this close to a spot counts as on it [m]
+
+
+@dataclass(frozen=True)
+class Plan:
+    """A mission plan as the vehicle flies it (the content of uav_msgs/MissionPlan)."""
+
+    plan_id: int
+    reason: int
+    planner: str
+    waypoints: np.ndarray        # (W, 3) ENU control waypoints [m]
+    cruise_speed: float          # [m/s]
+    ends_with_landing: bool
+    start_time: float = 0.0      # issue time [s]
+    issuer: str = ""
+    arrival_times: np.ndarray = field(default_factory=lambda: np.zeros(0))
+
+
+@dataclass(frozen=True)
+class Event:
+    time: float
+    kind: str          # takeoff, waypoint_reached, plan_accepted, plan_rejected, landed, collided, crashed,
+    plan_id: int       # timeout, fault_injected
+    waypoint_index: int = -1
+    detail: str = ""
+
+
+@dataclass(frozen=True)
+class Outcome:
+    outcome: str       # completed | emergency_landed | crashed | timeout
+    collided: bool
+    min_obstacle_distance: float
+    final_soc: float
+    sim_time: float
+    landing_spot: str
+
+
+class Flight:
+    """The simulated vehicle flying a scenario, one physics step at a time."""
+
+    def __init__(self, scenario: Scenario, params: VehicleParams, seed: int):
+        self.scenario = scenario
+        self.params = params
+        self.dt = params.step
+        self.rng = np.random.default_rng(seed)
+        self.model = OctocopterModel(params)
+        self.controller = CascadedController(params)
+        start = np.array([[*scenario.start, 0.0]])
+        self.state = VehicleState.at_rest(params, start, scenario.start_yaw, scenario.initial_soc)
+        self.degradation = _initial_degradation(scenario, params)
+        self.wind_nominal = scenario.wind_nominal
+        self.reference_airspeed = scenario.cruise_speed + float(np.linalg.norm(scenario.wind_nominal[:2]))
+        heading = float(np.arctan2(scenario.wind_nominal[1], scenario.wind_nominal[0]))
+        self.turbulence = DrydenTurbulence(low_altitude_scales(scenario.altitude, scenario.turbulence_w20),
+                                           self.reference_airspeed, self.dt, 1, self.rng, heading)
+        self.wind = self.wind_nominal[None, :].copy()
+        self.sensors = SensorSuite(params.sensors, 1, self.rng)
+        self.steps = 0
+        self.last_output = StepOutput(np.array([[0.0, 0.0, params.frame.gravity]]), np.zeros((1, 8)),
+                                      np.zeros((1, 8)), np.zeros(1))
+        self._pending_faults = sorted(scenario.faults, key=lambda f: f.time)
+        self._active_faults: list[tuple[Fault, float]] = []
+        self._below_cutoff = 0.0
+        self.power_lost = False
+        self.outcome: Outcome | None = None
+        self.min_obstacle_distance = float("inf")
+        self.collided = False
+        self.plan: Plan | None = None
+        self.trajectory: Trajectory | None = None
+        self._plan_t0 = 0.0
+        self._next_waypoint = 0
+        self._airborne = False
+        self.initial_plan = Plan(0, REASON_INITIAL, "scenario", scenario.mission_waypoints(),
+                                 scenario.cruise_speed, True)
+        self.events: list[Event] = []
+        self.accept(self.initial_plan)
+
+    @property
+    def time(self) -> float:
+        return self.steps * self.dt
+
+    @property
+    def done(self) -> bool:
+        return self.outcome is not None
+
+    def due(self, rate_hz: float) -> bool:
+        """True on the steps where a sensor of ``rate_hz`` samples."""
+        period = max(int(round(1.0 / (rate_hz * self.dt))), 1)
+        return self.steps % period == 0
+
+    # -- plans ---------------------------------------------------------------------------------------
+    def validate(self, plan: Plan) -> str:
+        """Why ``plan`` cannot be flown, or the empty string."""
+        current = -1 if self.plan is None else self.plan.plan_id
+        w = np.asarray(plan.waypoints, dtype=float)
+        if plan.plan_id <= current:
+            return f"plan_id {plan.plan_id} is not newer than the active plan {current}"
+        if w.ndim != 2 or w.shape[1] != 3 or len(w) == 0:
+            return f"waypoints must be a non-empty (W, 3) array, got shape {w.shape}"
+        if not np.all(np.isfinite(w)):
+            return "waypoints hold a non-finite number"
+        if not np.all(self.scenario.city.inside_bounds(w[:, :2])):
+            return "a waypoint lies outside the map bounds"
+        if not (np.isfinite(plan.cruise_speed) and 0.0 < plan.cruise_speed <= 10.0):
+            return f"cruise_speed {plan.cruise_speed} is not in (0, 10] m/s"
+        return ""
+
+    def accept(self, plan: Plan) -> Event:
+        """Fly ``plan`` from now on if it is valid; returns the plan_accepted or plan_rejected event."""
+        reason = self.validate(plan)
+        if reason:
+            return self._event("plan_rejected", plan.plan_id, detail=reason)
+        takeoff = None if self._airborne else np.array([*self.state.position[0, :2], 0.0])
+        v_start = 0.0
+        if self.trajectory is not None:
+            v_start = float(np.linalg.norm(self.reference()[1]))
+        self.trajectory = plan_trajectory(plan.waypoints, plan.cruise_speed, self.params.trajectory,
+                                          takeoff_from=takeoff, land=plan.ends_with_landing, v_start=v_start)
+        self.plan = plan
+        self._plan_t0 = self.time
+        self._next_waypoint = 0
+        return self._event("plan_accepted", plan.plan_id, detail=f"{plan.planner}: {len(plan.waypoints)} waypoints")
+
+    def reference(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        p, v, a = self.trajectory.sample(np.array([self.time - self._plan_t0]))
+        return p[0], v[0], a[0]
+
+    # -- stepping ------------------------------------------------------------------------------------
+    def step(self) -> list[Event]:
+        """Advance one physics step; returns the events it raised."""
+        if self.done:
+            return []
+        self.events = []
+        self._apply_faults()
+        p_ref, v_ref, a_ref = self.trajectory.sample(np.array([self.time - self._plan_t0]))
+        u = self.controller(self.state, p_ref, v_ref, a_ref, self.scenario.start_yaw, self.dt)
+        landed = self._landed_at_end()
+        if self.power_lost or landed:
+            u[:] = 0.0
+        self.wind = self.wind_nominal + self.turbulence.advance()
+        self.last_output = self.model.step(self.state, self.degradation, u, self.wind, self.dt)
+        self.steps += 1
+        self._check_battery()
+        self._check_progress()
+        self._check_safety()
+        return list(self.events)
+
+    def _landed_at_end(self) -> bool:
+        return (self._airborne and self.plan.ends_with_landing
+                and self.time - self._plan_t0 >= self.trajectory.duration
+                and self.state.position[0, 2] <= 0.05)
+
+    def _apply_faults(self) -> None:
+        while self._pending_faults and self._pending_faults[0].time <= self.time:
+            fault = self._pending_faults.pop(0)
+            self._active_faults.append((fault, self._parameter(fault)[fault.motor if fault.motor >= 0 else 0]))
+            where = f"motor {fault.motor + 1}" if fault.component == "motor" else "battery"
+            self._event("fault_injected", self.plan.plan_id,
+                        detail=f"{where} {fault.parameter} x{fault.factor:g} ({'ramp' if fault.duration else 'step'})")
+        for fault, onset in self._active_faults:
+            progress = 1.0 if fault.duration == 0 else min((self.time - fault.time) / fault.duration, 1.0)
+            value = onset * (1.0 + (fault.factor - 1.0) * progress)
+            self._parameter(fault)[fault.motor if fault.motor >= 0 else 0] = value
+
+    def _parameter(self, fault: Fault) -> np.ndarray:
+        d = self.degradation
+        if fault.component == "motor":
+            return {"resistance": d.motor_resistance, "viscous_friction": d.motor_viscous,
+                    "static_friction": d.motor_static}[fault.parameter][0]
+        return {"capacity": d.capacity, "r0": d.r0}[fault.parameter]
+
+    def _check_battery(self) -> None:
+        if self.state.terminal_voltage[0] < self.params.battery.cutoff_voltage and not self.power_lost:
+            self._below_cutoff += self.dt
+            if self._below_cutoff >= CUTOFF_HOLD:
+                self.power_lost = True
+                self._event("crashed", self.plan.plan_id, detail="pack below cut-off voltage: power lost")
+        else:
+            self._below_cutoff = 0.0
+
+    def _check_progress(self) -> None:
+        z = self.state.position[0, 2]
+        if not self._airborne and z > 0.5:
+            self._airborne = True
+            self._event("takeoff", self.plan.plan_id)
+        t_rel = self.time - self._plan_t0
+        times = self.trajectory.waypoint_times
+        while self._next_waypoint < len(times) and t_rel >= times[self._next_waypoint]:
+            i = self._next_waypoint
+            miss = np.linalg.norm(self.state.position[0] - self.plan.waypoints[i])
+            self._event("waypoint_reached", self.plan.plan_id, i, f"{miss:.2f} m from the waypoint")
+            self._next_waypoint += 1
+        if self._landed_at_end() and np.linalg.norm(self.state.velocity[0]) < 0.3:
+            spot = self._nearest_spot()
+            kind = "completed" if self.plan.reason == REASON_INITIAL else "emergency_landed"
+            self._event("landed", self.plan.plan_id, detail=spot or "no landing spot")
+            self._finish(kind, spot)
+
+    def _nearest_spot(self) -> str:
+        xy = self.state.position[0, :2]
+        best = min(self.scenario.landing_spots, key=lambda s: np.linalg.norm(s.xy - xy), default=None)
+        return best.name if best is not None and np.linalg.norm(best.xy - xy) <= LANDED_SPOT_RADIUS else ""
+
+    def _check_safety(self) -> None:
+        pos = self.state.position
+        clearance = float(self.scenario.city.clearance(pos)[0])
+        self.min_obstacle_distance = min(self.min_obstacle_distance, clearance)
+        if self.done:
+            return
+        if clearance < self.params.frame.radius:
+            self.collided = True
+            self._event("collided", self.plan.plan_id, detail=f"clearance {clearance:.2f} m")
+            self._finish("crashed", "")
+        elif self.last_output.touchdown_speed[0] > CRASH_TOUCHDOWN_SPEED:
+            self._event("crashed", self.plan.plan_id,
+                        detail=f"hit the ground at {self.last_output.touchdown_speed[0]:.1f} m/s")
+            self._finish("crashed", "")
+        elif np.any(np.abs(self.state.euler[0, :2]) > CRASH_TILT):
+            self._event("crashed", self.plan.plan_id, detail="lost attitude control")
+            self._finish("crashed", "")
+        elif self.power_lost and pos[0, 2] <= 0.0:
+            self._finish("crashed", "")
+        elif self.time >= self.scenario.timeout:
+            self._event("timeout", self.plan.plan_id, detail=f"{self.scenario.timeout:g} s")
+            self._finish("timeout", "")
+
+    def _finish(self, outcome: str, spot: str) -> None:
+        self.outcome = Outcome(outcome, self.collided, self.min_obstacle_distance, float(self.state.soc[0]),
+                               self.time, spot)
+
+    def _event(self, kind: str, plan_id: int, index: int = -1, detail: str = "") -> Event:
+        event = Event(self.time, kind, plan_id, index, detail)
+        self.events.append(event)
+        return event
+
+
+def _initial_degradation(scenario: Scenario, params: VehicleParams) -> Degradation:
+    d = Degradation.nominal(params, 1)
+    d.capacity *= scenario.battery_factors["capacity"]
+    d.r0 *= scenario.battery_factors["r0"]
+    arrays = {"resistance": d.motor_resistance, "viscous_friction": d.motor_viscous,
+              "static_friction": d.motor_static}
+    for (motor, name), factor in scenario.motor_factors.items():
+        arrays[name][0, motor] *= factor
+    return d
