@@ -1,0 +1,49 @@
+"""The topic contract of DESIGN.md: names (relative to the vehicle namespace), types and QoS kinds.
+
+ROS-free on purpose: nodes, the recorder and the replay tool share these names without importing each
+other. QoS kinds: ``sensor`` (best effort, volatile: sensor data), ``latched`` (reliable, transient
+local: plans and configuration a late joiner must still get), ``events`` (reliable, transient local with
+a deep history: every status event), ``reliable`` (reliable, volatile: streams that must not drop).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Topic:
+    name: str
+    type: str   # ROS 2 type name, e.g. sensor_msgs/msg/Imu
+    qos: str    # sensor | latched | events | reliable
+    sensor: bool = False  # republished by replay as a recorded sensor stream
+
+
+CLOCK = Topic("/clock", "rosgraph_msgs/msg/Clock", "reliable")
+SYNC_ACK = Topic("sync/ack", "uav_msgs/msg/SyncAck", "reliable")
+
+TOPICS: dict[str, Topic] = {t.name: t for t in [
+    Topic("imu", "sensor_msgs/msg/Imu", "sensor", True),
+    Topic("mag", "sensor_msgs/msg/MagneticField", "sensor", True),
+    Topic("gps/fix", "sensor_msgs/msg/NavSatFix", "sensor", True),
+    Topic("gps/vel", "geometry_msgs/msg/TwistWithCovarianceStamped", "sensor", True),
+    Topic("battery", "sensor_msgs/msg/BatteryState", "sensor", True),
+    Topic("esc", "uav_msgs/msg/EscTelemetry", "sensor", True),
+    Topic("weather/wind", "uav_msgs/msg/WindForecast", "latched", True),
+    Topic("estimate/odometry", "nav_msgs/msg/Odometry", "reliable"),
+    Topic("estimate/battery", "uav_msgs/msg/BatteryEstimate", "reliable"),
+    Topic("estimate/health", "uav_msgs/msg/HealthEstimate", "latched"),
+    Topic("plan", "uav_msgs/msg/MissionPlan", "latched"),
+    Topic("mission/active_plan", "uav_msgs/msg/MissionPlan", "latched"),
+    Topic("risk", "uav_msgs/msg/RiskAssessment", "reliable"),
+    Topic("mission/status", "uav_msgs/msg/MissionStatus", "events"),
+    Topic("truth/odometry", "nav_msgs/msg/Odometry", "sensor"),
+    Topic("truth/state", "uav_msgs/msg/TruthState", "sensor"),
+    Topic("truth/outcome", "uav_msgs/msg/MissionOutcome", "latched"),
+]}
+
+
+def qualified(namespace: str, name: str) -> str:
+    """Absolute topic name of ``name`` in the vehicle ``namespace`` (``/uav1`` + ``imu``)."""
+    if name.startswith("/"):
+        return name
+    return f"{namespace.rstrip('/')}/{name}"

@@ -1,0 +1,187 @@
+"""Run one mission: start the node set, record every topic, stop cleanly, write ``summary.json``.
+
+Onboard (simulator, estimator) and cloud run as separate processes by default, or all in this process
+with ``in_process``; the recorder always runs here. Nodes that do not exist yet are not started, and the
+vehicle then flies the scenario's own plan.
+"""
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import yaml
+
+from uav_sim_node.scenario import ScenarioError, load_scenario
+
+from . import env
+
+NAMESPACE = "/uav1"
+RECORDER = "recorder"
+# Topics whose publishers must exist before the recorder acknowledges the first clock tick.
+ONBOARD_TOPICS = ("imu", "mag", "gps/fix", "gps/vel", "battery", "esc", "truth/odometry", "truth/state")
+
+
+@dataclass(frozen=True)
+class MissionConfig:
+    scenario: str
+    out: Path
+    seed: int | None = None
+    realtime: float = 0.0
+    in_process: bool = False
+    domain_id: int | None = None
+    params_files: tuple[str, ...] = ()
+    lockstep_window: float = 0.05
+    wall_timeout: float = 1800.0
+
+
+def node_parameters(cfg: MissionConfig, scenario_path: str, seed: int) -> dict:
+    """The ROS parameters of every node of the run, keyed as a ``--params-file`` expects."""
+    peers = [f"{NAMESPACE}/{RECORDER}"] if cfg.realtime == 0 else []
+    return {
+        f"{NAMESPACE}/uav_sim": {"ros__parameters": {
+            "scenario": scenario_path, "seed": seed, "realtime_factor": float(cfg.realtime),
+            "lockstep_peers": peers or [""], "lockstep_window": cfg.lockstep_window}},
+    }
+
+
+def default_domain_id() -> int:
+    """ROS_DOMAIN_ID from the environment, else one derived from the process id (runs do not collide)."""
+    if os.environ.get("ROS_DOMAIN_ID", "").isdigit():
+        return int(os.environ["ROS_DOMAIN_ID"])
+    return os.getpid() % 100 + 1
+
+
+def run_mission(cfg: MissionConfig) -> dict:
+    """Fly ``cfg.scenario`` and return the summary (also written to ``cfg.out/summary.json``)."""
+    scenario = load_scenario(cfg.scenario)  # a malformed file stops here, before anything starts
+    seed = scenario.seed if cfg.seed is None else cfg.seed
+    out = Path(cfg.out)
+    out.mkdir(parents=True, exist_ok=True)
+    if (out / "bag").exists():
+        shutil.rmtree(out / "bag")
+    params_path = out / "params.yaml"
+    params_path.write_text(yaml.safe_dump(node_parameters(cfg, scenario.source, seed), sort_keys=False))
+    ros_args = ["--ros-args", "--params-file", str(params_path)]
+    for extra in cfg.params_files:
+        ros_args += ["--params-file", extra]
+    domain = cfg.domain_id if cfg.domain_id is not None else default_domain_id()
+    os.environ.update(env.ros_environment(domain_id=domain))
+
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+
+    from uav_sim_node.node import UavSimNode, drive
+
+    from .recorder import RecorderNode
+    from .shm import clean_stale_segments
+
+    clean_stale_segments()
+    wall0 = time.monotonic()
+    context = rclpy.Context()
+    rclpy.init(args=["run_mission", *ros_args], context=context, domain_id=domain)
+    executor = SingleThreadedExecutor(context=context)
+    recorder = RecorderNode(str(out / "bag"), NAMESPACE, expect=ONBOARD_TOPICS, context=context)
+    executor.add_node(recorder)
+    children: list[subprocess.Popen] = []
+    nodes = []
+    try:
+        if cfg.in_process:
+            sim = UavSimNode(namespace=NAMESPACE, context=context)
+            nodes.append(sim)
+            executor.add_node(sim)
+            drive(executor, sim)
+        else:
+            child_env = env.ros_environment(domain_id=domain)
+            children.append(subprocess.Popen(
+                [sys.executable, "-m", "uav_graph.onboard", *ros_args, "-r", f"__ns:={NAMESPACE}"],
+                env=child_env))
+        while context.ok() and recorder.outcome is None:
+            if any(c.poll() not in (None, 0) for c in children):
+                raise RuntimeError(f"a node process exited with {[c.returncode for c in children]}")
+            if time.monotonic() - wall0 > cfg.wall_timeout:
+                raise TimeoutError(f"no outcome after {cfg.wall_timeout:g} s of wall time")
+            executor.spin_once(timeout_sec=0.05)
+        # drain what is still in flight before closing the bag
+        deadline = time.monotonic() + 0.5
+        while time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.05)
+    finally:
+        _stop(children)
+        counts = recorder.close()
+        for node in [recorder, *nodes]:
+            node.destroy_node()
+        executor.shutdown()
+        rclpy.try_shutdown(context=context)
+    wall = time.monotonic() - wall0
+    o = recorder.outcome
+    summary = {
+        "scenario": scenario.name,
+        "scenario_file": scenario.source,
+        "seed": seed,
+        "outcome": o.outcome,
+        "collided": bool(o.collided),
+        "min_obstacle_distance_m": round(float(o.min_obstacle_distance), 6),
+        "final_soc": round(float(o.final_soc), 6),
+        "sim_time_s": round(float(o.sim_time), 6),
+        "wall_time_s": round(wall, 3),
+        "max_risk": None,
+        "replans": [],
+        "landing_spot": o.landing_spot or None,
+        "mode": "realtime" if cfg.realtime else "deterministic",
+        "realtime_factor": cfg.realtime or None,
+        "recorded_messages": dict(sorted(counts.items())),
+    }
+    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    return summary
+
+
+def _stop(children: list[subprocess.Popen]) -> None:
+    for c in children:
+        if c.poll() is None:
+            c.send_signal(signal.SIGINT)
+    for c in children:
+        try:
+            c.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            c.kill()
+            c.wait()
+
+
+def main(argv: list[str] | None = None) -> int:
+    import argparse
+
+    parser = argparse.ArgumentParser(description="Fly a scenario through the node graph and record it.")
+    parser.add_argument("--scenario", required=True, help="shipped scenario name or path to a YAML file")
+    parser.add_argument("--out", required=True, type=Path, help="output folder (bag/, summary.json)")
+    parser.add_argument("--seed", type=int, default=None, help="random seed (default: the scenario's)")
+    parser.add_argument("--realtime", type=float, default=0.0, metavar="RATE",
+                        help="run free at RATE x real time instead of deterministic lock-step")
+    parser.add_argument("--in-process", action="store_true", help="all nodes in this process")
+    parser.add_argument("--domain-id", type=int, default=None)
+    parser.add_argument("--params-file", action="append", default=[], help="extra ROS parameter file(s)")
+    args = parser.parse_args(argv)
+    if args.realtime < 0:
+        parser.error(f"--realtime must be >= 0, got {args.realtime}")
+    try:
+        load_scenario(args.scenario)
+    except ScenarioError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    env.ensure()
+    cfg = MissionConfig(args.scenario, args.out, args.seed, args.realtime, args.in_process, args.domain_id,
+                        tuple(args.params_file))
+    summary = run_mission(cfg)
+    print(json.dumps({k: summary[k] for k in ("scenario", "seed", "outcome", "collided", "min_obstacle_distance_m",
+                                              "final_soc", "sim_time_s", "wall_time_s")}, indent=2))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,38 @@
+"""The onboard process: the vehicle simulator (and, once it exists, the estimator) in one executor.
+
+Run by ``scripts/run_mission.py``; ROS arguments (``--ros-args --params-file ... -r __ns:=/uav1``) pass
+through. After the flight ends it keeps serving its latched topics until Ctrl-C / SIGINT.
+"""
+from __future__ import annotations
+
+import sys
+
+from uav_graph import env
+
+env.ensure()
+
+import rclpy  # noqa: E402
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor  # noqa: E402
+
+from uav_sim_node.node import UavSimNode, drive  # noqa: E402
+
+
+def main(argv: list[str] | None = None) -> int:
+    rclpy.init(args=sys.argv if argv is None else argv)
+    executor = SingleThreadedExecutor()
+    sim = UavSimNode()
+    executor.add_node(sim)
+    try:
+        drive(executor, sim)
+        executor.spin()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        executor.shutdown()
+        sim.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,65 @@
+"""Recorder node: every contract topic, serialized as received, into a rosbag2 (MCAP) file.
+
+Messages are time-stamped with the sim time of the latest /clock (the bag is on sim time). As a lock-step
+peer it acknowledges each /clock only once all the contract topics it expects have a publisher, so that
+the simulator does not run ahead of it and nothing is missed.
+"""
+from __future__ import annotations
+
+import importlib
+
+from rclpy.node import Node
+from rclpy.serialization import deserialize_message
+from rosgraph_msgs.msg import Clock
+from uav_msgs.msg import MissionOutcome, SyncAck
+
+from .bag import BagWriter
+from .contract import CLOCK, SYNC_ACK, TOPICS, Topic, qualified
+from .ros import qos, seconds, stamp, topic_qos
+
+RECORD_DEPTH = 10000
+
+
+class RecorderNode(Node):
+    def __init__(self, bag_path: str, namespace: str = "/uav1", topics: list[Topic] | None = None,
+                 expect: tuple[str, ...] = (), name: str = "recorder", **kwargs):
+        super().__init__(name, namespace=namespace, **kwargs)
+        self.vehicle_ns = namespace
+        self.bag = BagWriter(bag_path)
+        self.sim_time_ns = 0
+        self.outcome: MissionOutcome | None = None
+        self.expect = [qualified(namespace, t) for t in expect]
+        self._ready = not self.expect
+        self._ack_pub = self.create_publisher(SyncAck, SYNC_ACK.name, qos(SYNC_ACK.qos))
+        topics = list(TOPICS.values()) if topics is None else topics
+        for topic in topics:
+            full = qualified(namespace, topic.name)
+            self.create_subscription(_msg_class(topic.type), full, self._writer(full, topic),
+                                     topic_qos(topic, RECORD_DEPTH), raw=True)
+        self.create_subscription(Clock, CLOCK.name, self._on_clock, topic_qos(CLOCK, RECORD_DEPTH), raw=True)
+
+    def _writer(self, full: str, topic: Topic):
+        def callback(data: bytes) -> None:
+            self.bag.write(full, topic.type, data, self.sim_time_ns)
+            if topic.name == "truth/outcome":
+                self.outcome = deserialize_message(data, MissionOutcome)
+        return callback
+
+    def _on_clock(self, data: bytes) -> None:
+        clock = deserialize_message(data, Clock)
+        self.sim_time_ns = clock.clock.sec * 1_000_000_000 + clock.clock.nanosec
+        self.bag.write(CLOCK.name, CLOCK.type, data, self.sim_time_ns)
+        if not self._ready:
+            self._ready = all(self.count_publishers(t) > 0 for t in self.expect)
+        if self._ready:
+            self._ack_pub.publish(SyncAck(node=self.get_fully_qualified_name(), stamp=stamp(seconds(clock.clock))))
+
+    def close(self) -> dict[str, int]:
+        self.bag.close()
+        return dict(self.bag.counts)
+
+
+def _msg_class(type_name: str):
+    """The Python message class of ``pkg/msg/Name``."""
+    package, _, name = type_name.split("/")
+    return getattr(importlib.import_module(f"{package}.msg"), name)

@@ -1,0 +1,270 @@
+"""uav_sim_node: the vehicle and its sensors on the ROS 2 graph, and the clock of the whole graph.
+
+Publishes the contract's sensor, truth, wind-forecast and status topics and /clock; flies the plans it
+receives on ``plan``. In lock-step mode (``realtime_factor`` 0) sim time only advances as fast as the
+peers named in ``lockstep_peers`` acknowledge it; with ``realtime_factor`` > 0 it runs free at that
+multiple of wall time and the peers' compute time becomes latency.
+"""
+from __future__ import annotations
+
+import time as wallclock
+
+import numpy as np
+from geometry_msgs.msg import TwistWithCovarianceStamped, Vector3
+from nav_msgs.msg import Odometry
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import BatteryState, Imu, MagneticField, NavSatFix, NavSatStatus
+from std_msgs.msg import Header
+from uav_msgs.msg import (EscTelemetry, MissionOutcome, MissionPlan, MissionStatus, SyncAck, TruthState,
+                          Waypoint, WindForecast)
+
+from uav_graph.contract import CLOCK, SYNC_ACK, TOPICS
+from uav_graph.lockstep import LockstepBarrier
+from uav_graph.ros import qos, quaternion_from_euler, seconds, stamp, topic_qos
+
+from .flight import Event, Flight, Plan
+from .geo import enu_to_geodetic
+from .params import DEFAULT_PARAMS, load_params
+from .scenario import load_scenario
+from .vehicle import rotation_matrix
+
+STATUS_CODES = {"takeoff": MissionStatus.TAKEOFF, "waypoint_reached": MissionStatus.WAYPOINT_REACHED,
+                "plan_accepted": MissionStatus.PLAN_ACCEPTED, "plan_rejected": MissionStatus.PLAN_REJECTED,
+                "landed": MissionStatus.LANDED, "collided": MissionStatus.COLLIDED,
+                "crashed": MissionStatus.CRASHED, "timeout": MissionStatus.TIMEOUT,
+                "fault_injected": MissionStatus.FAULT_INJECTED}
+CLOCK_RATE = 100.0      # /clock publication [Hz]
+TRUTH_RATE = 50.0       # truth/odometry [Hz]
+TRUTH_STATE_RATE = 10.0
+WIND_RATE = 1.0
+
+
+def plan_to_msg(plan: Plan, issued: float) -> MissionPlan:
+    msg = MissionPlan()
+    msg.header = Header(stamp=stamp(issued), frame_id="map")
+    msg.plan_id, msg.reason, msg.planner = plan.plan_id, plan.reason, plan.planner
+    msg.start_time = stamp(plan.start_time)
+    times = plan.arrival_times if len(plan.arrival_times) == len(plan.waypoints) else np.zeros(len(plan.waypoints))
+    for w, t in zip(plan.waypoints, times):
+        wp = Waypoint(arrival_time=float(t))
+        wp.position.x, wp.position.y, wp.position.z = map(float, w)
+        msg.waypoints.append(wp)
+    msg.cruise_speed = float(plan.cruise_speed)
+    msg.ends_with_landing = plan.ends_with_landing
+    msg.issuer = plan.issuer
+    return msg
+
+
+def plan_from_msg(msg: MissionPlan) -> Plan:
+    w = np.array([[p.position.x, p.position.y, p.position.z] for p in msg.waypoints], dtype=float).reshape(-1, 3)
+    return Plan(int(msg.plan_id), int(msg.reason), msg.planner, w, float(msg.cruise_speed),
+                bool(msg.ends_with_landing), seconds(msg.start_time), msg.issuer,
+                np.array([p.arrival_time for p in msg.waypoints], dtype=float))
+
+
+class UavSimNode(Node):
+    def __init__(self, **kwargs):
+        super().__init__("uav_sim", **kwargs)
+        self.declare_parameter("scenario", "nominal")
+        self.declare_parameter("seed", -1)
+        self.declare_parameter("vehicle_params", str(DEFAULT_PARAMS))
+        self.declare_parameter("lockstep_peers", Parameter.Type.STRING_ARRAY)
+        self.declare_parameter("lockstep_window", 0.05)
+        self.declare_parameter("realtime_factor", 0.0)
+        scenario = load_scenario(self.get_parameter("scenario").value)
+        seed = self.get_parameter("seed").value
+        self.params = load_params(self.get_parameter("vehicle_params").value)
+        self.flight = Flight(scenario, self.params, scenario.seed if seed < 0 else seed)
+        peers = self.get_parameter_or("lockstep_peers", Parameter("x", value=[])).value or []
+        self.window = float(self.get_parameter("lockstep_window").value)
+        self.realtime_factor = float(self.get_parameter("realtime_factor").value)
+        self.barrier = LockstepBarrier([p for p in peers if p], self.window)
+        self.origin = scenario.origin
+
+        self.pub = {name: self.create_publisher(_MSG_TYPES[t.type], name, topic_qos(t))
+                    for name, t in TOPICS.items() if name in _PUBLISHED}
+        self.clock_pub = self.create_publisher(Clock, CLOCK.name, topic_qos(CLOCK))
+        self.create_subscription(MissionPlan, "plan", self._on_plan, topic_qos(TOPICS["plan"]))
+        self.create_subscription(SyncAck, SYNC_ACK.name, self._on_ack, qos(SYNC_ACK.qos))
+        self._pending: list[tuple[float, Plan]] = []
+        self._wall_start: float | None = None
+        self.rejected_plans = 0
+        self._publish_events(self.flight.events)
+        self.pub["mission/active_plan"].publish(plan_to_msg(self.flight.plan, 0.0))
+        self._publish_wind()
+        self.get_logger().info(f"scenario '{scenario.name}' seed {self.flight.rng.bit_generator.seed_seq.entropy}"
+                               f", lock-step peers {sorted(self.barrier.acked)}")
+
+    # -- inputs --------------------------------------------------------------------------------------
+    def _on_ack(self, msg: SyncAck) -> None:
+        self.barrier.ack(msg.node, seconds(msg.stamp))
+
+    def _on_plan(self, msg: MissionPlan) -> None:
+        plan = plan_from_msg(msg)
+        issued = seconds(msg.header.stamp)
+        due = self.flight.time if self.realtime_factor > 0 else max(issued + self.window, self.flight.time)
+        self._pending.append((due, plan))
+        self._pending.sort(key=lambda item: (item[0], item[1].plan_id))
+
+    # -- stepping ------------------------------------------------------------------------------------
+    def ready(self) -> bool:
+        """Whether the next step may run now (lock-step barrier, or the real-time schedule)."""
+        next_time = self.flight.time + self.flight.dt
+        if self.realtime_factor > 0:
+            if self._wall_start is None:
+                self._wall_start = wallclock.monotonic() - self.flight.time / self.realtime_factor
+            return wallclock.monotonic() - self._wall_start >= next_time / self.realtime_factor
+        return self.barrier.may_advance_to(next_time)
+
+    def advance(self) -> None:
+        """Run one physics step and publish what is due."""
+        f = self.flight
+        while self._pending and self._pending[0][0] <= f.time + 1e-9:
+            _, plan = self._pending.pop(0)
+            event = f.accept(plan)
+            self.rejected_plans += event.kind == "plan_rejected"
+            self._publish_events([event])
+            if event.kind == "plan_accepted":
+                self.pub["mission/active_plan"].publish(plan_to_msg(plan, f.time))
+        events = f.step()
+        t = f.time
+        if f.due(CLOCK_RATE):
+            self.clock_pub.publish(Clock(clock=stamp(t)))
+        self._publish_sensors(t)
+        self._publish_events(events)
+        if f.done:
+            self._publish_outcome()
+
+    def publish_clock(self) -> None:
+        """Re-announce the current time (while waiting for peers, so that they can acknowledge it)."""
+        self.clock_pub.publish(Clock(clock=stamp(self.flight.time)))
+
+    # -- outputs -------------------------------------------------------------------------------------
+    def _header(self, t: float, frame: str) -> Header:
+        return Header(stamp=stamp(t), frame_id=frame)
+
+    def _publish_sensors(self, t: float) -> None:
+        f, sp = self.flight, self.params.sensors
+        s, out = f.state, f.last_output
+        if f.due(sp.imu_rate):
+            imu = f.sensors.imu(s, out)
+            msg = Imu(header=self._header(t, "base_link"))
+            msg.orientation_covariance[0] = -1.0  # orientation not provided
+            msg.angular_velocity = Vector3(x=imu.gyro[0, 0], y=imu.gyro[0, 1], z=imu.gyro[0, 2])
+            msg.linear_acceleration = Vector3(x=imu.accel[0, 0], y=imu.accel[0, 1], z=imu.accel[0, 2])
+            msg.angular_velocity_covariance = _diag3(sp.gyro_noise**2)
+            msg.linear_acceleration_covariance = _diag3(sp.accel_noise**2)
+            self.pub["imu"].publish(msg)
+        if f.due(sp.mag_rate):
+            b = f.sensors.magnetometer(s)[0]
+            self.pub["mag"].publish(MagneticField(header=self._header(t, "base_link"),
+                                                  magnetic_field=Vector3(x=b[0], y=b[1], z=b[2]),
+                                                  magnetic_field_covariance=_diag3(sp.mag_noise**2)))
+        if f.due(sp.gps_rate):
+            pos, vel = f.sensors.gps(s)
+            lla = enu_to_geodetic(pos[0], self.origin)
+            fix = NavSatFix(header=self._header(t, "map"), latitude=lla[0], longitude=lla[1], altitude=lla[2],
+                            position_covariance=_diag3(sp.gps_position_noise**2),
+                            position_covariance_type=NavSatFix.COVARIANCE_TYPE_DIAGONAL_KNOWN)
+            fix.status.status, fix.status.service = NavSatStatus.STATUS_FIX, NavSatStatus.SERVICE_GPS
+            self.pub["gps/fix"].publish(fix)
+            tw = TwistWithCovarianceStamped(header=self._header(t, "map"))
+            tw.twist.twist.linear = Vector3(x=vel[0, 0], y=vel[0, 1], z=vel[0, 2])
+            cov = np.zeros(36)
+            cov[[0, 7, 14]] = sp.gps_velocity_noise**2
+            cov[[21, 28, 35]] = -1.0  # angular part unknown
+            tw.twist.covariance = cov.tolist()
+            self.pub["gps/vel"].publish(tw)
+        if f.due(sp.battery_rate):
+            v, i = f.sensors.battery(s)
+            b = self.params.battery
+            msg = BatteryState(header=self._header(t, "base_link"), voltage=float(v[0]), current=-float(i[0]),
+                               charge=float("nan"), capacity=float("nan"), design_capacity=b.capacity_ah,
+                               percentage=float("nan"), present=True,
+                               power_supply_status=BatteryState.POWER_SUPPLY_STATUS_DISCHARGING,
+                               power_supply_technology=BatteryState.POWER_SUPPLY_TECHNOLOGY_LIPO)
+            self.pub["battery"].publish(msg)
+        if f.due(sp.esc_rate):
+            v, i, w = f.sensors.esc(s, out)
+            self.pub["esc"].publish(EscTelemetry(header=self._header(t, "base_link"), voltage_command=v[0].tolist(),
+                                                 current=i[0].tolist(), speed=w[0].tolist()))
+        if f.due(TRUTH_RATE):
+            self.pub["truth/odometry"].publish(self._truth_odometry(t))
+        if f.due(TRUTH_STATE_RATE):
+            d = f.degradation
+            self.pub["truth/state"].publish(TruthState(
+                header=self._header(t, "map"), soc=float(s.soc[0]), diffusion_current=float(s.diffusion_current[0]),
+                battery_capacity=float(d.capacity[0]), battery_r0=float(d.r0[0]),
+                motor_resistance=d.motor_resistance[0].tolist(), motor_friction=d.motor_viscous[0].tolist(),
+                motor_static_friction=d.motor_static[0].tolist(),
+                wind=Vector3(x=f.wind[0, 0], y=f.wind[0, 1], z=f.wind[0, 2]), charge_drawn=float(s.charge_drawn[0])))
+        if f.due(WIND_RATE):
+            self._publish_wind()
+
+    def _truth_odometry(self, t: float) -> Odometry:
+        s = self.flight.state
+        msg = Odometry(header=self._header(t, "map"), child_frame_id="base_link")
+        p, e = s.position[0], s.euler[0]
+        msg.pose.pose.position.x, msg.pose.pose.position.y, msg.pose.pose.position.z = map(float, p)
+        q = msg.pose.pose.orientation
+        q.x, q.y, q.z, q.w = map(float, quaternion_from_euler(*e))
+        v_body = rotation_matrix(s.euler)[0].T @ s.velocity[0]
+        msg.twist.twist.linear = Vector3(x=v_body[0], y=v_body[1], z=v_body[2])
+        msg.twist.twist.angular = Vector3(x=s.rates[0, 0], y=s.rates[0, 1], z=s.rates[0, 2])
+        return msg
+
+    def _publish_wind(self) -> None:
+        f = self.flight
+        w = f.wind_nominal
+        self.pub["weather/wind"].publish(WindForecast(
+            header=self._header(f.time, "map"), nominal=Vector3(x=w[0], y=w[1], z=w[2]),
+            w20=f.scenario.turbulence_w20, reference_airspeed=f.reference_airspeed))
+
+    def _publish_events(self, events: list[Event]) -> None:
+        for e in events:
+            level = self.get_logger().warning if e.kind in ("plan_rejected", "collided", "crashed", "timeout") \
+                else self.get_logger().info
+            level(f"t={e.time:.2f} s {e.kind} plan {e.plan_id} {e.detail}".rstrip())
+            self.pub["mission/status"].publish(MissionStatus(
+                header=self._header(e.time, "map"), event=STATUS_CODES[e.kind], plan_id=e.plan_id,
+                waypoint_index=e.waypoint_index, detail=e.detail))
+
+    def _publish_outcome(self) -> None:
+        o = self.flight.outcome
+        self.pub["truth/outcome"].publish(MissionOutcome(
+            header=self._header(o.sim_time, "map"), outcome=o.outcome, collided=o.collided,
+            min_obstacle_distance=o.min_obstacle_distance, final_soc=o.final_soc, sim_time=o.sim_time,
+            landing_spot=o.landing_spot))
+        self.get_logger().info(f"outcome {o.outcome} at t={o.sim_time:.2f} s")
+
+
+def _diag3(value: float) -> list[float]:
+    return [value, 0.0, 0.0, 0.0, value, 0.0, 0.0, 0.0, value]
+
+
+_PUBLISHED = ("imu", "mag", "gps/fix", "gps/vel", "battery", "esc", "weather/wind", "mission/status",
+              "mission/active_plan", "truth/odometry", "truth/state", "truth/outcome")
+_MSG_TYPES = {"sensor_msgs/msg/Imu": Imu, "sensor_msgs/msg/MagneticField": MagneticField,
+              "sensor_msgs/msg/NavSatFix": NavSatFix,
+              "geometry_msgs/msg/TwistWithCovarianceStamped": TwistWithCovarianceStamped,
+              "sensor_msgs/msg/BatteryState": BatteryState, "uav_msgs/msg/EscTelemetry": EscTelemetry,
+              "uav_msgs/msg/WindForecast": WindForecast, "uav_msgs/msg/MissionStatus": MissionStatus,
+              "uav_msgs/msg/MissionPlan": MissionPlan, "nav_msgs/msg/Odometry": Odometry,
+              "uav_msgs/msg/TruthState": TruthState, "uav_msgs/msg/MissionOutcome": MissionOutcome}
+
+
+def drive(executor, sim: UavSimNode, poll: float = 0.002) -> None:
+    """Step the simulator while servicing every node of ``executor`` until the flight ends."""
+    last_announce = 0.0
+    while sim.context.ok() and not sim.flight.done:
+        if sim.ready():
+            sim.advance()
+            executor.spin_once(timeout_sec=0.0)
+        else:
+            now = wallclock.monotonic()
+            if sim.flight.steps == 0 and now - last_announce > 0.1:
+                sim.publish_clock()
+                last_announce = now
+            executor.spin_once(timeout_sec=poll)
