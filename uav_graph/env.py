@@ -55,7 +55,11 @@ def ensure() -> None:
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--check", action="store_true", help="import rclpy and uav_msgs, then exit")
+    parser.add_argument("command", nargs=argparse.REMAINDER, help="-- COMMAND ...: run it in the environment")
     args = parser.parse_args()
+    command = args.command[1:] if args.command[:1] == ["--"] else args.command
+    if command:
+        os.execvpe(command[0], command, ros_environment())
     ensure()
     if args.check:
         import rclpy  # noqa: F401

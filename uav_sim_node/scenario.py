@@ -150,8 +150,8 @@ def _as_vector(value, size: int) -> np.ndarray | None:
 def _interval(r: _Reader, key: str) -> tuple[float, float]:
     lo, hi = r.vector(key, 2)
     if not lo < hi:
-        raise r.fail(key, "must be [min, max] with min < max", [lo, hi])
-    return lo, hi
+        raise r.fail(key, "must be [min, max] with min < max", r.data[key])
+    return float(lo), float(hi)
 
 
 def parse_scenario(data, source: str = "<scenario>") -> Scenario:
@@ -184,7 +184,8 @@ def parse_scenario(data, source: str = "<scenario>") -> Scenario:
         if not city.inside_bounds(xy):
             raise r.fail(key, f"({what}) must lie inside map.bounds {bounds.tolist()}", xy.tolist())
         if len(city.heights) and city.distance(xy).min() <= 0.0:
-            raise r.fail(key, f"({what}) must not lie inside a building", xy.tolist())
+            inside = city.names[int(np.argmin(city.distance(xy)))]
+            raise r.fail(key, f"({what}) must not lie inside building '{inside}'", xy.tolist())
 
     spots = []
     for i, s in enumerate(root.items("landing_spots", [])):

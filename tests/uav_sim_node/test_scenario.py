@@ -1,0 +1,68 @@
+"""Scenario files: shipped ones load; a malformed one names the field and the value, and starts nothing."""
+from __future__ import annotations
+
+import copy
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+from uav_sim_node.scenario import SHIPPED, ScenarioError, load_scenario, parse_scenario
+
+pytestmark = pytest.mark.fast
+ROOT = Path(__file__).resolve().parents[2]
+
+
+@pytest.mark.parametrize("name", ["nominal", "motor_fault", "low_battery"])
+def test_shipped_scenarios_load_with_clear_routes(name):
+    s = load_scenario(name)
+    assert s.name == name
+    assert s.city.clearance(s.mission_waypoints()).min() > 2.0  # the route keeps the 2 m clearance
+
+
+def test_motor_fault_is_on_motor_2_and_low_battery_is_short_of_charge():
+    fault = load_scenario("motor_fault").faults[0]
+    assert (fault.motor, fault.parameter, fault.factor) == (1, "resistance", 3.0)
+    assert load_scenario("low_battery").initial_soc < 0.2
+
+
+def _nominal():
+    return yaml.safe_load((SHIPPED / "nominal.yaml").read_text())
+
+
+@pytest.mark.parametrize("mutate, field, value", [
+    (lambda d: d["mission"].update(cruise_speed=-1), "mission.cruise_speed", "-1"),
+    (lambda d: d["mission"]["waypoints"].__setitem__(1, [94, "north"]), "mission.waypoints[1]", "north"),
+    (lambda d: d["mission"]["waypoints"].append([25, 25]), "mission.waypoints[2]", "[25.0, 25.0]"),
+    (lambda d: d["map"]["buildings"][0].update(x=[40, 10]), "map.buildings[0].x", "[40, 10]"),
+    (lambda d: d["battery"].update(initial_soc=float("nan")), "battery.initial_soc", "nan"),
+    (lambda d: d.update(faults=[{"time": 3, "component": "motor", "motor": 9, "parameter": "resistance",
+                                 "factor": 2}]), "faults[0].motor", "9"),
+    (lambda d: d.update(faults=[{"time": 3, "component": "battery", "parameter": "resistance",
+                                 "factor": 2}]), "faults[0].parameter", "resistance"),
+    (lambda d: d["wind"].update(turbulence="hurricane"), "wind.turbulence", "hurricane"),
+    (lambda d: d.update(colour="blue"), "colour", ""),
+    (lambda d: d["start"].update(xy=[500, 0]), "start.xy", "500"),
+])
+def test_malformed_field_is_named_with_its_value(mutate, field, value):
+    data = copy.deepcopy(_nominal())
+    mutate(data)
+    with pytest.raises(ScenarioError) as err:
+        parse_scenario(data, "test.yaml")
+    assert f"'{field}'" in str(err.value)
+    assert value in str(err.value)
+
+
+def test_run_mission_stops_on_a_bad_file_with_exit_code_2(tmp_path):
+    data = _nominal()
+    data["mission"]["altitude"] = "high"
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(yaml.safe_dump(data))
+    out = tmp_path / "out"
+    proc = subprocess.run([sys.executable, str(ROOT / "scripts" / "run_mission.py"), "--scenario", str(bad),
+                           "--out", str(out)], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 2
+    assert "'mission.altitude'" in proc.stderr and "'high'" in proc.stderr
+    assert not out.exists()  # nothing started, nothing written
