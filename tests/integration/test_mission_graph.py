@@ -1,0 +1,129 @@
+"""End to end: the node graph flies ``nominal``, records every topic, and keeps DDS on loopback."""
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from uav_graph.contract import TOPICS
+from uav_graph.mission import MissionConfig, run_mission
+
+pytestmark = [pytest.mark.ros, pytest.mark.mission]
+ROOT = Path(__file__).resolve().parents[2]
+LOOPBACK = {"0100007F", "00000000000000000000000001000000"}  # 127.0.0.1, ::1 as /proc/net prints them
+
+
+@pytest.fixture(scope="module")
+def in_process_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("nominal_in_process")
+    domain = 150 + os.getpid() % 40
+    return out, run_mission(MissionConfig("nominal", out, in_process=True, domain_id=domain))
+
+
+def test_nominal_completes_without_collision(in_process_run):
+    _, summary = in_process_run
+    assert summary["outcome"] == "completed"
+    assert not summary["collided"]
+    assert summary["min_obstacle_distance_m"] > 2.0
+    assert 0.85 < summary["final_soc"] < 1.0
+    assert summary["max_risk"] is None and summary["replans"] == []
+    for key in ("scenario", "seed", "sim_time_s", "wall_time_s", "landing_spot"):
+        assert key in summary
+
+
+def test_bag_opens_with_anyreader_with_every_topic_and_custom_types(in_process_run):
+    from rosbags.highlevel import AnyReader
+
+    out, summary = in_process_run
+    with AnyReader([out / "bag"]) as reader:
+        topics = {c.topic: c.msgtype for c in reader.connections}
+        for name in ("imu", "mag", "gps/fix", "gps/vel", "battery", "esc", "weather/wind", "mission/status",
+                     "mission/active_plan", "truth/odometry", "truth/state", "truth/outcome"):
+            assert topics[f"/uav1/{name}"] == TOPICS[name].type
+        assert topics["/clock"] == "rosgraph_msgs/msg/Clock"
+        esc = [c for c in reader.connections if c.topic == "/uav1/esc"]
+        conn, _, raw = next(m for m in reader.messages(connections=esc) if m[1] > 30e9)
+        msg = reader.deserialize(raw, conn.msgtype)  # a custom uav_msgs type, from the bag's definitions
+        assert len(msg.speed) == 8 and min(msg.speed) > 300.0  # cruising rotors near the hover speed
+        counts = {c.topic: c.msgcount for c in reader.connections}
+    sim_time = summary["sim_time_s"]
+    assert counts["/uav1/imu"] == pytest.approx(100 * sim_time, abs=2)  # nothing lost at 100 Hz
+    assert counts["/uav1/gps/fix"] == pytest.approx(sim_time, abs=1)
+
+
+def test_imu_in_bag_matches_hover_gravity(in_process_run):
+    from rosbags.highlevel import AnyReader
+
+    out, _ = in_process_run
+    with AnyReader([out / "bag"]) as reader:
+        conns = [c for c in reader.connections if c.topic == "/uav1/imu"]
+        az = [reader.deserialize(raw, c.msgtype).linear_acceleration.z
+              for c, t, raw in reader.messages(connections=conns) if 30e9 < t < 60e9]
+    assert np.mean(az) == pytest.approx(9.81, abs=0.1)
+
+
+def _socket_addresses(pids: set[int]) -> set[str]:
+    inodes = set()
+    for pid in pids:
+        try:
+            for fd in Path(f"/proc/{pid}/fd").iterdir():
+                target = os.readlink(fd)
+                if target.startswith("socket:["):
+                    inodes.add(target[8:-1])
+        except OSError:
+            continue
+    found = set()
+    for table in ("udp", "tcp", "udp6", "tcp6"):
+        path = Path(f"/proc/net/{table}")
+        if not path.exists():
+            continue
+        for line in path.read_text().splitlines()[1:]:
+            cols = line.split()
+            if cols[9] in inodes:
+                found.add(cols[1].split(":")[0])
+    return found
+
+
+def _descendants(root: int) -> set[int]:
+    parents = {}
+    for p in Path("/proc").iterdir():
+        if p.name.isdigit():
+            try:
+                parents[int(p.name)] = int((p / "stat").read_text().rsplit(")", 1)[1].split()[1])
+            except (OSError, IndexError, ValueError):
+                pass
+    family, grew = {root}, True
+    while grew:
+        kids = {pid for pid, ppid in parents.items() if ppid in family} - family
+        family |= kids
+        grew = bool(kids)
+    return family
+
+
+def test_separate_processes_give_the_same_summary_and_bind_only_loopback(in_process_run, tmp_path, domain_id):
+    out = tmp_path / "nominal_processes"
+    proc = subprocess.Popen([sys.executable, str(ROOT / "scripts" / "run_mission.py"), "--scenario", "nominal",
+                             "--out", str(out), "--domain-id", str(domain_id)],
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    addresses, watched = set(), set()
+    while proc.poll() is None:
+        family = _descendants(proc.pid)
+        watched |= family
+        addresses |= _socket_addresses(family)
+        time.sleep(0.5)
+    output = proc.stdout.read()
+    assert proc.returncode == 0, output
+    assert len(watched) >= 2  # the orchestrator and the onboard process were both inspected
+    assert addresses and addresses <= LOOPBACK, addresses
+    _, first = in_process_run
+    second = json.loads((out / "summary.json").read_text())
+    for key in ("wall_time_s", "scenario_file"):
+        first.pop(key, None)
+        second.pop(key, None)
+    assert second == first
