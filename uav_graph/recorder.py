@@ -6,8 +6,6 @@ the simulator does not run ahead of it and nothing is missed.
 """
 from __future__ import annotations
 
-import importlib
-
 from rclpy.node import Node
 from rclpy.serialization import deserialize_message
 from rosgraph_msgs.msg import Clock
@@ -15,7 +13,7 @@ from uav_msgs.msg import MissionOutcome, SyncAck
 
 from .bag import BagWriter
 from .contract import CLOCK, SYNC_ACK, TOPICS, Topic, qualified
-from .ros import qos, seconds, stamp, topic_qos
+from .ros import message_class, qos, seconds, stamp, topic_qos
 
 RECORD_DEPTH = 10000
 
@@ -34,7 +32,7 @@ class RecorderNode(Node):
         topics = list(TOPICS.values()) if topics is None else topics
         for topic in topics:
             full = qualified(namespace, topic.name)
-            self.create_subscription(_msg_class(topic.type), full, self._writer(full, topic),
+            self.create_subscription(message_class(topic.type), full, self._writer(full, topic),
                                      topic_qos(topic, RECORD_DEPTH), raw=True)
         self.create_subscription(Clock, CLOCK.name, self._on_clock, topic_qos(CLOCK, RECORD_DEPTH), raw=True)
 
@@ -57,9 +55,3 @@ class RecorderNode(Node):
     def close(self) -> dict[str, int]:
         self.bag.close()
         return dict(self.bag.counts)
-
-
-def _msg_class(type_name: str):
-    """The Python message class of ``pkg/msg/Name``."""
-    package, _, name = type_name.split("/")
-    return getattr(importlib.import_module(f"{package}.msg"), name)

@@ -1,6 +1,8 @@
 """ROS-side helpers shared by the node modules: QoS per contract kind, time stamps, quaternions."""
 from __future__ import annotations
 
+import importlib
+
 import numpy as np
 from builtin_interfaces.msg import Time
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -46,3 +48,9 @@ def quaternion_from_euler(roll: float, pitch: float, yaw: float) -> tuple[float,
     cy, sy = np.cos(yaw / 2), np.sin(yaw / 2)
     return (sr * cp * cy - cr * sp * sy, cr * sp * cy + sr * cp * sy,
             cr * cp * sy - sr * sp * cy, cr * cp * cy + sr * sp * sy)
+
+
+def message_class(type_name: str):
+    """The Python message class of a ROS 2 type name ``pkg/msg/Name``."""
+    package, _, name = type_name.split("/")
+    return getattr(importlib.import_module(f"{package}.msg"), name)

@@ -8,7 +8,8 @@ with W20 the wind speed at 20 ft (light 15 kt, moderate 30 kt, severe 45 kt). Th
     H_u(s) = sigma_u sqrt(2 L_u / (pi V)) / (1 + L_u/V s)
     H_v(s) = sigma_v sqrt(L_v / (pi V)) (1 + sqrt(3) L_v/V s) / (1 + L_v/V s)^2     (w likewise)
 
-driven by white noise of intensity pi (the spectra are one-sided in rad/s), so that u has variance sigma_u^2 and autocorrelation exp(-V tau / L_u).
+driven by white noise of intensity pi (the spectra are one-sided in rad/s), so that u has variance
+sigma_u^2 and autocorrelation exp(-V tau / L_u).
 They are discretised exactly (zero-order hold on the state, Van Loan for the noise), which keeps the
 stated variance at any step. u runs along the nominal wind (body x when calm), v across it, w up.
 """

@@ -127,3 +127,42 @@ def test_separate_processes_give_the_same_summary_and_bind_only_loopback(in_proc
         first.pop(key, None)
         second.pop(key, None)
     assert second == first
+
+
+def test_replay_republishes_every_recorded_sensor_message(in_process_run, tmp_path, domain_id):
+    """Replay the flight into a fresh recorder in lock-step: every sensor message arrives again."""
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from rosbags.highlevel import AnyReader
+
+    from uav_graph.recorder import RecorderNode
+    from uav_graph.replay import ReplayNode, drive
+
+    out, _ = in_process_run
+    sensors = [t for t in TOPICS.values() if t.sensor]
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=domain_id)
+    try:
+        executor = SingleThreadedExecutor(context=context)
+        recorder = RecorderNode(str(tmp_path / "rebag"), "/uav1", sensors, expect=("imu", "gps/fix"),
+                                context=context)
+        replay = ReplayNode(out / "bag", "/uav1", peers=("/uav1/recorder",), context=context)
+        executor.add_node(recorder)
+        executor.add_node(replay)
+        drive(executor, replay)
+        for _ in range(200):
+            executor.spin_once(timeout_sec=0.01)
+        recorder.close()
+        replay.close()
+    finally:
+        rclpy.try_shutdown(context=context)
+    with AnyReader([out / "bag"]) as original, AnyReader([tmp_path / "rebag"]) as again:
+        want = {c.topic: c.msgcount for c in original.connections if c.topic in replay.published}
+        got = {c.topic: c.msgcount for c in again.connections}
+        first_imu = [c for c in again.connections if c.topic == "/uav1/imu"]
+        stamps = [t for _, t, _ in again.messages(connections=first_imu)]
+    assert want and all(replay.published[t] == n for t, n in want.items())
+    for topic, n in want.items():
+        if topic != "/clock":
+            assert got[topic] == n, topic
+    assert stamps == sorted(stamps) and stamps[-1] > 100e9  # recorded on the replayed sim time

@@ -1,0 +1,88 @@
+#!/usr/bin/env python3
+"""Benchmark the vehicle model: one vehicle's real-time factor, and the batched model's throughput.
+
+The batched model (model + cascaded controller + wind, one step for N vehicles at once) is compared, in
+the same run and on the same input, with a plain loop that steps the same vehicles one at a time.
+Prints a markdown table; the README quotes it.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from uav_sim_node.control import CascadedController  # noqa: E402
+from uav_sim_node.flight import Flight  # noqa: E402
+from uav_sim_node.params import load_params  # noqa: E402
+from uav_sim_node.scenario import load_scenario  # noqa: E402
+from uav_sim_node.vehicle import Degradation, OctocopterModel, VehicleState  # noqa: E402
+from uav_sim_node.wind import DrydenTurbulence, low_altitude_scales  # noqa: E402
+
+
+class Batch:
+    """N vehicles hovering in turbulence with scattered degradation: the predictor's workload."""
+
+    def __init__(self, params, n: int, seed: int = 0):
+        rng = np.random.default_rng(seed)
+        self.params = params
+        self.model, self.ctrl = OctocopterModel(params), CascadedController(params)
+        start = np.column_stack([rng.normal(0, 1, (n, 2)), 10 + rng.normal(0, 0.3, n)])
+        self.state = VehicleState.at_rest(params, start)
+        self.state.motor_speed[:] = self.ctrl.hover_speed
+        self.deg = Degradation.nominal(params, n)
+        self.deg.motor_resistance *= rng.uniform(1.0, 1.5, (n, 8))
+        self.wind = DrydenTurbulence(low_altitude_scales(10.0, 5.0), 2.0, params.step, n, rng)
+        self.ref = np.tile([0.0, 0.0, 10.0], (n, 1))
+        self.zero = np.zeros((n, 3))
+
+    def step(self) -> None:
+        dt = self.params.step
+        u = self.ctrl(self.state, self.ref, self.zero, self.zero, 0.0, dt)
+        self.model.step(self.state, self.deg, u, self.wind.advance(), dt)
+
+
+def rate(make, steps: int, vehicles: int, repeat: int = 3) -> float:
+    """Best of ``repeat`` vehicle-steps per second."""
+    best = 0.0
+    for _ in range(repeat):
+        bench = make()
+        t0 = time.perf_counter()
+        for _ in range(steps):
+            bench()
+        best = max(best, vehicles * steps / (time.perf_counter() - t0))
+    return best
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--sizes", type=int, nargs="+", default=[1, 100, 1000, 10000])
+    parser.add_argument("--loop-vehicles", type=int, default=50, help="vehicles in the per-vehicle loop baseline")
+    args = parser.parse_args()
+    params = load_params()
+
+    flight = Flight(load_scenario("nominal"), params, seed=1)
+    t0 = time.perf_counter()
+    while flight.time < 60.0:
+        flight.step()
+    rtf = 60.0 / (time.perf_counter() - t0)
+    print(f"one vehicle (Flight: model, control, wind, faults, events; no ROS): {rtf:.1f} x real time\n")
+
+    k = args.loop_vehicles
+    singles = [Batch(params, 1, seed=i) for i in range(k)]
+    loop = rate(lambda: (lambda: [b.step() for b in singles]), 100, k)
+    print("| N | batched vehicle-steps/s | per-vehicle loop vehicle-steps/s | speed-up |")
+    print("|---:|---:|---:|---:|")
+    for n in args.sizes:
+        steps = max(20, min(2000, 200000 // n))
+        batched = rate(lambda: Batch(params, n).step, steps, n)
+        print(f"| {n} | {batched:,.0f} | {loop:,.0f} | {batched / loop:.1f} |")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,48 @@
+#!/usr/bin/env python3
+"""Record chosen topics of a running graph into a rosbag2 (MCAP) until Ctrl-C; nothing received is lost."""
+import argparse
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from uav_graph import env  # noqa: E402
+
+env.ensure()
+import rclpy  # noqa: E402
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor  # noqa: E402
+
+from uav_graph.contract import TOPICS  # noqa: E402
+from uav_graph.recorder import RecorderNode  # noqa: E402
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--out", type=Path, required=True, help="bag folder to create")
+    parser.add_argument("--topics", nargs="*", default=sorted(TOPICS), help="contract topics (default all)")
+    parser.add_argument("--namespace", default="/uav1")
+    parser.add_argument("--domain-id", type=int, default=None)
+    args = parser.parse_args()
+    unknown = sorted(set(args.topics) - set(TOPICS))
+    if unknown:
+        parser.error(f"--topics: unknown {unknown}; the contract has {sorted(TOPICS)}")
+    if args.out.exists():
+        parser.error(f"--out {args.out} exists; choose a new folder")
+    rclpy.init(domain_id=args.domain_id)
+    executor = SingleThreadedExecutor()
+    node = RecorderNode(str(args.out), args.namespace, [TOPICS[t] for t in args.topics])
+    executor.add_node(node)
+    try:
+        executor.spin()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        for _ in range(1000):  # drain what already arrived before closing the bag
+            executor.spin_once(timeout_sec=0.0)
+    finally:
+        counts = node.close()
+        print({k: v for k, v in sorted(counts.items())})
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,78 @@
+"""Replay node: republish a recorded flight's sensor topics (and /clock) on sim time.
+
+Downstream nodes run with ``use_sim_time`` and see the flight as the vehicle sent it. With ``rate`` 0
+the replay is a lock-step clock source like the simulator (it waits for ``peers``); with ``rate`` > 0 it
+runs free at that multiple of real time.
+"""
+from __future__ import annotations
+
+import time as wallclock
+from pathlib import Path
+
+from rclpy.node import Node
+from rosbags.highlevel import AnyReader
+from uav_msgs.msg import SyncAck
+
+from .contract import CLOCK, SYNC_ACK, TOPICS, qualified
+from .lockstep import LockstepBarrier
+from .ros import message_class, qos, seconds, topic_qos
+
+
+
+class ReplayNode(Node):
+    def __init__(self, bag: str | Path, namespace: str = "/uav1", peers: tuple[str, ...] = (),
+                 rate: float = 0.0, window: float = 0.05, **kwargs):
+        super().__init__("replay", namespace=namespace, **kwargs)
+        self.rate = rate
+        self.barrier = LockstepBarrier(list(peers), window)
+        wanted = {qualified(namespace, n): t for n, t in TOPICS.items() if t.sensor}
+        wanted[CLOCK.name] = CLOCK
+        self._reader = AnyReader([Path(bag)])
+        self._reader.open()
+        conns = [c for c in self._reader.connections if c.topic in wanted]
+        self.pub = {c.topic: self.create_publisher(message_class(c.msgtype), c.topic, topic_qos(wanted[c.topic]))
+                    for c in conns}
+        self._messages = self._reader.messages(connections=conns)
+        self._next = next(self._messages, None)
+        self.published: dict[str, int] = {}
+        self.time = 0.0
+        self._wall0: float | None = None
+        self.create_subscription(SyncAck, SYNC_ACK.name, lambda m: self.barrier.ack(m.node, seconds(m.stamp)),
+                                 qos(SYNC_ACK.qos))
+
+    @property
+    def done(self) -> bool:
+        return self._next is None
+
+    def ready(self) -> bool:
+        if self.done:
+            return False
+        t = self._next[1] * 1e-9
+        if self.rate > 0:
+            if self._wall0 is None:
+                self._wall0 = wallclock.monotonic() - t / self.rate
+            return wallclock.monotonic() - self._wall0 >= t / self.rate
+        return self.barrier.may_advance_to(t) or t <= self.time
+
+    def advance(self) -> None:
+        """Publish every recorded message of the next time stamp."""
+        t_ns = self._next[1]
+        while self._next is not None and self._next[1] == t_ns:
+            conn, _, raw = self._next
+            self.pub[conn.topic].publish(bytes(raw))
+            self.published[conn.topic] = self.published.get(conn.topic, 0) + 1
+            self._next = next(self._messages, None)
+        self.time = t_ns * 1e-9
+
+    def close(self) -> None:
+        self._reader.close()
+
+
+def drive(executor, replay: ReplayNode, poll: float = 0.002) -> None:
+    """Replay to the end while servicing every node of ``executor``."""
+    while replay.context.ok() and not replay.done:
+        if replay.ready():
+            replay.advance()
+            executor.spin_once(timeout_sec=0.0)
+        else:
+            executor.spin_once(timeout_sec=poll)
