@@ -6,6 +6,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 
@@ -66,3 +67,16 @@ def test_run_mission_stops_on_a_bad_file_with_exit_code_2(tmp_path):
     assert proc.returncode == 2
     assert "'mission.altitude'" in proc.stderr and "'high'" in proc.stderr
     assert not out.exists()  # nothing started, nothing written
+
+
+@pytest.mark.parametrize("seed", range(25))
+def test_generated_missions_validate_keep_clearance_and_repeat(seed):
+    from uav_sim_node.citygen import random_scenario
+
+    data = random_scenario(seed)
+    assert random_scenario(seed) == data  # a seed determines the mission
+    s = parse_scenario(copy.deepcopy(data), f"random_{seed}")
+    route = s.mission_waypoints()
+    legs = np.concatenate([np.linspace(a, b, 50) for a, b in zip(route[:-1], route[1:])]) if len(route) > 1 else route
+    assert s.city.clearance(legs).min() > 4.0  # street centre lines: half a street from the walls
+    assert len(s.landing_spots) >= 2

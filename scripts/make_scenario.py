@@ -1,0 +1,28 @@
+#!/usr/bin/env python3
+"""Write a seeded random city and mission as a scenario YAML file (uav_sim_node/citygen.py)."""
+import argparse
+import sys
+from pathlib import Path
+
+import yaml
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from uav_sim_node.citygen import random_scenario  # noqa: E402
+from uav_sim_node.scenario import parse_scenario  # noqa: E402
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--seed", type=int, required=True)
+    parser.add_argument("--out", type=Path, required=True, help="YAML file to write")
+    parser.add_argument("--no-faults", action="store_true")
+    args = parser.parse_args()
+    data = random_scenario(args.seed, faults=not args.no_faults)
+    parse_scenario(data, f"random_{args.seed}")  # what is written reads back
+    args.out.write_text(yaml.safe_dump(data, sort_keys=False))
+    print(f"{args.out}: {data['description']}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
