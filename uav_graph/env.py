@@ -15,6 +15,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 INSTALL = ROOT / "ros_ws" / "install"
+VENV = ROOT / ".venv"
 FASTDDS_PROFILE = ROOT / "config" / "fastdds_loopback.xml"
 _MARK = "UAV_RISK_ENV"
 
@@ -22,7 +23,7 @@ _MARK = "UAV_RISK_ENV"
 def ros_environment(base: dict[str, str] | None = None, domain_id: int | None = None) -> dict[str, str]:
     """Return a copy of ``base`` (default ``os.environ``) with the ROS 2 variables of this project."""
     env = dict(os.environ if base is None else base)
-    venv = Path(sys.prefix)
+    venv = VENV if VENV.is_dir() else Path(sys.prefix)
 
     def prepend(name: str, *paths: Path) -> None:
         parts = [str(p) for p in paths] + [p for p in env.get(name, "").split(os.pathsep) if p]
@@ -46,10 +47,14 @@ def ros_environment(base: dict[str, str] | None = None, domain_id: int | None = 
 
 
 def ensure() -> None:
-    """Re-execute this process once with :func:`ros_environment` unless it already runs in it."""
-    if os.environ.get(_MARK) == "1":
+    """Re-execute this process once, in the project's virtual environment with :func:`ros_environment`,
+    unless it already runs there (so ``python3 scripts/run_mission.py`` just works)."""
+    python = VENV / "bin" / "python"
+    in_venv = Path(sys.prefix).resolve() == VENV.resolve() or not python.exists()
+    if os.environ.get(_MARK) == "1" and in_venv:
         return
-    os.execve(sys.executable, [sys.executable, *sys.orig_argv[1:]], ros_environment())
+    interpreter = sys.executable if in_venv else str(python)
+    os.execve(interpreter, [interpreter, *sys.orig_argv[1:]], ros_environment())
 
 
 def main() -> int:
