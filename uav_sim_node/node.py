@@ -224,9 +224,11 @@ class UavSimNode(Node):
 
     def _publish_events(self, events: list[Event]) -> None:
         for e in events:
-            level = self.get_logger().warning if e.kind in ("plan_rejected", "collided", "crashed", "timeout") \
-                else self.get_logger().info
-            level(f"t={e.time:.2f} s {e.kind} plan {e.plan_id} {e.detail}".rstrip())
+            text = f"t={e.time:.2f} s {e.kind} plan {e.plan_id} {e.detail}".rstrip()
+            if e.kind in ("plan_rejected", "collided", "crashed", "timeout"):  # rclpy: one severity per call site
+                self.get_logger().warning(text)
+            else:
+                self.get_logger().info(text)
             self.pub["mission/status"].publish(MissionStatus(
                 header=self._header(e.time, "map"), event=STATUS_CODES[e.kind], plan_id=e.plan_id,
                 waypoint_index=e.waypoint_index, detail=e.detail))

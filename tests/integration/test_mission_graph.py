@@ -166,3 +166,18 @@ def test_replay_republishes_every_recorded_sensor_message(in_process_run, tmp_pa
         if topic != "/clock":
             assert got[topic] == n, topic
     assert stamps == sorted(stamps) and stamps[-1] > 100e9  # recorded on the replayed sim time
+
+
+def test_low_battery_without_the_framework_crashes_and_reports_it(tmp_path, domain_id):
+    from rosbags.highlevel import AnyReader
+    from uav_msgs.msg import MissionStatus
+
+    summary = run_mission(MissionConfig("low_battery", tmp_path, in_process=True, domain_id=domain_id))
+    assert summary["outcome"] == "crashed" and not summary["collided"]
+    assert summary["final_soc"] < 0.02
+    with AnyReader([tmp_path / "bag"]) as reader:
+        conns = [c for c in reader.connections if c.topic == "/uav1/mission/status"]
+        events = [reader.deserialize(raw, c.msgtype) for c, _, raw in reader.messages(connections=conns)]
+    kinds = [e.event for e in events]
+    assert MissionStatus.TAKEOFF in kinds and MissionStatus.CRASHED in kinds
+    assert "cut-off" in next(e.detail for e in events if e.event == MissionStatus.CRASHED)
