@@ -10,21 +10,22 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from .contract import Topic
 
 
+# reliability, durability and default history depth of each contract QoS kind (uav_graph/contract.py)
+_KINDS = {
+    "sensor": (ReliabilityPolicy.BEST_EFFORT, DurabilityPolicy.VOLATILE, 10),
+    "latched": (ReliabilityPolicy.RELIABLE, DurabilityPolicy.TRANSIENT_LOCAL, 1),
+    "events": (ReliabilityPolicy.RELIABLE, DurabilityPolicy.TRANSIENT_LOCAL, 1000),
+    "reliable": (ReliabilityPolicy.RELIABLE, DurabilityPolicy.VOLATILE, 100),
+}
+
+
 def qos(kind: str, depth: int | None = None) -> QoSProfile:
     """The QoS of a contract kind; ``depth`` overrides the history depth (recorders want it deep)."""
-    if kind == "sensor":
-        return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth or 10,
-                          reliability=ReliabilityPolicy.BEST_EFFORT, durability=DurabilityPolicy.VOLATILE)
-    if kind == "latched":
-        return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth or 1,
-                          reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
-    if kind == "events":
-        return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth or 1000,
-                          reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
-    if kind == "reliable":
-        return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth or 100,
-                          reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
-    raise ValueError(f"unknown QoS kind {kind!r}")
+    if kind not in _KINDS:
+        raise ValueError(f"unknown QoS kind {kind!r}, expected one of {sorted(_KINDS)}")
+    reliability, durability, default_depth = _KINDS[kind]
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth or default_depth,
+                      reliability=reliability, durability=durability)
 
 
 def topic_qos(topic: Topic, depth: int | None = None) -> QoSProfile:
