@@ -11,6 +11,7 @@ batched predictor evaluate alike.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from scipy.interpolate import BSpline
@@ -32,9 +33,13 @@ class Trajectory:
     def duration(self) -> float:
         return (len(self.position) - 1) * self.dt
 
+    @cached_property
+    def _bank(self) -> "ReferenceBank":
+        return ReferenceBank([self])
+
     def sample(self, t: np.ndarray | float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Reference (p, v, a) at times ``t`` after the start, held at the end."""
-        return ReferenceBank([self]).sample(np.zeros(np.shape(t), dtype=int), t)
+        return self._bank.sample(np.zeros(np.shape(t), dtype=int), t)
 
 
 class ReferenceBank:
