@@ -46,7 +46,7 @@ class Batch:
         self.model.step(self.state, self.deg, u, self.wind.advance(), dt)
 
 
-def rate(make, steps: int, vehicles: int, repeat: int = 3) -> float:
+def rate(make, steps: int, vehicles: int, repeat: int = 7) -> float:
     """Best of ``repeat`` vehicle-steps per second."""
     best = 0.0
     for _ in range(repeat):

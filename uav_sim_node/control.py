@@ -9,10 +9,66 @@ winding resistance has grown delivers less speed for the same voltage, and the l
 """
 from __future__ import annotations
 
+import numba
 import numpy as np
 
-from .params import VehicleParams
-from .vehicle import VehicleState
+from .params import RPM_PER_RAD_S, VehicleParams
+from .vehicle import FAST, VehicleState
+
+
+@numba.njit(cache=True, fastmath=FAST)
+def _pid(pos, vel, integ, p_ref, v_ref, a_ref, n, k, dt, kp, kd, ki, i_lim) -> float:
+    """Acceleration demand on axis k: PID on the position error plus the reference's feed-forward."""
+    e = p_ref[n, k] - pos[n, k]
+    integ[n, k] = min(max(integ[n, k] + e * dt, -i_lim[k]), i_lim[k])
+    return a_ref[n, k] + kp[k] * e + kd[k] * (v_ref[n, k] - vel[n, k]) + ki[k] * integ[n, k]
+
+
+@numba.njit(cache=True, fastmath=FAST)
+def _attitude_pid(e, rates, integ, n, k, dt, i_lim, kp, ki, kd, inertia) -> float:
+    """Body torque on axis k: PID on the attitude error, derivative on the body rate."""
+    integ[n, 3 + k] = min(max(integ[n, 3 + k] + e * dt, -i_lim[3 + k]), i_lim[3 + k])
+    return inertia[k] * (kp[k] * e + ki[k] * integ[n, 3 + k] - kd[k] * rates[n, k])
+
+
+@numba.njit(cache=True, fastmath=FAST)
+def _control(pos, vel, eul, rates, integ, v_term, p_ref, v_ref, a_ref, yaw_ref, dt,
+             kp, kd, ki, i_lim, max_acc_xy, max_acc_z, tan_tilt, att_kp, att_ki, att_kd,
+             inertia, mass, g, allocation, max_thrust, c_t, k_e, r_nom, d_f, t_f, lt_a, lt_b, rpm, out):
+    n_motors = allocation.shape[0]
+    for n in range(pos.shape[0]):
+        # Position and altitude PID to an acceleration demand, the horizontal part saturated.
+        ax = _pid(pos, vel, integ, p_ref, v_ref, a_ref, n, 0, dt, kp, kd, ki, i_lim)
+        ay = _pid(pos, vel, integ, p_ref, v_ref, a_ref, n, 1, dt, kp, kd, ki, i_lim)
+        az = _pid(pos, vel, integ, p_ref, v_ref, a_ref, n, 2, dt, kp, kd, ki, i_lim)
+        scale = min(1.0, max_acc_xy / max(np.hypot(ax, ay), 1e-9))
+        ax, ay = ax * scale, ay * scale
+        az = min(max(az, -max_acc_z), max_acc_z)
+
+        # Attitude references from the demand, rotated into the heading frame and saturated.
+        roll, pitch, yaw = eul[n, 0], eul[n, 1], eul[n, 2]
+        cy, sy = np.cos(yaw), np.sin(yaw)
+        lift = g + az  # > 0: the climb demand is limited below g
+        # pitch_ref = atan2(a_x,body, lift), roll_ref = atan2(-a_y,body cos(pitch_ref), lift), each within
+        # max_tilt; saturating their tangents is the same and spares the trigonometry.
+        tan_pitch = min(max((ax * cy + ay * sy) / lift, -tan_tilt), tan_tilt)
+        tan_roll = min(max((ax * sy - ay * cy) / (lift * np.sqrt(1.0 + tan_pitch * tan_pitch)), -tan_tilt), tan_tilt)
+        pitch_ref, roll_ref = np.arctan(tan_pitch), np.arctan(tan_roll)
+        e_att = (roll_ref - roll, pitch_ref - pitch, (yaw_ref[n] - yaw + np.pi) % (2.0 * np.pi) - np.pi)
+        tx = _attitude_pid(e_att[0], rates, integ, n, 0, dt, i_lim, att_kp, att_ki, att_kd, inertia)
+        ty = _attitude_pid(e_att[1], rates, integ, n, 1, dt, i_lim, att_kp, att_ki, att_kd, inertia)
+        tz = _attitude_pid(e_att[2], rates, integ, n, 2, dt, i_lim, att_kp, att_ki, att_kd, inertia)
+        collective = mass * lift / (np.cos(roll) * np.cos(pitch))
+
+        # Allocation to rotor thrusts, then the nominal steady state of eq 5-6 to motor voltages:
+        # K_e i = T_load(w) + D_f w + T_f,  v = R i + K_e w.
+        for i in range(n_motors):
+            thrust = (allocation[i, 0] * collective + allocation[i, 1] * tx + allocation[i, 2] * ty
+                      + allocation[i, 3] * tz)
+            w = np.sqrt(min(max(thrust, 0.0), max_thrust) / c_t)
+            load = max((lt_a * w * rpm + lt_b) * w * rpm, 0.0)
+            current = (load + d_f * w + t_f) / k_e
+            out[n, i] = min(r_nom * current + k_e * w, v_term[n])
 
 
 class CascadedController:
@@ -24,47 +80,35 @@ class CascadedController:
         c_q = float(m.load_torque(np.array(self.hover_speed))) / self.hover_speed**2
         yaw_per_thrust = c_q / m.thrust_coefficient
         mixer = np.stack([np.ones(m.count), xy[:, 1], -xy[:, 0], -m.spin * yaw_per_thrust])  # (4, 8)
-        self.allocation = np.linalg.pinv(mixer)  # (8, 4): [T, tau_x, tau_y, tau_z] -> rotor thrusts
+        self.allocation = np.ascontiguousarray(np.linalg.pinv(mixer))  # (8, 4): [T, tau] -> rotor thrusts
+        if not 0.0 < c.max_climb_accel < f.gravity:
+            raise ValueError(f"control.max_climb_accel must lie in (0, g), got {c.max_climb_accel}")
         self.max_tilt = np.deg2rad(c.max_tilt_deg)
         self.max_horizontal_accel = f.gravity * np.tan(self.max_tilt)
         self.kp_pos = np.array([c.position_kp, c.position_kp, c.altitude_kp])
         self.kd_pos = np.array([c.position_kd, c.position_kd, c.altitude_kd])
         self.ki_pos = np.array([c.position_ki, c.position_ki, c.altitude_ki])
-        self.integrator_limit = c.integrator_limit
+        self.integrator_limit = np.asarray(c.integrator_limit, dtype=float)
         self.max_rotor_thrust = m.thrust_coefficient * (2.5 * self.hover_speed) ** 2
 
     def __call__(self, state: VehicleState, p_ref: np.ndarray, v_ref: np.ndarray, a_ref: np.ndarray,
                  yaw_ref: np.ndarray | float, dt: float) -> np.ndarray:
         """Motor voltage commands (N, 8) [V]; updates the integrators in ``state``."""
-        p = self.params
-        c, m, f = p.control, p.motors, p.frame
-        e_pos = p_ref - state.position
-        integ = state.integrator
-        integ[:, :3] = np.clip(integ[:, :3] + e_pos * dt, -self.integrator_limit[:3], self.integrator_limit[:3])
-        a_des = a_ref + self.kp_pos * e_pos + self.kd_pos * (v_ref - state.velocity) + self.ki_pos * integ[:, :3]
-        a_xy = a_des[:, :2]
-        norm = np.hypot(a_xy[:, 0], a_xy[:, 1])
-        a_xy *= np.minimum(1.0, self.max_horizontal_accel / np.maximum(norm, 1e-9))[:, None]
-        a_z = np.clip(a_des[:, 2], -c.max_climb_accel, c.max_climb_accel)
+        c, m, f = self.params.control, self.params.motors, self.params.frame
+        n = len(state)
 
-        roll, pitch, yaw = state.euler[:, 0], state.euler[:, 1], state.euler[:, 2]
-        cy, sy = np.cos(yaw), np.sin(yaw)
-        lift = f.gravity + a_z
-        ax_body = a_xy[:, 0] * cy + a_xy[:, 1] * sy
-        ay_body = -a_xy[:, 0] * sy + a_xy[:, 1] * cy
-        pitch_ref = np.clip(np.arctan2(ax_body, lift), -self.max_tilt, self.max_tilt)
-        roll_ref = np.clip(np.arctan2(-ay_body * np.cos(pitch_ref), lift), -self.max_tilt, self.max_tilt)
-        collective = f.mass * lift / (np.cos(roll) * np.cos(pitch))
+        def rows(a: np.ndarray, width: int) -> np.ndarray:
+            return np.ascontiguousarray(np.broadcast_to(a, (n, width)) if width else np.broadcast_to(a, (n,)),
+                                        dtype=float)
 
-        e_att = np.stack([roll_ref - roll, pitch_ref - pitch,
-                          np.mod(yaw_ref - yaw + np.pi, 2 * np.pi) - np.pi], axis=1)
-        integ[:, 3:] = np.clip(integ[:, 3:] + e_att * dt, -self.integrator_limit[3:], self.integrator_limit[3:])
-        torque = f.inertia * (c.attitude_kp * e_att + c.attitude_ki * integ[:, 3:] - c.attitude_kd * state.rates)
-
-        wrench = np.concatenate([collective[:, None], torque], axis=1)
-        rotor_thrust = np.clip(wrench @ self.allocation.T, 0.0, self.max_rotor_thrust)
-        speed = np.sqrt(rotor_thrust / m.thrust_coefficient)
-        # Nominal steady state of eq 5-6: K_e i = T_load + D_f w + T_f, v = R i + K_e w.
-        current = (m.load_torque(speed) + m.viscous_friction * speed + m.static_friction) / m.back_emf
-        voltage = m.resistance * current + m.back_emf * speed
-        return np.minimum(voltage, state.terminal_voltage[:, None])
+        out = np.empty((n, m.count))
+        lt_a, lt_b = m.load_torque_rpm
+        _control(state.position, state.velocity, state.euler, state.rates, state.integrator, state.terminal_voltage,
+                 rows(p_ref, 3), rows(v_ref, 3), rows(a_ref, 3), rows(yaw_ref, 0), float(dt),
+                 self.kp_pos, self.kd_pos, self.ki_pos, self.integrator_limit, self.max_horizontal_accel,
+                 c.max_climb_accel, np.tan(self.max_tilt), np.asarray(c.attitude_kp, dtype=float),
+                 np.asarray(c.attitude_ki, dtype=float), np.asarray(c.attitude_kd, dtype=float),
+                 np.asarray(f.inertia, dtype=float), f.mass, f.gravity, self.allocation, self.max_rotor_thrust,
+                 m.thrust_coefficient, m.back_emf, m.resistance, m.viscous_friction, m.static_friction,
+                 float(lt_a), float(lt_b), RPM_PER_RAD_S, out)
+        return out

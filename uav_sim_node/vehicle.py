@@ -10,14 +10,21 @@ cloud's Monte Carlo prediction runs the very same equations over thousands of sa
   13 ms electro-mechanical time constant is stable at the 5 ms step and at coarser predictor steps.
 - Li-Po pack by the equivalent circuit (eq 7-9); the ideal ESC conserves power, so the pack current I
   solves V_term(I) I = sum_i v_i i_i with V_term = V_ocv(SoC) - R_d i_d - R_0 I (a quadratic).
+
+The step is one compiled loop over the vehicles (numba): the cloud runs it for thousands of samples per
+decision, and a fused loop does in one pass what array code does in some hundred passes over memory.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, fields
 
+import numba
 import numpy as np
 
-from .params import VehicleParams
+from .params import RPM_PER_RAD_S, VehicleParams
+
+# Reassociation and fused multiply-add, but NaN and infinity keep their IEEE meaning.
+FAST = {"nsz", "arcp", "contract", "afn", "reassoc"}
 
 
 @dataclass
@@ -90,30 +97,150 @@ class StepOutput:
     touchdown_speed: np.ndarray  # (N,) vertical speed at ground contact this step, 0 otherwise [m/s]
 
 
+@numba.njit(cache=True, fastmath=FAST)
+def _rotation(cr, sr, cp, sp, cy, sy):
+    """Row-major entries of R_be = Rz(psi) Ry(theta) Rx(phi), base_link to map, from the cosines and
+    sines of roll, pitch and yaw."""
+    return (cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr,
+            sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr,
+            -sp, cp * sr, cp * cr)
+
+
+@numba.njit(cache=True, fastmath=FAST)
+def _euler_rates(cr, sr, cp, sp, p, q, r):
+    """Eq 13: (phi, theta, psi) rates from body rates, given cos/sin of roll and pitch."""
+    return p + (q * sr + r * cr) * sp / cp, q * cr - r * sr, (q * sr + r * cr) / cp
+
+
+@numba.njit(cache=True, fastmath=FAST)
+def _rotation_batch(euler: np.ndarray) -> np.ndarray:
+    out = np.empty((euler.shape[0], 3, 3))
+    for n in range(euler.shape[0]):
+        e = _rotation(np.cos(euler[n, 0]), np.sin(euler[n, 0]), np.cos(euler[n, 1]), np.sin(euler[n, 1]),
+                      np.cos(euler[n, 2]), np.sin(euler[n, 2]))
+        for k in range(9):
+            out[n, k // 3, k % 3] = e[k]
+    return out
+
+
+@numba.njit(cache=True, fastmath=FAST)
+def _euler_rates_batch(euler: np.ndarray, rates: np.ndarray) -> np.ndarray:
+    out = np.empty_like(euler)
+    for n in range(euler.shape[0]):
+        out[n, 0], out[n, 1], out[n, 2] = _euler_rates(np.cos(euler[n, 0]), np.sin(euler[n, 0]), np.cos(euler[n, 1]),
+                                                       np.sin(euler[n, 1]), rates[n, 0], rates[n, 1], rates[n, 2])
+    return out
+
+
 def rotation_matrix(euler: np.ndarray) -> np.ndarray:
     """R_be(phi, theta, psi) = Rz(psi) Ry(theta) Rx(phi): base_link to map, shape (N, 3, 3)."""
-    cr, sr = np.cos(euler[:, 0]), np.sin(euler[:, 0])
-    cp, sp = np.cos(euler[:, 1]), np.sin(euler[:, 1])
-    cy, sy = np.cos(euler[:, 2]), np.sin(euler[:, 2])
-    r = np.empty((len(euler), 3, 3))
-    r[:, 0, 0] = cy * cp
-    r[:, 0, 1] = cy * sp * sr - sy * cr
-    r[:, 0, 2] = cy * sp * cr + sy * sr
-    r[:, 1, 0] = sy * cp
-    r[:, 1, 1] = sy * sp * sr + cy * cr
-    r[:, 1, 2] = sy * sp * cr - cy * sr
-    r[:, 2, 0] = -sp
-    r[:, 2, 1] = cp * sr
-    r[:, 2, 2] = cp * cr
-    return r
+    return _rotation_batch(np.ascontiguousarray(euler, dtype=float))
 
 
 def euler_rates(euler: np.ndarray, rates: np.ndarray) -> np.ndarray:
     """Eq 13: Euler angle rates from body rates, shape (N, 3)."""
-    sr, cr = np.sin(euler[:, 0]), np.cos(euler[:, 0])
-    tp, cp = np.tan(euler[:, 1]), np.cos(euler[:, 1])
-    p, q, r = rates[:, 0], rates[:, 1], rates[:, 2]
-    return np.stack([p + (q * sr + r * cr) * tp, q * cr - r * sr, (q * sr + r * cr) / cp], axis=1)
+    return _euler_rates_batch(np.ascontiguousarray(euler, dtype=float), np.ascontiguousarray(rates, dtype=float))
+
+
+@numba.njit(cache=True, fastmath=FAST)
+def _ocv(coefficients: np.ndarray, cells: float, soc: float) -> float:
+    """Pack open-circuit voltage by Horner's rule on the clipped SoC (params.BatteryParams.ocv)."""
+    s = min(max(soc, 0.0), 1.0)
+    v = coefficients[0]
+    for c in coefficients[1:]:
+        v = v * s + c
+    return cells * v
+
+
+@numba.njit(cache=True, fastmath=FAST)
+def _step(pos, vel, eul, rates, omega, soc, i_d, v_term, i_pack, q_drawn,            # state, updated
+          r_eq, d_f, t_f, capacity, r0,                                                # degradation
+          u, wind, dt,                                                                 # inputs
+          k_e, i_max, j_m, lt_a, lt_b, rpm, c_t, motor_xy, spin,                       # motors
+          ocv_c, cells, rd, diffusion_decay, inertia, drag, mass, g,                   # pack, frame
+          f_spec, v_out, i_out, touchdown):                                            # outputs
+    n_motors = omega.shape[1]
+    for n in range(pos.shape[0]):
+        # ESC and motors (eq 5-6): averaged voltage limited by the pack, exponential Euler on w.
+        power = 0.0
+        thrust_sum = tau_x = tau_y = tau_z = 0.0
+        for i in range(n_motors):
+            w = omega[n, i]
+            v = min(max(u[n, i], 0.0), v_term[n])
+            conductance = 1.0 / r_eq[n, i]
+            i_free = (v - k_e * w) * conductance
+            current = min(max(i_free, 0.0), i_max)  # no regeneration; ESC current limit
+            load = max((lt_a * w * rpm + lt_b) * w * rpm, 0.0)
+            slope = max(2.0 * lt_a * w * rpm + lt_b, 0.0) * rpm
+            accel = (k_e * current - load - d_f[n, i] * w - t_f[n, i]) / j_m
+            decay = slope + d_f[n, i]
+            if 0.0 < i_free < i_max:
+                decay += k_e * k_e * conductance
+            decay /= j_m
+            omega[n, i] = max(w + accel * (-np.expm1(-decay * dt) / decay), 0.0)
+            power += (k_e * w + r_eq[n, i] * current) * current
+            thrust = c_t * w * w  # eq 2
+            thrust_sum += thrust
+            tau_x += thrust * motor_xy[i, 1]
+            tau_y -= thrust * motor_xy[i, 0]
+            tau_z -= load * spin[i]
+            v_out[n, i] = v
+            i_out[n, i] = current
+        # Pack (eq 7-9): the current that delivers the motors' electrical power.
+        emf = _ocv(ocv_c, cells, soc[n]) - rd * i_d[n]
+        current = 2.0 * power / (emf + np.sqrt(max(emf * emf - 4.0 * r0[n] * power, 0.0)))
+        i_pack[n] = current
+        v_term[n] = emf - r0[n] * current
+        soc[n] -= current * dt / capacity[n]
+        i_d[n] += (current - i_d[n]) * diffusion_decay
+        q_drawn[n] += current * dt
+
+        # Form drag on the air-relative velocity in base_link (eq 3), thrust along body z.
+        cr, sr, cp, sp = np.cos(eul[n, 0]), np.sin(eul[n, 0]), np.cos(eul[n, 1]), np.sin(eul[n, 1])
+        r00, r01, r02, r10, r11, r12, r20, r21, r22 = _rotation(cr, sr, cp, sp, np.cos(eul[n, 2]),
+                                                                   np.sin(eul[n, 2]))
+        ax, ay, az = vel[n, 0] - wind[n, 0], vel[n, 1] - wind[n, 1], vel[n, 2] - wind[n, 2]
+        bx = r00 * ax + r10 * ay + r20 * az
+        by = r01 * ax + r11 * ay + r21 * az
+        bz = r02 * ax + r12 * ay + r22 * az
+        fx = -drag[0] * abs(bx) * bx
+        fy = -drag[1] * abs(by) * by
+        fz = -drag[2] * abs(bz) * bz + thrust_sum
+        # Newton-Euler (eq 1): translation in the map frame, rotation in base_link.
+        acc = ((r00 * fx + r01 * fy + r02 * fz) / mass, (r10 * fx + r11 * fy + r12 * fz) / mass,
+               (r20 * fx + r21 * fy + r22 * fz) / mass - g)
+        p, q, r = rates[n, 0], rates[n, 1], rates[n, 2]
+        jx, jy, jz = inertia[0], inertia[1], inertia[2]
+        p_dot = (tau_x - (q * jz * r - r * jy * q)) / jx
+        q_dot = (tau_y - (r * jx * p - p * jz * r)) / jy
+        r_dot = (tau_z - (p * jy * q - q * jx * p)) / jz
+        de = _euler_rates(cr, sr, cp, sp, p, q, r)
+        v_old = (vel[n, 0], vel[n, 1], vel[n, 2])
+        for k in range(3):
+            vel[n, k] += acc[k] * dt
+            pos[n, k] += vel[n, k] * dt
+            eul[n, k] += de[k] * dt
+        eul[n, 2] = (eul[n, 2] + np.pi) % (2.0 * np.pi) - np.pi
+        rates[n, 0] = p + p_dot * dt
+        rates[n, 1] = q + q_dot * dt
+        rates[n, 2] = r + r_dot * dt
+
+        # Ground: a vehicle at or below z = 0 moving down comes to rest level.
+        touchdown[n] = 0.0
+        if pos[n, 2] <= 0.0 and vel[n, 2] <= 0.0:
+            touchdown[n] = -vel[n, 2]
+            pos[n, 2] = 0.0
+            for k in range(3):
+                vel[n, k] = 0.0
+                rates[n, k] = 0.0
+            eul[n, 0] = eul[n, 1] = 0.0
+        # Accelerometer truth: the specific force of the step actually taken, in base_link.
+        ex = (vel[n, 0] - v_old[0]) / dt
+        ey = (vel[n, 1] - v_old[1]) / dt
+        ez = (vel[n, 2] - v_old[2]) / dt + g
+        f_spec[n, 0] = r00 * ex + r10 * ey + r20 * ez
+        f_spec[n, 1] = r01 * ex + r11 * ey + r21 * ez
+        f_spec[n, 2] = r02 * ex + r12 * ey + r22 * ez
 
 
 class OctocopterModel:
@@ -121,80 +248,29 @@ class OctocopterModel:
 
     def __init__(self, params: VehicleParams):
         self.params = params
-        f, m = params.frame, params.motors
-        self.motor_xy = params.motor_xy
+        f, m, b = params.frame, params.motors, params.battery
+        self.motor_xy = np.ascontiguousarray(params.motor_xy)
         self.spin = m.spin.astype(float)
-        self.inertia = f.inertia
+        self.inertia = np.asarray(f.inertia, dtype=float)
         self.drag_gain = 0.5 * f.air_density * f.drag_coefficient * f.drag_area  # (3,)
+        self._ocv = np.asarray(b.ocv_coefficients, dtype=float)
 
     def step(self, state: VehicleState, degradation: Degradation, voltage_command: np.ndarray,
              wind: np.ndarray, dt: float) -> StepOutput:
         """Advance all vehicles by ``dt`` under the motor voltage commands (N, 8) and wind (N, 3)."""
-        p = self.params
-        m, f, b = p.motors, p.frame, p.battery
-        s = state
-
-        # ESC: the averaged motor voltage cannot exceed the pack's terminal voltage (eq 6).
-        v = np.clip(voltage_command, 0.0, s.terminal_voltage[:, None])
-        w = s.motor_speed
-        r_eq = degradation.motor_resistance
-        i_free = (v - m.back_emf * w) / r_eq
-        current = np.clip(i_free, 0.0, m.current_limit)  # no regeneration; ESC current limit
-        linear = (i_free > 0.0) & (i_free < m.current_limit)
-        load = m.load_torque(w)
-        # Eq 5 by exponential Euler on the motor linearised about w.
-        accel = (m.back_emf * current - load - degradation.motor_viscous * w - degradation.motor_static) / m.inertia
-        decay = (np.where(linear, m.back_emf**2 / r_eq, 0.0) + m.load_torque_slope(w)
-                 + degradation.motor_viscous) / m.inertia
-        phi = -np.expm1(-decay * dt) / decay
-        s.motor_speed = np.maximum(w + accel * phi, 0.0)
-
-        # Eq 7-9: pack current from the electrical power the motors draw.
-        power = np.sum((m.back_emf * w + r_eq * current) * current, axis=1)
-        emf = b.ocv(s.soc) - b.rd * s.diffusion_current
-        disc = np.maximum(emf**2 - 4.0 * degradation.r0 * power, 0.0)
-        pack_current = 2.0 * power / (emf + np.sqrt(disc))
-        s.pack_current = pack_current
-        s.terminal_voltage = emf - degradation.r0 * pack_current
-        s.soc = s.soc - pack_current * dt / degradation.capacity
-        s.diffusion_current = s.diffusion_current + (pack_current - s.diffusion_current) * (
-            -np.expm1(-dt / (b.rd * b.cd)))
-        s.charge_drawn = s.charge_drawn + pack_current * dt
-
-        # Eq 2: rotor thrust and reaction torques (about body z, against each rotor's spin).
-        thrust = m.thrust_coefficient * w**2
-        torque = np.stack([thrust @ self.motor_xy[:, 1], -(thrust @ self.motor_xy[:, 0]),
-                           -(load @ self.spin)], axis=1)
-
-        # Eq 3: form drag on the air-relative velocity, per body axis.
-        rot = rotation_matrix(s.euler)
-        v_air_body = np.einsum("nji,nj->ni", rot, s.velocity - wind)
-        drag_body = -self.drag_gain * np.abs(v_air_body) * v_air_body
-        force_body = drag_body
-        force_body[:, 2] += thrust.sum(axis=1)
-        # Eq 1 in the world frame: m a = R F_b - m g e_z.
-        accel_world = np.einsum("nij,nj->ni", rot, force_body) / f.mass
-        accel_world[:, 2] -= f.gravity
-
-        j = self.inertia
-        jw = s.rates * j
-        rate_dot = (torque - np.cross(s.rates, jw)) / j
-        v_old = s.velocity
-        s.velocity = v_old + accel_world * dt
-        s.position = s.position + s.velocity * dt
-        s.euler = s.euler + euler_rates(s.euler, s.rates) * dt
-        s.euler[:, 2] = np.mod(s.euler[:, 2] + np.pi, 2 * np.pi) - np.pi
-        s.rates = s.rates + rate_dot * dt
-
-        # Ground: a vehicle at or below z = 0 moving down comes to rest level.
-        ground = (s.position[:, 2] <= 0.0) & (s.velocity[:, 2] <= 0.0)
-        touchdown = np.where(ground, -s.velocity[:, 2], 0.0)
-        if ground.any():
-            s.position[ground, 2] = 0.0
-            s.velocity[ground] = 0.0
-            s.rates[ground] = 0.0
-            s.euler[ground, :2] = 0.0
-        accel_eff = (s.velocity - v_old) / dt
-        accel_eff[:, 2] += f.gravity
-        specific_force = np.einsum("nji,nj->ni", rot, accel_eff)
-        return StepOutput(specific_force, v, current, touchdown)
+        m, f, b = self.params.motors, self.params.frame, self.params.battery
+        s, d = state, degradation
+        n = len(s)
+        out = StepOutput(np.empty((n, 3)), np.empty((n, m.count)), np.empty((n, m.count)), np.empty(n))
+        lt_a, lt_b = m.load_torque_rpm
+        _step(s.position, s.velocity, s.euler, s.rates, s.motor_speed, s.soc, s.diffusion_current,
+              s.terminal_voltage, s.pack_current, s.charge_drawn,
+              d.motor_resistance, d.motor_viscous, d.motor_static, d.capacity, d.r0,
+              np.ascontiguousarray(voltage_command, dtype=float),
+              np.ascontiguousarray(np.broadcast_to(wind, (n, 3)), dtype=float), float(dt),
+              m.back_emf, m.current_limit, m.inertia, float(lt_a), float(lt_b), RPM_PER_RAD_S,
+              m.thrust_coefficient, self.motor_xy, self.spin,
+              self._ocv, float(b.cells), b.rd, -np.expm1(-dt / (b.rd * b.cd)), self.inertia, self.drag_gain,
+              f.mass, f.gravity,
+              out.specific_force, out.motor_voltage, out.motor_current, out.touchdown_speed)
+        return out
