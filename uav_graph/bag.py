@@ -39,3 +39,15 @@ class BagWriter:
 
     def close(self) -> None:
         self.writer.close()
+
+
+def read_messages(path: str | Path, topics: list[str]) -> dict[str, list]:
+    """Every message of ``topics`` in the bag at ``path``, deserialized, in bag order."""
+    from rosbags.highlevel import AnyReader
+
+    found: dict[str, list] = {t: [] for t in topics}
+    with AnyReader([Path(path)], default_typestore=typestore()) as reader:
+        conns = [c for c in reader.connections if c.topic in found]
+        for conn, _, raw in reader.messages(connections=conns):
+            found[conn.topic].append(reader.deserialize(raw, conn.msgtype))
+    return found

@@ -39,6 +39,7 @@ TOPICS: dict[str, Topic] = {t.name: t for t in [
     Topic("truth/odometry", "nav_msgs/msg/Odometry", "sensor"),
     Topic("truth/state", "uav_msgs/msg/TruthState", "sensor"),
     Topic("truth/outcome", "uav_msgs/msg/MissionOutcome", "latched"),
+    Topic("diagnostics", "diagnostic_msgs/msg/DiagnosticArray", "reliable"),
 ]}
 
 

@@ -18,14 +18,16 @@ from pathlib import Path
 
 import yaml
 
-from uav_sim_node.scenario import ScenarioError, load_scenario
+from uav_sim_node.scenario import Scenario, ScenarioError, load_scenario
 
 from . import env
 
 NAMESPACE = "/uav1"
 RECORDER = "recorder"
+ESTIMATOR = "estimator"
 # Topics whose publishers must exist before the recorder acknowledges the first clock tick.
-ONBOARD_TOPICS = ("imu", "mag", "gps/fix", "gps/vel", "battery", "esc", "truth/odometry", "truth/state")
+ONBOARD_TOPICS = ("imu", "mag", "gps/fix", "gps/vel", "battery", "esc", "truth/odometry", "truth/state",
+                  "estimate/odometry", "estimate/battery", "estimate/health")
 
 
 @dataclass(frozen=True)
@@ -39,15 +41,20 @@ class MissionConfig:
     params_files: tuple[str, ...] = ()
     lockstep_window: float = 0.05
     wall_timeout: float = 1800.0
+    health_record: Path | None = None  # the vehicle's health record (default: none, a new vehicle)
 
 
-def node_parameters(cfg: MissionConfig, scenario_path: str, seed: int) -> dict:
+def node_parameters(cfg: MissionConfig, scenario: Scenario, seed: int) -> dict:
     """The ROS parameters of every node of the run, keyed as a ``--params-file`` expects."""
-    peers = [f"{NAMESPACE}/{RECORDER}"] if cfg.realtime == 0 else []
+    peers = [f"{NAMESPACE}/{RECORDER}", f"{NAMESPACE}/{ESTIMATOR}"] if cfg.realtime == 0 else []
     return {
         f"{NAMESPACE}/uav_sim": {"ros__parameters": {
-            "scenario": scenario_path, "seed": seed, "realtime_factor": float(cfg.realtime),
+            "scenario": scenario.source, "seed": seed, "realtime_factor": float(cfg.realtime),
             "lockstep_peers": peers or [""], "lockstep_window": cfg.lockstep_window}},
+        f"{NAMESPACE}/{ESTIMATOR}": {"ros__parameters": {
+            "map_origin": [float(v) for v in scenario.origin],
+            "map_bounds": [float(v) for v in scenario.city.bounds],
+            "health_record": str(cfg.health_record or "")}},
     }
 
 
@@ -67,7 +74,7 @@ def run_mission(cfg: MissionConfig) -> dict:
     if (out / "bag").exists():
         shutil.rmtree(out / "bag")
     params_path = out / "params.yaml"
-    params_path.write_text(yaml.safe_dump(node_parameters(cfg, scenario.source, seed), sort_keys=False))
+    params_path.write_text(yaml.safe_dump(node_parameters(cfg, scenario, seed), sort_keys=False))
     ros_args = ["--ros-args", "--params-file", str(params_path)]
     for extra in cfg.params_files:
         ros_args += ["--params-file", extra]
@@ -77,6 +84,7 @@ def run_mission(cfg: MissionConfig) -> dict:
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
 
+    from estimator_node.node import EstimatorNode
     from uav_sim_node.node import UavSimNode, drive
 
     from .recorder import RecorderNode
@@ -94,8 +102,9 @@ def run_mission(cfg: MissionConfig) -> dict:
     try:
         if cfg.in_process:
             sim = UavSimNode(namespace=NAMESPACE, context=context)
-            nodes.append(sim)
-            executor.add_node(sim)
+            nodes += [sim, EstimatorNode(namespace=NAMESPACE, context=context)]
+            for node in nodes:
+                executor.add_node(node)
             drive(executor, sim)
         else:
             child_env = env.ros_environment(domain_id=domain)
@@ -166,6 +175,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--in-process", action="store_true", help="all nodes in this process")
     parser.add_argument("--domain-id", type=int, default=None)
     parser.add_argument("--params-file", action="append", default=[], help="extra ROS parameter file(s)")
+    parser.add_argument("--health-record", type=Path, default=None,
+                        help="the vehicle's health record (JSON), read at start and updated at the end")
     args = parser.parse_args(argv)
     if args.realtime < 0:
         parser.error(f"--realtime must be >= 0, got {args.realtime}")
@@ -176,7 +187,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     env.ensure()
     cfg = MissionConfig(args.scenario, args.out, args.seed, args.realtime, args.in_process, args.domain_id,
-                        tuple(args.params_file))
+                        tuple(args.params_file), health_record=args.health_record)
     summary = run_mission(cfg)
     print(json.dumps({k: summary[k] for k in ("scenario", "seed", "outcome", "collided", "min_obstacle_distance_m",
                                               "final_soc", "sim_time_s", "wall_time_s")}, indent=2))

@@ -1,4 +1,4 @@
-"""The onboard process: the vehicle simulator (and, once it exists, the estimator) in one executor.
+"""The onboard process: the vehicle simulator and the estimator in one executor.
 
 Run by ``scripts/run_mission.py``; ROS arguments (``--ros-args --params-file ... -r __ns:=/uav1``) pass
 through. After the flight ends it keeps serving its latched topics until Ctrl-C / SIGINT.
@@ -14,14 +14,16 @@ env.ensure()
 import rclpy  # noqa: E402
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor  # noqa: E402
 
+from estimator_node.node import EstimatorNode  # noqa: E402
 from uav_sim_node.node import UavSimNode, drive  # noqa: E402
 
 
 def main(argv: list[str] | None = None) -> int:
     rclpy.init(args=sys.argv if argv is None else argv)
     executor = SingleThreadedExecutor()
-    sim = UavSimNode()
-    executor.add_node(sim)
+    sim, estimator = UavSimNode(), EstimatorNode()
+    for node in (sim, estimator):
+        executor.add_node(node)
     try:
         drive(executor, sim)
         executor.spin()
@@ -29,7 +31,8 @@ def main(argv: list[str] | None = None) -> int:
         pass
     finally:
         executor.shutdown()
-        sim.destroy_node()
+        for node in (estimator, sim):
+            node.destroy_node()
         rclpy.try_shutdown()
     return 0
 

@@ -12,7 +12,8 @@ import numpy as np
 from .control import CascadedController
 from .params import VehicleParams
 from .scenario import Fault, Scenario
-from .sensors import SensorSuite
+from .sensors import (BatteryReading, EscReading, GpsReading, ImuReading, MagReading, Reading,
+                      SensorSuite)
 from .trajectory import Trajectory, plan_trajectory
 from .vehicle import Degradation, OctocopterModel, StepOutput, VehicleState
 from .wind import DrydenTurbulence, low_altitude_scales
@@ -110,6 +111,26 @@ class Flight:
         """True on the steps where a sensor of ``rate_hz`` samples."""
         period = max(int(round(1.0 / (rate_hz * self.dt))), 1)
         return self.steps % period == 0
+
+    def readings(self) -> list[Reading]:
+        """The measurements due at this step, in a fixed order (the noise draws follow it)."""
+        sp, s, out, t = self.params.sensors, self.state, self.last_output, self.time
+        found: list[Reading] = []
+        if self.due(sp.imu_rate):
+            imu = self.sensors.imu(s, out)
+            found.append(ImuReading(t, imu.accel[0], imu.gyro[0]))
+        if self.due(sp.mag_rate):
+            found.append(MagReading(t, self.sensors.magnetometer(s)[0]))
+        if self.due(sp.gps_rate):
+            pos, vel = self.sensors.gps(s)
+            found.append(GpsReading(t, pos[0], vel[0]))
+        if self.due(sp.battery_rate):
+            v, i = self.sensors.battery(s)
+            found.append(BatteryReading(t, float(v[0]), float(i[0])))
+        if self.due(sp.esc_rate):
+            v, i, w = self.sensors.esc(s, out)
+            found.append(EscReading(t, v[0], i[0], w[0]))
+        return found
 
     # -- plans ---------------------------------------------------------------------------------------
     def validate(self, plan: Plan) -> str:

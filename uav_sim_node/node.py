@@ -28,6 +28,7 @@ from .flight import Event, Flight, Plan
 from .geo import enu_to_geodetic
 from .params import DEFAULT_PARAMS, load_params
 from .scenario import load_scenario
+from .sensors import BatteryReading, EscReading, GpsReading, ImuReading, MagReading
 from .vehicle import rotation_matrix
 
 STATUS_CODES = {"takeoff": MissionStatus.TAKEOFF, "waypoint_reached": MissionStatus.WAYPOINT_REACHED,
@@ -147,49 +148,35 @@ class UavSimNode(Node):
 
     def _publish_sensors(self, t: float) -> None:
         f, sp = self.flight, self.params.sensors
-        s, out = f.state, f.last_output
-        if f.due(sp.imu_rate):
-            imu = f.sensors.imu(s, out)
-            msg = Imu(header=self._header(t, "base_link"))
-            msg.orientation_covariance[0] = -1.0  # orientation not provided
-            msg.angular_velocity = Vector3(x=imu.gyro[0, 0], y=imu.gyro[0, 1], z=imu.gyro[0, 2])
-            msg.linear_acceleration = Vector3(x=imu.accel[0, 0], y=imu.accel[0, 1], z=imu.accel[0, 2])
-            msg.angular_velocity_covariance = _diag3(sp.gyro_noise**2)
-            msg.linear_acceleration_covariance = _diag3(sp.accel_noise**2)
-            self.pub["imu"].publish(msg)
-        if f.due(sp.mag_rate):
-            b = f.sensors.magnetometer(s)[0]
-            self.pub["mag"].publish(MagneticField(header=self._header(t, "base_link"),
-                                                  magnetic_field=Vector3(x=b[0], y=b[1], z=b[2]),
-                                                  magnetic_field_covariance=_diag3(sp.mag_noise**2)))
-        if f.due(sp.gps_rate):
-            pos, vel = f.sensors.gps(s)
-            lla = enu_to_geodetic(pos[0], self.origin)
-            fix = NavSatFix(header=self._header(t, "map"), latitude=lla[0], longitude=lla[1], altitude=lla[2],
-                            position_covariance=_diag3(sp.gps_position_noise**2),
-                            position_covariance_type=NavSatFix.COVARIANCE_TYPE_DIAGONAL_KNOWN)
-            fix.status.status, fix.status.service = NavSatStatus.STATUS_FIX, NavSatStatus.SERVICE_GPS
-            self.pub["gps/fix"].publish(fix)
-            tw = TwistWithCovarianceStamped(header=self._header(t, "map"))
-            tw.twist.twist.linear = Vector3(x=vel[0, 0], y=vel[0, 1], z=vel[0, 2])
-            cov = np.zeros(36)
-            cov[[0, 7, 14]] = sp.gps_velocity_noise**2
-            cov[[21, 28, 35]] = -1.0  # angular part unknown
-            tw.twist.covariance = cov.tolist()
-            self.pub["gps/vel"].publish(tw)
-        if f.due(sp.battery_rate):
-            v, i = f.sensors.battery(s)
-            b = self.params.battery
-            msg = BatteryState(header=self._header(t, "base_link"), voltage=float(v[0]), current=-float(i[0]),
-                               charge=float("nan"), capacity=float("nan"), design_capacity=b.capacity_ah,
-                               percentage=float("nan"), present=True,
-                               power_supply_status=BatteryState.POWER_SUPPLY_STATUS_DISCHARGING,
-                               power_supply_technology=BatteryState.POWER_SUPPLY_TECHNOLOGY_LIPO)
-            self.pub["battery"].publish(msg)
-        if f.due(sp.esc_rate):
-            v, i, w = f.sensors.esc(s, out)
-            self.pub["esc"].publish(EscTelemetry(header=self._header(t, "base_link"), voltage_command=v[0].tolist(),
-                                                 current=i[0].tolist(), speed=w[0].tolist()))
+        s = f.state
+        for r in f.readings():
+            if isinstance(r, ImuReading):
+                msg = Imu(header=self._header(t, "base_link"))
+                msg.orientation_covariance[0] = -1.0  # orientation not provided
+                msg.angular_velocity = Vector3(x=r.gyro[0], y=r.gyro[1], z=r.gyro[2])
+                msg.linear_acceleration = Vector3(x=r.accel[0], y=r.accel[1], z=r.accel[2])
+                msg.angular_velocity_covariance = _diag3(sp.gyro_noise**2)
+                msg.linear_acceleration_covariance = _diag3(sp.accel_noise**2)
+                self.pub["imu"].publish(msg)
+            elif isinstance(r, MagReading):
+                b = r.field
+                self.pub["mag"].publish(MagneticField(header=self._header(t, "base_link"),
+                                                      magnetic_field=Vector3(x=b[0], y=b[1], z=b[2]),
+                                                      magnetic_field_covariance=_diag3(sp.mag_noise**2)))
+            elif isinstance(r, GpsReading):
+                self._publish_gps(t, r)
+            elif isinstance(r, BatteryReading):
+                b = self.params.battery
+                self.pub["battery"].publish(BatteryState(
+                    header=self._header(t, "base_link"), voltage=r.voltage, current=-r.current,
+                    charge=float("nan"), capacity=float("nan"), design_capacity=b.capacity_ah,
+                    percentage=float("nan"), present=True,
+                    power_supply_status=BatteryState.POWER_SUPPLY_STATUS_DISCHARGING,
+                    power_supply_technology=BatteryState.POWER_SUPPLY_TECHNOLOGY_LIPO))
+            elif isinstance(r, EscReading):
+                self.pub["esc"].publish(EscTelemetry(header=self._header(t, "base_link"),
+                                                     voltage_command=r.voltage.tolist(), current=r.current.tolist(),
+                                                     speed=r.speed.tolist()))
         if f.due(TRUTH_RATE):
             self.pub["truth/odometry"].publish(self._truth_odometry(t))
         if f.due(TRUTH_STATE_RATE):
@@ -202,6 +189,22 @@ class UavSimNode(Node):
                 wind=Vector3(x=f.wind[0, 0], y=f.wind[0, 1], z=f.wind[0, 2]), charge_drawn=float(s.charge_drawn[0])))
         if f.due(WIND_RATE):
             self._publish_wind()
+
+    def _publish_gps(self, t: float, r: GpsReading) -> None:
+        sp = self.params.sensors
+        lla = enu_to_geodetic(r.position, self.origin)
+        fix = NavSatFix(header=self._header(t, "map"), latitude=lla[0], longitude=lla[1], altitude=lla[2],
+                        position_covariance=_diag3(sp.gps_position_noise**2),
+                        position_covariance_type=NavSatFix.COVARIANCE_TYPE_DIAGONAL_KNOWN)
+        fix.status.status, fix.status.service = NavSatStatus.STATUS_FIX, NavSatStatus.SERVICE_GPS
+        self.pub["gps/fix"].publish(fix)
+        tw = TwistWithCovarianceStamped(header=self._header(t, "map"))
+        tw.twist.twist.linear = Vector3(x=r.velocity[0], y=r.velocity[1], z=r.velocity[2])
+        cov = np.zeros(36)
+        cov[[0, 7, 14]] = sp.gps_velocity_noise**2
+        cov[[21, 28, 35]] = -1.0  # angular part unknown
+        tw.twist.covariance = cov.tolist()
+        self.pub["gps/vel"].publish(tw)
 
     def _truth_odometry(self, t: float) -> Odometry:
         s = self.flight.state

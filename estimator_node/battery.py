@@ -1,0 +1,80 @@
+"""Battery SPKF of paper 5.1.3 on the equivalent circuit of eq 7-9, with R0 tracked as a slow state.
+
+x = [SoC, i_d, R0]; input the measured pack current I (positive discharging), output the measured
+terminal voltage:
+
+    SoC+ = SoC - I dt / Q                                 (eq 7, coulomb counting)
+    i_d+ = i_d + (I - i_d) (1 - exp(-dt / (R_d C_d)))     (eq 8, exact for I held over dt)
+    R0+  = R0 + w_R0                                      (random walk: the pack ages, paper 4.5)
+    V    = V_ocv(SoC) - R_d i_d - R0 I                    (eq 9)
+
+Q comes from the health record; R0 starts there and is corrected online: at take-off the current
+steps from zero to tens of amperes and the instant voltage drop is R0 I, which separates R0 from the
+SoC. Process noise on SoC: the current sensor's noise and the capacity's uncertainty carried through
+eq 7; on R0: a walk of ``r0_walk`` ohm/sqrt(s). Measurement noise: the voltage sensor's plus the current
+sensor's times R0 (the input noise seen at the output).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from uav_sim_node.params import BatteryParams
+
+from .spkf import Innovation, SigmaPointFilter
+
+
+@dataclass(frozen=True)
+class BatteryNoise:
+    voltage: float        # [V]
+    current: float        # [A]
+    capacity_std: float   # [A s]
+    r0_walk: float = 2e-5  # [ohm / sqrt(s)]
+
+
+def ocv_inverse(pack: BatteryParams, voltage: float) -> float:
+    """SoC whose open-circuit voltage is ``voltage`` (the OCV curve is monotone on [0, 1])."""
+    soc = np.linspace(0.0, 1.0, 2001)
+    return float(np.interp(voltage, pack.ocv(soc), soc))
+
+
+class BatteryFilter:
+    def __init__(self, pack: BatteryParams, soc: float, soc_std: float, capacity: float, r0: float, r0_std: float,
+                 noise: BatteryNoise):
+        self.pack = pack
+        self.capacity = capacity
+        self.noise = noise
+        self.spkf = SigmaPointFilter(np.array([soc, 0.0, r0]), np.diag([soc_std**2, 1.0, r0_std**2]))
+        self.decay_time = pack.rd * pack.cd
+
+    @property
+    def soc(self) -> float:
+        return float(self.spkf.x[0])
+
+    def _propagate(self, sigmas: np.ndarray, current: float, dt: float) -> np.ndarray:
+        out = sigmas.copy()
+        out[:, 0] -= current * dt / self.capacity
+        out[:, 1] += (current - sigmas[:, 1]) * -np.expm1(-dt / self.decay_time)
+        return out
+
+    def ocv(self, soc: np.ndarray) -> np.ndarray:
+        """V_ocv continued linearly past 0 and 1: sigma points beyond the ends still see a slope, so a
+        mean near full charge is not left unobservable where the pack's curve is clipped flat."""
+        soc = np.asarray(soc, dtype=float)
+        inside = np.clip(soc, 0.0, 1.0)
+        return self.pack.ocv(inside) + self.pack.docv_dsoc(inside) * (soc - inside)
+
+    def _voltage(self, sigmas: np.ndarray, current: float) -> np.ndarray:
+        return (self.ocv(sigmas[:, 0]) - self.pack.rd * sigmas[:, 1] - sigmas[:, 2] * current)[:, None]
+
+    def step(self, voltage: float, current: float, dt: float) -> Innovation:
+        """Predict over ``dt`` with the current held, then correct with the voltage measured at its end."""
+        n = self.noise
+        if dt > 0.0:
+            var_soc = (n.current * dt / self.capacity) ** 2 + (current * dt * n.capacity_std / self.capacity**2) ** 2
+            var_id = (n.current * dt / self.decay_time) ** 2
+            q = np.diag([var_soc, var_id, n.r0_walk**2 * dt])
+            self.spkf.predict(self._propagate, q, current, dt)
+        r = np.array([[n.voltage**2 + (self.spkf.x[2] * n.current) ** 2]])
+        return self.spkf.update(np.array([voltage]), self._voltage, r, current)

@@ -1,0 +1,230 @@
+"""The onboard estimator, free of ROS: validates each reading, runs the filters, says what to publish.
+
+Readings (uav_sim_node.sensors) go in one at a time in time order; :meth:`Estimator.ingest` returns the
+estimates due after it. A reading that is non-finite, outside the sensor's range or the map, or not
+newer than the last one of its stream is rejected: it changes nothing, and its stream and reason are
+counted in :attr:`Estimator.rejected` (the node logs them). The navigation filter starts at the first
+GPS fix after a magnetometer sample (level attitude, heading from the field); the battery filter at the
+first battery reading.
+"""
+from __future__ import annotations
+
+from collections import Counter
+from dataclasses import dataclass
+
+import numpy as np
+
+from uav_sim_node.params import VehicleParams
+from uav_sim_node.sensors import BatteryReading, EscReading, GpsReading, ImuReading, MagReading, Reading
+
+from .battery import BatteryFilter, BatteryNoise, ocv_inverse
+from .health_record import HealthRecord
+from .motor_health import MotorHealthEstimator
+from .navigation import NavigationFilter, NavigationNoise, yaw_from_magnetometer
+
+ACCEL_RANGE = 16 * 9.81   # [m/s^2], a 16 g accelerometer
+GYRO_RANGE = 35.0         # [rad/s], 2000 deg/s
+MAX_GAP = 0.5             # an IMU gap longer than this [s] is bridged but counted
+MAP_MARGIN = 50.0         # GPS fixes this far outside the map bounds are rejected [m]
+
+
+@dataclass(frozen=True)
+class EstimatorConfig:
+    odometry_rate: float = 50.0     # [Hz]
+    health_rate: float = 1.0        # [Hz]
+    initial_soc: float = -1.0       # < 0: from the first voltage reading through the OCV curve
+    initial_soc_std: float = 0.2    # when ``initial_soc`` is given
+    bias_horizon: float = 2.0       # [s], see navigation.NavigationNoise
+    map_bounds: tuple[float, float, float, float] | None = None  # x_min, x_max, y_min, y_max [m]
+    max_altitude: float = 500.0     # [m]
+
+
+@dataclass(frozen=True)
+class NavigationEstimate:
+    t: float
+    x: np.ndarray  # (9,) position, velocity (ENU), roll, pitch, yaw
+    P: np.ndarray  # (9, 9)
+
+
+@dataclass(frozen=True)
+class BatteryEstimateOut:
+    t: float
+    soc: float
+    soc_variance: float
+    diffusion_current: float
+    diffusion_current_variance: float
+    voltage: float   # filtered terminal voltage [V]
+    current: float   # measured [A]
+
+
+@dataclass(frozen=True)
+class HealthEstimateOut:
+    t: float
+    motor_resistance: np.ndarray
+    motor_resistance_std: np.ndarray
+    motor_friction: np.ndarray
+    motor_friction_std: np.ndarray
+    motor_fault: np.ndarray
+    capacity: float
+    capacity_std: float
+    r0: float
+    r0_std: float
+
+
+Output = NavigationEstimate | BatteryEstimateOut | HealthEstimateOut
+
+
+class Estimator:
+    def __init__(self, params: VehicleParams, record: HealthRecord, config: EstimatorConfig = EstimatorConfig()):
+        self.params = params
+        self.record = record
+        self.config = config
+        s = params.sensors
+        self.nav_noise = NavigationNoise.from_sensors(s, config.bias_horizon)
+        self.battery_noise = BatteryNoise(s.battery_voltage_noise, s.battery_current_noise, record.capacity_std)
+        self.nav: NavigationFilter | None = None
+        self.battery: BatteryFilter | None = None
+        self.motors = MotorHealthEstimator(params.motors, np.array(record.motor_resistance),
+                                           np.array(record.motor_friction), s.esc_rate)
+        self.rejected: Counter[tuple[str, str]] = Counter()
+        self.accepted: Counter[str] = Counter()
+        self.gaps = 0
+        self._last: dict[str, float] = {}
+        self._last_mag: np.ndarray | None = None
+        self._last_imu = -np.inf
+        self._next_odometry = -np.inf
+        self._next_health = -np.inf
+        self._faults_published = np.zeros(params.motors.count, dtype=bool)
+        self._battery_t = -np.inf
+        self.charge = 0.0
+        self.soc_start: float | None = None
+
+    # -- input ---------------------------------------------------------------------------------------
+    def ingest(self, r: Reading) -> list[Output]:
+        stream = type(r).__name__.removesuffix("Reading").lower()
+        reason = self._invalid(r, stream)
+        if reason:
+            self.rejected[(stream, reason)] += 1
+            return []
+        self._last[stream] = r.t
+        self.accepted[stream] += 1
+        return getattr(self, f"_on_{stream}")(r)
+
+    def _invalid(self, r: Reading, stream: str) -> str:
+        for name, value in vars(r).items():
+            if not np.all(np.isfinite(value)):
+                return f"non-finite {name}"
+        if r.t <= self._last.get(stream, -np.inf):
+            return f"stamp {r.t:.3f} s not after the last {self._last[stream]:.3f} s"
+        if isinstance(r, ImuReading):
+            if np.max(np.abs(r.accel)) > ACCEL_RANGE or np.max(np.abs(r.gyro)) > GYRO_RANGE:
+                return "outside the IMU's range"
+        elif isinstance(r, GpsReading):
+            b = self.config.map_bounds
+            x, y, z = r.position
+            if b is not None and not (b[0] - MAP_MARGIN <= x <= b[1] + MAP_MARGIN
+                                      and b[2] - MAP_MARGIN <= y <= b[3] + MAP_MARGIN):
+                return f"position ({x:.1f}, {y:.1f}) m outside the map"
+            if not -MAP_MARGIN <= z <= self.config.max_altitude:
+                return f"altitude {z:.1f} m outside [-{MAP_MARGIN:g}, {self.config.max_altitude:g}]"
+        elif isinstance(r, BatteryReading):
+            if not 0.0 < r.voltage < 2.0 * self.params.battery.nominal_voltage:
+                return f"voltage {r.voltage:.2f} V implausible"
+        elif isinstance(r, EscReading):
+            n = self.params.motors.count
+            if not (len(r.voltage) == len(r.current) == len(r.speed) == n):
+                return f"expected {n} motors, got {len(r.voltage)}/{len(r.current)}/{len(r.speed)}"
+        return ""
+
+    # -- streams -------------------------------------------------------------------------------------
+    def _on_imu(self, r: ImuReading) -> list[Output]:
+        if self.nav is None:
+            return []
+        dt = r.t - self._last_imu
+        if dt > MAX_GAP:
+            self.gaps += 1
+        self.nav.predict(r.accel, r.gyro, dt)
+        self._last_imu = r.t
+        out: list[Output] = []
+        if r.t >= self._next_odometry - 1e-9:
+            out.append(NavigationEstimate(r.t, self.nav.x.copy(), self.nav.P.copy()))
+            self._next_odometry = r.t + 1.0 / self.config.odometry_rate
+        return out
+
+    def _on_mag(self, r: MagReading) -> list[Output]:
+        self._last_mag = r.field
+        if self.nav is not None:
+            self._gated("mag", self.nav.update_magnetometer(r.field).accepted)
+        return []
+
+    def _on_gps(self, r: GpsReading) -> list[Output]:
+        if self.nav is None:
+            if self._last_mag is None:
+                return []
+            s = self.params.sensors
+            self.nav = NavigationFilter(r.position, r.velocity, yaw_from_magnetometer(self._last_mag, s.mag_field),
+                                        self.nav_noise, s.mag_field, self.params.frame.gravity)
+            self._last_imu = r.t
+            self._next_odometry = r.t + 1.0 / self.config.odometry_rate
+            return [NavigationEstimate(r.t, self.nav.x.copy(), self.nav.P.copy())]
+        self._gated("gps", self.nav.update_gps(r.position, r.velocity).accepted)
+        return []
+
+    def _on_battery(self, r: BatteryReading) -> list[Output]:
+        b, c, rec = self.params.battery, self.config, self.record
+        if self.battery is None:
+            if c.initial_soc >= 0:
+                soc, std = c.initial_soc, c.initial_soc_std
+            else:  # the voltage with the R0 drop added back is the open-circuit voltage
+                soc, std = ocv_inverse(b, r.voltage + rec.r0 * r.current), 0.05
+            self.battery = BatteryFilter(b, soc, std, rec.capacity, rec.r0, rec.r0_std, self.battery_noise)
+            self._battery_t = r.t
+        dt = r.t - self._battery_t
+        self.charge += r.current * dt
+        self._gated("battery", self.battery.step(r.voltage, r.current, dt).accepted)
+        self._battery_t = r.t
+        x, p = self.battery.spkf.x, self.battery.spkf.P
+        if self.soc_start is None:
+            self.soc_start = float(x[0])
+        voltage = float(self.battery.ocv(x[0]) - b.rd * x[1] - x[2] * r.current)
+        return [BatteryEstimateOut(r.t, float(x[0]), float(p[0, 0]), float(x[1]), float(p[1, 1]), voltage, r.current)]
+
+    def _on_esc(self, r: EscReading) -> list[Output]:
+        self.motors.update(r.t, r.voltage, r.current, r.speed)
+        changed = not np.array_equal(self.motors.fault, self._faults_published)
+        if r.t >= self._next_health - 1e-9 or changed:
+            self._next_health = r.t + 1.0 / self.config.health_rate
+            self._faults_published = self.motors.fault.copy()
+            return [self.health(r.t)]
+        return []
+
+    def _gated(self, stream: str, accepted: bool) -> None:
+        if not accepted:
+            self.rejected[(stream, "innovation outside the gate")] += 1
+
+    # -- output --------------------------------------------------------------------------------------
+    def health(self, t: float) -> HealthEstimateOut:
+        m, rec = self.motors, self.record
+        r_std = np.where(np.isfinite(m.resistance.std), m.resistance.std, rec.motor_resistance_std)
+        f_std = np.where(np.isfinite(m.friction.std), m.friction.std, rec.motor_friction_std)
+        r0, r0_std = rec.r0, rec.r0_std
+        if self.battery is not None:
+            r0, r0_std = float(self.battery.spkf.x[2]), float(np.sqrt(self.battery.spkf.P[2, 2]))
+        return HealthEstimateOut(t, m.resistance.theta.copy(), r_std, m.friction.theta.copy(), f_std,
+                                 m.fault.copy(), rec.capacity, rec.capacity_std, r0, r0_std)
+
+    def finish(self) -> HealthRecord:
+        """Fold what this mission learned into the health record (the caller saves it)."""
+        rec = self.record
+        h = self.health(self._battery_t)
+        seen = np.isfinite(self.motors.resistance.std)
+        rec.motor_resistance = np.where(seen, h.motor_resistance, rec.motor_resistance).tolist()
+        rec.motor_resistance_std = np.where(seen, h.motor_resistance_std, rec.motor_resistance_std).tolist()
+        seen = np.isfinite(self.motors.friction.std)
+        rec.motor_friction = np.where(seen, h.motor_friction, rec.motor_friction).tolist()
+        rec.motor_friction_std = np.where(seen, h.motor_friction_std, rec.motor_friction_std).tolist()
+        if self.battery is not None and self.soc_start is not None:
+            rec.learn_capacity(self.charge, self.soc_start, self.battery.soc, float(np.sqrt(self.battery.spkf.P[0, 0])))
+            rec.r0, rec.r0_std = h.r0, h.r0_std
+        rec.missions += 1
+        return rec

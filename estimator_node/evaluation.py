@@ -1,0 +1,148 @@
+"""Estimator accuracy against truth: one flight with the estimator in the loop, and the must-show metrics.
+
+Used by the tests, the benchmark and the plot script (which fills a :class:`Trace` from a bag instead).
+Consistency is the normalised estimation error squared, NEES = e^T P^-1 e with e = truth - estimate over
+the 9 navigation states, which for a consistent filter is chi-square with 9 degrees of freedom.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.stats import chi2
+
+from uav_sim_node.flight import Flight
+from uav_sim_node.vehicle import rotation_matrix
+
+from .estimator import BatteryEstimateOut, Estimator, HealthEstimateOut, NavigationEstimate
+from .spkf import wrap
+
+
+@dataclass
+class Trace:
+    nav_t: list[float] = field(default_factory=list)
+    nav_x: list[np.ndarray] = field(default_factory=list)
+    nav_P: list[np.ndarray] = field(default_factory=list)
+    truth_x: list[np.ndarray] = field(default_factory=list)    # at nav_t
+    battery_t: list[float] = field(default_factory=list)
+    soc: list[float] = field(default_factory=list)
+    soc_var: list[float] = field(default_factory=list)
+    soc_true: list[float] = field(default_factory=list)
+    voltage_est: list[float] = field(default_factory=list)
+    voltage_true: list[float] = field(default_factory=list)  # truth in a flight, the measurement in a bag
+    health: list[HealthEstimateOut] = field(default_factory=list)
+    estimator_seconds: float = 0.0   # wall time spent inside the estimator
+    sim_time: float = 0.0
+
+
+def fly(flight: Flight, estimator: Estimator, until: float = np.inf) -> Trace:
+    """Fly ``flight`` to its end (or ``until``), feeding every reading to ``estimator``; record against truth."""
+    trace = Trace()
+    while not flight.done and flight.time < until:
+        flight.step()
+        s = flight.state
+        for reading in flight.readings():
+            t0 = time.perf_counter()
+            outputs = estimator.ingest(reading)
+            trace.estimator_seconds += time.perf_counter() - t0
+            for o in outputs:
+                if isinstance(o, NavigationEstimate):
+                    trace.nav_t.append(o.t)
+                    trace.nav_x.append(o.x)
+                    trace.nav_P.append(o.P)
+                    trace.truth_x.append(np.concatenate([s.position[0], s.velocity[0], s.euler[0]]))
+                elif isinstance(o, BatteryEstimateOut):
+                    trace.battery_t.append(o.t)
+                    trace.soc.append(o.soc)
+                    trace.soc_var.append(o.soc_variance)
+                    trace.soc_true.append(float(s.soc[0]))
+                    trace.voltage_est.append(o.voltage)
+                    trace.voltage_true.append(float(s.terminal_voltage[0]))
+                elif isinstance(o, HealthEstimateOut):
+                    trace.health.append(o)
+    trace.sim_time = flight.time
+    return trace
+
+
+@dataclass(frozen=True)
+class NavigationMetrics:
+    position_rms: float   # [m], 3-D
+    velocity_rms: float   # [m/s], 3-D
+    attitude_rms: np.ndarray  # (3,) roll, pitch, yaw [rad]
+    nees_in_band: float   # fraction of samples with NEES inside the two-sided 95 % chi-square band
+    samples: int
+
+
+def _t(header) -> float:
+    return header.stamp.sec + header.stamp.nanosec * 1e-9
+
+
+def _euler(q) -> np.ndarray:
+    """ZYX roll, pitch, yaw of a geometry_msgs quaternion."""
+    x, y, z, w = q.x, q.y, q.z, q.w
+    return np.array([np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y)),
+                     np.arcsin(np.clip(2 * (w * y - z * x), -1.0, 1.0)),
+                     np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))])
+
+
+def _odometry_state(m) -> tuple[np.ndarray, np.ndarray]:
+    """(9,) state of an Odometry message (twist rotated back to the map frame) and its attitude."""
+    e = _euler(m.pose.pose.orientation)
+    rot = rotation_matrix(e[None])[0]
+    p, v = m.pose.pose.position, m.twist.twist.linear
+    return np.concatenate([[p.x, p.y, p.z], rot @ np.array([v.x, v.y, v.z]), e]), rot
+
+
+def trace_from_bag(path, namespace: str = "/uav1") -> Trace:
+    """The estimates of a recorded run against its recorded truth (stamps matched exactly)."""
+    from uav_graph.bag import read_messages
+
+    names = {k: f"{namespace}/{k}" for k in ("estimate/odometry", "truth/odometry", "estimate/battery",
+                                             "truth/state", "battery", "estimate/health")}
+    msgs = read_messages(path, list(names.values()))
+    truth = {_t(m.header): _odometry_state(m)[0] for m in msgs[names["truth/odometry"]]}
+    trace = Trace()
+    pose_states = [0, 1, 2, 6, 7, 8]
+    for m in msgs[names["estimate/odometry"]]:
+        t = _t(m.header)
+        if t not in truth:
+            continue
+        x, rot = _odometry_state(m)
+        p = np.zeros((9, 9))
+        p[np.ix_(pose_states, pose_states)] = np.reshape(m.pose.covariance, (6, 6))
+        p[3:6, 3:6] = rot @ np.reshape(m.twist.covariance, (6, 6))[:3, :3] @ rot.T
+        trace.nav_t.append(t)
+        trace.nav_x.append(x)
+        trace.nav_P.append(p)
+        trace.truth_x.append(truth[t])
+    state = {_t(m.header): m for m in msgs[names["truth/state"]]}
+    measured = {_t(m.header): m.voltage for m in msgs[names["battery"]]}
+    for m in msgs[names["estimate/battery"]]:
+        t = _t(m.header)
+        if t in state:
+            trace.battery_t.append(t)
+            trace.soc.append(m.soc)
+            trace.soc_var.append(m.soc_variance)
+            trace.soc_true.append(state[t].soc)
+            trace.voltage_est.append(m.voltage)
+            trace.voltage_true.append(measured.get(t, np.nan))
+    trace.sim_time = max(trace.nav_t, default=0.0)
+    return trace
+
+
+def navigation_errors(trace: Trace) -> np.ndarray:
+    e = np.asarray(trace.truth_x) - np.asarray(trace.nav_x)
+    e[:, 6:] = wrap(e[:, 6:])
+    return e
+
+
+def navigation_metrics(trace: Trace, after: float = 10.0) -> NavigationMetrics:
+    t = np.asarray(trace.nav_t)
+    keep = t > after
+    e = navigation_errors(trace)[keep]
+    p = np.asarray(trace.nav_P)[keep]
+    nees = np.einsum("ni,ni->n", e, np.linalg.solve(p, e[..., None])[..., 0])
+    lo, hi = chi2.ppf([0.025, 0.975], e.shape[1])
+    return NavigationMetrics(float(np.sqrt((e[:, :3] ** 2).sum(1).mean())), float(np.sqrt((e[:, 3:6] ** 2).sum(1).mean())),
+                             np.sqrt((e[:, 6:] ** 2).mean(0)), float(((nees > lo) & (nees < hi)).mean()), int(keep.sum()))

@@ -1,0 +1,88 @@
+"""Per-vehicle health record: what one mission learned about the components, for the next (paper 3, 4.5).
+
+A small JSON file: pack capacity Q and internal resistance R0, and per motor the winding resistance and
+viscous friction, each with a standard deviation, plus a mission counter. The estimator loads it at
+start-up (a missing file means a new vehicle: the nominal parameters with the ``NEW_VEHICLE_STD``
+relative spreads) and writes it back at the end of the mission.
+
+The capacity is learned from the mission's charge balance: Q_obs = charge drawn / (SoC_start - SoC_end)
+with both SoC ends from the battery filter, merged with the record by inverse-variance weighting; a
+mission that used less than ``MIN_SOC_SPAN`` of the pack says too little about Q and leaves it alone.
+"""
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from uav_sim_node.params import VehicleParams
+
+NEW_VEHICLE_STD = {"capacity": 0.05, "r0": 0.10, "resistance": 0.05, "friction": 0.5}
+MIN_SOC_SPAN = 0.1
+
+
+@dataclass
+class HealthRecord:
+    capacity: float            # Q [A s]
+    capacity_std: float
+    r0: float                  # [ohm]
+    r0_std: float
+    motor_resistance: list[float]
+    motor_resistance_std: list[float]
+    motor_friction: list[float]  # D_f [N m s/rad]
+    motor_friction_std: list[float]
+    missions: int = 0
+    notes: list[str] = field(default_factory=list)
+
+    @classmethod
+    def new_vehicle(cls, params: VehicleParams) -> "HealthRecord":
+        m, b, s = params.motors, params.battery, NEW_VEHICLE_STD
+        n = m.count
+        return cls(b.capacity, s["capacity"] * b.capacity, b.r0, s["r0"] * b.r0,
+                   [m.resistance] * n, [s["resistance"] * m.resistance] * n,
+                   [m.viscous_friction] * n, [s["friction"] * m.viscous_friction] * n)
+
+    @classmethod
+    def load(cls, path: str | Path, params: VehicleParams) -> "HealthRecord":
+        """The record at ``path``, or a new vehicle's if there is none; a malformed file raises ValueError."""
+        path = Path(path)
+        if not path.exists():
+            return cls.new_vehicle(params)
+        try:
+            raw = json.loads(path.read_text())
+            record = cls(**raw)
+        except (json.JSONDecodeError, TypeError) as exc:
+            raise ValueError(f"health record {path}: {exc}") from exc
+        n = params.motors.count
+        for name in ("motor_resistance", "motor_resistance_std", "motor_friction", "motor_friction_std"):
+            values = getattr(record, name)
+            if len(values) != n or not all(np.isfinite(values)) or min(values) <= 0:
+                raise ValueError(f"health record {path}: {name} must be {n} positive numbers, got {values}")
+        for name in ("capacity", "capacity_std", "r0", "r0_std"):
+            value = getattr(record, name)
+            if not (isinstance(value, (int, float)) and np.isfinite(value) and value > 0):
+                raise ValueError(f"health record {path}: {name} must be a positive number, got {value!r}")
+        return record
+
+    def save(self, path: str | Path) -> None:
+        """Write atomically (a crash mid-write leaves the previous record)."""
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_suffix(path.suffix + ".tmp")
+        tmp.write_text(json.dumps(asdict(self), indent=2) + "\n")
+        os.replace(tmp, path)
+
+    def learn_capacity(self, charge: float, soc_start: float, soc_end: float, soc_std: float) -> None:
+        """Merge the capacity seen in one mission (``charge`` [A s] for the SoC drop) into the record."""
+        span = soc_start - soc_end
+        if span < MIN_SOC_SPAN:
+            self.notes.append(f"mission {self.missions + 1}: SoC span {span:.3f} too short to learn Q")
+            return
+        q_obs = charge / span
+        std_obs = q_obs * np.sqrt(2.0) * soc_std / span
+        w_rec, w_obs = self.capacity_std**-2, std_obs**-2
+        self.capacity = float((w_rec * self.capacity + w_obs * q_obs) / (w_rec + w_obs))
+        self.capacity_std = float((w_rec + w_obs) ** -0.5)

@@ -1,0 +1,96 @@
+"""Motor health from ESC telemetry: winding resistance and viscous friction per motor, with fault flags.
+
+The paper assumes a detection module exists (4.5); this is one. In steady state the BLDC equations
+(eq 5-6) give two regressions per motor, each linear in one parameter:
+
+    electrical (eq 6):  v - K_e w              = R_eq i
+    mechanical (eq 5):  K_e i - T_load(w) - T_f - J_m dw/dt = D_f w
+
+Each is solved by recursive least squares with exponential forgetting (memory ``window`` seconds), so
+the estimate follows a fault within a fraction of the window; its standard deviation is the residual
+variance over the forgetting-weighted information. Samples where the relation does not hold are left
+out: motor stopped or nearly unloaded (i < ``min_current``) and the ESC at its current limit.
+
+A motor is flagged faulty when its resistance departs from the reference (the health record's value at
+start-up) by more than ``fault_fraction`` of it and by more than ``fault_sigma`` standard deviations,
+for ``persistence`` seconds in a row.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from uav_sim_node.params import MotorParams
+
+
+class ScalarRls:
+    """y = theta phi per channel (vectorised over channels), forgetting factor ``lam`` per sample."""
+
+    def __init__(self, theta0: np.ndarray, lam: float):
+        self.theta = np.asarray(theta0, dtype=float).copy()
+        self.lam = lam
+        self.info = np.zeros_like(self.theta)      # sum lam^k phi^2
+        self.weight = np.zeros_like(self.theta)    # sum lam^k
+        self.sq_res = np.zeros_like(self.theta)    # sum lam^k residual^2
+
+    def update(self, y: np.ndarray, phi: np.ndarray, use: np.ndarray) -> None:
+        lam = np.where(use, self.lam, 1.0)
+        self.info = lam * self.info + np.where(use, phi**2, 0.0)
+        self.weight = lam * self.weight + use
+        gain = np.divide(phi, self.info, out=np.zeros_like(phi), where=use & (self.info > 0))
+        residual = y - self.theta * phi
+        self.theta = self.theta + np.where(use, gain * residual, 0.0)
+        self.sq_res = lam * self.sq_res + np.where(use, residual**2, 0.0)
+
+    @property
+    def std(self) -> np.ndarray:
+        """Standard deviation of theta; infinite until two samples have been seen."""
+        var = np.divide(self.sq_res, np.maximum(self.weight - 1.0, 1e-9) * self.info,
+                        out=np.full_like(self.info, np.inf), where=(self.info > 0) & (self.weight > 2))
+        return np.sqrt(var)
+
+
+@dataclass(frozen=True)
+class MotorHealthConfig:
+    window: float = 2.0          # RLS memory [s]
+    min_current: float = 2.0     # [A]
+    limit_margin: float = 1.0    # samples within this of the current limit are left out [A]
+    fault_fraction: float = 0.2
+    fault_sigma: float = 4.0
+    persistence: float = 1.0     # [s]
+
+
+class MotorHealthEstimator:
+    def __init__(self, motors: MotorParams, resistance: np.ndarray, friction: np.ndarray, rate_hz: float,
+                 config: MotorHealthConfig = MotorHealthConfig()):
+        self.m = motors
+        self.config = config
+        lam = 1.0 - 1.0 / (config.window * rate_hz)
+        self.reference = np.asarray(resistance, dtype=float).copy()
+        self.resistance = ScalarRls(self.reference, lam)
+        self.friction = ScalarRls(friction, lam)
+        self.fault = np.zeros(motors.count, dtype=bool)
+        self.fault_time = np.full(motors.count, np.nan)
+        self._over_since = np.full(motors.count, np.nan)
+        self._last: tuple[float, np.ndarray] | None = None
+
+    def update(self, t: float, voltage: np.ndarray, current: np.ndarray, speed: np.ndarray) -> None:
+        m, c = self.m, self.config
+        use = (current > c.min_current) & (current < m.current_limit - c.limit_margin)
+        self.resistance.update(voltage - m.back_emf * speed, current, use)
+        if self._last is not None and t > self._last[0]:
+            accel = (speed - self._last[1]) / (t - self._last[0])
+            torque = m.back_emf * current - m.load_torque(speed) - m.static_friction - m.inertia * accel
+            self.friction.update(torque, speed, use)
+        self._last = (t, speed.copy())
+        self._detect(t)
+
+    def _detect(self, t: float) -> None:
+        c = self.config
+        departure = np.abs(self.resistance.theta - self.reference)
+        over = (departure > c.fault_fraction * self.reference) & (departure > c.fault_sigma * self.resistance.std)
+        self._over_since = np.where(over, np.where(np.isnan(self._over_since), t, self._over_since), np.nan)
+        newly = over & ~self.fault & (t - self._over_since >= c.persistence - 1e-9)
+        self.fault_time = np.where(newly, t, self.fault_time)
+        self.fault |= newly

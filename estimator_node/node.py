@@ -1,0 +1,233 @@
+"""estimator_node: the onboard filters on the ROS 2 graph (thin: conversion, buffering, publication).
+
+Subscribes to the vehicle's sensor topics, publishes ``estimate/odometry`` (50 Hz, pose and twist with
+covariance), ``estimate/battery`` (at the battery sensor's 10 Hz), ``estimate/health`` (1 Hz and at once
+when a motor fault is raised) and ``diagnostics`` (1 Hz: accepted and rejected readings per stream and
+reason). Readings are buffered and processed in stamp order ``processing_delay`` behind the latest
+/clock, so the filters see the same sequence whatever order DDS delivered the topics in; the node acks
+that time on ``sync/ack`` as a lock-step peer. The health record is loaded at start-up and written when
+the vehicle lands or crashes, and at shutdown.
+"""
+from __future__ import annotations
+
+import heapq
+import itertools
+from pathlib import Path
+
+import numpy as np
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import TwistWithCovarianceStamped
+from nav_msgs.msg import Odometry
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import BatteryState, Imu, MagneticField, NavSatFix, NavSatStatus
+from std_msgs.msg import Header
+from uav_msgs.msg import BatteryEstimate, EscTelemetry, HealthEstimate, MissionStatus, SyncAck
+
+from uav_graph.contract import CLOCK, SYNC_ACK, TOPICS
+from uav_graph.ros import qos, quaternion_from_euler, seconds, stamp, topic_qos
+from uav_sim_node.geo import geodetic_to_enu
+from uav_sim_node.params import DEFAULT_PARAMS, load_params
+from uav_sim_node.sensors import BatteryReading, EscReading, GpsReading, ImuReading, MagReading, Reading
+from uav_sim_node.vehicle import rotation_matrix
+
+from .estimator import (BatteryEstimateOut, Estimator, EstimatorConfig, HealthEstimateOut, NavigationEstimate,
+                        Output)
+from .health_record import HealthRecord
+
+# Same-stamp readings are processed IMU first (the prediction to t), then the corrections.
+STREAM_ORDER = {ImuReading: 0, MagReading: 1, GpsReading: 2, BatteryReading: 3, EscReading: 4}
+END_EVENTS = (MissionStatus.LANDED, MissionStatus.CRASHED, MissionStatus.COLLIDED)
+POSE_STATES = [0, 1, 2, 6, 7, 8]
+
+
+class EstimatorNode(Node):
+    def __init__(self, **kwargs):
+        super().__init__("estimator", **kwargs)
+        p = {name: self.declare_parameter(name, default).value for name, default in [
+            ("vehicle_params", str(DEFAULT_PARAMS)), ("health_record", ""),
+            ("map_origin", [0.0, 0.0, 0.0]), ("map_bounds", [0.0, 0.0, 0.0, 0.0]),
+            ("odometry_rate", 50.0), ("health_rate", 1.0), ("initial_soc", -1.0), ("initial_soc_std", 0.2),
+            ("bias_horizon", 2.0), ("processing_delay", 0.02), ("diagnostics_rate", 1.0)]}
+        self.params = load_params(p["vehicle_params"])
+        self.origin = tuple(float(v) for v in p["map_origin"])
+        bounds = tuple(float(v) for v in p["map_bounds"])
+        config = EstimatorConfig(p["odometry_rate"], p["health_rate"], p["initial_soc"], p["initial_soc_std"],
+                                 p["bias_horizon"], bounds if bounds[1] > bounds[0] else None)
+        self.record_path = Path(p["health_record"]) if p["health_record"] else None
+        record = (HealthRecord.load(self.record_path, self.params) if self.record_path
+                  else HealthRecord.new_vehicle(self.params))
+        self.estimator = Estimator(self.params, record, config)
+        self.delay = float(p["processing_delay"])
+        self.diagnostics_period = 1.0 / float(p["diagnostics_rate"])
+        self._finished = False
+        self._buffer: list[tuple[float, int, int, Reading]] = []
+        self._seq = itertools.count()
+        self._gps_fix: NavSatFix | None = None
+        self._gps_vel: TwistWithCovarianceStamped | None = None
+        self._last_gyro = np.zeros(3)
+        self._next_diagnostics = 0.0
+        self._logged: dict[tuple[str, str], int] = {}
+        self.processed_until = -np.inf
+
+        self.pub_odom = self.create_publisher(Odometry, "estimate/odometry", topic_qos(TOPICS["estimate/odometry"]))
+        self.pub_battery = self.create_publisher(BatteryEstimate, "estimate/battery",
+                                                 topic_qos(TOPICS["estimate/battery"]))
+        self.pub_health = self.create_publisher(HealthEstimate, "estimate/health", topic_qos(TOPICS["estimate/health"]))
+        self.pub_diag = self.create_publisher(DiagnosticArray, "diagnostics", topic_qos(TOPICS["diagnostics"]))
+        self.pub_ack = self.create_publisher(SyncAck, SYNC_ACK.name, qos(SYNC_ACK.qos))
+        sensor = {name: topic_qos(TOPICS[name], 1000) for name in ("imu", "mag", "gps/fix", "gps/vel", "battery", "esc")}
+        self.create_subscription(Imu, "imu", self._on_imu, sensor["imu"])
+        self.create_subscription(MagneticField, "mag", self._on_mag, sensor["mag"])
+        self.create_subscription(NavSatFix, "gps/fix", self._on_fix, sensor["gps/fix"])
+        self.create_subscription(TwistWithCovarianceStamped, "gps/vel", self._on_vel, sensor["gps/vel"])
+        self.create_subscription(BatteryState, "battery", self._on_battery, sensor["battery"])
+        self.create_subscription(EscTelemetry, "esc", self._on_esc, sensor["esc"])
+        self.create_subscription(MissionStatus, "mission/status", self._on_status, topic_qos(TOPICS["mission/status"]))
+        self.create_subscription(Clock, CLOCK.name, self._on_clock, topic_qos(CLOCK, 1000))
+        self.get_logger().info(f"health record {self.record_path or '(none: new vehicle)'}, "
+                               f"{record.missions} missions before this one")
+
+    # -- message -> reading ----------------------------------------------------------------------------
+    def _push(self, reading: Reading) -> None:
+        heapq.heappush(self._buffer, (reading.t, STREAM_ORDER[type(reading)], next(self._seq), reading))
+
+    def _on_imu(self, m: Imu) -> None:
+        a, w = m.linear_acceleration, m.angular_velocity
+        self._push(ImuReading(seconds(m.header.stamp), np.array([a.x, a.y, a.z]), np.array([w.x, w.y, w.z])))
+
+    def _on_mag(self, m: MagneticField) -> None:
+        b = m.magnetic_field
+        self._push(MagReading(seconds(m.header.stamp), np.array([b.x, b.y, b.z])))
+
+    def _on_fix(self, m: NavSatFix) -> None:
+        if m.status.status < NavSatStatus.STATUS_FIX:
+            self._reject("gps", "no fix")
+            return
+        self._gps_fix = m
+        self._pair_gps()
+
+    def _on_vel(self, m: TwistWithCovarianceStamped) -> None:
+        self._gps_vel = m
+        self._pair_gps()
+
+    def _pair_gps(self) -> None:
+        """A GPS reading is a fix and a velocity with the same stamp."""
+        fix, vel = self._gps_fix, self._gps_vel
+        if fix is None or vel is None or fix.header.stamp != vel.header.stamp:
+            return
+        position = geodetic_to_enu(np.array([fix.latitude, fix.longitude, fix.altitude]), self.origin)
+        v = vel.twist.twist.linear
+        self._push(GpsReading(seconds(fix.header.stamp), position, np.array([v.x, v.y, v.z])))
+        self._gps_fix = self._gps_vel = None
+
+    def _on_battery(self, m: BatteryState) -> None:
+        # sensor_msgs/BatteryState: current is negative while discharging
+        self._push(BatteryReading(seconds(m.header.stamp), float(m.voltage), -float(m.current)))
+
+    def _on_esc(self, m: EscTelemetry) -> None:
+        self._push(EscReading(seconds(m.header.stamp), np.array(m.voltage_command), np.array(m.current),
+                              np.array(m.speed)))
+
+    def _on_status(self, m: MissionStatus) -> None:
+        if m.event in END_EVENTS:
+            self.finish()
+
+    # -- processing --------------------------------------------------------------------------------------
+    def _on_clock(self, m: Clock) -> None:
+        until = seconds(m.clock) - self.delay
+        self.process_until(until)
+        self.pub_ack.publish(SyncAck(node=self.get_fully_qualified_name(), stamp=stamp(max(until, 0.0))))
+
+    def process_until(self, until: float) -> None:
+        """Run the filters over every buffered reading stamped up to ``until`` and publish the results."""
+        while self._buffer and self._buffer[0][0] <= until + 1e-9:
+            reading = heapq.heappop(self._buffer)[3]
+            before = sum(self.estimator.rejected.values())
+            for out in self.estimator.ingest(reading):
+                self._publish(out)
+            if isinstance(reading, ImuReading) and np.all(np.isfinite(reading.gyro)):
+                self._last_gyro = reading.gyro
+            if sum(self.estimator.rejected.values()) > before:
+                self._log_rejections()
+        self.processed_until = max(self.processed_until, until)
+        if until >= self._next_diagnostics:
+            self._next_diagnostics = until + self.diagnostics_period
+            self._publish_diagnostics(until)
+
+    def _reject(self, stream: str, reason: str) -> None:
+        self.estimator.rejected[(stream, reason)] += 1
+        self._log_rejections()
+
+    def _log_rejections(self) -> None:
+        """Log the first rejection of each kind, then every hundredth."""
+        for key, count in self.estimator.rejected.items():
+            if count != self._logged.get(key, 0) and (key not in self._logged or count % 100 == 0):
+                self.get_logger().warning(f"rejected {key[0]} reading: {key[1]} ({count} so far)")
+            self._logged[key] = count
+
+    # -- publication -------------------------------------------------------------------------------------
+    def _publish(self, out: Output) -> None:
+        if isinstance(out, NavigationEstimate):
+            self.pub_odom.publish(self._odometry(out))
+        elif isinstance(out, BatteryEstimateOut):
+            self.pub_battery.publish(BatteryEstimate(
+                header=Header(stamp=stamp(out.t), frame_id="base_link"), soc=out.soc, soc_variance=out.soc_variance,
+                diffusion_current=out.diffusion_current, diffusion_current_variance=out.diffusion_current_variance,
+                voltage=out.voltage, current=out.current))
+        elif isinstance(out, HealthEstimateOut):
+            self.pub_health.publish(HealthEstimate(
+                header=Header(stamp=stamp(out.t), frame_id="base_link"),
+                motor_resistance=out.motor_resistance.tolist(), motor_resistance_std=out.motor_resistance_std.tolist(),
+                motor_friction=out.motor_friction.tolist(), motor_friction_std=out.motor_friction_std.tolist(),
+                motor_fault=[bool(f) for f in out.motor_fault], battery_capacity=out.capacity,
+                battery_capacity_std=out.capacity_std, battery_r0=out.r0, battery_r0_std=out.r0_std))
+            if out.motor_fault.any():
+                self.get_logger().warning(f"motor fault: motors {[int(i) + 1 for i in np.flatnonzero(out.motor_fault)]}"
+                                          f", R_eq {np.round(out.motor_resistance, 3).tolist()} ohm", once=True)
+
+    def _odometry(self, out: NavigationEstimate) -> Odometry:
+        """Pose in map with the covariance of (x, y, z, roll, pitch, yaw); twist in base_link (REP-105)."""
+        x, p = out.x, out.P
+        msg = Odometry(header=Header(stamp=stamp(out.t), frame_id="map"), child_frame_id="base_link")
+        pose = msg.pose.pose
+        pose.position.x, pose.position.y, pose.position.z = map(float, x[:3])
+        q = pose.orientation
+        q.x, q.y, q.z, q.w = map(float, quaternion_from_euler(*x[6:9]))
+        msg.pose.covariance = p[np.ix_(POSE_STATES, POSE_STATES)].ravel().tolist()
+        rot = rotation_matrix(x[None, 6:9])[0]
+        v_body = rot.T @ x[3:6]
+        msg.twist.twist.linear.x, msg.twist.twist.linear.y, msg.twist.twist.linear.z = map(float, v_body)
+        w = self._last_gyro
+        msg.twist.twist.angular.x, msg.twist.twist.angular.y, msg.twist.twist.angular.z = map(float, w)
+        cov = np.zeros((6, 6))
+        cov[:3, :3] = rot.T @ p[3:6, 3:6] @ rot
+        cov[3:, 3:] = np.eye(3) * self.params.sensors.gyro_noise**2
+        msg.twist.covariance = cov.ravel().tolist()
+        return msg
+
+    def _publish_diagnostics(self, t: float) -> None:
+        e = self.estimator
+        values = [KeyValue(key=f"accepted/{k}", value=str(v)) for k, v in sorted(e.accepted.items())]
+        values += [KeyValue(key=f"rejected/{s}/{r}", value=str(v)) for (s, r), v in sorted(e.rejected.items())]
+        values.append(KeyValue(key="imu_gaps", value=str(e.gaps)))
+        rejected = sum(e.rejected.values())
+        status = DiagnosticStatus(level=DiagnosticStatus.WARN if rejected else DiagnosticStatus.OK,
+                                  name=self.get_fully_qualified_name(), hardware_id="estimator",
+                                  message=f"{rejected} readings rejected", values=values)
+        self.pub_diag.publish(DiagnosticArray(header=Header(stamp=stamp(t)), status=[status]))
+
+    # -- end ---------------------------------------------------------------------------------------------
+    def finish(self) -> None:
+        """Fold the mission into the health record and save it (once)."""
+        if self._finished:
+            return
+        self._finished = True
+        record = self.estimator.finish()
+        if self.record_path is not None:
+            record.save(self.record_path)
+            self.get_logger().info(f"health record {self.record_path} updated: mission {record.missions}")
+
+    def destroy_node(self) -> None:
+        self.finish()
+        super().destroy_node()
