@@ -1,18 +1,20 @@
-"""Battery SPKF of paper 5.1.3 on the equivalent circuit of eq 7-9, with R0 tracked as a slow state.
+"""Battery SPKF of paper 5.1.3 on the equivalent circuit of eq 7-9, with R0 and Q tracked as slow states.
 
-x = [SoC, i_d, R0]; input the measured pack current I (positive discharging), output the measured
-terminal voltage:
+x = [SoC, i_d, R0, c] with c the ratio of the capacity to the health record's Q; input the measured
+pack current I (positive discharging), output the measured terminal voltage:
 
-    SoC+ = SoC - I dt / Q                                 (eq 7, coulomb counting)
+    SoC+ = SoC - I dt / (c Q)                             (eq 7, coulomb counting)
     i_d+ = i_d + (I - i_d) (1 - exp(-dt / (R_d C_d)))     (eq 8, exact for I held over dt)
-    R0+  = R0 + w_R0                                      (random walk: the pack ages, paper 4.5)
+    R0+  = R0 + w_R0,   c+ = c + w_c                      (random walks: the pack ages, paper 4.5)
     V    = V_ocv(SoC) - R_d i_d - R0 I                    (eq 9)
 
-Q comes from the health record; R0 starts there and is corrected online: at take-off the current
-steps from zero to tens of amperes and the instant voltage drop is R0 I, which separates R0 from the
-SoC. Process noise on SoC: the current sensor's noise and the capacity's uncertainty carried through
-eq 7; on R0: a walk of ``r0_walk`` ohm/sqrt(s). Measurement noise: the voltage sensor's plus the current
-sensor's times R0 (the input noise seen at the output).
+R0 and c start from the health record with its uncertainty. At take-off the current steps from zero
+to tens of amperes and the instant voltage drop R0 I separates R0 from the SoC; c shows as coulomb
+counting that disagrees with the voltage over a larger span of charge. Keeping both as states (rather
+than fixed parameters) is what keeps the SoC variance honest when the pack is not what the record says.
+Process noise on SoC: the current sensor's noise through eq 7; the walks ``r0_walk`` and
+``capacity_walk`` per sqrt(s). Measurement noise: the voltage sensor's plus the current sensor's times
+R0 (the input noise seen at the output).
 """
 from __future__ import annotations
 
@@ -29,8 +31,8 @@ from .spkf import Innovation, SigmaPointFilter
 class BatteryNoise:
     voltage: float        # [V]
     current: float        # [A]
-    capacity_std: float   # [A s]
-    r0_walk: float = 2e-5  # [ohm / sqrt(s)]
+    r0_walk: float = 2e-5          # [ohm / sqrt(s)]
+    capacity_walk: float = 1e-5    # [1 / sqrt(s)], relative
 
 
 def ocv_inverse(pack: BatteryParams, voltage: float) -> float:
@@ -40,21 +42,31 @@ def ocv_inverse(pack: BatteryParams, voltage: float) -> float:
 
 
 class BatteryFilter:
-    def __init__(self, pack: BatteryParams, soc: float, soc_std: float, capacity: float, r0: float, r0_std: float,
-                 noise: BatteryNoise):
+    def __init__(self, pack: BatteryParams, soc: float, soc_std: float, capacity: float, capacity_std: float,
+                 r0: float, r0_std: float, noise: BatteryNoise):
         self.pack = pack
-        self.capacity = capacity
+        self.capacity = capacity  # the record's Q [A s]; the state's c scales it
         self.noise = noise
-        self.spkf = SigmaPointFilter(np.array([soc, 0.0, r0]), np.diag([soc_std**2, 1.0, r0_std**2]))
+        self.spkf = SigmaPointFilter(np.array([soc, 0.0, r0, 1.0]),
+                                     np.diag([soc_std**2, 1.0, r0_std**2, (capacity_std / capacity) ** 2]))
         self.decay_time = pack.rd * pack.cd
 
     @property
     def soc(self) -> float:
         return float(self.spkf.x[0])
 
+    @property
+    def capacity_estimate(self) -> tuple[float, float]:
+        """Q and its standard deviation [A s]."""
+        return float(self.capacity * self.spkf.x[3]), float(self.capacity * np.sqrt(self.spkf.P[3, 3]))
+
+    @property
+    def r0_estimate(self) -> tuple[float, float]:
+        return float(self.spkf.x[2]), float(np.sqrt(self.spkf.P[2, 2]))
+
     def _propagate(self, sigmas: np.ndarray, current: float, dt: float) -> np.ndarray:
         out = sigmas.copy()
-        out[:, 0] -= current * dt / self.capacity
+        out[:, 0] -= current * dt / (self.capacity * sigmas[:, 3])
         out[:, 1] += (current - sigmas[:, 1]) * -np.expm1(-dt / self.decay_time)
         return out
 
@@ -72,9 +84,9 @@ class BatteryFilter:
         """Predict over ``dt`` with the current held, then correct with the voltage measured at its end."""
         n = self.noise
         if dt > 0.0:
-            var_soc = (n.current * dt / self.capacity) ** 2 + (current * dt * n.capacity_std / self.capacity**2) ** 2
+            var_soc = (n.current * dt / self.capacity) ** 2
             var_id = (n.current * dt / self.decay_time) ** 2
-            q = np.diag([var_soc, var_id, n.r0_walk**2 * dt])
+            q = np.diag([var_soc, var_id, n.r0_walk**2 * dt, n.capacity_walk**2 * dt])
             self.spkf.predict(self._propagate, q, current, dt)
         r = np.array([[n.voltage**2 + (self.spkf.x[2] * n.current) ** 2]])
         return self.spkf.update(np.array([voltage]), self._voltage, r, current)

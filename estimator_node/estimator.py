@@ -34,7 +34,7 @@ class EstimatorConfig:
     health_rate: float = 1.0        # [Hz]
     initial_soc: float = -1.0       # < 0: from the first voltage reading through the OCV curve
     initial_soc_std: float = 0.2    # when ``initial_soc`` is given
-    bias_horizon: float = 2.0       # [s], see navigation.NavigationNoise
+    bias_horizon: float = 1.0       # [s], see navigation.NavigationNoise
     map_bounds: tuple[float, float, float, float] | None = None  # x_min, x_max, y_min, y_max [m]
     max_altitude: float = 500.0     # [m]
 
@@ -81,7 +81,7 @@ class Estimator:
         self.config = config
         s = params.sensors
         self.nav_noise = NavigationNoise.from_sensors(s, config.bias_horizon)
-        self.battery_noise = BatteryNoise(s.battery_voltage_noise, s.battery_current_noise, record.capacity_std)
+        self.battery_noise = BatteryNoise(s.battery_voltage_noise, s.battery_current_noise)
         self.nav: NavigationFilter | None = None
         self.battery: BatteryFilter | None = None
         self.motors = MotorHealthEstimator(params.motors, np.array(record.motor_resistance),
@@ -96,8 +96,6 @@ class Estimator:
         self._next_health = -np.inf
         self._faults_published = np.zeros(params.motors.count, dtype=bool)
         self._battery_t = -np.inf
-        self.charge = 0.0
-        self.soc_start: float | None = None
 
     # -- input ---------------------------------------------------------------------------------------
     def ingest(self, r: Reading) -> list[Output]:
@@ -177,15 +175,12 @@ class Estimator:
                 soc, std = c.initial_soc, c.initial_soc_std
             else:  # the voltage with the R0 drop added back is the open-circuit voltage
                 soc, std = ocv_inverse(b, r.voltage + rec.r0 * r.current), 0.05
-            self.battery = BatteryFilter(b, soc, std, rec.capacity, rec.r0, rec.r0_std, self.battery_noise)
+            self.battery = BatteryFilter(b, soc, std, rec.capacity, rec.capacity_std, rec.r0, rec.r0_std,
+                                         self.battery_noise)
             self._battery_t = r.t
-        dt = r.t - self._battery_t
-        self.charge += r.current * dt
-        self._gated("battery", self.battery.step(r.voltage, r.current, dt).accepted)
+        self._gated("battery", self.battery.step(r.voltage, r.current, r.t - self._battery_t).accepted)
         self._battery_t = r.t
         x, p = self.battery.spkf.x, self.battery.spkf.P
-        if self.soc_start is None:
-            self.soc_start = float(x[0])
         voltage = float(self.battery.ocv(x[0]) - b.rd * x[1] - x[2] * r.current)
         return [BatteryEstimateOut(r.t, float(x[0]), float(p[0, 0]), float(x[1]), float(p[1, 1]), voltage, r.current)]
 
@@ -207,11 +202,10 @@ class Estimator:
         m, rec = self.motors, self.record
         r_std = np.where(np.isfinite(m.resistance.std), m.resistance.std, rec.motor_resistance_std)
         f_std = np.where(np.isfinite(m.friction.std), m.friction.std, rec.motor_friction_std)
-        r0, r0_std = rec.r0, rec.r0_std
-        if self.battery is not None:
-            r0, r0_std = float(self.battery.spkf.x[2]), float(np.sqrt(self.battery.spkf.P[2, 2]))
+        (q, q_std), (r0, r0_std) = ((rec.capacity, rec.capacity_std), (rec.r0, rec.r0_std)) if self.battery is None \
+            else (self.battery.capacity_estimate, self.battery.r0_estimate)
         return HealthEstimateOut(t, m.resistance.theta.copy(), r_std, m.friction.theta.copy(), f_std,
-                                 m.fault.copy(), rec.capacity, rec.capacity_std, r0, r0_std)
+                                 m.fault.copy(), q, q_std, r0, r0_std)
 
     def finish(self) -> HealthRecord:
         """Fold what this mission learned into the health record (the caller saves it)."""
@@ -223,8 +217,7 @@ class Estimator:
         seen = np.isfinite(self.motors.friction.std)
         rec.motor_friction = np.where(seen, h.motor_friction, rec.motor_friction).tolist()
         rec.motor_friction_std = np.where(seen, h.motor_friction_std, rec.motor_friction_std).tolist()
-        if self.battery is not None and self.soc_start is not None:
-            rec.learn_capacity(self.charge, self.soc_start, self.battery.soc, float(np.sqrt(self.battery.spkf.P[0, 0])))
-            rec.r0, rec.r0_std = h.r0, h.r0_std
+        if self.battery is not None:
+            rec.capacity, rec.capacity_std, rec.r0, rec.r0_std = h.capacity, h.capacity_std, h.r0, h.r0_std
         rec.missions += 1
         return rec

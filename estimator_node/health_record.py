@@ -5,9 +5,9 @@ viscous friction, each with a standard deviation, plus a mission counter. The es
 start-up (a missing file means a new vehicle: the nominal parameters with the ``NEW_VEHICLE_STD``
 relative spreads) and writes it back at the end of the mission.
 
-The capacity is learned from the mission's charge balance: Q_obs = charge drawn / (SoC_start - SoC_end)
-with both SoC ends from the battery filter, merged with the record by inverse-variance weighting; a
-mission that used less than ``MIN_SOC_SPAN`` of the pack says too little about Q and leaves it alone.
+What is written back is the estimators' posterior: Q and R0 from the battery filter's states (which
+started from the record, so a short mission that says little about Q leaves it nearly unchanged), the
+motor parameters from the RLS estimates of the motors that ran.
 """
 from __future__ import annotations
 
@@ -20,8 +20,7 @@ import numpy as np
 
 from uav_sim_node.params import VehicleParams
 
-NEW_VEHICLE_STD = {"capacity": 0.05, "r0": 0.10, "resistance": 0.05, "friction": 0.5}
-MIN_SOC_SPAN = 0.1
+NEW_VEHICLE_STD = {"capacity": 0.10, "r0": 0.30, "resistance": 0.05, "friction": 0.5}
 
 
 @dataclass
@@ -74,15 +73,3 @@ class HealthRecord:
         tmp = path.with_suffix(path.suffix + ".tmp")
         tmp.write_text(json.dumps(asdict(self), indent=2) + "\n")
         os.replace(tmp, path)
-
-    def learn_capacity(self, charge: float, soc_start: float, soc_end: float, soc_std: float) -> None:
-        """Merge the capacity seen in one mission (``charge`` [A s] for the SoC drop) into the record."""
-        span = soc_start - soc_end
-        if span < MIN_SOC_SPAN:
-            self.notes.append(f"mission {self.missions + 1}: SoC span {span:.3f} too short to learn Q")
-            return
-        q_obs = charge / span
-        std_obs = q_obs * np.sqrt(2.0) * soc_std / span
-        w_rec, w_obs = self.capacity_std**-2, std_obs**-2
-        self.capacity = float((w_rec * self.capacity + w_obs * q_obs) / (w_rec + w_obs))
-        self.capacity_std = float((w_rec + w_obs) ** -0.5)

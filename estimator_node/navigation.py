@@ -42,10 +42,10 @@ class NavigationNoise:
     gps_position: float
     gps_velocity: float
     mag: float  # [T]
-    bias_horizon: float = 2.0  # [s]
+    bias_horizon: float = 1.0  # [s], the GPS interval
 
     @classmethod
-    def from_sensors(cls, s: SensorParams, bias_horizon: float = 2.0) -> "NavigationNoise":
+    def from_sensors(cls, s: SensorParams, bias_horizon: float = 1.0) -> "NavigationNoise":
         return cls(s.accel_noise, s.accel_bias, s.gyro_noise, s.gyro_bias, s.gps_position_noise,
                    s.gps_velocity_noise, s.mag_noise, bias_horizon)
 

@@ -8,6 +8,10 @@ noise blocks Q and R of the augmented covariance (eq 10).
 
 Each update gates its innovation by the normalised innovation squared (NIS) against a chi-square
 quantile: a measurement far outside what the filter believes is rejected, counted, and changes nothing.
+A filter that is confidently wrong would reject every measurement from then on; so after
+``max_rejections`` rejections in a row the covariance is inflated by NIS / dim (about what puts the
+latest innovation at one sigma) and that measurement is applied: the filter reopens instead of locking
+itself out.
 """
 from __future__ import annotations
 
@@ -40,7 +44,8 @@ class SigmaPointFilter:
     """Unscented Kalman filter on a state of size n, with the angle states listed in ``angles``."""
 
     def __init__(self, x0: np.ndarray, p0: np.ndarray, *, angles: tuple[int, ...] = (), alpha: float = 0.5,
-                 beta: float = 2.0, kappa: float = 0.0, gate_probability: float = 1.0 - 1e-6):
+                 beta: float = 2.0, kappa: float = 0.0, gate_probability: float = 1.0 - 1e-6,
+                 max_rejections: int = 10):
         self.x = np.asarray(x0, dtype=float).copy()
         self.P = np.asarray(p0, dtype=float).copy()
         n = len(self.x)
@@ -49,6 +54,9 @@ class SigmaPointFilter:
         self.wm, self.wc = points.Wm, points.Wc
         self.spread = alpha**2 * (n + kappa)  # gamma^2 = lambda + n
         self.gate_probability = gate_probability
+        self.max_rejections = max_rejections
+        self.rejections_in_a_row = 0
+        self.reopened = 0
         self._gates: dict[int, float] = {}
 
     # -- unscented transform -----------------------------------------------------------------------
@@ -96,7 +104,14 @@ class SigmaPointFilter:
         s_inv_res = np.linalg.solve(s, residual)
         nis = float(residual @ s_inv_res)
         if gate and not nis <= self._gate(len(residual)):
-            return Innovation(residual, s, nis, False)
+            self.rejections_in_a_row += 1
+            if self.rejections_in_a_row < self.max_rejections or not np.isfinite(nis):
+                return Innovation(residual, s, nis, False)
+            self.P = self.P * (nis / len(residual))
+            self.reopened += 1
+            self.rejections_in_a_row = 0
+            return self.update(z, hx, r, *args, gate=False)
+        self.rejections_in_a_row = 0
         gain = np.linalg.solve(s, pxz.T).T
         self.x = self.x + gain @ residual
         if self.angles.size:

@@ -1,5 +1,9 @@
 #!/usr/bin/env python3
-"""Republish a recorded flight's sensor topics and /clock on sim time (see uav_graph/replay.py)."""
+"""Republish a recorded flight's sensor topics and /clock on sim time (see uav_graph/replay.py).
+
+With ``--estimator OUT`` the flight is instead replayed in lock-step through a fresh estimator with the
+run's parameters (RUN/params.yaml), its outputs recorded to OUT/bag and compared with the recorded ones.
+"""
 import argparse
 import sys
 from pathlib import Path
@@ -21,9 +25,13 @@ def main() -> int:
     parser.add_argument("--peers", nargs="*", default=[], help="fully qualified lock-step peer node names")
     parser.add_argument("--namespace", default="/uav1")
     parser.add_argument("--domain-id", type=int, default=None)
+    parser.add_argument("--estimator", type=Path, metavar="OUT",
+                        help="rerun the estimator on the flight and compare with its recorded outputs")
     args = parser.parse_args()
     if not args.bag.exists():
         parser.error(f"bag {args.bag} does not exist")
+    if args.estimator:
+        return rerun(args)
     rclpy.init(domain_id=args.domain_id)
     executor = SingleThreadedExecutor()
     node = ReplayNode(args.bag, args.namespace, tuple(args.peers), args.rate)
@@ -38,6 +46,24 @@ def main() -> int:
         node.destroy_node()
         rclpy.try_shutdown()
     return 0
+
+
+def rerun(args) -> int:
+    from uav_graph.mission import default_domain_id
+    from uav_graph.rerun import rerun_estimator
+
+    run_dir = args.bag.resolve().parent
+    if not (run_dir / "params.yaml").exists():
+        print(f"error: {run_dir / 'params.yaml'} (the run's node parameters) not found", file=sys.stderr)
+        return 2
+    domain = args.domain_id if args.domain_id is not None else default_domain_id()
+    result = rerun_estimator(run_dir, args.estimator, domain)
+    same = True
+    for topic, r in result.items():
+        print(f"{topic}: recorded {r['recorded']}, rerun {r['rerun']}, identical {r['identical']}")
+        same &= r["recorded"] == r["rerun"] == r["identical"]
+    print("the rerun reproduces the recorded estimates" if same else "the rerun DIFFERS from the recording")
+    return 0 if same else 1
 
 
 if __name__ == "__main__":

@@ -41,13 +41,24 @@ class BagWriter:
         self.writer.close()
 
 
+def read_raw(path: str | Path, topics: list[str]) -> dict[str, list[bytes]]:
+    """The serialized messages of ``topics`` in the bag at ``path``, in bag order."""
+    return {topic: [raw for _, raw in items] for topic, items in _read(path, topics).items()}
+
+
 def read_messages(path: str | Path, topics: list[str]) -> dict[str, list]:
-    """Every message of ``topics`` in the bag at ``path``, deserialized, in bag order."""
+    """Every message of ``topics`` in the bag at ``path``, deserialized by rosbags, in bag order."""
+    store = typestore()
+    return {topic: [store.deserialize_cdr(raw, msgtype) for msgtype, raw in items]
+            for topic, items in _read(path, topics).items()}
+
+
+def _read(path: str | Path, topics: list[str]) -> dict[str, list[tuple[str, bytes]]]:
     from rosbags.highlevel import AnyReader
 
-    found: dict[str, list] = {t: [] for t in topics}
+    found: dict[str, list[tuple[str, bytes]]] = {t: [] for t in topics}
     with AnyReader([Path(path)], default_typestore=typestore()) as reader:
         conns = [c for c in reader.connections if c.topic in found]
         for conn, _, raw in reader.messages(connections=conns):
-            found[conn.topic].append(reader.deserialize(raw, conn.msgtype))
+            found[conn.topic].append((conn.msgtype, bytes(raw)))
     return found

@@ -73,6 +73,8 @@ def run_mission(cfg: MissionConfig) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     if (out / "bag").exists():
         shutil.rmtree(out / "bag")
+    if cfg.health_record is not None and Path(cfg.health_record).exists():
+        shutil.copy(cfg.health_record, out / "health_start.json")  # what the estimator starts from, for reruns
     params_path = out / "params.yaml"
     params_path.write_text(yaml.safe_dump(node_parameters(cfg, scenario, seed), sort_keys=False))
     ros_args = ["--ros-args", "--params-file", str(params_path)]

@@ -1,11 +1,14 @@
 """Replay node: republish a recorded flight's sensor topics (and /clock) on sim time.
 
-Downstream nodes run with ``use_sim_time`` and see the flight as the vehicle sent it. With ``rate`` 0
-the replay is a lock-step clock source like the simulator (it waits for ``peers``); with ``rate`` > 0 it
-runs free at that multiple of real time.
+Downstream nodes run with ``use_sim_time`` and see the flight as the vehicle sent it. Messages go out in
+the order the simulator published them: by header stamp, /clock after the readings of its own stamp
+(the bag's receive order can differ across topics). With ``rate`` 0 the replay is a lock-step clock
+source like the simulator (it waits for ``peers``); with ``rate`` > 0 it runs free at that multiple of
+real time.
 """
 from __future__ import annotations
 
+import struct
 import time as wallclock
 from pathlib import Path
 
@@ -17,6 +20,16 @@ from .contract import CLOCK, SYNC_ACK, TOPICS, qualified
 from .lockstep import LockstepBarrier
 from .ros import message_class, qos, seconds, topic_qos
 
+
+
+def header_stamp_ns(raw: bytes) -> int:
+    """The stamp a serialized message starts with (std_msgs/Header, or rosgraph_msgs/Clock) [ns].
+
+    CDR: a 4-byte encapsulation header, then builtin_interfaces/Time as int32 sec, uint32 nanosec.
+    """
+    endian = "<" if raw[1] == 1 else ">"
+    sec, nanosec = struct.unpack_from(endian + "iI", raw, 4)
+    return sec * 1_000_000_000 + nanosec
 
 
 class ReplayNode(Node):
@@ -32,7 +45,9 @@ class ReplayNode(Node):
         conns = [c for c in self._reader.connections if c.topic in wanted]
         self.pub = {c.topic: self.create_publisher(message_class(c.msgtype), c.topic, topic_qos(wanted[c.topic]))
                     for c in conns}
-        self._messages = self._reader.messages(connections=conns)
+        recorded = [(conn, raw) for conn, _, raw in self._reader.messages(connections=conns)]
+        recorded.sort(key=lambda item: (header_stamp_ns(item[1]), item[0].topic == CLOCK.name))
+        self._messages = iter([(conn, header_stamp_ns(raw), raw) for conn, raw in recorded])
         self._next = next(self._messages, None)
         self.published: dict[str, int] = {}
         self.time = 0.0

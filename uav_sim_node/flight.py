@@ -98,6 +98,8 @@ class Flight:
                                  scenario.cruise_speed, True)
         self.events: list[Event] = []
         self.accept(self.initial_plan)
+        # The vehicle sits armed on the pad first: the pack at rest shows its open-circuit voltage.
+        self._plan_t0 = params.trajectory.arming_delay
 
     @property
     def time(self) -> float:
@@ -179,7 +181,7 @@ class Flight:
         p_ref, v_ref, a_ref = self.trajectory.sample(np.array([self.time - self._plan_t0]))
         u = self.controller(self.state, p_ref, v_ref, a_ref, self.scenario.start_yaw, self.dt)
         landed = self._landed_at_end()
-        if self.power_lost or landed:
+        if self.power_lost or landed or self.time < self._plan_t0:
             u[:] = 0.0
         self.wind = self.wind_nominal + self.turbulence.advance()
         self.last_output = self.model.step(self.state, self.degradation, u, self.wind, self.dt)

@@ -107,6 +107,7 @@ class TrajectoryParams:
     climb_speed: float
     corner_radius: float
     sample_time: float
+    arming_delay: float
 
 
 @dataclass(frozen=True)

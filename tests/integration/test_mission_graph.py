@@ -127,6 +127,34 @@ def test_separate_processes_give_the_same_summary_and_bind_only_loopback(in_proc
         first.pop(key, None)
         second.pop(key, None)
     assert second == first
+    # and the onboard estimator computed exactly the same estimates in the other process layout
+    from uav_graph.bag import read_raw
+
+    topics = ["/uav1/estimate/odometry", "/uav1/estimate/battery", "/uav1/estimate/health"]
+    a, b = read_raw(in_process_run[0] / "bag", topics), read_raw(out / "bag", topics)
+    for topic in topics:
+        assert a[topic] and a[topic] == b[topic], topic
+
+
+def test_estimates_in_the_bag_track_the_recorded_truth(in_process_run):
+    from estimator_node.evaluation import navigation_metrics, trace_from_bag
+
+    out, _ = in_process_run
+    trace = trace_from_bag(out / "bag")
+    m = navigation_metrics(trace)
+    assert m.samples > 5000
+    assert m.position_rms < 1.5 and m.velocity_rms < 0.2 and m.nees_in_band > 0.9
+    t = np.asarray(trace.battery_t)
+    assert np.abs(np.asarray(trace.soc) - trace.soc_true)[t > 60].max() < 0.02
+
+
+def test_rerunning_the_estimator_on_the_bag_reproduces_its_recorded_outputs(in_process_run, tmp_path, domain_id):
+    from uav_graph.rerun import rerun_estimator
+
+    out, _ = in_process_run
+    result = rerun_estimator(out, tmp_path, domain_id)
+    for topic, r in result.items():
+        assert r["recorded"] > 0 and r["recorded"] == r["rerun"] == r["identical"], (topic, r)
 
 
 def test_replay_republishes_every_recorded_sensor_message(in_process_run, tmp_path, domain_id):

@@ -64,6 +64,7 @@ trajectory:
   climb_speed: 1.0                # take-off and landing vertical speed [m/s]
   corner_radius: 2.0              # control points placed this far either side of each waypoint [m]
   sample_time: 0.05               # reference table step [s]
+  arming_delay: 2.0               # on the pad, motors off, before the first plan starts [s]
 
 # Sensors (paper 7: GPS 1 Hz 3 m / 0.1 m/s, IMU 100 Hz); consumer MEMS figures for the IMU.
 sensors:

@@ -1,0 +1,91 @@
+"""The estimator on the shipped scenarios, against the simulator's truth (issue 3's must-show figures)."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from estimator_node.estimator import Estimator, EstimatorConfig
+from estimator_node.evaluation import fly, navigation_metrics
+from estimator_node.health_record import HealthRecord
+from uav_sim_node.flight import Flight
+from uav_sim_node.scenario import load_scenario
+
+
+def run(params, scenario: str, until: float = np.inf, seed: int = 1, **config):
+    sc = load_scenario(scenario)
+    estimator = Estimator(params, HealthRecord.new_vehicle(params),
+                          EstimatorConfig(map_bounds=tuple(sc.city.bounds), **config))
+    return estimator, fly(Flight(sc, params, seed), estimator, until)
+
+
+@pytest.fixture(scope="module", params=["nominal", "motor_fault", "low_battery"])
+def flown(request, params):
+    return request.param, *run(params, request.param)
+
+
+def test_navigation_accuracy_and_consistency(flown):
+    name, estimator, trace = flown
+    m = navigation_metrics(trace, after=10.0)
+    print(f"{name}: position RMS {m.position_rms:.2f} m, velocity RMS {m.velocity_rms:.3f} m/s, attitude RMS "
+          f"{np.rad2deg(m.attitude_rms).round(3)} deg, NEES in 95 % band {m.nees_in_band:.1%}")
+    assert m.samples > 1000
+    assert m.position_rms < 1.5
+    assert m.velocity_rms < 0.2
+    assert m.nees_in_band >= 0.90
+    assert np.all(np.rad2deg(m.attitude_rms) < 1.0)
+
+
+def test_soc_tracks_the_truth(flown):
+    name, _, trace = flown
+    t, err = np.asarray(trace.battery_t), np.abs(np.asarray(trace.soc) - trace.soc_true)
+    assert err[t > 60].max() < 0.02, name
+    # the filter's own spread covers its error most of the time
+    z = err[t > 60] / np.sqrt(np.asarray(trace.soc_var)[t > 60])
+    assert np.mean(z < 3.0) > 0.9, name
+
+
+def test_no_false_motor_fault_and_resistances_near_nominal(flown, params):
+    name, estimator, trace = flown
+    last = trace.health[-1]
+    if name == "motor_fault":
+        pytest.skip("has a fault")
+    assert not last.motor_fault.any()
+    assert np.allclose(last.motor_resistance, params.motors.resistance, rtol=0.05)
+
+
+def test_motor_fault_detected_on_the_right_motor_within_5_s(flown, params):
+    name, estimator, trace = flown
+    if name != "motor_fault":
+        pytest.skip("no fault")
+    fault = load_scenario("motor_fault").faults[0]
+    first = next(h for h in trace.health if h.motor_fault.any())
+    assert np.flatnonzero(first.motor_fault).tolist() == [fault.motor]
+    assert first.t - fault.time < 5.0
+    r_true = params.motors.resistance * fault.factor
+    assert trace.health[-1].motor_resistance[fault.motor] == pytest.approx(r_true, rel=0.10)
+
+
+@pytest.mark.parametrize("soc_std", [0.2, 0.02])
+def test_soc_started_at_0_8_on_a_full_pack_converges_within_60_s(params, soc_std):
+    """With a wide prior the first reading at rest settles it; told 0.8 +- 0.02 (ten sigma wrong), the
+    filter first gates the voltage out, then reopens and converges."""
+    _, trace = run(params, "nominal", until=150.0, initial_soc=0.8, initial_soc_std=soc_std)
+    t, err = np.asarray(trace.battery_t), np.abs(np.asarray(trace.soc) - trace.soc_true)
+    outside = t[err >= 0.02]
+    converged_at = outside.max() if outside.size else t[0]
+    print(f"SoC prior 0.8 +- {soc_std}: within 2 % from t = {converged_at:.1f} s on")
+    assert converged_at < 60.0
+
+
+def test_the_health_record_carries_a_worn_pack_to_the_next_mission(params, tmp_path):
+    """low_battery's pack has R0 x 1.3: after one mission the record's R0 is closer to it."""
+    path = tmp_path / "uav1.json"
+    sc = load_scenario("low_battery")
+    true_r0 = params.battery.r0 * sc.battery_factors["r0"]
+    estimator = Estimator(params, HealthRecord.load(path, params), EstimatorConfig())
+    fly(Flight(sc, params, 1), estimator, until=120.0)
+    estimator.finish().save(path)
+    record = HealthRecord.load(path, params)
+    assert record.missions == 1
+    assert abs(record.r0 - true_r0) < 0.5 * abs(params.battery.r0 - true_r0)
+    assert record.r0_std < params.battery.r0 * 0.30
