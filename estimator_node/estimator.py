@@ -34,7 +34,6 @@ class EstimatorConfig:
     health_rate: float = 1.0        # [Hz]
     initial_soc: float = -1.0       # < 0: from the first voltage reading through the OCV curve
     initial_soc_std: float = 0.2    # when ``initial_soc`` is given
-    bias_horizon: float = 1.0       # [s], see navigation.NavigationNoise
     map_bounds: tuple[float, float, float, float] | None = None  # x_min, x_max, y_min, y_max [m]
     max_altitude: float = 500.0     # [m]
 
@@ -42,8 +41,8 @@ class EstimatorConfig:
 @dataclass(frozen=True)
 class NavigationEstimate:
     t: float
-    x: np.ndarray  # (9,) position, velocity (ENU), roll, pitch, yaw
-    P: np.ndarray  # (9, 9)
+    x: np.ndarray  # (15,) position, velocity (ENU), roll, pitch, yaw, accelerometer and gyro biases
+    P: np.ndarray  # (15, 15)
 
 
 @dataclass(frozen=True)
@@ -80,7 +79,7 @@ class Estimator:
         self.record = record
         self.config = config
         s = params.sensors
-        self.nav_noise = NavigationNoise.from_sensors(s, config.bias_horizon)
+        self.nav_noise = NavigationNoise.from_sensors(s)
         self.battery_noise = BatteryNoise(s.battery_voltage_noise, s.battery_current_noise)
         self.nav: NavigationFilter | None = None
         self.battery: BatteryFilter | None = None

@@ -16,6 +16,7 @@ from uav_sim_node.flight import Flight
 from uav_sim_node.vehicle import rotation_matrix
 
 from .estimator import BatteryEstimateOut, Estimator, HealthEstimateOut, NavigationEstimate
+from .navigation import NAV_STATES
 from .spkf import wrap
 
 
@@ -49,8 +50,8 @@ def fly(flight: Flight, estimator: Estimator, until: float = np.inf) -> Trace:
             for o in outputs:
                 if isinstance(o, NavigationEstimate):
                     trace.nav_t.append(o.t)
-                    trace.nav_x.append(o.x)
-                    trace.nav_P.append(o.P)
+                    trace.nav_x.append(o.x[:NAV_STATES])
+                    trace.nav_P.append(o.P[:NAV_STATES, :NAV_STATES])
                     trace.truth_x.append(np.concatenate([s.position[0], s.velocity[0], s.euler[0]]))
                 elif isinstance(o, BatteryEstimateOut):
                     trace.battery_t.append(o.t)

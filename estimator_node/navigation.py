@@ -1,19 +1,26 @@
-"""Navigation SPKF of paper 5.1.2: x = [x, y, z, vx, vy, vz, phi, theta, psi] in ENU / ZYX Euler angles.
+"""Navigation SPKF of paper 5.1.2: x = [x, y, z, vx, vy, vz, phi, theta, psi] in ENU / ZYX Euler angles,
+augmented with the accelerometer and gyro biases b_a, b_g (15 states).
 
-Inputs are the IMU's specific force a and body rates (p, q, r); the process model is eq 11-13,
+Inputs are the IMU's specific force a and body rates w, bias-corrected; the process model is eq 11-13,
 integrated over each IMU interval:
 
-    p+ = p + v dt + 1/2 (R_be a - g e_z) dt^2,   v+ = v + (R_be a - g e_z) dt,   euler+ = euler + E(euler) w dt
+    p+ = p + v dt + 1/2 acc dt^2,   v+ = v + acc dt,   acc = R_be (a - b_a) - g e_z,
+    euler+ = euler + E(euler) (w - b_g) dt,            b+ = b + random walk
 
 Measurements: GPS position and velocity (1 Hz) and the magnetometer, h(x) = R_be^T m_map, which keeps
 yaw observable (and, with the velocity, roll and pitch).
 
+Why the biases are states: a MEMS gyro bias of a few mrad/s (a 3-sigma draw of this IMU's 2 mrad/s)
+tilts the 9-state filter by tenths of a degree, the tilt feeds gravity into the velocity, and the
+position estimate drifts metres off while its covariance stays small (NEES far out of its band).
+
 Noise from the sensor specification (``SensorParams``), per IMU interval dt:
-- velocity: white accelerometer noise integrates to (sigma_a dt)^2; the constant accelerometer bias
-  (not a state) is treated as a random walk that reaches sigma_b after ``bias_horizon`` seconds, i.e.
-  sigma_b^2 T dt per step, the drift a bias builds up between the GPS corrections it is seen by;
-- attitude: (sigma_g dt)^2 plus the gyro bias in the same way;
-- position: the velocity noise integrated once more, (sigma_v dt)^2 with the step's velocity spread.
+- velocity (sigma_a dt)^2 and attitude (sigma_g dt)^2 from the white noise of each sample;
+- position: the velocity noise integrated once more, plus a walk of ``position_walk`` per sqrt(s) for
+  what the model leaves out (input held over the IMU interval, Euler integration); with it the NEES
+  stays in its band on the shipped scenarios and on other seeds (tests/estimator_node);
+- biases: the prior is the sensor's bias spread; they walk by ``accel_bias_walk``, ``gyro_bias_walk``
+  per sqrt(s) (bias instability);
 - R: the GPS's 3 m and 0.1 m/s per axis and the magnetometer's noise.
 """
 from __future__ import annotations
@@ -29,6 +36,8 @@ from .spkf import Innovation, SigmaPointFilter
 
 TESLA_TO_MICRO = 1e6  # the magnetometer update runs in microtesla for conditioning
 POSITION, VELOCITY, ATTITUDE = slice(0, 3), slice(3, 6), slice(6, 9)
+ACCEL_BIAS, GYRO_BIAS = slice(9, 12), slice(12, 15)
+NAV_STATES = 9  # the paper's state; the biases follow it
 
 
 @dataclass(frozen=True)
@@ -42,31 +51,34 @@ class NavigationNoise:
     gps_position: float
     gps_velocity: float
     mag: float  # [T]
-    bias_horizon: float = 1.0  # [s], the GPS interval
+    accel_bias_walk: float = 1e-4  # [m/s^2 / sqrt(s)]
+    gyro_bias_walk: float = 1e-5   # [rad/s / sqrt(s)]
+    position_walk: float = 0.05    # [m / sqrt(s)]
 
     @classmethod
-    def from_sensors(cls, s: SensorParams, bias_horizon: float = 1.0) -> "NavigationNoise":
+    def from_sensors(cls, s: SensorParams) -> "NavigationNoise":
         return cls(s.accel_noise, s.accel_bias, s.gyro_noise, s.gyro_bias, s.gps_position_noise,
-                   s.gps_velocity_noise, s.mag_noise, bias_horizon)
+                   s.gps_velocity_noise, s.mag_noise)
 
     def process(self, dt: float) -> np.ndarray:
-        """Discrete Q for one IMU interval ``dt``, (9, 9)."""
-        var_v = (self.accel * dt) ** 2 + self.accel_bias**2 * self.bias_horizon * dt
-        var_e = (self.gyro * dt) ** 2 + self.gyro_bias**2 * self.bias_horizon * dt
-        var_p = var_v * dt**2
-        return np.diag([var_p] * 3 + [var_v] * 3 + [var_e] * 3)
+        """Discrete Q for one IMU interval ``dt``, (15, 15)."""
+        var_v = (self.accel * dt) ** 2
+        var_e = (self.gyro * dt) ** 2
+        var_p = var_v * dt**2 + self.position_walk**2 * dt
+        return np.diag([var_p] * 3 + [var_v] * 3 + [var_e] * 3 + [self.accel_bias_walk**2 * dt] * 3
+                       + [self.gyro_bias_walk**2 * dt] * 3)
 
 
 def propagate(sigmas: np.ndarray, accel: np.ndarray, gyro: np.ndarray, dt: float, gravity: float) -> np.ndarray:
-    """Eq 11-13 over ``dt`` for every row of ``sigmas`` (S, 9), IMU input held over the interval."""
+    """Eq 11-13 over ``dt`` for every row of ``sigmas`` (S, 15), IMU input held over the interval."""
     rot = rotation_matrix(sigmas[:, ATTITUDE])
-    acc = rot @ accel
+    acc = np.einsum("nij,nj->ni", rot, accel - sigmas[:, ACCEL_BIAS])
     acc[:, 2] -= gravity
-    out = np.empty_like(sigmas)
+    out = sigmas.copy()
     v = sigmas[:, VELOCITY]
-    out[:, POSITION] = sigmas[:, POSITION] + v * dt + 0.5 * acc * dt**2
-    out[:, VELOCITY] = v + acc * dt
-    out[:, ATTITUDE] = sigmas[:, ATTITUDE] + euler_rates(sigmas[:, ATTITUDE], np.tile(gyro, (len(sigmas), 1))) * dt
+    out[:, POSITION] += v * dt + 0.5 * acc * dt**2
+    out[:, VELOCITY] += acc * dt
+    out[:, ATTITUDE] += euler_rates(sigmas[:, ATTITUDE], gyro - sigmas[:, GYRO_BIAS]) * dt
     return out
 
 
@@ -90,8 +102,9 @@ class NavigationFilter:
     def __init__(self, position: np.ndarray, velocity: np.ndarray, yaw: float, noise: NavigationNoise,
                  field_map: np.ndarray, gravity: float, tilt_std: float = np.deg2rad(2.0),
                  yaw_std: float = np.deg2rad(5.0)):
-        x0 = np.concatenate([position, velocity, [0.0, 0.0, yaw]])
-        p0 = np.diag([noise.gps_position**2] * 3 + [noise.gps_velocity**2] * 3 + [tilt_std**2] * 2 + [yaw_std**2])
+        x0 = np.concatenate([position, velocity, [0.0, 0.0, yaw], np.zeros(6)])
+        p0 = np.diag([noise.gps_position**2] * 3 + [noise.gps_velocity**2] * 3 + [tilt_std**2] * 2 + [yaw_std**2]
+                     + [noise.accel_bias**2] * 3 + [noise.gyro_bias**2] * 3)
         self.spkf = SigmaPointFilter(x0, p0, angles=(8,))
         self.noise = noise
         self.field = np.asarray(field_map, dtype=float) * TESLA_TO_MICRO

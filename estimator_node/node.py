@@ -48,12 +48,12 @@ class EstimatorNode(Node):
             ("vehicle_params", str(DEFAULT_PARAMS)), ("health_record", ""),
             ("map_origin", [0.0, 0.0, 0.0]), ("map_bounds", [0.0, 0.0, 0.0, 0.0]),
             ("odometry_rate", 50.0), ("health_rate", 1.0), ("initial_soc", -1.0), ("initial_soc_std", 0.2),
-            ("bias_horizon", 1.0), ("processing_delay", 0.02), ("diagnostics_rate", 1.0)]}
+            ("processing_delay", 0.02), ("diagnostics_rate", 1.0)]}
         self.params = load_params(p["vehicle_params"])
         self.origin = tuple(float(v) for v in p["map_origin"])
         bounds = tuple(float(v) for v in p["map_bounds"])
         config = EstimatorConfig(p["odometry_rate"], p["health_rate"], p["initial_soc"], p["initial_soc_std"],
-                                 p["bias_horizon"], bounds if bounds[1] > bounds[0] else None)
+                                 bounds if bounds[1] > bounds[0] else None)
         self.record_path = Path(p["health_record"]) if p["health_record"] else None
         record = (HealthRecord.load(self.record_path, self.params) if self.record_path
                   else HealthRecord.new_vehicle(self.params))

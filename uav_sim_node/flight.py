@@ -119,7 +119,7 @@ class Flight:
         sp, s, out, t = self.params.sensors, self.state, self.last_output, self.time
         found: list[Reading] = []
         if self.due(sp.imu_rate):
-            imu = self.sensors.imu(s, out)
+            imu = self.sensors.imu()
             found.append(ImuReading(t, imu.accel[0], imu.gyro[0]))
         if self.due(sp.mag_rate):
             found.append(MagReading(t, self.sensors.magnetometer(s)[0]))
@@ -185,6 +185,7 @@ class Flight:
             u[:] = 0.0
         self.wind = self.wind_nominal + self.turbulence.advance()
         self.last_output = self.model.step(self.state, self.degradation, u, self.wind, self.dt)
+        self.sensors.accumulate(self.state, self.last_output)
         self.steps += 1
         self._check_battery()
         self._check_progress()

@@ -1,6 +1,6 @@
 """Sensor models of section 4.3 and 7: IMU (accelerometer, gyro, magnetometer), GPS, pack and ESC.
 
-Each measurement is truth plus a constant bias drawn once per flight (IMU) and white Gaussian noise with
+The IMU averages over its sample interval; each measurement is truth plus a constant bias drawn once per flight (IMU) and white Gaussian noise with
 the standard deviations of the vehicle parameters; all draws come from one seeded generator, so a
 scenario and a seed give the same measurements.
 """
@@ -65,13 +65,25 @@ class SensorSuite:
         self.rng = rng
         self.accel_bias = rng.normal(0.0, params.accel_bias, (n, 3))
         self.gyro_bias = rng.normal(0.0, params.gyro_bias, (n, 3))
+        self._force_sum, self._rate_sum, self._steps = np.zeros((n, 3)), np.zeros((n, 3)), 0
 
     def _noise(self, sigma: float, shape) -> np.ndarray:
         return self.rng.normal(0.0, sigma, shape)
 
-    def imu(self, state: VehicleState, out: StepOutput) -> ImuSample:
-        accel = out.specific_force + self.accel_bias + self._noise(self.p.accel_noise, out.specific_force.shape)
-        gyro = state.rates + self.gyro_bias + self._noise(self.p.gyro_noise, state.rates.shape)
+    def accumulate(self, state: VehicleState, out: StepOutput) -> None:
+        """Every physics step: the IMU reports the mean specific force and rate over its sample interval
+        (the delta-velocity / delta-angle output of a real IMU), not a single aliased step."""
+        self._force_sum += out.specific_force
+        self._rate_sum += state.rates
+        self._steps += 1
+
+    def imu(self) -> ImuSample:
+        """The IMU sample over the steps accumulated since the last one."""
+        k = max(self._steps, 1)
+        force, rates = self._force_sum / k, self._rate_sum / k
+        self._force_sum, self._rate_sum, self._steps = np.zeros_like(force), np.zeros_like(rates), 0
+        accel = force + self.accel_bias + self._noise(self.p.accel_noise, force.shape)
+        gyro = rates + self.gyro_bias + self._noise(self.p.gyro_noise, rates.shape)
         return ImuSample(accel, gyro)
 
     def magnetometer(self, state: VehicleState) -> np.ndarray:

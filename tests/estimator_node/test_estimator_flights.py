@@ -11,11 +11,12 @@ from uav_sim_node.flight import Flight
 from uav_sim_node.scenario import load_scenario
 
 
-def run(params, scenario: str, until: float = np.inf, seed: int = 1, **config):
+def run(params, scenario: str, until: float = np.inf, seed: int | None = None, **config):
+    """Fly ``scenario`` with its own seed (as run_mission does) unless told otherwise."""
     sc = load_scenario(scenario)
     estimator = Estimator(params, HealthRecord.new_vehicle(params),
                           EstimatorConfig(map_bounds=tuple(sc.city.bounds), **config))
-    return estimator, fly(Flight(sc, params, seed), estimator, until)
+    return estimator, fly(Flight(sc, params, sc.seed if seed is None else seed), estimator, until)
 
 
 @pytest.fixture(scope="module", params=["nominal", "motor_fault", "low_battery"])
@@ -89,3 +90,11 @@ def test_the_health_record_carries_a_worn_pack_to_the_next_mission(params, tmp_p
     assert record.missions == 1
     assert abs(record.r0 - true_r0) < 0.5 * abs(params.battery.r0 - true_r0)
     assert record.r0_std < params.battery.r0 * 0.30
+
+
+def test_consistency_holds_on_seeds_the_filter_was_not_tuned_on(params):
+    """Nominal with four other seeds (other IMU biases, GPS noise, turbulence)."""
+    results = [navigation_metrics(run(params, "nominal", seed=seed)[1]) for seed in (21, 22, 23, 24)]
+    print([(round(m.position_rms, 2), round(m.nees_in_band, 3)) for m in results])
+    assert max(m.position_rms for m in results) < 1.5
+    assert np.median([m.nees_in_band for m in results]) >= 0.9
