@@ -50,9 +50,10 @@ def main() -> int:
     noise = NavigationNoise.from_sensors(s)
     accel, gyro, dt = np.array([0.1, -0.05, 9.8]), np.array([0.01, 0.02, -0.01]), 1.0 / s.imu_rate
     nav = NavigationFilter(np.array([1.0, 2.0, 20.0]), np.array([1.0, 0.0, 0.0]), 0.3, noise, s.mag_field, g)
-    ukf = UnscentedKalmanFilter(9, 6, dt, lambda z: gps_model(z[None])[0],
+    n = len(nav.x)
+    ukf = UnscentedKalmanFilter(n, 6, dt, lambda z: gps_model(z[None])[0],
                                 lambda x, dt, accel, gyro: propagate(x[None], accel, gyro, dt, g)[0],
-                                MerweScaledSigmaPoints(9, 0.5, 2.0, 0.0))
+                                MerweScaledSigmaPoints(n, 0.5, 2.0, 0.0))
     ukf.x, ukf.P, ukf.Q = nav.x.copy(), nav.P.copy(), noise.process(dt)
     b = params.battery
     battery = BatteryFilter(b, 0.9, 0.05, b.capacity, 0.1 * b.capacity, b.r0, 0.3 * b.r0,
