@@ -32,9 +32,10 @@ def _attitude_pid(e, rates, integ, n, k, dt, i_lim, kp, ki, kd, inertia) -> floa
 
 
 @numba.njit(cache=True, fastmath=FAST)
-def _control(pos, vel, eul, rates, integ, v_term, p_ref, v_ref, a_ref, yaw_ref, dt,
-             kp, kd, ki, i_lim, max_acc_xy, max_acc_z, tan_tilt, att_kp, att_ki, att_kd,
-             inertia, mass, g, allocation, max_thrust, c_t, k_e, r_nom, d_f, t_f, lt_a, lt_b, rpm, out):
+def control_batch(pos, vel, eul, rates, integ, v_term, p_ref, v_ref, a_ref, yaw_ref, dt, out,
+                  kp, kd, ki, i_lim, max_acc_xy, max_acc_z, tan_tilt, att_kp, att_ki, att_kd,
+                  inertia, mass, g, allocation, max_thrust, c_t, k_e, r_nom, d_f, t_f, lt_a, lt_b, rpm):
+    """Motor voltages of every vehicle into ``out``; the constants are ``CascadedController.constants``."""
     n_motors = allocation.shape[0]
     for n in range(pos.shape[0]):
         # Position and altitude PID to an acceleration demand, the horizontal part saturated.
@@ -90,25 +91,27 @@ class CascadedController:
         self.ki_pos = np.array([c.position_ki, c.position_ki, c.altitude_ki])
         self.integrator_limit = np.asarray(c.integrator_limit, dtype=float)
         self.max_rotor_thrust = m.thrust_coefficient * (2.5 * self.hover_speed) ** 2
+        lt_a, lt_b = m.load_torque_rpm
+        # the trailing arguments of control_batch, in its order
+        self.constants = (self.kp_pos, self.kd_pos, self.ki_pos, self.integrator_limit, float(self.max_horizontal_accel),
+                          float(c.max_climb_accel), float(np.tan(self.max_tilt)), np.asarray(c.attitude_kp, dtype=float),
+                          np.asarray(c.attitude_ki, dtype=float), np.asarray(c.attitude_kd, dtype=float),
+                          np.asarray(f.inertia, dtype=float), float(f.mass), float(f.gravity), self.allocation,
+                          float(self.max_rotor_thrust), float(m.thrust_coefficient), float(m.back_emf),
+                          float(m.resistance), float(m.viscous_friction), float(m.static_friction), float(lt_a),
+                          float(lt_b), RPM_PER_RAD_S)
 
     def __call__(self, state: VehicleState, p_ref: np.ndarray, v_ref: np.ndarray, a_ref: np.ndarray,
                  yaw_ref: np.ndarray | float, dt: float) -> np.ndarray:
         """Motor voltage commands (N, 8) [V]; updates the integrators in ``state``."""
-        c, m, f = self.params.control, self.params.motors, self.params.frame
         n = len(state)
 
         def rows(a: np.ndarray, width: int) -> np.ndarray:
             return np.ascontiguousarray(np.broadcast_to(a, (n, width)) if width else np.broadcast_to(a, (n,)),
                                         dtype=float)
 
-        out = np.empty((n, m.count))
-        lt_a, lt_b = m.load_torque_rpm
-        _control(state.position, state.velocity, state.euler, state.rates, state.integrator, state.terminal_voltage,
-                 rows(p_ref, 3), rows(v_ref, 3), rows(a_ref, 3), rows(yaw_ref, 0), float(dt),
-                 self.kp_pos, self.kd_pos, self.ki_pos, self.integrator_limit, self.max_horizontal_accel,
-                 c.max_climb_accel, np.tan(self.max_tilt), np.asarray(c.attitude_kp, dtype=float),
-                 np.asarray(c.attitude_ki, dtype=float), np.asarray(c.attitude_kd, dtype=float),
-                 np.asarray(f.inertia, dtype=float), f.mass, f.gravity, self.allocation, self.max_rotor_thrust,
-                 m.thrust_coefficient, m.back_emf, m.resistance, m.viscous_friction, m.static_friction,
-                 float(lt_a), float(lt_b), RPM_PER_RAD_S, out)
+        out = np.empty((n, self.params.motors.count))
+        control_batch(state.position, state.velocity, state.euler, state.rates, state.integrator,
+                      state.terminal_voltage, rows(p_ref, 3), rows(v_ref, 3), rows(a_ref, 3), rows(yaw_ref, 0),
+                      float(dt), out, *self.constants)
         return out

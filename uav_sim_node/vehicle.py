@@ -153,13 +153,15 @@ def _ocv(coefficients: np.ndarray, cells: float, soc: float) -> float:
 
 
 @numba.njit(cache=True, fastmath=FAST)
-def _step(pos, vel, eul, rates, omega, soc, i_d, v_term, i_pack, q_drawn,            # state, updated
-          r_eq, d_f, t_f, capacity, r0,                                                # degradation
-          u, wind, dt,                                                                 # inputs
-          k_e, i_max, j_m, lt_a, lt_b, rpm, c_t, motor_xy, spin,                       # motors
-          ocv_c, cells, rd, diffusion_decay, inertia, drag, mass, g,                   # pack, frame
-          f_spec, v_out, i_out, touchdown):                                            # outputs
+def step_batch(pos, vel, eul, rates, omega, soc, i_d, v_term, i_pack, q_drawn,       # state, updated
+               r_eq, d_f, t_f, capacity, r0,                                           # degradation
+               u, wind, dt,                                                            # inputs
+               f_spec, v_out, i_out, touchdown,                                        # outputs
+               k_e, i_max, j_m, lt_a, lt_b, rpm, c_t, motor_xy, spin,                  # motors ...
+               ocv_c, cells, rd, diffusion_time, inertia, drag, mass, g):              # pack, frame
+    """Advance every vehicle of the arrays by ``dt``; the constants are ``OctocopterModel.constants``."""
     n_motors = omega.shape[1]
+    diffusion_decay = -np.expm1(-dt / diffusion_time)
     for n in range(pos.shape[0]):
         # ESC and motors (eq 5-6): averaged voltage limited by the pack, exponential Euler on w.
         power = 0.0
@@ -253,24 +255,24 @@ class OctocopterModel:
         self.spin = m.spin.astype(float)
         self.inertia = np.asarray(f.inertia, dtype=float)
         self.drag_gain = 0.5 * f.air_density * f.drag_coefficient * f.drag_area  # (3,)
-        self._ocv = np.asarray(b.ocv_coefficients, dtype=float)
+        lt_a, lt_b = m.load_torque_rpm
+        # the trailing arguments of step_batch, in its order
+        self.constants = (float(m.back_emf), float(m.current_limit), float(m.inertia), float(lt_a), float(lt_b),
+                          RPM_PER_RAD_S, float(m.thrust_coefficient), self.motor_xy, self.spin,
+                          np.asarray(b.ocv_coefficients, dtype=float), float(b.cells), float(b.rd),
+                          float(b.rd * b.cd), self.inertia, np.asarray(self.drag_gain, dtype=float),
+                          float(f.mass), float(f.gravity))
 
     def step(self, state: VehicleState, degradation: Degradation, voltage_command: np.ndarray,
              wind: np.ndarray, dt: float) -> StepOutput:
         """Advance all vehicles by ``dt`` under the motor voltage commands (N, 8) and wind (N, 3)."""
-        m, f, b = self.params.motors, self.params.frame, self.params.battery
         s, d = state, degradation
-        n = len(s)
-        out = StepOutput(np.empty((n, 3)), np.empty((n, m.count)), np.empty((n, m.count)), np.empty(n))
-        lt_a, lt_b = m.load_torque_rpm
-        _step(s.position, s.velocity, s.euler, s.rates, s.motor_speed, s.soc, s.diffusion_current,
-              s.terminal_voltage, s.pack_current, s.charge_drawn,
-              d.motor_resistance, d.motor_viscous, d.motor_static, d.capacity, d.r0,
-              np.ascontiguousarray(voltage_command, dtype=float),
-              np.ascontiguousarray(np.broadcast_to(wind, (n, 3)), dtype=float), float(dt),
-              m.back_emf, m.current_limit, m.inertia, float(lt_a), float(lt_b), RPM_PER_RAD_S,
-              m.thrust_coefficient, self.motor_xy, self.spin,
-              self._ocv, float(b.cells), b.rd, -np.expm1(-dt / (b.rd * b.cd)), self.inertia, self.drag_gain,
-              f.mass, f.gravity,
-              out.specific_force, out.motor_voltage, out.motor_current, out.touchdown_speed)
+        n, count = len(s), self.params.motors.count
+        out = StepOutput(np.empty((n, 3)), np.empty((n, count)), np.empty((n, count)), np.empty(n))
+        step_batch(s.position, s.velocity, s.euler, s.rates, s.motor_speed, s.soc, s.diffusion_current,
+                   s.terminal_voltage, s.pack_current, s.charge_drawn,
+                   d.motor_resistance, d.motor_viscous, d.motor_static, d.capacity, d.r0,
+                   np.ascontiguousarray(voltage_command, dtype=float),
+                   np.ascontiguousarray(np.broadcast_to(wind, (n, 3)), dtype=float), float(dt),
+                   out.specific_force, out.motor_voltage, out.motor_current, out.touchdown_speed, *self.constants)
         return out

@@ -1,6 +1,8 @@
-# Paper Fig. 8-12: the coil resistance of motor 2 rises shortly after take-off, in a narrow street.
+# Paper Fig. 8-12: the coil resistance of motor 2 rises shortly after take-off; later the route passes
+# 1.3 m from the corner of b2, which the healthy vehicle clears and the degraded one, drifting about
+# 1.6 m towards motor 2's side, does not.
 name: motor_fault
-description: 8 m wide street between two blocks; motor 2 winding resistance triples at 25 s.
+description: motor 2 winding resistance triples at 25 s; the north leg passes 1.3 m from block b2.
 seed: 2
 map:
   origin: {lat: 36.1447, lon: -86.8027, alt: 180.0}
@@ -8,7 +10,7 @@ map:
   buildings:
     - {name: b0, x: [10, 40], y: [10, 40], height: 40}
     - {name: b1, x: [10, 40], y: [48, 78], height: 45}
-    - {name: b2, x: [64, 94], y: [48, 78], height: 35}
+    - {name: b2, x: [57.3, 94], y: [48, 78], height: 35}
     - {name: b3, x: [48, 78], y: [0, 40], height: 30}
 landing_spots:
   - {name: south_lot, xy: [0, 0]}

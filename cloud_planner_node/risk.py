@@ -1,0 +1,115 @@
+"""Mission-failure assessment of paper 5.3 (eq 16-24) and the time available to act on it (eq 28).
+
+Collision (5.3.1). At each recorded step n and for each building k, the distance D_k^n from the centre
+of mass to the building (the true point-to-rectangle distance; the paper's closest-vertex distance with
+``vertex=True``) is normal (the paper's assumption); its mean and variance are those of the predicted
+samples still flying, plus the SPKF's horizontal position variance (the vehicle is only known to that
+accuracy, 5.3.1). Then f(n, k) = p(D_k^n < dsafe) = Phi((dsafe - mu) / sigma) (eq 19), Risk_tot is their
+mean over steps and buildings (eq 18) and F_c^max = Risk_max their maximum (eq 20). Buildings that do not
+reach the flight altitude of the sample are not obstacles.
+
+Battery (5.3.2). A sample reaches its end of life EOL at the first step where the performance constraint
+fails (eq 22-23: SoC below ``soc_floor``, or the pack's cut-off); RUL_n = (EOL - n) dt (eq 21). The mission
+fails on the battery when the EOL comes before the sample's end of mission, RUL_0 < t_end (eq 24); the
+profile F_rul(n) = p(EOL <= n and it fails) rises along the horizon to F_rul^max = p(RUL_0 < t_end).
+
+Decision (eq 16): f_mfail = max(F_c^max, F_rul^max); above tau_fail the cause is whichever term is larger.
+T_avail (eq 28) is the time from the estimate to the first step whose risk exceeds tau_fail, net of the
+link latency: the budget a replanner has before the risky segment.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.special import ndtr
+
+from uav_sim_node.city import City
+
+from .prediction import Prediction
+
+CONTINUE, REPLAN_COLLISION, REPLAN_BATTERY = 0, 1, 2  # as uav_msgs/RiskAssessment DECISION_*
+
+
+@dataclass(frozen=True)
+class Thresholds:
+    dsafe: float = 1.0
+    tau_fail: float = 0.8
+    tau_safe: float = 0.6
+    soc_floor: float = 0.1
+    link_latency: float = 0.5  # [s], subtracted from T_avail
+
+
+@dataclass(frozen=True)
+class Assessment:
+    times: np.ndarray        # (R,) sim time of each record [s]
+    fc: np.ndarray           # (R,) max over buildings of f (eq 19)
+    fc_building: np.ndarray  # (R,) the building of that maximum, -1 where none is near
+    frul: np.ndarray         # (R,) F_rul profile
+    risk_tot: float          # eq 18
+    fc_max: float            # eq 20
+    fc_max_time: float
+    fc_max_building: int
+    frul_max: float          # eq 24
+    f_mfail: float           # eq 16
+    decision: int
+    t_avail: float           # eq 28 [s]; inf when no step exceeds tau_fail
+    samples: int
+
+
+def collision_probability(prediction: Prediction, city: City, dsafe: float, vertex: bool = False,
+                          plan: int | None = None) -> np.ndarray:
+    """f(n, k) of eq 19 for each record n and building k, (R, K); ``plan`` selects one plan's samples."""
+    keep = slice(None) if plan is None else prediction.plan_index == plan
+    xy = prediction.position[keep, :, :2]
+    d = city.vertex_distance(xy) if vertex else city.distance(xy)  # (S, R, K)
+    tall = prediction.position[keep, :, 2:3] < city.heights          # the building reaches above the vehicle
+    active = prediction.active()[keep][:, :, None] & tall
+    count = active.sum(axis=0)
+    d = np.where(active, d, 0.0)
+    mean = d.sum(axis=0) / np.maximum(count, 1)
+    var = np.where(active, (d - mean) ** 2, 0.0).sum(axis=0) / np.maximum(count - 1, 1)
+    var = var + 0.5 * (prediction.belief.position_cov[0, 0] + prediction.belief.position_cov[1, 1])
+    f = ndtr((dsafe - mean) / np.sqrt(var))
+    # unconditional: weighted by the share of samples still flying below the building's roof at step n
+    return np.where(count > 0, f * count / active.shape[0], 0.0)
+
+
+def end_of_life(prediction: Prediction, soc_floor: float, cutoff_voltage: float) -> np.ndarray:
+    """EOL record index of each sample (eq 22-23), or a value past the horizon if it never fails."""
+    fails = (prediction.soc < soc_floor) | (prediction.voltage < cutoff_voltage)
+    fails &= prediction.active()
+    never = prediction.soc.shape[1]
+    return np.where(fails.any(axis=1), fails.argmax(axis=1), never)
+
+
+def battery_risk(prediction: Prediction, soc_floor: float, cutoff_voltage: float,
+                 plan: int | None = None) -> np.ndarray:
+    """The F_rul profile (R,) of eq 24."""
+    keep = slice(None) if plan is None else prediction.plan_index == plan
+    eol = end_of_life(prediction, soc_floor, cutoff_voltage)[keep]
+    records = np.arange(prediction.soc.shape[1])
+    return (eol[:, None] <= records[None, :]).mean(axis=0)
+
+
+def assess(prediction: Prediction, city: City, thresholds: Thresholds, cutoff_voltage: float,
+           vertex: bool = False, plan: int | None = None) -> Assessment:
+    """Eq 16-24 and 28 for the predicted flights of one plan (``plan``) or all of them."""
+    f = collision_probability(prediction, city, thresholds.dsafe, vertex, plan)
+    times = prediction.times
+    if f.shape[1]:
+        fc, building = f.max(axis=1), np.where(f.max(axis=1) > 0, f.argmax(axis=1), -1)
+    else:
+        fc, building = np.zeros(len(times)), np.full(len(times), -1)
+    frul = battery_risk(prediction, thresholds.soc_floor, cutoff_voltage, plan)
+    n_max = int(fc.argmax())
+    fc_max, frul_max = float(fc[n_max]), float(frul[-1])
+    f_mfail = max(fc_max, frul_max)
+    decision = CONTINUE
+    if f_mfail > thresholds.tau_fail:
+        decision = REPLAN_COLLISION if fc_max >= frul_max else REPLAN_BATTERY
+    over = np.flatnonzero(np.maximum(fc, frul) > thresholds.tau_fail)
+    t_avail = float(times[over[0]] - prediction.t0 - thresholds.link_latency) if over.size else np.inf
+    samples = int(len(prediction.status) if plan is None else np.sum(prediction.plan_index == plan))
+    return Assessment(times, fc, building, frul, float(f.mean()) if f.size else 0.0, fc_max, float(times[n_max]),
+                      int(building[n_max]), frul_max, f_mfail, decision, t_avail, samples)
