@@ -126,7 +126,7 @@ class Predictor:
         i_d = rng.normal(b.diffusion_current, np.sqrt(b.diffusion_current_var), n)
         v_term = p.battery.ocv(soc) - p.battery.rd * i_d
         r_eq = np.maximum(rng.normal(b.motor_resistance, b.motor_resistance_std, (n, m)), 0.2 * p.motors.resistance)
-        d_f = np.maximum(rng.normal(b.motor_friction, b.motor_friction_std, (n, m)), 0.0)
+        d_f = np.maximum(rng.normal(b.motor_friction, b.motor_friction_std, (n, m)), 0.1 * p.motors.viscous_friction)
         t_f = np.full((n, m), p.motors.static_friction)
         capacity = np.maximum(rng.normal(b.capacity, b.capacity_std, n), 0.2 * p.battery.capacity)
         r0 = np.maximum(rng.normal(b.r0, b.r0_std, n), 0.2 * p.battery.r0)

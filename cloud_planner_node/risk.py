@@ -70,7 +70,7 @@ def collision_probability(prediction: Prediction, city: City, dsafe: float, vert
     mean = d.sum(axis=0) / np.maximum(count, 1)
     var = np.where(active, (d - mean) ** 2, 0.0).sum(axis=0) / np.maximum(count - 1, 1)
     var = var + 0.5 * (prediction.belief.position_cov[0, 0] + prediction.belief.position_cov[1, 1])
-    f = ndtr((dsafe - mean) / np.sqrt(var))
+    f = ndtr((dsafe - mean) / np.sqrt(np.maximum(var, 1e-12)))
     # unconditional: weighted by the share of samples still flying below the building's roof at step n
     return np.where(count > 0, f * count / active.shape[0], 0.0)
 

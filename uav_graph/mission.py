@@ -1,8 +1,7 @@
 """Run one mission: start the node set, record every topic, stop cleanly, write ``summary.json``.
 
 Onboard (simulator, estimator) and cloud run as separate processes by default, or all in this process
-with ``in_process``; the recorder always runs here. Nodes that do not exist yet are not started, and the
-vehicle then flies the scenario's own plan.
+with ``in_process``; the recorder always runs here.
 """
 from __future__ import annotations
 
@@ -25,6 +24,7 @@ from . import env
 NAMESPACE = "/uav1"
 RECORDER = "recorder"
 ESTIMATOR = "estimator"
+CLOUD = "cloud_planner"
 # Topics whose publishers must exist before the recorder acknowledges the first clock tick.
 ONBOARD_TOPICS = ("imu", "mag", "gps/fix", "gps/vel", "battery", "esc", "truth/odometry", "truth/state",
                   "estimate/odometry", "estimate/battery", "estimate/health")
@@ -42,11 +42,14 @@ class MissionConfig:
     lockstep_window: float = 0.05
     wall_timeout: float = 1800.0
     health_record: Path | None = None  # the vehicle's health record (default: none, a new vehicle)
+    replan: bool = True                # False: the cloud assesses but never acts (--no-replan)
+    cloud: bool = True                 # False: no cloud at all (the vehicle alone)
 
 
 def node_parameters(cfg: MissionConfig, scenario: Scenario, seed: int) -> dict:
     """The ROS parameters of every node of the run, keyed as a ``--params-file`` expects."""
-    peers = [f"{NAMESPACE}/{RECORDER}", f"{NAMESPACE}/{ESTIMATOR}"] if cfg.realtime == 0 else []
+    peers = [f"{NAMESPACE}/{RECORDER}", f"{NAMESPACE}/{ESTIMATOR}"] + ([f"{NAMESPACE}/{CLOUD}"] if cfg.cloud else [])
+    peers = peers if cfg.realtime == 0 else []
     return {
         f"{NAMESPACE}/uav_sim": {"ros__parameters": {
             "scenario": scenario.source, "seed": seed, "realtime_factor": float(cfg.realtime),
@@ -55,6 +58,8 @@ def node_parameters(cfg: MissionConfig, scenario: Scenario, seed: int) -> dict:
             "map_origin": [float(v) for v in scenario.origin],
             "map_bounds": [float(v) for v in scenario.city.bounds],
             "health_record": str(cfg.health_record or "")}},
+        f"{NAMESPACE}/{CLOUD}": {"ros__parameters": {
+            "scenario": scenario.source, "seed": seed, "replan": cfg.replan}},
     }
 
 
@@ -86,6 +91,7 @@ def run_mission(cfg: MissionConfig) -> dict:
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
 
+    from cloud_planner_node.node import CloudPlannerNode
     from estimator_node.node import EstimatorNode
     from uav_sim_node.node import UavSimNode, drive
 
@@ -105,14 +111,16 @@ def run_mission(cfg: MissionConfig) -> dict:
         if cfg.in_process:
             sim = UavSimNode(namespace=NAMESPACE, context=context)
             nodes += [sim, EstimatorNode(namespace=NAMESPACE, context=context)]
+            if cfg.cloud:
+                nodes.append(CloudPlannerNode(namespace=NAMESPACE, context=context))
             for node in nodes:
                 executor.add_node(node)
             drive(executor, sim)
         else:
             child_env = env.ros_environment(domain_id=domain)
-            children.append(subprocess.Popen(
-                [sys.executable, "-m", "uav_graph.onboard", *ros_args, "-r", f"__ns:={NAMESPACE}"],
-                env=child_env))
+            for module in ["uav_graph.onboard"] + (["uav_graph.cloud"] if cfg.cloud else []):
+                children.append(subprocess.Popen([sys.executable, "-m", module, *ros_args, "-r", f"__ns:={NAMESPACE}"],
+                                                 env=child_env))
         while context.ok() and recorder.outcome is None:
             if any(c.poll() not in (None, 0) for c in children):
                 raise RuntimeError(f"a node process exited with {[c.returncode for c in children]}")
@@ -132,6 +140,7 @@ def run_mission(cfg: MissionConfig) -> dict:
         rclpy.try_shutdown(context=context)
     wall = time.monotonic() - wall0
     o = recorder.outcome
+    risk = risk_summary(out / "bag")
     summary = {
         "scenario": scenario.name,
         "scenario_file": scenario.source,
@@ -142,7 +151,10 @@ def run_mission(cfg: MissionConfig) -> dict:
         "final_soc": round(float(o.final_soc), 6),
         "sim_time_s": round(float(o.sim_time), 6),
         "wall_time_s": round(wall, 3),
-        "max_risk": None,
+        "max_risk": risk["max_risk"],
+        "risk_assessments": risk["count"],
+        "replan_decisions": risk["decisions"],
+        "replanning": cfg.replan if cfg.cloud else None,
         "replans": [],
         "landing_spot": o.landing_spot or None,
         "mode": "realtime" if cfg.realtime else "deterministic",
@@ -151,6 +163,25 @@ def run_mission(cfg: MissionConfig) -> dict:
     }
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     return summary
+
+
+def risk_summary(bag: Path) -> dict:
+    """The cloud's assessments in a run's bag: how many, the largest f_mfail, and each replan decision."""
+    from .bag import read_messages
+
+    msgs = read_messages(bag, [f"{NAMESPACE}/risk"])[f"{NAMESPACE}/risk"]
+    if not msgs:
+        return {"count": 0, "max_risk": None, "decisions": []}
+    worst = max(msgs, key=lambda m: m.f_mfail)
+    causes = {1: "collision", 2: "battery"}
+    decisions = [{"time": round(m.header.stamp.sec + m.header.stamp.nanosec * 1e-9, 3), "cause": causes[m.decision],
+                  "f_mfail": round(m.f_mfail, 4), "fc_max": round(m.fc_max, 4), "frul_max": round(m.frul_max, 4),
+                  "t_avail": round(m.t_avail, 2), "compute_s": round(m.compute_time, 3)}
+                 for m in msgs if m.decision in causes]
+    return {"count": len(msgs), "decisions": decisions,
+            "max_risk": {"f_mfail": round(worst.f_mfail, 4), "fc_max": round(max(m.fc_max for m in msgs), 4),
+                         "frul_max": round(max(m.frul_max for m in msgs), 4),
+                         "time": round(worst.header.stamp.sec + worst.header.stamp.nanosec * 1e-9, 3)}}
 
 
 def _stop(children: list[subprocess.Popen]) -> None:
@@ -177,6 +208,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--in-process", action="store_true", help="all nodes in this process")
     parser.add_argument("--domain-id", type=int, default=None)
     parser.add_argument("--params-file", action="append", default=[], help="extra ROS parameter file(s)")
+    parser.add_argument("--no-replan", action="store_true",
+                        help="the cloud assesses the risk but never replans (experiments, campaign)")
+    parser.add_argument("--no-cloud", action="store_true", help="fly without the cloud (the vehicle alone)")
     parser.add_argument("--health-record", type=Path, default=None,
                         help="the vehicle's health record (JSON), read at start and updated at the end")
     args = parser.parse_args(argv)
@@ -189,7 +223,8 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     env.ensure()
     cfg = MissionConfig(args.scenario, args.out, args.seed, args.realtime, args.in_process, args.domain_id,
-                        tuple(args.params_file), health_record=args.health_record)
+                        tuple(args.params_file), health_record=args.health_record, replan=not args.no_replan,
+                        cloud=not args.no_cloud)
     summary = run_mission(cfg)
     print(json.dumps({k: summary[k] for k in ("scenario", "seed", "outcome", "collided", "min_obstacle_distance_m",
                                               "final_soc", "sim_time_s", "wall_time_s")}, indent=2))

@@ -167,6 +167,11 @@ class Flight:
         self._next_waypoint = 0
         return self._event("plan_accepted", plan.plan_id, detail=f"{plan.planner}: {len(plan.waypoints)} waypoints")
 
+    @property
+    def plan_start(self) -> float:
+        """Sim time at which the active plan's reference trajectory starts [s]."""
+        return self._plan_t0
+
     def reference(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         p, v, a = self.trajectory.sample(np.array([self.time - self._plan_t0]))
         return p[0], v[0], a[0]

@@ -42,11 +42,12 @@ TRUTH_STATE_RATE = 10.0
 WIND_RATE = 1.0
 
 
-def plan_to_msg(plan: Plan, issued: float) -> MissionPlan:
+def plan_to_msg(plan: Plan, issued: float, start: float | None = None) -> MissionPlan:
+    """``start``: the sim time the plan's reference begins (the active plan), else the plan's own."""
     msg = MissionPlan()
     msg.header = Header(stamp=stamp(issued), frame_id="map")
     msg.plan_id, msg.reason, msg.planner = plan.plan_id, plan.reason, plan.planner
-    msg.start_time = stamp(plan.start_time)
+    msg.start_time = stamp(plan.start_time if start is None else start)
     times = plan.arrival_times if len(plan.arrival_times) == len(plan.waypoints) else np.zeros(len(plan.waypoints))
     for w, t in zip(plan.waypoints, times):
         wp = Waypoint(arrival_time=float(t))
@@ -93,7 +94,7 @@ class UavSimNode(Node):
         self._wall_start: float | None = None
         self.rejected_plans = 0
         self._publish_events(self.flight.events)
-        self.pub["mission/active_plan"].publish(plan_to_msg(self.flight.plan, 0.0))
+        self.pub["mission/active_plan"].publish(plan_to_msg(self.flight.plan, 0.0, self.flight.plan_start))
         self._publish_wind()
         self.get_logger().info(f"scenario '{scenario.name}' seed {self.flight.rng.bit_generator.seed_seq.entropy}"
                                f", lock-step peers {sorted(self.barrier.acked)}")
@@ -128,7 +129,7 @@ class UavSimNode(Node):
             self.rejected_plans += event.kind == "plan_rejected"
             self._publish_events([event])
             if event.kind == "plan_accepted":
-                self.pub["mission/active_plan"].publish(plan_to_msg(plan, f.time))
+                self.pub["mission/active_plan"].publish(plan_to_msg(plan, f.time, f.plan_start))
         events = f.step()
         t = f.time
         if f.due(CLOCK_RATE):

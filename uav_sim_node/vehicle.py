@@ -179,7 +179,8 @@ def step_batch(pos, vel, eul, rates, omega, soc, i_d, v_term, i_pack, q_drawn,  
             if 0.0 < i_free < i_max:
                 decay += k_e * k_e * conductance
             decay /= j_m
-            omega[n, i] = max(w + accel * (-np.expm1(-decay * dt) / decay), 0.0)
+            phi = -np.expm1(-decay * dt) / decay if decay * dt > 1e-12 else dt  # -> dt as decay -> 0
+            omega[n, i] = max(w + accel * phi, 0.0)
             power += (k_e * w + r_eq[n, i] * current) * current
             thrust = c_t * w * w  # eq 2
             thrust_sum += thrust

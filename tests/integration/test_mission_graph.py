@@ -32,7 +32,9 @@ def test_nominal_completes_without_collision(in_process_run):
     assert not summary["collided"]
     assert summary["min_obstacle_distance_m"] > 2.0
     assert 0.85 < summary["final_soc"] < 1.0
-    assert summary["max_risk"] is None and summary["replans"] == []
+    # the cloud assessed the flight all along and never saw a reason to replan (paper Fig. 7)
+    assert summary["risk_assessments"] >= 30 and summary["replan_decisions"] == [] and summary["replans"] == []
+    assert summary["max_risk"]["fc_max"] < 0.4 and summary["max_risk"]["frul_max"] == 0.0
     for key in ("scenario", "seed", "sim_time_s", "wall_time_s", "landing_spot"):
         assert key in summary
 
@@ -196,16 +198,49 @@ def test_replay_republishes_every_recorded_sensor_message(in_process_run, tmp_pa
     assert stamps == sorted(stamps) and stamps[-1] > 100e9  # recorded on the replayed sim time
 
 
-def test_low_battery_without_the_framework_crashes_and_reports_it(tmp_path, domain_id):
+def test_low_battery_without_replanning_crashes_after_an_early_battery_warning(tmp_path, domain_id):
+    """The cloud sees F_rul above tau_fail within seconds of take-off, with a landing spot in reach
+    (paper 6.2); replanning off, the vehicle flies on until the pack cuts off."""
     from rosbags.highlevel import AnyReader
     from uav_msgs.msg import MissionStatus
 
-    summary = run_mission(MissionConfig("low_battery", tmp_path, in_process=True, domain_id=domain_id))
+    from uav_sim_node.scenario import load_scenario
+
+    fewer = tmp_path / "cloud.yaml"  # fewer samples, a longer period: the mission is long
+    fewer.write_text("/uav1/cloud_planner:\n  ros__parameters: {samples: 200, period: 10.0}\n")
+    summary = run_mission(MissionConfig("low_battery", tmp_path, in_process=True, domain_id=domain_id,
+                                        params_files=(str(fewer),), replan=False))
     assert summary["outcome"] == "crashed" and not summary["collided"]
     assert summary["final_soc"] < 0.02
+    first = summary["replan_decisions"][0]
+    assert first["cause"] == "battery" and first["time"] < 15.0 and first["frul_max"] > 0.8
+    sc = load_scenario("low_battery")
+    spot = min(np.linalg.norm(s.xy - sc.start) for s in sc.landing_spots)
+    reach = spot / sc.cruise_speed + 2 * sc.altitude / 1.0  # fly there, then climb and descend at 1 m/s
+    assert reach < first["t_avail"], (reach, first)  # the nearest spot is reachable before the 10 % floor
     with AnyReader([tmp_path / "bag"]) as reader:
         conns = [c for c in reader.connections if c.topic == "/uav1/mission/status"]
         events = [reader.deserialize(raw, c.msgtype) for c, _, raw in reader.messages(connections=conns)]
     kinds = [e.event for e in events]
     assert MissionStatus.TAKEOFF in kinds and MissionStatus.CRASHED in kinds
     assert "cut-off" in next(e.detail for e in events if e.event == MissionStatus.CRASHED)
+
+
+def test_motor_fault_without_replanning_shows_the_risk_before_the_collision(tmp_path, domain_id):
+    """Paper Fig. 9: after the fault the predicted risk near b2 rises above tau_fail = 0.8, well before
+    the degraded vehicle, left on its plan, hits b2."""
+    from uav_graph.bag import read_messages
+
+    summary = run_mission(MissionConfig("motor_fault", tmp_path, in_process=True, domain_id=domain_id,
+                                        replan=False))
+    assert summary["collided"] and summary["outcome"] == "crashed"
+    risk = read_messages(tmp_path / "bag", ["/uav1/risk"])["/uav1/risk"]
+    t = np.array([m.header.stamp.sec + m.header.stamp.nanosec * 1e-9 for m in risk])
+    fc = np.array([m.fc_max for m in risk])
+    assert fc[t < 25.0].max() < 0.8  # before the fault: a tight but acceptable pass
+    warned = [m for m, ti in zip(risk, t) if ti > 25.0 and m.fc_max > 0.8]
+    assert warned, fc
+    first = warned[0]
+    assert first.fc_max_building == 2  # b2, the block the vehicle then hits
+    assert first.header.stamp.sec + first.t_avail > 25.0 and first.t_avail > 20.0
+    assert first.fc_max_time == pytest.approx(summary["sim_time_s"], abs=10.0)  # where the truth collides

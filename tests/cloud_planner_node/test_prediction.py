@@ -1,0 +1,94 @@
+"""The cloud's prediction: the same vehicle as the simulator, what the coarse step costs, how the risk
+estimate converges with the sample count, and whether the predicted distribution covers the truth."""
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from cloud_planner_node.prediction import Predictor
+from cloud_planner_node.risk import assess, end_of_life
+from conftest import flown_to
+
+
+def test_the_coarse_step_tracks_the_fine_one(params):
+    """Predictor at 50 ms against the simulator's 5 ms step, same belief: mean paths within 15 cm (4 cm on
+    average), an eighth of the SPKF's position spread, and the same landing time."""
+    _, belief, wind, assessor, plan = flown_to(params, "nominal", 20.0)
+    calm = dataclasses.replace(wind, w20=0.0)
+    coarse = Predictor(params, 10.0, dt=0.05, record_every=0.2).predict(belief, calm, [plan], 20, seed=1)
+    fine = Predictor(params, 10.0, dt=0.005, record_every=0.2).predict(belief, calm, [plan], 20, seed=1)
+    n = min(coarse.position.shape[1], fine.position.shape[1])
+    gap = np.linalg.norm(coarse.position[:, :n].mean(0) - fine.position[:, :n].mean(0), axis=1)
+    print(f"coarse vs fine step: max {gap.max():.3f} m, mean {gap.mean():.3f} m; "
+          f"end {coarse.end_index.mean() * 0.2:.1f} vs {fine.end_index.mean() * 0.2:.1f} s after t0")
+    assert gap.max() < 0.15 and gap.mean() < 0.05
+    assert abs(coarse.end_index.mean() - fine.end_index.mean()) <= 2  # the same landing time within 0.4 s
+
+
+def test_prediction_matches_the_truth_flight(params):
+    """From an estimate at 20 s the predicted landing time and path follow what the simulator then flies."""
+    flight, belief, wind, assessor, plan = flown_to(params, "nominal", 20.0)
+    pred = assessor.predictor.predict(belief, wind, [plan], 100, seed=3)
+    truth = []
+    while not flight.done:
+        flight.step()
+        truth.append(flight.state.position[0].copy())
+    t_end_pred = pred.t0 + pred.dt_record * pred.end_index.mean()
+    assert t_end_pred == pytest.approx(flight.time, abs=1.0)
+    k = np.clip(np.round((pred.times - 20.0) / params.step).astype(int) - 1, 0, len(truth) - 1)
+    err = np.linalg.norm(pred.position.mean(0) - np.asarray(truth)[k], axis=1)
+    assert np.median(err) < 0.2
+
+
+def test_the_risk_estimates_standard_error_shrinks_as_one_over_sqrt_m(params):
+    _, belief, wind, assessor, plan = flown_to(params, "motor_fault", 29.0)
+    spread = {}
+    for m in (16, 64):
+        values = [assessor.assess(belief, wind, plan, seed, samples=m)[0].fc_max for seed in range(12)]
+        spread[m] = np.std(values, ddof=1)
+    ratio = spread[16] / spread[64]
+    print(f"std of fc_max: M=16 {spread[16]:.4f}, M=64 {spread[64]:.4f}, ratio {ratio:.2f} (1/sqrt(M): 2)")
+    assert 1.3 < ratio < 3.2
+
+
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_the_predicted_distribution_covers_the_true_position(params, seed):
+    """Band: predicted samples' spread plus the SPKF's position variance (5.3.1). Conservative here: the
+    simulated vehicle is controlled on its true state, so the estimation error does not follow it."""
+    flight, belief, wind, assessor, plan = flown_to(params, "nominal", 20.0, seed=seed)
+    pred = assessor.predictor.predict(belief, wind, [plan], 200, seed)
+    truth = []
+    while not flight.done:
+        flight.step()
+        truth.append(flight.state.position[0].copy())
+    true = np.asarray(truth)[np.clip(np.round((pred.times - 20.0) / params.step).astype(int) - 1, 0, len(truth) - 1)]
+    active = pred.active().all(axis=0)
+    sd = np.sqrt(pred.position.var(axis=0) + np.diag(belief.position_cov))
+    inside = np.abs(true - pred.position.mean(0)) < 1.96 * sd
+    coverage = inside[active, :2].mean()
+    print(f"seed {seed}: truth inside the 95 % band {coverage:.1%} of the horizon")
+    assert coverage >= 0.95
+
+
+def test_hover_discharge_end_of_life_is_what_the_pack_gives(params):
+    """A pack at 20 % hovering: the predicted EOL at the 10 % floor is (0.1 Q) / I_hover."""
+    _, belief, wind, assessor, plan = flown_to(params, "nominal", 20.0)
+    hover = assessor.reference(flight_plan_hover(belief.position), belief.t)
+    low = dataclasses.replace(belief, soc=0.2, soc_var=1e-8, capacity_std=1e-6)
+    pred = Predictor(params, 10.0, horizon=400.0, settle=400.0).predict(low, dataclasses.replace(wind, w20=0.0),
+                                                                          [hover], 8, seed=1)
+    eol = end_of_life(pred, 0.1, params.battery.cutoff_voltage) * pred.dt_record
+    soc_rate = (pred.soc[:, 10] - pred.soc[:, 60]) / (50 * pred.dt_record)  # = I_hover / Q of the samples
+    assert eol == pytest.approx(0.1 / soc_rate, rel=0.03)
+    assert eol == pytest.approx(0.1 * low.capacity / (840.8 / 21.0), rel=0.1)  # the written hover power, 841 W
+    a = assess(pred, assessor.scenario.city, assessor.thresholds, params.battery.cutoff_voltage)
+    assert a.frul_max == 1.0 and a.decision == 2
+
+
+def flight_plan_hover(position):
+    from uav_sim_node.flight import REASON_COLLISION_RISK, Plan
+
+    p = np.array([position[0], position[1], 10.0])
+    return Plan(1, REASON_COLLISION_RISK, "test", np.array([p, p + [0.01, 0.0, 0.0]]), 1.0, False)

@@ -1,0 +1,91 @@
+"""Risk of paper 5.3 on predictions whose answer is known in closed form, and the decision logic."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.stats import norm
+
+from cloud_planner_node.prediction import Belief, Prediction
+from cloud_planner_node.risk import (CONTINUE, REPLAN_BATTERY, REPLAN_COLLISION, Thresholds, assess,
+                                     battery_risk, collision_probability, end_of_life)
+from uav_sim_node.city import City
+
+pytestmark = pytest.mark.fast
+WALL = City(np.array([[0.0, 100.0, 10.0, 20.0]]), np.array([30.0]), ("b",), np.array([-50.0, 150.0, -50.0, 50.0]))
+
+
+def belief(position_var: float = 0.0, soc: float = 0.9) -> Belief:
+    eye = np.eye(3)
+    return Belief(0.0, np.zeros(3), eye * position_var, np.zeros(3), eye * 0.01, np.zeros(3), eye * 1e-4, soc, 1e-4,
+                  0.0, 1.0, np.full(8, 0.27), np.full(8, 0.01), np.full(8, 2e-5), np.full(8, 1e-6), 79200.0, 100.0,
+                  0.015, 0.001)
+
+
+def straight_pass(samples: int, lateral_sd: float, gap: float, position_var: float = 0.0, records: int = 50):
+    """Samples flying along x at y = 10 - gap (the wall is y = 10), each at its own lateral offset."""
+    rng = np.random.default_rng(0)
+    offset = rng.normal(0.0, lateral_sd, samples)
+    pos = np.zeros((samples, records, 3))
+    pos[:, :, 0] = np.linspace(0.0, 100.0, records)
+    pos[:, :, 1] = (10.0 - gap + offset)[:, None]
+    pos[:, :, 2] = 10.0
+    soc = np.full((samples, records), 0.9)
+    return Prediction(0.0, 1.0, pos, soc, np.full((samples, records), 24.0), np.ones(samples, dtype=int),
+                      np.full(samples, records - 1), np.zeros(samples, dtype=int), belief(position_var)), offset
+
+
+@pytest.mark.parametrize("gap, lateral_sd, position_var", [(1.5, 0.5, 0.0), (1.2, 0.2, 0.3), (0.8, 0.4, 0.1)])
+def test_a_straight_pass_by_one_building_gives_the_closed_form_probability(gap, lateral_sd, position_var):
+    prediction, offset = straight_pass(4000, lateral_sd, gap, position_var)
+    f = collision_probability(prediction, WALL, dsafe=1.0)[:, 0]
+    d = np.maximum(gap - offset, 0.0)  # the distance of each sample to the wall (0 inside it)
+    exact = norm.cdf((1.0 - d.mean()) / np.sqrt(d.var(ddof=1) + position_var))
+    assert np.allclose(f, exact, atol=1e-12)
+    closed = norm.cdf((1.0 - gap) / np.sqrt(lateral_sd**2 + position_var))  # the population's value
+    assert f[0] == pytest.approx(closed, abs=0.02)
+
+
+def test_a_building_below_the_flight_altitude_is_no_hazard():
+    low = City(WALL.rectangles, np.array([5.0]), WALL.names, WALL.bounds)
+    prediction, _ = straight_pass(100, 0.3, 0.5)
+    assert collision_probability(prediction, low, 1.0).max() == 0.0
+    assert collision_probability(prediction, WALL, 1.0).max() > 0.5
+
+
+def test_the_vertex_distance_is_the_papers_option():
+    prediction, _ = straight_pass(200, 0.3, 1.5)  # mid-wall, 1.5 m from the side, 50 m from any corner
+    assert collision_probability(prediction, WALL, 1.0, vertex=True)[25, 0] < 1e-6
+    assert collision_probability(prediction, WALL, 1.0)[25, 0] > 0.01
+
+
+def test_constant_current_discharge_gives_the_known_rul():
+    """SoC falling linearly at I / Q from 0.3 crosses the 0.1 floor at t = 0.2 Q / I."""
+    current, capacity, records, dt = 60.0, 79200.0, 400, 1.0
+    t = np.arange(records) * dt
+    soc = np.tile(0.3 - current * t / capacity, (5, 1))
+    pred = Prediction(0.0, dt, np.zeros((5, records, 3)), soc, np.full((5, records), 22.0), np.ones(5, dtype=int),
+                      np.full(5, records - 1), np.zeros(5, dtype=int), belief())
+    eol = end_of_life(pred, soc_floor=0.1, cutoff_voltage=17.0)
+    assert eol * dt == pytest.approx(np.full(5, 0.2 * capacity / current), abs=dt)
+    profile = battery_risk(pred, 0.1, 17.0)
+    assert profile[int(0.2 * capacity / current) - 2] == 0.0 and profile[-1] == 1.0
+    # a mission that ends before the floor is reached does not fail on the battery
+    early = Prediction(0.0, dt, pred.position, soc, pred.voltage, pred.status, np.full(5, 200), pred.plan_index,
+                       pred.belief)
+    assert battery_risk(early, 0.1, 17.0)[-1] == 0.0
+
+
+def test_decision_cause_and_time_available():
+    th = Thresholds(link_latency=0.5)
+    risky, _ = straight_pass(500, 0.1, 0.3)  # hugging the wall from the start
+    a = assess(risky, WALL, th, 17.0)
+    assert a.decision == REPLAN_COLLISION and a.fc_max > 0.8 and a.fc_max_building == 0
+    assert a.t_avail == pytest.approx(-0.5)  # already in the risky segment: nothing left net of latency
+    safe, _ = straight_pass(500, 0.1, 5.0)
+    assert assess(safe, WALL, th, 17.0).decision == CONTINUE
+    soc = np.tile(np.linspace(0.3, 0.0, 50), (500, 1))
+    empty = Prediction(0.0, 1.0, safe.position, soc, safe.voltage, safe.status, safe.end_index, safe.plan_index,
+                       safe.belief)
+    b = assess(empty, WALL, th, 17.0)
+    assert b.decision == REPLAN_BATTERY and b.frul_max == 1.0
+    assert b.t_avail == pytest.approx(np.argmax(soc[0] < 0.1) - 0.5)
