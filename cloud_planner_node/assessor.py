@@ -8,12 +8,13 @@ first waypoint.
 """
 from __future__ import annotations
 
+import dataclasses
 import time
 from dataclasses import dataclass
 
 import numpy as np
 
-from uav_sim_node.flight import REASON_INITIAL, Plan
+from uav_sim_node.flight import REASON_BATTERY_RISK, REASON_FAILSAFE, REASON_INITIAL, Plan
 from uav_sim_node.params import VehicleParams
 from uav_sim_node.scenario import Scenario
 from uav_sim_node.trajectory import plan_trajectory
@@ -46,13 +47,18 @@ class MissionAssessor:
         takeoff = np.array([w[0, 0], w[0, 1], 0.0]) if plan.reason == REASON_INITIAL else None
         trajectory = plan_trajectory(w, plan.cruise_speed, self.params.trajectory, takeoff_from=takeoff,
                                      land=plan.ends_with_landing, v_start=v_start)
-        return PlanReference(plan.plan_id, trajectory, start, plan.ends_with_landing)
+        return PlanReference(plan.plan_id, trajectory, start, plan.ends_with_landing,
+                             plan.reason in (REASON_BATTERY_RISK, REASON_FAILSAFE))
+
+    def thresholds_for(self, plan: PlanReference) -> Thresholds:
+        """An emergency landing is judged against the pack's cut-off; any other plan against the SoC floor."""
+        return dataclasses.replace(self.thresholds, soc_floor=0.0) if plan.emergency else self.thresholds
 
     def assess(self, belief: Belief, wind: WindBelief, plan: PlanReference, seed: int,
                samples: int | None = None) -> tuple[Assessment, Prediction, float]:
         """Predict ``samples`` flights of ``plan`` and assess them; returns (assessment, prediction, seconds)."""
         t0 = time.perf_counter()
         prediction = self.predictor.predict(belief, wind, [plan], samples or self.config.samples, seed)
-        result = assess(prediction, self.scenario.city, self.thresholds, self.params.battery.cutoff_voltage,
+        result = assess(prediction, self.scenario.city, self.thresholds_for(plan), self.params.battery.cutoff_voltage,
                         self.config.vertex_distance)
         return result, prediction, time.perf_counter() - t0

@@ -70,6 +70,7 @@ class PlanReference:
     trajectory: Trajectory
     t0: float
     ends_with_landing: bool
+    emergency: bool = False  # an emergency landing: the battery must last to the cut-off, not the SoC floor
 
 
 @dataclass(frozen=True)

@@ -155,7 +155,7 @@ def run_mission(cfg: MissionConfig) -> dict:
         "risk_assessments": risk["count"],
         "replan_decisions": risk["decisions"],
         "replanning": cfg.replan if cfg.cloud else None,
-        "replans": [],
+        "replans": risk["replans"],
         "landing_spot": o.landing_spot or None,
         "mode": "realtime" if cfg.realtime else "deterministic",
         "realtime_factor": cfg.realtime or None,
@@ -166,22 +166,40 @@ def run_mission(cfg: MissionConfig) -> dict:
 
 
 def risk_summary(bag: Path) -> dict:
-    """The cloud's assessments in a run's bag: how many, the largest f_mfail, and each replan decision."""
+    """The cloud's work in a run's bag: its assessments (count, the largest f_mfail, each decision to replan)
+    and the replans (time, reason, planner, compute time, risk before and after, accepted)."""
+    from uav_msgs.msg import MissionStatus
+
     from .bag import read_messages
 
-    msgs = read_messages(bag, [f"{NAMESPACE}/risk"])[f"{NAMESPACE}/risk"]
-    if not msgs:
-        return {"count": 0, "max_risk": None, "decisions": []}
-    worst = max(msgs, key=lambda m: m.f_mfail)
-    causes = {1: "collision", 2: "battery"}
-    decisions = [{"time": round(m.header.stamp.sec + m.header.stamp.nanosec * 1e-9, 3), "cause": causes[m.decision],
-                  "f_mfail": round(m.f_mfail, 4), "fc_max": round(m.fc_max, 4), "frul_max": round(m.frul_max, 4),
-                  "t_avail": round(m.t_avail, 2), "compute_s": round(m.compute_time, 3)}
-                 for m in msgs if m.decision in causes]
-    return {"count": len(msgs), "decisions": decisions,
-            "max_risk": {"f_mfail": round(worst.f_mfail, 4), "fc_max": round(max(m.fc_max for m in msgs), 4),
-                         "frul_max": round(max(m.frul_max for m in msgs), 4),
-                         "time": round(worst.header.stamp.sec + worst.header.stamp.nanosec * 1e-9, 3)}}
+    names = {k: f"{NAMESPACE}/{k}" for k in ("risk", "plan", "mission/status")}
+    msgs = read_messages(bag, list(names.values()))
+    risk, plans, status = (msgs[names[k]] for k in ("risk", "plan", "mission/status"))
+
+    def t(m) -> float:
+        return round(m.header.stamp.sec + m.header.stamp.nanosec * 1e-9, 3)
+
+    causes, reasons = {1: "collision", 2: "battery"}, {1: "collision_risk", 2: "battery_risk", 3: "failsafe"}
+    verdict = {m.plan_id: m.event == MissionStatus.PLAN_ACCEPTED for m in status
+               if m.event in (MissionStatus.PLAN_ACCEPTED, MissionStatus.PLAN_REJECTED)}
+    replans = []
+    for p in plans:
+        before = [m for m in risk if m.plan_id < p.plan_id and t(m) <= t(p)]
+        after = next((m for m in risk if m.plan_id == p.plan_id), None)
+        replans.append({"time": t(p), "plan_id": int(p.plan_id), "reason": reasons.get(p.reason, str(p.reason)),
+                        "planner": p.planner, "compute_s": round(after.compute_time, 3) if after else None,
+                        "risk_before": round(before[-1].f_mfail, 4) if before else None,
+                        "risk_after": round(after.f_mfail, 4) if after else None,
+                        "accepted": verdict.get(p.plan_id, False)})
+    if not risk:
+        return {"count": 0, "max_risk": None, "decisions": [], "replans": replans}
+    worst = max(risk, key=lambda m: m.f_mfail)
+    decisions = [{"time": t(m), "plan_id": int(m.plan_id), "cause": causes[m.decision], "f_mfail": round(m.f_mfail, 4),
+                  "fc_max": round(m.fc_max, 4), "frul_max": round(m.frul_max, 4), "t_avail": round(m.t_avail, 2),
+                  "compute_s": round(m.compute_time, 3)} for m in risk if m.decision in causes]
+    return {"count": len(risk), "decisions": decisions, "replans": replans,
+            "max_risk": {"f_mfail": round(worst.f_mfail, 4), "fc_max": round(max(m.fc_max for m in risk), 4),
+                         "frul_max": round(max(m.frul_max for m in risk), 4), "time": t(worst)}}
 
 
 def _stop(children: list[subprocess.Popen]) -> None:

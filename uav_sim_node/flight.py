@@ -244,7 +244,7 @@ class Flight:
             self._next_waypoint += 1
         if self._landed_at_end() and np.linalg.norm(self.state.velocity[0]) < 0.3:
             spot = self._nearest_spot()
-            kind = "completed" if self.plan.reason == REASON_INITIAL else "emergency_landed"
+            kind = "emergency_landed" if self.plan.reason in (REASON_BATTERY_RISK, REASON_FAILSAFE) else "completed"
             self._event("landed", self.plan.plan_id, detail=spot or "no landing spot")
             self._finish(kind, spot)
 

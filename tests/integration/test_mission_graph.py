@@ -198,26 +198,14 @@ def test_replay_republishes_every_recorded_sensor_message(in_process_run, tmp_pa
     assert stamps == sorted(stamps) and stamps[-1] > 100e9  # recorded on the replayed sim time
 
 
-def test_low_battery_without_replanning_crashes_after_an_early_battery_warning(tmp_path, domain_id):
-    """The cloud sees F_rul above tau_fail within seconds of take-off, with a landing spot in reach
-    (paper 6.2); replanning off, the vehicle flies on until the pack cuts off."""
+def test_low_battery_without_the_framework_crashes_and_reports_it(tmp_path, domain_id):
+    """The vehicle alone (no cloud) flies on until the pack cuts off, far from the goal."""
     from rosbags.highlevel import AnyReader
     from uav_msgs.msg import MissionStatus
 
-    from uav_sim_node.scenario import load_scenario
-
-    fewer = tmp_path / "cloud.yaml"  # fewer samples, a longer period: the mission is long
-    fewer.write_text("/uav1/cloud_planner:\n  ros__parameters: {samples: 200, period: 10.0}\n")
-    summary = run_mission(MissionConfig("low_battery", tmp_path, in_process=True, domain_id=domain_id,
-                                        params_files=(str(fewer),), replan=False))
+    summary = run_mission(MissionConfig("low_battery", tmp_path, in_process=True, domain_id=domain_id, cloud=False))
     assert summary["outcome"] == "crashed" and not summary["collided"]
-    assert summary["final_soc"] < 0.02
-    first = summary["replan_decisions"][0]
-    assert first["cause"] == "battery" and first["time"] < 15.0 and first["frul_max"] > 0.8
-    sc = load_scenario("low_battery")
-    spot = min(np.linalg.norm(s.xy - sc.start) for s in sc.landing_spots)
-    reach = spot / sc.cruise_speed + 2 * sc.altitude / 1.0  # fly there, then climb and descend at 1 m/s
-    assert reach < first["t_avail"], (reach, first)  # the nearest spot is reachable before the 10 % floor
+    assert summary["final_soc"] < 0.02 and summary["risk_assessments"] == 0 and summary["replanning"] is None
     with AnyReader([tmp_path / "bag"]) as reader:
         conns = [c for c in reader.connections if c.topic == "/uav1/mission/status"]
         events = [reader.deserialize(raw, c.msgtype) for c, _, raw in reader.messages(connections=conns)]

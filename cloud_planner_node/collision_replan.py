@@ -1,0 +1,93 @@
+"""Replanning against the risk of collision (paper 5.4.1, 6.1): move waypoints away from obstacles by DE.
+
+Between the point where the new plan takes over and the next safe waypoint (the first one after the
+peak of F_c) lie the waypoints that lead into the risk; they are the C intermediate waypoints whose x-y
+positions are the decision variables (a leg without one gets a midpoint), each bounded to a box of
+half-width ``half_width`` around where it is now (the free space around the route; the map bounds clip
+it), and the current plan is one member of the first population. A candidate plan is: the take-over
+point, the C points, the safe waypoint and the rest, at the flight altitude, ending as before. Its cost is
+its F_c^max from the batched predictor (all candidates x ``samples`` in one run), plus one when it would
+push F_rul^max over tau_fail (a new plan must not trade one failure for another).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from uav_sim_node.flight import REASON_COLLISION_RISK, Plan
+
+from .assessor import MissionAssessor
+from .de import DEConfig, DEResult, differential_evolution
+from .prediction import Belief, PlanReference, WindBelief
+from .risk import Assessment, assess
+
+
+@dataclass(frozen=True)
+class CollisionReplanConfig:
+    half_width: float = 6.0       # [m]
+    samples: int = 40             # per candidate during the search
+    budget_fraction: float = 0.5  # of T_avail
+    de: DEConfig = DEConfig()
+
+
+@dataclass(frozen=True)
+class Replan:
+    plan: Plan
+    reference: PlanReference
+    assessment: Assessment        # of the chosen plan with the full sample count
+    search: DEResult
+
+
+def candidate_waypoints(start: np.ndarray, points: np.ndarray, rest: np.ndarray) -> np.ndarray:
+    return np.vstack([start[None], points, rest])
+
+
+def replan_collision(assessor: MissionAssessor, belief: Belief, wind: WindBelief, active: PlanReference,
+                     plan: Plan, risky: Assessment, t_apply: float, plan_id: int, seed: int,
+                     config: CollisionReplanConfig = CollisionReplanConfig(), deterministic: bool = True) -> Replan:
+    """The DE replan of the leg where ``risky`` peaks, taking over from the active plan at ``t_apply``."""
+    rng = np.random.default_rng(seed)
+    tr = active.trajectory
+    p_apply, v_apply, _ = tr.sample(np.array([t_apply - active.t0]))
+    start, speed = p_apply[0], float(np.linalg.norm(v_apply[0]))
+    passed = tr.waypoint_times <= t_apply - active.t0
+    remaining = np.asarray(plan.waypoints)[~passed]
+    times = tr.waypoint_times[~passed]
+    safe = min(int(np.searchsorted(times, risky.fc_max_time - active.t0)), len(remaining) - 1)
+    rest = remaining[safe:]
+    place = remaining[:safe, :2] if safe else 0.5 * (start[None, :2] + rest[:1, :2])  # (C, 2)
+    c = len(place)
+    box = assessor.scenario.city.bounds
+    low, high = np.tile([box[0], box[2]], c), np.tile([box[1], box[3]], c)
+    bounds = np.column_stack([np.maximum(place.ravel() - config.half_width, low),
+                              np.minimum(place.ravel() + config.half_width, high)])
+    altitude = assessor.scenario.altitude
+
+    def plans_of(x: np.ndarray) -> list[PlanReference]:
+        refs = []
+        for row in np.atleast_2d(x):
+            pts = np.column_stack([row.reshape(c, 2), np.full(c, altitude)])
+            w = candidate_waypoints(start, pts, rest)
+            candidate = Plan(plan_id, REASON_COLLISION_RISK, "de", w, plan.cruise_speed, plan.ends_with_landing)
+            refs.append(assessor.reference(candidate, t_apply, speed))
+        return refs
+
+    def objective(x: np.ndarray) -> np.ndarray:
+        refs = plans_of(x)
+        pred = assessor.predictor.predict(belief, wind, refs, config.samples, int(rng.integers(2**31)))
+        th, cutoff = assessor.thresholds, assessor.params.battery.cutoff_voltage
+        cost = np.empty(len(refs))
+        for i in range(len(refs)):
+            r = assess(pred, assessor.scenario.city, th, cutoff, assessor.config.vertex_distance, plan=i)
+            cost[i] = r.fc_max + (r.frul_max > th.tau_fail)
+        return cost
+
+    budget = np.inf if deterministic else config.budget_fraction * max(risky.t_avail, 0.0)
+    search = differential_evolution(objective, bounds, config.de, rng, budget, x0=place.ravel())
+    pts = np.column_stack([search.x.reshape(c, 2), np.full(c, altitude)])
+    chosen = Plan(plan_id, REASON_COLLISION_RISK, "de", candidate_waypoints(start, pts, rest),
+                  plan.cruise_speed, plan.ends_with_landing)
+    reference = assessor.reference(chosen, t_apply, speed)
+    final, _, _ = assessor.assess(belief, wind, reference, seed + 1)
+    return Replan(chosen, reference, final, search)

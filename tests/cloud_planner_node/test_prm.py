@@ -1,0 +1,63 @@
+"""The probabilistic roadmap and the emergency-landing replan it drives (paper 5.4.2, 6.2)."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from cloud_planner_node.battery_replan import replan_battery
+from cloud_planner_node.prm import Roadmap, RoadmapConfig, segment_clear, shortcut
+from conftest import flown_to
+from uav_sim_node.city import City
+from uav_sim_node.trajectory import bspline_path
+
+BOUNDS = np.array([0.0, 100.0, 0.0, 100.0])
+WALL = City(np.array([[45.0, 55.0, 0.0, 80.0]]), np.array([30.0]), ("wall",), BOUNDS)   # a gap to the north
+SEALED = City(np.array([[45.0, 55.0, 0.0, 100.0]]), np.array([30.0]), ("wall",), BOUNDS)  # no way across
+
+
+@pytest.mark.fast
+def test_a_path_is_found_around_the_wall_and_keeps_the_clearance():
+    roadmap = Roadmap.build(WALL, RoadmapConfig(nodes=600, clearance=2.0))
+    path = roadmap.shortest_path(np.array([20.0, 20.0]), np.array([80.0, 20.0]))
+    assert path is not None and path[:, 1].max() > 80.0  # over the wall's end
+    for a, b in zip(path[:-1], path[1:]):
+        assert segment_clear(WALL, a, b, 2.0, 0.05)
+    for i, j in list(roadmap.graph.edges)[:500]:
+        assert segment_clear(WALL, roadmap.nodes[i], roadmap.nodes[j], 2.0, 0.05)
+    short = shortcut(WALL, path, 2.0)
+    assert len(short) <= len(path)
+    curve = bspline_path(np.column_stack([short, np.full(len(short), 10.0)]), 2.0)
+    assert WALL.distance(curve[:, :2]).min() >= 1.0  # the smoothed curve keeps dsafe
+
+
+@pytest.mark.fast
+def test_no_path_is_reported_when_free_space_does_not_connect():
+    roadmap = Roadmap.build(SEALED, RoadmapConfig(nodes=600, clearance=2.0))
+    assert roadmap.shortest_path(np.array([20.0, 20.0]), np.array([80.0, 20.0])) is None
+    assert roadmap.shortest_path(np.array([20.0, 20.0]), np.array([20.0, 80.0])) is not None
+
+
+@pytest.mark.fast
+def test_the_roadmap_is_cached_on_disk(tmp_path):
+    config = RoadmapConfig(nodes=300)
+    first = Roadmap.cached(WALL, config, tmp_path)
+    assert len(list(tmp_path.glob("*.npz"))) == 1
+    again = Roadmap.cached(WALL, config, tmp_path)
+    assert np.array_equal(first.nodes, again.nodes) and set(first.graph.edges) == set(again.graph.edges)
+
+
+def test_low_battery_replans_to_the_nearest_reachable_spot_and_lands_above_cutoff(params):
+    flight, belief, wind, assessor, plan = flown_to(params, "low_battery", 5.0)
+    risky, _, _ = assessor.assess(belief, wind, plan, 1)
+    assert risky.decision == 2 and risky.frul_max > 0.8
+    roadmap = Roadmap.build(assessor.scenario.city, RoadmapConfig())
+    replan = replan_battery(assessor, roadmap, belief, wind, plan, flight.time + 0.05, 1, seed=3)
+    assert replan.spot == "west_plaza" and not replan.fallback and replan.candidates >= 2
+    assert replan.assessment.fc_max < 0.8 and replan.assessment.frul_max < 0.8
+    flight.step()
+    assert flight.accept(replan.plan).kind == "plan_accepted"
+    while not flight.done:
+        flight.step()
+    o = flight.outcome
+    assert o.outcome == "emergency_landed" and o.landing_spot == "west_plaza" and not o.collided
+    assert flight.state.terminal_voltage[0] > params.battery.cutoff_voltage and o.final_soc > 0.05

@@ -1,0 +1,55 @@
+"""The closed loop of paper 6: the cloud replans and the vehicle flies the new plan (issue 5)."""
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from uav_graph.bag import read_messages
+from uav_graph.mission import MissionConfig, run_mission
+from uav_sim_node.scenario import load_scenario
+
+pytestmark = [pytest.mark.ros, pytest.mark.mission]
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def test_motor_fault_is_replanned_by_de_and_completes_as_separate_processes(tmp_path, domain_id):
+    """Fig. 10-12: after the fault the DE replan brings the predicted risk under tau_safe, the vehicle flies
+    it without collision to the goal, and every later assessment stays under tau_fail."""
+    out = tmp_path / "motor_fault"
+    proc = subprocess.run([sys.executable, str(ROOT / "scripts" / "run_mission.py"), "--scenario", "motor_fault",
+                           "--out", str(out), "--domain-id", str(domain_id)], capture_output=True, text=True,
+                          timeout=900)
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["outcome"] == "completed" and not summary["collided"]
+    assert summary["min_obstacle_distance_m"] > 1.5 and summary["landing_spot"] == "north_park"
+    (replan,) = summary["replans"]
+    assert replan["accepted"] and replan["reason"] == "collision_risk" and replan["planner"] == "de"
+    assert 25.0 < replan["time"] < 40.0 and replan["risk_before"] > 0.8 and replan["risk_after"] < 0.6
+    risk = read_messages(out / "bag", ["/uav1/risk"])["/uav1/risk"]
+    after = [m.f_mfail for m in risk if m.plan_id == 1]
+    assert len(after) > 10 and max(after) < 0.8
+
+
+def test_low_battery_lands_at_the_nearest_reachable_spot_above_cutoff(tmp_path, domain_id):
+    """Fig. 14: F_rul above tau_fail right after take-off; the PRM plan to west_plaza lands with charge left."""
+    summary = run_mission(MissionConfig("low_battery", tmp_path, in_process=True, domain_id=domain_id))
+    assert summary["outcome"] == "emergency_landed" and summary["landing_spot"] == "west_plaza"
+    assert not summary["collided"] and summary["final_soc"] > 0.05
+    first = summary["replan_decisions"][0]  # the first assessment already sees the battery fail
+    assert first["cause"] == "battery" and first["time"] < 15.0 and first["frul_max"] > 0.8
+    sc = load_scenario("low_battery")
+    spot = min(np.linalg.norm(s.xy - sc.start) for s in sc.landing_spots)
+    assert spot / sc.cruise_speed + 2 * sc.altitude < first["t_avail"]  # reachable before the 10 % floor
+    (replan,) = summary["replans"]
+    assert replan["accepted"] and replan["reason"] == "battery_risk" and replan["planner"] == "prm"
+    assert replan["time"] < 15.0 and replan["risk_before"] > 0.8 and replan["risk_after"] < 0.8
+    truth = read_messages(tmp_path / "bag", ["/uav1/truth/state"])["/uav1/truth/state"]
+    assert min(m.soc for m in truth) > 0.05
+    volts = read_messages(tmp_path / "bag", ["/uav1/battery"])["/uav1/battery"]
+    assert np.min([m.voltage for m in volts]) > 17.01
