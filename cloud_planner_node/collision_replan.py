@@ -1,7 +1,8 @@
 """Replanning against the risk of collision (paper 5.4.1, 6.1): move waypoints away from obstacles by DE.
 
-Between the point where the new plan takes over and the next safe waypoint (the first one after the
-peak of F_c) lie the waypoints that lead into the risk; they are the C intermediate waypoints whose x-y
+Segments are replanned in order, nearest first: the risky segment is where the F_c profile first exceeds
+tau_fail (where it peaks, if it never does). Between the point where the new plan takes over and the next
+safe waypoint (the first one after that segment) lie the waypoints that lead into the risk; they are the C intermediate waypoints whose x-y
 positions are the decision variables (a leg without one gets a midpoint), each bounded to a box of
 half-width ``half_width`` around where it is now (the free space around the route; the map bounds clip
 it), and the current plan is one member of the first population. A candidate plan is: the take-over
@@ -54,7 +55,9 @@ def replan_collision(assessor: MissionAssessor, belief: Belief, wind: WindBelief
     passed = tr.waypoint_times <= t_apply - active.t0
     remaining = np.asarray(plan.waypoints)[~passed]
     times = tr.waypoint_times[~passed]
-    safe = min(int(np.searchsorted(times, risky.fc_max_time - active.t0)), len(remaining) - 1)
+    over = np.flatnonzero(risky.fc > assessor.thresholds.tau_fail)
+    t_risky = risky.times[over[0]] if over.size else risky.fc_max_time  # the nearest risky segment first
+    safe = min(int(np.searchsorted(times, t_risky - active.t0)), len(remaining) - 1)
     rest = remaining[safe:]
     place = remaining[:safe, :2] if safe else 0.5 * (start[None, :2] + rest[:1, :2])  # (C, 2)
     c = len(place)
