@@ -53,3 +53,16 @@ def test_low_battery_lands_at_the_nearest_reachable_spot_above_cutoff(tmp_path, 
     assert min(m.soc for m in truth) > 0.05
     volts = read_messages(tmp_path / "bag", ["/uav1/battery"])["/uav1/battery"]
     assert np.min([m.voltage for m in volts]) > 17.01
+    # the same closed loop with onboard and cloud as separate processes gives the same flight
+    out = tmp_path / "processes"
+    proc = subprocess.run([sys.executable, str(ROOT / "scripts" / "run_mission.py"), "--scenario", "low_battery",
+                           "--out", str(out), "--domain-id", str(domain_id)], capture_output=True, text=True,
+                          timeout=900)
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    again = json.loads((out / "summary.json").read_text())
+    for run in (summary, again):
+        for key in ("wall_time_s", "recorded_messages"):
+            run.pop(key)
+        for item in run["replans"] + run["replan_decisions"]:
+            item.pop("compute_s")
+    assert again == summary
