@@ -17,15 +17,20 @@ pytestmark = [pytest.mark.ros, pytest.mark.mission]
 ROOT = Path(__file__).resolve().parents[2]
 
 
+def run_as_processes(scenario: str, out: Path, domain_id: int) -> dict:
+    """``scripts/run_mission.py`` (onboard and cloud as separate processes); its summary.json."""
+    proc = subprocess.run([sys.executable, str(ROOT / "scripts" / "run_mission.py"), "--scenario", scenario,
+                           "--out", str(out), "--domain-id", str(domain_id)], capture_output=True, text=True,
+                          timeout=900)
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    return json.loads((out / "summary.json").read_text())
+
+
 def test_motor_fault_is_replanned_by_de_and_completes_as_separate_processes(tmp_path, domain_id):
     """Fig. 10-12: after the fault the DE replan brings the predicted risk under tau_safe, the vehicle flies
     it without collision to the goal, and every later assessment stays under tau_fail."""
     out = tmp_path / "motor_fault"
-    proc = subprocess.run([sys.executable, str(ROOT / "scripts" / "run_mission.py"), "--scenario", "motor_fault",
-                           "--out", str(out), "--domain-id", str(domain_id)], capture_output=True, text=True,
-                          timeout=900)
-    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
-    summary = json.loads((out / "summary.json").read_text())
+    summary = run_as_processes("motor_fault", out, domain_id)
     assert summary["outcome"] == "completed" and not summary["collided"]
     assert summary["min_obstacle_distance_m"] > 1.5 and summary["landing_spot"] == "north_park"
     (replan,) = summary["replans"]
@@ -54,12 +59,7 @@ def test_low_battery_lands_at_the_nearest_reachable_spot_above_cutoff(tmp_path, 
     volts = read_messages(tmp_path / "bag", ["/uav1/battery"])["/uav1/battery"]
     assert np.min([m.voltage for m in volts]) > 17.01
     # the same closed loop with onboard and cloud as separate processes gives the same flight
-    out = tmp_path / "processes"
-    proc = subprocess.run([sys.executable, str(ROOT / "scripts" / "run_mission.py"), "--scenario", "low_battery",
-                           "--out", str(out), "--domain-id", str(domain_id)], capture_output=True, text=True,
-                          timeout=900)
-    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
-    again = json.loads((out / "summary.json").read_text())
+    again = run_as_processes("low_battery", tmp_path / "processes", domain_id)
     for run in (summary, again):
         for key in ("wall_time_s", "recorded_messages"):
             run.pop(key)
