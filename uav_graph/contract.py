@@ -36,6 +36,7 @@ TOPICS: dict[str, Topic] = {t.name: t for t in [
     Topic("mission/active_plan", "uav_msgs/msg/MissionPlan", "latched"),
     Topic("risk", "uav_msgs/msg/RiskAssessment", "reliable"),
     Topic("mission/status", "uav_msgs/msg/MissionStatus", "events"),
+    Topic("mission/scenario", "std_msgs/msg/String", "latched"),
     Topic("truth/odometry", "nav_msgs/msg/Odometry", "sensor"),
     Topic("truth/state", "uav_msgs/msg/TruthState", "sensor"),
     Topic("truth/outcome", "uav_msgs/msg/MissionOutcome", "latched"),

@@ -229,6 +229,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--no-replan", action="store_true",
                         help="the cloud assesses the risk but never replans (experiments, campaign)")
     parser.add_argument("--no-cloud", action="store_true", help="fly without the cloud (the vehicle alone)")
+    parser.add_argument("--no-plots", action="store_true", help="do not draw the figures (scripts/plot_mission.py)")
     parser.add_argument("--health-record", type=Path, default=None,
                         help="the vehicle's health record (JSON), read at start and updated at the end")
     args = parser.parse_args(argv)
@@ -246,6 +247,9 @@ def main(argv: list[str] | None = None) -> int:
     summary = run_mission(cfg)
     print(json.dumps({k: summary[k] for k in ("scenario", "seed", "outcome", "collided", "min_obstacle_distance_m",
                                               "final_soc", "sim_time_s", "wall_time_s")}, indent=2))
+    if not args.no_plots:
+        plots = Path(__file__).resolve().parents[1] / "scripts" / "plot_mission.py"
+        subprocess.run([sys.executable, str(plots), str(args.out)], check=False)
     return 0
 
 

@@ -8,6 +8,7 @@ multiple of wall time and the peers' compute time becomes latency.
 from __future__ import annotations
 
 import time as wallclock
+from pathlib import Path
 
 import numpy as np
 from geometry_msgs.msg import TwistWithCovarianceStamped, Vector3
@@ -16,7 +17,7 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import BatteryState, Imu, MagneticField, NavSatFix, NavSatStatus
-from std_msgs.msg import Header
+from std_msgs.msg import Header, String
 from uav_msgs.msg import (EscTelemetry, MissionOutcome, MissionPlan, MissionStatus, SyncAck, TruthState,
                           Waypoint, WindForecast)
 
@@ -94,6 +95,8 @@ class UavSimNode(Node):
         self._wall_start: float | None = None
         self.rejected_plans = 0
         self._publish_events(self.flight.events)
+        # the scenario file itself, so that a bag alone is enough to draw the map (scripts/plot_mission.py)
+        self.pub["mission/scenario"].publish(String(data=Path(scenario.source).read_text()))
         self.pub["mission/active_plan"].publish(plan_to_msg(self.flight.plan, 0.0, self.flight.plan_start))
         self._publish_wind()
         self.get_logger().info(f"scenario '{scenario.name}' seed {self.flight.rng.bit_generator.seed_seq.entropy}"
@@ -250,7 +253,7 @@ def _diag3(value: float) -> list[float]:
     return [value, 0.0, 0.0, 0.0, value, 0.0, 0.0, 0.0, value]
 
 
-_PUBLISHED = ("imu", "mag", "gps/fix", "gps/vel", "battery", "esc", "weather/wind", "mission/status",
+_PUBLISHED = ("imu", "mag", "gps/fix", "gps/vel", "battery", "esc", "weather/wind", "mission/status", "mission/scenario",
               "mission/active_plan", "truth/odometry", "truth/state", "truth/outcome")
 _MSG_TYPES = {"sensor_msgs/msg/Imu": Imu, "sensor_msgs/msg/MagneticField": MagneticField,
               "sensor_msgs/msg/NavSatFix": NavSatFix,
@@ -258,7 +261,8 @@ _MSG_TYPES = {"sensor_msgs/msg/Imu": Imu, "sensor_msgs/msg/MagneticField": Magne
               "sensor_msgs/msg/BatteryState": BatteryState, "uav_msgs/msg/EscTelemetry": EscTelemetry,
               "uav_msgs/msg/WindForecast": WindForecast, "uav_msgs/msg/MissionStatus": MissionStatus,
               "uav_msgs/msg/MissionPlan": MissionPlan, "nav_msgs/msg/Odometry": Odometry,
-              "uav_msgs/msg/TruthState": TruthState, "uav_msgs/msg/MissionOutcome": MissionOutcome}
+              "uav_msgs/msg/TruthState": TruthState, "uav_msgs/msg/MissionOutcome": MissionOutcome,
+              "std_msgs/msg/String": String}
 
 
 def drive(executor, sim: UavSimNode, poll: float = 0.002) -> None:

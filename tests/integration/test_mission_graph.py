@@ -59,6 +59,19 @@ def test_bag_opens_with_anyreader_with_every_topic_and_custom_types(in_process_r
     assert counts["/uav1/gps/fix"] == pytest.approx(sim_time, abs=1)
 
 
+def test_the_figures_are_drawn_from_the_bag_alone(in_process_run, tmp_path):
+    import shutil
+
+    sys.path.insert(0, str(ROOT / "scripts"))
+    from plot_mission import plot_run
+
+    out, _ = in_process_run
+    shutil.copytree(out / "bag", tmp_path / "bag")  # nothing else of the run
+    written = plot_run(tmp_path)
+    assert {p.name for p in written} == {"map.png", "risk.png", "fig5_position.png", "fig13_battery.png"}
+    assert all(p.stat().st_size > 20_000 for p in written)
+
+
 def test_imu_in_bag_matches_hover_gravity(in_process_run):
     from rosbags.highlevel import AnyReader
 
