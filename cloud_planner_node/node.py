@@ -30,6 +30,7 @@ from uav_msgs.msg import (BatteryEstimate, HealthEstimate, MissionPlan, MissionS
                           WindForecast)
 
 from uav_graph.contract import CLOCK, SYNC_ACK, TOPICS
+from uav_graph.plan_auth import load_key, sign
 from uav_graph.ros import qos, seconds, stamp, topic_qos
 from uav_sim_node.node import plan_from_msg, plan_to_msg
 from uav_sim_node.params import DEFAULT_PARAMS, load_params
@@ -108,7 +109,7 @@ class CloudPlannerNode(Node):
             ("record_every", 0.2), ("period", 5.0), ("input_delay", 0.5), ("link_latency", 0.5),
             ("vertex_distance", False), ("seed", 0), ("replan", True), ("plan_delay", 0.05),
             ("deterministic_budget", True), ("prm_nodes", 1000), ("prm_neighbours", 10),
-            ("prm_cache", str(DEFAULT_CACHE))]}
+            ("prm_cache", str(DEFAULT_CACHE)), ("plan_key_file", "")]}
         self.scenario = load_scenario(p["scenario"])
         self.assessor = MissionAssessor(self.scenario, load_params(p["vehicle_params"]), AssessorConfig(
             int(p["samples"]), float(p["dt"]), float(p["record_every"]), float(p["link_latency"]),
@@ -117,6 +118,7 @@ class CloudPlannerNode(Node):
         self.seed, self.replan = int(p["seed"]), bool(p["replan"])
         self.plan_delay, self.deterministic_budget = float(p["plan_delay"]), bool(p["deterministic_budget"])
         self.pending_plan: int | None = None  # id of a plan sent and not yet reported active
+        self.plan_key = load_key(p["plan_key_file"] or None)
         self.roadmap = Roadmap.cached(self.scenario.city, RoadmapConfig(
             int(p["prm_nodes"]), int(p["prm_neighbours"]), self.scenario.thresholds["min_clearance"]), p["prm_cache"])
         self.active_plan = None  # the active uav_sim_node.flight.Plan
@@ -246,6 +248,6 @@ class CloudPlannerNode(Node):
     def _send(self, plan, now: float, t_belief: float, assessment: Assessment, seconds_taken: float) -> None:
         msg = plan_to_msg(plan, now)
         msg.issuer = self.get_fully_qualified_name()
-        self.pub_plan.publish(msg)
+        self.pub_plan.publish(sign(msg, self.plan_key))
         self.pub_risk.publish(_risk_message(t_belief, plan.plan_id, assessment, seconds_taken))
         self.pending_plan = plan.plan_id

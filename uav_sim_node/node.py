@@ -23,6 +23,7 @@ from uav_msgs.msg import (EscTelemetry, MissionOutcome, MissionPlan, MissionStat
 
 from uav_graph.contract import CLOCK, SYNC_ACK, TOPICS
 from uav_graph.lockstep import LockstepBarrier
+from uav_graph.plan_auth import load_key, verify
 from uav_graph.ros import qos, quaternion_from_euler, seconds, stamp, topic_qos
 
 from .flight import Event, Flight, Plan
@@ -76,6 +77,8 @@ class UavSimNode(Node):
         self.declare_parameter("lockstep_peers", Parameter.Type.STRING_ARRAY)
         self.declare_parameter("lockstep_window", 0.05)
         self.declare_parameter("realtime_factor", 0.0)
+        self.declare_parameter("plan_key_file", "")
+        self.declare_parameter("plan_max_age", 10.0)
         scenario = load_scenario(self.get_parameter("scenario").value)
         seed = self.get_parameter("seed").value
         self.params = load_params(self.get_parameter("vehicle_params").value)
@@ -85,6 +88,8 @@ class UavSimNode(Node):
         self.realtime_factor = float(self.get_parameter("realtime_factor").value)
         self.barrier = LockstepBarrier([p for p in peers if p], self.window)
         self.origin = scenario.origin
+        self.plan_key = load_key(self.get_parameter("plan_key_file").value or None)
+        self.plan_max_age = float(self.get_parameter("plan_max_age").value)
 
         self.pub = {name: self.create_publisher(_MSG_TYPES[t.type], name, topic_qos(t))
                     for name, t in TOPICS.items() if name in _PUBLISHED}
@@ -107,8 +112,18 @@ class UavSimNode(Node):
         self.barrier.ack(msg.node, seconds(msg.stamp))
 
     def _on_plan(self, msg: MissionPlan) -> None:
-        plan = plan_from_msg(msg)
+        """Queue a signed, fresh plan; anything else is rejected at once and reported (Flight validates the rest)."""
         issued = seconds(msg.header.stamp)
+        reason = ""
+        if not verify(msg, self.plan_key):
+            reason = "signature does not match (unsigned, forged or altered)"
+        elif not self.flight.time - self.plan_max_age <= issued <= self.flight.time + self.window:
+            reason = f"issued at {issued:.2f} s, not within {self.plan_max_age:g} s of now ({self.flight.time:.2f} s)"
+        if reason:
+            self.rejected_plans += 1
+            self._publish_events([Event(self.flight.time, "plan_rejected", int(msg.plan_id), -1, reason)])
+            return
+        plan = plan_from_msg(msg)
         due = self.flight.time if self.realtime_factor > 0 else max(issued + self.window, self.flight.time)
         self._pending.append((due, plan))
         self._pending.sort(key=lambda item: (item[0], item[1].plan_id))
