@@ -22,6 +22,9 @@ REASON_INITIAL, REASON_COLLISION_RISK, REASON_BATTERY_RISK, REASON_FAILSAFE = 0,
 CRASH_TOUCHDOWN_SPEED = 2.0   # vertical speed at ground contact that breaks the vehicle [m/s]
 CRASH_TILT = np.deg2rad(60.0)  # attitude beyond which the vehicle is lost [rad]
 CUTOFF_HOLD = 1.0             # the pack protection opens after this long below cut-off [s]
+MAX_WAYPOINTS = 200           # plan size the vehicle accepts
+MAX_ALTITUDE = 120.0          # [m], the usual regulatory ceiling
+MAX_SPEED = 10.0              # cruise speed limit [m/s]
 LANDED_SPOT_RADIUS = 5.0      # a landing this close to a spot counts as on it [m]
 
 
@@ -136,19 +139,33 @@ class Flight:
 
     # -- plans ---------------------------------------------------------------------------------------
     def validate(self, plan: Plan) -> str:
-        """Why ``plan`` cannot be flown, or the empty string."""
+        """Why ``plan`` cannot be flown (the field and the value), or the empty string.
+
+        Onboard checks, whoever sent the plan: a newer id, a bounded number of finite waypoints inside the
+        map (the geofence), between the ground and ``MAX_ALTITUDE``, none inside a building (inflated by
+        the vehicle's radius), and a cruise speed in (0, MAX_SPEED].
+        """
         current = -1 if self.plan is None else self.plan.plan_id
         w = np.asarray(plan.waypoints, dtype=float)
         if plan.plan_id <= current:
             return f"plan_id {plan.plan_id} is not newer than the active plan {current}"
-        if w.ndim != 2 or w.shape[1] != 3 or len(w) == 0:
-            return f"waypoints must be a non-empty (W, 3) array, got shape {w.shape}"
+        if w.ndim != 2 or w.shape[1] != 3 or not 0 < len(w) <= MAX_WAYPOINTS:
+            return f"waypoints must be a (W, 3) array with 1 <= W <= {MAX_WAYPOINTS}, got shape {w.shape}"
         if not np.all(np.isfinite(w)):
             return "waypoints hold a non-finite number"
-        if not np.all(self.scenario.city.inside_bounds(w[:, :2])):
-            return "a waypoint lies outside the map bounds"
-        if not (np.isfinite(plan.cruise_speed) and 0.0 < plan.cruise_speed <= 10.0):
-            return f"cruise_speed {plan.cruise_speed} is not in (0, 10] m/s"
+        outside = ~self.scenario.city.inside_bounds(w[:, :2])
+        if outside.any():
+            i = int(np.argmax(outside))
+            return f"waypoints[{i}] {w[i, :2].round(2).tolist()} lies outside the map bounds"
+        if np.any((w[:, 2] < 0.0) | (w[:, 2] > MAX_ALTITUDE)):
+            i = int(np.argmax((w[:, 2] < 0.0) | (w[:, 2] > MAX_ALTITUDE)))
+            return f"waypoints[{i}] altitude {w[i, 2]:g} m is not in [0, {MAX_ALTITUDE:g}] m"
+        inside = self.scenario.city.clearance(w) < self.params.frame.radius
+        if inside.any():
+            i = int(np.argmax(inside))
+            return f"waypoints[{i}] {w[i].round(2).tolist()} lies inside a building"
+        if not (np.isfinite(plan.cruise_speed) and 0.0 < plan.cruise_speed <= MAX_SPEED):
+            return f"cruise_speed {plan.cruise_speed} is not in (0, {MAX_SPEED:g}] m/s"
         return ""
 
     def accept(self, plan: Plan) -> Event:

@@ -80,3 +80,23 @@ def test_generated_missions_validate_keep_clearance_and_repeat(seed):
     legs = np.concatenate([np.linspace(a, b, 50) for a, b in zip(route[:-1], route[1:])]) if len(route) > 1 else route
     assert s.city.clearance(legs).min() > 4.0  # street centre lines: half a street from the walls
     assert len(s.landing_spots) >= 2
+
+
+@pytest.mark.parametrize("change, reason", [
+    (lambda w, p: (w, dict(plan_id=0)), "not newer"),
+    (lambda w, p: (np.vstack([w] * 100), {}), "1 <= W <= 200"),
+    (lambda w, p: (w + [[np.nan, 0, 0]], {}), "non-finite"),
+    (lambda w, p: (w + [[1e4, 0, 0]], {}), "waypoints[0] [10000.0"),
+    (lambda w, p: (w + [[0, 0, 500]], {}), "altitude 510 m"),
+    (lambda w, p: (np.vstack([w[:1], [[25.0, 25.0, 10.0]], w[1:]]), {}), "waypoints[1] [25.0, 25.0, 10.0] lies inside"),
+    (lambda w, p: (w, dict(cruise_speed=40.0)), "cruise_speed 40.0"),
+])
+def test_onboard_plan_validation_names_the_field_and_value(params, change, reason):
+    from uav_sim_node.flight import REASON_COLLISION_RISK, Flight, Plan
+
+    flight = Flight(load_scenario("motor_fault"), params, 1)  # b0 covers (25, 25)
+    w, fields = change(flight.plan.waypoints.copy(), params)
+    plan = Plan(fields.get("plan_id", 1), REASON_COLLISION_RISK, "test", w, fields.get("cruise_speed", 1.0), True)
+    event = flight.accept(plan)
+    assert event.kind == "plan_rejected" and reason in event.detail, event.detail
+    assert flight.plan.plan_id == 0
