@@ -246,7 +246,7 @@ class CloudPlannerNode(Node):
         self._send(replan.plan, now, belief.t, a, seconds_taken)
 
     def _send(self, plan, now: float, t_belief: float, assessment: Assessment, seconds_taken: float) -> None:
-        msg = plan_to_msg(plan, now)
+        msg = plan_to_msg(plan, now, now + self.plan_delay)  # start_time: the take-over the replan assumed
         msg.issuer = self.get_fully_qualified_name()
         self.pub_plan.publish(sign(msg, self.plan_key))
         self.pub_risk.publish(_risk_message(t_belief, plan.plan_id, assessment, seconds_taken))

@@ -38,7 +38,7 @@ class Plan:
     waypoints: np.ndarray        # (W, 3) ENU control waypoints [m]
     cruise_speed: float          # [m/s]
     ends_with_landing: bool
-    start_time: float = 0.0      # issue time [s]
+    start_time: float = 0.0      # sim time the plan's reference starts; 0 (or later than now): on acceptance [s]
     issuer: str = ""
     arrival_times: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
@@ -169,18 +169,24 @@ class Flight:
         return ""
 
     def accept(self, plan: Plan) -> Event:
-        """Fly ``plan`` from now on if it is valid; returns the plan_accepted or plan_rejected event."""
+        """Fly ``plan`` if it is valid; returns the plan_accepted or plan_rejected event.
+
+        The new reference starts at the plan's ``start_time`` when that has passed (a plan computed for a
+        take-over point that latency has carried the vehicle beyond: it joins the new curve where it would
+        be by now, instead of turning back), else on acceptance.
+        """
         reason = self.validate(plan)
         if reason:
             return self._event("plan_rejected", plan.plan_id, detail=reason)
+        t0 = plan.start_time if 0.0 < plan.start_time <= self.time else self.time
         takeoff = None if self._airborne else np.array([*self.state.position[0, :2], 0.0])
         v_start = 0.0
         if self.trajectory is not None:
-            v_start = float(np.linalg.norm(self.reference()[1]))
+            v_start = float(np.linalg.norm(self.trajectory.sample(np.array([t0 - self._plan_t0]))[1][0]))
         self.trajectory = plan_trajectory(plan.waypoints, plan.cruise_speed, self.params.trajectory,
                                           takeoff_from=takeoff, land=plan.ends_with_landing, v_start=v_start)
         self.plan = plan
-        self._plan_t0 = self.time
+        self._plan_t0 = t0
         self._next_waypoint = 0
         return self._event("plan_accepted", plan.plan_id, detail=f"{plan.planner}: {len(plan.waypoints)} waypoints")
 
