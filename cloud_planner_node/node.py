@@ -21,7 +21,6 @@ import bisect
 import time as wallclock
 
 import numpy as np
-from geometry_msgs.msg import Quaternion
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
@@ -29,13 +28,13 @@ from std_msgs.msg import Header
 from uav_msgs.msg import (BatteryEstimate, HealthEstimate, MissionPlan, MissionStatus, RiskAssessment, SyncAck,
                           WindForecast)
 
+from estimator_node.odometry import state_from_odometry
 from uav_graph.contract import CLOCK, SYNC_ACK, TOPICS
 from uav_graph.plan_auth import load_key, sign
 from uav_graph.ros import qos, seconds, stamp, topic_qos
 from uav_sim_node.node import plan_from_msg, plan_to_msg
 from uav_sim_node.params import DEFAULT_PARAMS, load_params
 from uav_sim_node.scenario import load_scenario
-from uav_sim_node.vehicle import rotation_matrix
 
 from .assessor import AssessorConfig, MissionAssessor
 from .battery_replan import replan_battery
@@ -48,22 +47,10 @@ END_EVENTS = (MissionStatus.LANDED, MissionStatus.CRASHED, MissionStatus.COLLIDE
 HISTORY = 400  # estimates kept per stream (8 s of odometry at 50 Hz)
 
 
-def euler_from_quaternion(q: Quaternion) -> np.ndarray:
-    x, y, z, w = q.x, q.y, q.z, q.w
-    return np.array([np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y)),
-                     np.arcsin(np.clip(2 * (w * y - z * x), -1.0, 1.0)),
-                     np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))])
-
-
 def belief_from_messages(odom: Odometry, battery: BatteryEstimate, health: HealthEstimate) -> Belief:
     """The cloud's Belief from the estimator's messages (twist rotated from base_link to map)."""
-    euler = euler_from_quaternion(odom.pose.pose.orientation)
-    rot = rotation_matrix(euler[None])[0]
-    pose_cov = np.reshape(odom.pose.covariance, (6, 6))
-    twist_cov = np.reshape(odom.twist.covariance, (6, 6))
-    p, v = odom.pose.pose.position, odom.twist.twist.linear
-    return Belief(seconds(odom.header.stamp), np.array([p.x, p.y, p.z]), pose_cov[:3, :3],
-                  rot @ np.array([v.x, v.y, v.z]), rot @ twist_cov[:3, :3] @ rot.T, euler, pose_cov[3:, 3:],
+    x, p = state_from_odometry(odom)
+    return Belief(seconds(odom.header.stamp), x[:3], p[:3, :3], x[3:6], p[3:6, 3:6], x[6:9], p[6:9, 6:9],
                   battery.soc, battery.soc_variance, battery.diffusion_current, battery.diffusion_current_variance,
                   np.array(health.motor_resistance), np.array(health.motor_resistance_std),
                   np.array(health.motor_friction), np.array(health.motor_friction_std),

@@ -13,10 +13,10 @@ import numpy as np
 from scipy.stats import chi2
 
 from uav_sim_node.flight import Flight
-from uav_sim_node.vehicle import rotation_matrix
 
 from .estimator import BatteryEstimateOut, Estimator, HealthEstimateOut, NavigationEstimate
 from .navigation import NAV_STATES
+from .odometry import state_from_odometry
 from .spkf import wrap
 
 
@@ -79,22 +79,6 @@ def _t(header) -> float:
     return header.stamp.sec + header.stamp.nanosec * 1e-9
 
 
-def _euler(q) -> np.ndarray:
-    """ZYX roll, pitch, yaw of a geometry_msgs quaternion."""
-    x, y, z, w = q.x, q.y, q.z, q.w
-    return np.array([np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y)),
-                     np.arcsin(np.clip(2 * (w * y - z * x), -1.0, 1.0)),
-                     np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))])
-
-
-def _odometry_state(m) -> tuple[np.ndarray, np.ndarray]:
-    """(9,) state of an Odometry message (twist rotated back to the map frame) and its attitude."""
-    e = _euler(m.pose.pose.orientation)
-    rot = rotation_matrix(e[None])[0]
-    p, v = m.pose.pose.position, m.twist.twist.linear
-    return np.concatenate([[p.x, p.y, p.z], rot @ np.array([v.x, v.y, v.z]), e]), rot
-
-
 def trace_from_bag(path, namespace: str = "/uav1") -> Trace:
     """The estimates of a recorded run against its recorded truth (stamps matched exactly)."""
     from uav_graph.bag import read_messages
@@ -102,17 +86,13 @@ def trace_from_bag(path, namespace: str = "/uav1") -> Trace:
     names = {k: f"{namespace}/{k}" for k in ("estimate/odometry", "truth/odometry", "estimate/battery",
                                              "truth/state", "battery", "estimate/health")}
     msgs = read_messages(path, list(names.values()))
-    truth = {_t(m.header): _odometry_state(m)[0] for m in msgs[names["truth/odometry"]]}
+    truth = {_t(m.header): state_from_odometry(m)[0] for m in msgs[names["truth/odometry"]]}
     trace = Trace()
-    pose_states = [0, 1, 2, 6, 7, 8]
     for m in msgs[names["estimate/odometry"]]:
         t = _t(m.header)
         if t not in truth:
             continue
-        x, rot = _odometry_state(m)
-        p = np.zeros((9, 9))
-        p[np.ix_(pose_states, pose_states)] = np.reshape(m.pose.covariance, (6, 6))
-        p[3:6, 3:6] = rot @ np.reshape(m.twist.covariance, (6, 6))[:3, :3] @ rot.T
+        x, p = state_from_odometry(m)
         trace.nav_t.append(t)
         trace.nav_x.append(x)
         trace.nav_P.append(p)

@@ -34,11 +34,11 @@ from uav_sim_node.vehicle import rotation_matrix
 from .estimator import (BatteryEstimateOut, Estimator, EstimatorConfig, HealthEstimateOut, NavigationEstimate,
                         Output)
 from .health_record import HealthRecord
+from .odometry import POSE_STATES
 
 # Same-stamp readings are processed IMU first (the prediction to t), then the corrections.
 STREAM_ORDER = {ImuReading: 0, MagReading: 1, GpsReading: 2, BatteryReading: 3, EscReading: 4}
 END_EVENTS = (MissionStatus.LANDED, MissionStatus.CRASHED, MissionStatus.COLLIDED)
-POSE_STATES = [0, 1, 2, 6, 7, 8]
 
 
 class EstimatorNode(Node):

@@ -12,6 +12,16 @@ from cloud_planner_node.risk import assess, end_of_life
 from conftest import flown_to
 
 
+def fly_on(flight, times: np.ndarray) -> np.ndarray:
+    """Fly ``flight`` to its end; its true positions at ``times`` (held after the end), (R, 3)."""
+    t0, truth = flight.time, []
+    while not flight.done:
+        flight.step()
+        truth.append(flight.state.position[0].copy())
+    k = np.clip(np.round((times - t0) / flight.dt).astype(int) - 1, 0, len(truth) - 1)
+    return np.asarray(truth)[k]
+
+
 def test_the_coarse_step_tracks_the_fine_one(params):
     """Predictor at 50 ms against the simulator's 5 ms step, same belief: mean paths within 15 cm (4 cm on
     average), an eighth of the SPKF's position spread, and the same landing time."""
@@ -31,14 +41,10 @@ def test_prediction_matches_the_truth_flight(params):
     """From an estimate at 20 s the predicted landing time and path follow what the simulator then flies."""
     flight, belief, wind, assessor, plan = flown_to(params, "nominal", 20.0)
     pred = assessor.predictor.predict(belief, wind, [plan], 100, seed=3)
-    truth = []
-    while not flight.done:
-        flight.step()
-        truth.append(flight.state.position[0].copy())
+    true = fly_on(flight, pred.times)
     t_end_pred = pred.t0 + pred.dt_record * pred.end_index.mean()
     assert t_end_pred == pytest.approx(flight.time, abs=1.0)
-    k = np.clip(np.round((pred.times - 20.0) / params.step).astype(int) - 1, 0, len(truth) - 1)
-    err = np.linalg.norm(pred.position.mean(0) - np.asarray(truth)[k], axis=1)
+    err = np.linalg.norm(pred.position.mean(0) - true, axis=1)
     assert np.median(err) < 0.2
 
 
@@ -59,11 +65,7 @@ def test_the_predicted_distribution_covers_the_true_position(params, seed):
     simulated vehicle is controlled on its true state, so the estimation error does not follow it."""
     flight, belief, wind, assessor, plan = flown_to(params, "nominal", 20.0, seed=seed)
     pred = assessor.predictor.predict(belief, wind, [plan], 200, seed)
-    truth = []
-    while not flight.done:
-        flight.step()
-        truth.append(flight.state.position[0].copy())
-    true = np.asarray(truth)[np.clip(np.round((pred.times - 20.0) / params.step).astype(int) - 1, 0, len(truth) - 1)]
+    true = fly_on(flight, pred.times)
     active = pred.active().all(axis=0)
     sd = np.sqrt(pred.position.var(axis=0) + np.diag(belief.position_cov))
     inside = np.abs(true - pred.position.mean(0)) < 1.96 * sd
