@@ -30,6 +30,7 @@ class AssessorConfig:
     record_every: float = 0.2     # risk profile resolution [s]
     link_latency: float = 0.5     # [s]
     vertex_distance: bool = False  # the paper's closest-vertex distance instead of the true one
+    navigation_time_constant: float = 30.0  # correlation time of the estimator's error [s] (prediction.py)
 
 
 class MissionAssessor:
@@ -39,7 +40,8 @@ class MissionAssessor:
         self.config = config
         th = scenario.thresholds
         self.thresholds = Thresholds(th["dsafe"], th["tau_fail"], th["tau_safe"], th["soc_floor"], config.link_latency)
-        self.predictor = Predictor(params, scenario.altitude, config.dt, config.record_every)
+        self.predictor = Predictor(params, scenario.altitude, config.dt, config.record_every,
+                                   navigation_time_constant=config.navigation_time_constant)
 
     def reference(self, plan: Plan, start: float, v_start: float = 0.0) -> PlanReference:
         """The plan's reference trajectory as the vehicle flies it from sim time ``start``."""

@@ -8,7 +8,10 @@ half-width ``half_width`` around where it is now (the free space around the rout
 it), and the current plan is one member of the first population. A candidate plan is: the take-over
 point, the C points, the safe waypoint and the rest, at the flight altitude, ending as before. Its cost is
 its F_c^max from the batched predictor (all candidates x ``samples`` in one run), plus one when it would
-push F_rul^max over tau_fail (a new plan must not trade one failure for another).
+push F_rul^max over tau_fail (a new plan must not trade one failure for another), plus one when its
+predicted mean path passes a building closer than the scenario's ``min_clearance`` (the paper keeps the
+trajectory that "does not violate the minimum separation distance", 5.3.1; 2 m, its introduction). The
+mean path, not the reference: it holds the drift of a degraded vehicle.
 """
 from __future__ import annotations
 
@@ -76,6 +79,8 @@ def replan_collision(assessor: MissionAssessor, belief: Belief, wind: WindBelief
             refs.append(assessor.reference(candidate, t_apply, speed))
         return refs
 
+    city, min_clearance = assessor.scenario.city, assessor.scenario.thresholds["min_clearance"]
+
     def objective(x: np.ndarray) -> np.ndarray:
         refs = plans_of(x)
         pred = assessor.predictor.predict(belief, wind, refs, config.samples, int(rng.integers(2**31)))
@@ -83,7 +88,8 @@ def replan_collision(assessor: MissionAssessor, belief: Belief, wind: WindBelief
         cost = np.empty(len(refs))
         for i in range(len(refs)):
             r = assess(pred, assessor.scenario.city, th, cutoff, assessor.config.vertex_distance, plan=i)
-            cost[i] = r.fc_max + (r.frul_max > th.tau_fail)
+            mean_path = pred.position[pred.plan_index == i].mean(axis=0)
+            cost[i] = r.fc_max + (r.frul_max > th.tau_fail) + (city.clearance(mean_path).min() < min_clearance)
         return cost
 
     budget = np.inf if deterministic else config.budget_fraction * max(risky.t_avail, 0.0)

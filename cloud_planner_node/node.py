@@ -1,24 +1,21 @@
 """cloud_planner_node: prediction and mission-failure assessment on the ROS 2 graph (thin).
 
 Keeps the latest estimates (``estimate/odometry``, ``estimate/battery``, ``estimate/health``), the wind
-forecast and the active plan, and assesses the plan every ``period`` seconds of sim time and as soon as
-the plan, the motor faults or the wind change; each assessment is published on ``risk``
-(uav_msgs/RiskAssessment with the per-step profile). An assessment due at sim time D uses the newest
-estimates stamped at or before D and runs once /clock has passed D + ``input_delay`` (so that they have
-arrived whatever the transport did): with the node a lock-step peer, the outcome depends on the scenario
-and the seed only. ``replan`` false (run_mission.py --no-replan) assesses without ever acting.
+forecast and the active plan, and runs the decision loop of cloud_planner_node.planner on /clock: every
+``period`` seconds of sim time and as soon as the plan, the motor faults or the wind change, with the
+newest estimates stamped at or before the due time, ``input_delay`` later (with the node a lock-step
+peer, the outcome depends on the scenario and the seed only). Each assessment is published on ``risk``
+(uav_msgs/RiskAssessment with the per-step profile). ``replan`` false (run_mission.py --no-replan)
+assesses without ever acting.
 
-Above tau_fail the node replans: with the collision as the cause by Differential Evolution
-(cloud_planner_node.collision_replan), with the battery by the probabilistic roadmap to the nearest
-landing spot (cloud_planner_node.battery_replan, roadmap cached on disk); it publishes the new
-MissionPlan on ``plan`` stamped with the current sim time (the vehicle takes it over ``plan_delay`` later, its lock-step window) and a
-RiskAssessment of the new plan (its compute_time is the replanning time), and assesses again once the
-vehicle reports the plan active.
+A replan (DE against the collision, the roadmap to a landing spot against the battery; roadmap cached
+on disk) goes out signed on ``plan``, stamped with the current sim time (the vehicle takes it over
+``plan_delay`` later, its lock-step window), with a RiskAssessment of the new plan (its compute_time is
+the replanning time); the next assessment waits until the vehicle reports the plan active.
 """
 from __future__ import annotations
 
 import bisect
-import time as wallclock
 
 import numpy as np
 from nav_msgs.msg import Odometry
@@ -37,11 +34,10 @@ from uav_sim_node.params import DEFAULT_PARAMS, load_params
 from uav_sim_node.scenario import load_scenario
 
 from .assessor import AssessorConfig, MissionAssessor
-from .battery_replan import replan_battery
-from .collision_replan import replan_collision
+from .planner import CloudPlanner, PlannerConfig
+from .prediction import Belief, WindBelief
 from .prm import DEFAULT_CACHE, Roadmap, RoadmapConfig
-from .prediction import Belief, PlanReference, WindBelief
-from .risk import REPLAN_BATTERY, REPLAN_COLLISION, Assessment
+from .risk import Assessment
 
 END_EVENTS = (MissionStatus.LANDED, MissionStatus.CRASHED, MissionStatus.COLLIDED, MissionStatus.TIMEOUT)
 HISTORY = 400  # estimates kept per stream (8 s of odometry at 50 Hz)
@@ -94,27 +90,21 @@ class CloudPlannerNode(Node):
         p = {name: self.declare_parameter(name, default).value for name, default in [
             ("scenario", "nominal"), ("vehicle_params", str(DEFAULT_PARAMS)), ("samples", 500), ("dt", 0.05),
             ("record_every", 0.2), ("period", 5.0), ("input_delay", 0.5), ("link_latency", 0.5),
-            ("vertex_distance", False), ("seed", 0), ("replan", True), ("plan_delay", 0.05),
-            ("deterministic_budget", True), ("prm_nodes", 1000), ("prm_neighbours", 10),
+            ("vertex_distance", False), ("navigation_time_constant", 30.0), ("seed", 0), ("replan", True),
+            ("plan_delay", 0.05), ("deterministic_budget", True), ("prm_nodes", 1000), ("prm_neighbours", 10),
             ("prm_cache", str(DEFAULT_CACHE)), ("plan_key_file", "")]}
         self.scenario = load_scenario(p["scenario"])
-        self.assessor = MissionAssessor(self.scenario, load_params(p["vehicle_params"]), AssessorConfig(
+        assessor = MissionAssessor(self.scenario, load_params(p["vehicle_params"]), AssessorConfig(
             int(p["samples"]), float(p["dt"]), float(p["record_every"]), float(p["link_latency"]),
-            bool(p["vertex_distance"])))
-        self.period, self.input_delay = float(p["period"]), float(p["input_delay"])
-        self.seed, self.replan = int(p["seed"]), bool(p["replan"])
-        self.plan_delay, self.deterministic_budget = float(p["plan_delay"]), bool(p["deterministic_budget"])
-        self.pending_plan: int | None = None  # id of a plan sent and not yet reported active
-        self.plan_key = load_key(p["plan_key_file"] or None)
-        self.roadmap = Roadmap.cached(self.scenario.city, RoadmapConfig(
+            bool(p["vertex_distance"]), float(p["navigation_time_constant"])))
+        roadmap = Roadmap.cached(self.scenario.city, RoadmapConfig(
             int(p["prm_nodes"]), int(p["prm_neighbours"]), self.scenario.thresholds["min_clearance"]), p["prm_cache"])
-        self.active_plan = None  # the active uav_sim_node.flight.Plan
+        self.planner = CloudPlanner(assessor, roadmap, PlannerConfig(
+            float(p["period"]), float(p["input_delay"]), float(p["plan_delay"]), int(p["seed"]), bool(p["replan"]),
+            bool(p["deterministic_budget"])))
+        self.plan_key = load_key(p["plan_key_file"] or None)
         self.odometry, self.battery, self.health = _Stream(), _Stream(), _Stream()
         self.wind: WindBelief | None = None
-        self.plan: PlanReference | None = None
-        self.next_due = 0.0
-        self.assessments = 0
-        self.failures = 0
         self.finished = False
         self._faults: tuple[bool, ...] = ()
         self.pub_risk = self.create_publisher(RiskAssessment, "risk", topic_qos(TOPICS["risk"]))
@@ -131,8 +121,9 @@ class CloudPlannerNode(Node):
                                  topic_qos(TOPICS["mission/active_plan"]))
         self.create_subscription(MissionStatus, "mission/status", self._on_status, topic_qos(TOPICS["mission/status"]))
         self.create_subscription(Clock, CLOCK.name, self._on_clock, topic_qos(CLOCK, 1000))
-        self.get_logger().info(f"scenario '{self.scenario.name}', {self.assessor.config.samples} samples, "
-                               f"every {self.period:g} s, replanning {'on' if self.replan else 'off'}")
+        self.get_logger().info(f"scenario '{self.scenario.name}', {assessor.config.samples} samples, "
+                               f"every {self.planner.config.period:g} s, "
+                               f"replanning {'on' if self.planner.config.replan else 'off'}")
 
     # -- inputs ------------------------------------------------------------------------------------------
     def _on_health(self, msg: HealthEstimate) -> None:
@@ -149,92 +140,55 @@ class CloudPlannerNode(Node):
         self.wind = wind
 
     def _on_plan(self, msg: MissionPlan) -> None:
-        """A plan became active: rebuild its reference as the vehicle did (from the old one's speed)."""
-        start = seconds(msg.start_time)
-        v_start = 0.0
-        if self.plan is not None:
-            v_start = float(np.linalg.norm(self.plan.trajectory.sample(np.array([start - self.plan.t0]))[1][0]))
-        self.active_plan = plan_from_msg(msg)
-        self.plan = self.assessor.reference(self.active_plan, start, v_start)
-        if self.pending_plan is not None and msg.plan_id >= self.pending_plan:
-            self.pending_plan = None
-        self._due_now(seconds(msg.header.stamp), f"plan {msg.plan_id} active")
+        t = seconds(msg.header.stamp)
+        moved = t < self.planner.next_due
+        self.planner.activate(plan_from_msg(msg), seconds(msg.start_time), t)
+        if moved:
+            self.get_logger().info(f"assessment at t={t:.2f} s: plan {msg.plan_id} active")
 
     def _on_status(self, msg: MissionStatus) -> None:
         self.finished |= msg.event in END_EVENTS
-        if msg.event == MissionStatus.PLAN_REJECTED and msg.plan_id == self.pending_plan:
+        if msg.event == MissionStatus.PLAN_REJECTED and self.planner.rejected(msg.plan_id):
             self.get_logger().error(f"plan {msg.plan_id} rejected by the vehicle: {msg.detail}")
-            self.pending_plan = None
 
     def _due_now(self, t: float, why: str) -> None:
-        if t < self.next_due:
-            self.next_due = t
+        if self.planner.due_now(t):
             self.get_logger().info(f"assessment at t={t:.2f} s: {why}")
 
     # -- assessment ----------------------------------------------------------------------------------------
     def _on_clock(self, msg: Clock) -> None:
         now = seconds(msg.clock)
-        while not self.finished and now >= self.next_due + self.input_delay and self.pending_plan is None:
-            due = self.next_due
-            self.next_due = due + self.period
+        while not self.finished and (due := self.planner.due(now)) is not None:
             self._assess(due, now)
         self.pub_ack.publish(SyncAck(node=self.get_fully_qualified_name(), stamp=stamp(now)))
 
     def _assess(self, due: float, now: float) -> None:
         odom, battery, health = self.odometry.at(due), self.battery.at(due), self.health.at(due)
-        if odom is None or battery is None or health is None or self.wind is None or self.plan is None:
+        if odom is None or battery is None or health is None or self.wind is None or self.planner.plan is None:
             return
         belief = belief_from_messages(odom, battery, health)
-        try:
-            result, _, seconds_taken = self.assessor.assess(belief, self.wind, self.plan, self.seed + self.assessments)
-        except (ValueError, ArithmeticError, np.linalg.LinAlgError) as exc:  # a bad belief must not stop the cloud
-            self.failures += 1
-            self.get_logger().error(f"assessment at t={belief.t:.2f} s failed ({self.failures} so far): {exc!r}")
+        plan_id = self.planner.plan.plan_id
+        d = self.planner.decide(belief, self.wind, now)
+        if d.error:
+            self.get_logger().error(f"assessment at t={belief.t:.2f} s failed ({self.planner.failures} so far): "
+                                    f"{d.error}")
             return
-        self.assessments += 1
-        self.pub_risk.publish(_risk_message(belief.t, self.plan.plan_id, result, seconds_taken))
-        text = (f"t={belief.t:.2f} s plan {self.plan.plan_id}: f_mfail {result.f_mfail:.3f} (F_c {result.fc_max:.3f} "
-                f"at {result.fc_max_time:.1f} s, F_rul {result.frul_max:.3f}), T_avail {result.t_avail:.1f} s, "
-                f"{seconds_taken:.2f} s")
-        if not result.decision:
+        r = d.assessment
+        self.pub_risk.publish(_risk_message(belief.t, plan_id, r, d.seconds))
+        text = (f"t={belief.t:.2f} s plan {plan_id}: f_mfail {r.f_mfail:.3f} (F_c {r.fc_max:.3f} "
+                f"at {r.fc_max_time:.1f} s, F_rul {r.frul_max:.3f}), T_avail {r.t_avail:.1f} s, {d.seconds:.2f} s")
+        if not r.decision:
             self.get_logger().info(text)
             return
-        self.get_logger().warning(text + (" -> replan" if self.replan else " (replanning off)"))
-        if self.replan and result.decision == REPLAN_COLLISION:
-            self._replan_collision(belief, result, now)
-        elif self.replan and result.decision == REPLAN_BATTERY:
-            self._replan_battery(belief, result, now)
-
-    def _replan_collision(self, belief: Belief, risky: Assessment, now: float) -> None:
-        plan_id = self.plan.plan_id + 1
-        replan = replan_collision(self.assessor, belief, self.wind, self.plan, self.active_plan, risky,
-                                  now + self.plan_delay, plan_id, self.seed + 1000 * plan_id,
-                                  deterministic=self.deterministic_budget)
-        s, a = replan.search, replan.assessment
-        self.get_logger().warning(
-            f"DE replan {plan_id}: F_c^max {risky.fc_max:.3f} -> {a.fc_max:.3f} (search {s.value:.3f}), "
-            f"{s.generations} generations, {s.seconds:.2f} s, {'reached' if s.reached_target else 'missed'} tau_safe")
-        if a.f_mfail >= risky.f_mfail:
-            self.get_logger().error(f"DE found nothing better than the active plan; keeping plan {self.plan.plan_id}")
-            return
-        self._send(replan.plan, now, belief.t, a, s.seconds)
-
-    def _replan_battery(self, belief: Belief, risky: Assessment, now: float) -> None:
-        plan_id = self.plan.plan_id + 1
-        t0 = wallclock.perf_counter()
-        replan = replan_battery(self.assessor, self.roadmap, belief, self.wind, self.plan, now + self.plan_delay,
-                                plan_id, self.seed + 1000 * plan_id)
-        seconds_taken = wallclock.perf_counter() - t0
-        a = replan.assessment
-        self.get_logger().warning(
-            f"PRM replan {plan_id}: land at {replan.spot or 'the take-over point'} ({replan.length:.0f} m, "
-            f"{replan.candidates} spots reachable{', fallback: ' + replan.fallback if replan.fallback else ''}), "
-            f"F_c^max {a.fc_max:.3f}, F_rul to cut-off {a.frul_max:.3f}, {seconds_taken:.2f} s")
-        self._send(replan.plan, now, belief.t, a, seconds_taken)
+        self.get_logger().warning(text + (" -> replan" if self.planner.config.replan else " (replanning off)"))
+        if d.note:
+            self.get_logger().error(d.note)
+        if d.replanned is not None:
+            self.get_logger().warning(d.replanned.summary)
+            self._send(d.replanned.plan, now, belief.t, d.replanned.assessment, d.replanned.seconds)
 
     def _send(self, plan, now: float, t_belief: float, assessment: Assessment, seconds_taken: float) -> None:
-        msg = plan_to_msg(plan, now, now + self.plan_delay)  # start_time: the take-over the replan assumed
+        msg = plan_to_msg(plan, now, now + self.planner.config.plan_delay)  # start_time: the assumed take-over
         msg.issuer = self.get_fully_qualified_name()
         self.pub_plan.publish(sign(msg, self.plan_key))
         self.pub_risk.publish(_risk_message(t_belief, plan.plan_id, assessment, seconds_taken))
-        self.pending_plan = plan.plan_id

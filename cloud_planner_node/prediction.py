@@ -7,6 +7,13 @@ pack capacity and R0, each from the health estimate's mean and standard deviatio
 realisation, and is flown by the simulator's own vehicle model and controller (cloud_planner_node.rollout)
 to the end of the plan, to the pack's cut-off, or to the horizon.
 
+The vehicle flies on its estimate (uav_sim_node.navigation_solution), so every sample starts with the
+navigation error e = estimate - sample (each sample's controller sees the one estimate the vehicle has)
+and carries it on as a first-order Gauss-Markov process whose stationary covariance is the SPKF's
+horizontal position and velocity covariance and whose time constant ``navigation_time_constant`` is the
+estimator's error correlation time (measured in tests/cloud_planner_node). The samples' spread then is the
+position uncertainty of 5.3.1: the SPKF's variance, carried along the horizon, plus the flight's own.
+
 The predictor steps at ``dt`` (default 0.05 s, ten times the simulator's 5 ms; the motors are integrated
 by exponential Euler, exact for their 13 ms time constant at any step, and the Dryden filters are
 discretised exactly; tests/cloud_planner_node shows what the coarser step costs in accuracy).
@@ -98,13 +105,17 @@ class Prediction:
 
 class Predictor:
     def __init__(self, params: VehicleParams, altitude: float, dt: float = 0.05, record_every: float = 0.2,
-                 horizon: float = 900.0, settle: float = 30.0):
+                 horizon: float = 900.0, settle: float = 30.0,
+                 navigation_time_constant: float = 30.0):
         self.params = params
         self.altitude = altitude
         self.dt = dt
         self.stride = max(int(round(record_every / dt)), 1)
         self.horizon = horizon
         self.settle = settle  # flown past the end of the reference, for the landing to finish [s]
+        if not navigation_time_constant > 0.0:
+            raise ValueError(f"navigation_time_constant must be > 0 s, got {navigation_time_constant}")
+        self.navigation_time_constant = navigation_time_constant
         self.model = OctocopterModel(params)
         self.controller = CascadedController(params)
 
@@ -131,6 +142,8 @@ class Predictor:
         t_f = np.full((n, m), p.motors.static_friction)
         capacity = np.maximum(rng.normal(b.capacity, b.capacity_std, n), 0.2 * p.battery.capacity)
         r0 = np.maximum(rng.normal(b.r0, b.r0_std, n), 0.2 * p.battery.r0)
+        nav_err = np.concatenate([b.position[:2] - pos[:, :2], b.velocity[:2] - vel[:, :2]], axis=1)
+        decay, drive = self._navigation_process(b)
 
         bank = ReferenceBank([plan.trajectory for plan in plans])
         plan_index = np.repeat(np.arange(len(plans)), samples)
@@ -149,8 +162,17 @@ class Predictor:
                 np.array([plan.ends_with_landing for plan in plans]),
                 turbulence.state, turbulence.ad, turbulence.noise, turbulence.to_enu,
                 np.asarray(wind.nominal, dtype=float), int(rng.integers(2**62)),
+                nav_err, decay, drive, int(rng.integers(2**62)),
                 self.dt, steps, self.stride, p.battery.cutoff_voltage, CUTOFF_HOLD, CRASH_TILT,
                 self.model.constants, self.controller.constants,
                 rec_pos, rec_soc, rec_v, status, end_step)
         end_index = np.minimum(end_step // self.stride, records - 1)
         return Prediction(b.t, self.dt * self.stride, rec_pos, rec_soc, rec_v, status, end_index, plan_index, b)
+
+    def _navigation_process(self, b: Belief) -> tuple[float, np.ndarray]:
+        """Decay a and drive L sqrt(1 - a^2) of the error's Gauss-Markov step (one record interval)."""
+        decay = float(np.exp(-self.dt * self.stride / self.navigation_time_constant))
+        stationary = np.zeros((4, 4))
+        stationary[:2, :2], stationary[2:, 2:] = b.position_cov[:2, :2], b.velocity_cov[:2, :2]
+        lower = np.linalg.cholesky(stationary + 1e-12 * np.eye(4))
+        return decay, np.ascontiguousarray(lower * np.sqrt(1.0 - decay**2))

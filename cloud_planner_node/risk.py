@@ -3,8 +3,9 @@
 Collision (5.3.1). At each recorded step n and for each building k, the distance D_k^n from the centre
 of mass to the building (the true point-to-rectangle distance; the paper's closest-vertex distance with
 ``vertex=True``) is normal (the paper's assumption); its mean and variance are those of the predicted
-samples still flying, plus the SPKF's horizontal position variance (the vehicle is only known to that
-accuracy, 5.3.1). Then f(n, k) = p(D_k^n < dsafe) = Phi((dsafe - mu) / sigma) (eq 19), Risk_tot is their
+samples still flying. The samples carry the SPKF's position uncertainty along the horizon (the standard
+deviation "inferred from the position variance estimated through the SPKF", 5.3.1): each flies with a
+navigation error drawn from it (cloud_planner_node.prediction). Then f(n, k) = p(D_k^n < dsafe) = Phi((dsafe - mu) / sigma) (eq 19), Risk_tot is their
 mean over steps and buildings (eq 18) and F_c^max = Risk_max their maximum (eq 20). Buildings that do not
 reach the flight altitude of the sample are not obstacles.
 
@@ -69,7 +70,6 @@ def collision_probability(prediction: Prediction, city: City, dsafe: float, vert
     d = np.where(active, d, 0.0)
     mean = d.sum(axis=0) / np.maximum(count, 1)
     var = np.where(active, (d - mean) ** 2, 0.0).sum(axis=0) / np.maximum(count - 1, 1)
-    var = var + 0.5 * (prediction.belief.position_cov[0, 0] + prediction.belief.position_cov[1, 1])
     f = ndtr((dsafe - mean) / np.sqrt(np.maximum(var, 1e-12)))
     # unconditional: weighted by the share of samples still flying below the building's roof at step n
     return np.where(count > 0, f * count / active.shape[0], 0.0)

@@ -2,10 +2,12 @@
 
 One call runs every step of every sample: reference lookup, the simulator's cascaded controller and
 octocopter model over the whole batch (uav_sim_node.control.control_batch, uav_sim_node.vehicle.step_batch),
-Dryden gusts, and the simulator's rules (pack protection, landing, loss of control, as in
+Dryden gusts, the navigation error the vehicle flies with (uav_sim_node.navigation_solution: the
+horizontal loops close on truth plus that error, here a first-order Gauss-Markov process stepped every
+``stride`` steps), and the simulator's rules (pack protection, landing, loss of control, as in
 uav_sim_node.flight); positions, SoC and terminal voltage are recorded every ``stride`` steps and frozen
-once a sample has ended. The turbulence noise is a counter-based hash of (seed, sample, step), so a
-sample's gusts do not depend on how many other samples run beside it.
+once a sample has ended. The turbulence and navigation noise is a counter-based hash of (seed, sample,
+step), so a sample's draws do not depend on how many other samples run beside it.
 """
 from __future__ import annotations
 
@@ -42,11 +44,13 @@ def rollout(pos, vel, eul, rates, omega, soc, i_d, v_term, i_pack, q_drawn, inte
             r_eq, d_f, t_f, capacity, r0,                                           # degradation (M, ...)
             table, table_dt, traj_index, traj_length, t_start, yaw_ref, lands,      # references
             gust, gust_ad, gust_noise, gust_out, wind_nominal, seed,                # turbulence
+            nav_err, nav_decay, nav_drive, nav_seed,                                # navigation error
             dt, steps, stride, cutoff_voltage, cutoff_hold, max_tilt,               # rules
             model_c, control_c,                                                     # model constants
             rec_pos, rec_soc, rec_voltage, status, end_step):                       # outputs
     m, n_motors, n_gust = pos.shape[0], omega.shape[1], gust.shape[1]
     p_ref, v_ref, a_ref = np.empty((m, 3)), np.empty((m, 3)), np.empty((m, 3))
+    nav_pos, nav_vel, xi = np.empty((m, 3)), np.empty((m, 3)), np.empty(4)
     u, wind = np.empty((m, n_motors)), np.empty((m, 3))
     f_spec, v_out, i_out, touchdown = np.empty((m, 3)), np.empty((m, n_motors)), np.empty((m, n_motors)), np.empty(m)
     x_next, z = np.empty(n_gust), np.empty(n_gust + n_gust % 2)
@@ -69,7 +73,21 @@ def rollout(pos, vel, eul, rates, omega, soc, i_d, v_term, i_pack, q_drawn, inte
                 v_ref[n, c] = table[j_traj, i0, 3 + c] * (1.0 - w) + table[j_traj, i1, 3 + c] * w
                 a_ref[n, c] = table[j_traj, i0, 6 + c] * (1.0 - w) + table[j_traj, i1, 6 + c] * w
             at_end[n] = lands[j_traj] and s >= last and pos[n, 2] <= 0.05
-        control_batch(pos, vel, eul, rates, integ, v_term, p_ref, v_ref, a_ref, yaw_ref, dt, u, *control_c)
+            # The navigation solution: e <- a e + drive xi every stride steps, e = (x, y, vx, vy) error.
+            if k > 0 and k % stride == 0:
+                xi[0], xi[1] = normal_pair(nav_seed, n, 2 * (k // stride))  # by record: the same at any dt
+                xi[2], xi[3] = normal_pair(nav_seed, n, 2 * (k // stride) + 1)
+                for i in range(4):
+                    acc = nav_decay * nav_err[n, i]
+                    for j in range(i + 1):
+                        acc += nav_drive[i, j] * xi[j]
+                    nav_err[n, i] = acc
+            for c in range(3):
+                nav_pos[n, c], nav_vel[n, c] = pos[n, c], vel[n, c]
+            for c in range(2):
+                nav_pos[n, c] += nav_err[n, c]
+                nav_vel[n, c] += nav_err[n, 2 + c]
+        control_batch(nav_pos, nav_vel, eul, rates, integ, v_term, p_ref, v_ref, a_ref, yaw_ref, dt, u, *control_c)
         for n in range(m):
             if not power[n] or at_end[n] or status[n] != FLYING:
                 u[n, :] = 0.0

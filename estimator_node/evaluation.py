@@ -38,7 +38,8 @@ class Trace:
 
 
 def fly(flight: Flight, estimator: Estimator, until: float = np.inf) -> Trace:
-    """Fly ``flight`` to its end (or ``until``), feeding every reading to ``estimator``; record against truth."""
+    """Fly ``flight`` to its end (or ``until``), feeding every reading to ``estimator`` and every navigation
+    estimate back to the vehicle's flight controller (as estimate/odometry does); record against truth."""
     trace = Trace()
     while not flight.done and flight.time < until:
         flight.step()
@@ -49,6 +50,7 @@ def fly(flight: Flight, estimator: Estimator, until: float = np.inf) -> Trace:
             trace.estimator_seconds += time.perf_counter() - t0
             for o in outputs:
                 if isinstance(o, NavigationEstimate):
+                    flight.navigation.push(o.t, o.x[:3], o.x[3:6])
                     trace.nav_t.append(o.t)
                     trace.nav_x.append(o.x[:NAV_STATES])
                     trace.nav_P.append(o.P[:NAV_STATES, :NAV_STATES])

@@ -102,8 +102,14 @@ class CascadedController:
                           float(lt_b), RPM_PER_RAD_S)
 
     def __call__(self, state: VehicleState, p_ref: np.ndarray, v_ref: np.ndarray, a_ref: np.ndarray,
-                 yaw_ref: np.ndarray | float, dt: float) -> np.ndarray:
-        """Motor voltage commands (N, 8) [V]; updates the integrators in ``state``."""
+                 yaw_ref: np.ndarray | float, dt: float,
+                 navigation: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
+        """Motor voltage commands (N, 8) [V]; updates the integrators in ``state``.
+
+        ``navigation``: the (position, velocity) the outer loops close on, the vehicle's navigation
+        solution (uav_sim_node.navigation_solution); the true state's when omitted. The attitude loops
+        always use the true attitude and rates (the gyro-driven attitude estimate of a flight controller).
+        """
         n = len(state)
 
         def rows(a: np.ndarray, width: int) -> np.ndarray:
@@ -111,7 +117,8 @@ class CascadedController:
                                         dtype=float)
 
         out = np.empty((n, self.params.motors.count))
-        control_batch(state.position, state.velocity, state.euler, state.rates, state.integrator,
+        position, velocity = (state.position, state.velocity) if navigation is None else navigation
+        control_batch(rows(position, 3), rows(velocity, 3), state.euler, state.rates, state.integrator,
                       state.terminal_voltage, rows(p_ref, 3), rows(v_ref, 3), rows(a_ref, 3), rows(yaw_ref, 0),
                       float(dt), out, *self.constants)
         return out

@@ -10,6 +10,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .control import CascadedController
+from .navigation_solution import NavigationSolution
 from .params import VehicleParams
 from .scenario import Fault, Scenario
 from .sensors import (BatteryReading, EscReading, GpsReading, ImuReading, MagReading, Reading,
@@ -83,6 +84,8 @@ class Flight:
         self.wind = self.wind_nominal[None, :].copy()
         self.sensors = SensorSuite(params.sensors, 1, self.rng)
         self.steps = 0
+        self.navigation = NavigationSolution(self.dt, params.control.navigation_delay)
+        self.navigation.record(0, self.state.position[0], self.state.velocity[0])
         self.last_output = StepOutput(np.array([[0.0, 0.0, params.frame.gravity]]), np.zeros((1, 8)),
                                       np.zeros((1, 8)), np.zeros(1))
         self._pending_faults = sorted(scenario.faults, key=lambda f: f.time)
@@ -206,15 +209,20 @@ class Flight:
             return []
         self.events = []
         self._apply_faults()
+        self.navigation.advance(self.steps)
+        armed = self.time >= self._plan_t0
+        if not armed:
+            self.state.integrator[:] = 0.0  # disarmed on the pad: the loops do not wind up
         p_ref, v_ref, a_ref = self.trajectory.sample(np.array([self.time - self._plan_t0]))
-        u = self.controller(self.state, p_ref, v_ref, a_ref, self.scenario.start_yaw, self.dt)
-        landed = self._landed_at_end()
-        if self.power_lost or landed or self.time < self._plan_t0:
+        nav = self.navigation.solution(self.state.position, self.state.velocity)
+        u = self.controller(self.state, p_ref, v_ref, a_ref, self.scenario.start_yaw, self.dt, navigation=nav)
+        if self.power_lost or self._landed_at_end() or not armed:
             u[:] = 0.0
         self.wind = self.wind_nominal + self.turbulence.advance()
         self.last_output = self.model.step(self.state, self.degradation, u, self.wind, self.dt)
         self.sensors.accumulate(self.state, self.last_output)
         self.steps += 1
+        self.navigation.record(self.steps, self.state.position[0], self.state.velocity[0])
         self._check_battery()
         self._check_progress()
         self._check_safety()

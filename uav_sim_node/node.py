@@ -1,9 +1,11 @@
 """uav_sim_node: the vehicle and its sensors on the ROS 2 graph, and the clock of the whole graph.
 
 Publishes the contract's sensor, truth, wind-forecast and status topics and /clock; flies the plans it
-receives on ``plan``. In lock-step mode (``realtime_factor`` 0) sim time only advances as fast as the
+receives on ``plan``, on the onboard estimate it receives on ``estimate/odometry`` (``navigation_source``
+"estimate", uav_sim_node.navigation_solution; "truth" flies on the true state). In lock-step mode (``realtime_factor`` 0) sim time only advances as fast as the
 peers named in ``lockstep_peers`` acknowledge it; with ``realtime_factor`` > 0 it runs free at that
-multiple of wall time and the peers' compute time becomes latency.
+multiple of wall time and the peers' compute time becomes latency. From arming on, a lock-step step
+also waits until the estimate it flies on (``control.navigation_delay`` old) has arrived.
 """
 from __future__ import annotations
 
@@ -24,6 +26,7 @@ from uav_msgs.msg import (EscTelemetry, MissionOutcome, MissionPlan, MissionStat
 from uav_graph.contract import CLOCK, SYNC_ACK, TOPICS
 from uav_graph.lockstep import LockstepBarrier
 from uav_graph.plan_auth import load_key, verify
+from estimator_node.odometry import state_from_odometry
 from uav_graph.ros import qos, quaternion_from_euler, seconds, stamp, topic_qos
 
 from .flight import Event, Flight, Plan
@@ -79,6 +82,7 @@ class UavSimNode(Node):
         self.declare_parameter("realtime_factor", 0.0)
         self.declare_parameter("plan_key_file", "")
         self.declare_parameter("plan_max_age", 10.0)
+        self.declare_parameter("navigation_source", "estimate")
         scenario = load_scenario(self.get_parameter("scenario").value)
         seed = self.get_parameter("seed").value
         self.params = load_params(self.get_parameter("vehicle_params").value)
@@ -90,12 +94,20 @@ class UavSimNode(Node):
         self.origin = scenario.origin
         self.plan_key = load_key(self.get_parameter("plan_key_file").value or None)
         self.plan_max_age = float(self.get_parameter("plan_max_age").value)
+        source = self.get_parameter("navigation_source").value
+        if source not in ("estimate", "truth"):
+            raise ValueError(f"navigation_source must be 'estimate' or 'truth', got {source!r}")
+        self.flies_on_estimate = source == "estimate"
+        self.rejected_estimates = 0
 
         self.pub = {name: self.create_publisher(_MSG_TYPES[t.type], name, topic_qos(t))
                     for name, t in TOPICS.items() if name in _PUBLISHED}
         self.clock_pub = self.create_publisher(Clock, CLOCK.name, topic_qos(CLOCK))
         self.create_subscription(MissionPlan, "plan", self._on_plan, topic_qos(TOPICS["plan"]))
         self.create_subscription(SyncAck, SYNC_ACK.name, self._on_ack, qos(SYNC_ACK.qos))
+        if self.flies_on_estimate:
+            self.create_subscription(Odometry, "estimate/odometry", self._on_estimate,
+                                     topic_qos(TOPICS["estimate/odometry"], 1000))
         self._pending: list[tuple[float, Plan]] = []
         self._wall_start: float | None = None
         self.rejected_plans = 0
@@ -110,6 +122,14 @@ class UavSimNode(Node):
     # -- inputs --------------------------------------------------------------------------------------
     def _on_ack(self, msg: SyncAck) -> None:
         self.barrier.ack(msg.node, seconds(msg.stamp))
+
+    def _on_estimate(self, msg: Odometry) -> None:
+        x, _ = state_from_odometry(msg)
+        reason = self.flight.navigation.push(seconds(msg.header.stamp), x[:3], x[3:6])
+        if reason:
+            self.rejected_estimates += 1
+            if self.rejected_estimates % 100 == 1:
+                self.get_logger().warning(f"estimate/odometry rejected: {reason} ({self.rejected_estimates} so far)")
 
     def _on_plan(self, msg: MissionPlan) -> None:
         """Queue a signed, fresh plan; anything else is rejected at once and reported (Flight validates the rest)."""
@@ -136,7 +156,10 @@ class UavSimNode(Node):
             if self._wall_start is None:
                 self._wall_start = wallclock.monotonic() - self.flight.time / self.realtime_factor
             return wallclock.monotonic() - self._wall_start >= next_time / self.realtime_factor
-        return self.barrier.may_advance_to(next_time)
+        armed = next_time >= self.params.trajectory.arming_delay
+        needs_estimate = self.flies_on_estimate and armed and self.barrier.acked
+        return self.barrier.may_advance_to(next_time) and not (
+            needs_estimate and not self.flight.navigation.current_for(next_time))
 
     def advance(self) -> None:
         """Run one physics step and publish what is due."""

@@ -99,6 +99,7 @@ class ControlParams:
     attitude_kd: np.ndarray
     attitude_ki: np.ndarray
     integrator_limit: np.ndarray
+    navigation_delay: float
 
 
 @dataclass(frozen=True)

@@ -22,7 +22,7 @@ def belief_of(estimator: Estimator, t: float) -> Belief:
 
 
 def flown_to(params, scenario: str, t: float, seed: int | None = None):
-    """(flight, belief, wind, assessor, plan reference) at sim time ``t`` of ``scenario``."""
+    """(flight, estimator, belief, wind, assessor, plan reference) at sim time ``t`` of ``scenario``."""
     sc = load_scenario(scenario)
     flight = Flight(sc, params, sc.seed if seed is None else seed)
     estimator = Estimator(params, HealthRecord.new_vehicle(params), EstimatorConfig(map_bounds=tuple(sc.city.bounds)))
@@ -30,4 +30,4 @@ def flown_to(params, scenario: str, t: float, seed: int | None = None):
     assessor = MissionAssessor(sc, params)
     plan = assessor.reference(flight.plan, flight.plan_start)
     wind = WindBelief(np.asarray(sc.wind_nominal, float), sc.turbulence_w20, flight.reference_airspeed)
-    return flight, belief_of(estimator, flight.time), wind, assessor, plan
+    return flight, estimator, belief_of(estimator, flight.time), wind, assessor, plan

@@ -8,6 +8,7 @@ from scipy.optimize import rosen
 from cloud_planner_node.collision_replan import replan_collision
 from cloud_planner_node.de import DEConfig, differential_evolution
 from conftest import flown_to
+from estimator_node.evaluation import fly
 
 
 @pytest.mark.fast
@@ -40,7 +41,7 @@ def test_de_sizes_its_generations_to_the_budget():
 def test_the_motor_fault_replan_brings_the_risk_under_tau_safe(params):
     """Paper Fig. 10-12: at 32 s the degraded vehicle's F_c^max is above 0.8 near b2; DE moves the corner
     waypoints away, the new plan's risk is under tau_safe = 0.6, and the simulator flies it safely."""
-    flight, belief, wind, assessor, plan = flown_to(params, "motor_fault", 32.0)
+    flight, estimator, belief, wind, assessor, plan = flown_to(params, "motor_fault", 32.0)
     risky, _, _ = assessor.assess(belief, wind, plan, 1)
     assert risky.fc_max > 0.8 and risky.fc_max_building == 2
     replan = replan_collision(assessor, belief, wind, plan, flight.plan, risky, flight.time + 0.05, 1, seed=5)
@@ -49,7 +50,6 @@ def test_the_motor_fault_replan_brings_the_risk_under_tau_safe(params):
     assert np.allclose(replan.plan.waypoints[-1], flight.plan.waypoints[-1])  # same goal
     flight.step()
     assert flight.accept(replan.plan).kind == "plan_accepted"
-    while not flight.done:
-        flight.step()
+    fly(flight, estimator)
     assert flight.outcome.outcome == "completed" and not flight.collided
-    assert flight.min_obstacle_distance > 1.5
+    assert flight.min_obstacle_distance > assessor.thresholds.dsafe  # 1.14 m: reference 2.1 m, fault drift + nav error

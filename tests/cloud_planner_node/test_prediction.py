@@ -10,22 +10,22 @@ import pytest
 from cloud_planner_node.prediction import Predictor
 from cloud_planner_node.risk import assess, end_of_life
 from conftest import flown_to
+from estimator_node.evaluation import fly, navigation_errors
 
 
-def fly_on(flight, times: np.ndarray) -> np.ndarray:
-    """Fly ``flight`` to its end; its true positions at ``times`` (held after the end), (R, 3)."""
-    t0, truth = flight.time, []
-    while not flight.done:
-        flight.step()
-        truth.append(flight.state.position[0].copy())
-    k = np.clip(np.round((times - t0) / flight.dt).astype(int) - 1, 0, len(truth) - 1)
-    return np.asarray(truth)[k]
+def fly_on(flight, estimator, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Fly ``flight`` on with its estimator to the end: its true positions at ``times`` (held after the
+    end), and the estimator's horizontal position errors along the way (50 Hz)."""
+    trace = fly(flight, estimator)
+    truth = np.asarray(trace.truth_x)[:, :3]
+    k = np.clip(np.searchsorted(np.asarray(trace.nav_t), times - 1e-6), 0, len(truth) - 1)
+    return truth[k], navigation_errors(trace)[:, :2]
 
 
 def test_the_coarse_step_tracks_the_fine_one(params):
     """Predictor at 50 ms against the simulator's 5 ms step, same belief: mean paths within 15 cm (4 cm on
     average), an eighth of the SPKF's position spread, and the same landing time."""
-    _, belief, wind, assessor, plan = flown_to(params, "nominal", 20.0)
+    _, _, belief, wind, assessor, plan = flown_to(params, "nominal", 20.0)
     calm = dataclasses.replace(wind, w20=0.0)
     coarse = Predictor(params, 10.0, dt=0.05, record_every=0.2).predict(belief, calm, [plan], 20, seed=1)
     fine = Predictor(params, 10.0, dt=0.005, record_every=0.2).predict(belief, calm, [plan], 20, seed=1)
@@ -38,18 +38,21 @@ def test_the_coarse_step_tracks_the_fine_one(params):
 
 
 def test_prediction_matches_the_truth_flight(params):
-    """From an estimate at 20 s the predicted landing time and path follow what the simulator then flies."""
-    flight, belief, wind, assessor, plan = flown_to(params, "nominal", 20.0)
+    """From an estimate at 20 s the predicted landing time and path follow what the simulator then flies:
+    the mean path within the samples' horizontal spread (the vehicle carries its estimation error)."""
+    flight, estimator, belief, wind, assessor, plan = flown_to(params, "nominal", 20.0)
     pred = assessor.predictor.predict(belief, wind, [plan], 100, seed=3)
-    true = fly_on(flight, pred.times)
+    true, _ = fly_on(flight, estimator, pred.times)
     t_end_pred = pred.t0 + pred.dt_record * pred.end_index.mean()
     assert t_end_pred == pytest.approx(flight.time, abs=1.0)
-    err = np.linalg.norm(pred.position.mean(0) - true, axis=1)
-    assert np.median(err) < 0.2
+    err = np.linalg.norm(pred.position.mean(0)[:, :2] - true[:, :2], axis=1)
+    spread = np.sqrt(pred.position[:, :, :2].var(axis=0).sum(axis=1))
+    print(f"mean path off the truth by {np.median(err):.2f} m (median), spread {np.median(spread):.2f} m")
+    assert np.median(err) < 1.5 * np.median(spread)
 
 
 def test_the_risk_estimates_standard_error_shrinks_as_one_over_sqrt_m(params):
-    _, belief, wind, assessor, plan = flown_to(params, "motor_fault", 29.0)
+    _, _, belief, wind, assessor, plan = flown_to(params, "motor_fault", 29.0)
     spread = {}
     for m in (16, 64):
         values = [assessor.assess(belief, wind, plan, seed, samples=m)[0].fc_max for seed in range(12)]
@@ -59,24 +62,33 @@ def test_the_risk_estimates_standard_error_shrinks_as_one_over_sqrt_m(params):
     assert 1.3 < ratio < 3.2
 
 
-@pytest.mark.parametrize("seed", [1, 2, 3])
-def test_the_predicted_distribution_covers_the_true_position(params, seed):
-    """Band: predicted samples' spread plus the SPKF's position variance (5.3.1). Conservative here: the
-    simulated vehicle is controlled on its true state, so the estimation error does not follow it."""
-    flight, belief, wind, assessor, plan = flown_to(params, "nominal", 20.0, seed=seed)
-    pred = assessor.predictor.predict(belief, wind, [plan], 200, seed)
-    true = fly_on(flight, pred.times)
-    active = pred.active().all(axis=0)
-    sd = np.sqrt(pred.position.var(axis=0) + np.diag(belief.position_cov))
-    inside = np.abs(true - pred.position.mean(0)) < 1.96 * sd
-    coverage = inside[active, :2].mean()
-    print(f"seed {seed}: truth inside the 95 % band {coverage:.1%} of the horizon")
-    assert coverage >= 0.95
+def test_the_predicted_distribution_covers_the_true_position(params):
+    """Over repeated seeded flights the truth lies inside the predicted 95 % band (mean +- 1.96 sd of the
+    samples, per horizontal axis) about 95 % of the horizon: the samples carry the estimator's error as the
+    vehicle, flying on its estimate, does. The same flights measure the correlation time of that error,
+    which the predictor's Gauss-Markov model takes as ``navigation_time_constant``."""
+    inside, lagged, power, lag = [], 0.0, 0.0, 250  # 5 s at 50 Hz
+    for seed in range(1, 9):
+        flight, estimator, belief, wind, assessor, plan = flown_to(params, "nominal", 20.0, seed=seed)
+        pred = assessor.predictor.predict(belief, wind, [plan], 200, seed)
+        true, errors = fly_on(flight, estimator, pred.times)
+        lagged += np.sum(errors[lag:] * errors[:-lag])
+        power += np.sum(errors[:-lag] ** 2)
+        active = pred.active().all(axis=0)
+        sd = pred.position.std(axis=0)
+        inside.append((np.abs(true - pred.position.mean(0)) < 1.96 * sd)[active, :2].ravel())
+        print(f"seed {seed}: truth inside the 95 % band {inside[-1].mean():.1%} of the horizon")
+    coverage = np.concatenate(inside).mean()
+    tau = -lag * 0.02 / np.log(lagged / power)
+    print(f"all seeds: {coverage:.1%}; navigation error correlation time {tau:.1f} s "
+          f"(predictor: {assessor.predictor.navigation_time_constant:g} s)")
+    assert 0.88 <= coverage <= 0.99
+    assert 0.5 < tau / assessor.predictor.navigation_time_constant < 2.0
 
 
 def test_hover_discharge_end_of_life_is_what_the_pack_gives(params):
     """A pack at 20 % hovering: the predicted EOL at the 10 % floor is (0.1 Q) / I_hover."""
-    _, belief, wind, assessor, plan = flown_to(params, "nominal", 20.0)
+    _, _, belief, wind, assessor, plan = flown_to(params, "nominal", 20.0)
     hover = assessor.reference(flight_plan_hover(belief.position), belief.t)
     low = dataclasses.replace(belief, soc=0.2, soc_var=1e-8, capacity_std=1e-6)
     pred = Predictor(params, 10.0, horizon=400.0, settle=400.0).predict(low, dataclasses.replace(wind, w20=0.0),

@@ -7,6 +7,7 @@ import pytest
 from cloud_planner_node.battery_replan import replan_battery
 from cloud_planner_node.prm import Roadmap, RoadmapConfig, segment_clear, shortcut
 from conftest import flown_to
+from estimator_node.evaluation import fly
 from uav_sim_node.city import City
 from uav_sim_node.trajectory import bspline_path
 
@@ -47,7 +48,7 @@ def test_the_roadmap_is_cached_on_disk(tmp_path):
 
 
 def test_low_battery_replans_to_the_nearest_reachable_spot_and_lands_above_cutoff(params):
-    flight, belief, wind, assessor, plan = flown_to(params, "low_battery", 5.0)
+    flight, estimator, belief, wind, assessor, plan = flown_to(params, "low_battery", 5.0)
     risky, _, _ = assessor.assess(belief, wind, plan, 1)
     assert risky.decision == 2 and risky.frul_max > 0.8
     roadmap = Roadmap.build(assessor.scenario.city, RoadmapConfig())
@@ -56,8 +57,7 @@ def test_low_battery_replans_to_the_nearest_reachable_spot_and_lands_above_cutof
     assert replan.assessment.fc_max < 0.8 and replan.assessment.frul_max < 0.8
     flight.step()
     assert flight.accept(replan.plan).kind == "plan_accepted"
-    while not flight.done:
-        flight.step()
+    fly(flight, estimator)
     o = flight.outcome
     assert o.outcome == "emergency_landed" and o.landing_spot == "west_plaza" and not o.collided
     assert flight.state.terminal_voltage[0] > params.battery.cutoff_voltage and o.final_soc > 0.05

@@ -34,14 +34,15 @@ def straight_pass(samples: int, lateral_sd: float, gap: float, position_var: flo
                       np.full(samples, records - 1), np.zeros(samples, dtype=int), belief(position_var)), offset
 
 
-@pytest.mark.parametrize("gap, lateral_sd, position_var", [(1.5, 0.5, 0.0), (1.2, 0.2, 0.3), (0.8, 0.4, 0.1)])
-def test_a_straight_pass_by_one_building_gives_the_closed_form_probability(gap, lateral_sd, position_var):
-    prediction, offset = straight_pass(4000, lateral_sd, gap, position_var)
+@pytest.mark.parametrize("gap, lateral_sd", [(1.5, 0.5), (1.2, 0.6), (0.8, 0.4)])
+def test_a_straight_pass_by_one_building_gives_the_closed_form_probability(gap, lateral_sd):
+    """The samples' spread is the position uncertainty (they carry the SPKF's error): f = Phi((dsafe - mu) / sd)."""
+    prediction, offset = straight_pass(4000, lateral_sd, gap, position_var=0.3)  # the belief's P is not added again
     f = collision_probability(prediction, WALL, dsafe=1.0)[:, 0]
     d = np.maximum(gap - offset, 0.0)  # the distance of each sample to the wall (0 inside it)
-    exact = norm.cdf((1.0 - d.mean()) / np.sqrt(d.var(ddof=1) + position_var))
+    exact = norm.cdf((1.0 - d.mean()) / d.std(ddof=1))
     assert np.allclose(f, exact, atol=1e-12)
-    closed = norm.cdf((1.0 - gap) / np.sqrt(lateral_sd**2 + position_var))  # the population's value
+    closed = norm.cdf((1.0 - gap) / lateral_sd)  # the population's value
     assert f[0] == pytest.approx(closed, abs=0.02)
 
 

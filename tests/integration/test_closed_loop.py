@@ -32,7 +32,7 @@ def test_motor_fault_is_replanned_by_de_and_completes_as_separate_processes(tmp_
     out = tmp_path / "motor_fault"
     summary = run_as_processes("motor_fault", out, domain_id)
     assert summary["outcome"] == "completed" and not summary["collided"]
-    assert summary["min_obstacle_distance_m"] > 1.5 and summary["landing_spot"] == "north_park"
+    assert summary["min_obstacle_distance_m"] > 1.0 and summary["landing_spot"] == "north_park"
     (replan,) = summary["replans"]
     assert replan["accepted"] and replan["reason"] == "collision_risk" and replan["planner"] == "de"
     assert 25.0 < replan["time"] < 40.0 and replan["risk_before"] > 0.8 and replan["risk_after"] < 0.6

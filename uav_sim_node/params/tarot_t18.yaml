@@ -57,6 +57,7 @@ control:
   attitude_kd: [14.4, 14.4, 8.0]  # [1/s]
   attitude_ki: [8.0, 8.0, 2.0]    # [1/s^3]
   integrator_limit: [2.0, 2.0, 1.0, 0.3, 0.3, 0.3]  # |integral| of x, y, z [m s], roll, pitch, yaw [rad s]
+  navigation_delay: 0.1           # the position and velocity loops fly on the onboard estimate this old [s]
 
 # Reference trajectory: cubic B-spline through the plan at cruise speed.
 trajectory:

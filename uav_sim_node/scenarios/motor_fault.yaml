@@ -1,6 +1,7 @@
 # Paper Fig. 8-12: the coil resistance of motor 2 rises shortly after take-off; later the route passes
-# 1.3 m from the corner of b2, which the healthy vehicle clears and the degraded one, drifting about
-# 1.6 m towards motor 2's side, does not.
+# 1.3 m from b2, tighter than the paper's 2 m: flying on a 3 m GPS the predicted risk there is about
+# 0.35 even before the fault, and the degraded vehicle, drifting a further 1-2 m east, collides with b2
+# at 73 s unless the cloud replans.
 name: motor_fault
 description: motor 2 winding resistance triples at 25 s; the north leg passes 1.3 m from block b2.
 seed: 2

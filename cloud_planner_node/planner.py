@@ -1,0 +1,139 @@
+"""The cloud's decision loop (paper 5.4), free of ROS: when to assess the active plan, and what to send.
+
+An assessment is due every ``period`` seconds of sim time and at once when the plan becomes active or a
+motor fault is reported. One due at sim time D uses the newest estimates stamped at or before D and runs
+once the clock has passed D + ``input_delay`` (so that they have arrived whatever the transport did), and
+never while a plan sent is not yet active. Above tau_fail it replans (``replan``): against the collision
+by Differential Evolution (collision_replan), against the battery by the roadmap to the nearest landing
+spot (battery_replan); the new plan takes over ``plan_delay`` after it is sent. The node
+(cloud_planner_node.node) and the direct loop of the campaign (uav_graph.direct) both drive this class.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from uav_sim_node.flight import Plan
+
+from .assessor import MissionAssessor
+from .battery_replan import replan_battery
+from .collision_replan import replan_collision
+from .prediction import Belief, PlanReference, WindBelief
+from .prm import Roadmap
+from .risk import REPLAN_BATTERY, REPLAN_COLLISION, Assessment
+
+
+@dataclass(frozen=True)
+class PlannerConfig:
+    period: float = 5.0               # [s] of sim time
+    input_delay: float = 0.5          # [s]
+    plan_delay: float = 0.05          # take-over after sending [s]
+    seed: int = 0
+    replan: bool = True               # False: assess, never act (--no-replan)
+    deterministic_budget: bool = True  # DE generations fixed instead of sized to T_avail
+
+
+@dataclass(frozen=True)
+class Replanned:
+    plan: Plan
+    assessment: Assessment            # of the new plan
+    seconds: float                    # compute time of the replan
+    summary: str                      # one line for the log
+
+
+@dataclass(frozen=True)
+class Decision:
+    belief_time: float
+    assessment: Assessment | None     # None: the assessment failed (``error``)
+    seconds: float
+    replanned: Replanned | None = None
+    note: str = ""                    # why a replan was not sent
+    error: str = ""
+
+
+class CloudPlanner:
+    def __init__(self, assessor: MissionAssessor, roadmap: Roadmap, config: PlannerConfig = PlannerConfig()):
+        self.assessor = assessor
+        self.roadmap = roadmap
+        self.config = config
+        self.next_due = 0.0
+        self.pending_plan: int | None = None  # id of a plan sent and not yet reported active
+        self.active_plan: Plan | None = None
+        self.plan: PlanReference | None = None
+        self.assessments = 0
+        self.failures = 0
+
+    # -- what the vehicle reports ----------------------------------------------------------------------
+    def activate(self, plan: Plan, start: float, stamp: float) -> None:
+        """``plan`` became active at ``stamp``, its reference started at ``start``: rebuilt as the vehicle did
+        (from the old reference's speed)."""
+        v_start = 0.0
+        if self.plan is not None:
+            v_start = float(np.linalg.norm(self.plan.trajectory.sample(np.array([start - self.plan.t0]))[1][0]))
+        self.active_plan = plan
+        self.plan = self.assessor.reference(plan, start, v_start)
+        if self.pending_plan is not None and plan.plan_id >= self.pending_plan:
+            self.pending_plan = None
+        self.due_now(stamp)
+
+    def rejected(self, plan_id: int) -> bool:
+        """The vehicle rejected ``plan_id``; True when it was the plan this planner is waiting for."""
+        if plan_id != self.pending_plan:
+            return False
+        self.pending_plan = None
+        return True
+
+    def due_now(self, t: float) -> bool:
+        """Bring the next assessment forward to ``t``; False when one is due by then anyway."""
+        if t >= self.next_due:
+            return False
+        self.next_due = t
+        return True
+
+    def due(self, now: float) -> float | None:
+        """The due time of an assessment that may run at ``now`` (and the next one scheduled), or None."""
+        if now < self.next_due + self.config.input_delay or self.pending_plan is not None:
+            return None
+        due = self.next_due
+        self.next_due = due + self.config.period
+        return due
+
+    # -- assessment and replanning -----------------------------------------------------------------------
+    def decide(self, belief: Belief, wind: WindBelief, now: float) -> Decision:
+        """Assess the active plan from ``belief`` and, above tau_fail, replan (``now``: the sim time)."""
+        try:
+            result, _, seconds = self.assessor.assess(belief, wind, self.plan, self.config.seed + self.assessments)
+        except (ValueError, ArithmeticError, np.linalg.LinAlgError) as exc:  # a bad belief must not stop the cloud
+            self.failures += 1
+            return Decision(belief.t, None, 0.0, error=repr(exc))
+        self.assessments += 1
+        if not (self.config.replan and result.decision):
+            return Decision(belief.t, result, seconds)
+        plan_id = self.plan.plan_id + 1
+        seed = self.config.seed + 1000 * plan_id
+        t_apply = now + self.config.plan_delay
+        if result.decision == REPLAN_COLLISION:
+            replan = replan_collision(self.assessor, belief, wind, self.plan, self.active_plan, result, t_apply,
+                                      plan_id, seed, deterministic=self.config.deterministic_budget)
+            s, a = replan.search, replan.assessment
+            summary = (f"DE replan {plan_id}: F_c^max {result.fc_max:.3f} -> {a.fc_max:.3f} (search {s.value:.3f}), "
+                       f"{s.generations} generations, {s.seconds:.2f} s, "
+                       f"{'reached' if s.reached_target else 'missed'} tau_safe")
+            if a.f_mfail >= result.f_mfail:
+                return Decision(belief.t, result, seconds, note=f"{summary}; nothing better than plan "
+                                                                f"{self.plan.plan_id}, kept")
+            done = Replanned(replan.plan, a, s.seconds, summary)
+        elif result.decision == REPLAN_BATTERY:
+            t0 = time.perf_counter()
+            replan = replan_battery(self.assessor, self.roadmap, belief, wind, self.plan, t_apply, plan_id, seed)
+            a = replan.assessment
+            summary = (f"PRM replan {plan_id}: land at {replan.spot or 'the take-over point'} ({replan.length:.0f} m, "
+                       f"{replan.candidates} spots reachable{', fallback: ' + replan.fallback if replan.fallback else ''}"
+                       f"), F_c^max {a.fc_max:.3f}, F_rul to cut-off {a.frul_max:.3f}")
+            done = Replanned(replan.plan, a, time.perf_counter() - t0, summary)
+        else:
+            return Decision(belief.t, result, seconds)
+        self.pending_plan = plan_id
+        return Decision(belief.t, result, seconds, done)

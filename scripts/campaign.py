@@ -1,0 +1,40 @@
+#!/usr/bin/env python3
+"""Fly N seeded random missions with the framework on and off; CSV, markdown table, plots (uav_graph/campaign.py).
+
+    .venv/bin/python scripts/campaign.py --missions 200 --seed 1 --workers 2 --out out/campaign
+
+Rerunning the same command resumes an interrupted campaign; a larger --missions extends a finished one.
+"""
+import argparse
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from uav_graph import campaign  # noqa: E402
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--missions", type=int, required=True, help="number of random missions (each flown twice)")
+    parser.add_argument("--seed", type=int, default=1, help="seed of the first mission; mission k has seed + k")
+    parser.add_argument("--workers", type=int, default=1, help="parallel flights")
+    parser.add_argument("--samples", type=int, default=500, help="the cloud's Monte Carlo samples per assessment")
+    parser.add_argument("--out", type=Path, required=True, help="output folder (flights.csv, table.md, missions/)")
+    args = parser.parse_args()
+    if args.missions < 1 or args.workers < 1 or args.samples < 2:
+        parser.error("--missions and --workers must be >= 1, --samples >= 2")
+    rows = campaign.run(args.missions, args.seed, args.out, args.workers, args.samples)
+    seeds = set(range(args.seed, args.seed + args.missions))
+    rows = [r for r in rows if int(r["mission_seed"]) in seeds]
+    table = campaign.summarise(rows)
+    command = (f"scripts/campaign.py --missions {args.missions} --seed {args.seed} --workers {args.workers}"
+               f" --samples {args.samples} --out {args.out}")
+    (args.out / "table.md").write_text(f"`{command}`\n\n{table}")
+    campaign.plot(rows, args.out / "distributions.png")
+    print(table)
+    print(f"{args.out / 'flights.csv'}, {args.out / 'table.md'}, {args.out / 'distributions.png'}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

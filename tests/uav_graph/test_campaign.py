@@ -1,0 +1,49 @@
+"""The campaign (issue 6): the direct loop reproduces the graph's closed-loop outcomes, a campaign writes
+a row per flight that reruns it, resumes where it stopped, and reports intervals that are right."""
+from __future__ import annotations
+
+import csv
+
+import numpy as np
+import pytest
+from scipy import stats
+
+from uav_graph import campaign
+from uav_graph.direct import DirectConfig, fly_direct
+from uav_sim_node.scenario import load_scenario
+
+
+def test_wilson_interval_matches_its_closed_form():
+    assert campaign.wilson(0, 10) == pytest.approx((0.0, 0.2775), abs=1e-4)
+    lo, hi = campaign.wilson(50, 100)
+    assert lo == pytest.approx(0.4038, abs=1e-4) and hi == pytest.approx(0.5962, abs=1e-4)
+    m, lo, hi = campaign.mean_interval(np.array([1.0, 2.0, 3.0, 4.0]))
+    assert m == 2.5 and hi - m == pytest.approx(stats.t.ppf(0.975, 3) * np.std([1, 2, 3, 4], ddof=1) / 2)
+
+
+def test_the_direct_loop_lands_the_low_battery_vehicle_and_without_the_cloud_it_crashes(params):
+    """As the node graph does (tests/integration/test_closed_loop.py): PRM to west_plaza, or the cut-off."""
+    sc = load_scenario("low_battery")
+    on = fly_direct(sc, params, sc.seed, DirectConfig(samples=200))
+    off = fly_direct(sc, params, sc.seed, DirectConfig(cloud=False))
+    assert on["outcome"] == "emergency_landed" and on["landing_spot"] == "west_plaza"
+    (replan,) = on["replans"]
+    assert replan["planner"] == "prm" and replan["accepted"] and replan["time"] < 10.0
+    assert off["outcome"] == "crashed" and off["final_soc"] < 0.02 and not off["replans"]
+
+
+def test_a_campaign_writes_a_row_per_flight_and_resumes(tmp_path):
+    rows = campaign.run(1, 7, tmp_path, workers=1, samples=30)
+    assert sorted(r["framework"] for r in rows) == ["off", "on"]
+    for r in rows:  # the row holds what reruns the flight alone
+        assert load_scenario(r["scenario_file"]).name == "random_7" and int(r["mission_seed"]) == 7
+        assert r["outcome"] in ("completed", "emergency_landed", "crashed", "timeout")
+    # interrupted after the first flight: the second is flown again, the first is not
+    table = tmp_path / "flights.csv"
+    lines = table.read_text().splitlines()
+    table.write_text("\n".join(lines[:2]) + "\n")
+    again = campaign.run(1, 7, tmp_path, workers=1, samples=30)
+    assert len(again) == 2 and {r["framework"] for r in again} == {"on", "off"}
+    assert again[0] == next(csv.DictReader(lines[:2]))
+    text = campaign.summarise(again)
+    assert "collision or crash" in text and "(n = 1)" in text

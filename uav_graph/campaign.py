@@ -1,0 +1,181 @@
+"""A seeded campaign: N random urban missions, each flown with the framework on and off (issue 6).
+
+Mission k of a campaign with seed S is ``uav_sim_node.citygen.random_scenario(S + k)`` (city, route,
+wind, turbulence, initial SoC, pack degradation, a motor fault of random size, motor and time in half of
+them), written to ``missions/random_<seed>.yaml``. It is flown by the direct loop (uav_graph.direct) twice:
+framework on (estimator and cloud: assessment and replanning) and off (the plan is never changed). Each
+flight is a CSV row, appended as soon as it lands, so an interrupted campaign resumes where it stopped;
+a row holds the scenario file and seed that rerun it alone (``scripts/run_mission.py --scenario FILE
+--seed SEED``, with ``--no-cloud`` for framework off).
+
+The table gives per framework setting the rate of each outcome with its Wilson 95 % interval and the
+mean of each continuous figure with its t interval.
+"""
+from __future__ import annotations
+
+import csv
+import multiprocessing
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import yaml
+from scipy import stats
+
+FIELDS = ["mission_seed", "framework", "outcome", "collided", "crashed", "completed", "emergency_landed",
+          "min_clearance_m", "final_soc", "flight_time_s", "replans", "replan_latency_s", "max_risk", "fault",
+          "initial_soc", "scenario_file", "wall_s"]
+
+
+@dataclass(frozen=True)
+class Flight:
+    mission_seed: int
+    framework: str   # on | off
+    scenario_file: str
+    samples: int
+
+
+def mission_file(out: Path, seed: int) -> Path:
+    """Write (once) and return the scenario file of mission ``seed``."""
+    from uav_sim_node.citygen import random_scenario
+    from uav_sim_node.scenario import parse_scenario
+
+    path = out / "missions" / f"random_{seed}.yaml"
+    if not path.exists():
+        data = random_scenario(seed)
+        parse_scenario(data, path.stem)  # what is written reads back
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(yaml.safe_dump(data, sort_keys=False))
+    return path
+
+
+def fly(job: Flight) -> dict:
+    """One flight of the campaign as a CSV row."""
+    from uav_graph.direct import DirectConfig, fly_direct
+    from uav_sim_node.params import load_params
+    from uav_sim_node.scenario import load_scenario
+
+    scenario = load_scenario(job.scenario_file)
+    s = fly_direct(scenario, load_params(), job.mission_seed,
+                   DirectConfig(cloud=job.framework == "on", samples=job.samples))
+    latency = [r["compute_s"] for r in s["replans"]]
+    return {"mission_seed": job.mission_seed, "framework": job.framework, "outcome": s["outcome"],
+            "collided": int(s["collided"]), "crashed": int(s["outcome"] == "crashed"),
+            "completed": int(s["outcome"] == "completed"), "emergency_landed": int(s["outcome"] == "emergency_landed"),
+            "min_clearance_m": s["min_obstacle_distance_m"], "final_soc": s["final_soc"],
+            "flight_time_s": s["sim_time_s"], "replans": len(s["replans"]),
+            "replan_latency_s": round(float(np.mean(latency)), 3) if latency else "",
+            "max_risk": "" if s["max_risk"] is None else s["max_risk"]["f_mfail"],
+            "fault": int(bool(scenario.faults)), "initial_soc": scenario.initial_soc,
+            "scenario_file": job.scenario_file, "wall_s": s["wall_time_s"]}
+
+
+def read_rows(path: Path) -> list[dict]:
+    if not path.exists():
+        return []
+    with path.open() as f:
+        return list(csv.DictReader(f))
+
+
+def run(missions: int, seed: int, out: Path, workers: int = 1, samples: int = 500) -> list[dict]:
+    """Fly what the CSV does not hold yet; returns every row."""
+    out.mkdir(parents=True, exist_ok=True)
+    table = out / "flights.csv"
+    done = {(int(r["mission_seed"]), r["framework"]) for r in read_rows(table)}
+    jobs = [Flight(seed + k, fw, str(mission_file(out, seed + k)), samples)
+            for k in range(missions) for fw in ("on", "off") if (seed + k, fw) not in done]
+    total, finished = 2 * missions, len(done)
+    if not table.exists():
+        with table.open("w", newline="") as f:
+            csv.DictWriter(f, FIELDS).writeheader()
+    context = multiprocessing.get_context("spawn")  # numba and fork do not mix
+    with context.Pool(max(workers, 1)) as pool, table.open("a", newline="") as f:
+        writer = csv.DictWriter(f, FIELDS)
+        for row in pool.imap_unordered(fly, jobs):
+            writer.writerow(row)
+            f.flush()
+            finished += 1
+            _progress(finished, total, row)
+    if jobs:
+        sys.stderr.write("\n")
+    return read_rows(table)
+
+
+def _progress(done: int, total: int, row: dict) -> None:
+    width = 30
+    bar = "#" * int(width * done / total) + "-" * (width - int(width * done / total))
+    sys.stderr.write(f"\r[{bar}] {done}/{total} mission {row['mission_seed']} {row['framework']}: "
+                     f"{row['outcome']:<16}")
+    sys.stderr.flush()
+
+
+def wilson(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:
+    """Wilson score interval of a proportion."""
+    if n == 0:
+        return (np.nan, np.nan)
+    p = successes / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * np.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    return (max(centre - half, 0.0), min(centre + half, 1.0))
+
+
+def mean_interval(values: np.ndarray) -> tuple[float, float, float]:
+    """Mean and its two-sided 95 % t interval."""
+    values = np.asarray(values, dtype=float)
+    if len(values) < 2:
+        m = float(values.mean()) if len(values) else np.nan
+        return (m, np.nan, np.nan)
+    m, se = values.mean(), values.std(ddof=1) / np.sqrt(len(values))
+    h = stats.t.ppf(0.975, len(values) - 1) * se
+    return (float(m), float(m - h), float(m + h))
+
+
+RATES = [("collision", "collided"), ("crash (any)", "crashed"), ("collision or crash", "lost"),
+         ("completed", "completed"), ("emergency landing", "emergency_landed")]
+MEANS = [("min clearance [m]", "min_clearance_m"), ("final SoC", "final_soc"), ("flight time [s]", "flight_time_s"),
+         ("replan latency [s]", "replan_latency_s")]
+
+
+def summarise(rows: list[dict]) -> str:
+    """The campaign's markdown table: framework on against off."""
+    by = {fw: [r for r in rows if r["framework"] == fw] for fw in ("on", "off")}
+    lines = [f"| per flight | framework on (n = {len(by['on'])}) | framework off (n = {len(by['off'])}) |",
+             "|---|---|---|"]
+    for label, key in RATES:
+        cells = []
+        for fw in ("on", "off"):
+            hits = [int(r["crashed"]) or int(r["collided"]) if key == "lost" else int(r[key]) for r in by[fw]]
+            lo, hi = wilson(sum(hits), len(hits))
+            cells.append(f"{sum(hits)}/{len(hits)} = {sum(hits) / max(len(hits), 1):.1%} [{lo:.1%}, {hi:.1%}]")
+        lines.append(f"| {label} | {cells[0]} | {cells[1]} |")
+    for label, key in MEANS:
+        cells = []
+        for fw in ("on", "off"):
+            values = np.array([float(r[key]) for r in by[fw] if r[key] not in ("", None)])
+            values = values[np.isfinite(values)]
+            m, lo, hi = mean_interval(values)
+            cells.append("-" if not len(values) else f"{m:.3g} [{lo:.3g}, {hi:.3g}] (n = {len(values)})")
+        lines.append(f"| {label} | {cells[0]} | {cells[1]} |")
+    return "\n".join(lines) + "\n"
+
+
+def plot(rows: list[dict], path: Path) -> None:
+    """Distributions of the minimum clearance, the final SoC and the flight time, on against off."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 3, figsize=(13, 3.6))
+    for ax, (label, key) in zip(axes, [MEANS[0], MEANS[1], MEANS[2]]):
+        for fw, colour in (("off", "tab:red"), ("on", "tab:blue")):
+            values = np.array([float(r[key]) for r in rows if r["framework"] == fw])
+            values = np.clip(values[np.isfinite(values)], None, 30.0) if key == "min_clearance_m" else values
+            ax.hist(values, bins=25, alpha=0.55, color=colour, label=f"framework {fw}")
+        ax.set_xlabel(label + (" (clipped at 30)" if key == "min_clearance_m" else ""))
+        ax.set_ylabel("flights")
+    axes[0].axvline(0.9, color="k", lw=0.8, ls="--")  # the vehicle's radius: a collision below it
+    axes[0].legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

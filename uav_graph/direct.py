@@ -1,0 +1,140 @@
+"""The node graph's cores wired together directly, without DDS: one flight, for campaigns of hundreds.
+
+Each node's core runs in the order the lock-step graph gives it: the simulator steps
+(uav_sim_node.flight.Flight); its readings go to the estimator (estimator_node.estimator.Estimator) and
+the navigation estimates back to the flight controller; the cloud (cloud_planner_node.planner.CloudPlanner)
+assesses on its schedule from the newest estimates stamped at or before each due time, and a plan it
+sends takes over ``plan_delay`` later. ``cloud=False`` flies the vehicle alone (the plan is never
+changed). Nothing crosses a transport, so the estimate the cloud sees is the estimator's state itself
+rather than its Odometry rounding (a quaternion), and a flight agrees with the graph's in law, not bit for
+bit; the graph (uav_graph.mission) stays the reference implementation, with bags and signed plans.
+"""
+from __future__ import annotations
+
+import bisect
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from cloud_planner_node.assessor import AssessorConfig, MissionAssessor
+from cloud_planner_node.planner import CloudPlanner, PlannerConfig
+from cloud_planner_node.prediction import Belief, WindBelief
+from cloud_planner_node.prm import Roadmap, RoadmapConfig
+from estimator_node.estimator import (BatteryEstimateOut, Estimator, EstimatorConfig, HealthEstimateOut,
+                                      NavigationEstimate)
+from estimator_node.health_record import HealthRecord
+from uav_sim_node.flight import Flight, Plan
+from uav_sim_node.params import VehicleParams
+from uav_sim_node.scenario import Scenario
+
+REASONS = {1: "collision_risk", 2: "battery_risk", 3: "failsafe"}
+
+
+@dataclass(frozen=True)
+class DirectConfig:
+    cloud: bool = True
+    replan: bool = True
+    samples: int = 500
+
+
+class _Latest:
+    """Estimates of one kind by stamp: the newest at or before a time."""
+
+    def __init__(self, keep: int = 400):
+        self.stamps: list[float] = []
+        self.items: list = []
+        self.keep = keep
+
+    def add(self, t: float, item) -> None:
+        self.stamps.append(t)
+        self.items.append(item)
+        if len(self.stamps) > self.keep:
+            del self.stamps[0], self.items[0]
+
+    def at(self, t: float):
+        i = bisect.bisect_right(self.stamps, t + 1e-9)
+        return self.items[i - 1] if i else None
+
+
+def belief_from_estimates(nav: NavigationEstimate, battery: BatteryEstimateOut, health: HealthEstimateOut) -> Belief:
+    x, p = nav.x, nav.P
+    return Belief(nav.t, x[:3], p[:3, :3], x[3:6], p[3:6, 3:6], x[6:9], p[6:9, 6:9], battery.soc,
+                  battery.soc_variance, battery.diffusion_current, battery.diffusion_current_variance,
+                  health.motor_resistance, health.motor_resistance_std, health.motor_friction,
+                  health.motor_friction_std, health.capacity, health.capacity_std, health.r0, health.r0_std)
+
+
+def fly_direct(scenario: Scenario, params: VehicleParams, seed: int, config: DirectConfig = DirectConfig(),
+               roadmap: Roadmap | None = None) -> dict:
+    """Fly ``scenario`` with the onboard estimator and (``config.cloud``) the cloud; the run's summary."""
+    wall0 = time.perf_counter()
+    flight = Flight(scenario, params, seed)
+    estimator = Estimator(params, HealthRecord.new_vehicle(params), EstimatorConfig(map_bounds=tuple(scenario.city.bounds)))
+    planner = None
+    if config.cloud:
+        assessor = MissionAssessor(scenario, params, AssessorConfig(samples=config.samples))
+        roadmap = roadmap or Roadmap.build(scenario.city, RoadmapConfig(clearance=scenario.thresholds["min_clearance"]))
+        planner = CloudPlanner(assessor, roadmap, PlannerConfig(seed=seed, replan=config.replan))
+        planner.activate(flight.plan, flight.plan_start, 0.0)
+    wind = WindBelief(np.asarray(scenario.wind_nominal, dtype=float), scenario.turbulence_w20, flight.reference_airspeed)
+    nav, battery, health = _Latest(), _Latest(), _Latest()
+    pending: list[tuple[float, Plan]] = []
+    replans, risks, faulted = [], [], False
+    while not flight.done:
+        while pending and pending[0][0] <= flight.time + 1e-9:
+            _, plan = pending.pop(0)
+            event = flight.accept(plan)
+            replans[-1]["accepted"] = event.kind == "plan_accepted"
+            if event.kind == "plan_accepted":
+                planner.activate(plan, flight.plan_start, flight.time)
+            else:
+                planner.rejected(plan.plan_id)
+        flight.step()
+        for reading in flight.readings():
+            for out in estimator.ingest(reading):
+                if isinstance(out, NavigationEstimate):
+                    flight.navigation.push(out.t, out.x[:3], out.x[3:6])
+                    nav.add(out.t, out)
+                elif isinstance(out, BatteryEstimateOut):
+                    battery.add(out.t, out)
+                elif isinstance(out, HealthEstimateOut):
+                    health.add(out.t, out)
+                    if out.motor_fault.any() and not faulted and planner is not None:
+                        planner.due_now(out.t)
+                    faulted = faulted or bool(out.motor_fault.any())
+        if planner is None or flight.done:
+            continue
+        now = flight.time
+        while (due := planner.due(now)) is not None:
+            estimates = nav.at(due), battery.at(due), health.at(due)
+            if any(e is None for e in estimates):
+                continue
+            plan_id = planner.plan.plan_id
+            d = planner.decide(belief_from_estimates(*estimates), wind, now)
+            if d.assessment is None:
+                continue
+            risks.append((d.belief_time, d.assessment.f_mfail, d.assessment.fc_max, d.assessment.frul_max))
+            if d.replanned is not None:
+                p = d.replanned.plan
+                plan = Plan(p.plan_id, p.reason, p.planner, p.waypoints, p.cruise_speed, p.ends_with_landing,
+                            now + planner.config.plan_delay, "cloud")
+                pending.append((now + planner.config.plan_delay, plan))
+                replans.append({"time": round(now, 3), "plan_id": plan.plan_id, "reason": REASONS[plan.reason],
+                                "planner": plan.planner, "compute_s": round(d.replanned.seconds, 3),
+                                "risk_before": round(d.assessment.f_mfail, 4),
+                                "risk_after": round(d.replanned.assessment.f_mfail, 4), "accepted": False,
+                                "from_plan": plan_id})
+    o = flight.outcome
+    worst = max(risks, key=lambda r: r[1], default=None)
+    return {
+        "scenario": scenario.name, "scenario_file": scenario.source, "seed": seed,
+        "framework": "on" if config.cloud else "off",
+        "outcome": o.outcome, "collided": bool(o.collided),
+        "min_obstacle_distance_m": round(float(o.min_obstacle_distance), 6),
+        "final_soc": round(float(o.final_soc), 6), "sim_time_s": round(float(o.sim_time), 6),
+        "landing_spot": o.landing_spot or None,
+        "max_risk": None if worst is None else {"f_mfail": round(worst[1], 4), "time": round(worst[0], 3)},
+        "risk_assessments": len(risks), "replans": replans,
+        "wall_time_s": round(time.perf_counter() - wall0, 3),
+    }
