@@ -244,4 +244,6 @@ def test_motor_fault_without_replanning_shows_the_risk_before_the_collision(tmp_
     first = warned[0]
     assert first.fc_max_building == 2  # b2, the block the vehicle then hits
     assert first.header.stamp.sec + first.t_avail > 25.0 and first.t_avail > 20.0
-    assert first.fc_max_time == pytest.approx(summary["sim_time_s"], abs=10.0)  # where the truth collides
+    profile_t, profile_fc = np.array(first.profile_time), np.array(first.profile_fc)
+    risky_from = profile_t[profile_fc > 0.8][0]  # the predicted risky segment begins where the truth collides
+    assert risky_from == pytest.approx(summary["sim_time_s"], abs=10.0)

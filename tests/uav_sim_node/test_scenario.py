@@ -78,7 +78,7 @@ def test_generated_missions_validate_keep_clearance_and_repeat(seed):
     s = parse_scenario(copy.deepcopy(data), f"random_{seed}")
     route = s.mission_waypoints()
     legs = np.concatenate([np.linspace(a, b, 50) for a, b in zip(route[:-1], route[1:])]) if len(route) > 1 else route
-    assert s.city.clearance(legs).min() > 4.0  # street centre lines: half a street from the walls
+    assert s.city.clearance(legs).min() >= 3.0  # street centre lines: half a street (6-14 m) from the walls
     assert len(s.landing_spots) >= 2
 
 
