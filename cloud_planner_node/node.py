@@ -15,8 +15,6 @@ the replanning time); the next assessment waits until the vehicle reports the pl
 """
 from __future__ import annotations
 
-import bisect
-
 import numpy as np
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
@@ -34,13 +32,12 @@ from uav_sim_node.params import DEFAULT_PARAMS, load_params
 from uav_sim_node.scenario import load_scenario
 
 from .assessor import AssessorConfig, MissionAssessor
-from .planner import CloudPlanner, PlannerConfig
+from .planner import CloudPlanner, PlannerConfig, StampedHistory
 from .prediction import Belief, WindBelief
 from .prm import DEFAULT_CACHE, Roadmap, RoadmapConfig
 from .risk import Assessment
 
 END_EVENTS = (MissionStatus.LANDED, MissionStatus.CRASHED, MissionStatus.COLLIDED, MissionStatus.TIMEOUT)
-HISTORY = 400  # estimates kept per stream (8 s of odometry at 50 Hz)
 
 
 def belief_from_messages(odom: Odometry, battery: BatteryEstimate, health: HealthEstimate) -> Belief:
@@ -62,26 +59,11 @@ def _risk_message(t: float, plan_id: int, result: Assessment, compute_time: floa
                           compute_time=compute_time)
 
 
-class _Stream:
-    """The last messages of one topic, searchable by stamp."""
-
-    def __init__(self):
-        self.stamps: list[float] = []
-        self.messages: list = []
-
-    def add(self, msg) -> None:
-        t = seconds(msg.header.stamp)
-        if self.stamps and t <= self.stamps[-1]:
-            return
-        self.stamps.append(t)
-        self.messages.append(msg)
-        if len(self.stamps) > HISTORY:
-            del self.stamps[0], self.messages[0]
-
-    def at(self, t: float):
-        """The newest message stamped at or before ``t``, or None."""
-        i = bisect.bisect_right(self.stamps, t + 1e-9)
-        return self.messages[i - 1] if i else None
+def _keep(history: StampedHistory, msg) -> float:
+    """Add ``msg`` to ``history`` by its header stamp; returns the stamp."""
+    t = seconds(msg.header.stamp)
+    history.add(t, msg)
+    return t
 
 
 class CloudPlannerNode(Node):
@@ -103,16 +85,15 @@ class CloudPlannerNode(Node):
             float(p["period"]), float(p["input_delay"]), float(p["plan_delay"]), int(p["seed"]), bool(p["replan"]),
             bool(p["deterministic_budget"])))
         self.plan_key = load_key(p["plan_key_file"] or None)
-        self.odometry, self.battery, self.health = _Stream(), _Stream(), _Stream()
+        self.odometry, self.battery, self.health = StampedHistory(), StampedHistory(), StampedHistory()
         self.wind: WindBelief | None = None
         self.finished = False
-        self._faults: tuple[bool, ...] = ()
         self.pub_risk = self.create_publisher(RiskAssessment, "risk", topic_qos(TOPICS["risk"]))
         self.pub_plan = self.create_publisher(MissionPlan, "plan", topic_qos(TOPICS["plan"]))
         self.pub_ack = self.create_publisher(SyncAck, SYNC_ACK.name, qos(SYNC_ACK.qos))
-        self.create_subscription(Odometry, "estimate/odometry", self.odometry.add,
+        self.create_subscription(Odometry, "estimate/odometry", lambda m: _keep(self.odometry, m),
                                  topic_qos(TOPICS["estimate/odometry"], 1000))
-        self.create_subscription(BatteryEstimate, "estimate/battery", self.battery.add,
+        self.create_subscription(BatteryEstimate, "estimate/battery", lambda m: _keep(self.battery, m),
                                  topic_qos(TOPICS["estimate/battery"], 1000))
         self.create_subscription(HealthEstimate, "estimate/health", self._on_health,
                                  topic_qos(TOPICS["estimate/health"], 100))
@@ -127,11 +108,9 @@ class CloudPlannerNode(Node):
 
     # -- inputs ------------------------------------------------------------------------------------------
     def _on_health(self, msg: HealthEstimate) -> None:
-        self.health.add(msg)
-        faults = tuple(msg.motor_fault)
-        if faults != self._faults and any(faults):
-            self._due_now(seconds(msg.header.stamp), "motor fault reported")
-        self._faults = faults
+        t = _keep(self.health, msg)
+        if self.planner.health_reported(t, msg.motor_fault):
+            self.get_logger().info(f"assessment at t={t:.2f} s: motor fault reported")
 
     def _on_wind(self, msg: WindForecast) -> None:
         wind = WindBelief(np.array([msg.nominal.x, msg.nominal.y, msg.nominal.z]), msg.w20, msg.reference_airspeed)
@@ -141,9 +120,7 @@ class CloudPlannerNode(Node):
 
     def _on_plan(self, msg: MissionPlan) -> None:
         t = seconds(msg.header.stamp)
-        moved = t < self.planner.next_due
-        self.planner.activate(plan_from_msg(msg), seconds(msg.start_time), t)
-        if moved:
+        if self.planner.activate(plan_from_msg(msg), seconds(msg.start_time), t):
             self.get_logger().info(f"assessment at t={t:.2f} s: plan {msg.plan_id} active")
 
     def _on_status(self, msg: MissionStatus) -> None:

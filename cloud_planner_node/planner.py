@@ -10,6 +10,7 @@ spot (battery_replan); the new plan takes over ``plan_delay`` after it is sent. 
 """
 from __future__ import annotations
 
+import bisect
 import time
 from dataclasses import dataclass
 
@@ -23,6 +24,29 @@ from .collision_replan import replan_collision
 from .prediction import Belief, PlanReference, WindBelief
 from .prm import Roadmap
 from .risk import REPLAN_BATTERY, REPLAN_COLLISION, Assessment
+
+
+class StampedHistory:
+    """The last ``keep`` items of one estimate stream by stamp: the newest at or before a due time."""
+
+    def __init__(self, keep: int = 400):  # 8 s of odometry at 50 Hz
+        self.stamps: list[float] = []
+        self.items: list = []
+        self.keep = keep
+
+    def add(self, t: float, item) -> None:
+        """Keep ``item`` stamped ``t``; one not newer than the last is dropped."""
+        if self.stamps and t <= self.stamps[-1]:
+            return
+        self.stamps.append(t)
+        self.items.append(item)
+        if len(self.stamps) > self.keep:
+            del self.stamps[0], self.items[0]
+
+    def at(self, t: float):
+        """The newest item stamped at or before ``t``, or None."""
+        i = bisect.bisect_right(self.stamps, t + 1e-9)
+        return self.items[i - 1] if i else None
 
 
 @dataclass(frozen=True)
@@ -64,11 +88,12 @@ class CloudPlanner:
         self.plan: PlanReference | None = None
         self.assessments = 0
         self.failures = 0
+        self._faults: tuple[bool, ...] = ()
 
     # -- what the vehicle reports ----------------------------------------------------------------------
-    def activate(self, plan: Plan, start: float, stamp: float) -> None:
+    def activate(self, plan: Plan, start: float, stamp: float) -> bool:
         """``plan`` became active at ``stamp``, its reference started at ``start``: rebuilt as the vehicle did
-        (from the old reference's speed)."""
+        (from the old reference's speed). True when that brought the next assessment forward."""
         v_start = 0.0
         if self.plan is not None:
             v_start = float(np.linalg.norm(self.plan.trajectory.sample(np.array([start - self.plan.t0]))[1][0]))
@@ -76,7 +101,15 @@ class CloudPlanner:
         self.plan = self.assessor.reference(plan, start, v_start)
         if self.pending_plan is not None and plan.plan_id >= self.pending_plan:
             self.pending_plan = None
-        self.due_now(stamp)
+        return self.due_now(stamp)
+
+    def health_reported(self, t: float, motor_fault) -> bool:
+        """A health estimate at ``t``; a new set of faulty motors brings the next assessment forward (True)."""
+        faults, changed = tuple(bool(f) for f in motor_fault), False
+        if faults != self._faults and any(faults):
+            changed = self.due_now(t)
+        self._faults = faults
+        return changed
 
     def rejected(self, plan_id: int) -> bool:
         """The vehicle rejected ``plan_id``; True when it was the plan this planner is waiting for."""

@@ -131,7 +131,7 @@ def mean_interval(values: np.ndarray) -> tuple[float, float, float]:
     return (float(m), float(m - h), float(m + h))
 
 
-RATES = [("collision", "collided"), ("crash (any)", "crashed"), ("collision or crash", "lost"),
+RATES = [("collision", "collided"), ("collision or crash (a collision ends as crashed)", "crashed"),
          ("completed", "completed"), ("emergency landing", "emergency_landed")]
 MEANS = [("min clearance [m]", "min_clearance_m"), ("final SoC", "final_soc"), ("flight time [s]", "flight_time_s"),
          ("replan latency [s]", "replan_latency_s")]
@@ -145,7 +145,7 @@ def summarise(rows: list[dict]) -> str:
     for label, key in RATES:
         cells = []
         for fw in ("on", "off"):
-            hits = [int(r["crashed"]) or int(r["collided"]) if key == "lost" else int(r[key]) for r in by[fw]]
+            hits = [int(r[key]) for r in by[fw]]
             lo, hi = wilson(sum(hits), len(hits))
             cells.append(f"{sum(hits)}/{len(hits)} = {sum(hits) / max(len(hits), 1):.1%} [{lo:.1%}, {hi:.1%}]")
         lines.append(f"| {label} | {cells[0]} | {cells[1]} |")

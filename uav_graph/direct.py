@@ -11,14 +11,13 @@ bit; the graph (uav_graph.mission) stays the reference implementation, with bags
 """
 from __future__ import annotations
 
-import bisect
 import time
 from dataclasses import dataclass
 
 import numpy as np
 
 from cloud_planner_node.assessor import AssessorConfig, MissionAssessor
-from cloud_planner_node.planner import CloudPlanner, PlannerConfig
+from cloud_planner_node.planner import CloudPlanner, PlannerConfig, StampedHistory
 from cloud_planner_node.prediction import Belief, WindBelief
 from cloud_planner_node.prm import Roadmap, RoadmapConfig
 from estimator_node.estimator import (BatteryEstimateOut, Estimator, EstimatorConfig, HealthEstimateOut,
@@ -36,25 +35,6 @@ class DirectConfig:
     cloud: bool = True
     replan: bool = True
     samples: int = 500
-
-
-class _Latest:
-    """Estimates of one kind by stamp: the newest at or before a time."""
-
-    def __init__(self, keep: int = 400):
-        self.stamps: list[float] = []
-        self.items: list = []
-        self.keep = keep
-
-    def add(self, t: float, item) -> None:
-        self.stamps.append(t)
-        self.items.append(item)
-        if len(self.stamps) > self.keep:
-            del self.stamps[0], self.items[0]
-
-    def at(self, t: float):
-        i = bisect.bisect_right(self.stamps, t + 1e-9)
-        return self.items[i - 1] if i else None
 
 
 def belief_from_estimates(nav: NavigationEstimate, battery: BatteryEstimateOut, health: HealthEstimateOut) -> Belief:
@@ -78,9 +58,9 @@ def fly_direct(scenario: Scenario, params: VehicleParams, seed: int, config: Dir
         planner = CloudPlanner(assessor, roadmap, PlannerConfig(seed=seed, replan=config.replan))
         planner.activate(flight.plan, flight.plan_start, 0.0)
     wind = WindBelief(np.asarray(scenario.wind_nominal, dtype=float), scenario.turbulence_w20, flight.reference_airspeed)
-    nav, battery, health = _Latest(), _Latest(), _Latest()
+    nav, battery, health = StampedHistory(), StampedHistory(), StampedHistory()
     pending: list[tuple[float, Plan]] = []
-    replans, risks, faulted = [], [], False
+    replans, risks = [], []
     while not flight.done:
         while pending and pending[0][0] <= flight.time + 1e-9:
             _, plan = pending.pop(0)
@@ -100,9 +80,8 @@ def fly_direct(scenario: Scenario, params: VehicleParams, seed: int, config: Dir
                     battery.add(out.t, out)
                 elif isinstance(out, HealthEstimateOut):
                     health.add(out.t, out)
-                    if out.motor_fault.any() and not faulted and planner is not None:
-                        planner.due_now(out.t)
-                    faulted = faulted or bool(out.motor_fault.any())
+                    if planner is not None:
+                        planner.health_reported(out.t, out.motor_fault)
         if planner is None or flight.done:
             continue
         now = flight.time
