@@ -1,6 +1,13 @@
 """Seeded random cities and missions: a grid of blocks with one rectangular building each (some left
 open as plazas), streets between them, and a route along the street centre lines.
 
+The missions carry the two hazards the framework is for (paper 5.3, 5.4), at rates a campaign can
+measure: in ``NARROW_PASS_P`` of them one building beside the route juts into the street and leaves a
+pass of ``NARROW_PASS_M`` metres (the motor_fault experiment's tight pass: a healthy vehicle clears it,
+one drifting after a motor fault may not); half of them get a motor fault of random size, motor and time;
+and the pack holds ``ENDURANCE`` times the charge the route needs above the cloud's SoC floor (less
+than one: it cannot finish the route), with the route's need estimated from ``SOC_PER_SECOND``.
+
 :func:`random_scenario` returns the mapping a scenario YAML file holds, so that every generated mission
 can be written out, read back through the same validation and rerun alone from its file and seed.
 """
@@ -9,6 +16,12 @@ from __future__ import annotations
 import numpy as np
 
 ORIGIN = {"lat": 36.1447, "lon": -86.8027, "alt": 180.0}
+NARROW_PASS_P = 0.5
+NARROW_PASS_M = (1.5, 4.0)    # clearance between the route's centre line and the jutting wall [m]
+ENDURANCE = (0.5, 2.0)        # pack charge above the floor over the route's need
+SOC_FLOOR = 0.1               # the cloud's soc_floor (scenario thresholds)
+SOC_PER_SECOND = 5.6e-4       # charge a new pack spends per second at 1 m/s cruise, measured on generated flights
+CLIMB_AND_LAND_S = 30.0       # take-off to 10 m, landing and arming [s]
 
 
 def random_scenario(seed: int, *, faults: bool = True) -> dict:
@@ -41,6 +54,11 @@ def random_scenario(seed: int, *, faults: bool = True) -> dict:
     for k in rng.choice(len(corners), size=2, replace=False):
         spots.append({"name": f"corner_{k}", "xy": [round(float(corners[k][0]), 2), round(float(corners[k][1]), 2)]})
     length = float(np.abs(goal - start).sum())
+    if rng.random() < NARROW_PASS_P:
+        _narrow_pass(buildings, [start, *map(np.array, route)], street, float(rng.uniform(*NARROW_PASS_M)), rng)
+    capacity = round(float(rng.uniform(0.8, 1.0)), 3)
+    need = SOC_PER_SECOND * (length + CLIMB_AND_LAND_S) / capacity
+    initial_soc = round(float(np.clip(SOC_FLOOR + need * rng.uniform(*ENDURANCE), 0.12, 1.0)), 3)
     scenario = {
         "name": f"random_{seed}",
         "description": f"generated city {cols}x{rows} blocks, {len(buildings)} buildings, route {length:.0f} m",
@@ -53,9 +71,8 @@ def random_scenario(seed: int, *, faults: bool = True) -> dict:
         "mission": {"altitude": 10.0, "cruise_speed": 1.0, "waypoints": route or [list(map(float, goal))]},
         "wind": {"nominal": [round(float(v), 2) for v in (*rng.uniform(-1.5, 1.5, 2), 0.0)],
                  "turbulence": round(float(rng.uniform(0.0, 5.0)), 2)},
-        "battery": {"initial_soc": round(float(rng.uniform(0.12, 1.0)), 3)},  # some packs too low for the route
-        "degradation": {"battery": {"capacity": round(float(rng.uniform(0.8, 1.0)), 3),
-                                    "r0": round(float(rng.uniform(1.0, 1.5)), 3)}},
+        "battery": {"initial_soc": initial_soc},
+        "degradation": {"battery": {"capacity": capacity, "r0": round(float(rng.uniform(1.0, 1.5)), 3)}},
         "timeout": round(length / 1.0 * 2 + 120, 0),
     }
     if faults and rng.random() < 0.5:
@@ -63,3 +80,29 @@ def random_scenario(seed: int, *, faults: bool = True) -> dict:
                                "motor": int(rng.integers(1, 9)), "parameter": "resistance",
                                "factor": round(float(rng.uniform(1.5, 3.5)), 2), "kind": "step"}]
     return scenario
+
+
+def _narrow_pass(buildings: list[dict], route: list[np.ndarray], street: float, clearance: float,
+                 rng: np.random.Generator) -> None:
+    """Move the street-side wall of one building beside a route leg to ``clearance`` from the leg.
+
+    Beside: its wall faces the leg across half a street plus the largest inset (2 m).
+    """
+    beside = []
+    for a, b in zip(route[:-1], route[1:]):
+        axis = 0 if abs(b[0] - a[0]) > 1e-6 else 1          # the leg runs along x (0) or y (1)
+        lo, hi = sorted((a[axis], b[axis]))
+        line = a[1 - axis]
+        across = ("y", "x")[axis]
+        along = ("x", "y")[axis]
+        for bld in buildings:
+            e0, e1 = bld[across]
+            inside_leg = bld[along][0] >= lo and bld[along][1] <= hi
+            if inside_leg and 0 < line - e1 <= street / 2 + 2.0 + 1e-6:
+                beside.append((bld, across, 1, line - clearance))
+            elif inside_leg and 0 < e0 - line <= street / 2 + 2.0 + 1e-6:
+                beside.append((bld, across, 0, line + clearance))
+    if beside:
+        bld, across, side, wall = beside[int(rng.integers(len(beside)))]
+        bld[across][side] = round(float(wall), 2)
+        bld["name"] += "_narrow"

@@ -10,6 +10,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .control import CascadedController
+from .failsafe import (TIER_LAND, TIER_NAMES, TIER_NONE, TIER_RETURN, BatteryFailsafe, BatteryMonitor,
+                       clear_ground_point, return_waypoints)
 from .navigation_solution import NavigationSolution
 from .params import VehicleParams
 from .scenario import Fault, Scenario
@@ -92,6 +94,8 @@ class Flight:
         self._active_faults: list[tuple[Fault, float]] = []
         self._below_cutoff = 0.0
         self.power_lost = False
+        self.battery_monitor = BatteryMonitor(params.battery)
+        self.failsafe = BatteryFailsafe(params.failsafe)
         self.outcome: Outcome | None = None
         self.min_obstacle_distance = float("inf")
         self.collided = False
@@ -135,6 +139,7 @@ class Flight:
         if self.due(sp.battery_rate):
             v, i = self.sensors.battery(s)
             found.append(BatteryReading(t, float(v[0]), float(i[0])))
+            self.battery_monitor.reading(t, float(v[0]), float(i[0]), armed=t >= self._plan_t0)
         if self.due(sp.esc_rate):
             v, i, w = self.sensors.esc(s, out)
             found.append(EscReading(t, v[0], i[0], w[0]))
@@ -146,12 +151,16 @@ class Flight:
 
         Onboard checks, whoever sent the plan: a newer id, a bounded number of finite waypoints inside the
         map (the geofence), between the ground and ``MAX_ALTITUDE``, none inside a building (inflated by
-        the vehicle's radius), and a cruise speed in (0, MAX_SPEED].
+        the vehicle's radius), and a cruise speed in (0, MAX_SPEED]. Once the battery failsafe has
+        latched (failsafe.py), only an emergency landing plan replaces its return, and nothing its landing.
         """
         current = -1 if self.plan is None else self.plan.plan_id
         w = np.asarray(plan.waypoints, dtype=float)
         if plan.plan_id <= current:
             return f"plan_id {plan.plan_id} is not newer than the active plan {current}"
+        if self.failsafe.tier == TIER_LAND or (self.failsafe.tier == TIER_RETURN and not _emergency_landing(plan)):
+            return (f"reason {plan.reason}: the onboard battery failsafe ({TIER_NAMES[self.failsafe.tier]}) "
+                    "has latched; it gives way to an emergency landing plan only before it lands")
         if w.ndim != 2 or w.shape[1] != 3 or not 0 < len(w) <= MAX_WAYPOINTS:
             return f"waypoints must be a (W, 3) array with 1 <= W <= {MAX_WAYPOINTS}, got shape {w.shape}"
         if not np.all(np.isfinite(w)):
@@ -181,6 +190,9 @@ class Flight:
         reason = self.validate(plan)
         if reason:
             return self._event("plan_rejected", plan.plan_id, detail=reason)
+        return self._fly(plan)
+
+    def _fly(self, plan: Plan) -> Event:
         t0 = plan.start_time if 0.0 < plan.start_time <= self.time else self.time
         takeoff = None if self._airborne else np.array([*self.state.position[0, :2], 0.0])
         v_start = 0.0
@@ -224,6 +236,7 @@ class Flight:
         self.steps += 1
         self.navigation.record(self.steps, self.state.position[0], self.state.velocity[0])
         self._check_battery()
+        self._check_failsafe()
         self._check_progress()
         self._check_safety()
         return list(self.events)
@@ -261,6 +274,31 @@ class Flight:
         else:
             self._below_cutoff = 0.0
 
+    def _check_failsafe(self) -> None:
+        """Act on a newly reached battery failsafe tier (failsafe.py)."""
+        tier = self.failsafe.escalation(self.battery_monitor.soc)
+        if tier == TIER_NONE:
+            return
+        detail = f"battery {TIER_NAMES[tier]}: onboard SoC {self.battery_monitor.soc:.3f}"
+        if tier < TIER_RETURN or not self._airborne or self.power_lost:
+            self._event("failsafe", self.plan.plan_id, detail=detail)
+            return
+        if tier == TIER_RETURN and _emergency_landing(self.plan):
+            self._event("failsafe", self.plan.plan_id, detail=f"{detail}; already landing with plan {self.plan.plan_id}")
+            return
+        here = self.state.position[0].copy()
+        spot = min(self.scenario.landing_spots, key=lambda s: np.linalg.norm(s.xy - here[:2]), default=None)
+        if tier == TIER_RETURN and spot is not None:
+            waypoints = return_waypoints(self.scenario.city, here, spot.xy, self.params.failsafe, MAX_ALTITUDE)
+            detail += f"; returning to {spot.name}"
+        else:
+            ground = clear_ground_point(self.scenario.city, here[:2], self.params.failsafe.clearance)
+            waypoints = np.array([here, [*ground, here[2]]])
+            detail += f"; landing at {ground.round(1).tolist()}"
+        self._event("failsafe", self.plan.plan_id, detail=detail)
+        speed = max(self.plan.cruise_speed, self.params.failsafe.return_speed)
+        self._fly(Plan(self.plan.plan_id, REASON_FAILSAFE, "onboard_failsafe", waypoints, speed, True, issuer="onboard"))
+
     def _check_progress(self) -> None:
         z = self.state.position[0, 2]
         if not self._airborne and z > 0.5:
@@ -275,7 +313,7 @@ class Flight:
             self._next_waypoint += 1
         if self._landed_at_end() and np.linalg.norm(self.state.velocity[0]) < 0.3:
             spot = self._nearest_spot()
-            kind = "emergency_landed" if self.plan.reason in (REASON_BATTERY_RISK, REASON_FAILSAFE) else "completed"
+            kind = "emergency_landed" if _emergency_landing(self.plan) else "completed"
             self._event("landed", self.plan.plan_id, detail=spot or "no landing spot")
             self._finish(kind, spot)
 
@@ -315,6 +353,10 @@ class Flight:
         event = Event(self.time, kind, plan_id, index, detail)
         self.events.append(event)
         return event
+
+
+def _emergency_landing(plan: Plan) -> bool:
+    return plan.ends_with_landing and plan.reason in (REASON_BATTERY_RISK, REASON_FAILSAFE)
 
 
 def _initial_degradation(scenario: Scenario, params: VehicleParams) -> Degradation:

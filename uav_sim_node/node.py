@@ -40,7 +40,7 @@ STATUS_CODES = {"takeoff": MissionStatus.TAKEOFF, "waypoint_reached": MissionSta
                 "plan_accepted": MissionStatus.PLAN_ACCEPTED, "plan_rejected": MissionStatus.PLAN_REJECTED,
                 "landed": MissionStatus.LANDED, "collided": MissionStatus.COLLIDED,
                 "crashed": MissionStatus.CRASHED, "timeout": MissionStatus.TIMEOUT,
-                "fault_injected": MissionStatus.FAULT_INJECTED}
+                "fault_injected": MissionStatus.FAULT_INJECTED, "failsafe": MissionStatus.FAILSAFE}
 CLOCK_RATE = 100.0      # /clock publication [Hz]
 TRUTH_RATE = 50.0       # truth/odometry [Hz]
 TRUTH_STATE_RATE = 10.0
@@ -270,7 +270,7 @@ class UavSimNode(Node):
     def _publish_events(self, events: list[Event]) -> None:
         for e in events:
             text = f"t={e.time:.2f} s {e.kind} plan {e.plan_id} {e.detail}".rstrip()
-            if e.kind in ("plan_rejected", "collided", "crashed", "timeout"):  # rclpy: one severity per call site
+            if e.kind in ("plan_rejected", "collided", "crashed", "timeout", "failsafe"):  # rclpy: one severity per call site
                 self.get_logger().warning(text)
             else:
                 self.get_logger().info(text)

@@ -133,6 +133,18 @@ class SensorParams:
 
 
 @dataclass(frozen=True)
+class FailsafeParams:
+    """The onboard battery failsafe's tiers (failsafe.py)."""
+
+    warn_soc: float          # report [0-1]
+    return_soc: float        # go to the nearest landing spot and land there [0-1]
+    land_soc: float          # land in place [0-1]
+    return_speed: float      # cruise speed of the return, if faster than the plan's [m/s]
+    transit_margin: float    # height above the tallest building near the return line [m]
+    clearance: float         # a return line passing closer than this to a building climbs over it [m]
+
+
+@dataclass(frozen=True)
 class VehicleParams:
     frame: FrameParams
     motors: MotorParams
@@ -140,6 +152,7 @@ class VehicleParams:
     control: ControlParams
     trajectory: TrajectoryParams
     sensors: SensorParams
+    failsafe: FailsafeParams
     step: float
 
     @property
@@ -173,5 +186,6 @@ def load_params(path: str | Path = DEFAULT_PARAMS) -> VehicleParams:
         control=_build(ControlParams, raw["control"], "control"),
         trajectory=_build(TrajectoryParams, raw["trajectory"], "trajectory"),
         sensors=_build(SensorParams, raw["sensors"], "sensors"),
+        failsafe=_build(FailsafeParams, raw["failsafe"], "failsafe"),
         step=float(raw["simulation"]["step"]),
     )

@@ -8,6 +8,7 @@ uint8 COLLIDED=5
 uint8 CRASHED=6
 uint8 TIMEOUT=7
 uint8 FAULT_INJECTED=8
+uint8 FAILSAFE=9                # the onboard battery failsafe reached a tier (detail: which and what it does)
 
 std_msgs/Header header          # stamp: sim time of the event
 uint8 event                     # one of the constants above

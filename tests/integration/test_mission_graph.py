@@ -211,20 +211,23 @@ def test_replay_republishes_every_recorded_sensor_message(in_process_run, tmp_pa
     assert stamps == sorted(stamps) and stamps[-1] > 100e9  # recorded on the replayed sim time
 
 
-def test_low_battery_without_the_framework_crashes_and_reports_it(tmp_path, domain_id):
-    """The vehicle alone (no cloud) flies on until the pack cuts off, far from the goal."""
+def test_low_battery_with_the_link_cut_lands_at_a_spot_by_its_onboard_failsafe(tmp_path, domain_id):
+    """Issue 7: no cloud from take-off on. The vehicle flies its plan until its own charge estimate
+    reaches the failsafe tiers, reports each in mission/status, returns to the nearest landing spot and
+    lands there, with far less charge left than the cloud's diversion leaves (0.10)."""
     from rosbags.highlevel import AnyReader
     from uav_msgs.msg import MissionStatus
 
     summary = run_mission(MissionConfig("low_battery", tmp_path, in_process=True, domain_id=domain_id, cloud=False))
-    assert summary["outcome"] == "crashed" and not summary["collided"]
-    assert summary["final_soc"] < 0.02 and summary["risk_assessments"] == 0 and summary["replanning"] is None
+    assert summary["outcome"] == "emergency_landed" and not summary["collided"]
+    assert summary["landing_spot"] == "mid_street"
+    assert summary["final_soc"] < 0.05 and summary["risk_assessments"] == 0 and summary["replanning"] is None
     with AnyReader([tmp_path / "bag"]) as reader:
         conns = [c for c in reader.connections if c.topic == "/uav1/mission/status"]
         events = [reader.deserialize(raw, c.msgtype) for c, _, raw in reader.messages(connections=conns)]
-    kinds = [e.event for e in events]
-    assert MissionStatus.TAKEOFF in kinds and MissionStatus.CRASHED in kinds
-    assert "cut-off" in next(e.detail for e in events if e.event == MissionStatus.CRASHED)
+    tiers = [e.detail.split(":")[0] for e in events if e.event == MissionStatus.FAILSAFE]
+    assert tiers == ["battery warn", "battery return", "battery land"]
+    assert MissionStatus.LANDED in [e.event for e in events] and MissionStatus.CRASHED not in [e.event for e in events]
 
 
 def test_motor_fault_without_replanning_shows_the_risk_before_the_collision(tmp_path, domain_id):

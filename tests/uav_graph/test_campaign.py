@@ -21,15 +21,17 @@ def test_wilson_interval_matches_its_closed_form():
     assert m == 2.5 and hi - m == pytest.approx(stats.t.ppf(0.975, 3) * np.std([1, 2, 3, 4], ddof=1) / 2)
 
 
-def test_the_direct_loop_lands_the_low_battery_vehicle_and_without_the_cloud_it_crashes(params):
-    """As the node graph does (tests/integration/test_closed_loop.py): PRM to west_plaza, or the cut-off."""
+def test_the_direct_loop_lands_the_low_battery_vehicle_early_and_without_the_cloud_late(params):
+    """As the node graph does (tests/integration): PRM to west_plaza at 10 % charge, or, the vehicle alone,
+    its onboard failsafe's return to mid_street with a few per cent left."""
     sc = load_scenario("low_battery")
     on = fly_direct(sc, params, sc.seed, DirectConfig(samples=200))
     off = fly_direct(sc, params, sc.seed, DirectConfig(cloud=False))
     assert on["outcome"] == "emergency_landed" and on["landing_spot"] == "west_plaza"
     (replan,) = on["replans"]
     assert replan["planner"] == "prm" and replan["accepted"] and replan["time"] < 10.0
-    assert off["outcome"] == "crashed" and off["final_soc"] < 0.02 and not off["replans"]
+    assert off["outcome"] == "emergency_landed" and off["landing_spot"] == "mid_street" and not off["replans"]
+    assert off["final_soc"] < 0.05 < 0.1 < on["final_soc"] and off["sim_time_s"] > 2 * on["sim_time_s"]
 
 
 def test_a_campaign_writes_a_row_per_flight_and_resumes(tmp_path):

@@ -87,5 +87,15 @@ sensors:
   esc_current_noise: 0.1          # [A]
   esc_speed_noise: 1.0            # [rad/s]
 
+# Onboard battery failsafe (uav_sim_node/failsafe.py): the last resort below the cloud's soc_floor (0.1),
+# on the autopilot's own coulomb-counted charge; each tier is taken once.
+failsafe:
+  warn_soc: 0.10                  # report
+  return_soc: 0.07                # fly to the nearest landing spot and land
+  land_soc: 0.04                  # land in place (beside the building below, if any)
+  return_speed: 2.0               # the return's cruise speed, if faster than the plan's [m/s]
+  transit_margin: 5.0             # the return line crosses this high above the buildings it passes [m]
+  clearance: 3.0                  # buildings closer than this to the return line are climbed over [m]
+
 simulation:
   step: 0.005                     # physics and control step [s]
