@@ -7,7 +7,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from uav_sim_node.failsafe import (TIER_LAND, TIER_NONE, TIER_RETURN, TIER_WARN, BatteryFailsafe,
+from uav_sim_node.failsafe import (TIER_LAND, TIER_NONE, TIER_WARN, BatteryFailsafe,
                                    BatteryMonitor, clear_ground_point, return_waypoints)
 from uav_sim_node.flight import REASON_BATTERY_RISK, REASON_COLLISION_RISK, REASON_FAILSAFE, Flight, Plan
 from uav_sim_node.scenario import load_scenario
