@@ -1,7 +1,9 @@
 """Replanning against the risk of running out of battery (paper 5.4.2, 6.2): land at the nearest spot.
 
-For every landing spot the probabilistic roadmap (cloud_planner_node.prm) gives the shortest path from
-the point where the new plan takes over; the path is shortcut where a straight line keeps the clearance,
+For every landing spot, and for the mission's own destination (the landing the plan was going to make
+anyway), the probabilistic roadmap (cloud_planner_node.prm) gives the shortest path from
+the point where the new plan takes over; the path is shortcut where a straight line keeps the preferred
+clearance (or, where the path runs closer, the clearance of what it replaces),
 and flown as the vehicle flies every plan, a cubic B-spline at the cruise speed
 (uav_sim_node.trajectory), whose curve is checked to keep ``dsafe`` from every building. All candidates
 are predicted in one batched run; the shortest one whose F_c^max stays under tau_fail and whose battery
@@ -18,12 +20,16 @@ from dataclasses import dataclass
 import numpy as np
 
 from uav_sim_node.flight import REASON_BATTERY_RISK, Plan
+from uav_sim_node.scenario import LandingSpot
 from uav_sim_node.trajectory import bspline_path
 
 from .assessor import MissionAssessor
 from .prediction import Belief, PlanReference, WindBelief
 from .prm import Roadmap, shortcut
 from .risk import Assessment, assess
+
+
+GOAL = "mission goal"
 
 
 @dataclass(frozen=True)
@@ -43,11 +49,12 @@ def replan_battery(assessor: MissionAssessor, roadmap: Roadmap, belief: Belief, 
     p_apply, v_apply, _ = active.trajectory.sample(np.array([t_apply - active.t0]))
     start, speed = p_apply[0], float(np.linalg.norm(v_apply[0]))
     found = []
-    for spot in sc.landing_spots:
+    goal = LandingSpot(GOAL, sc.waypoints[-1])
+    for spot in (*sc.landing_spots, goal):
         path = roadmap.shortest_path(start[:2], spot.xy)
         if path is None:
             continue
-        path = shortcut(sc.city, path, roadmap.config.clearance, roadmap.config.check_step)
+        path = shortcut(sc.city, path, roadmap.config.preferred_clearance, roadmap.config.check_step)
         waypoints = np.vstack([start[None], np.column_stack([path[1:], np.full(len(path) - 1, sc.altitude)])])
         curve = bspline_path(waypoints, assessor.params.trajectory.corner_radius)
         if len(sc.city.rectangles) and sc.city.distance(curve[:, :2]).min() < th.dsafe:

@@ -150,6 +150,10 @@ class CloudPlannerNode(Node):
             self.get_logger().error(f"assessment at t={belief.t:.2f} s failed ({self.planner.failures} so far): "
                                     f"{d.error}")
             return
+        if d.assessment is None:
+            if self.planner.stale % 10 == 1:
+                self.get_logger().warning(d.note)
+            return
         r = d.assessment
         self.pub_risk.publish(_risk_message(belief.t, plan_id, r, d.seconds))
         text = (f"t={belief.t:.2f} s plan {plan_id}: f_mfail {r.f_mfail:.3f} (F_c {r.fc_max:.3f} "

@@ -3,7 +3,10 @@
 An assessment is due every ``period`` seconds of sim time and at once when the plan becomes active or a
 motor fault is reported. One due at sim time D uses the newest estimates stamped at or before D and runs
 once the clock has passed D + ``input_delay`` (so that they have arrived whatever the transport did), and
-never while a plan sent is not yet active. Above tau_fail it replans (``replan``): against the collision
+never while a plan sent is not yet active, unless it has not been reported active ``plan_timeout`` after
+it was sent: then it is presumed lost on the link and the assessment goes on (plan ids keep rising, so a
+late copy can never replace a newer plan). While the newest estimate is older than ``stale_after`` the
+link is taken to be down and nothing is assessed; the loop resumes with the first fresh estimate. Above tau_fail it replans (``replan``): against the collision
 by Differential Evolution (collision_replan), against the battery by the roadmap to the nearest landing
 spot (battery_replan); the new plan takes over ``plan_delay`` after it is sent. The node
 (cloud_planner_node.node) and the direct loop of the campaign (uav_graph.direct) both drive this class.
@@ -57,6 +60,8 @@ class PlannerConfig:
     seed: int = 0
     replan: bool = True               # False: assess, never act (--no-replan)
     deterministic_budget: bool = True  # DE generations fixed instead of sized to T_avail
+    plan_timeout: float = 5.0         # a plan not reported active this long after sending is presumed lost [s]
+    stale_after: float = 10.0         # an estimate older than this is not assessed: the link is down [s]
 
 
 @dataclass(frozen=True)
@@ -84,10 +89,14 @@ class CloudPlanner:
         self.config = config
         self.next_due = 0.0
         self.pending_plan: int | None = None  # id of a plan sent and not yet reported active
+        self.pending_since = 0.0
+        self.last_sent = 0
+        self.lost_plans = 0
         self.active_plan: Plan | None = None
         self.plan: PlanReference | None = None
         self.assessments = 0
         self.failures = 0
+        self.stale = 0
         self._faults: tuple[bool, ...] = ()
 
     # -- what the vehicle reports ----------------------------------------------------------------------
@@ -127,6 +136,9 @@ class CloudPlanner:
 
     def due(self, now: float) -> float | None:
         """The due time of an assessment that may run at ``now`` (and the next one scheduled), or None."""
+        if self.pending_plan is not None and now >= self.pending_since + self.config.plan_timeout:
+            self.pending_plan = None
+            self.lost_plans += 1
         if now < self.next_due + self.config.input_delay or self.pending_plan is not None:
             return None
         due = self.next_due
@@ -136,6 +148,10 @@ class CloudPlanner:
     # -- assessment and replanning -----------------------------------------------------------------------
     def decide(self, belief: Belief, wind: WindBelief, now: float) -> Decision:
         """Assess the active plan from ``belief`` and, above tau_fail, replan (``now``: the sim time)."""
+        if now - belief.t > self.config.stale_after:
+            self.stale += 1
+            return Decision(belief.t, None, 0.0, note=f"newest estimate {now - belief.t:.1f} s old (link down?): "
+                                                      f"not assessed ({self.stale} so far)")
         try:
             result, _, seconds = self.assessor.assess(belief, wind, self.plan, self.config.seed + self.assessments)
         except (ValueError, ArithmeticError, np.linalg.LinAlgError) as exc:  # a bad belief must not stop the cloud
@@ -144,7 +160,7 @@ class CloudPlanner:
         self.assessments += 1
         if not (self.config.replan and result.decision):
             return Decision(belief.t, result, seconds)
-        plan_id = self.plan.plan_id + 1
+        plan_id = max(self.plan.plan_id, self.last_sent) + 1
         seed = self.config.seed + 1000 * plan_id
         t_apply = now + self.config.plan_delay
         if result.decision == REPLAN_COLLISION:
@@ -168,5 +184,5 @@ class CloudPlanner:
             done = Replanned(replan.plan, a, time.perf_counter() - t0, summary)
         else:
             return Decision(belief.t, result, seconds)
-        self.pending_plan = plan_id
+        self.pending_plan, self.pending_since, self.last_sent = plan_id, now, plan_id
         return Decision(belief.t, result, seconds, done)

@@ -4,7 +4,11 @@ Nodes are drawn uniformly in the map bounds and kept where they are at least ``c
 building; each is joined to its ``k`` nearest neighbours when the straight edge keeps that clearance too
 (checked every ``check_step`` metres along it, a spacing well below the clearance). The roadmap depends
 on the map and these settings only, so it is built once and cached on disk under a hash of them. A query
-joins the start and the goal to their nearest visible nodes and runs networkx's Dijkstra on edge length.
+joins the start and the goal to their nearest visible nodes and runs networkx's Dijkstra on edge length,
+stretched where the edge comes closer than ``preferred_clearance`` to a building: by the factor
+1 + ``clearance_weight`` (c_pref - c) / c_pref for an edge of clearance c. The shortest path may still
+run ``clearance`` from a wall where nothing wider exists, but a street's centre is worth a detour of up
+to that factor (a vehicle drifting after a fault, on a 3 m GPS, needs the margin).
 """
 from __future__ import annotations
 
@@ -27,15 +31,24 @@ class RoadmapConfig:
     nodes: int = 1000
     neighbours: int = 10          # k
     clearance: float = 2.0        # [m] from any building, nodes and edges
+    preferred_clearance: float = 5.0  # [m] edges closer than this cost more
+    clearance_weight: float = 1.0     # stretch of an edge at the minimum clearance, towards (c_pref - c) / c_pref
     check_step: float = 0.25      # [m]
     seed: int = 0
 
 
-def segment_clear(city: City, a: np.ndarray, b: np.ndarray, clearance: float, step: float) -> bool:
-    """Whether every point of the segment a-b (x-y) keeps ``clearance`` from every building."""
+def segment_clearance(city: City, a: np.ndarray, b: np.ndarray, step: float) -> float:
+    """The smallest distance from the segment a-b (x-y), checked every ``step``, to any building [m]."""
+    if len(city.rectangles) == 0:
+        return np.inf
     n = max(int(np.ceil(np.linalg.norm(b - a) / step)), 1)
     points = a + (b - a) * np.linspace(0.0, 1.0, n + 1)[:, None]
-    return bool(len(city.rectangles) == 0 or city.distance(points).min() >= clearance)
+    return float(city.distance(points).min())
+
+
+def segment_clear(city: City, a: np.ndarray, b: np.ndarray, clearance: float, step: float) -> bool:
+    """Whether every point of the segment a-b (x-y) keeps ``clearance`` from every building."""
+    return segment_clearance(city, a, b, step) >= clearance
 
 
 class Roadmap:
@@ -45,8 +58,14 @@ class Roadmap:
         self.graph = nx.Graph()
         self.graph.add_nodes_from(range(len(nodes)))
         for i, j in edges:
-            self.graph.add_edge(int(i), int(j), weight=float(np.linalg.norm(nodes[i] - nodes[j])))
+            self.graph.add_edge(int(i), int(j), weight=self._weight(nodes[i], nodes[j]))
         self.tree = cKDTree(nodes)
+
+    def _weight(self, a: np.ndarray, b: np.ndarray) -> float:
+        """Edge length, stretched for the clearance it lacks (module docstring)."""
+        c, pref = self.config.clearance_weight, self.config.preferred_clearance
+        lack = max(pref - segment_clearance(self.city, a, b, self.config.check_step), 0.0) / pref
+        return float(np.linalg.norm(b - a)) * (1.0 + c * lack)
 
     # -- construction -------------------------------------------------------------------------------------
     @classmethod
@@ -89,7 +108,7 @@ class Roadmap:
         _, near = self.tree.query(xy, k=min(self.config.neighbours, len(self.nodes)))
         for j in np.atleast_1d(near):
             if segment_clear(self.city, xy, self.nodes[j], self.config.clearance, self.config.check_step):
-                graph.add_edge(name, int(j), weight=float(np.linalg.norm(xy - self.nodes[j])))
+                graph.add_edge(name, int(j), weight=self._weight(xy, self.nodes[j]))
 
     def shortest_path(self, start: np.ndarray, goal: np.ndarray) -> np.ndarray | None:
         """The shortest roadmap path from ``start`` to ``goal`` (x-y), as points (P, 2), or None."""
@@ -98,7 +117,7 @@ class Roadmap:
         graph.add_node("start")
         graph.add_node("goal")
         if segment_clear(self.city, start, goal, self.config.clearance, self.config.check_step):
-            graph.add_edge("start", "goal", weight=float(np.linalg.norm(goal - start)))
+            graph.add_edge("start", "goal", weight=self._weight(start, goal))
         self._attach(graph, "start", start)
         self._attach(graph, "goal", goal)
         try:
@@ -109,11 +128,13 @@ class Roadmap:
 
 
 def shortcut(city: City, path: np.ndarray, clearance: float, step: float = 0.25) -> np.ndarray:
-    """Drop every roadmap node the path can skip in a straight line that keeps ``clearance`` (greedy)."""
+    """Drop every roadmap node the path can skip in a straight line (greedy) that keeps ``clearance``, or,
+    where the path itself runs closer, the clearance of the legs it replaces."""
     kept, i = [path[0]], 0
+    legs = [segment_clearance(city, a, b, step) for a, b in zip(path[:-1], path[1:])]
     while i < len(path) - 1:
         j = len(path) - 1
-        while j > i + 1 and not segment_clear(city, path[i], path[j], clearance, step):
+        while j > i + 1 and not segment_clear(city, path[i], path[j], min(clearance, *legs[i:j]), step):
             j -= 1
         kept.append(path[j])
         i = j

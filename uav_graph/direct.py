@@ -5,9 +5,11 @@ Each node's core runs in the order the lock-step graph gives it: the simulator s
 the navigation estimates back to the flight controller; the cloud (cloud_planner_node.planner.CloudPlanner)
 assesses on its schedule from the newest estimates stamped at or before each due time, and a plan it
 sends takes over ``plan_delay`` later. ``cloud=False`` flies the vehicle alone (the plan is never
-changed). Nothing crosses a transport, so the estimate the cloud sees is the estimator's state itself
-rather than its Odometry rounding (a quaternion), and a flight agrees with the graph's in law, not bit for
-bit; the graph (uav_graph.mission) stays the reference implementation, with bags and signed plans.
+changed). What crosses between onboard and cloud (estimates and plan reports up, plans down) goes through
+a :class:`uav_graph.link.Link` each way: perfect by default, or with latency, loss and an outage.
+Nothing crosses a transport, so the estimate the cloud sees is the estimator's state itself rather than
+its Odometry rounding (a quaternion), and a flight agrees with the graph's in law, not bit for bit; the
+graph (uav_graph.mission) stays the reference implementation, with bags and signed plans.
 """
 from __future__ import annotations
 
@@ -27,6 +29,8 @@ from uav_sim_node.flight import Flight, Plan
 from uav_sim_node.params import VehicleParams
 from uav_sim_node.scenario import Scenario
 
+from .link import Link, LinkConfig
+
 REASONS = {1: "collision_risk", 2: "battery_risk", 3: "failsafe"}
 
 
@@ -35,6 +39,7 @@ class DirectConfig:
     cloud: bool = True
     replan: bool = True
     samples: int = 500
+    link: LinkConfig = LinkConfig()
 
 
 def belief_from_estimates(nav: NavigationEstimate, battery: BatteryEstimateOut, health: HealthEstimateOut) -> Belief:
@@ -59,32 +64,46 @@ def fly_direct(scenario: Scenario, params: VehicleParams, seed: int, config: Dir
         planner.activate(flight.plan, flight.plan_start, 0.0)
     wind = WindBelief(np.asarray(scenario.wind_nominal, dtype=float), scenario.turbulence_w20, flight.reference_airspeed)
     nav, battery, health = StampedHistory(), StampedHistory(), StampedHistory()
+    up, down = Link(config.link, "up"), Link(config.link, "down")
     pending: list[tuple[float, Plan]] = []
     replans, risks = [], []
+    reported = flight.plan
     while not flight.done:
+        for plan in down.deliver(flight.time):  # takes over at its start time, or on arrival if later
+            pending.append((max(plan.start_time, flight.time), plan))
         while pending and pending[0][0] <= flight.time + 1e-9:
             _, plan = pending.pop(0)
             event = flight.accept(plan)
-            replans[-1]["accepted"] = event.kind == "plan_accepted"
+            next(r for r in replans if r["plan_id"] == plan.plan_id)["accepted"] = event.kind == "plan_accepted"
             if event.kind == "plan_accepted":
-                planner.activate(plan, flight.plan_start, flight.time)
+                reported = flight.plan
+                up.send(flight.time, ("active", reported, flight.plan_start, flight.time))
             else:
-                planner.rejected(plan.plan_id)
+                up.send(flight.time, ("rejected", plan.plan_id))
         flight.step()
+        if flight.plan is not reported:  # the onboard failsafe took over
+            reported = flight.plan
+            up.send(flight.time, ("active", reported, flight.plan_start, flight.time))
         for reading in flight.readings():
             for out in estimator.ingest(reading):
                 if isinstance(out, NavigationEstimate):
                     flight.navigation.push(out.t, out.x[:3], out.x[3:6])
-                    nav.add(out.t, out)
-                elif isinstance(out, BatteryEstimateOut):
-                    battery.add(out.t, out)
-                elif isinstance(out, HealthEstimateOut):
-                    health.add(out.t, out)
-                    if planner is not None:
-                        planner.health_reported(out.t, out.motor_fault)
+                up.send(out.t, out)
         if planner is None or flight.done:
             continue
         now = flight.time
+        for message in up.deliver(now):
+            if isinstance(message, NavigationEstimate):
+                nav.add(message.t, message)
+            elif isinstance(message, BatteryEstimateOut):
+                battery.add(message.t, message)
+            elif isinstance(message, HealthEstimateOut):
+                health.add(message.t, message)
+                planner.health_reported(message.t, message.motor_fault)
+            elif message[0] == "active":
+                planner.activate(*message[1:])
+            else:
+                planner.rejected(message[1])
         while (due := planner.due(now)) is not None:
             estimates = nav.at(due), battery.at(due), health.at(due)
             if any(e is None for e in estimates):
@@ -98,7 +117,7 @@ def fly_direct(scenario: Scenario, params: VehicleParams, seed: int, config: Dir
                 p = d.replanned.plan
                 plan = Plan(p.plan_id, p.reason, p.planner, p.waypoints, p.cruise_speed, p.ends_with_landing,
                             now + planner.config.plan_delay, "cloud")
-                pending.append((now + planner.config.plan_delay, plan))
+                down.send(now, plan)
                 replans.append({"time": round(now, 3), "plan_id": plan.plan_id, "reason": REASONS[plan.reason],
                                 "planner": plan.planner, "compute_s": round(d.replanned.seconds, 3),
                                 "risk_before": round(d.assessment.f_mfail, 4),
@@ -115,5 +134,7 @@ def fly_direct(scenario: Scenario, params: VehicleParams, seed: int, config: Dir
         "landing_spot": o.landing_spot or None,
         "max_risk": None if worst is None else {"f_mfail": round(worst[1], 4), "time": round(worst[0], 3)},
         "risk_assessments": len(risks), "replans": replans,
+        "link": {"sent": up.sent + down.sent, "lost": up.lost + down.lost, "plans_lost": down.lost,
+                 "plans_presumed_lost": planner.lost_plans if planner else 0},
         "wall_time_s": round(time.perf_counter() - wall0, 3),
     }

@@ -18,7 +18,7 @@ import numpy as np
 ORIGIN = {"lat": 36.1447, "lon": -86.8027, "alt": 180.0}
 NARROW_PASS_P = 0.5
 NARROW_PASS_M = (1.5, 4.0)    # clearance between the route's centre line and the jutting wall [m]
-ENDURANCE = (0.5, 2.0)        # pack charge above the floor over the route's need
+ENDURANCE = (0.0, 1.5)        # pack charge above the floor over the route's need: 2 in 3 cannot finish above it
 SOC_FLOOR = 0.1               # the cloud's soc_floor (scenario thresholds)
 SOC_PER_SECOND = 5.6e-4       # charge a new pack spends per second at 1 m/s cruise, measured on generated flights
 CLIMB_AND_LAND_S = 30.0       # take-off to 10 m, landing and arming [s]
@@ -56,7 +56,7 @@ def random_scenario(seed: int, *, faults: bool = True) -> dict:
     length = float(np.abs(goal - start).sum())
     if rng.random() < NARROW_PASS_P:
         _narrow_pass(buildings, [start, *map(np.array, route)], street, float(rng.uniform(*NARROW_PASS_M)), rng)
-    capacity = round(float(rng.uniform(0.8, 1.0)), 3)
+    capacity = round(float(rng.uniform(0.7, 1.0)), 3)  # a worn pack reads fuller onboard
     need = SOC_PER_SECOND * (length + CLIMB_AND_LAND_S) / capacity
     initial_soc = round(float(np.clip(SOC_FLOOR + need * rng.uniform(*ENDURANCE), 0.12, 1.0)), 3)
     scenario = {

@@ -57,7 +57,7 @@ class Event:
 
 @dataclass(frozen=True)
 class Outcome:
-    outcome: str       # completed | emergency_landed | crashed | timeout
+    outcome: str       # completed (landed at the mission goal) | emergency_landed | crashed | timeout
     collided: bool
     min_obstacle_distance: float
     final_soc: float
@@ -313,7 +313,8 @@ class Flight:
             self._next_waypoint += 1
         if self._landed_at_end() and np.linalg.norm(self.state.velocity[0]) < 0.3:
             spot = self._nearest_spot()
-            kind = "emergency_landed" if _emergency_landing(self.plan) else "completed"
+            at_goal = np.linalg.norm(self.state.position[0, :2] - self.scenario.waypoints[-1]) <= LANDED_SPOT_RADIUS
+            kind = "emergency_landed" if _emergency_landing(self.plan) and not at_goal else "completed"
             self._event("landed", self.plan.plan_id, detail=spot or "no landing spot")
             self._finish(kind, spot)
 

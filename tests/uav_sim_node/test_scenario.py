@@ -71,15 +71,32 @@ def test_run_mission_stops_on_a_bad_file_with_exit_code_2(tmp_path):
 
 @pytest.mark.parametrize("seed", range(25))
 def test_generated_missions_validate_keep_clearance_and_repeat(seed):
-    from uav_sim_node.citygen import random_scenario
+    from uav_sim_node import citygen
 
-    data = random_scenario(seed)
-    assert random_scenario(seed) == data  # a seed determines the mission
+    data = citygen.random_scenario(seed)
+    assert citygen.random_scenario(seed) == data  # a seed determines the mission
     s = parse_scenario(copy.deepcopy(data), f"random_{seed}")
     route = s.mission_waypoints()
-    legs = np.concatenate([np.linspace(a, b, 50) for a, b in zip(route[:-1], route[1:])]) if len(route) > 1 else route
-    assert s.city.clearance(legs).min() >= 3.0  # street centre lines: half a street (6-14 m) from the walls
+    legs = np.concatenate([np.linspace(a, b, 400) for a, b in zip(route[:-1], route[1:])]) if len(route) > 1 else route
+    d = s.city.distance(legs[:, :2]).min(axis=0)
+    narrow = np.array(["_narrow" in n for n in s.city.names])
+    assert np.all(d[~narrow] >= 3.0)  # street centre lines: half a street (6-14 m) from the walls
+    lo, hi = citygen.NARROW_PASS_M
+    assert narrow.sum() <= 1 and np.all((d[narrow] >= lo - 1e-6) & (d[narrow] <= hi + 1e-6))  # the one tight pass
     assert len(s.landing_spots) >= 2
+    length = np.abs(np.diff(route[:, :2], axis=0)).sum()
+    need = citygen.SOC_PER_SECOND * (length + citygen.CLIMB_AND_LAND_S) / s.battery_factors["capacity"]
+    endurance = (s.initial_soc - citygen.SOC_FLOOR) / need
+    assert s.initial_soc == 0.12 or citygen.ENDURANCE[0] - 0.01 <= endurance <= citygen.ENDURANCE[1] + 0.01
+
+
+def test_generated_missions_carry_the_hazards_at_their_rates():
+    from uav_sim_node import citygen
+
+    missions = [citygen.random_scenario(seed) for seed in range(200)]
+    narrow = np.mean([any("_narrow" in b["name"] for b in m["map"]["buildings"]) for m in missions])
+    faults = np.mean([bool(m.get("faults")) for m in missions])
+    assert 0.3 < narrow <= citygen.NARROW_PASS_P + 0.07 and 0.4 < faults < 0.6
 
 
 @pytest.mark.parametrize("change, reason", [
