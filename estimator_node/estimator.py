@@ -25,6 +25,7 @@ from .navigation import NavigationFilter, NavigationNoise, yaw_from_magnetometer
 ACCEL_RANGE = 16 * 9.81   # [m/s^2], a 16 g accelerometer
 GYRO_RANGE = 35.0         # [rad/s], 2000 deg/s
 MAX_GAP = 0.5             # an IMU gap longer than this [s] is bridged but counted
+MAX_STAMP_JUMP = 60.0  # a reading this far ahead of every other is a bad clock, not a gap [s]
 MAP_MARGIN = 50.0         # GPS fixes this far outside the map bounds are rejected [m]
 
 
@@ -108,11 +109,19 @@ class Estimator:
         return getattr(self, f"_on_{stream}")(r)
 
     def _invalid(self, r: Reading, stream: str) -> str:
+        vector = (self.params.motors.count,) if stream == "esc" else (3,)
         for name, value in vars(r).items():
+            shape = np.shape(value)
+            want = () if name == "t" or stream == "battery" else vector
+            if shape != want:
+                return f"{name} has shape {shape}, expected {want}"
             if not np.all(np.isfinite(value)):
                 return f"non-finite {name}"
         if r.t <= self._last.get(stream, -np.inf):
             return f"stamp {r.t:.3f} s not after the last {self._last[stream]:.3f} s"
+        newest = max(self._last.values(), default=0.0)
+        if r.t > newest + MAX_STAMP_JUMP:
+            return f"stamp {r.t:.3g} s more than {MAX_STAMP_JUMP:g} s after the newest reading ({newest:.3f} s)"
         if isinstance(r, ImuReading):
             if np.max(np.abs(r.accel)) > ACCEL_RANGE or np.max(np.abs(r.gyro)) > GYRO_RANGE:
                 return "outside the IMU's range"
@@ -127,10 +136,6 @@ class Estimator:
         elif isinstance(r, BatteryReading):
             if not 0.0 < r.voltage < 2.0 * self.params.battery.nominal_voltage:
                 return f"voltage {r.voltage:.2f} V implausible"
-        elif isinstance(r, EscReading):
-            n = self.params.motors.count
-            if not (len(r.voltage) == len(r.current) == len(r.speed) == n):
-                return f"expected {n} motors, got {len(r.voltage)}/{len(r.current)}/{len(r.speed)}"
         return ""
 
     # -- streams -------------------------------------------------------------------------------------
@@ -193,7 +198,9 @@ class Estimator:
         return []
 
     def _gated(self, stream: str, accepted: bool) -> None:
+        """A reading that passed the checks but failed the innovation gate counts as rejected only."""
         if not accepted:
+            self.accepted[stream] -= 1
             self.rejected[(stream, "innovation outside the gate")] += 1
 
     # -- output --------------------------------------------------------------------------------------

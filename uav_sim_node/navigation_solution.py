@@ -45,9 +45,14 @@ class NavigationSolution:
 
     def push(self, stamp: float, position: np.ndarray, velocity: np.ndarray) -> str:
         """Queue an estimate stamped ``stamp``; returns why it was refused, or the empty string."""
+        for name, value in (("position", position), ("velocity", velocity)):
+            if np.shape(value) != (3,):
+                return f"estimate {name} has shape {np.shape(value)}, expected (3,)"
+            if not np.all(np.isfinite(value)):
+                return f"estimate {name} {np.asarray(value).tolist()} holds a non-finite value"
+        if not np.isfinite(stamp):
+            return f"estimate stamp {stamp} is not finite"
         x = np.concatenate([np.asarray(position, dtype=float), np.asarray(velocity, dtype=float)])
-        if x.shape != (6,) or not np.all(np.isfinite(x)) or not np.isfinite(stamp):
-            return f"estimate at {stamp} s holds a non-finite value"
         if stamp <= self.newest_stamp:
             return f"estimate stamp {stamp:.3f} s is not after the last one {self.newest_stamp:.3f} s"
         self.newest_stamp = stamp

@@ -171,7 +171,10 @@ class UavSimNode(Node):
             self._publish_events([event])
             if event.kind == "plan_accepted":
                 self.pub["mission/active_plan"].publish(plan_to_msg(plan, f.time, f.plan_start))
+        flown = f.plan
         events = f.step()
+        if f.plan is not flown:  # the onboard failsafe took over
+            self.pub["mission/active_plan"].publish(plan_to_msg(f.plan, f.time, f.plan_start))
         t = f.time
         if f.due(CLOCK_RATE):
             self.clock_pub.publish(Clock(clock=stamp(t)))

@@ -33,7 +33,8 @@ def estimator(params):
     (GpsReading(1.0, np.array([0.0, 0.0, 9000.0]), np.zeros(3)), "altitude"),
     (GpsReading(1.0, np.zeros(3), np.array([0.0, np.inf, 0.0])), "non-finite velocity"),
     (BatteryReading(1.0, -3.0, 10.0), "voltage"),
-    (EscReading(1.0, np.ones(7), np.ones(7), np.ones(7)), "expected 8 motors"),
+    (EscReading(1.0, np.ones(7), np.ones(7), np.ones(7)), "voltage has shape (7,), expected (8,)"),
+    (MagReading(1.0, np.zeros(2)), "field has shape (2,), expected (3,)"),
 ])
 def test_a_bad_reading_is_rejected_counted_and_changes_nothing(estimator, reading, reason):
     x, p = estimator.nav.x.copy(), estimator.nav.P.copy()
