@@ -88,6 +88,7 @@ class CloudPlannerNode(Node):
         self.odometry, self.battery, self.health = StampedHistory(), StampedHistory(), StampedHistory()
         self.wind: WindBelief | None = None
         self.finished = False
+        self.clocked = False
         self.pub_risk = self.create_publisher(RiskAssessment, "risk", topic_qos(TOPICS["risk"]))
         self.pub_plan = self.create_publisher(MissionPlan, "plan", topic_qos(TOPICS["plan"]))
         self.pub_ack = self.create_publisher(SyncAck, SYNC_ACK.name, qos(SYNC_ACK.qos))
@@ -135,6 +136,9 @@ class CloudPlannerNode(Node):
     # -- assessment ----------------------------------------------------------------------------------------
     def _on_clock(self, msg: Clock) -> None:
         now = seconds(msg.clock)
+        if not self.clocked:  # started (or restarted) mid-mission: the schedule begins now
+            self.clocked = True
+            self.planner.start_at(now)
         while not self.finished and (due := self.planner.due(now)) is not None:
             self._assess(due, now)
         self.pub_ack.publish(SyncAck(node=self.get_fully_qualified_name(), stamp=stamp(now)))

@@ -127,6 +127,10 @@ class CloudPlanner:
         self.pending_plan = None
         return True
 
+    def start_at(self, t: float) -> None:
+        """The schedule begins at ``t``: a cloud (re)started mid-mission does not work off the dues it missed."""
+        self.next_due = max(self.next_due, t)
+
     def due_now(self, t: float) -> bool:
         """Bring the next assessment forward to ``t``; False when one is due by then anyway."""
         if t >= self.next_due:

@@ -1,7 +1,10 @@
 """Run one mission: start the node set, record every topic, stop cleanly, write ``summary.json``.
 
 Onboard (simulator, estimator) and cloud run as separate processes by default, or all in this process
-with ``in_process``; the recorder always runs here.
+with ``in_process``; the recorder always runs here. The cloud process is supervised: when it dies
+during the mission it is started again (up to ``cloud_restarts`` times) and picks up the latched plan,
+health and wind and the live estimates; in lock-step the vehicle waits for it meanwhile.
+``kill_cloud_at`` kills it (SIGKILL) once at that sim time, to show this.
 """
 from __future__ import annotations
 
@@ -20,11 +23,13 @@ import yaml
 from uav_sim_node.scenario import Scenario, ScenarioError, load_scenario
 
 from . import env
+from .link import LinkConfig
 
 NAMESPACE = "/uav1"
 RECORDER = "recorder"
 ESTIMATOR = "estimator"
 CLOUD = "cloud_planner"
+RELAY = "link_relay"
 # Topics whose publishers must exist before the recorder acknowledges the first clock tick.
 ONBOARD_TOPICS = ("imu", "mag", "gps/fix", "gps/vel", "battery", "esc", "truth/odometry", "truth/state",
                   "estimate/odometry", "estimate/battery", "estimate/health")
@@ -44,12 +49,19 @@ class MissionConfig:
     health_record: Path | None = None  # the vehicle's health record (default: none, a new vehicle)
     replan: bool = True                # False: the cloud assesses but never acts (--no-replan)
     cloud: bool = True                 # False: no cloud at all (the vehicle alone)
+    cloud_restarts: int = 3            # the supervisor restarts a dead cloud process this often
+    kill_cloud_at: float | None = None  # fault injection: SIGKILL the cloud process at this sim time [s]
+    link: LinkConfig | None = None     # a link relay between onboard and cloud (uav_graph.relay)
 
 
 def node_parameters(cfg: MissionConfig, scenario: Scenario, seed: int) -> dict:
     """The ROS parameters of every node of the run, keyed as a ``--params-file`` expects."""
     peers = [f"{NAMESPACE}/{RECORDER}", f"{NAMESPACE}/{ESTIMATOR}"] + ([f"{NAMESPACE}/{CLOUD}"] if cfg.cloud else [])
+    peers += [f"{NAMESPACE}/{RELAY}"] if cfg.link is not None else []
     peers = peers if cfg.realtime == 0 else []
+    cloud = {"scenario": scenario.source, "seed": seed, "replan": cfg.replan}
+    if cfg.link is not None:  # the cloud waits out the uplink and counts it in T_avail
+        cloud.update(input_delay=cfg.link.latency + 0.5, link_latency=max(cfg.link.latency, 0.5))
     return {
         f"{NAMESPACE}/uav_sim": {"ros__parameters": {
             "scenario": scenario.source, "seed": seed, "realtime_factor": float(cfg.realtime),
@@ -58,8 +70,7 @@ def node_parameters(cfg: MissionConfig, scenario: Scenario, seed: int) -> dict:
             "map_origin": [float(v) for v in scenario.origin],
             "map_bounds": [float(v) for v in scenario.city.bounds],
             "health_record": str(cfg.health_record or "")}},
-        f"{NAMESPACE}/{CLOUD}": {"ros__parameters": {
-            "scenario": scenario.source, "seed": seed, "replan": cfg.replan}},
+        f"{NAMESPACE}/{CLOUD}": {"ros__parameters": cloud},
     }
 
 
@@ -96,6 +107,7 @@ def run_mission(cfg: MissionConfig) -> dict:
     from uav_sim_node.node import UavSimNode, drive
 
     from .recorder import RecorderNode
+    from .relay import LinkRelayNode, cloud_remaps
     from .shm import clean_stale_segments
 
     clean_stale_segments()
@@ -105,25 +117,50 @@ def run_mission(cfg: MissionConfig) -> dict:
     executor = SingleThreadedExecutor(context=context)
     recorder = RecorderNode(str(out / "bag"), NAMESPACE, expect=ONBOARD_TOPICS, context=context)
     executor.add_node(recorder)
-    children: list[subprocess.Popen] = []
+    relay = None
+    if cfg.link is not None:
+        relay = LinkRelayNode(cfg.link, namespace=NAMESPACE, context=context)
+        executor.add_node(relay)
+    remaps = cloud_remaps() if cfg.link is not None else []
+    children: dict[str, subprocess.Popen] = {}
+    supervision = {"restarts": 0, "killed": None}
     nodes = []
     try:
         if cfg.in_process:
             sim = UavSimNode(namespace=NAMESPACE, context=context)
             nodes += [sim, EstimatorNode(namespace=NAMESPACE, context=context)]
             if cfg.cloud:
-                nodes.append(CloudPlannerNode(namespace=NAMESPACE, context=context))
+                nodes.append(CloudPlannerNode(namespace=NAMESPACE, context=context, cli_args=["--ros-args", *remaps]))
             for node in nodes:
                 executor.add_node(node)
             drive(executor, sim)
         else:
             child_env = env.ros_environment(domain_id=domain)
-            for module in ["uav_graph.onboard"] + (["uav_graph.cloud"] if cfg.cloud else []):
-                children.append(subprocess.Popen([sys.executable, "-m", module, *ros_args, "-r", f"__ns:={NAMESPACE}"],
-                                                 env=child_env))
+
+            def start(module: str, extra: list[str] = ()) -> subprocess.Popen:
+                return subprocess.Popen([sys.executable, "-m", module, *ros_args, "-r", f"__ns:={NAMESPACE}", *extra],
+                                        env=child_env)
+            children["onboard"] = start("uav_graph.onboard")
+            if cfg.cloud:
+                children["cloud"] = start("uav_graph.cloud", remaps)
         while context.ok() and recorder.outcome is None:
-            if any(c.poll() not in (None, 0) for c in children):
-                raise RuntimeError(f"a node process exited with {[c.returncode for c in children]}")
+            sim_time = recorder.sim_time_ns * 1e-9
+            if cfg.kill_cloud_at is not None and "cloud" in children and sim_time >= cfg.kill_cloud_at \
+                    and supervision["killed"] is None:
+                children["cloud"].kill()
+                supervision["killed"] = sim_time
+            if children.get("onboard") is not None and children["onboard"].poll() is not None:
+                raise RuntimeError(f"the onboard process exited with {children['onboard'].returncode}")
+            cloud = children.get("cloud")
+            if cloud is not None and cloud.poll() is not None:
+                if supervision["restarts"] >= cfg.cloud_restarts:
+                    raise RuntimeError(f"the cloud process exited with {cloud.returncode}, "
+                                       f"restarted {supervision['restarts']} times already")
+                print(f"supervisor: the cloud process exited with {cloud.returncode} at sim time "
+                      f"{sim_time:.2f} s; restarting it", file=sys.stderr)
+                cloud.wait()
+                children["cloud"] = start("uav_graph.cloud", remaps)
+                supervision["restarts"] += 1
             if time.monotonic() - wall0 > cfg.wall_timeout:
                 raise TimeoutError(f"no outcome after {cfg.wall_timeout:g} s of wall time")
             executor.spin_once(timeout_sec=0.05)
@@ -132,9 +169,10 @@ def run_mission(cfg: MissionConfig) -> dict:
         while time.monotonic() < deadline:
             executor.spin_once(timeout_sec=0.05)
     finally:
-        _stop(children)
+        _stop(list(children.values()))
         counts = recorder.close()
-        for node in [recorder, *nodes]:
+        link_counts = relay.counts() if relay is not None else None
+        for node in [recorder, *nodes, *([relay] if relay else [])]:
             node.destroy_node()
         executor.shutdown()
         rclpy.try_shutdown(context=context)
@@ -157,6 +195,9 @@ def run_mission(cfg: MissionConfig) -> dict:
         "replanning": cfg.replan if cfg.cloud else None,
         "replans": risk["replans"],
         "landing_spot": o.landing_spot or None,
+        "cloud_restarts": supervision["restarts"],
+        "link": link_counts,
+        "cloud_killed_at": supervision["killed"],
         "mode": "realtime" if cfg.realtime else "deterministic",
         "realtime_factor": cfg.realtime or None,
         "recorded_messages": dict(sorted(counts.items())),
@@ -230,6 +271,13 @@ def main(argv: list[str] | None = None) -> int:
                         help="the cloud assesses the risk but never replans (experiments, campaign)")
     parser.add_argument("--no-cloud", action="store_true", help="fly without the cloud (the vehicle alone)")
     parser.add_argument("--no-plots", action="store_true", help="do not draw the figures (scripts/plot_mission.py)")
+    parser.add_argument("--link-latency", type=float, default=None, metavar="S",
+                        help="put a link relay between onboard and cloud with this one-way latency")
+    parser.add_argument("--link-drop", type=float, default=0.0, metavar="P", help="the relay loses messages with P")
+    parser.add_argument("--link-cut", type=float, nargs=2, default=None, metavar=("FROM", "UNTIL"),
+                        help="the relay carries nothing from sim time FROM until UNTIL (inf: for good)")
+    parser.add_argument("--kill-cloud-at", type=float, default=None, metavar="T",
+                        help="SIGKILL the cloud process at sim time T (the supervisor restarts it)")
     parser.add_argument("--health-record", type=Path, default=None,
                         help="the vehicle's health record (JSON), read at start and updated at the end")
     args = parser.parse_args(argv)
@@ -240,10 +288,19 @@ def main(argv: list[str] | None = None) -> int:
     except ScenarioError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    link = None
+    if args.link_latency is not None or args.link_drop or args.link_cut:
+        cut = args.link_cut or (float("inf"), float("inf"))
+        try:
+            link = LinkConfig(args.link_latency or 0.0, args.link_drop, *cut, seed=args.seed or 0)
+        except ValueError as exc:
+            parser.error(str(exc))
+    if args.kill_cloud_at is not None and args.in_process:
+        parser.error("--kill-cloud-at needs the cloud in its own process (drop --in-process)")
     env.ensure()
     cfg = MissionConfig(args.scenario, args.out, args.seed, args.realtime, args.in_process, args.domain_id,
                         tuple(args.params_file), health_record=args.health_record, replan=not args.no_replan,
-                        cloud=not args.no_cloud)
+                        cloud=not args.no_cloud, kill_cloud_at=args.kill_cloud_at, link=link)
     summary = run_mission(cfg)
     print(json.dumps({k: summary[k] for k in ("scenario", "seed", "outcome", "collided", "min_obstacle_distance_m",
                                               "final_soc", "sim_time_s", "wall_time_s")}, indent=2))

@@ -45,8 +45,10 @@ class RecorderNode(Node):
 
     def _on_clock(self, data: bytes) -> None:
         clock = deserialize_message(data, Clock)
-        self.sim_time_ns = clock.clock.sec * 1_000_000_000 + clock.clock.nanosec
-        self.bag.write(CLOCK.name, CLOCK.type, data, self.sim_time_ns)
+        t_ns = clock.clock.sec * 1_000_000_000 + clock.clock.nanosec
+        if t_ns != self.sim_time_ns or not self.bag.counts.get(CLOCK.name):  # not a re-announcement
+            self.bag.write(CLOCK.name, CLOCK.type, data, t_ns)
+        self.sim_time_ns = t_ns
         if not self._ready:
             self._ready = all(self.count_publishers(t) > 0 for t in self.expect)
         if self._ready:

@@ -306,16 +306,22 @@ _MSG_TYPES = {"sensor_msgs/msg/Imu": Imu, "sensor_msgs/msg/MagneticField": Magne
               "std_msgs/msg/String": String}
 
 
-def drive(executor, sim: UavSimNode, poll: float = 0.002) -> None:
-    """Step the simulator while servicing every node of ``executor`` until the flight ends."""
-    last_announce = 0.0
+def drive(executor, sim: UavSimNode, poll: float = 0.002, announce: float = 0.1) -> None:
+    """Step the simulator while servicing every node of ``executor`` until the flight ends.
+
+    While it waits longer than ``announce`` seconds for its peers, it tells them the time again: a peer
+    that joins late, or is restarted mid-mission, has missed the last /clock and would otherwise never
+    acknowledge it.
+    """
+    last = wallclock.monotonic()
     while sim.context.ok() and not sim.flight.done:
         if sim.ready():
             sim.advance()
             executor.spin_once(timeout_sec=0.0)
+            last = wallclock.monotonic()
         else:
             now = wallclock.monotonic()
-            if sim.flight.steps == 0 and now - last_announce > 0.1:
+            if now - last > announce:
                 sim.publish_clock()
-                last_announce = now
+                last = now
             executor.spin_once(timeout_sec=poll)

@@ -1,0 +1,65 @@
+"""The link relay node: the onboard-cloud radio link on the ROS graph, with latency, loss and outage.
+
+With a relay in the run (``run_mission.py --link-latency S --link-drop P [--link-cut-from T]``) the cloud
+talks to ``link/<topic>`` instead of ``<topic>`` (remapped at its start), and this node carries each
+message across: up (onboard to cloud) the estimates, the active plan and the mission status; down the
+plans. Every message goes through a :class:`uav_graph.link.Link` on sim time: it is republished, bytes
+unchanged (signatures hold), ``latency`` after it was received, unless the link loses it. The relay is
+a lock-step peer, so the vehicle cannot outrun it; the take-over of a relayed plan still depends on when
+its message is taken in, so runs through a relay agree within one lock-step window, not bit for bit.
+"""
+from __future__ import annotations
+
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock
+from uav_msgs.msg import SyncAck
+
+from .contract import CLOCK, SYNC_ACK, TOPICS
+from .link import Link, LinkConfig
+from .ros import message_class, qos, seconds, stamp, topic_qos
+
+UPLINK = ("estimate/odometry", "estimate/battery", "estimate/health", "mission/active_plan", "mission/status")
+DOWNLINK = ("plan",)
+PREFIX = "link/"
+
+
+def cloud_remaps() -> list[str]:
+    """The cloud node's remapping rules (``-r from:=to``) onto the relay's side of the link."""
+    rules = []
+    for name in (*UPLINK, *DOWNLINK):
+        rules += ["-r", f"{name}:={PREFIX}{name}"]
+    return rules
+
+
+class LinkRelayNode(Node):
+    def __init__(self, config: LinkConfig, **kwargs):
+        super().__init__("link_relay", **kwargs)
+        self.links = {"up": Link(config, "up"), "down": Link(config, "down")}
+        self.now = 0.0
+        self._ack = self.create_publisher(SyncAck, SYNC_ACK.name, qos(SYNC_ACK.qos))
+        self._out = {}
+        for direction, names in (("up", UPLINK), ("down", DOWNLINK)):
+            for name in names:
+                source, target = (name, PREFIX + name) if direction == "up" else (PREFIX + name, name)
+                topic = TOPICS[name]
+                self._out[name] = self.create_publisher(message_class(topic.type), target, topic_qos(topic))
+                self.create_subscription(message_class(topic.type), source, self._carry(direction, name),
+                                         topic_qos(topic, 1000), raw=True)
+        self.create_subscription(Clock, CLOCK.name, self._on_clock, topic_qos(CLOCK, 1000))
+        self.get_logger().info(f"link: latency {config.latency:g} s, drop {config.drop:.0%}, "
+                               f"cut from {config.cut_from:g} s to {config.cut_until:g} s")
+
+    def _carry(self, direction: str, name: str):
+        def callback(data: bytes) -> None:
+            self.links[direction].send(self.now, (name, bytes(data)))
+        return callback
+
+    def _on_clock(self, msg: Clock) -> None:
+        self.now = seconds(msg.clock)
+        for link in self.links.values():
+            for name, data in link.deliver(self.now):
+                self._out[name].publish(data)
+        self._ack.publish(SyncAck(node=self.get_fully_qualified_name(), stamp=stamp(self.now)))
+
+    def counts(self) -> dict[str, dict[str, int]]:
+        return {d: {"sent": k.sent, "lost": k.lost, "delivered": k.delivered} for d, k in self.links.items()}
