@@ -8,7 +8,9 @@ it was sent: then it is presumed lost on the link and the assessment goes on (pl
 late copy can never replace a newer plan). While the newest estimate is older than ``stale_after`` the
 link is taken to be down and nothing is assessed; the loop resumes with the first fresh estimate. Above tau_fail it replans (``replan``): against the collision
 by Differential Evolution (collision_replan), against the battery by the roadmap to the nearest landing
-spot (battery_replan); the new plan takes over ``plan_delay`` after it is sent. The node
+spot (battery_replan); the new plan takes over ``plan_delay`` after it is sent. A DE replan that predicts
+no better than the active plan is not sent; nor is a roadmap replan that predicts no better than the
+emergency landing already under way (no churn between equally doomed landings). The node
 (cloud_planner_node.node) and the direct loop of the campaign (uav_graph.direct) both drive this class.
 """
 from __future__ import annotations
@@ -19,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from uav_sim_node.flight import Plan
+from uav_sim_node.flight import REASON_BATTERY_RISK, Plan
 
 from .assessor import MissionAssessor
 from .battery_replan import replan_battery
@@ -185,6 +187,9 @@ class CloudPlanner:
             summary = (f"PRM replan {plan_id}: land at {replan.spot or 'the take-over point'} ({replan.length:.0f} m, "
                        f"{replan.candidates} spots reachable{', fallback: ' + replan.fallback if replan.fallback else ''}"
                        f"), F_c^max {a.fc_max:.3f}, F_rul to cut-off {a.frul_max:.3f}")
+            if self.active_plan.reason == REASON_BATTERY_RISK and a.f_mfail >= result.f_mfail:
+                return Decision(belief.t, result, seconds, note=f"{summary}; no better than the emergency "
+                                                                f"landing {self.plan.plan_id} under way, kept")
             done = Replanned(replan.plan, a, time.perf_counter() - t0, summary)
         else:
             return Decision(belief.t, result, seconds)

@@ -1,15 +1,17 @@
 """A seeded campaign: N random urban missions, each flown with the framework on and off (issue 6).
 
 Mission k of a campaign with seed S is ``uav_sim_node.citygen.random_scenario(S + k)`` (city, route,
-wind, turbulence, initial SoC, pack degradation, a motor fault of random size, motor and time in half of
-them), written to ``missions/random_<seed>.yaml``. It is flown by the direct loop (uav_graph.direct) twice:
-framework on (estimator and cloud: assessment and replanning) and off (the plan is never changed). Each
+wind, turbulence, a narrow pass, a short or worn pack, a motor fault of random size, motor and time in
+half of them), written to ``missions/random_<seed>.yaml``. It is flown by the direct loop
+(uav_graph.direct) twice: framework on (estimator and cloud: assessment and replanning) and off (the plan
+is never changed; the vehicle has only its onboard battery failsafe). Each
 flight is a CSV row, appended as soon as it lands, so an interrupted campaign resumes where it stopped;
 a row holds the scenario file and seed that rerun it alone (``scripts/run_mission.py --scenario FILE
 --seed SEED``, with ``--no-cloud`` for framework off).
 
 The table gives per framework setting the rate of each outcome with its Wilson 95 % interval and the
-mean of each continuous figure with its t interval.
+mean of each continuous figure with its t interval, and, the flights being paired by mission, the
+missions lost with one setting only, with McNemar's exact test.
 """
 from __future__ import annotations
 
@@ -157,7 +159,20 @@ def summarise(rows: list[dict]) -> str:
             m, lo, hi = mean_interval(values)
             cells.append("-" if not len(values) else f"{m:.3g} [{lo:.3g}, {hi:.3g}] (n = {len(values)})")
         lines.append(f"| {label} | {cells[0]} | {cells[1]} |")
+    lost_on, lost_off, p = paired_losses(rows)
+    lines += ["", f"Paired by mission (each flown both ways): lost (collision or crash) with the framework only "
+                  f"{lost_on}, without it only {lost_off}; exact McNemar p = {p:.2g}."]
     return "\n".join(lines) + "\n"
+
+
+def paired_losses(rows: list[dict]) -> tuple[int, int, float]:
+    """Missions lost (crashed) only with the framework on, only with it off, and McNemar's exact p-value."""
+    crashed = {(int(r["mission_seed"]), r["framework"]): int(r["crashed"]) for r in rows}
+    seeds = {s for s, fw in crashed if (s, "on") in crashed and (s, "off") in crashed}
+    only_on = sum(crashed[s, "on"] and not crashed[s, "off"] for s in seeds)
+    only_off = sum(crashed[s, "off"] and not crashed[s, "on"] for s in seeds)
+    p = stats.binomtest(only_on, only_on + only_off, 0.5).pvalue if only_on + only_off else 1.0
+    return only_on, only_off, float(p)
 
 
 def plot(rows: list[dict], path: Path) -> None:

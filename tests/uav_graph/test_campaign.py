@@ -49,3 +49,12 @@ def test_a_campaign_writes_a_row_per_flight_and_resumes(tmp_path):
     assert again[0] == next(csv.DictReader(lines[:2]))
     text = campaign.summarise(again)
     assert "collision or crash" in text and "(n = 1)" in text
+
+
+def test_paired_losses_count_the_discordant_missions_and_test_them_exactly():
+    rows = [{"mission_seed": s, "framework": fw, "crashed": int(c)}
+            for s, (on, off) in enumerate([(0, 1)] * 6 + [(1, 0)] + [(1, 1)] * 3 + [(0, 0)] * 10)
+            for fw, c in (("on", on), ("off", off))]
+    only_on, only_off, p = campaign.paired_losses(rows)
+    assert (only_on, only_off) == (1, 6)
+    assert p == pytest.approx(2 * sum(stats.binom.pmf(k, 7, 0.5) for k in range(2)))  # two-sided, 1 of 7

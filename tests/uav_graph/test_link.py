@@ -41,3 +41,17 @@ def test_an_outage_loses_everything_inside_it_only():
 def test_a_bad_link_names_the_field(kwargs, field):
     with pytest.raises(ValueError, match=field):
         LinkConfig(**kwargs)
+
+
+@pytest.mark.slow
+def test_motor_fault_completes_through_a_slow_lossy_link_in_the_direct_loop(params):
+    """Issue 7 must-show, on the cores without DDS: 1 s each way and 20 % of the messages lost (the graph
+    through the relay: `run_mission.py --scenario motor_fault --link-latency 1 --link-drop 0.2`)."""
+    from uav_graph.direct import DirectConfig, fly_direct
+    from uav_sim_node.scenario import load_scenario
+
+    sc = load_scenario("motor_fault")
+    s = fly_direct(sc, params, sc.seed, DirectConfig(link=LinkConfig(latency=1.0, drop=0.2, seed=2)))
+    assert s["outcome"] == "completed" and not s["collided"] and s["min_obstacle_distance_m"] > 1.0
+    assert any(r["planner"] == "de" and r["accepted"] and r["time"] > 25.0 for r in s["replans"])
+    assert 0.18 < s["link"]["lost"] / s["link"]["sent"] < 0.22
