@@ -1,24 +1,25 @@
 """Link and process faults on the node graph (issue 7): a slow, lossy link through the relay, and the
-cloud process killed mid-mission (the link cut for good: test_mission_graph.py)."""
+cloud process killed mid-mission (the vehicle alone: test_mission_graph.py; the link cut for good and
+motor_fault through a lossy link, on the cores: tests/uav_graph/test_link.py)."""
 from __future__ import annotations
 
 from uav_graph.link import LinkConfig
 from uav_graph.mission import MissionConfig, run_mission
 
 
-def test_motor_fault_completes_through_a_slow_lossy_link(tmp_path, domain_id):
-    """1 s each way and 20 % of the messages lost: the cloud still sees the fault, its DE plan still
-    crosses (a lost one is sent again after plan_timeout), and the vehicle clears b2."""
-    link = LinkConfig(latency=1.0, drop=0.2, seed=2)
-    summary = run_mission(MissionConfig("motor_fault", tmp_path, in_process=True, domain_id=domain_id, link=link))
-    assert summary["outcome"] == "completed" and not summary["collided"]
-    assert summary["min_obstacle_distance_m"] > 1.0
-    assert any(r["planner"] == "de" and r["accepted"] for r in summary["replans"])
+def test_low_battery_lands_through_a_slow_lossy_relay(tmp_path, domain_id):
+    """The relay on the graph, 1 s each way and 20 % of the messages lost: the cloud still diverts the
+    vehicle to west_plaza, later than over a perfect link (5.5 s); the counts add up. (motor_fault
+    through the same link: tests/uav_graph/test_link.py, and the README's fault table.)"""
+    link = LinkConfig(latency=1.0, drop=0.2, seed=3)
+    summary = run_mission(MissionConfig("low_battery", tmp_path, in_process=True, domain_id=domain_id, link=link))
+    assert summary["outcome"] == "emergency_landed" and summary["landing_spot"] == "west_plaza"
+    assert any(r["planner"] == "prm" and r["accepted"] and r["time"] > 5.5 for r in summary["replans"])
     for direction in ("up", "down"):
         c = summary["link"][direction]
         assert c["sent"] > 0 and c["delivered"] + c["lost"] <= c["sent"]
     up = summary["link"]["up"]
-    assert 0.15 < up["lost"] / up["sent"] < 0.25
+    assert 0.17 < up["lost"] / up["sent"] < 0.23
 
 
 def test_a_killed_cloud_is_restarted_and_still_lands_the_low_battery_vehicle(tmp_path, domain_id):

@@ -211,22 +211,17 @@ def test_replay_republishes_every_recorded_sensor_message(in_process_run, tmp_pa
     assert stamps == sorted(stamps) and stamps[-1] > 100e9  # recorded on the replayed sim time
 
 
-def test_low_battery_with_the_link_cut_lands_at_a_spot_by_its_onboard_failsafe(tmp_path, domain_id):
-    """Issue 7: the link relay carries nothing from 3 s on, before the cloud's diversion. The vehicle
-    flies its plan until its own charge estimate reaches the failsafe tiers, reports each in
-    mission/status, returns to the nearest landing spot and lands there, with far less charge left than
-    the cloud's diversion leaves (0.10); the cloud, seeing only stale estimates, sends nothing."""
+def test_low_battery_alone_lands_at_a_spot_by_its_onboard_failsafe(tmp_path, domain_id):
+    """The vehicle alone (no cloud): it flies its plan until its own charge estimate reaches the
+    failsafe tiers, reports each in mission/status, returns to the nearest landing spot and lands there,
+    with far less charge left than the cloud's diversion leaves (0.10)."""
     from rosbags.highlevel import AnyReader
     from uav_msgs.msg import MissionStatus
 
-    from uav_graph.link import LinkConfig
-
-    link = LinkConfig(cut_from=3.0)
-    summary = run_mission(MissionConfig("low_battery", tmp_path, in_process=True, domain_id=domain_id, link=link))
+    summary = run_mission(MissionConfig("low_battery", tmp_path, in_process=True, domain_id=domain_id, cloud=False))
     assert summary["outcome"] == "emergency_landed" and not summary["collided"]
     assert summary["landing_spot"] == "mid_street"
-    assert summary["final_soc"] < 0.05 and not any(r["accepted"] for r in summary["replans"])
-    assert summary["link"]["up"]["lost"] > 0.9 * summary["link"]["up"]["sent"]
+    assert summary["final_soc"] < 0.05 and summary["risk_assessments"] == 0 and summary["replanning"] is None
     with AnyReader([tmp_path / "bag"]) as reader:
         conns = [c for c in reader.connections if c.topic == "/uav1/mission/status"]
         events = [reader.deserialize(raw, c.msgtype) for c, _, raw in reader.messages(connections=conns)]

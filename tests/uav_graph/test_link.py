@@ -55,3 +55,18 @@ def test_motor_fault_completes_through_a_slow_lossy_link_in_the_direct_loop(para
     assert s["outcome"] == "completed" and not s["collided"] and s["min_obstacle_distance_m"] > 1.0
     assert any(r["planner"] == "de" and r["accepted"] and r["time"] > 25.0 for r in s["replans"])
     assert 0.18 < s["link"]["lost"] / s["link"]["sent"] < 0.22
+
+
+@pytest.mark.slow
+def test_low_battery_with_the_link_cut_after_take_off_lands_by_the_onboard_failsafe(params):
+    """Issue 7 must-show, on the cores: nothing crosses from 3 s on, before the cloud's diversion (5.5 s);
+    the cloud stops assessing stale estimates and the onboard failsafe lands the vehicle at mid_street
+    (the graph through the relay, `--link-cut 3 inf`: the same, README's fault table)."""
+    from uav_graph.direct import DirectConfig, fly_direct
+    from uav_sim_node.scenario import load_scenario
+
+    sc = load_scenario("low_battery")
+    s = fly_direct(sc, params, sc.seed, DirectConfig(link=LinkConfig(cut_from=3.0)))
+    assert s["outcome"] == "emergency_landed" and s["landing_spot"] == "mid_street" and not s["collided"]
+    assert not any(r["accepted"] for r in s["replans"]) and s["final_soc"] < 0.05
+    assert s["risk_assessments"] < 10  # stale estimates are not assessed
