@@ -34,7 +34,7 @@ def main() -> int:
     parser.add_argument("--generations", type=int, default=8)
     args = parser.parse_args()
     params = load_params()
-    flight, belief, wind, assessor, plan = flown_to(params, "motor_fault", 32.0)
+    flight, _, belief, wind, assessor, plan = flown_to(params, "motor_fault", 32.0)
     risky, _, _ = assessor.assess(belief, wind, plan, 1)
     captured = {}
 

@@ -48,7 +48,7 @@ def main() -> int:
     parser.add_argument("--repeat", type=int, default=3)
     args = parser.parse_args()
     params = load_params()
-    _, belief, wind, assessor, plan = flown_to(params, "motor_fault", 3.0)  # armed on the pad: the whole route
+    _, _, belief, wind, assessor, plan = flown_to(params, "motor_fault", 3.0)  # armed on the pad: the whole route
     assessor.assess(belief, wind, plan, 0, samples=8)  # compile outside the timing
     dt = assessor.predictor.dt
     remaining = plan.trajectory.duration - (belief.t - plan.t0) + assessor.predictor.settle
