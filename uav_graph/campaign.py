@@ -183,10 +183,13 @@ def plot(rows: list[dict], path: Path) -> None:
 
     fig, axes = plt.subplots(1, 3, figsize=(13, 3.6))
     for ax, (label, key) in zip(axes, [MEANS[0], MEANS[1], MEANS[2]]):
-        for fw, colour in (("off", "tab:red"), ("on", "tab:blue")):
+        by = {}
+        for fw in ("off", "on"):
             values = np.array([float(r[key]) for r in rows if r["framework"] == fw])
-            values = np.clip(values[np.isfinite(values)], None, 30.0) if key == "min_clearance_m" else values
-            ax.hist(values, bins=25, alpha=0.55, color=colour, label=f"framework {fw}")
+            by[fw] = np.clip(values[np.isfinite(values)], None, 30.0) if key == "min_clearance_m" else values
+        bins = np.histogram_bin_edges(np.concatenate(list(by.values())), 30)  # one set of bins for both
+        for fw, colour in (("off", "tab:red"), ("on", "tab:blue")):
+            ax.hist(by[fw], bins=bins, alpha=0.55, color=colour, label=f"framework {fw}")
         ax.set_xlabel(label + (" (clipped at 30)" if key == "min_clearance_m" else ""))
         ax.set_ylabel("flights")
     axes[0].axvline(0.9, color="k", lw=0.8, ls="--")  # the vehicle's radius: a collision below it
