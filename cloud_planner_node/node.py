@@ -26,7 +26,7 @@ from uav_msgs.msg import (BatteryEstimate, HealthEstimate, MissionPlan, MissionS
 from estimator_node.odometry import state_from_odometry
 from uav_graph.contract import CLOCK, SYNC_ACK, TOPICS
 from uav_graph.plan_auth import load_key, sign
-from uav_graph.ros import qos, seconds, stamp, topic_qos
+from uav_graph.ros import CountingPublisher, published_counts, qos, seconds, stamp, topic_qos
 from uav_sim_node.node import plan_from_msg, plan_to_msg
 from uav_sim_node.params import DEFAULT_PARAMS, load_params
 from uav_sim_node.scenario import load_scenario
@@ -89,8 +89,8 @@ class CloudPlannerNode(Node):
         self.wind: WindBelief | None = None
         self.finished = False
         self.clocked = False
-        self.pub_risk = self.create_publisher(RiskAssessment, "risk", topic_qos(TOPICS["risk"]))
-        self.pub_plan = self.create_publisher(MissionPlan, "plan", topic_qos(TOPICS["plan"]))
+        self.pub_risk = CountingPublisher(self.create_publisher(RiskAssessment, "risk", topic_qos(TOPICS["risk"])))
+        self.pub_plan = CountingPublisher(self.create_publisher(MissionPlan, "plan", topic_qos(TOPICS["plan"])))
         self.pub_ack = self.create_publisher(SyncAck, SYNC_ACK.name, qos(SYNC_ACK.qos))
         self.create_subscription(Odometry, "estimate/odometry", lambda m: _keep(self.odometry, m),
                                  topic_qos(TOPICS["estimate/odometry"], 1000))
@@ -106,6 +106,10 @@ class CloudPlannerNode(Node):
         self.get_logger().info(f"scenario '{self.scenario.name}', {assessor.config.samples} samples, "
                                f"every {self.planner.config.period:g} s, "
                                f"replanning {'on' if self.planner.config.replan else 'off'}")
+
+    def published(self) -> dict[str, int]:
+        """Messages published per topic."""
+        return published_counts([self.pub_risk, self.pub_plan])
 
     # -- inputs ------------------------------------------------------------------------------------------
     def _on_health(self, msg: HealthEstimate) -> None:

@@ -25,7 +25,7 @@ from std_msgs.msg import Header
 from uav_msgs.msg import BatteryEstimate, EscTelemetry, HealthEstimate, MissionStatus, SyncAck
 
 from uav_graph.contract import CLOCK, SYNC_ACK, TOPICS
-from uav_graph.ros import qos, quaternion_from_euler, seconds, stamp, topic_qos
+from uav_graph.ros import CountingPublisher, published_counts, qos, quaternion_from_euler, seconds, stamp, topic_qos
 from uav_sim_node.geo import geodetic_to_enu
 from uav_sim_node.params import DEFAULT_PARAMS, load_params
 from uav_sim_node.sensors import BatteryReading, EscReading, GpsReading, ImuReading, MagReading, Reading
@@ -70,11 +70,12 @@ class EstimatorNode(Node):
         self._logged: dict[tuple[str, str], int] = {}
         self.processed_until = -np.inf
 
-        self.pub_odom = self.create_publisher(Odometry, "estimate/odometry", topic_qos(TOPICS["estimate/odometry"]))
-        self.pub_battery = self.create_publisher(BatteryEstimate, "estimate/battery",
-                                                 topic_qos(TOPICS["estimate/battery"]))
-        self.pub_health = self.create_publisher(HealthEstimate, "estimate/health", topic_qos(TOPICS["estimate/health"]))
-        self.pub_diag = self.create_publisher(DiagnosticArray, "diagnostics", topic_qos(TOPICS["diagnostics"]))
+        def publisher(msg_type, name: str) -> CountingPublisher:
+            return CountingPublisher(self.create_publisher(msg_type, name, topic_qos(TOPICS[name])))
+        self.pub_odom = publisher(Odometry, "estimate/odometry")
+        self.pub_battery = publisher(BatteryEstimate, "estimate/battery")
+        self.pub_health = publisher(HealthEstimate, "estimate/health")
+        self.pub_diag = publisher(DiagnosticArray, "diagnostics")
         self.pub_ack = self.create_publisher(SyncAck, SYNC_ACK.name, qos(SYNC_ACK.qos))
         sensor = {name: topic_qos(TOPICS[name], 1000) for name in ("imu", "mag", "gps/fix", "gps/vel", "battery", "esc")}
         self.create_subscription(Imu, "imu", self._on_imu, sensor["imu"])
@@ -218,6 +219,10 @@ class EstimatorNode(Node):
         self.pub_diag.publish(DiagnosticArray(header=Header(stamp=stamp(t)), status=[status]))
 
     # -- end ---------------------------------------------------------------------------------------------
+    def published(self) -> dict[str, int]:
+        """Messages published per topic."""
+        return published_counts([self.pub_odom, self.pub_battery, self.pub_health, self.pub_diag])
+
     def finish(self) -> None:
         """Fold the mission into the health record and save it (once)."""
         if self._finished:

@@ -101,6 +101,7 @@ def run_mission(cfg: MissionConfig) -> dict:
 
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
+    from rclpy.signals import SignalHandlerOptions
 
     from cloud_planner_node.node import CloudPlannerNode
     from estimator_node.node import EstimatorNode
@@ -113,7 +114,11 @@ def run_mission(cfg: MissionConfig) -> dict:
     clean_stale_segments()
     wall0 = time.monotonic()
     context = rclpy.Context()
-    rclpy.init(args=["run_mission", *ros_args], context=context, domain_id=domain)
+    rclpy.init(args=["run_mission", *ros_args], context=context, domain_id=domain,
+               signal_handler_options=SignalHandlerOptions.NO)
+    # Ctrl-C stops the stepping, not the graph: what is in flight is still recorded before the bag closes
+    interrupted = {"flag": False}
+    previous_handler = signal.signal(signal.SIGINT, lambda *_: interrupted.update(flag=True))
     executor = SingleThreadedExecutor(context=context)
     recorder = RecorderNode(str(out / "bag"), NAMESPACE, expect=ONBOARD_TOPICS, context=context)
     executor.add_node(recorder)
@@ -133,7 +138,7 @@ def run_mission(cfg: MissionConfig) -> dict:
                 nodes.append(CloudPlannerNode(namespace=NAMESPACE, context=context, cli_args=["--ros-args", *remaps]))
             for node in nodes:
                 executor.add_node(node)
-            drive(executor, sim)
+            drive(executor, sim, stop=lambda: interrupted["flag"])
         else:
             child_env = env.ros_environment(domain_id=domain)
 
@@ -143,7 +148,7 @@ def run_mission(cfg: MissionConfig) -> dict:
             children["onboard"] = start("uav_graph.onboard")
             if cfg.cloud:
                 children["cloud"] = start("uav_graph.cloud", remaps)
-        while context.ok() and recorder.outcome is None:
+        while context.ok() and recorder.outcome is None and not interrupted["flag"]:
             sim_time = recorder.sim_time_ns * 1e-9
             if cfg.kill_cloud_at is not None and "cloud" in children and sim_time >= cfg.kill_cloud_at \
                     and supervision["killed"] is None:
@@ -165,12 +170,17 @@ def run_mission(cfg: MissionConfig) -> dict:
                 raise TimeoutError(f"no outcome after {cfg.wall_timeout:g} s of wall time")
             executor.spin_once(timeout_sec=0.05)
         # drain what is still in flight before closing the bag
-        deadline = time.monotonic() + 0.5
+        deadline = time.monotonic() + (1.0 if interrupted["flag"] else 0.5)
         while time.monotonic() < deadline:
             executor.spin_once(timeout_sec=0.05)
     finally:
+        signal.signal(signal.SIGINT, previous_handler)
         _stop(list(children.values()))
         counts = recorder.close()
+        published: dict[str, int] = {}
+        for node in nodes:  # in-process: every publisher of the graph is here
+            for topic, n in node.published().items():
+                published[topic] = published.get(topic, 0) + n
         link_counts = relay.counts() if relay is not None else None
         for node in [recorder, *nodes, *([relay] if relay else [])]:
             node.destroy_node()
@@ -178,6 +188,13 @@ def run_mission(cfg: MissionConfig) -> dict:
         rclpy.try_shutdown(context=context)
     wall = time.monotonic() - wall0
     o = recorder.outcome
+    if o is None:  # interrupted (Ctrl-C) before the flight ended
+        summary = {"scenario": scenario.name, "scenario_file": scenario.source, "seed": seed, "outcome": "interrupted",
+                   "sim_time_s": round(recorder.sim_time_ns * 1e-9, 6), "wall_time_s": round(wall, 3),
+                   "published_messages": dict(sorted(published.items())) or None,
+                   "recorded_messages": dict(sorted(counts.items()))}
+        (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+        return summary
     risk = risk_summary(out / "bag")
     summary = {
         "scenario": scenario.name,
@@ -200,6 +217,7 @@ def run_mission(cfg: MissionConfig) -> dict:
         "cloud_killed_at": supervision["killed"],
         "mode": "realtime" if cfg.realtime else "deterministic",
         "realtime_factor": cfg.realtime or None,
+        "published_messages": dict(sorted(published.items())) or None,
         "recorded_messages": dict(sorted(counts.items())),
     }
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
@@ -303,7 +321,9 @@ def main(argv: list[str] | None = None) -> int:
                         cloud=not args.no_cloud, kill_cloud_at=args.kill_cloud_at, link=link)
     summary = run_mission(cfg)
     print(json.dumps({k: summary[k] for k in ("scenario", "seed", "outcome", "collided", "min_obstacle_distance_m",
-                                              "final_soc", "sim_time_s", "wall_time_s")}, indent=2))
+                                              "final_soc", "sim_time_s", "wall_time_s") if k in summary}, indent=2))
+    if summary["outcome"] == "interrupted":
+        return 130
     if not args.no_plots:
         plots = Path(__file__).resolve().parents[1] / "scripts" / "plot_mission.py"
         subprocess.run([sys.executable, str(plots), str(args.out)], check=False)

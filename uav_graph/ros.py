@@ -32,6 +32,29 @@ def topic_qos(topic: Topic, depth: int | None = None) -> QoSProfile:
     return qos(topic.qos, depth)
 
 
+class CountingPublisher:
+    """A publisher that counts what it publishes: after a clean stop a recorder must hold as many."""
+
+    def __init__(self, publisher):
+        self.publisher, self.count = publisher, 0
+
+    @property
+    def topic_name(self) -> str:
+        return self.publisher.topic_name
+
+    def publish(self, msg) -> None:
+        self.publisher.publish(msg)
+        self.count += 1
+
+
+def published_counts(publishers) -> dict[str, int]:
+    """Messages published per fully qualified topic by ``publishers`` (CountingPublisher)."""
+    counts: dict[str, int] = {}
+    for p in publishers:
+        counts[p.topic_name] = counts.get(p.topic_name, 0) + p.count
+    return counts
+
+
 def stamp(t: float) -> Time:
     """Sim time in seconds to builtin_interfaces/Time (rounded to the nanosecond)."""
     ns = int(round(t * 1e9))

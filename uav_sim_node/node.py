@@ -27,7 +27,7 @@ from uav_graph.contract import CLOCK, SYNC_ACK, TOPICS
 from uav_graph.lockstep import LockstepBarrier
 from uav_graph.plan_auth import load_key, verify
 from estimator_node.odometry import state_from_odometry
-from uav_graph.ros import qos, quaternion_from_euler, seconds, stamp, topic_qos
+from uav_graph.ros import CountingPublisher, published_counts, qos, quaternion_from_euler, seconds, stamp, topic_qos
 
 from .flight import Event, Flight, Plan
 from .geo import enu_to_geodetic
@@ -100,7 +100,7 @@ class UavSimNode(Node):
         self.flies_on_estimate = source == "estimate"
         self.rejected_estimates = 0
 
-        self.pub = {name: self.create_publisher(_MSG_TYPES[t.type], name, topic_qos(t))
+        self.pub = {name: CountingPublisher(self.create_publisher(_MSG_TYPES[t.type], name, topic_qos(t)))
                     for name, t in TOPICS.items() if name in _PUBLISHED}
         self.clock_pub = self.create_publisher(Clock, CLOCK.name, topic_qos(CLOCK))
         self.create_subscription(MissionPlan, "plan", self._on_plan, topic_qos(TOPICS["plan"]))
@@ -182,6 +182,10 @@ class UavSimNode(Node):
         self._publish_events(events)
         if f.done:
             self._publish_outcome()
+
+    def published(self) -> dict[str, int]:
+        """Messages published per topic (/clock aside: its re-announcements are not recorded)."""
+        return published_counts(self.pub.values())
 
     def publish_clock(self) -> None:
         """Re-announce the current time (while waiting for peers, so that they can acknowledge it)."""
@@ -306,15 +310,15 @@ _MSG_TYPES = {"sensor_msgs/msg/Imu": Imu, "sensor_msgs/msg/MagneticField": Magne
               "std_msgs/msg/String": String}
 
 
-def drive(executor, sim: UavSimNode, poll: float = 0.002, announce: float = 0.1) -> None:
-    """Step the simulator while servicing every node of ``executor`` until the flight ends.
+def drive(executor, sim: UavSimNode, poll: float = 0.002, announce: float = 0.1, stop=lambda: False) -> None:
+    """Step the simulator while servicing every node of ``executor`` until the flight ends (or ``stop()``).
 
     While it waits longer than ``announce`` seconds for its peers, it tells them the time again: a peer
     that joins late, or is restarted mid-mission, has missed the last /clock and would otherwise never
     acknowledge it.
     """
     last = wallclock.monotonic()
-    while sim.context.ok() and not sim.flight.done:
+    while sim.context.ok() and not sim.flight.done and not stop():
         if sim.ready():
             sim.advance()
             executor.spin_once(timeout_sec=0.0)

@@ -61,7 +61,7 @@ def test_low_battery_lands_at_the_nearest_reachable_spot_above_cutoff(tmp_path, 
     # the same closed loop with onboard and cloud as separate processes gives the same flight
     again = run_as_processes("low_battery", tmp_path / "processes", domain_id)
     for run in (summary, again):
-        for key in ("wall_time_s", "recorded_messages"):
+        for key in ("wall_time_s", "recorded_messages", "published_messages"):  # published: in-process only
             run.pop(key)
         for item in run["replans"] + run["replan_decisions"]:
             item.pop("compute_s")

@@ -37,6 +37,9 @@ def test_nominal_completes_without_collision(in_process_run):
     assert summary["max_risk"]["fc_max"] < 0.4 and summary["max_risk"]["frul_max"] == 0.0
     for key in ("scenario", "seed", "sim_time_s", "wall_time_s", "landing_spot"):
         assert key in summary
+    # the bag holds every message the graph published (in-process, every publisher is counted)
+    published, recorded = summary["published_messages"], summary["recorded_messages"]
+    assert len(published) >= 15 and {t: recorded.get(t, 0) for t in published} == published
 
 
 def test_bag_opens_with_anyreader_with_every_topic_and_custom_types(in_process_run):
@@ -138,7 +141,7 @@ def test_separate_processes_give_the_same_summary_and_bind_only_loopback(in_proc
     assert addresses and addresses <= LOOPBACK, addresses
     _, first = in_process_run
     second = json.loads((out / "summary.json").read_text())
-    for key in ("wall_time_s", "scenario_file"):
+    for key in ("wall_time_s", "scenario_file", "published_messages"):  # published: counted in-process only
         first.pop(key, None)
         second.pop(key, None)
     assert second == first
