@@ -14,6 +14,7 @@ import shutil
 import signal
 import subprocess
 import sys
+import threading
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -118,7 +119,8 @@ def run_mission(cfg: MissionConfig) -> dict:
                signal_handler_options=SignalHandlerOptions.NO)
     # Ctrl-C stops the stepping, not the graph: what is in flight is still recorded before the bag closes
     interrupted = {"flag": False}
-    previous_handler = signal.signal(signal.SIGINT, lambda *_: interrupted.update(flag=True))
+    in_main = threading.current_thread() is threading.main_thread()  # only the main thread takes signals
+    previous_handler = signal.signal(signal.SIGINT, lambda *_: interrupted.update(flag=True)) if in_main else None
     executor = SingleThreadedExecutor(context=context)
     recorder = RecorderNode(str(out / "bag"), NAMESPACE, expect=ONBOARD_TOPICS, context=context)
     executor.add_node(recorder)
@@ -174,7 +176,8 @@ def run_mission(cfg: MissionConfig) -> dict:
         while time.monotonic() < deadline:
             executor.spin_once(timeout_sec=0.05)
     finally:
-        signal.signal(signal.SIGINT, previous_handler)
+        if in_main:
+            signal.signal(signal.SIGINT, previous_handler)
         _stop(list(children.values()))
         counts = recorder.close()
         published: dict[str, int] = {}
