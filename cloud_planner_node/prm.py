@@ -52,20 +52,25 @@ def segment_clear(city: City, a: np.ndarray, b: np.ndarray, clearance: float, st
 
 
 class Roadmap:
-    def __init__(self, city: City, config: RoadmapConfig, nodes: np.ndarray, edges: np.ndarray):
+    def __init__(self, city: City, config: RoadmapConfig, nodes: np.ndarray, edges: np.ndarray,
+                 clearances: np.ndarray):
         self.city, self.config = city, config
         self.nodes = nodes  # (N, 2)
         self.graph = nx.Graph()
         self.graph.add_nodes_from(range(len(nodes)))
-        for i, j in edges:
-            self.graph.add_edge(int(i), int(j), weight=self._weight(nodes[i], nodes[j]))
+        for (i, j), c in zip(edges, clearances):
+            self.graph.add_edge(int(i), int(j), weight=self._weight(nodes[i], nodes[j], c), clearance=float(c))
         self.tree = cKDTree(nodes)
 
-    def _weight(self, a: np.ndarray, b: np.ndarray) -> float:
-        """Edge length, stretched for the clearance it lacks (module docstring)."""
+    def _weight(self, a: np.ndarray, b: np.ndarray, clearance: float) -> float:
+        """Length of the edge a-b, stretched for the ``clearance`` it lacks (module docstring)."""
         c, pref = self.config.clearance_weight, self.config.preferred_clearance
-        lack = max(pref - segment_clearance(self.city, a, b, self.config.check_step), 0.0) / pref
-        return float(np.linalg.norm(b - a)) * (1.0 + c * lack)
+        return float(np.linalg.norm(b - a)) * (1.0 + c * max(pref - clearance, 0.0) / pref)
+
+    def _edge(self, a: np.ndarray, b: np.ndarray) -> float | None:
+        """The weight of a straight edge a-b that keeps the roadmap's clearance, else None."""
+        c = segment_clearance(self.city, a, b, self.config.check_step)
+        return self._weight(a, b, c) if c >= self.config.clearance else None
 
     # -- construction -------------------------------------------------------------------------------------
     @classmethod
@@ -81,10 +86,11 @@ class Roadmap:
         nodes = np.concatenate(found)[:config.nodes]
         tree = cKDTree(nodes)
         _, near = tree.query(nodes, k=min(config.neighbours + 1, len(nodes)))
-        edges = {(min(i, j), max(i, j)) for i, row in enumerate(near) for j in row[1:]}
-        edges = np.array(sorted(e for e in edges if segment_clear(city, nodes[e[0]], nodes[e[1]], config.clearance,
-                                                                  config.check_step)), dtype=int).reshape(-1, 2)
-        return cls(city, config, nodes, edges)
+        edges = np.array(sorted({(min(i, j), max(i, j)) for i, row in enumerate(near) for j in row[1:]}),
+                         dtype=int).reshape(-1, 2)
+        clearances = np.array([segment_clearance(city, nodes[i], nodes[j], config.check_step) for i, j in edges])
+        keep = clearances >= config.clearance
+        return cls(city, config, nodes, edges[keep], clearances[keep])
 
     @classmethod
     def cached(cls, city: City, config: RoadmapConfig = RoadmapConfig(), cache: Path = DEFAULT_CACHE) -> "Roadmap":
@@ -94,12 +100,14 @@ class Roadmap:
         path = Path(cache) / f"{key}.npz"
         if path.exists():
             data = np.load(path)
-            return cls(city, config, data["nodes"], data["edges"])
+            if "clearances" in data.files:  # else written before edges kept their clearance: built again
+                return cls(city, config, data["nodes"], data["edges"], data["clearances"])
         roadmap = cls.build(city, config)
         path.parent.mkdir(parents=True, exist_ok=True)
         tmp = path.with_suffix(".tmp.npz")
         edges = np.array(list(roadmap.graph.edges), dtype=int).reshape(-1, 2)
-        np.savez(tmp, nodes=roadmap.nodes, edges=edges)
+        clearances = np.array([roadmap.graph.edges[i, j]["clearance"] for i, j in edges])
+        np.savez(tmp, nodes=roadmap.nodes, edges=edges, clearances=clearances)
         tmp.replace(path)
         return roadmap
 
@@ -107,8 +115,8 @@ class Roadmap:
     def _attach(self, graph: nx.Graph, name: str, xy: np.ndarray) -> None:
         _, near = self.tree.query(xy, k=min(self.config.neighbours, len(self.nodes)))
         for j in np.atleast_1d(near):
-            if segment_clear(self.city, xy, self.nodes[j], self.config.clearance, self.config.check_step):
-                graph.add_edge(name, int(j), weight=self._weight(xy, self.nodes[j]))
+            if (weight := self._edge(xy, self.nodes[j])) is not None:
+                graph.add_edge(name, int(j), weight=weight)
 
     def shortest_path(self, start: np.ndarray, goal: np.ndarray) -> np.ndarray | None:
         """The shortest roadmap path from ``start`` to ``goal`` (x-y), as points (P, 2), or None."""
@@ -116,8 +124,8 @@ class Roadmap:
         graph = self.graph.copy()
         graph.add_node("start")
         graph.add_node("goal")
-        if segment_clear(self.city, start, goal, self.config.clearance, self.config.check_step):
-            graph.add_edge("start", "goal", weight=self._weight(start, goal))
+        if (weight := self._edge(start, goal)) is not None:
+            graph.add_edge("start", "goal", weight=weight)
         self._attach(graph, "start", start)
         self._attach(graph, "goal", goal)
         try:

@@ -68,6 +68,14 @@ def fly_direct(scenario: Scenario, params: VehicleParams, seed: int, config: Dir
     pending: list[tuple[float, Plan]] = []
     replans, risks = [], []
     reported = flight.plan
+
+    def report_plan() -> None:
+        """Tell the cloud about a plan the vehicle took over (the cloud's, or its failsafe's)."""
+        nonlocal reported
+        if flight.plan is not reported:
+            reported = flight.plan
+            up.send(flight.time, ("active", reported, flight.plan_start, flight.time))
+
     while not flight.done:
         for plan in down.deliver(flight.time):  # takes over at its start time, or on arrival if later
             pending.append((max(plan.start_time, flight.time), plan))
@@ -76,14 +84,11 @@ def fly_direct(scenario: Scenario, params: VehicleParams, seed: int, config: Dir
             event = flight.accept(plan)
             next(r for r in replans if r["plan_id"] == plan.plan_id)["accepted"] = event.kind == "plan_accepted"
             if event.kind == "plan_accepted":
-                reported = flight.plan
-                up.send(flight.time, ("active", reported, flight.plan_start, flight.time))
+                report_plan()
             else:
                 up.send(flight.time, ("rejected", plan.plan_id))
         flight.step()
-        if flight.plan is not reported:  # the onboard failsafe took over
-            reported = flight.plan
-            up.send(flight.time, ("active", reported, flight.plan_start, flight.time))
+        report_plan()
         for reading in flight.readings():
             for out in estimator.ingest(reading):
                 if isinstance(out, NavigationEstimate):

@@ -191,18 +191,16 @@ def run_mission(cfg: MissionConfig) -> dict:
         rclpy.try_shutdown(context=context)
     wall = time.monotonic() - wall0
     o = recorder.outcome
+    summary = {"scenario": scenario.name, "scenario_file": scenario.source, "seed": seed}
+    messages = {"published_messages": dict(sorted(published.items())) or None,
+                "recorded_messages": dict(sorted(counts.items()))}
     if o is None:  # interrupted (Ctrl-C) before the flight ended
-        summary = {"scenario": scenario.name, "scenario_file": scenario.source, "seed": seed, "outcome": "interrupted",
-                   "sim_time_s": round(recorder.sim_time_ns * 1e-9, 6), "wall_time_s": round(wall, 3),
-                   "published_messages": dict(sorted(published.items())) or None,
-                   "recorded_messages": dict(sorted(counts.items()))}
+        summary.update(outcome="interrupted", sim_time_s=round(recorder.sim_time_ns * 1e-9, 6),
+                       wall_time_s=round(wall, 3), **messages)
         (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
         return summary
     risk = risk_summary(out / "bag")
-    summary = {
-        "scenario": scenario.name,
-        "scenario_file": scenario.source,
-        "seed": seed,
+    summary |= {
         "outcome": o.outcome,
         "collided": bool(o.collided),
         "min_obstacle_distance_m": round(float(o.min_obstacle_distance), 6),
@@ -220,8 +218,7 @@ def run_mission(cfg: MissionConfig) -> dict:
         "cloud_killed_at": supervision["killed"],
         "mode": "realtime" if cfg.realtime else "deterministic",
         "realtime_factor": cfg.realtime or None,
-        "published_messages": dict(sorted(published.items())) or None,
-        "recorded_messages": dict(sorted(counts.items())),
+        **messages,
     }
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     return summary

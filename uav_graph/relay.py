@@ -1,6 +1,6 @@
 """The link relay node: the onboard-cloud radio link on the ROS graph, with latency, loss and outage.
 
-With a relay in the run (``run_mission.py --link-latency S --link-drop P [--link-cut-from T]``) the cloud
+With a relay in the run (``run_mission.py --link-latency S --link-drop P [--link-cut FROM UNTIL]``) the cloud
 talks to ``link/<topic>`` instead of ``<topic>`` (remapped at its start), and this node carries each
 message across: up (onboard to cloud) the estimates, the active plan and the mission status; down the
 plans. Every message goes through a :class:`uav_graph.link.Link` on sim time: it is republished, bytes

@@ -15,11 +15,13 @@ from __future__ import annotations
 
 import numpy as np
 
+from .scenario import THRESHOLD_DEFAULTS
+
 ORIGIN = {"lat": 36.1447, "lon": -86.8027, "alt": 180.0}
 NARROW_PASS_P = 0.5
 NARROW_PASS_M = (1.5, 4.0)    # clearance between the route's centre line and the jutting wall [m]
 ENDURANCE = (0.0, 1.5)        # pack charge above the floor over the route's need: 2 in 3 cannot finish above it
-SOC_FLOOR = 0.1               # the cloud's soc_floor (scenario thresholds)
+SOC_FLOOR = THRESHOLD_DEFAULTS["soc_floor"]  # the cloud's floor, as scenarios default it
 SOC_PER_SECOND = 5.6e-4       # charge a new pack spends per second at 1 m/s cruise, measured on generated flights
 CLIMB_AND_LAND_S = 30.0       # take-off to 10 m, landing and arming [s]
 

@@ -287,7 +287,7 @@ class Flight:
             self._event("failsafe", self.plan.plan_id, detail=f"{detail}; already landing with plan {self.plan.plan_id}")
             return
         here = self.state.position[0].copy()
-        spot = min(self.scenario.landing_spots, key=lambda s: np.linalg.norm(s.xy - here[:2]), default=None)
+        spot = self._closest_spot(here[:2])
         if tier == TIER_RETURN and spot is not None:
             waypoints = return_waypoints(self.scenario.city, here, spot.xy, self.params.failsafe, MAX_ALTITUDE)
             detail += f"; returning to {spot.name}"
@@ -318,9 +318,14 @@ class Flight:
             self._event("landed", self.plan.plan_id, detail=spot or "no landing spot")
             self._finish(kind, spot)
 
+    def _closest_spot(self, xy: np.ndarray):
+        """The landing spot closest to ``xy``, or None if the scenario has none."""
+        return min(self.scenario.landing_spots, key=lambda s: np.linalg.norm(s.xy - xy), default=None)
+
     def _nearest_spot(self) -> str:
+        """The name of the landing spot the vehicle is on (within LANDED_SPOT_RADIUS), or ""."""
         xy = self.state.position[0, :2]
-        best = min(self.scenario.landing_spots, key=lambda s: np.linalg.norm(s.xy - xy), default=None)
+        best = self._closest_spot(xy)
         return best.name if best is not None and np.linalg.norm(best.xy - xy) <= LANDED_SPOT_RADIUS else ""
 
     def _check_safety(self) -> None:
