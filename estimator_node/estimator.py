@@ -9,6 +9,7 @@ first battery reading.
 """
 from __future__ import annotations
 
+import math
 from collections import Counter
 from dataclasses import dataclass
 
@@ -150,7 +151,7 @@ class Estimator:
         out: list[Output] = []
         if r.t >= self._next_odometry - 1e-9:
             out.append(NavigationEstimate(r.t, self.nav.x.copy(), self.nav.P.copy()))
-            self._next_odometry = r.t + 1.0 / self.config.odometry_rate
+            self._next_odometry = _next_on_schedule(self._next_odometry, r.t, 1.0 / self.config.odometry_rate)
         return out
 
     def _on_mag(self, r: MagReading) -> list[Output]:
@@ -227,3 +228,13 @@ class Estimator:
             rec.capacity, rec.capacity_std, rec.r0, rec.r0_std = h.capacity, h.capacity_std, h.r0, h.r0_std
         rec.missions += 1
         return rec
+
+
+def _next_on_schedule(due: float, t: float, period: float) -> float:
+    """The next output time after one due at ``due`` and made at ``t``: ``t + period`` when on time, else
+    the schedule's next slot after ``t``, so that after a gap (lost readings, a warm restart) the outputs
+    fall on the same stamps as before it (and as the simulator's truth)."""
+    late = t - due
+    if late < period / 2:
+        return t + period
+    return due + period * math.ceil(late / period + 1e-9)

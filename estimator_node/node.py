@@ -5,8 +5,11 @@ covariance), ``estimate/battery`` (at the battery sensor's 10 Hz), ``estimate/he
 when a motor fault is raised) and ``diagnostics`` (1 Hz: accepted and rejected readings per stream and
 reason). Readings are buffered and processed in stamp order ``processing_delay`` behind the latest
 /clock, so the filters see the same sequence whatever order DDS delivered the topics in; the node acks
-that time on ``sync/ack`` as a lock-step peer. The health record is loaded at start-up and written when
-the vehicle lands or crashes, and at shutdown.
+that time on ``sync/ack`` as a lock-step peer, once the IMU has a publisher (a restarted node loses no
+step to discovery). The health record is loaded at start-up and written when the vehicle lands or
+crashes, and at shutdown. With ``checkpoint`` set, the whole estimator is saved every
+``checkpoint_period`` of sim time, and a node that starts and finds that file resumes from it (a warm
+start after a crash: estimator_node/checkpoint.py).
 """
 from __future__ import annotations
 
@@ -31,6 +34,7 @@ from uav_sim_node.params import DEFAULT_PARAMS, load_params
 from uav_sim_node.sensors import BatteryReading, EscReading, GpsReading, ImuReading, MagReading, Reading
 from uav_sim_node.vehicle import rotation_matrix
 
+from . import checkpoint
 from .estimator import (BatteryEstimateOut, Estimator, EstimatorConfig, HealthEstimateOut, NavigationEstimate,
                         Output)
 from .health_record import HealthRecord
@@ -48,7 +52,7 @@ class EstimatorNode(Node):
             ("vehicle_params", str(DEFAULT_PARAMS)), ("health_record", ""),
             ("map_origin", [0.0, 0.0, 0.0]), ("map_bounds", [0.0, 0.0, 0.0, 0.0]),
             ("odometry_rate", 50.0), ("health_rate", 1.0), ("initial_soc", -1.0), ("initial_soc_std", 0.2),
-            ("processing_delay", 0.02), ("diagnostics_rate", 1.0)]}
+            ("processing_delay", 0.02), ("diagnostics_rate", 1.0), ("checkpoint", ""), ("checkpoint_period", 0.1)]}
         self.params = load_params(p["vehicle_params"])
         self.origin = tuple(float(v) for v in p["map_origin"])
         bounds = tuple(float(v) for v in p["map_bounds"])
@@ -60,6 +64,12 @@ class EstimatorNode(Node):
         self.estimator = Estimator(self.params, record, config)
         self.delay = float(p["processing_delay"])
         self.diagnostics_period = 1.0 / float(p["diagnostics_rate"])
+        self.checkpoint_path = Path(p["checkpoint"]) if p["checkpoint"] else None
+        self.checkpoint_period = float(p["checkpoint_period"])
+        if self.checkpoint_period <= 0:
+            raise ValueError(f"checkpoint_period must be > 0 s, got {self.checkpoint_period}")
+        self._next_checkpoint = -np.inf
+        self.warm_start: float | None = None  # sim time of the checkpoint this node resumed from
         self._finished = False
         self._buffer: list[tuple[float, int, int, Reading]] = []
         self._seq = itertools.count()
@@ -69,6 +79,8 @@ class EstimatorNode(Node):
         self._next_diagnostics = 0.0
         self._logged: dict[tuple[str, str], int] = {}
         self.processed_until = -np.inf
+        if self.checkpoint_path is not None and self.checkpoint_path.exists():
+            self._resume(checkpoint.load(self.checkpoint_path, self.params))
 
         def publisher(msg_type, name: str) -> CountingPublisher:
             return CountingPublisher(self.create_publisher(msg_type, name, topic_qos(TOPICS[name])))
@@ -86,8 +98,21 @@ class EstimatorNode(Node):
         self.create_subscription(EscTelemetry, "esc", self._on_esc, sensor["esc"])
         self.create_subscription(MissionStatus, "mission/status", self._on_status, topic_qos(TOPICS["mission/status"]))
         self.create_subscription(Clock, CLOCK.name, self._on_clock, topic_qos(CLOCK, 1000))
-        self.get_logger().info(f"health record {self.record_path or '(none: new vehicle)'}, "
-                               f"{record.missions} missions before this one")
+        self._imu_topic = self.resolve_topic_name("imu")
+        self._sensors_found = False
+        if self.warm_start is None:
+            self.get_logger().info(f"health record {self.record_path or '(none: new vehicle)'}, "
+                                   f"{record.missions} missions before this one")
+
+    def _resume(self, saved: checkpoint.Checkpoint) -> None:
+        """Warm start: continue from the estimator a crashed predecessor checkpointed."""
+        self.estimator = saved.estimator
+        self.processed_until = saved.time
+        self._next_checkpoint = saved.time + self.checkpoint_period
+        self._next_diagnostics = saved.time
+        self.warm_start = saved.time
+        self.get_logger().warning(f"warm start from the checkpoint at t={saved.time:.2f} s "
+                                  f"({self.checkpoint_path}); readings since then are bridged as a gap")
 
     # -- message -> reading ----------------------------------------------------------------------------
     def _push(self, reading: Reading) -> None:
@@ -138,7 +163,9 @@ class EstimatorNode(Node):
     def _on_clock(self, m: Clock) -> None:
         until = seconds(m.clock) - self.delay
         self.process_until(until)
-        self.pub_ack.publish(SyncAck(node=self.get_fully_qualified_name(), stamp=stamp(max(until, 0.0))))
+        self._sensors_found = self._sensors_found or self.count_publishers(self._imu_topic) > 0
+        if self._sensors_found:
+            self.pub_ack.publish(SyncAck(node=self.get_fully_qualified_name(), stamp=stamp(max(until, 0.0))))
 
     def process_until(self, until: float) -> None:
         """Run the filters over every buffered reading stamped up to ``until`` and publish the results."""
@@ -155,6 +182,9 @@ class EstimatorNode(Node):
         if until >= self._next_diagnostics:
             self._next_diagnostics = until + self.diagnostics_period
             self._publish_diagnostics(until)
+        if self.checkpoint_path is not None and until >= self._next_checkpoint:
+            self._next_checkpoint = until + self.checkpoint_period
+            checkpoint.save(self.checkpoint_path, checkpoint.Checkpoint(self.processed_until, self.estimator))
 
     def _reject(self, stream: str, reason: str) -> None:
         self.estimator.rejected[(stream, reason)] += 1

@@ -20,8 +20,10 @@ FASTDDS_PROFILE = ROOT / "config" / "fastdds_loopback.xml"
 _MARK = "UAV_RISK_ENV"
 
 
-def ros_environment(base: dict[str, str] | None = None, domain_id: int | None = None) -> dict[str, str]:
-    """Return a copy of ``base`` (default ``os.environ``) with the ROS 2 variables of this project."""
+def ros_environment(base: dict[str, str] | None = None, domain_id: int | None = None,
+                    profile: Path | None = None) -> dict[str, str]:
+    """Return a copy of ``base`` (default ``os.environ``) with the ROS 2 variables of this project; DDS
+    on loopback, or as the Fast DDS ``profile`` says (a two-host run's link: uav_graph/hosts.py)."""
     env = dict(os.environ if base is None else base)
     venv = VENV if VENV.is_dir() else Path(sys.prefix)
 
@@ -33,7 +35,7 @@ def ros_environment(base: dict[str, str] | None = None, domain_id: int | None = 
     prepend("PYTHONPATH", ROOT, *map(Path, site))
     prepend("LD_LIBRARY_PATH", INSTALL / "lib", venv / "lib")
     prepend("AMENT_PREFIX_PATH", INSTALL, venv)
-    env["FASTRTPS_DEFAULT_PROFILES_FILE"] = str(FASTDDS_PROFILE)
+    env["FASTRTPS_DEFAULT_PROFILES_FILE"] = str(profile or FASTDDS_PROFILE)
     env["RMW_IMPLEMENTATION"] = "rmw_fastrtps_cpp"
     # rmw_fastrtps replaces the profile's transports when a discovery range is set, and its
     # LOCALHOST range still binds other interfaces: the profile alone keeps DDS on loopback.

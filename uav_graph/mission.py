@@ -1,14 +1,22 @@
 """Run one mission: start the node set, record every topic, stop cleanly, write ``summary.json``.
 
-Onboard (simulator, estimator) and cloud run as separate processes by default, or all in this process
-with ``in_process``; the recorder always runs here. The cloud process is supervised: when it dies
-during the mission it is started again (up to ``cloud_restarts`` times) and picks up the latched plan,
-health and wind and the live estimates; in lock-step the vehicle waits for it meanwhile.
-``kill_cloud_at`` kills it (SIGKILL) once at that sim time, to show this.
+Simulator, estimator and cloud run as separate processes by default, or all in this process with
+``in_process``; the recorder always runs here. The separate processes are supervised
+(uav_graph/supervisor.py): a dead estimator or cloud is started again (up to ``restarts`` times each)
+and picks up where its predecessor was (the estimator from its checkpoint; the cloud from the latched
+plan, health and wind and the live estimates); in lock-step the vehicle waits for it meanwhile.
+``kill`` SIGKILLs a process once at a sim time, to show this. Each process reports what it published
+as it stops (uav_graph/process.py), so the summary compares published and recorded counts either way.
+
+With ``two_host`` the vehicle and the cloud sit on two hosts joined by a real link (uav_graph/hosts.py):
+this process sets them up and runs the mission from inside the vehicle's host, the cloud process is
+started in the other one, and the link's cut (``link.cut_from`` .. ``cut_until``) takes the link down for
+real; latency and loss, if asked for, still come from the relay.
 """
 from __future__ import annotations
 
 import json
+import math
 import os
 import shutil
 import signal
@@ -16,7 +24,7 @@ import subprocess
 import sys
 import threading
 import time
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
 import yaml
@@ -24,13 +32,19 @@ import yaml
 from uav_sim_node.scenario import Scenario, ScenarioError, load_scenario
 
 from . import env
+from .hosts import HostPair
+from .hosts import available as hosts_available
 from .link import LinkConfig
+from .process import PUBLISHED_DIR, collect_published
+from .supervisor import Supervisor
 
 NAMESPACE = "/uav1"
 RECORDER = "recorder"
 ESTIMATOR = "estimator"
 CLOUD = "cloud_planner"
 RELAY = "link_relay"
+PROCESSES = ("onboard", "estimator", "cloud")  # the separate processes of a run (uav_graph/<name>.py)
+CHECKPOINT = "estimator_checkpoint.pkl"         # the estimator's warm-start state, in the run folder
 # Topics whose publishers must exist before the recorder acknowledges the first clock tick.
 ONBOARD_TOPICS = ("imu", "mag", "gps/fix", "gps/vel", "battery", "esc", "truth/odometry", "truth/state",
                   "estimate/odometry", "estimate/battery", "estimate/health")
@@ -50,9 +64,32 @@ class MissionConfig:
     health_record: Path | None = None  # the vehicle's health record (default: none, a new vehicle)
     replan: bool = True                # False: the cloud assesses but never acts (--no-replan)
     cloud: bool = True                 # False: no cloud at all (the vehicle alone)
-    cloud_restarts: int = 3            # the supervisor restarts a dead cloud process this often
-    kill_cloud_at: float | None = None  # fault injection: SIGKILL the cloud process at this sim time [s]
+    restarts: int = 3                  # the supervisor restarts a dead estimator or cloud process this often
+    kill: tuple[tuple[str, float], ...] = ()  # fault injection: (process, sim time [s]) to SIGKILL it at
     link: LinkConfig | None = None     # a link relay between onboard and cloud (uav_graph.relay)
+    two_host: bool = False             # vehicle and cloud on two hosts joined by a veth link (uav_graph.hosts)
+
+    def __post_init__(self) -> None:
+        if self.two_host and self.in_process:
+            raise ValueError("two_host runs the cloud on another host: it cannot be in_process")
+        if self.two_host and not self.cloud:
+            raise ValueError("two_host needs the cloud (the second host runs it)")
+        if self.kill and self.in_process:
+            raise ValueError("kill needs the separate processes: not with in_process")
+        if self.two_host and self.realtime == 0 and self.link is not None and self.link.cut_from < math.inf:
+            raise ValueError("a real link cut in lock-step would stop the vehicle waiting for the cut-off cloud: "
+                             "set realtime > 0 with two_host and a link cut")
+
+    def to_json(self) -> str:
+        return json.dumps(asdict(self) | {"out": str(self.out), "health_record": self.health_record and
+                                          str(self.health_record)})
+
+    @classmethod
+    def from_json(cls, text: str) -> MissionConfig:
+        d = json.loads(text)
+        return cls(**d | {"out": Path(d["out"]), "health_record": d["health_record"] and Path(d["health_record"]),
+                          "params_files": tuple(d["params_files"]), "kill": tuple(map(tuple, d["kill"])),
+                          "link": d["link"] and LinkConfig(**d["link"])})
 
 
 def node_parameters(cfg: MissionConfig, scenario: Scenario, seed: int) -> dict:
@@ -70,7 +107,8 @@ def node_parameters(cfg: MissionConfig, scenario: Scenario, seed: int) -> dict:
         f"{NAMESPACE}/{ESTIMATOR}": {"ros__parameters": {
             "map_origin": [float(v) for v in scenario.origin],
             "map_bounds": [float(v) for v in scenario.city.bounds],
-            "health_record": str(cfg.health_record or "")}},
+            "health_record": str(cfg.health_record or ""),
+            "checkpoint": str(Path(cfg.out).resolve() / CHECKPOINT)}},
         f"{NAMESPACE}/{CLOUD}": {"ros__parameters": cloud},
     }
 
@@ -82,14 +120,22 @@ def default_domain_id() -> int:
     return os.getpid() % 100 + 1
 
 
-def run_mission(cfg: MissionConfig) -> dict:
-    """Fly ``cfg.scenario`` and return the summary (also written to ``cfg.out/summary.json``)."""
+def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
+    """Fly ``cfg.scenario`` and return the summary (also written to ``cfg.out/summary.json``).
+
+    ``hosts``: this process already runs in the vehicle's host of a two-host run (see :func:`_on_two_hosts`).
+    """
     scenario = load_scenario(cfg.scenario)  # a malformed file stops here, before anything starts
     seed = scenario.seed if cfg.seed is None else cfg.seed
     out = Path(cfg.out)
     out.mkdir(parents=True, exist_ok=True)
-    if (out / "bag").exists():
-        shutil.rmtree(out / "bag")
+    domain = cfg.domain_id if cfg.domain_id is not None else default_domain_id()
+    if cfg.two_host and hosts is None:
+        return _on_two_hosts(replace(cfg, domain_id=domain))
+    for stale in (out / "bag", out / "published"):  # what a previous run in this folder left
+        if stale.exists():
+            shutil.rmtree(stale)
+    (out / CHECKPOINT).unlink(missing_ok=True)
     if cfg.health_record is not None and Path(cfg.health_record).exists():
         shutil.copy(cfg.health_record, out / "health_start.json")  # what the estimator starts from, for reruns
     params_path = out / "params.yaml"
@@ -97,8 +143,9 @@ def run_mission(cfg: MissionConfig) -> dict:
     ros_args = ["--ros-args", "--params-file", str(params_path)]
     for extra in cfg.params_files:
         ros_args += ["--params-file", extra]
-    domain = cfg.domain_id if cfg.domain_id is not None else default_domain_id()
-    os.environ.update(env.ros_environment(domain_id=domain))
+    profiles = hosts.write_profiles(out) if hosts is not None else {}
+    here = profiles.get(hosts and hosts.onboard)  # the vehicle's host, or loopback
+    os.environ.update(env.ros_environment(domain_id=domain, profile=here))
 
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
@@ -124,13 +171,17 @@ def run_mission(cfg: MissionConfig) -> dict:
     executor = SingleThreadedExecutor(context=context)
     recorder = RecorderNode(str(out / "bag"), NAMESPACE, expect=ONBOARD_TOPICS, context=context)
     executor.add_node(recorder)
+    link, cut = cfg.link, None
+    if hosts is not None and link is not None:  # the cut is the real link's, latency and loss the relay's
+        cut = LinkCut(hosts, link.cut_from, link.cut_until)
+        link = replace(link, cut_from=math.inf, cut_until=math.inf)
+        link = None if link.perfect else link
     relay = None
-    if cfg.link is not None:
-        relay = LinkRelayNode(cfg.link, namespace=NAMESPACE, context=context)
+    if link is not None:
+        relay = LinkRelayNode(link, namespace=NAMESPACE, context=context)
         executor.add_node(relay)
-    remaps = cloud_remaps() if cfg.link is not None else []
-    children: dict[str, subprocess.Popen] = {}
-    supervision = {"restarts": 0, "killed": None}
+    remaps = cloud_remaps() if link is not None else []
+    supervisor = None
     nodes = []
     try:
         if cfg.in_process:
@@ -142,43 +193,32 @@ def run_mission(cfg: MissionConfig) -> dict:
                 executor.add_node(node)
             drive(executor, sim, stop=lambda: interrupted["flag"])
         else:
-            child_env = env.ros_environment(domain_id=domain)
-
-            def start(module: str, extra: list[str] = ()) -> subprocess.Popen:
-                return subprocess.Popen([sys.executable, "-m", module, *ros_args, "-r", f"__ns:={NAMESPACE}", *extra],
-                                        env=child_env)
-            children["onboard"] = start("uav_graph.onboard")
-            if cfg.cloud:
-                children["cloud"] = start("uav_graph.cloud", remaps)
+            supervisor = Supervisor(env.ros_environment(domain_id=domain, profile=here)
+                                    | {PUBLISHED_DIR: str(out / "published")})
+            kills = dict(cfg.kill)
+            for name in PROCESSES if cfg.cloud else PROCESSES[:2]:
+                argv = [sys.executable, "-m", f"uav_graph.{name}", *ros_args, "-r", f"__ns:={NAMESPACE}",
+                        *(remaps if name == "cloud" else [])]
+                elsewhere = hosts is not None and name == "cloud"
+                supervisor.start(name, hosts.command(hosts.cloud, argv) if elsewhere else argv,
+                                 restarts=0 if name == "onboard" else cfg.restarts, kill_at=kills.get(name),
+                                 env=supervisor.env | {"FASTRTPS_DEFAULT_PROFILES_FILE": str(profiles[hosts.cloud])}
+                                 if elsewhere else None)
         while context.ok() and recorder.outcome is None and not interrupted["flag"]:
-            sim_time = recorder.sim_time_ns * 1e-9
-            if cfg.kill_cloud_at is not None and "cloud" in children and sim_time >= cfg.kill_cloud_at \
-                    and supervision["killed"] is None:
-                children["cloud"].kill()
-                supervision["killed"] = sim_time
-            if children.get("onboard") is not None and children["onboard"].poll() is not None:
-                raise RuntimeError(f"the onboard process exited with {children['onboard'].returncode}")
-            cloud = children.get("cloud")
-            if cloud is not None and cloud.poll() is not None:
-                if supervision["restarts"] >= cfg.cloud_restarts:
-                    raise RuntimeError(f"the cloud process exited with {cloud.returncode}, "
-                                       f"restarted {supervision['restarts']} times already")
-                print(f"supervisor: the cloud process exited with {cloud.returncode} at sim time "
-                      f"{sim_time:.2f} s; restarting it", file=sys.stderr)
-                cloud.wait()
-                children["cloud"] = start("uav_graph.cloud", remaps)
-                supervision["restarts"] += 1
+            if supervisor is not None:
+                supervisor.check(recorder.sim_time_ns * 1e-9)
+            if cut is not None:
+                cut.update(recorder.sim_time_ns * 1e-9)
             if time.monotonic() - wall0 > cfg.wall_timeout:
                 raise TimeoutError(f"no outcome after {cfg.wall_timeout:g} s of wall time")
             executor.spin_once(timeout_sec=0.05)
-        # drain what is still in flight before closing the bag
-        deadline = time.monotonic() + (1.0 if interrupted["flag"] else 0.5)
-        while time.monotonic() < deadline:
-            executor.spin_once(timeout_sec=0.05)
+        _spin_for(executor, 1.0 if interrupted["flag"] else 0.5)  # what is still in flight
     finally:
         if in_main:
             signal.signal(signal.SIGINT, previous_handler)
-        _stop(list(children.values()))
+        if supervisor is not None:
+            supervisor.stop()
+            _spin_for(executor, 0.5)  # what the processes published as they stopped
         counts = recorder.close()
         published: dict[str, int] = {}
         for node in nodes:  # in-process: every publisher of the graph is here
@@ -189,11 +229,17 @@ def run_mission(cfg: MissionConfig) -> dict:
             node.destroy_node()
         executor.shutdown()
         rclpy.try_shutdown(context=context)
+    if supervisor is not None:
+        published = collect_published(out / "published")
     wall = time.monotonic() - wall0
     o = recorder.outcome
     summary = {"scenario": scenario.name, "scenario_file": scenario.source, "seed": seed}
+    processes = supervisor.report() if supervisor is not None else None
     messages = {"published_messages": dict(sorted(published.items())) or None,
-                "recorded_messages": dict(sorted(counts.items()))}
+                "recorded_messages": dict(sorted(counts.items())),
+                # a process killed with SIGKILL reports nothing: its messages are recorded but not in published
+                "unreported_processes": sum(p["killed_at"] is not None for p in processes.values()) if processes
+                else 0}
     if o is None:  # interrupted (Ctrl-C) before the flight ended
         summary.update(outcome="interrupted", sim_time_s=round(recorder.sim_time_ns * 1e-9, 6),
                        wall_time_s=round(wall, 3), **messages)
@@ -213,9 +259,11 @@ def run_mission(cfg: MissionConfig) -> dict:
         "replanning": cfg.replan if cfg.cloud else None,
         "replans": risk["replans"],
         "landing_spot": o.landing_spot or None,
-        "cloud_restarts": supervision["restarts"],
+        "processes": processes,
         "link": link_counts,
-        "cloud_killed_at": supervision["killed"],
+        "two_host": None if hosts is None else {
+            "cut": cut and [cut.cut_at, cut.restored_at],
+            **{h.name: {"address": h.address, **hosts.counters(h)} for h in hosts.hosts}},
         "mode": "realtime" if cfg.realtime else "deterministic",
         "realtime_factor": cfg.realtime or None,
         **messages,
@@ -261,16 +309,55 @@ def risk_summary(bag: Path) -> dict:
                          "frul_max": round(max(m.frul_max for m in risk), 4), "time": t(worst)}}
 
 
-def _stop(children: list[subprocess.Popen]) -> None:
-    for c in children:
-        if c.poll() is None:
-            c.send_signal(signal.SIGINT)
-    for c in children:
+class LinkCut:
+    """Takes a two-host run's link down at sim time ``start`` and up again at ``end`` (inf: never)."""
+
+    def __init__(self, hosts: HostPair, start: float, end: float):
+        self.hosts, self.start, self.end = hosts, start, end
+        self.cut_at: float | None = None
+        self.restored_at: float | None = None
+
+    def update(self, sim_time: float) -> None:
+        if self.cut_at is None and sim_time >= self.start:
+            self.hosts.cut()
+            self.cut_at = round(sim_time, 6)
+            print(f"link: cut at sim time {sim_time:.2f} s", file=sys.stderr)
+        elif self.cut_at is not None and self.restored_at is None and sim_time >= self.end:
+            self.hosts.restore()
+            self.restored_at = round(sim_time, 6)
+            print(f"link: restored at sim time {sim_time:.2f} s", file=sys.stderr)
+
+
+def _on_two_hosts(cfg: MissionConfig) -> dict:
+    """Set up the two hosts, run the mission from inside the vehicle's (a process of its own, whose DDS
+    binds only there), take them down again. Ctrl-C reaches that process, which ends the run cleanly."""
+    hosts = HostPair.for_domain(cfg.domain_id)
+    out = Path(cfg.out)
+    hosts.create()
+    try:
+        (out / "mission.json").write_text(cfg.to_json() + "\n")
+        profile = hosts.write_profiles(out)[hosts.onboard]
+        argv = [sys.executable, "-m", "uav_graph.mission", "--inside-vehicle-host", str(out / "mission.json")]
+        child = subprocess.Popen(hosts.command(hosts.onboard, argv),
+                                 env=env.ros_environment(domain_id=cfg.domain_id, profile=profile))
+        in_main = threading.current_thread() is threading.main_thread()
+        previous = signal.signal(signal.SIGINT, signal.SIG_IGN) if in_main else None
         try:
-            c.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            c.kill()
-            c.wait()
+            code = child.wait()
+        finally:
+            if in_main:
+                signal.signal(signal.SIGINT, previous)
+        if code not in (0, 130):
+            raise RuntimeError(f"the mission in host {hosts.onboard.name} exited with {code}")
+        return json.loads((out / "summary.json").read_text())
+    finally:
+        hosts.delete()
+
+
+def _spin_for(executor, seconds: float) -> None:
+    deadline = time.monotonic() + seconds
+    while time.monotonic() < deadline:
+        executor.spin_once(timeout_sec=0.05)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -294,10 +381,19 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--link-drop", type=float, default=0.0, metavar="P", help="the relay loses messages with P")
     parser.add_argument("--link-cut", type=float, nargs=2, default=None, metavar=("FROM", "UNTIL"),
                         help="the relay carries nothing from sim time FROM until UNTIL (inf: for good)")
-    parser.add_argument("--kill-cloud-at", type=float, default=None, metavar="T",
-                        help="SIGKILL the cloud process at sim time T (the supervisor restarts it)")
+    parser.add_argument("--kill", nargs=2, action="append", default=[], metavar=("PROCESS", "T"),
+                        help=f"SIGKILL PROCESS ({', '.join(PROCESSES[1:])}) at sim time T; the supervisor "
+                             "restarts it (repeatable)")
     parser.add_argument("--health-record", type=Path, default=None,
                         help="the vehicle's health record (JSON), read at start and updated at the end")
+    parser.add_argument("--two-host", action="store_true",
+                        help="vehicle and cloud in two network namespaces joined by a veth link (root); "
+                             "--link-cut then takes that link down (needs --realtime)")
+    argv = sys.argv[1:] if argv is None else argv
+    if argv[:1] == ["--inside-vehicle-host"]:  # the second half of a two-host run (_on_two_hosts)
+        cfg = MissionConfig.from_json(Path(argv[1]).read_text())
+        summary = run_mission(cfg, HostPair.for_domain(cfg.domain_id))
+        return 130 if summary["outcome"] == "interrupted" else 0
     args = parser.parse_args(argv)
     if args.realtime < 0:
         parser.error(f"--realtime must be >= 0, got {args.realtime}")
@@ -313,12 +409,25 @@ def main(argv: list[str] | None = None) -> int:
             link = LinkConfig(args.link_latency or 0.0, args.link_drop, *cut, seed=args.seed or 0)
         except ValueError as exc:
             parser.error(str(exc))
-    if args.kill_cloud_at is not None and args.in_process:
-        parser.error("--kill-cloud-at needs the cloud in its own process (drop --in-process)")
+    kill = []
+    for name, t in args.kill:
+        if name not in PROCESSES[1:]:
+            parser.error(f"--kill: process {name!r} is not one of {list(PROCESSES[1:])}")
+        try:
+            kill.append((name, float(t)))
+        except ValueError:
+            parser.error(f"--kill {name}: time {t!r} is not a number")
+    if args.two_host:
+        reason = hosts_available()
+        if reason:
+            parser.error(f"--two-host: {reason}")
     env.ensure()
-    cfg = MissionConfig(args.scenario, args.out, args.seed, args.realtime, args.in_process, args.domain_id,
-                        tuple(args.params_file), health_record=args.health_record, replan=not args.no_replan,
-                        cloud=not args.no_cloud, kill_cloud_at=args.kill_cloud_at, link=link)
+    try:
+        cfg = MissionConfig(args.scenario, args.out, args.seed, args.realtime, args.in_process, args.domain_id,
+                            tuple(args.params_file), health_record=args.health_record, replan=not args.no_replan,
+                            cloud=not args.no_cloud, kill=tuple(kill), link=link, two_host=args.two_host)
+    except ValueError as exc:
+        parser.error(str(exc))
     summary = run_mission(cfg)
     print(json.dumps({k: summary[k] for k in ("scenario", "seed", "outcome", "collided", "min_obstacle_distance_m",
                                               "final_soc", "sim_time_s", "wall_time_s") if k in summary}, indent=2))

@@ -40,6 +40,7 @@ def rerun_estimator(run_dir: Path, out: Path, domain_id: int) -> dict[str, dict[
         params["health_record"] = str(out / "health.json")
     else:
         params["health_record"] = ""
+    params["checkpoint"] = ""  # a fresh estimator, not a warm start from where the run ended
     (out / "params.yaml").write_text(yaml.safe_dump({key: {"ros__parameters": params}}))
 
     context = rclpy.Context()

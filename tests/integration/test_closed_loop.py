@@ -9,7 +9,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from uav_graph import hosts
 from uav_graph.bag import read_messages
+from uav_graph.hosts import HostPair
 from uav_graph.mission import MissionConfig, run_mission
 from uav_sim_node.scenario import load_scenario
 
@@ -17,11 +19,11 @@ pytestmark = [pytest.mark.ros, pytest.mark.mission]
 ROOT = Path(__file__).resolve().parents[2]
 
 
-def run_as_processes(scenario: str, out: Path, domain_id: int) -> dict:
-    """``scripts/run_mission.py`` (onboard and cloud as separate processes); its summary.json."""
+def run_as_processes(scenario: str, out: Path, domain_id: int, *extra: str) -> dict:
+    """``scripts/run_mission.py`` (simulator, estimator and cloud as separate processes); its summary.json."""
     proc = subprocess.run([sys.executable, str(ROOT / "scripts" / "run_mission.py"), "--scenario", scenario,
-                           "--out", str(out), "--domain-id", str(domain_id)], capture_output=True, text=True,
-                          timeout=900)
+                           "--out", str(out), "--domain-id", str(domain_id), "--no-plots", *extra],
+                          capture_output=True, text=True, timeout=900)
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     return json.loads((out / "summary.json").read_text())
 
@@ -58,10 +60,15 @@ def test_low_battery_lands_at_the_nearest_reachable_spot_above_cutoff(tmp_path, 
     assert min(m.soc for m in truth) > 0.05
     volts = read_messages(tmp_path / "bag", ["/uav1/battery"])["/uav1/battery"]
     assert np.min([m.voltage for m in volts]) > 17.01
-    # the same closed loop with onboard and cloud as separate processes gives the same flight
-    again = run_as_processes("low_battery", tmp_path / "processes", domain_id)
+    # the same closed loop with the vehicle and the cloud on two hosts joined by a link gives the same flight
+    two_host = not hosts.available()  # (needs root; else as separate processes on one host)
+    again = run_as_processes("low_battery", tmp_path / "processes", domain_id, *["--two-host"] * two_host)
+    if two_host:
+        link = again["two_host"]
+        vehicle, cloud = (link[h.name] for h in HostPair.for_domain(domain_id).hosts)
+        assert vehicle["tx_bytes"] == cloud["rx_bytes"] > 1e6 and cloud["tx_bytes"] > 1e5
     for run in (summary, again):
-        for key in ("wall_time_s", "recorded_messages", "published_messages"):  # published: in-process only
+        for key in ("wall_time_s", "recorded_messages", "published_messages", "processes", "two_host"):
             run.pop(key)
         for item in run["replans"] + run["replan_decisions"]:
             item.pop("compute_s")

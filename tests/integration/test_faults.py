@@ -22,13 +22,27 @@ def test_low_battery_lands_through_a_slow_lossy_relay(tmp_path, domain_id):
     assert 0.17 < up["lost"] / up["sent"] < 0.23
 
 
-def test_a_killed_cloud_is_restarted_and_still_lands_the_low_battery_vehicle(tmp_path, domain_id):
-    """SIGKILL at 4 s, before the cloud's first diversion (5.5 s undisturbed): the restarted cloud
-    assesses from the live estimates, sends the PRM plan, and the vehicle lands at west_plaza."""
-    summary = run_mission(MissionConfig("low_battery", tmp_path, domain_id=domain_id, kill_cloud_at=4.0))
-    assert summary["cloud_killed_at"] is not None and 4.0 <= summary["cloud_killed_at"] < 4.5
-    assert summary["cloud_restarts"] == 1
+def test_a_killed_cloud_and_a_killed_estimator_are_restarted_and_the_vehicle_still_lands(tmp_path, domain_id):
+    """SIGKILL of the cloud at 4 s, before its first diversion (5.5 s undisturbed): the restarted cloud
+    assesses from the live estimates, sends the PRM plan, and the vehicle lands at west_plaza. SIGKILL of
+    the estimator at 30 s, on the way there: the restarted one warm-starts from its checkpoint and the
+    flight goes on as if nothing happened (the estimates stay on the truth)."""
+    summary = run_mission(MissionConfig("low_battery", tmp_path, domain_id=domain_id,
+                                        kill=(("cloud", 4.0), ("estimator", 30.0))))
+    cloud, estimator = summary["processes"]["cloud"], summary["processes"]["estimator"]
+    assert 4.0 <= cloud["killed_at"] < 4.5 and cloud["restarts"] == 1
+    assert 30.0 <= estimator["killed_at"] < 30.5 and estimator["restarts"] == 1
     (replan,) = summary["replans"]
-    assert replan["planner"] == "prm" and replan["accepted"] and replan["time"] > summary["cloud_killed_at"]
+    assert replan["planner"] == "prm" and replan["accepted"] and replan["time"] > cloud["killed_at"]
     assert summary["outcome"] == "emergency_landed" and summary["landing_spot"] == "west_plaza"
     assert not summary["collided"] and summary["final_soc"] > 0.08
+    # every process that stopped cleanly reported; the killed instances could not
+    assert summary["unreported_processes"] == 2
+    published, recorded = summary["published_messages"], summary["recorded_messages"]
+    assert published["/uav1/imu"] == recorded["/uav1/imu"]
+    assert 0 < published["/uav1/estimate/odometry"] < recorded["/uav1/estimate/odometry"]
+    # the estimate across the restart: no jump, no re-initialisation
+    from estimator_node.evaluation import navigation_metrics, trace_from_bag
+
+    m = navigation_metrics(trace_from_bag(tmp_path / "bag"), after=estimator["killed_at"] + 0.5)
+    assert m.samples > 1500 and m.position_rms < 1.5 and m.nees_in_band > 0.85

@@ -141,10 +141,12 @@ def test_separate_processes_give_the_same_summary_and_bind_only_loopback(in_proc
     assert addresses and addresses <= LOOPBACK, addresses
     _, first = in_process_run
     second = json.loads((out / "summary.json").read_text())
-    for key in ("wall_time_s", "scenario_file", "published_messages"):  # published: counted in-process only
+    assert second.pop("processes") == {name: {"restarts": 0, "killed_at": None}
+                                       for name in ("onboard", "estimator", "cloud")}
+    for key in ("wall_time_s", "scenario_file", "processes"):
         first.pop(key, None)
         second.pop(key, None)
-    assert second == first
+    assert second == first  # the published counts too: every process reported its own as it stopped
     # and the onboard estimator computed exactly the same estimates in the other process layout
     from uav_graph.bag import read_raw
 
