@@ -25,6 +25,10 @@ from .navigation import NavigationFilter, NavigationNoise, yaw_from_magnetometer
 
 ACCEL_RANGE = 16 * 9.81   # [m/s^2], a 16 g accelerometer
 GYRO_RANGE = 35.0         # [rad/s], 2000 deg/s
+MAG_RANGE = 8e-4          # [T], an 8 gauss magnetometer
+GPS_SPEED_RANGE = 100.0   # [m/s], far beyond what the vehicle can fly
+CURRENT_MARGIN = 2.0      # battery and motor currents beyond this times the limits are not measurements
+SPEED_RANGE = 2000.0      # [rad/s] motor speed (19000 rpm)
 MAX_GAP = 0.5             # an IMU gap longer than this [s] is bridged but counted
 MAX_STAMP_JUMP = 60.0  # a reading this far ahead of every other is a bad clock, not a gap [s]
 MAP_MARGIN = 50.0         # GPS fixes this far outside the map bounds are rejected [m]
@@ -109,8 +113,14 @@ class Estimator:
         self.accepted[stream] += 1
         return getattr(self, f"_on_{stream}")(r)
 
+    @property
+    def _max_current(self) -> float:
+        """The largest current one motor can draw, with margin [A]."""
+        return CURRENT_MARGIN * self.params.motors.current_limit
+
     def _invalid(self, r: Reading, stream: str) -> str:
-        vector = (self.params.motors.count,) if stream == "esc" else (3,)
+        m = self.params.motors
+        vector = (m.count,) if stream == "esc" else (3,)
         for name, value in vars(r).items():
             shape = np.shape(value)
             want = () if name == "t" or stream == "battery" else vector
@@ -126,7 +136,12 @@ class Estimator:
         if isinstance(r, ImuReading):
             if np.max(np.abs(r.accel)) > ACCEL_RANGE or np.max(np.abs(r.gyro)) > GYRO_RANGE:
                 return "outside the IMU's range"
+        elif isinstance(r, MagReading):
+            if np.max(np.abs(r.field)) > MAG_RANGE:
+                return f"field {np.max(np.abs(r.field)):.3g} T outside the magnetometer's {MAG_RANGE:g} T"
         elif isinstance(r, GpsReading):
+            if np.linalg.norm(r.velocity) > GPS_SPEED_RANGE:
+                return f"velocity {np.linalg.norm(r.velocity):.3g} m/s beyond {GPS_SPEED_RANGE:g} m/s"
             b = self.config.map_bounds
             x, y, z = r.position
             if b is not None and not (b[0] - MAP_MARGIN <= x <= b[1] + MAP_MARGIN
@@ -137,6 +152,15 @@ class Estimator:
         elif isinstance(r, BatteryReading):
             if not 0.0 < r.voltage < 2.0 * self.params.battery.nominal_voltage:
                 return f"voltage {r.voltage:.2f} V implausible"
+            if abs(r.current) > self._max_current * m.count:
+                return f"current {r.current:.3g} A beyond {self._max_current * m.count:g} A"
+        elif isinstance(r, EscReading):
+            if np.max(np.abs(r.voltage)) > 2.0 * self.params.battery.nominal_voltage:
+                return f"voltage {np.max(np.abs(r.voltage)):.3g} V beyond twice the pack's"
+            if np.max(np.abs(r.current)) > self._max_current:
+                return f"current {np.max(np.abs(r.current)):.3g} A beyond {self._max_current:g} A"
+            if np.max(np.abs(r.speed)) > SPEED_RANGE:
+                return f"speed {np.max(np.abs(r.speed)):.3g} rad/s beyond {SPEED_RANGE:g} rad/s"
         return ""
 
     # -- streams -------------------------------------------------------------------------------------

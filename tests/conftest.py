@@ -5,8 +5,15 @@ import itertools
 import os
 
 import pytest
+from hypothesis import settings
 
 from uav_sim_node.params import load_params
+
+# Property tests (tests/test_properties.py) draw the same examples on every run of the test command, so a
+# run's verdict depends on the code only; HYPOTHESIS_PROFILE=explore draws new ones each time, to hunt.
+settings.register_profile("repeatable", derandomize=True)
+settings.register_profile("explore", derandomize=False)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "repeatable"))
 
 _DOMAINS = itertools.count(10 + (os.getpid() % 20) * 4)
 

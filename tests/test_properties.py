@@ -89,14 +89,15 @@ def airborne(params):
        speed=st.floats(-5, 50) | anything, plan_id=st.integers(-5, 10**6), land=st.booleans())
 def test_any_plan_is_flown_only_if_flyable_else_rejected_naming_the_field(airborne, params, waypoints, speed,
                                                                         plan_id, land):
-    from uav_sim_node.flight import MAX_ALTITUDE, MAX_SPEED, REASON_COLLISION_RISK, Plan
+    from uav_sim_node.flight import MAX_ALTITUDE, REASON_COLLISION_RISK, Plan
+    from uav_sim_node.scenario import CRUISE_SPEED
 
     flight = copy.deepcopy(airborne)
     w = np.array(waypoints, dtype=float).reshape(-1, 3)
     event = flight.accept(Plan(plan_id, REASON_COLLISION_RISK, "fuzz", w, speed, land))
     if event.kind == "plan_accepted":
         city = flight.scenario.city
-        assert plan_id > 0 and 0 < speed <= MAX_SPEED and len(w) >= 1 and np.all(np.isfinite(w))
+        assert plan_id > 0 and CRUISE_SPEED[0] <= speed <= CRUISE_SPEED[1] and len(w) >= 1 and np.all(np.isfinite(w))
         assert np.all(city.inside_bounds(w[:, :2])) and np.all((w[:, 2] >= 0) & (w[:, 2] <= MAX_ALTITUDE))
         assert np.all(city.clearance(w) >= params.frame.radius)
         flight.step()  # and it flies
@@ -149,12 +150,12 @@ def test_any_reading_is_taken_or_counted_and_the_filter_stays_finite(running_est
 @given(stamp=st.floats(-10, 100) | anything, position=st.lists(finite | anything, min_size=0, max_size=4),
        velocity=st.lists(finite | anything, min_size=0, max_size=4))
 def test_any_navigation_estimate_is_taken_or_refused_with_a_reason(stamp, position, velocity):
-    from uav_sim_node.navigation_solution import NavigationSolution
+    from uav_sim_node.navigation_solution import MAX_STAMP, NavigationSolution
 
     nav = NavigationSolution(0.005, 0.1)
     nav.push(0.0, np.zeros(3), np.zeros(3))
     reason = nav.push(stamp, np.array(position, dtype=float), np.array(velocity, dtype=float))
-    ok = (len(position) == 3 and len(velocity) == 3 and np.isfinite(stamp) and stamp > 0.0
+    ok = (len(position) == 3 and len(velocity) == 3 and np.isfinite(stamp) and 0.0 < stamp <= MAX_STAMP
           and np.all(np.isfinite(position)) and np.all(np.isfinite(velocity)))
     assert (reason == "") == ok, reason
     assert ok or any(f in reason for f in ("position", "velocity", "stamp")), reason

@@ -14,7 +14,7 @@ from .failsafe import (TIER_LAND, TIER_NAMES, TIER_NONE, TIER_RETURN, BatteryFai
                        clear_ground_point, return_waypoints)
 from .navigation_solution import NavigationSolution
 from .params import VehicleParams
-from .scenario import Fault, Scenario
+from .scenario import CRUISE_SPEED, Fault, Scenario
 from .sensors import (BatteryReading, EscReading, GpsReading, ImuReading, MagReading, Reading,
                       SensorSuite)
 from .trajectory import Trajectory, plan_trajectory
@@ -27,7 +27,6 @@ CRASH_TILT = np.deg2rad(60.0)  # attitude beyond which the vehicle is lost [rad]
 CUTOFF_HOLD = 1.0             # the pack protection opens after this long below cut-off [s]
 MAX_WAYPOINTS = 200           # plan size the vehicle accepts
 MAX_ALTITUDE = 120.0          # [m], the usual regulatory ceiling
-MAX_SPEED = 10.0              # cruise speed limit [m/s]
 LANDED_SPOT_RADIUS = 5.0      # a landing this close to a spot counts as on it [m]
 
 
@@ -151,7 +150,7 @@ class Flight:
 
         Onboard checks, whoever sent the plan: a newer id, a bounded number of finite waypoints inside the
         map (the geofence), between the ground and ``MAX_ALTITUDE``, none inside a building (inflated by
-        the vehicle's radius), and a cruise speed in (0, MAX_SPEED]. Once the battery failsafe has
+        the vehicle's radius), and a cruise speed in scenario.CRUISE_SPEED. Once the battery failsafe has
         latched (failsafe.py), only an emergency landing plan replaces its return, and nothing its landing.
         """
         current = -1 if self.plan is None else self.plan.plan_id
@@ -176,8 +175,9 @@ class Flight:
         if inside.any():
             i = int(np.argmax(inside))
             return f"waypoints[{i}] {w[i].round(2).tolist()} lies inside a building"
-        if not (np.isfinite(plan.cruise_speed) and 0.0 < plan.cruise_speed <= MAX_SPEED):
-            return f"cruise_speed {plan.cruise_speed} is not in (0, {MAX_SPEED:g}] m/s"
+        low, high = CRUISE_SPEED
+        if not (np.isfinite(plan.cruise_speed) and low <= plan.cruise_speed <= high):
+            return f"cruise_speed {plan.cruise_speed} is not in [{low:g}, {high:g}] m/s"
         return ""
 
     def accept(self, plan: Plan) -> Event:

@@ -21,6 +21,7 @@ from collections import deque
 import numpy as np
 
 HORIZONTAL = np.array([1.0, 1.0, 0.0, 1.0, 1.0, 0.0])  # the error components the loops fly on
+MAX_STAMP = 1e9  # [s] (32 years): a stamp beyond is a broken clock, and would overflow the step count
 
 
 class NavigationSolution:
@@ -50,8 +51,8 @@ class NavigationSolution:
                 return f"estimate {name} has shape {np.shape(value)}, expected (3,)"
             if not np.all(np.isfinite(value)):
                 return f"estimate {name} {np.asarray(value).tolist()} holds a non-finite value"
-        if not np.isfinite(stamp):
-            return f"estimate stamp {stamp} is not finite"
+        if not (np.isfinite(stamp) and abs(stamp) <= MAX_STAMP):
+            return f"estimate stamp {stamp} is not a finite time within {MAX_STAMP:g} s"
         x = np.concatenate([np.asarray(position, dtype=float), np.asarray(velocity, dtype=float)])
         if stamp <= self.newest_stamp:
             return f"estimate stamp {stamp:.3f} s is not after the last one {self.newest_stamp:.3f} s"

@@ -23,6 +23,9 @@ class ScenarioError(ValueError):
     """A scenario file is malformed; the message names the field and the value."""
 
 
+CRUISE_SPEED = (0.1, 10.0)  # the cruise speeds a scenario or any plan may ask for [m/s]
+
+
 @dataclass(frozen=True)
 class LandingSpot:
     name: str
@@ -203,7 +206,7 @@ def parse_scenario(data, source: str = "<scenario>") -> Scenario:
 
     mi = root.child("mission")
     altitude = mi.number("altitude", low=1.0, high=120.0)
-    cruise = mi.number("cruise_speed", 1.0, low=0.1, high=10.0)
+    cruise = mi.number("cruise_speed", 1.0, low=CRUISE_SPEED[0], high=CRUISE_SPEED[1])
     wps = mi.items("waypoints")
     if not wps:
         raise mi.fail("waypoints", "must hold at least one waypoint", wps)
