@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
-# The test command: every test, end-to-end missions included. Extra arguments go to pytest,
-# e.g. `scripts/test.sh -m fast` for the quick subset without ROS.
+# The test command: every test, end-to-end missions included, on UAV_TEST_WORKERS (default 2) pytest
+# workers, a test file per worker at a time (its module fixtures are built once). Extra arguments go to
+# pytest, e.g. `scripts/test.sh -m fast` for the quick subset without ROS; UAV_TEST_WORKERS=0 runs in
+# this process (for -s, pdb).
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 if [ ! -x "$ROOT/.venv/bin/python" ] || [ ! -f "$ROOT/ros_ws/install/.uav_msgs.sha256" ]; then
@@ -8,4 +10,5 @@ if [ ! -x "$ROOT/.venv/bin/python" ] || [ ! -f "$ROOT/ros_ws/install/.uav_msgs.s
   exit 2
 fi
 cd "$ROOT"
-exec "$ROOT/.venv/bin/python" -m uav_graph.env -- "$ROOT/.venv/bin/python" -m pytest "$@"
+exec "$ROOT/.venv/bin/python" -m uav_graph.env -- "$ROOT/.venv/bin/python" -m pytest \
+  -n "${UAV_TEST_WORKERS:-2}" --dist loadfile "$@"

@@ -15,7 +15,9 @@ settings.register_profile("repeatable", derandomize=True)
 settings.register_profile("explore", derandomize=False)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "repeatable"))
 
-_DOMAINS = itertools.count(10 + (os.getpid() % 20) * 4)
+# 100 domain ids per pytest-xdist worker (gw0, gw1), and within them an offset per test session
+_WORKER = int(os.environ.get("PYTEST_XDIST_WORKER", "gw0").removeprefix("gw") or 0)
+_DOMAINS = itertools.count(10 + _WORKER * 100 + (os.getpid() % 10) * 7)
 
 
 @pytest.fixture(scope="session")
@@ -23,7 +25,13 @@ def params():
     return load_params()
 
 
+@pytest.fixture(scope="session")
+def new_domain_id():
+    """Hands out ROS domain ids no other test of this run uses (for module-scoped fixtures)."""
+    return lambda: next(_DOMAINS) % 230
+
+
 @pytest.fixture
-def domain_id() -> int:
+def domain_id(new_domain_id) -> int:
     """A ROS domain id no other test of this run uses."""
-    return next(_DOMAINS) % 230
+    return new_domain_id()

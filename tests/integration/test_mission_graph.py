@@ -20,10 +20,9 @@ LOOPBACK = {"0100007F", "00000000000000000000000001000000"}  # 127.0.0.1, ::1 as
 
 
 @pytest.fixture(scope="module")
-def in_process_run(tmp_path_factory):
+def in_process_run(tmp_path_factory, new_domain_id):
     out = tmp_path_factory.mktemp("nominal_in_process")
-    domain = 150 + os.getpid() % 40
-    return out, run_mission(MissionConfig("nominal", out, in_process=True, domain_id=domain))
+    return out, run_mission(MissionConfig("nominal", out, in_process=True, domain_id=new_domain_id()))
 
 
 def test_nominal_completes_without_collision(in_process_run):
