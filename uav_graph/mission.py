@@ -229,17 +229,16 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
             node.destroy_node()
         executor.shutdown()
         rclpy.try_shutdown(context=context)
-    if supervisor is not None:
-        published = collect_published(out / "published")
+    unreported = 0
+    if supervisor is not None:  # each process reported as it stopped; one killed with SIGKILL could not
+        published, reports = collect_published(out / "published")
+        unreported = supervisor.instances - reports
     wall = time.monotonic() - wall0
     o = recorder.outcome
     summary = {"scenario": scenario.name, "scenario_file": scenario.source, "seed": seed}
     processes = supervisor.report() if supervisor is not None else None
     messages = {"published_messages": dict(sorted(published.items())) or None,
-                "recorded_messages": dict(sorted(counts.items())),
-                # a process killed with SIGKILL reports nothing: its messages are recorded but not in published
-                "unreported_processes": sum(p["killed_at"] is not None for p in processes.values()) if processes
-                else 0}
+                "recorded_messages": dict(sorted(counts.items())), "unreported_processes": unreported}
     if o is None:  # interrupted (Ctrl-C) before the flight ended
         summary.update(outcome="interrupted", sim_time_s=round(recorder.sim_time_ns * 1e-9, 6),
                        wall_time_s=round(wall, 3), **messages)

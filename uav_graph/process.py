@@ -58,10 +58,12 @@ def report_published(name: str, nodes: list) -> Path | None:
     return path
 
 
-def collect_published(folder: Path) -> dict[str, int]:
-    """The counts every process of a run reported (see :func:`report_published`), summed per topic."""
+def collect_published(folder: Path) -> tuple[dict[str, int], int]:
+    """The counts the processes of a run reported (see :func:`report_published`), summed per topic, and
+    how many processes reported."""
     total: dict[str, int] = {}
-    for path in sorted(Path(folder).glob("*.json")):
+    reports = sorted(Path(folder).glob("*.json"))
+    for path in reports:
         for topic, n in json.loads(path.read_text()).items():
             total[topic] = total.get(topic, 0) + int(n)
-    return total
+    return total, len(reports)

@@ -72,6 +72,11 @@ class Supervisor:
                 c.kill()
                 c.wait()
 
+    @property
+    def instances(self) -> int:
+        """How many processes were started, restarts included."""
+        return sum(1 + p.restarts for p in self.processes.values())
+
     def report(self) -> dict[str, dict]:
         return {name: {"restarts": p.restarts, "killed_at": None if p.killed_at is None else round(p.killed_at, 6)}
                 for name, p in self.processes.items()}
