@@ -136,7 +136,7 @@ def test_separate_processes_give_the_same_summary_and_bind_only_loopback(in_proc
         time.sleep(0.5)
     output = proc.stdout.read()
     assert proc.returncode == 0, output
-    assert len(watched) >= 2  # the orchestrator and the onboard process were both inspected
+    assert len(watched) >= 4  # the runner, the simulator, the estimator and the cloud were all inspected
     assert addresses and addresses <= LOOPBACK, addresses
     _, first = in_process_run
     second = json.loads((out / "summary.json").read_text())
