@@ -16,6 +16,7 @@ killed run with the same id left.
 from __future__ import annotations
 
 import json
+import os
 import shutil
 import subprocess
 from dataclasses import dataclass
@@ -126,12 +127,15 @@ class HostPair:
 </profiles>
 """
 
+    def profile_paths(self, folder: Path) -> dict[Host, Path]:
+        """Where :meth:`write_profiles` puts each host's profile."""
+        return {host: Path(folder) / f"fastdds_{host.name}.xml" for host in self.hosts}
+
     def write_profiles(self, folder: Path) -> dict[Host, Path]:
-        folder.mkdir(parents=True, exist_ok=True)
-        paths = {}
-        for host in self.hosts:
-            paths[host] = folder / f"fastdds_{host.name}.xml"
-            paths[host].write_text(self.profile(host))
+        Path(folder).mkdir(parents=True, exist_ok=True)
+        paths = self.profile_paths(folder)
+        for host, path in paths.items():
+            path.write_text(self.profile(host))
         return paths
 
 
@@ -139,10 +143,12 @@ def available() -> str:
     """Empty when two hosts can be made here, else why not."""
     if shutil.which("ip") is None:
         return "iproute2's ip is not installed"
-    probe = subprocess.run(["ip", "netns", "add", "uav-probe"], capture_output=True, text=True)
-    if probe.returncode != 0:
-        return f"ip netns add failed: {probe.stderr.strip()} (needs root / CAP_NET_ADMIN)"
-    subprocess.run(["ip", "netns", "delete", "uav-probe"], capture_output=True)
+    probe = f"uav-probe-{os.getpid()}"  # concurrent test workers probe at the same time
+    try:
+        _ip("netns", "add", probe)
+    except HostError as exc:
+        return f"{exc} (needs root / CAP_NET_ADMIN)"
+    _ip("netns", "delete", probe)
     return ""
 
 

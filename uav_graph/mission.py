@@ -35,7 +35,7 @@ from . import env
 from .hosts import HostPair
 from .hosts import available as hosts_available
 from .link import LinkConfig
-from .process import PUBLISHED_DIR, collect_published
+from .process import PUBLISHED_DIR, collect_published, published_by
 from .supervisor import Supervisor
 
 NAMESPACE = "/uav1"
@@ -143,7 +143,7 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
     ros_args = ["--ros-args", "--params-file", str(params_path)]
     for extra in cfg.params_files:
         ros_args += ["--params-file", extra]
-    profiles = hosts.write_profiles(out) if hosts is not None else {}
+    profiles = hosts.profile_paths(out) if hosts is not None else {}  # written by _on_two_hosts
     here = profiles.get(hosts and hosts.onboard)  # the vehicle's host, or loopback
     os.environ.update(env.ros_environment(domain_id=domain, profile=here))
 
@@ -166,8 +166,7 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
                signal_handler_options=SignalHandlerOptions.NO)
     # Ctrl-C stops the stepping, not the graph: what is in flight is still recorded before the bag closes
     interrupted = {"flag": False}
-    in_main = threading.current_thread() is threading.main_thread()  # only the main thread takes signals
-    previous_handler = signal.signal(signal.SIGINT, lambda *_: interrupted.update(flag=True)) if in_main else None
+    restore_sigint = _take_sigint(lambda *_: interrupted.update(flag=True))
     executor = SingleThreadedExecutor(context=context)
     recorder = RecorderNode(str(out / "bag"), NAMESPACE, expect=ONBOARD_TOPICS, context=context)
     executor.add_node(recorder)
@@ -199,11 +198,12 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
             for name in PROCESSES if cfg.cloud else PROCESSES[:2]:
                 argv = [sys.executable, "-m", f"uav_graph.{name}", *ros_args, "-r", f"__ns:={NAMESPACE}",
                         *(remaps if name == "cloud" else [])]
-                elsewhere = hosts is not None and name == "cloud"
-                supervisor.start(name, hosts.command(hosts.cloud, argv) if elsewhere else argv,
-                                 restarts=0 if name == "onboard" else cfg.restarts, kill_at=kills.get(name),
-                                 env=supervisor.env | {"FASTRTPS_DEFAULT_PROFILES_FILE": str(profiles[hosts.cloud])}
-                                 if elsewhere else None)
+                restarts, kill_at = 0 if name == "onboard" else cfg.restarts, kills.get(name)
+                if hosts is not None and name == "cloud":  # on the other host, with that host's profile
+                    supervisor.start(name, hosts.command(hosts.cloud, argv), restarts, kill_at,
+                                     env=env.ros_environment(supervisor.env, profile=profiles[hosts.cloud]))
+                else:
+                    supervisor.start(name, argv, restarts, kill_at)
         while context.ok() and recorder.outcome is None and not interrupted["flag"]:
             if supervisor is not None:
                 supervisor.check(recorder.sim_time_ns * 1e-9)
@@ -214,29 +214,24 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
             executor.spin_once(timeout_sec=0.05)
         _spin_for(executor, 1.0 if interrupted["flag"] else 0.5)  # what is still in flight
     finally:
-        if in_main:
-            signal.signal(signal.SIGINT, previous_handler)
+        restore_sigint()
         if supervisor is not None:
             supervisor.stop()
             _spin_for(executor, 0.5)  # what the processes published as they stopped
         counts = recorder.close()
-        published: dict[str, int] = {}
-        for node in nodes:  # in-process: every publisher of the graph is here
-            for topic, n in node.published().items():
-                published[topic] = published.get(topic, 0) + n
+        published = published_by(nodes)  # in-process: every publisher of the graph is here
         link_counts = relay.counts() if relay is not None else None
         for node in [recorder, *nodes, *([relay] if relay else [])]:
             node.destroy_node()
         executor.shutdown()
         rclpy.try_shutdown(context=context)
-    unreported = 0
+    processes, unreported = None, 0
     if supervisor is not None:  # each process reported as it stopped; one killed with SIGKILL could not
         published, reports = collect_published(out / "published")
-        unreported = supervisor.instances - reports
+        processes, unreported = supervisor.report(), supervisor.instances - reports
     wall = time.monotonic() - wall0
     o = recorder.outcome
     summary = {"scenario": scenario.name, "scenario_file": scenario.source, "seed": seed}
-    processes = supervisor.report() if supervisor is not None else None
     messages = {"published_messages": dict(sorted(published.items())) or None,
                 "recorded_messages": dict(sorted(counts.items())), "unreported_processes": unreported}
     if o is None:  # interrupted (Ctrl-C) before the flight ended
@@ -339,18 +334,25 @@ def _on_two_hosts(cfg: MissionConfig) -> dict:
         argv = [sys.executable, "-m", "uav_graph.mission", "--inside-vehicle-host", str(out / "mission.json")]
         child = subprocess.Popen(hosts.command(hosts.onboard, argv),
                                  env=env.ros_environment(domain_id=cfg.domain_id, profile=profile))
-        in_main = threading.current_thread() is threading.main_thread()
-        previous = signal.signal(signal.SIGINT, signal.SIG_IGN) if in_main else None
+        restore_sigint = _take_sigint(signal.SIG_IGN)
         try:
             code = child.wait()
         finally:
-            if in_main:
-                signal.signal(signal.SIGINT, previous)
+            restore_sigint()
         if code not in (0, 130):
             raise RuntimeError(f"the mission in host {hosts.onboard.name} exited with {code}")
         return json.loads((out / "summary.json").read_text())
     finally:
         hosts.delete()
+
+
+def _take_sigint(handler):
+    """Make ``handler`` take SIGINT, when called in the main thread (only it takes signals); returns the
+    function that puts the previous handler back."""
+    if threading.current_thread() is not threading.main_thread():
+        return lambda: None
+    previous = signal.signal(signal.SIGINT, handler)
+    return lambda: signal.signal(signal.SIGINT, previous)
 
 
 def _spin_for(executor, seconds: float) -> None:

@@ -48,22 +48,27 @@ def report_published(name: str, nodes: list) -> Path | None:
     folder = os.environ.get(PUBLISHED_DIR)
     if not folder:
         return None
-    counts: dict[str, int] = {}
-    for node in nodes:
-        for topic, n in node.published().items():
-            counts[topic] = counts.get(topic, 0) + n
     path = Path(folder) / f"{name}-{os.getpid()}.json"
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(counts, indent=1, sort_keys=True) + "\n")
+    path.write_text(json.dumps(published_by(nodes), indent=1, sort_keys=True) + "\n")
     return path
+
+
+def published_by(nodes: list) -> dict[str, int]:
+    """Messages the ``nodes`` published per topic (each node's ``published()``), summed."""
+    return _summed(node.published() for node in nodes)
 
 
 def collect_published(folder: Path) -> tuple[dict[str, int], int]:
     """The counts the processes of a run reported (see :func:`report_published`), summed per topic, and
     how many processes reported."""
-    total: dict[str, int] = {}
     reports = sorted(Path(folder).glob("*.json"))
-    for path in reports:
-        for topic, n in json.loads(path.read_text()).items():
+    return _summed(json.loads(path.read_text()) for path in reports), len(reports)
+
+
+def _summed(counts) -> dict[str, int]:
+    total: dict[str, int] = {}
+    for c in counts:
+        for topic, n in c.items():
             total[topic] = total.get(topic, 0) + int(n)
-    return total, len(reports)
+    return total
