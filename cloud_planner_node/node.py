@@ -25,7 +25,7 @@ from uav_msgs.msg import (BatteryEstimate, HealthEstimate, MissionPlan, MissionS
 
 from estimator_node.odometry import state_from_odometry
 from uav_graph.contract import CLOCK, SYNC_ACK, TOPICS
-from uav_graph.plan_auth import load_key, sign
+from uav_graph.plan_auth import load_key, sign, verify
 from uav_graph.ros import CountingPublisher, published_counts, qos, seconds, stamp, topic_qos
 from uav_sim_node.node import plan_from_msg, plan_to_msg
 from uav_sim_node.params import DEFAULT_PARAMS, load_params
@@ -84,7 +84,10 @@ class CloudPlannerNode(Node):
         self.planner = CloudPlanner(assessor, roadmap, PlannerConfig(
             float(p["period"]), float(p["input_delay"]), float(p["plan_delay"]), int(p["seed"]), bool(p["replan"]),
             bool(p["deterministic_budget"])))
-        self.plan_key = load_key(p["plan_key_file"] or None)
+        self.vehicle_id = self.get_namespace().strip("/").replace("/", "_") or "uav1"
+        self.plan_key = load_key(self.vehicle_id, p["plan_key_file"] or None)
+        self.flight_nonce: list[int] = []  # from the vehicle's signed active plan (uav_graph/plan_auth.py)
+        self.forged_active_plans = 0
         self.odometry, self.battery, self.health = StampedHistory(), StampedHistory(), StampedHistory()
         self.wind: WindBelief | None = None
         self.finished = False
@@ -100,7 +103,7 @@ class CloudPlannerNode(Node):
                                  topic_qos(TOPICS["estimate/health"], 100))
         self.create_subscription(WindForecast, "weather/wind", self._on_wind, topic_qos(TOPICS["weather/wind"]))
         self.create_subscription(MissionPlan, "mission/active_plan", self._on_plan,
-                                 topic_qos(TOPICS["mission/active_plan"]))
+                                 topic_qos(TOPICS["mission/active_plan"], 100))
         self.create_subscription(MissionStatus, "mission/status", self._on_status, topic_qos(TOPICS["mission/status"]))
         self.create_subscription(Clock, CLOCK.name, self._on_clock, topic_qos(CLOCK, 1000))
         self.get_logger().info(f"scenario '{self.scenario.name}', {assessor.config.samples} samples, "
@@ -124,6 +127,14 @@ class CloudPlannerNode(Node):
         self.wind = wind
 
     def _on_plan(self, msg: MissionPlan) -> None:
+        """The vehicle's active plan, signed with its key: the plan to assess and the flight nonce to sign with."""
+        if not verify(msg, self.plan_key) or msg.vehicle_id != self.vehicle_id:
+            self.forged_active_plans += 1
+            if self.forged_active_plans % 100 == 1:
+                self.get_logger().warning(f"mission/active_plan {msg.plan_id} ignored: not signed by vehicle "
+                                          f"{self.vehicle_id} ({self.forged_active_plans} so far)")
+            return
+        self.flight_nonce = list(msg.flight_nonce)
         t = seconds(msg.header.stamp)
         if self.planner.activate(plan_from_msg(msg), seconds(msg.start_time), t):
             self.get_logger().info(f"assessment at t={t:.2f} s: plan {msg.plan_id} active")
@@ -178,6 +189,6 @@ class CloudPlannerNode(Node):
 
     def _send(self, plan, now: float, t_belief: float, assessment: Assessment, seconds_taken: float) -> None:
         msg = plan_to_msg(plan, now, now + self.planner.config.plan_delay)  # start_time: the assumed take-over
-        msg.issuer = self.get_fully_qualified_name()
+        msg.issuer, msg.vehicle_id, msg.flight_nonce = self.get_fully_qualified_name(), self.vehicle_id, self.flight_nonce
         self.pub_plan.publish(sign(msg, self.plan_key))
         self.pub_risk.publish(_risk_message(t_belief, plan.plan_id, assessment, seconds_taken))

@@ -7,22 +7,37 @@ the node writes its :class:`~estimator_node.estimator.Estimator` every ``checkpo
 atomically (a temporary file renamed over the last one), and a restarted node resumes from it: the
 readings between the checkpoint and the restart are bridged as a gap by the filters' next prediction.
 
-The file is the estimator's own state, pickled, written and read by the same code in the vehicle's run
-folder; a checkpoint of another format, vehicle or code is refused (:class:`CheckpointError`), never
-half-used.
+The file is data only: JSON whose arrays, tuples, counters and objects are tagged. Objects are rebuilt
+only as instances of the estimator's own classes (``_CLASSES``), by setting their attributes, so reading
+a file runs no code of its own (unlike a pickle). A file of another format, version or vehicle, or
+anything malformed, is refused with :class:`CheckpointError` naming the file, before any of it is used.
 """
 from __future__ import annotations
 
+import json
 import os
-import pickle
+from collections import Counter
 from dataclasses import dataclass, fields, is_dataclass
 from pathlib import Path
 
 import numpy as np
 
-from .estimator import Estimator
+from uav_sim_node import params as vehicle_params
 
-FORMAT = 1
+from .battery import BatteryFilter, BatteryNoise
+from .estimator import Estimator, EstimatorConfig
+from .health_record import HealthRecord
+from .motor_health import MotorHealthConfig, MotorHealthEstimator, ScalarRls
+from .navigation import NavigationFilter, NavigationNoise
+from .spkf import SigmaPointFilter
+
+FORMAT = "uav-risk estimator checkpoint"
+VERSION = 2
+_DTYPES = ("<f8", "<i8", "|b1")
+_CLASSES = {cls.__name__: cls for cls in (
+    Estimator, EstimatorConfig, HealthRecord, NavigationFilter, NavigationNoise, BatteryFilter, BatteryNoise,
+    SigmaPointFilter, MotorHealthEstimator, MotorHealthConfig, ScalarRls,
+    *(c for c in vars(vehicle_params).values() if isinstance(c, type) and is_dataclass(c)))}
 
 
 class CheckpointError(ValueError):
@@ -35,32 +50,94 @@ class Checkpoint:
     estimator: Estimator
 
 
-def save(path: Path, checkpoint: Checkpoint) -> None:
-    """Write ``checkpoint`` to ``path`` atomically: a reader sees the previous or this one, whole."""
+def save(path: Path, checkpoint: Checkpoint, vehicle: str = "uav1") -> None:
+    """Write ``checkpoint`` of ``vehicle`` to ``path`` atomically: a reader sees the previous or this one, whole."""
     path = Path(path)
     tmp = path.with_name(path.name + ".tmp")
-    with open(tmp, "wb") as f:
-        pickle.dump({"format": FORMAT, "time": checkpoint.time, "estimator": checkpoint.estimator}, f,
-                    protocol=pickle.HIGHEST_PROTOCOL)
+    tmp.write_text(json.dumps({"format": FORMAT, "version": VERSION, "vehicle": vehicle,
+                               "time": float(checkpoint.time), "estimator": _encode(checkpoint.estimator)}))
     os.replace(tmp, path)
 
 
-def load(path: Path, params) -> Checkpoint:
-    """Read the checkpoint at ``path`` for a vehicle with ``params`` (uav_sim_node.params.VehicleParams)."""
+def load(path: Path, params, vehicle: str = "uav1") -> Checkpoint:
+    """Read the checkpoint at ``path`` for ``vehicle`` with ``params`` (uav_sim_node.params.VehicleParams)."""
     try:
-        with open(path, "rb") as f:
-            data = pickle.load(f)
-    except (OSError, pickle.UnpicklingError, EOFError, AttributeError, ImportError) as exc:
-        raise CheckpointError(f"checkpoint {path}: unreadable ({exc})") from exc
-    if not isinstance(data, dict) or data.get("format") != FORMAT:
-        found = data.get("format") if isinstance(data, dict) else type(data).__name__
-        raise CheckpointError(f"checkpoint {path}: format {found!r}, expected {FORMAT}")
-    estimator = data.get("estimator")
+        data = json.loads(Path(path).read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise CheckpointError(f"checkpoint {path}: unreadable ({exc})") from None
+    header = data if isinstance(data, dict) else {}
+    if header.get("format") != FORMAT or header.get("version") != VERSION:
+        found = (header.get("format"), header.get("version")) if header else type(data).__name__
+        raise CheckpointError(f"checkpoint {path}: format {found!r}, expected {(FORMAT, VERSION)!r}")
+    if header.get("vehicle") != vehicle:
+        raise CheckpointError(f"checkpoint {path}: written for vehicle {header.get('vehicle')!r}, not {vehicle!r}")
+    if not isinstance(header.get("time"), float):
+        raise CheckpointError(f"checkpoint {path}: time {header.get('time')!r} is not a number")
+    try:
+        estimator = _decode(header.get("estimator"))
+    except (TypeError, ValueError, KeyError) as exc:
+        raise CheckpointError(f"checkpoint {path}: malformed ({exc})") from None
     if not isinstance(estimator, Estimator):
         raise CheckpointError(f"checkpoint {path}: estimator is {type(estimator).__name__}, expected Estimator")
     if not _equal(estimator.params, params):
         raise CheckpointError(f"checkpoint {path}: written for other vehicle parameters")
-    return Checkpoint(float(data["time"]), estimator)
+    return Checkpoint(header["time"], estimator)
+
+
+def _encode(value):
+    """JSON-ready data for ``value``: plain types as they are, the rest tagged."""
+    if value is None or isinstance(value, (bool, int, float, str)):
+        return value
+    if isinstance(value, np.ndarray):
+        if value.dtype.str not in _DTYPES:
+            raise TypeError(f"cannot checkpoint an array of {value.dtype}")
+        return {"array": value.dtype.str, "shape": list(value.shape), "data": value.ravel().tolist()}
+    if isinstance(value, np.generic):
+        return _encode(value.item())
+    if isinstance(value, list):
+        return [_encode(v) for v in value]
+    if isinstance(value, tuple):
+        return {"tuple": [_encode(v) for v in value]}
+    if isinstance(value, Counter):
+        return {"counter": [[_encode(k), n] for k, n in value.items()]}
+    if isinstance(value, dict):
+        return {"dict": [[_encode(k), _encode(v)] for k, v in value.items()]}
+    name = type(value).__name__
+    if _CLASSES.get(name) is type(value):
+        return {"object": name, "state": {k: _encode(v) for k, v in vars(value).items()}}
+    raise TypeError(f"cannot checkpoint a {type(value).__qualname__}")
+
+
+def _decode(data):
+    """The value :func:`_encode` made ``data`` from; only the classes of ``_CLASSES`` are rebuilt."""
+    if data is None or isinstance(data, (bool, int, float, str)):
+        return data
+    if isinstance(data, list):
+        return [_decode(v) for v in data]
+    if not isinstance(data, dict) or len(data) not in (1, 2, 3):
+        raise ValueError(f"unexpected {type(data).__name__}")
+    if "array" in data:
+        if data["array"] not in _DTYPES:
+            raise ValueError(f"array type {data['array']!r}")
+        return np.array(data["data"], dtype=np.dtype(data["array"])).reshape([int(n) for n in data["shape"]])
+    if "tuple" in data:
+        return tuple(_decode(v) for v in data["tuple"])
+    if "counter" in data:
+        return Counter({_hashable(_decode(k)): int(n) for k, n in data["counter"]})
+    if "dict" in data:
+        return {_hashable(_decode(k)): _decode(v) for k, v in data["dict"]}
+    if "object" in data:
+        cls = _CLASSES[data["object"]]
+        obj = object.__new__(cls)
+        obj.__dict__.update({str(k): _decode(v) for k, v in data["state"].items()})
+        return obj
+    raise ValueError(f"unknown tag {sorted(data)}")
+
+
+def _hashable(key):
+    if isinstance(key, (list, dict, np.ndarray)):
+        raise ValueError(f"a {type(key).__name__} as a key")
+    return key
 
 
 def _equal(a, b) -> bool:

@@ -18,7 +18,7 @@ import itertools
 from pathlib import Path
 
 import numpy as np
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import TwistWithCovarianceStamped
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
@@ -28,7 +28,8 @@ from std_msgs.msg import Header
 from uav_msgs.msg import BatteryEstimate, EscTelemetry, HealthEstimate, MissionStatus, SyncAck
 
 from uav_graph.contract import CLOCK, SYNC_ACK, TOPICS
-from uav_graph.ros import CountingPublisher, published_counts, qos, quaternion_from_euler, seconds, stamp, topic_qos
+from uav_graph.ros import (CountingPublisher, diagnostics, published_counts, qos, quaternion_from_euler, seconds, stamp,
+                           topic_qos)
 from uav_sim_node.geo import geodetic_to_enu
 from uav_sim_node.params import DEFAULT_PARAMS, load_params
 from uav_sim_node.sensors import BatteryReading, EscReading, GpsReading, ImuReading, MagReading, Reading
@@ -65,6 +66,7 @@ class EstimatorNode(Node):
         self.delay = float(p["processing_delay"])
         self.diagnostics_period = 1.0 / float(p["diagnostics_rate"])
         self.checkpoint_path = Path(p["checkpoint"]) if p["checkpoint"] else None
+        self.vehicle_id = self.get_namespace().strip("/").replace("/", "_") or "uav1"
         self.checkpoint_period = float(p["checkpoint_period"])
         if self.checkpoint_period <= 0:
             raise ValueError(f"checkpoint_period must be > 0 s, got {self.checkpoint_period}")
@@ -80,7 +82,7 @@ class EstimatorNode(Node):
         self._logged: dict[tuple[str, str], int] = {}
         self.processed_until = -np.inf
         if self.checkpoint_path is not None and self.checkpoint_path.exists():
-            self._resume(checkpoint.load(self.checkpoint_path, self.params))
+            self._resume(checkpoint.load(self.checkpoint_path, self.params, self.vehicle_id))
 
         def publisher(msg_type, name: str) -> CountingPublisher:
             return CountingPublisher(self.create_publisher(msg_type, name, topic_qos(TOPICS[name])))
@@ -184,7 +186,8 @@ class EstimatorNode(Node):
             self._publish_diagnostics(until)
         if self.checkpoint_path is not None and until >= self._next_checkpoint:
             self._next_checkpoint = until + self.checkpoint_period
-            checkpoint.save(self.checkpoint_path, checkpoint.Checkpoint(self.processed_until, self.estimator))
+            checkpoint.save(self.checkpoint_path, checkpoint.Checkpoint(self.processed_until, self.estimator),
+                            self.vehicle_id)
 
     def _reject(self, stream: str, reason: str) -> None:
         self.estimator.rejected[(stream, reason)] += 1
@@ -239,14 +242,12 @@ class EstimatorNode(Node):
 
     def _publish_diagnostics(self, t: float) -> None:
         e = self.estimator
-        values = [KeyValue(key=f"accepted/{k}", value=str(v)) for k, v in sorted(e.accepted.items())]
-        values += [KeyValue(key=f"rejected/{s}/{r}", value=str(v)) for (s, r), v in sorted(e.rejected.items())]
-        values.append(KeyValue(key="imu_gaps", value=str(e.gaps)))
+        values = {f"accepted/{k}": v for k, v in sorted(e.accepted.items())}
+        values |= {f"rejected/{s}/{r}": v for (s, r), v in sorted(e.rejected.items())}
+        values["imu_gaps"] = e.gaps
         rejected = sum(e.rejected.values())
-        status = DiagnosticStatus(level=DiagnosticStatus.WARN if rejected else DiagnosticStatus.OK,
-                                  name=self.get_fully_qualified_name(), hardware_id="estimator",
-                                  message=f"{rejected} readings rejected", values=values)
-        self.pub_diag.publish(DiagnosticArray(header=Header(stamp=stamp(t)), status=[status]))
+        self.pub_diag.publish(diagnostics(t, self.get_fully_qualified_name(), "estimator",
+                                          f"{rejected} readings rejected", values, warn=rejected > 0))
 
     # -- end ---------------------------------------------------------------------------------------------
     def published(self) -> dict[str, int]:

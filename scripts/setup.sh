@@ -41,11 +41,7 @@ if [ "$(cat "$INSTALL/.uav_msgs.sha256" 2>/dev/null)" != "$msg_hash" ]; then
   echo "$msg_hash" > "$INSTALL/.uav_msgs.sha256"
 fi
 
-# A signing key for mission plans, kept outside the repository.
-KEY="${UAV_PLAN_KEY_FILE:-$HOME/.config/uav_risk/plan_key}"
-if [ ! -f "$KEY" ]; then
-  mkdir -p "$(dirname "$KEY")"
-  (umask 077; "$PY" -c 'import secrets; print(secrets.token_hex(32))' > "$KEY")
-fi
+# The plan signing key of each vehicle, kept outside the repository, mode 0600 (uav_graph/plan_auth.py).
+"$PY" -m uav_graph.plan_auth uav1
 
 "$PY" -m uav_graph.env --check

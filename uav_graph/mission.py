@@ -35,16 +35,18 @@ from . import env
 from .hosts import HostPair
 from .hosts import available as hosts_available
 from .link import LinkConfig
+from .plan_auth import authenticate, load_key, verify
 from .process import PUBLISHED_DIR, collect_published, published_by
 from .supervisor import Supervisor
 
 NAMESPACE = "/uav1"
+VEHICLE = NAMESPACE.strip("/")  # its id: the namespace, as the nodes derive it
 RECORDER = "recorder"
 ESTIMATOR = "estimator"
 CLOUD = "cloud_planner"
 RELAY = "link_relay"
 PROCESSES = ("onboard", "estimator", "cloud")  # the separate processes of a run (uav_graph/<name>.py)
-CHECKPOINT = "estimator_checkpoint.pkl"         # the estimator's warm-start state, in the run folder
+CHECKPOINT = "estimator_checkpoint.json"        # the estimator's warm-start state, in the run folder
 # Topics whose publishers must exist before the recorder acknowledges the first clock tick.
 ONBOARD_TOPICS = ("imu", "mag", "gps/fix", "gps/vel", "battery", "esc", "truth/odometry", "truth/state",
                   "estimate/odometry", "estimate/battery", "estimate/health")
@@ -125,7 +127,8 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
 
     ``hosts``: this process already runs in the vehicle's host of a two-host run (see :func:`_on_two_hosts`).
     """
-    scenario = load_scenario(cfg.scenario)  # a malformed file stops here, before anything starts
+    scenario = load_scenario(cfg.scenario)  # a malformed file or key stops here, before anything starts
+    key = load_key(VEHICLE)
     seed = scenario.seed if cfg.seed is None else cfg.seed
     out = Path(cfg.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -234,12 +237,14 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
     summary = {"scenario": scenario.name, "scenario_file": scenario.source, "seed": seed}
     messages = {"published_messages": dict(sorted(published.items())) or None,
                 "recorded_messages": dict(sorted(counts.items())), "unreported_processes": unreported}
-    if o is None:  # interrupted (Ctrl-C) before the flight ended
+    risk = risk_summary(out / "bag", key)
+    cloud_work = {"max_risk": risk["max_risk"], "risk_assessments": risk["count"],
+                  "replan_decisions": risk["decisions"], "replans": risk["replans"], "plans": risk["plans"]}
+    if o is None:  # interrupted (Ctrl-C) before the flight ended: what had happened until then
         summary.update(outcome="interrupted", sim_time_s=round(recorder.sim_time_ns * 1e-9, 6),
-                       wall_time_s=round(wall, 3), **messages)
+                       wall_time_s=round(wall, 3), **cloud_work, **messages)
         (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
         return summary
-    risk = risk_summary(out / "bag")
     summary |= {
         "outcome": o.outcome,
         "collided": bool(o.collided),
@@ -247,11 +252,8 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
         "final_soc": round(float(o.final_soc), 6),
         "sim_time_s": round(float(o.sim_time), 6),
         "wall_time_s": round(wall, 3),
-        "max_risk": risk["max_risk"],
-        "risk_assessments": risk["count"],
-        "replan_decisions": risk["decisions"],
+        **cloud_work,
         "replanning": cfg.replan if cfg.cloud else None,
-        "replans": risk["replans"],
         "landing_spot": o.landing_spot or None,
         "processes": processes,
         "link": link_counts,
@@ -266,41 +268,66 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
     return summary
 
 
-def risk_summary(bag: Path) -> dict:
-    """The cloud's work in a run's bag: its assessments (count, the largest f_mfail, each decision to replan)
-    and the replans (time, reason, planner, compute time, risk before and after, accepted)."""
-    from uav_msgs.msg import MissionStatus
+def risk_summary(bag: Path, key: bytes) -> dict:
+    """The cloud's work in a run's bag: its assessments (count, the largest f_mfail, each decision to replan),
+    the replans (time, reason, planner, compute time, risk before and after, whether the vehicle flew it),
+    and the vehicle's account of every plan it received (``plans``: received, flown, rejected by reason).
+
+    Replans are the plans on ``plan`` that the vehicle authenticated (its key, id and flight nonce, the
+    nonce from its own signed active plan), the first of each id; anything else on that topic is rogue
+    traffic, which ``plans`` counts. Flown: the vehicle announced it as its active plan.
+    """
+    from uav_sim_node.route_rules import MAX_WAYPOINTS
 
     from .bag import read_messages
 
-    names = {k: f"{NAMESPACE}/{k}" for k in ("risk", "plan", "mission/status")}
+    names = {k: f"{NAMESPACE}/{k}" for k in ("risk", "plan", "mission/active_plan", "diagnostics")}
     msgs = read_messages(bag, list(names.values()))
-    risk, plans, status = (msgs[names[k]] for k in ("risk", "plan", "mission/status"))
+    risk, plans, active, diagnostics = (msgs[names[k]] for k in ("risk", "plan", "mission/active_plan", "diagnostics"))
 
     def t(m) -> float:
         return round(m.header.stamp.sec + m.header.stamp.nanosec * 1e-9, 3)
 
     causes, reasons = {1: "collision", 2: "battery"}, {1: "collision_risk", 2: "battery_risk", 3: "failsafe"}
-    verdict = {m.plan_id: m.event == MissionStatus.PLAN_ACCEPTED for m in status
-               if m.event in (MissionStatus.PLAN_ACCEPTED, MissionStatus.PLAN_REJECTED)}
-    replans = []
+    own = [m for m in active if verify(m, key) and m.vehicle_id == VEHICLE]
+    nonce = bytes(own[0].flight_nonce) if own else b""
+    flown = {(m.plan_id, m.planner) for m in own}
+    replans, seen = [], set()
     for p in plans:
+        if p.plan_id in seen or authenticate(p, key, VEHICLE, nonce, MAX_WAYPOINTS):
+            continue
+        seen.add(p.plan_id)
         before = [m for m in risk if m.plan_id < p.plan_id and t(m) <= t(p)]
         after = next((m for m in risk if m.plan_id == p.plan_id), None)
         replans.append({"time": t(p), "plan_id": int(p.plan_id), "reason": reasons.get(p.reason, str(p.reason)),
                         "planner": p.planner, "compute_s": round(after.compute_time, 3) if after else None,
                         "risk_before": round(before[-1].f_mfail, 4) if before else None,
                         "risk_after": round(after.f_mfail, 4) if after else None,
-                        "accepted": verdict.get(p.plan_id, False)})
+                        "accepted": (p.plan_id, p.planner) in flown})
+    summary = {"count": len(risk), "max_risk": None, "decisions": [], "replans": replans,
+               "plans": _plan_counts(diagnostics)}
     if not risk:
-        return {"count": 0, "max_risk": None, "decisions": [], "replans": replans}
+        return summary
     worst = max(risk, key=lambda m: m.f_mfail)
-    decisions = [{"time": t(m), "plan_id": int(m.plan_id), "cause": causes[m.decision], "f_mfail": round(m.f_mfail, 4),
-                  "fc_max": round(m.fc_max, 4), "frul_max": round(m.frul_max, 4), "t_avail": round(m.t_avail, 2),
-                  "compute_s": round(m.compute_time, 3)} for m in risk if m.decision in causes]
-    return {"count": len(risk), "decisions": decisions, "replans": replans,
-            "max_risk": {"f_mfail": round(worst.f_mfail, 4), "fc_max": round(max(m.fc_max for m in risk), 4),
-                         "frul_max": round(max(m.frul_max for m in risk), 4), "time": t(worst)}}
+    summary["decisions"] = [{"time": t(m), "plan_id": int(m.plan_id), "cause": causes[m.decision],
+                             "f_mfail": round(m.f_mfail, 4), "fc_max": round(m.fc_max, 4),
+                             "frul_max": round(m.frul_max, 4), "t_avail": round(m.t_avail, 2),
+                             "compute_s": round(m.compute_time, 3)} for m in risk if m.decision in causes]
+    summary["max_risk"] = {"f_mfail": round(worst.f_mfail, 4), "fc_max": round(max(m.fc_max for m in risk), 4),
+                           "frul_max": round(max(m.frul_max for m in risk), 4), "time": t(worst)}
+    return summary
+
+
+def _plan_counts(diagnostics: list) -> dict | None:
+    """The vehicle's last report of the plans it received (uav_sim_node.plan_intake), from ``diagnostics``."""
+    name = f"{NAMESPACE}/uav_sim: plans"
+    last = next((s for m in reversed(diagnostics) for s in m.status if s.name == name), None)
+    if last is None:
+        return None
+    values = {kv.key: int(kv.value) for kv in last.values if kv.key != "estimates_rejected"}
+    rejected = {k.removeprefix("rejected/"): v for k, v in values.items() if k.startswith("rejected/")}
+    return {"received": values["received"], "flown": values["flown"], "queued": values["queued"],
+            "rejected": rejected, "rejected_total": sum(rejected.values()), "unreported": values["unreported"]}
 
 
 class LinkCut:

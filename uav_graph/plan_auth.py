@@ -1,40 +1,99 @@
-"""Authenticated plans (the Fast DDS wheel has no security plugins, so the application signs its plans).
+"""Authenticated plans, bound to one vehicle and one flight (the Fast DDS wheel has no security plugins).
 
-The cloud signs every uav_msgs/MissionPlan with HMAC-SHA256 over a canonical little-endian encoding of
-every field but ``signature`` (header stamp and frame, id, reason, planner, start time, each waypoint's
-position and arrival time, cruise speed, landing flag, issuer; strings length-prefixed); the vehicle
-recomputes it and flies only plans whose signature matches, that
-are fresh (issued at most ``max_age`` seconds of sim time ago) and newer than the active one. The shared
-key is created by ``scripts/setup.sh`` outside the repository (``~/.config/uav_risk/plan_key``, or the
-file named by UAV_PLAN_KEY_FILE).
+The scheme follows MAVLink 2 message signing: a secret key per vehicle shared with its ground side,
+made out of band (``scripts/setup.sh``), and a truncation-free HMAC-SHA256 over every field of the
+message. Where MAVLink binds a signature to a link id and a 48-bit timestamp that never repeats, this
+binds it to the vehicle's id and to a **flight nonce**: 16 random bytes that the vehicle draws as it
+starts and announces on its own plan, ``mission/active_plan``, which it signs with the same key.
+
+- The vehicle flies a plan only if its signature matches under the vehicle's key (not forged, not
+  altered, not from another key), it names this vehicle, it carries this flight's nonce (a plan
+  captured in an earlier flight is refused, though sim time restarts at 0 every flight), it was issued
+  within ``max_age`` of sim time, and its id is newer than the active plan's (a plan replayed within the
+  flight is refused, uav_sim_node.flight.Flight.validate). The oversized are refused before any hashing.
+- The cloud takes the nonce only from an active plan whose signature matches.
+- Not protected against: someone who holds the key file (it is the trust anchor, like MAVLink's secret
+  key); reading the traffic (nothing is encrypted); denial of service (a flood costs the vehicle one
+  HMAC per plan and is counted; an active plan replayed from an earlier flight can make the cloud sign
+  with that flight's nonce, and its plans are then refused, not flown).
+
+Keys are 32 random bytes, written as 64 hex characters, one file per vehicle
+(``~/.config/uav_risk/keys/<vehicle>.key``, or under the folder UAV_KEY_DIR names), readable by their
+owner only (mode 0600). A missing, unreadable, shared, malformed or weak key stops with
+:class:`PlanKeyError` naming the file.
 """
 from __future__ import annotations
 
+import argparse
 import hashlib
 import hmac
 import os
+import secrets
+import stat
 import struct
+import sys
+from dataclasses import dataclass
 from pathlib import Path
 
-from uav_msgs.msg import MissionPlan
-
-DEFAULT_KEY_FILE = Path.home() / ".config" / "uav_risk" / "plan_key"
-
-
-def key_file() -> Path:
-    return Path(os.environ.get("UAV_PLAN_KEY_FILE", DEFAULT_KEY_FILE))
+KEY_BYTES = 32
+NONCE_BYTES = 16
+MIN_DISTINCT_KEY_BYTES = 16   # a random 32-byte key has ~30 distinct bytes; 64 zeros have one
+KEY_DIR_ENV = "UAV_KEY_DIR"
+DEFAULT_KEY_DIR = Path.home() / ".config" / "uav_risk" / "keys"
 
 
-def load_key(path: str | Path | None = None) -> bytes:
-    """The plan key; a missing or empty key file stops with a message saying how to make one."""
-    path = Path(path) if path else key_file()
+class PlanKeyError(ValueError):
+    """A vehicle key that cannot be used; the message names the file and why."""
+
+
+def key_path(vehicle: str) -> Path:
+    """Where the key of ``vehicle`` (e.g. ``uav1``) lives."""
+    return Path(os.environ.get(KEY_DIR_ENV) or DEFAULT_KEY_DIR) / f"{vehicle}.key"
+
+
+def load_key(vehicle: str, path: str | Path | None = None) -> bytes:
+    """The key of ``vehicle`` (from ``path``, else :func:`key_path`), after checking its file and format."""
+    path = Path(path) if path else key_path(vehicle)
     try:
-        key = path.read_text().strip()
-    except OSError as exc:
-        raise RuntimeError(f"plan key {path}: {exc.strerror}; scripts/setup.sh creates it") from exc
-    if len(key) < 32:
-        raise RuntimeError(f"plan key {path}: expected at least 32 hex characters, got {len(key)}")
-    return key.encode()
+        info = path.stat()
+        text = path.read_text(encoding="ascii").strip()
+    except FileNotFoundError:
+        raise PlanKeyError(f"plan key {path}: no such file; scripts/setup.sh makes it") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise PlanKeyError(f"plan key {path}: unreadable ({getattr(exc, 'strerror', None) or exc})") from None
+    if not stat.S_ISREG(info.st_mode):
+        raise PlanKeyError(f"plan key {path}: not a regular file")
+    if info.st_mode & 0o077:
+        raise PlanKeyError(f"plan key {path}: mode {stat.S_IMODE(info.st_mode):04o} lets others read it; "
+                           f"expected 0600 (chmod 600 {path})")
+    try:
+        key = bytes.fromhex(text)
+    except ValueError:
+        key = b""
+    if len(key) != KEY_BYTES:
+        raise PlanKeyError(f"plan key {path}: expected {2 * KEY_BYTES} hex characters, got {len(text)} characters")
+    if len(set(key)) < MIN_DISTINCT_KEY_BYTES:
+        raise PlanKeyError(f"plan key {path}: weak ({len(set(key))} distinct bytes in {KEY_BYTES}); "
+                           "make a random one with scripts/setup.sh")
+    return key
+
+
+def make_key(vehicle: str, path: str | Path | None = None) -> Path:
+    """Write a new random key for ``vehicle``, mode 0600, unless one exists; returns its path."""
+    path = Path(path) if path else key_path(vehicle)
+    path.parent.mkdir(parents=True, exist_ok=True, mode=0o700)
+    try:
+        fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
+    except FileExistsError:
+        return path
+    with os.fdopen(fd, "w") as f:
+        f.write(secrets.token_hex(KEY_BYTES) + "\n")
+    return path
+
+
+def new_nonce() -> bytes:
+    """A flight nonce: drawn by the vehicle as it starts, never again."""
+    return secrets.token_bytes(NONCE_BYTES)
 
 
 def _text(value: str) -> bytes:
@@ -42,26 +101,80 @@ def _text(value: str) -> bytes:
     return struct.pack("<I", len(raw)) + raw
 
 
-def canonical(msg: MissionPlan) -> bytes:
-    """The signed content of a plan: every field but the signature, in a fixed encoding."""
+def canonical(msg) -> bytes:
+    """The signed content of a uav_msgs/MissionPlan: every field but the signature, in a fixed little-endian encoding."""
     h, s = msg.header, msg.start_time
+    nonce = bytes(msg.flight_nonce)
     out = [struct.pack("<iI", h.stamp.sec, h.stamp.nanosec), _text(h.frame_id),
            struct.pack("<QB", msg.plan_id, msg.reason), _text(msg.planner), struct.pack("<iI", s.sec, s.nanosec),
            struct.pack("<I", len(msg.waypoints))]
     out += [struct.pack("<4d", w.position.x, w.position.y, w.position.z, w.arrival_time) for w in msg.waypoints]
-    out += [struct.pack("<d?", msg.cruise_speed, msg.ends_with_landing), _text(msg.issuer)]
+    out += [struct.pack("<d?", msg.cruise_speed, msg.ends_with_landing), _text(msg.issuer), _text(msg.vehicle_id),
+            struct.pack("<I", len(nonce)), nonce]
     return b"".join(out)
 
 
-def _mac(msg: MissionPlan, key: bytes) -> bytes:
+def _mac(msg, key: bytes) -> bytes:
     return hmac.new(key, canonical(msg), hashlib.sha256).digest()
 
 
-def sign(msg: MissionPlan, key: bytes) -> MissionPlan:
+def sign(msg, key: bytes):
     """``msg`` with its signature set (in place, and returned)."""
     msg.signature = list(_mac(msg, key))
     return msg
 
 
-def verify(msg: MissionPlan, key: bytes) -> bool:
+def verify(msg, key: bytes) -> bool:
     return hmac.compare_digest(bytes(msg.signature), _mac(msg, key))
+
+
+@dataclass(frozen=True)
+class Rejection:
+    reason: str   # one of REASONS: what the plan failed first
+    detail: str   # the field and the value
+
+
+# The reasons a plan is refused, in the order they are checked (the last two by the vehicle's Flight).
+REASONS = ("oversized", "signature", "vehicle", "nonce", "stale", "plan_id", "content")
+
+
+def authenticate(msg, key: bytes, vehicle_id: str, nonce: bytes, max_waypoints: int) -> Rejection | None:
+    """Why the vehicle ``vehicle_id`` in the flight of ``nonce`` must refuse ``msg`` as not its own, or None."""
+    if len(msg.waypoints) > max_waypoints:
+        return Rejection("oversized", f"waypoints: {len(msg.waypoints)} > {max_waypoints}, not authenticated")
+    if not verify(msg, key):
+        return Rejection("signature", "signature does not match (unsigned, forged, altered or another key)")
+    if msg.vehicle_id != vehicle_id:
+        return Rejection("vehicle", f"vehicle_id {msg.vehicle_id!r} is not this vehicle ({vehicle_id!r})")
+    if bytes(msg.flight_nonce) != nonce:
+        return Rejection("nonce", f"flight_nonce {bytes(msg.flight_nonce).hex()[:12] or 'empty'}... is not this "
+                                  f"flight's ({nonce.hex()[:12]}...): a plan from another flight")
+    return None
+
+
+def stale(msg, now: float, max_age: float, ahead: float) -> Rejection | None:
+    """Why ``msg`` is not fresh at sim time ``now`` (issued more than ``max_age`` ago or ``ahead`` in the
+    future), or None."""
+    issued = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+    if not now - max_age <= issued <= now + ahead:
+        return Rejection("stale", f"header.stamp {issued:.2f} s is not within {max_age:g} s of now ({now:.2f} s)")
+    return None
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description="Make (if missing) and check the plan key of each vehicle.")
+    parser.add_argument("vehicles", nargs="+", help="vehicle ids, e.g. uav1")
+    args = parser.parse_args(argv)
+    for vehicle in args.vehicles:
+        path = make_key(vehicle)
+        try:
+            load_key(vehicle, path)
+        except PlanKeyError as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return 2
+        print(f"ok: plan key of {vehicle} at {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -5,6 +5,8 @@ import importlib
 
 import numpy as np
 from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from std_msgs.msg import Header
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from .contract import Topic
@@ -53,6 +55,15 @@ def published_counts(publishers) -> dict[str, int]:
     for p in publishers:
         counts[p.topic_name] = counts.get(p.topic_name, 0) + p.count
     return counts
+
+
+def diagnostics(t: float, name: str, hardware_id: str, message: str, values: dict[str, object],
+                warn: bool) -> DiagnosticArray:
+    """One DiagnosticStatus (level WARN or OK) with ``values`` as key-value pairs, stamped ``t``."""
+    status = DiagnosticStatus(level=DiagnosticStatus.WARN if warn else DiagnosticStatus.OK, name=name,
+                              hardware_id=hardware_id, message=message,
+                              values=[KeyValue(key=k, value=str(v)) for k, v in values.items()])
+    return DiagnosticArray(header=Header(stamp=stamp(t)), status=[status])
 
 
 def stamp(t: float) -> Time:

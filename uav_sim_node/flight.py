@@ -14,7 +14,8 @@ from .failsafe import (TIER_LAND, TIER_NAMES, TIER_NONE, TIER_RETURN, BatteryFai
                        clear_ground_point, return_waypoints)
 from .navigation_solution import NavigationSolution
 from .params import VehicleParams
-from .scenario import CRUISE_SPEED, Fault, Scenario
+from .route_rules import MAX_ALTITUDE, route_error
+from .scenario import Fault, Scenario, ScenarioError
 from .sensors import (BatteryReading, EscReading, GpsReading, ImuReading, MagReading, Reading,
                       SensorSuite)
 from .trajectory import Trajectory, plan_trajectory
@@ -25,8 +26,6 @@ REASON_INITIAL, REASON_COLLISION_RISK, REASON_BATTERY_RISK, REASON_FAILSAFE = 0,
 CRASH_TOUCHDOWN_SPEED = 2.0   # vertical speed at ground contact that breaks the vehicle [m/s]
 CRASH_TILT = np.deg2rad(60.0)  # attitude beyond which the vehicle is lost [rad]
 CUTOFF_HOLD = 1.0             # the pack protection opens after this long below cut-off [s]
-MAX_WAYPOINTS = 200           # plan size the vehicle accepts
-MAX_ALTITUDE = 120.0          # [m], the usual regulatory ceiling
 LANDED_SPOT_RADIUS = 5.0      # a landing this close to a spot counts as on it [m]
 
 
@@ -52,6 +51,7 @@ class Event:
     plan_id: int       # timeout, fault_injected
     waypoint_index: int = -1
     detail: str = ""
+    reason: str = ""   # plan_rejected: plan_id (not newer), failsafe (latched) or content (route_rules)
 
 
 @dataclass(frozen=True)
@@ -106,7 +106,9 @@ class Flight:
         self.initial_plan = Plan(0, REASON_INITIAL, "scenario", scenario.mission_waypoints(),
                                  scenario.cruise_speed, True)
         self.events: list[Event] = []
-        self.accept(self.initial_plan)
+        first = self.accept(self.initial_plan)
+        if first.kind == "plan_rejected":  # a vehicle larger than the one scenario.py checked the route for
+            raise ScenarioError(f"{scenario.source}: the mission cannot be flown by this vehicle: {first.detail}")
         # The vehicle sits armed on the pad first: the pack at rest shows its open-circuit voltage.
         self._plan_t0 = params.trajectory.arming_delay
 
@@ -145,40 +147,23 @@ class Flight:
         return found
 
     # -- plans ---------------------------------------------------------------------------------------
-    def validate(self, plan: Plan) -> str:
-        """Why ``plan`` cannot be flown (the field and the value), or the empty string.
+    def validate(self, plan: Plan) -> tuple[str, str]:
+        """Why ``plan`` cannot be flown, as (reason, the field and the value), or ("", "").
 
-        Onboard checks, whoever sent the plan: a newer id, a bounded number of finite waypoints inside the
-        map (the geofence), between the ground and ``MAX_ALTITUDE``, none inside a building (inflated by
-        the vehicle's radius), and a cruise speed in scenario.CRUISE_SPEED. Once the battery failsafe has
-        latched (failsafe.py), only an emergency landing plan replaces its return, and nothing its landing.
+        Onboard checks, whoever sent the plan: a newer id; once the battery failsafe has latched
+        (failsafe.py), only an emergency landing plan replaces its return, and nothing its landing; and
+        the route rules every plan keeps, the scenario's own included (route_rules.py).
         """
         current = -1 if self.plan is None else self.plan.plan_id
-        w = np.asarray(plan.waypoints, dtype=float)
         if plan.plan_id <= current:
-            return f"plan_id {plan.plan_id} is not newer than the active plan {current}"
+            return "plan_id", f"plan_id {plan.plan_id} is not newer than the active plan {current}"
         if self.failsafe.tier == TIER_LAND or (self.failsafe.tier == TIER_RETURN and not _emergency_landing(plan)):
-            return (f"reason {plan.reason}: the onboard battery failsafe ({TIER_NAMES[self.failsafe.tier]}) "
-                    "has latched; it gives way to an emergency landing plan only before it lands")
-        if w.ndim != 2 or w.shape[1] != 3 or not 0 < len(w) <= MAX_WAYPOINTS:
-            return f"waypoints must be a (W, 3) array with 1 <= W <= {MAX_WAYPOINTS}, got shape {w.shape}"
-        if not np.all(np.isfinite(w)):
-            return "waypoints hold a non-finite number"
-        outside = ~self.scenario.city.inside_bounds(w[:, :2])
-        if outside.any():
-            i = int(np.argmax(outside))
-            return f"waypoints[{i}] {w[i, :2].round(2).tolist()} lies outside the map bounds"
-        if np.any((w[:, 2] < 0.0) | (w[:, 2] > MAX_ALTITUDE)):
-            i = int(np.argmax((w[:, 2] < 0.0) | (w[:, 2] > MAX_ALTITUDE)))
-            return f"waypoints[{i}] altitude {w[i, 2]:g} m is not in [0, {MAX_ALTITUDE:g}] m"
-        inside = self.scenario.city.clearance(w) < self.params.frame.radius
-        if inside.any():
-            i = int(np.argmax(inside))
-            return f"waypoints[{i}] {w[i].round(2).tolist()} lies inside a building"
-        low, high = CRUISE_SPEED
-        if not (np.isfinite(plan.cruise_speed) and low <= plan.cruise_speed <= high):
-            return f"cruise_speed {plan.cruise_speed} is not in [{low:g}, {high:g}] m/s"
-        return ""
+            return "failsafe", (f"reason {plan.reason}: the onboard battery failsafe ({TIER_NAMES[self.failsafe.tier]})"
+                                " has latched; it gives way to an emergency landing plan only before it lands")
+        broken = route_error(plan.waypoints, plan.cruise_speed, self.scenario.city, self.params.frame.radius)
+        if broken:
+            return "content", f"{broken[0]} {broken[1]}"
+        return "", ""
 
     def accept(self, plan: Plan) -> Event:
         """Fly ``plan`` if it is valid; returns the plan_accepted or plan_rejected event.
@@ -187,9 +172,11 @@ class Flight:
         take-over point that latency has carried the vehicle beyond: it joins the new curve where it would
         be by now, instead of turning back), else on acceptance.
         """
-        reason = self.validate(plan)
+        reason, detail = self.validate(plan)
         if reason:
-            return self._event("plan_rejected", plan.plan_id, detail=reason)
+            event = Event(self.time, "plan_rejected", plan.plan_id, detail=detail, reason=reason)
+            self.events.append(event)
+            return event
         return self._fly(plan)
 
     def _fly(self, plan: Plan) -> Event:

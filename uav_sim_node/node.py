@@ -13,6 +13,7 @@ import time as wallclock
 from pathlib import Path
 
 import numpy as np
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import TwistWithCovarianceStamped, Vector3
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
@@ -25,11 +26,14 @@ from uav_msgs.msg import (EscTelemetry, MissionOutcome, MissionPlan, MissionStat
 
 from uav_graph.contract import CLOCK, SYNC_ACK, TOPICS
 from uav_graph.lockstep import LockstepBarrier
-from uav_graph.plan_auth import load_key, verify
+from uav_graph.plan_auth import authenticate, load_key, new_nonce, sign, stale
 from estimator_node.odometry import state_from_odometry
-from uav_graph.ros import CountingPublisher, published_counts, qos, quaternion_from_euler, seconds, stamp, topic_qos
+from uav_graph.ros import (CountingPublisher, diagnostics, published_counts, qos, quaternion_from_euler, seconds, stamp,
+                           topic_qos)
 
 from .flight import Event, Flight, Plan
+from .plan_intake import PlanIntake
+from .route_rules import MAX_WAYPOINTS
 from .geo import enu_to_geodetic
 from .params import DEFAULT_PARAMS, load_params
 from .scenario import load_scenario
@@ -45,6 +49,8 @@ CLOCK_RATE = 100.0      # /clock publication [Hz]
 TRUTH_RATE = 50.0       # truth/odometry [Hz]
 TRUTH_STATE_RATE = 10.0
 WIND_RATE = 1.0
+DIAGNOSTICS_RATE = 1.0
+PLAN_QUEUE = 1000       # plans the subscription holds until the vehicle takes them: a flood pushes none out
 
 
 def plan_to_msg(plan: Plan, issued: float, start: float | None = None) -> MissionPlan:
@@ -83,6 +89,7 @@ class UavSimNode(Node):
         self.declare_parameter("plan_key_file", "")
         self.declare_parameter("plan_max_age", 10.0)
         self.declare_parameter("navigation_source", "estimate")
+        self.declare_parameter("plan_report_rate", 10.0)
         scenario = load_scenario(self.get_parameter("scenario").value)
         seed = self.get_parameter("seed").value
         self.params = load_params(self.get_parameter("vehicle_params").value)
@@ -92,7 +99,10 @@ class UavSimNode(Node):
         self.realtime_factor = float(self.get_parameter("realtime_factor").value)
         self.barrier = LockstepBarrier([p for p in peers if p], self.window)
         self.origin = scenario.origin
-        self.plan_key = load_key(self.get_parameter("plan_key_file").value or None)
+        self.vehicle_id = self.get_namespace().strip("/").replace("/", "_") or "uav1"
+        self.plan_key = load_key(self.vehicle_id, self.get_parameter("plan_key_file").value or None)
+        self.nonce = new_nonce()
+        self.plans = PlanIntake(float(self.get_parameter("plan_report_rate").value))
         self.plan_max_age = float(self.get_parameter("plan_max_age").value)
         source = self.get_parameter("navigation_source").value
         if source not in ("estimate", "truth"):
@@ -103,18 +113,18 @@ class UavSimNode(Node):
         self.pub = {name: CountingPublisher(self.create_publisher(_MSG_TYPES[t.type], name, topic_qos(t)))
                     for name, t in TOPICS.items() if name in _PUBLISHED}
         self.clock_pub = self.create_publisher(Clock, CLOCK.name, topic_qos(CLOCK))
-        self.create_subscription(MissionPlan, "plan", self._on_plan, topic_qos(TOPICS["plan"]))
+        self.create_subscription(MissionPlan, "plan", self._on_plan, topic_qos(TOPICS["plan"], PLAN_QUEUE))
         self.create_subscription(SyncAck, SYNC_ACK.name, self._on_ack, qos(SYNC_ACK.qos))
         if self.flies_on_estimate:
             self.create_subscription(Odometry, "estimate/odometry", self._on_estimate,
                                      topic_qos(TOPICS["estimate/odometry"], 1000))
         self._pending: list[tuple[float, Plan]] = []
         self._wall_start: float | None = None
-        self.rejected_plans = 0
+        self._unreported_logged = 0
         self._publish_events(self.flight.events)
         # the scenario file itself, so that a bag alone is enough to draw the map (scripts/plot_mission.py)
         self.pub["mission/scenario"].publish(String(data=Path(scenario.source).read_text()))
-        self.pub["mission/active_plan"].publish(plan_to_msg(self.flight.plan, 0.0, self.flight.plan_start))
+        self._announce(self.flight.plan, 0.0)
         self._publish_wind()
         self.get_logger().info(f"scenario '{scenario.name}' seed {self.flight.rng.bit_generator.seed_seq.entropy}"
                                f", lock-step peers {sorted(self.barrier.acked)}")
@@ -132,21 +142,35 @@ class UavSimNode(Node):
                 self.get_logger().warning(f"estimate/odometry rejected: {reason} ({self.rejected_estimates} so far)")
 
     def _on_plan(self, msg: MissionPlan) -> None:
-        """Queue a signed, fresh plan; anything else is rejected at once and reported (Flight validates the rest)."""
-        issued = seconds(msg.header.stamp)
-        reason = ""
-        if not verify(msg, self.plan_key):
-            reason = "signature does not match (unsigned, forged or altered)"
-        elif not self.flight.time - self.plan_max_age <= issued <= self.flight.time + self.window:
-            reason = f"issued at {issued:.2f} s, not within {self.plan_max_age:g} s of now ({self.flight.time:.2f} s)"
-        if reason:
-            self.rejected_plans += 1
-            self._publish_events([Event(self.flight.time, "plan_rejected", int(msg.plan_id), -1, reason)])
+        """Count every plan; queue an authentic one (plan_auth.authenticate: this vehicle's key, id and flight
+        nonce, fresh), reject anything else at once (Flight validates the rest when it takes the plan over)."""
+        self.plans.receive()
+        now = self.flight.time
+        refused = (authenticate(msg, self.plan_key, self.vehicle_id, self.nonce, MAX_WAYPOINTS)
+                   or stale(msg, now, self.plan_max_age, self.window))
+        if refused:
+            self._reject(Event(now, "plan_rejected", int(msg.plan_id), detail=refused.detail, reason=refused.reason))
             return
         plan = plan_from_msg(msg)
-        due = self.flight.time if self.realtime_factor > 0 else max(issued + self.window, self.flight.time)
+        issued = seconds(msg.header.stamp)
+        due = now if self.realtime_factor > 0 else max(issued + self.window, now)
         self._pending.append((due, plan))
         self._pending.sort(key=lambda item: (item[0], item[1].plan_id))
+
+    def _reject(self, event: Event) -> None:
+        """Count a rejected plan; report it on mission/status unless a flood has used up the report rate."""
+        if self.plans.reject(event.reason, event.time):
+            self._publish_events([event])
+        elif self.plans.unreported >= 2 * max(self._unreported_logged, 50):  # logged in aggregate, ever rarer
+            self._unreported_logged = self.plans.unreported
+            self.get_logger().warning(f"plan flood: {self.plans.unreported} rejections counted but not reported "
+                                      f"one by one (at most {self.plans.report_rate:g}/s); {self.plans.counts()}")
+
+    def _announce(self, plan: Plan, t: float) -> None:
+        """Publish the plan being flown on mission/active_plan, with this flight's nonce, signed."""
+        msg = plan_to_msg(plan, t, self.flight.plan_start)
+        msg.vehicle_id, msg.flight_nonce = self.vehicle_id, list(self.nonce)
+        self.pub["mission/active_plan"].publish(sign(msg, self.plan_key))
 
     # -- stepping ------------------------------------------------------------------------------------
     def ready(self) -> bool:
@@ -167,19 +191,23 @@ class UavSimNode(Node):
         while self._pending and self._pending[0][0] <= f.time + 1e-9:
             _, plan = self._pending.pop(0)
             event = f.accept(plan)
-            self.rejected_plans += event.kind == "plan_rejected"
-            self._publish_events([event])
             if event.kind == "plan_accepted":
-                self.pub["mission/active_plan"].publish(plan_to_msg(plan, f.time, f.plan_start))
+                self.plans.fly()
+                self._publish_events([event])
+                self._announce(plan, f.time)
+            else:
+                self._reject(event)
         flown = f.plan
         events = f.step()
         if f.plan is not flown:  # the onboard failsafe took over
-            self.pub["mission/active_plan"].publish(plan_to_msg(f.plan, f.time, f.plan_start))
+            self._announce(f.plan, f.time)
         t = f.time
         if f.due(CLOCK_RATE):
             self.clock_pub.publish(Clock(clock=stamp(t)))
         self._publish_sensors(t)
         self._publish_events(events)
+        if f.due(DIAGNOSTICS_RATE) or f.done:
+            self._publish_diagnostics(t)
         if f.done:
             self._publish_outcome()
 
@@ -285,6 +313,14 @@ class UavSimNode(Node):
                 header=self._header(e.time, "map"), event=STATUS_CODES[e.kind], plan_id=e.plan_id,
                 waypoint_index=e.waypoint_index, detail=e.detail))
 
+    def _publish_diagnostics(self, t: float) -> None:
+        counts = self.plans.counts()
+        rejected = self.plans.received - self.plans.flown - self.plans.queued
+        self.pub["diagnostics"].publish(diagnostics(
+            t, f"{self.get_fully_qualified_name()}: plans", self.vehicle_id,
+            f"plans received {self.plans.received}, flown {self.plans.flown}, rejected {rejected}",
+            counts | {"estimates_rejected": self.rejected_estimates}, warn=rejected > 0))
+
     def _publish_outcome(self) -> None:
         o = self.flight.outcome
         self.pub["truth/outcome"].publish(MissionOutcome(
@@ -299,7 +335,7 @@ def _diag3(value: float) -> list[float]:
 
 
 _PUBLISHED = ("imu", "mag", "gps/fix", "gps/vel", "battery", "esc", "weather/wind", "mission/status", "mission/scenario",
-              "mission/active_plan", "truth/odometry", "truth/state", "truth/outcome")
+              "mission/active_plan", "truth/odometry", "truth/state", "truth/outcome", "diagnostics")
 _MSG_TYPES = {"sensor_msgs/msg/Imu": Imu, "sensor_msgs/msg/MagneticField": MagneticField,
               "sensor_msgs/msg/NavSatFix": NavSatFix,
               "geometry_msgs/msg/TwistWithCovarianceStamped": TwistWithCovarianceStamped,
@@ -307,7 +343,7 @@ _MSG_TYPES = {"sensor_msgs/msg/Imu": Imu, "sensor_msgs/msg/MagneticField": Magne
               "uav_msgs/msg/WindForecast": WindForecast, "uav_msgs/msg/MissionStatus": MissionStatus,
               "uav_msgs/msg/MissionPlan": MissionPlan, "nav_msgs/msg/Odometry": Odometry,
               "uav_msgs/msg/TruthState": TruthState, "uav_msgs/msg/MissionOutcome": MissionOutcome,
-              "std_msgs/msg/String": String}
+              "std_msgs/msg/String": String, "diagnostic_msgs/msg/DiagnosticArray": DiagnosticArray}
 
 
 def drive(executor, sim: UavSimNode, poll: float = 0.002, announce: float = 0.1, stop=lambda: False) -> None:

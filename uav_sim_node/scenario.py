@@ -6,24 +6,26 @@ A scenario is YAML (see README "Scenario format"). :func:`load_scenario` validat
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
 import yaml
 
 from .city import City
+from .route_rules import CRUISE_SPEED, MAX_ALTITUDE, MAX_WAYPOINTS, route_error
 from .wind import W20_PRESETS
 
 SHIPPED = Path(__file__).with_name("scenarios")
 MOTOR_PARAMETERS = ("resistance", "viscous_friction", "static_friction")
 BATTERY_PARAMETERS = ("capacity", "r0")
+MAX_FILE_BYTES = 1 << 20   # a scenario is a few kB; the parse cost stays bounded
+MAX_BUILDINGS = 2000
 
 
 class ScenarioError(ValueError):
     """A scenario file is malformed; the message names the field and the value."""
 
-
-CRUISE_SPEED = (0.1, 10.0)  # the cruise speeds a scenario or any plan may ask for [m/s]
 
 
 @dataclass(frozen=True)
@@ -157,8 +159,12 @@ def _interval(r: _Reader, key: str) -> tuple[float, float]:
     return float(lo), float(hi)
 
 
-def parse_scenario(data, source: str = "<scenario>") -> Scenario:
-    """Validate a scenario mapping (as read from YAML) and build the :class:`Scenario`."""
+def parse_scenario(data, source: str = "<scenario>", radius: float | None = None) -> Scenario:
+    """Validate a scenario mapping (as read from YAML) and build the :class:`Scenario`.
+
+    Its own plan (take-off point and route at altitude) keeps the route rules every plan keeps
+    (route_rules.py), for a vehicle of ``radius`` (default: the shipped vehicle's).
+    """
     root = _Reader(data, "", source)
     name = root.text("name")
     description = root.text("description", "")
@@ -173,7 +179,10 @@ def parse_scenario(data, source: str = "<scenario>") -> Scenario:
     bounds = np.array([*_interval(bounds_r, "x"), *_interval(bounds_r, "y")])
     bounds_r.finish()
     rects, heights, names = [], [], []
-    for i, b in enumerate(m.items("buildings")):
+    buildings = m.items("buildings")
+    if len(buildings) > MAX_BUILDINGS:
+        raise m.fail("buildings", f"must hold at most {MAX_BUILDINGS} buildings", f"{len(buildings)} buildings")
+    for i, b in enumerate(buildings):
         br = _Reader(b, f"map.buildings[{i}]", source)
         rect = [*_interval(br, "x"), *_interval(br, "y")]
         heights.append(br.number("height", low=0.0, strict_low=True))
@@ -205,11 +214,11 @@ def parse_scenario(data, source: str = "<scenario>") -> Scenario:
     st.finish()
 
     mi = root.child("mission")
-    altitude = mi.number("altitude", low=1.0, high=120.0)
+    altitude = mi.number("altitude", low=1.0, high=MAX_ALTITUDE)
     cruise = mi.number("cruise_speed", 1.0, low=CRUISE_SPEED[0], high=CRUISE_SPEED[1])
     wps = mi.items("waypoints")
-    if not wps:
-        raise mi.fail("waypoints", "must hold at least one waypoint", wps)
+    if not 0 < len(wps) < MAX_WAYPOINTS:  # the take-off point is the plan's first waypoint
+        raise mi.fail("waypoints", f"must hold 1 to {MAX_WAYPOINTS - 1} waypoints", f"{len(wps)} waypoints")
     waypoints = []
     for i, w in enumerate(wps):
         xy = _as_vector(w, 2)
@@ -218,6 +227,10 @@ def parse_scenario(data, source: str = "<scenario>") -> Scenario:
         in_map(mi, f"waypoints[{i}]", xy, "waypoint")
         waypoints.append(xy)
     mi.finish()
+    route = np.column_stack([np.vstack([start, waypoints]), np.full(len(waypoints) + 1, altitude)])
+    broken = route_error(route, cruise, city, _default_radius() if radius is None else radius)
+    if broken:
+        raise ScenarioError(f"{source}: {_route_field(*broken)}")
 
     wr = root.child("wind", {})
     wind = wr.vector("nominal", 3, [0.0, 0.0, 0.0])
@@ -275,8 +288,21 @@ def parse_scenario(data, source: str = "<scenario>") -> Scenario:
                     tuple(faults), thresholds, timeout, source)
 
 
-def load_scenario(name_or_path: str | Path) -> Scenario:
-    """Load a shipped scenario by name (``nominal``) or any scenario file by path."""
+def _route_field(where: str, what: str) -> str:
+    """A route rule's verdict on plan 0 (route_rules.route_error) in the scenario's own field names."""
+    def name(i: int) -> str:
+        return "start.xy" if i == 0 else f"mission.waypoints[{i - 1}]"
+
+    if "[" not in where:  # the whole route or its speed: already checked field by field above
+        return f"field 'mission.{where}' {what}"
+    i = int(where[where.index("[") + 1:-1])
+    if where.startswith("legs"):
+        return f"field '{name(i + 1)}': the leg to it from {name(i)}, {what}"
+    return f"field '{name(i)}' {what}"
+
+
+def load_scenario(name_or_path: str | Path, radius: float | None = None) -> Scenario:
+    """Load a shipped scenario by name (``nominal``) or any scenario file by path (see :func:`parse_scenario`)."""
     path = Path(name_or_path)
     if not path.suffix and not path.exists():
         path = SHIPPED / f"{name_or_path}.yaml"
@@ -284,7 +310,35 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
         shipped = sorted(p.stem for p in SHIPPED.glob("*.yaml"))
         raise ScenarioError(f"scenario '{name_or_path}' is neither a file nor a shipped scenario {shipped}")
     try:
-        data = yaml.safe_load(path.read_text())
+        size = path.stat().st_size
+        if size > MAX_FILE_BYTES:
+            raise ScenarioError(f"{path}: {size} bytes, more than a scenario's {MAX_FILE_BYTES} bytes")
+        data = yaml.load(path.read_text(encoding="utf-8"), Loader=_UniqueKeyLoader)
+    except UnicodeDecodeError as exc:
+        raise ScenarioError(f"{path}: not a text file (byte {exc.start} is not UTF-8)") from None
+    except OSError as exc:
+        raise ScenarioError(f"{path}: unreadable ({exc.strerror})") from None
     except yaml.YAMLError as exc:
-        raise ScenarioError(f"{path}: not valid YAML: {exc}") from None
-    return parse_scenario(data, str(path))
+        raise ScenarioError(f"{path}: not valid YAML: {' '.join(str(exc).split())}") from None
+    return parse_scenario(data, str(path), radius)
+
+
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """SafeLoader that refuses a mapping with the same key twice (plain YAML keeps the last silently)."""
+
+    def construct_mapping(self, node, deep=False):
+        seen = set()
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=deep)
+            if key in seen:
+                raise yaml.constructor.ConstructorError(
+                    None, None, f"duplicate key {key!r} (line {key_node.start_mark.line + 1})", key_node.start_mark)
+            seen.add(key)
+        return super().construct_mapping(node, deep)
+
+
+@lru_cache(maxsize=1)
+def _default_radius() -> float:
+    from .params import load_params
+
+    return load_params().frame.radius

@@ -13,4 +13,6 @@ Waypoint[] waypoints             # control points, ENU `map` [m]
 float64 cruise_speed            # speed along the B-spline [m/s]
 bool ends_with_landing          # true: descend and land after the last waypoint
 string issuer                   # identity of the signer
-uint8[] signature               # HMAC-SHA256 over the serialized plan with this field empty
+string vehicle_id               # the vehicle the plan is for (its namespace without the slash, e.g. uav1)
+uint8[] flight_nonce            # the 16 random bytes the vehicle drew for this flight (on its signed active plan)
+uint8[] signature               # HMAC-SHA256 with the vehicle's key over every other field (uav_graph/plan_auth.py)

@@ -3,6 +3,7 @@ process resumes from, and what it refuses."""
 from __future__ import annotations
 
 import copy
+import json
 import pickle
 from dataclasses import replace
 
@@ -65,9 +66,44 @@ def test_a_checkpoint_of_another_vehicle_format_or_garbage_is_refused_naming_the
     heavier = replace(params, frame=replace(params.frame, mass=params.frame.mass + 1.0))
     with pytest.raises(checkpoint.CheckpointError, match="other vehicle parameters"):
         checkpoint.load(path, heavier)
-    path.write_bytes(pickle.dumps({"format": 99, "time": 0.0, "estimator": estimator}))
-    with pytest.raises(checkpoint.CheckpointError, match=r"estimator.ckpt: format 99, expected 1"):
+    path.write_text(path.read_text().replace(f'"version": {checkpoint.VERSION}', '"version": 99'))
+    with pytest.raises(checkpoint.CheckpointError, match=r"estimator.ckpt: format .*99.*, expected"):
+        checkpoint.load(path, params)
+    checkpoint.save(path, checkpoint.Checkpoint(1.5, estimator), vehicle="uav2")
+    with pytest.raises(checkpoint.CheckpointError, match="estimator.ckpt: written for vehicle 'uav2'"):
         checkpoint.load(path, params)
     path.write_bytes(b"\x80\x05 not a pickle")
     with pytest.raises(checkpoint.CheckpointError, match="estimator.ckpt: unreadable"):
         checkpoint.load(path, params)
+
+
+class _Payload:
+    """What a crafted pickle would run on loading: it leaves a file behind."""
+
+    def __init__(self, marker):
+        self.marker = marker
+
+    def __reduce__(self):
+        return (open, (str(self.marker), "w"))
+
+
+@pytest.mark.fast
+def test_a_crafted_checkpoint_runs_nothing(params, tmp_path):
+    """A pickle whose loading would run code, and JSON that names a class outside the estimator's, are
+    refused; neither runs anything (the pickle's payload would have created ``marker``)."""
+    marker, path = tmp_path / "ran", tmp_path / "estimator_checkpoint.json"
+    path.write_bytes(pickle.dumps({"format": 1, "time": 0.0, "estimator": _Payload(marker)}))
+    with pytest.raises(checkpoint.CheckpointError, match="estimator_checkpoint.json: unreadable"):
+        checkpoint.load(path, params)
+    assert pickle.loads(pickle.dumps(_Payload(marker))) and marker.exists()  # the payload is real ...
+    marker.unlink()
+    path.write_bytes(pickle.dumps({"format": 1, "time": 0.0, "estimator": _Payload(marker)}))
+    with pytest.raises(checkpoint.CheckpointError):
+        checkpoint.load(path, params)
+    assert not marker.exists()  # ... and loading the checkpoint did not run it
+    crafted = {"format": checkpoint.FORMAT, "version": checkpoint.VERSION, "vehicle": "uav1", "time": 1.0,
+               "estimator": {"object": "Popen", "state": {"args": ["touch", str(marker)]}}}
+    path.write_text(json.dumps(crafted))
+    with pytest.raises(checkpoint.CheckpointError, match="malformed .*Popen"):
+        checkpoint.load(path, params)
+    assert not marker.exists()

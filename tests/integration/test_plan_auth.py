@@ -1,4 +1,4 @@
-"""Only signed, fresh plans fly: a rogue node's unsigned, forged or replayed plans are rejected and reported."""
+"""Only plans signed for this vehicle and this flight fly: every other plan is rejected, counted and reported."""
 from __future__ import annotations
 
 import numpy as np
@@ -7,14 +7,14 @@ import pytest
 pytestmark = [pytest.mark.ros]
 
 
-def test_forged_unsigned_and_stale_plans_are_rejected_and_a_signed_one_flies(domain_id):
+def test_each_kind_of_hostile_plan_is_rejected_with_its_reason_and_a_genuine_one_flies(domain_id, tmp_path):
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.node import Node
     from uav_msgs.msg import MissionPlan, MissionStatus
 
     from uav_graph.contract import TOPICS
-    from uav_graph.plan_auth import load_key, sign
+    from uav_graph.plan_auth import load_key, make_key, new_nonce, sign
     from uav_graph.ros import topic_qos
     from uav_sim_node.flight import REASON_COLLISION_RISK, Plan
     from uav_sim_node.node import UavSimNode, plan_to_msg
@@ -34,23 +34,24 @@ def test_forged_unsigned_and_stale_plans_are_rejected_and_a_signed_one_flies(dom
         while sim.flight.time < 5.0:
             sim.advance()
             executor.spin_once(timeout_sec=0.0)
-        key, now = load_key(), sim.flight.time
+        key, now = load_key("uav1"), sim.flight.time
+        other_key = load_key("uav2", make_key("uav2", tmp_path / "uav2.key"))
         w = sim.flight.plan.waypoints.copy()
         w[1:-1, 0] += 1.0  # a slightly different route
 
-        def plan(plan_id: int, stamp: float) -> MissionPlan:
-            return plan_to_msg(Plan(plan_id, REASON_COLLISION_RISK, "rogue", w, 1.0, True), stamp)
+        def plan(plan_id: int, stamp: float, vehicle: str = "uav1", nonce: bytes = sim.nonce) -> MissionPlan:
+            msg = plan_to_msg(Plan(plan_id, REASON_COLLISION_RISK, "rogue", w, 1.0, True), stamp)
+            msg.vehicle_id, msg.flight_nonce = vehicle, list(nonce)
+            return msg
 
-        forged = sign(plan(1, now), b"0" * 64)
-        unsigned = plan(2, now)
-        stale = sign(plan(3, now - 3.0), key)
-        altered = sign(plan(4, now), key)
-        altered.cruise_speed = 5.0  # changed after signing
-        good = sign(plan(5, now), key)
-        for msg in (forged, unsigned, stale, altered, good):  # one at a time: the plan topic keeps the last
-            pub.publish(msg)
-            for _ in range(50):
-                executor.spin_once(timeout_sec=0.002)
+        sent = {1: sign(plan(1, now), other_key), 2: plan(2, now), 3: sign(plan(3, now - 3.0), key),
+                4: sign(plan(4, now), key), 5: sign(plan(5, now, vehicle="uav2"), key),
+                6: sign(plan(6, now, nonce=new_nonce()), key), 7: sign(plan(7, now), key)}
+        sent[4].cruise_speed = 5.0  # changed after signing
+        for i in sorted(sent):
+            pub.publish(sent[i])
+        for _ in range(300):
+            executor.spin_once(timeout_sec=0.002)
         for _ in range(100):
             sim.advance()
             executor.spin_once(timeout_sec=0.0)
@@ -59,7 +60,10 @@ def test_forged_unsigned_and_stale_plans_are_rejected_and_a_signed_one_flies(dom
     verdicts = {e.plan_id: (e.event, e.detail) for e in events
                 if e.event in (MissionStatus.PLAN_ACCEPTED, MissionStatus.PLAN_REJECTED) and e.plan_id > 0}
     rejected = {i for i, (kind, _) in verdicts.items() if kind == MissionStatus.PLAN_REJECTED}
-    assert rejected == {1, 2, 3, 4} and verdicts[5][0] == MissionStatus.PLAN_ACCEPTED
-    assert all("signature" in verdicts[i][1] for i in (1, 2, 4)) and "issued at" in verdicts[3][1]
-    assert sim.rejected_plans == 4 and sim.flight.plan.plan_id == 5
-    assert np.allclose(sim.flight.plan.waypoints, w)
+    assert rejected == {1, 2, 3, 4, 5, 6} and verdicts[7][0] == MissionStatus.PLAN_ACCEPTED
+    assert all("signature" in verdicts[i][1] for i in (1, 2, 4))
+    assert "header.stamp" in verdicts[3][1] and "vehicle_id 'uav2'" in verdicts[5][1]
+    assert "flight_nonce" in verdicts[6][1]
+    assert sim.plans.counts() == {"received": 7, "flown": 1, "queued": 0, "unreported": 0, "rejected/nonce": 1,
+                                  "rejected/signature": 3, "rejected/stale": 1, "rejected/vehicle": 1}
+    assert sim.flight.plan.plan_id == 7 and np.allclose(sim.flight.plan.waypoints, w)

@@ -105,7 +105,7 @@ def test_generated_missions_carry_the_hazards_at_their_rates():
     (lambda w, p: (w + [[np.nan, 0, 0]], {}), "non-finite"),
     (lambda w, p: (w + [[1e4, 0, 0]], {}), "waypoints[0] [10000.0"),
     (lambda w, p: (w + [[0, 0, 500]], {}), "altitude 510 m"),
-    (lambda w, p: (np.vstack([w[:1], [[25.0, 25.0, 10.0]], w[1:]]), {}), "waypoints[1] [25.0, 25.0, 10.0] lies inside"),
+    (lambda w, p: (np.vstack([w[:1], [[25.0, 25.0, 10.0]], w[1:]]), {}), "waypoints[1] [25.0, 25.0, 10.0] lies within 0.9 m of building"),
     (lambda w, p: (w, dict(cruise_speed=40.0)), "cruise_speed 40.0"),
 ])
 def test_onboard_plan_validation_names_the_field_and_value(params, change, reason):
