@@ -51,19 +51,23 @@ class HealthRecord:
         if not path.exists():
             return cls.new_vehicle(params)
         try:
-            raw = json.loads(path.read_text())
-            record = cls(**raw)
-        except (json.JSONDecodeError, TypeError) as exc:
-            raise ValueError(f"health record {path}: {exc}") from exc
+            raw = json.loads(path.read_text(encoding="utf-8"))
+            record = cls(**raw) if isinstance(raw, dict) else None
+        except (OSError, UnicodeDecodeError, json.JSONDecodeError, TypeError) as exc:
+            raise ValueError(f"health record {path}: {exc}") from None
+        if record is None:
+            raise ValueError(f"health record {path}: must be a JSON object, got {type(raw).__name__}")
         n = params.motors.count
         for name in ("motor_resistance", "motor_resistance_std", "motor_friction", "motor_friction_std"):
             values = getattr(record, name)
-            if len(values) != n or not all(np.isfinite(values)) or min(values) <= 0:
-                raise ValueError(f"health record {path}: {name} must be {n} positive numbers, got {values}")
+            if not (isinstance(values, list) and len(values) == n and all(_positive(v) for v in values)):
+                raise ValueError(f"health record {path}: {name} must be {n} positive numbers, got {values!r}")
         for name in ("capacity", "capacity_std", "r0", "r0_std"):
             value = getattr(record, name)
-            if not (isinstance(value, (int, float)) and np.isfinite(value) and value > 0):
+            if not _positive(value):
                 raise ValueError(f"health record {path}: {name} must be a positive number, got {value!r}")
+        if not (isinstance(record.missions, int) and record.missions >= 0):
+            raise ValueError(f"health record {path}: missions must be a count, got {record.missions!r}")
         return record
 
     def save(self, path: str | Path) -> None:
@@ -73,3 +77,7 @@ class HealthRecord:
         tmp = path.with_suffix(path.suffix + ".tmp")
         tmp.write_text(json.dumps(asdict(self), indent=2) + "\n")
         os.replace(tmp, path)
+
+
+def _positive(value) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and bool(np.isfinite(value)) and value > 0

@@ -3,8 +3,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+
+from .contract import QOS_KINDS, qos_kind
 
 MSG_DIR = Path(__file__).resolve().parents[1] / "msgs" / "msg"
 
@@ -19,8 +22,21 @@ def typestore():
     return store
 
 
+def offered_qos(kind: str) -> Qos:
+    """A contract QoS kind as the bag's metadata records it (``offered_qos_profiles``), so that a player
+    offers each topic as it was published: latched topics replay latched."""
+    reliability, durability, depth = QOS_KINDS[kind]
+    never = QosTime(0, 0)
+    return Qos(QosHistory.KEEP_LAST, depth, QosReliability[reliability.upper()], QosDurability[durability.upper()],
+               never, never, QosLiveliness.AUTOMATIC, never, False)
+
+
 class BagWriter:
-    """Append serialized messages to a new MCAP bag; connections are added on first use."""
+    """Append serialized messages to a new MCAP bag; connections are added on first use.
+
+    :meth:`flush` closes the pending chunk and writes it out, so that a recorder killed with SIGKILL
+    leaves every flushed chunk readable (uav_graph/bag_repair.py); MCAP's own chunks close at 1 MiB.
+    """
 
     def __init__(self, path: str | Path):
         self.store = typestore()
@@ -30,12 +46,21 @@ class BagWriter:
         self.counts: dict[str, int] = {}
 
     def write(self, topic: str, msgtype: str, data: bytes, t_ns: int) -> None:
+        """Append ``data`` of ``topic`` at ``t_ns``; a contract topic's metadata records its QoS."""
         conn = self.connections.get(topic)
         if conn is None:
-            conn = self.writer.add_connection(topic, msgtype, typestore=self.store)
+            kind = qos_kind(topic)
+            conn = self.writer.add_connection(topic, msgtype, typestore=self.store,
+                                              offered_qos_profiles=[offered_qos(kind)] if kind else ())
             self.connections[topic] = conn
         self.writer.write(conn, t_ns, bytes(data))
         self.counts[topic] = self.counts.get(topic, 0) + 1
+
+    def flush(self) -> None:
+        storage = self.writer.storage
+        if storage.chunk.bio.tell():
+            storage.close_chunk()
+        storage.bio.flush()
 
     def close(self) -> None:
         self.writer.close()

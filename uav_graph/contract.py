@@ -18,6 +18,15 @@ class Topic:
     sensor: bool = False  # republished by replay as a recorded sensor stream
 
 
+# reliability, durability and default history depth of each QoS kind: rclpy (ros.py) and the bag's metadata
+# (bag.py) read this one table
+QOS_KINDS: dict[str, tuple[str, str, int]] = {
+    "sensor": ("best_effort", "volatile", 10),
+    "latched": ("reliable", "transient_local", 1),
+    "events": ("reliable", "transient_local", 1000),
+    "reliable": ("reliable", "volatile", 100),
+}
+
 CLOCK = Topic("/clock", "rosgraph_msgs/msg/Clock", "reliable")
 SYNC_ACK = Topic("sync/ack", "uav_msgs/msg/SyncAck", "reliable")
 
@@ -49,3 +58,11 @@ def qualified(namespace: str, name: str) -> str:
     if name.startswith("/"):
         return name
     return f"{namespace.rstrip('/')}/{name}"
+
+
+def qos_kind(full_name: str) -> str | None:
+    """The QoS kind of a fully qualified contract topic (``/uav1/imu``, ``/clock``), or None for another."""
+    if full_name == CLOCK.name:
+        return CLOCK.qos
+    found = [t for name, t in TOPICS.items() if full_name.endswith("/" + name)]
+    return max(found, key=lambda t: len(t.name)).qos if found else None

@@ -15,6 +15,7 @@ real; latency and loss, if asked for, still come from the relay.
 """
 from __future__ import annotations
 
+import argparse
 import json
 import math
 import os
@@ -35,7 +36,7 @@ from . import env
 from .hosts import HostPair
 from .hosts import available as hosts_available
 from .link import LinkConfig
-from .plan_auth import authenticate, load_key, verify
+from .plan_auth import PlanKeyError, authenticate, load_key, verify
 from .process import PUBLISHED_DIR, collect_published, published_by
 from .supervisor import Supervisor
 
@@ -98,7 +99,6 @@ def node_parameters(cfg: MissionConfig, scenario: Scenario, seed: int) -> dict:
     """The ROS parameters of every node of the run, keyed as a ``--params-file`` expects."""
     peers = [f"{NAMESPACE}/{RECORDER}", f"{NAMESPACE}/{ESTIMATOR}"] + ([f"{NAMESPACE}/{CLOUD}"] if cfg.cloud else [])
     peers += [f"{NAMESPACE}/{RELAY}"] if cfg.link is not None else []
-    peers = peers if cfg.realtime == 0 else []
     cloud = {"scenario": scenario.source, "seed": seed, "replan": cfg.replan}
     if cfg.link is not None:  # the cloud waits out the uplink and counts it in T_avail
         cloud.update(input_delay=cfg.link.latency + 0.5, link_latency=max(cfg.link.latency, 0.5))
@@ -215,14 +215,15 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
             if time.monotonic() - wall0 > cfg.wall_timeout:
                 raise TimeoutError(f"no outcome after {cfg.wall_timeout:g} s of wall time")
             executor.spin_once(timeout_sec=0.05)
-        _spin_for(executor, 1.0 if interrupted["flag"] else 0.5)  # what is still in flight
     finally:
         restore_sigint()
         if supervisor is not None:
             supervisor.stop()
-            _spin_for(executor, 0.5)  # what the processes published as they stopped
+        # every process reported what it published as it stopped (in-process: every publisher is here);
+        # what is still in flight is drained into the bag
+        published = collect_published(out / "published")[0] if supervisor is not None else published_by(nodes)
+        _drain(executor, recorder, published)
         counts = recorder.close()
-        published = published_by(nodes)  # in-process: every publisher of the graph is here
         link_counts = relay.counts() if relay is not None else None
         for node in [recorder, *nodes, *([relay] if relay else [])]:
             node.destroy_node()
@@ -230,8 +231,8 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
         rclpy.try_shutdown(context=context)
     processes, unreported = None, 0
     if supervisor is not None:  # each process reported as it stopped; one killed with SIGKILL could not
-        published, reports = collect_published(out / "published")
-        processes, unreported = supervisor.report(), supervisor.instances - reports
+        processes = supervisor.report()
+        unreported = supervisor.instances - collect_published(out / "published")[1]
     wall = time.monotonic() - wall0
     o = recorder.outcome
     summary = {"scenario": scenario.name, "scenario_file": scenario.source, "seed": seed}
@@ -300,7 +301,7 @@ def risk_summary(bag: Path, key: bytes) -> dict:
         before = [m for m in risk if m.plan_id < p.plan_id and t(m) <= t(p)]
         after = next((m for m in risk if m.plan_id == p.plan_id), None)
         replans.append({"time": t(p), "plan_id": int(p.plan_id), "reason": reasons.get(p.reason, str(p.reason)),
-                        "planner": p.planner, "compute_s": round(after.compute_time, 3) if after else None,
+                        "planner": p.planner, "issuer": p.issuer, "compute_s": round(after.compute_time, 3) if after else None,
                         "risk_before": round(before[-1].f_mfail, 4) if before else None,
                         "risk_after": round(after.f_mfail, 4) if after else None,
                         "accepted": (p.plan_id, p.planner) in flown})
@@ -382,16 +383,83 @@ def _take_sigint(handler):
     return lambda: signal.signal(signal.SIGINT, previous)
 
 
-def _spin_for(executor, seconds: float) -> None:
-    deadline = time.monotonic() + seconds
-    while time.monotonic() < deadline:
+DRAIN_QUIET, DRAIN_LIMIT = 0.5, 10.0  # [s] of wall time
+
+
+def _drain(executor, recorder, published: dict[str, int]) -> None:
+    """Spin until the recorder holds every message ``published`` counts and nothing more arrives for
+    DRAIN_QUIET (Ctrl-C, late subscribers), or for DRAIN_LIMIT at most (a message lost for good)."""
+    deadline, quiet = time.monotonic() + DRAIN_LIMIT, time.monotonic() + DRAIN_QUIET
+    total = sum(recorder.bag.counts.values())
+    while time.monotonic() < deadline and (recorder.missing(published) or time.monotonic() < quiet):
         executor.spin_once(timeout_sec=0.05)
+        now_total = sum(recorder.bag.counts.values())
+        if now_total != total:
+            total, quiet = now_total, time.monotonic() + DRAIN_QUIET
+
+
+MAX_DOMAIN_ID = 232  # Fast DDS refuses larger ids (its port formula)
+
+
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose every error is one line and exit code 2."""
+
+    def error(self, message: str):
+        print(f"{self.prog}: error: {message}", file=sys.stderr)
+        sys.exit(2)
+
+
+def check_inputs(args) -> str:
+    """What is wrong with the files and folders a run would use, as one line, or ""; nothing is created."""
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        return f"--out {out}: exists and is not a folder"
+    existing = next(p for p in [out, *out.resolve().parents] if p.exists())
+    if not existing.is_dir() or not os.access(existing, os.W_OK | os.X_OK):
+        return f"--out {out}: cannot write in {existing}"
+    if args.domain_id is not None and not 0 <= args.domain_id <= MAX_DOMAIN_ID:
+        return f"--domain-id {args.domain_id}: must be in [0, {MAX_DOMAIN_ID}] (Fast DDS refuses larger ids)"
+    if args.seed is not None and not 0 <= args.seed < 2**32:
+        return f"--seed {args.seed}: must be in [0, 2^32)"
+    for path in args.params_file:
+        reason = _params_file_error(Path(path))
+        if reason:
+            return f"--params-file {path}: {reason}"
+    try:
+        load_key(VEHICLE)
+    except PlanKeyError as exc:
+        return str(exc)
+    if args.health_record is not None and args.health_record.exists():
+        from estimator_node.health_record import HealthRecord
+        from uav_sim_node.params import load_params
+
+        try:
+            HealthRecord.load(args.health_record, load_params())
+        except ValueError as exc:
+            return f"--health-record: {exc}"
+    return ""
+
+
+def _params_file_error(path: Path) -> str:
+    """Why ``path`` is not a ROS parameter file (``node: {ros__parameters: {...}}`` mappings), or ""."""
+    try:
+        data = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        return "no such file"
+    except (OSError, UnicodeDecodeError) as exc:
+        return f"unreadable ({getattr(exc, 'strerror', None) or exc})"
+    except yaml.YAMLError as exc:
+        return f"not valid YAML ({' '.join(str(exc).split())})"
+    if not isinstance(data, dict) or not data:
+        return f"must map node names to {{ros__parameters: ...}}, got {type(data).__name__}"
+    for node, entry in data.items():
+        if not isinstance(entry, dict) or not isinstance(entry.get("ros__parameters"), dict):
+            return f"node {node!r} must hold a 'ros__parameters' mapping, got {entry!r}"
+    return ""
 
 
 def main(argv: list[str] | None = None) -> int:
-    import argparse
-
-    parser = argparse.ArgumentParser(description="Fly a scenario through the node graph and record it.")
+    parser = _Parser(description="Fly a scenario through the node graph and record it.")
     parser.add_argument("--scenario", required=True, help="shipped scenario name or path to a YAML file")
     parser.add_argument("--out", required=True, type=Path, help="output folder (bag/, summary.json)")
     parser.add_argument("--seed", type=int, default=None, help="random seed (default: the scenario's)")
@@ -423,13 +491,15 @@ def main(argv: list[str] | None = None) -> int:
         summary = run_mission(cfg, HostPair.for_domain(cfg.domain_id))
         return 130 if summary["outcome"] == "interrupted" else 0
     args = parser.parse_args(argv)
-    if args.realtime < 0:
+    if not math.isfinite(args.realtime) or args.realtime < 0:
         parser.error(f"--realtime must be >= 0, got {args.realtime}")
     try:
         load_scenario(args.scenario)
     except ScenarioError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
+        parser.error(str(exc))
+    problem = check_inputs(args)
+    if problem:
+        parser.error(problem)
     link = None
     if args.link_latency is not None or args.link_drop or args.link_cut:
         cut = args.link_cut or (float("inf"), float("inf"))

@@ -16,6 +16,7 @@ from .contract import CLOCK, SYNC_ACK, TOPICS, Topic, qualified
 from .ros import message_class, qos, seconds, stamp, topic_qos
 
 RECORD_DEPTH = 10000
+FLUSH_PERIOD = 1.0  # sim time between chunks written out [s]: a SIGKILL loses at most this much
 
 
 class RecorderNode(Node):
@@ -25,11 +26,13 @@ class RecorderNode(Node):
         self.vehicle_ns = namespace
         self.bag = BagWriter(bag_path)
         self.sim_time_ns = 0
+        self._next_flush = int(FLUSH_PERIOD * 1e9)
         self.outcome: MissionOutcome | None = None
         self.expect = [qualified(namespace, t) for t in expect]
         self._ready = not self.expect
         self._ack_pub = self.create_publisher(SyncAck, SYNC_ACK.name, qos(SYNC_ACK.qos))
         topics = list(TOPICS.values()) if topics is None else topics
+        self.topics = {qualified(namespace, t.name) for t in topics}
         for topic in topics:
             full = qualified(namespace, topic.name)
             self.create_subscription(message_class(topic.type), full, self._writer(full, topic),
@@ -48,11 +51,19 @@ class RecorderNode(Node):
         t_ns = clock.clock.sec * 1_000_000_000 + clock.clock.nanosec
         if t_ns != self.sim_time_ns or not self.bag.counts.get(CLOCK.name):  # not a re-announcement
             self.bag.write(CLOCK.name, CLOCK.type, data, t_ns)
+        if t_ns >= self._next_flush:
+            self.bag.flush()
+            self._next_flush = t_ns + int(FLUSH_PERIOD * 1e9)
         self.sim_time_ns = t_ns
         if not self._ready:
             self._ready = all(self.count_publishers(t) > 0 for t in self.expect)
         if self._ready:
             self._ack_pub.publish(SyncAck(node=self.get_fully_qualified_name(), stamp=stamp(seconds(clock.clock))))
+
+    def missing(self, published: dict[str, int]) -> dict[str, int]:
+        """Of ``published`` (messages per topic), how many of the topics it records it has not yet received."""
+        counts = self.bag.counts
+        return {t: n - counts.get(t, 0) for t, n in published.items() if t in self.topics and counts.get(t, 0) < n}
 
     def close(self) -> dict[str, int]:
         self.bag.close()

@@ -9,29 +9,25 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from std_msgs.msg import Header
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-from .contract import Topic
+from .contract import QOS_KINDS, Topic
+
+_RELIABILITY = {"best_effort": ReliabilityPolicy.BEST_EFFORT, "reliable": ReliabilityPolicy.RELIABLE}
+_DURABILITY = {"volatile": DurabilityPolicy.VOLATILE, "transient_local": DurabilityPolicy.TRANSIENT_LOCAL}
 
 
-# reliability, durability and default history depth of each contract QoS kind (uav_graph/contract.py)
-_KINDS = {
-    "sensor": (ReliabilityPolicy.BEST_EFFORT, DurabilityPolicy.VOLATILE, 10),
-    "latched": (ReliabilityPolicy.RELIABLE, DurabilityPolicy.TRANSIENT_LOCAL, 1),
-    "events": (ReliabilityPolicy.RELIABLE, DurabilityPolicy.TRANSIENT_LOCAL, 1000),
-    "reliable": (ReliabilityPolicy.RELIABLE, DurabilityPolicy.VOLATILE, 100),
-}
+def qos(kind: str, depth: int | None = None, keep_all: bool = False) -> QoSProfile:
+    """The QoS of a contract kind; ``depth`` overrides the history depth (recorders want it deep);
+    ``keep_all``: a reliable reader that drops nothing (a writer that outpaces it waits instead)."""
+    if kind not in QOS_KINDS:
+        raise ValueError(f"unknown QoS kind {kind!r}, expected one of {sorted(QOS_KINDS)}")
+    reliability, durability, default_depth = QOS_KINDS[kind]
+    return QoSProfile(history=HistoryPolicy.KEEP_ALL if keep_all else HistoryPolicy.KEEP_LAST,
+                      depth=depth or default_depth, reliability=_RELIABILITY[reliability],
+                      durability=_DURABILITY[durability])
 
 
-def qos(kind: str, depth: int | None = None) -> QoSProfile:
-    """The QoS of a contract kind; ``depth`` overrides the history depth (recorders want it deep)."""
-    if kind not in _KINDS:
-        raise ValueError(f"unknown QoS kind {kind!r}, expected one of {sorted(_KINDS)}")
-    reliability, durability, default_depth = _KINDS[kind]
-    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth or default_depth,
-                      reliability=reliability, durability=durability)
-
-
-def topic_qos(topic: Topic, depth: int | None = None) -> QoSProfile:
-    return qos(topic.qos, depth)
+def topic_qos(topic: Topic, depth: int | None = None, keep_all: bool = False) -> QoSProfile:
+    return qos(topic.qos, depth, keep_all)
 
 
 class CountingPublisher:

@@ -4,7 +4,8 @@ Publishes the contract's sensor, truth, wind-forecast and status topics and /clo
 receives on ``plan``, on the onboard estimate it receives on ``estimate/odometry`` (``navigation_source``
 "estimate", uav_sim_node.navigation_solution; "truth" flies on the true state). In lock-step mode (``realtime_factor`` 0) sim time only advances as fast as the
 peers named in ``lockstep_peers`` acknowledge it; with ``realtime_factor`` > 0 it runs free at that
-multiple of wall time and the peers' compute time becomes latency. From arming on, a lock-step step
+multiple of wall time, once every peer has acknowledged the first tick, and the peers' compute time
+becomes latency. From arming on, a lock-step step
 also waits until the estimate it flies on (``control.navigation_delay`` old) has arrived.
 """
 from __future__ import annotations
@@ -50,7 +51,6 @@ TRUTH_RATE = 50.0       # truth/odometry [Hz]
 TRUTH_STATE_RATE = 10.0
 WIND_RATE = 1.0
 DIAGNOSTICS_RATE = 1.0
-PLAN_QUEUE = 1000       # plans the subscription holds until the vehicle takes them: a flood pushes none out
 
 
 def plan_to_msg(plan: Plan, issued: float, start: float | None = None) -> MissionPlan:
@@ -113,7 +113,7 @@ class UavSimNode(Node):
         self.pub = {name: CountingPublisher(self.create_publisher(_MSG_TYPES[t.type], name, topic_qos(t)))
                     for name, t in TOPICS.items() if name in _PUBLISHED}
         self.clock_pub = self.create_publisher(Clock, CLOCK.name, topic_qos(CLOCK))
-        self.create_subscription(MissionPlan, "plan", self._on_plan, topic_qos(TOPICS["plan"], PLAN_QUEUE))
+        self.create_subscription(MissionPlan, "plan", self._on_plan, topic_qos(TOPICS["plan"], keep_all=True))
         self.create_subscription(SyncAck, SYNC_ACK.name, self._on_ack, qos(SYNC_ACK.qos))
         if self.flies_on_estimate:
             self.create_subscription(Odometry, "estimate/odometry", self._on_estimate,
@@ -142,7 +142,7 @@ class UavSimNode(Node):
                 self.get_logger().warning(f"estimate/odometry rejected: {reason} ({self.rejected_estimates} so far)")
 
     def _on_plan(self, msg: MissionPlan) -> None:
-        """Count every plan; queue an authentic one (plan_auth.authenticate: this vehicle's key, id and flight
+        """Count every plan (the subscription keeps all: a flood waits, it pushes no plan out unseen); queue an authentic one (plan_auth.authenticate: this vehicle's key, id and flight
         nonce, fresh), reject anything else at once (Flight validates the rest when it takes the plan over)."""
         self.plans.receive()
         now = self.flight.time
@@ -177,7 +177,9 @@ class UavSimNode(Node):
         """Whether the next step may run now (lock-step barrier, or the real-time schedule)."""
         next_time = self.flight.time + self.flight.dt
         if self.realtime_factor > 0:
-            if self._wall_start is None:
+            if self._wall_start is None:  # the start gate: every peer has heard the clock (and found its topics)
+                if not self.barrier.may_advance_to(next_time):
+                    return False
                 self._wall_start = wallclock.monotonic() - self.flight.time / self.realtime_factor
             return wallclock.monotonic() - self._wall_start >= next_time / self.realtime_factor
         armed = next_time >= self.params.trajectory.arming_delay

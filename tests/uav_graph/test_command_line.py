@@ -1,0 +1,96 @@
+"""Every bad command line or input file stops ``scripts/run_mission.py`` with one line naming the field or the
+file, exit code 2, no traceback, and nothing written (issue 14). Each case runs the real script."""
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+from uav_sim_node.scenario import SHIPPED
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def _scenario(tmp: Path, change) -> str:
+    data = yaml.safe_load((SHIPPED / "nominal.yaml").read_text())
+    change(data)
+    path = tmp / "scenario.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return str(path)
+
+
+def _write(tmp: Path, name: str, content: bytes | str, mode: int = 0o600) -> str:
+    path = tmp / name
+    path.write_bytes(content if isinstance(content, bytes) else content.encode())
+    path.chmod(mode)
+    return str(path)
+
+
+def _keys(tmp: Path, content: str, mode: int) -> dict:
+    folder = tmp / "keys"
+    folder.mkdir()
+    _write(folder, "uav1.key", content, mode)
+    return {"UAV_KEY_DIR": str(folder)}
+
+
+def _record(tmp: Path, **change) -> str:
+    record = {"capacity": 79200.0, "capacity_std": 7920.0, "r0": 0.01, "r0_std": 0.003,
+              "motor_resistance": [0.27] * 8, "motor_resistance_std": [0.0135] * 8,
+              "motor_friction": [1e-5] * 8, "motor_friction_std": [5e-6] * 8, "missions": 1, "notes": []}
+    return _write(tmp, "health.json", json.dumps(record | change))
+
+
+RANDOM_KEY = "5f" * 8 + "a3c9e1" * 8 + "0b7d42" * 2  # 64 hex characters, many distinct bytes
+
+# (id, extra arguments given tmp, environment given tmp, what the message must name)
+CASES = [
+    ("binary scenario", lambda t: ["--scenario", _write(t, "bin.yaml", b"\xff\xfe\x00\x81 yaml")], None,
+     "not a text file"),
+    ("duplicate key", lambda t: ["--scenario", _write(t, "dup.yaml", (SHIPPED / "nominal.yaml").read_text()
+                                                      + "\nseed: 4\n")], None, "duplicate key 'seed'"),
+    ("201 waypoints", lambda t: ["--scenario", _scenario(t, lambda d: d["mission"].update(
+        waypoints=[[94, 48]] * 201))], None, "field 'mission.waypoints' must hold 1 to 199"),
+    ("waypoint by a wall", lambda t: ["--scenario", _scenario(t, lambda d: d["mission"].update(
+        waypoints=[[40.5, 40.0], [94, 48]]))], None, "mission.waypoints[0]' [40.5, 40.0, 10.0] lies within 0.9 m"),
+    ("leg through a block", lambda t: ["--scenario", _scenario(t, lambda d: d["mission"].update(
+        waypoints=[[94, 48], [94, 0], [0, 25]]))], None, "field 'mission.waypoints[2]': the leg to it"),
+    ("out is a file", lambda t: ["--out", _write(t, "taken", "x")], None, "exists and is not a folder"),
+    ("out unwritable", lambda t: ["--out", "/proc/1/uav_out"], None, "--out /proc/1/uav_out: cannot write"),
+    ("domain id", lambda t: ["--domain-id", "300"], None, "--domain-id 300: must be in [0, 232]"),
+    ("negative seed", lambda t: ["--seed", "-1"], None, "--seed -1"),
+    ("no params file", lambda t: ["--params-file", str(t / "missing.yaml")], None, "missing.yaml: no such file"),
+    ("bad params file", lambda t: ["--params-file", _write(t, "p.yaml", "uav_sim: {samples: 3}\n")], None,
+     "node 'uav_sim' must hold a 'ros__parameters' mapping"),
+    ("no key", lambda t: [], lambda t: {"UAV_KEY_DIR": str(t / "nokeys")}, "uav1.key: no such file"),
+    ("readable key", lambda t: [], lambda t: _keys(t, RANDOM_KEY, 0o644), "mode 0644 lets others read it"),
+    ("zero key", lambda t: [], lambda t: _keys(t, "0" * 64, 0o600), "weak (1 distinct bytes"),
+    ("short key", lambda t: [], lambda t: _keys(t, "ab" * 8, 0o600), "expected 64 hex characters"),
+    ("scalar record", lambda t: ["--health-record", _record(t, motor_resistance=0.27)], None,
+     "motor_resistance must be 8 positive numbers, got 0.27"),
+    ("string record", lambda t: ["--health-record", _record(t, capacity="full")], None,
+     "capacity must be a positive number, got 'full'"),
+    ("binary record", lambda t: ["--health-record", _write(t, "rec.json", b"\x80\x04\x95 pickle")], None,
+     "rec.json"),
+    ("unknown flag", lambda t: ["--fly-faster"], None, "unrecognized arguments: --fly-faster"),
+    ("kill what", lambda t: ["--kill", "simulator", "3"], None, "--kill: process 'simulator'"),
+    ("link drop", lambda t: ["--link-drop", "1.5"], None, "link drop must be a probability"),
+]
+
+
+@pytest.mark.parametrize("case, args, environment, expected", CASES, ids=[c[0] for c in CASES])
+def test_a_bad_command_line_stops_with_one_line_and_exit_2(tmp_path, case, args, environment, expected):
+    out = tmp_path / "run"
+    argv = ["--scenario", "nominal", "--out", str(out), "--no-plots"] + args(tmp_path)
+    env = dict(os.environ) | (environment(tmp_path) if environment else {})
+    proc = subprocess.run([sys.executable, str(ROOT / "scripts" / "run_mission.py"), *argv], cwd=ROOT, env=env,
+                          capture_output=True, text=True, timeout=120)
+    lines = proc.stderr.strip().splitlines()
+    assert proc.returncode == 2, proc.stderr
+    assert len(lines) == 1 and expected in lines[0], proc.stderr
+    assert "Traceback" not in proc.stderr + proc.stdout and not proc.stdout
+    assert not out.exists()  # nothing half-written
