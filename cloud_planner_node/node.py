@@ -24,7 +24,7 @@ from uav_msgs.msg import (BatteryEstimate, HealthEstimate, MissionPlan, MissionS
                           WindForecast)
 
 from estimator_node.odometry import state_from_odometry
-from uav_graph.contract import CLOCK, SYNC_ACK, TOPICS
+from uav_graph.contract import CLOCK, SYNC_ACK, TOPICS, vehicle_id
 from uav_graph.plan_auth import load_key, sign, verify
 from uav_graph.ros import CountingPublisher, published_counts, qos, seconds, stamp, topic_qos
 from uav_sim_node.node import plan_from_msg, plan_to_msg
@@ -84,7 +84,7 @@ class CloudPlannerNode(Node):
         self.planner = CloudPlanner(assessor, roadmap, PlannerConfig(
             float(p["period"]), float(p["input_delay"]), float(p["plan_delay"]), int(p["seed"]), bool(p["replan"]),
             bool(p["deterministic_budget"])))
-        self.vehicle_id = self.get_namespace().strip("/").replace("/", "_") or "uav1"
+        self.vehicle_id = vehicle_id(self.get_namespace())
         self.plan_key = load_key(self.vehicle_id, p["plan_key_file"] or None)
         self.flight_nonce: list[int] = []  # from the vehicle's signed active plan (uav_graph/plan_auth.py)
         self.forged_active_plans = 0

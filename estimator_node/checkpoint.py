@@ -50,7 +50,7 @@ class Checkpoint:
     estimator: Estimator
 
 
-def save(path: Path, checkpoint: Checkpoint, vehicle: str = "uav1") -> None:
+def save(path: Path, checkpoint: Checkpoint, vehicle: str) -> None:
     """Write ``checkpoint`` of ``vehicle`` to ``path`` atomically: a reader sees the previous or this one, whole."""
     path = Path(path)
     tmp = path.with_name(path.name + ".tmp")
@@ -59,7 +59,7 @@ def save(path: Path, checkpoint: Checkpoint, vehicle: str = "uav1") -> None:
     os.replace(tmp, path)
 
 
-def load(path: Path, params, vehicle: str = "uav1") -> Checkpoint:
+def load(path: Path, params, vehicle: str) -> Checkpoint:
     """Read the checkpoint at ``path`` for ``vehicle`` with ``params`` (uav_sim_node.params.VehicleParams)."""
     try:
         data = json.loads(Path(path).read_text(encoding="utf-8"))

@@ -27,7 +27,7 @@ from sensor_msgs.msg import BatteryState, Imu, MagneticField, NavSatFix, NavSatS
 from std_msgs.msg import Header
 from uav_msgs.msg import BatteryEstimate, EscTelemetry, HealthEstimate, MissionStatus, SyncAck
 
-from uav_graph.contract import CLOCK, SYNC_ACK, TOPICS
+from uav_graph.contract import CLOCK, SYNC_ACK, TOPICS, vehicle_id
 from uav_graph.ros import (CountingPublisher, diagnostics, published_counts, qos, quaternion_from_euler, seconds, stamp,
                            topic_qos)
 from uav_sim_node.geo import geodetic_to_enu
@@ -66,7 +66,7 @@ class EstimatorNode(Node):
         self.delay = float(p["processing_delay"])
         self.diagnostics_period = 1.0 / float(p["diagnostics_rate"])
         self.checkpoint_path = Path(p["checkpoint"]) if p["checkpoint"] else None
-        self.vehicle_id = self.get_namespace().strip("/").replace("/", "_") or "uav1"
+        self.vehicle_id = vehicle_id(self.get_namespace())
         self.checkpoint_period = float(p["checkpoint_period"])
         if self.checkpoint_period <= 0:
             raise ValueError(f"checkpoint_period must be > 0 s, got {self.checkpoint_period}")

@@ -53,6 +53,11 @@ TOPICS: dict[str, Topic] = {t.name: t for t in [
 ]}
 
 
+def vehicle_id(namespace: str) -> str:
+    """The id of the vehicle of ``namespace`` (``/uav1`` -> ``uav1``): its plan key and its plans name it."""
+    return namespace.strip("/").replace("/", "_") or "uav1"
+
+
 def qualified(namespace: str, name: str) -> str:
     """Absolute topic name of ``name`` in the vehicle ``namespace`` (``/uav1`` + ``imu``)."""
     if name.startswith("/"):

@@ -18,6 +18,7 @@ INSTALL = ROOT / "ros_ws" / "install"
 VENV = ROOT / ".venv"
 FASTDDS_PROFILE = ROOT / "config" / "fastdds_loopback.xml"
 _MARK = "UAV_RISK_ENV"
+MAX_DOMAIN_ID = 232  # Fast DDS refuses larger ROS domain ids (its port formula)
 
 
 def ros_environment(base: dict[str, str] | None = None, domain_id: int | None = None,

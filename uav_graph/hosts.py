@@ -22,6 +22,8 @@ import subprocess
 from dataclasses import dataclass
 from pathlib import Path
 
+from .env import MAX_DOMAIN_ID
+
 SUBNET = "10.203"  # 10.203.<domain>.0/30 per pair
 
 
@@ -43,8 +45,8 @@ class HostPair:
 
     @classmethod
     def for_domain(cls, domain: int) -> HostPair:
-        if not 0 <= domain <= 232:
-            raise ValueError(f"domain id {domain} outside the ROS range 0-232")
+        if not 0 <= domain <= MAX_DOMAIN_ID:
+            raise ValueError(f"domain id {domain} outside the range Fast DDS takes, 0-{MAX_DOMAIN_ID}")
         return cls(Host(f"uav-d{domain}-onboard", f"uavd{domain}o", f"{SUBNET}.{domain}.1"),
                    Host(f"uav-d{domain}-cloud", f"uavd{domain}c", f"{SUBNET}.{domain}.2"))
 

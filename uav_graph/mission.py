@@ -35,13 +35,14 @@ from uav_sim_node.scenario import Scenario, ScenarioError, load_scenario
 from . import env
 from .hosts import HostPair
 from .hosts import available as hosts_available
+from .contract import vehicle_id
 from .link import LinkConfig
 from .plan_auth import PlanKeyError, authenticate, load_key, verify
 from .process import PUBLISHED_DIR, collect_published, published_by
 from .supervisor import Supervisor
 
 NAMESPACE = "/uav1"
-VEHICLE = NAMESPACE.strip("/")  # its id: the namespace, as the nodes derive it
+VEHICLE = vehicle_id(NAMESPACE)
 RECORDER = "recorder"
 ESTIMATOR = "estimator"
 CLOUD = "cloud_planner"
@@ -219,10 +220,12 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
         restore_sigint()
         if supervisor is not None:
             supervisor.stop()
-        # every process reported what it published as it stopped (in-process: every publisher is here);
-        # what is still in flight is drained into the bag
-        published = collect_published(out / "published")[0] if supervisor is not None else published_by(nodes)
-        _drain(executor, recorder, published)
+        # every process reported what it published as it stopped (in-process: every publisher is here,
+        # still publishing what it had left); what is still in flight is drained into the bag
+        def published_now() -> dict[str, int]:
+            return collect_published(out / "published")[0] if supervisor is not None else published_by(nodes)
+        _drain(executor, recorder, published_now)
+        published = published_now()
         counts = recorder.close()
         link_counts = relay.counts() if relay is not None else None
         for node in [recorder, *nodes, *([relay] if relay else [])]:
@@ -386,19 +389,16 @@ def _take_sigint(handler):
 DRAIN_QUIET, DRAIN_LIMIT = 0.5, 10.0  # [s] of wall time
 
 
-def _drain(executor, recorder, published: dict[str, int]) -> None:
-    """Spin until the recorder holds every message ``published`` counts and nothing more arrives for
+def _drain(executor, recorder, published) -> None:
+    """Spin until the recorder holds every message ``published()`` counts and nothing more arrives for
     DRAIN_QUIET (Ctrl-C, late subscribers), or for DRAIN_LIMIT at most (a message lost for good)."""
     deadline, quiet = time.monotonic() + DRAIN_LIMIT, time.monotonic() + DRAIN_QUIET
     total = sum(recorder.bag.counts.values())
-    while time.monotonic() < deadline and (recorder.missing(published) or time.monotonic() < quiet):
+    while time.monotonic() < deadline and (recorder.missing(published()) or time.monotonic() < quiet):
         executor.spin_once(timeout_sec=0.05)
         now_total = sum(recorder.bag.counts.values())
         if now_total != total:
             total, quiet = now_total, time.monotonic() + DRAIN_QUIET
-
-
-MAX_DOMAIN_ID = 232  # Fast DDS refuses larger ids (its port formula)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -417,8 +417,8 @@ def check_inputs(args) -> str:
     existing = next(p for p in [out, *out.resolve().parents] if p.exists())
     if not existing.is_dir() or not os.access(existing, os.W_OK | os.X_OK):
         return f"--out {out}: cannot write in {existing}"
-    if args.domain_id is not None and not 0 <= args.domain_id <= MAX_DOMAIN_ID:
-        return f"--domain-id {args.domain_id}: must be in [0, {MAX_DOMAIN_ID}] (Fast DDS refuses larger ids)"
+    if args.domain_id is not None and not 0 <= args.domain_id <= env.MAX_DOMAIN_ID:
+        return f"--domain-id {args.domain_id}: must be in [0, {env.MAX_DOMAIN_ID}] (Fast DDS refuses larger ids)"
     if args.seed is not None and not 0 <= args.seed < 2**32:
         return f"--seed {args.seed}: must be in [0, 2^32)"
     for path in args.params_file:

@@ -25,7 +25,7 @@ from std_msgs.msg import Header, String
 from uav_msgs.msg import (EscTelemetry, MissionOutcome, MissionPlan, MissionStatus, SyncAck, TruthState,
                           Waypoint, WindForecast)
 
-from uav_graph.contract import CLOCK, SYNC_ACK, TOPICS
+from uav_graph.contract import CLOCK, SYNC_ACK, TOPICS, vehicle_id
 from uav_graph.lockstep import LockstepBarrier
 from uav_graph.plan_auth import authenticate, load_key, new_nonce, sign, stale
 from estimator_node.odometry import state_from_odometry
@@ -99,7 +99,7 @@ class UavSimNode(Node):
         self.realtime_factor = float(self.get_parameter("realtime_factor").value)
         self.barrier = LockstepBarrier([p for p in peers if p], self.window)
         self.origin = scenario.origin
-        self.vehicle_id = self.get_namespace().strip("/").replace("/", "_") or "uav1"
+        self.vehicle_id = vehicle_id(self.get_namespace())
         self.plan_key = load_key(self.vehicle_id, self.get_parameter("plan_key_file").value or None)
         self.nonce = new_nonce()
         self.plans = PlanIntake(float(self.get_parameter("plan_report_rate").value))

@@ -19,7 +19,7 @@ from .wind import W20_PRESETS
 SHIPPED = Path(__file__).with_name("scenarios")
 MOTOR_PARAMETERS = ("resistance", "viscous_friction", "static_friction")
 BATTERY_PARAMETERS = ("capacity", "r0")
-MAX_FILE_BYTES = 1 << 20   # a scenario is a few kB; the parse cost stays bounded
+MAX_FILE_BYTES = 1 << 18   # a scenario is a few kB (2000 buildings: 120 kB); the parse cost stays under a second
 MAX_BUILDINGS = 2000
 
 
@@ -323,7 +323,7 @@ def load_scenario(name_or_path: str | Path, radius: float | None = None) -> Scen
     return parse_scenario(data, str(path), radius)
 
 
-class _UniqueKeyLoader(yaml.SafeLoader):
+class _UniqueKeyLoader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):
     """SafeLoader that refuses a mapping with the same key twice (plain YAML keeps the last silently)."""
 
     def construct_mapping(self, node, deep=False):

@@ -31,14 +31,14 @@ def test_a_warm_start_keeps_the_fault_and_the_track_where_a_cold_start_forgets_t
     before = fly(flight, estimator, until=34.0)
     assert estimator.motors.fault.any()
     path = tmp_path / "estimator.ckpt"
-    checkpoint.save(path, checkpoint.Checkpoint(flight.time, estimator))
+    checkpoint.save(path, checkpoint.Checkpoint(flight.time, estimator), "uav1")
     crash = flight.time
     while flight.time < crash + 0.1:  # the vehicle flies on its last estimate; nobody reads its sensors
         flight.step()
         flight.readings()
     cold_flight = copy.deepcopy(flight)
 
-    saved = checkpoint.load(path, params)
+    saved = checkpoint.load(path, params, "uav1")
     assert saved.time == pytest.approx(crash)
     warm = fly(flight, saved.estimator, until=crash + 20.0)
     assert warm.health[0].motor_fault.tolist() == estimator.motors.fault.tolist()
@@ -59,22 +59,22 @@ def test_a_checkpoint_of_another_vehicle_format_or_garbage_is_refused_naming_the
     sc = load_scenario("nominal")
     estimator = new_estimator(params, sc)
     path = tmp_path / "estimator.ckpt"
-    checkpoint.save(path, checkpoint.Checkpoint(1.5, estimator))
+    checkpoint.save(path, checkpoint.Checkpoint(1.5, estimator), "uav1")
     assert not path.with_name(path.name + ".tmp").exists()  # written whole, then renamed
-    assert checkpoint.load(path, params).time == 1.5
+    assert checkpoint.load(path, params, "uav1").time == 1.5
 
     heavier = replace(params, frame=replace(params.frame, mass=params.frame.mass + 1.0))
     with pytest.raises(checkpoint.CheckpointError, match="other vehicle parameters"):
-        checkpoint.load(path, heavier)
+        checkpoint.load(path, heavier, "uav1")
     path.write_text(path.read_text().replace(f'"version": {checkpoint.VERSION}', '"version": 99'))
     with pytest.raises(checkpoint.CheckpointError, match=r"estimator.ckpt: format .*99.*, expected"):
-        checkpoint.load(path, params)
-    checkpoint.save(path, checkpoint.Checkpoint(1.5, estimator), vehicle="uav2")
+        checkpoint.load(path, params, "uav1")
+    checkpoint.save(path, checkpoint.Checkpoint(1.5, estimator), "uav2")
     with pytest.raises(checkpoint.CheckpointError, match="estimator.ckpt: written for vehicle 'uav2'"):
-        checkpoint.load(path, params)
+        checkpoint.load(path, params, "uav1")
     path.write_bytes(b"\x80\x05 not a pickle")
     with pytest.raises(checkpoint.CheckpointError, match="estimator.ckpt: unreadable"):
-        checkpoint.load(path, params)
+        checkpoint.load(path, params, "uav1")
 
 
 class _Payload:
@@ -94,16 +94,16 @@ def test_a_crafted_checkpoint_runs_nothing(params, tmp_path):
     marker, path = tmp_path / "ran", tmp_path / "estimator_checkpoint.json"
     path.write_bytes(pickle.dumps({"format": 1, "time": 0.0, "estimator": _Payload(marker)}))
     with pytest.raises(checkpoint.CheckpointError, match="estimator_checkpoint.json: unreadable"):
-        checkpoint.load(path, params)
+        checkpoint.load(path, params, "uav1")
     assert pickle.loads(pickle.dumps(_Payload(marker))) and marker.exists()  # the payload is real ...
     marker.unlink()
     path.write_bytes(pickle.dumps({"format": 1, "time": 0.0, "estimator": _Payload(marker)}))
     with pytest.raises(checkpoint.CheckpointError):
-        checkpoint.load(path, params)
+        checkpoint.load(path, params, "uav1")
     assert not marker.exists()  # ... and loading the checkpoint did not run it
     crafted = {"format": checkpoint.FORMAT, "version": checkpoint.VERSION, "vehicle": "uav1", "time": 1.0,
                "estimator": {"object": "Popen", "state": {"args": ["touch", str(marker)]}}}
     path.write_text(json.dumps(crafted))
     with pytest.raises(checkpoint.CheckpointError, match="malformed .*Popen"):
-        checkpoint.load(path, params)
+        checkpoint.load(path, params, "uav1")
     assert not marker.exists()

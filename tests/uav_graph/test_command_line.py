@@ -1,5 +1,5 @@
 """Every bad command line or input file stops ``scripts/run_mission.py`` with one line naming the field or the
-file, exit code 2, no traceback, and nothing written (issue 14). Each case runs the real script."""
+file, exit code 2, no traceback, and nothing written (issue 14)."""
 from __future__ import annotations
 
 import json
@@ -14,6 +14,7 @@ import yaml
 from uav_sim_node.scenario import SHIPPED
 
 ROOT = Path(__file__).resolve().parents[2]
+pytestmark = [pytest.mark.fast]
 
 
 def _scenario(tmp: Path, change) -> str:
@@ -82,15 +83,38 @@ CASES = [
 ]
 
 
+def _argv(tmp_path: Path, args) -> list[str]:
+    return ["--scenario", "nominal", "--out", str(tmp_path / "run"), "--no-plots"] + args(tmp_path)
+
+
 @pytest.mark.parametrize("case, args, environment, expected", CASES, ids=[c[0] for c in CASES])
-def test_a_bad_command_line_stops_with_one_line_and_exit_2(tmp_path, case, args, environment, expected):
-    out = tmp_path / "run"
-    argv = ["--scenario", "nominal", "--out", str(out), "--no-plots"] + args(tmp_path)
+def test_a_bad_command_line_stops_with_one_line_and_exit_2(tmp_path, monkeypatch, capsys, case, args, environment,
+                                                           expected):
+    """Through ``uav_graph.mission.main``, in this process; a case that got past the checks would fly."""
+    from uav_graph import mission
+
+    def fly(cfg, hosts=None):
+        raise AssertionError(f"{case}: the run started")
+
+    monkeypatch.setattr(mission, "run_mission", fly)
+    for name, value in (environment(tmp_path) if environment else {}).items():
+        monkeypatch.setenv(name, value)
+    with pytest.raises(SystemExit) as stop:
+        mission.main(_argv(tmp_path, args))
+    err = capsys.readouterr()
+    lines = err.err.strip().splitlines()
+    assert stop.value.code == 2 and len(lines) == 1 and expected in lines[0], err.err
+    assert not err.out and not (tmp_path / "run").exists()  # nothing half-written
+
+
+@pytest.mark.parametrize("case", ["binary scenario", "zero key", "domain id"])
+def test_the_script_itself_prints_one_line_and_no_traceback(tmp_path, case):
+    """The same through ``scripts/run_mission.py`` (its re-execution in the environment included)."""
+    _, args, environment, expected = next(c for c in CASES if c[0] == case)
     env = dict(os.environ) | (environment(tmp_path) if environment else {})
-    proc = subprocess.run([sys.executable, str(ROOT / "scripts" / "run_mission.py"), *argv], cwd=ROOT, env=env,
-                          capture_output=True, text=True, timeout=120)
+    proc = subprocess.run([sys.executable, str(ROOT / "scripts" / "run_mission.py"), *_argv(tmp_path, args)],
+                          cwd=ROOT, env=env, capture_output=True, text=True, timeout=120)
     lines = proc.stderr.strip().splitlines()
-    assert proc.returncode == 2, proc.stderr
-    assert len(lines) == 1 and expected in lines[0], proc.stderr
+    assert proc.returncode == 2 and len(lines) == 1 and expected in lines[0], proc.stderr
     assert "Traceback" not in proc.stderr + proc.stdout and not proc.stdout
-    assert not out.exists()  # nothing half-written
+    assert not (tmp_path / "run").exists()
