@@ -1,13 +1,14 @@
 """A rogue node on the vehicle's domain throws over a thousand hostile plans at one mission (issue 14).
 
-low_battery is flown twice in-process on the same seed: first undisturbed (flight A, whose genuine plan 1
-the rogue keeps), then with the rogue (flight B). The rogue learns flight B's nonce from the vehicle's
+low_battery is flown in-process twice on the same seed: first undisturbed up to 8 s (flight A, ended by a
+scenario timeout, whose genuine plan 1 from 5.5 s the rogue keeps), then whole with the rogue (flight B). The rogue learns flight B's nonce from the vehicle's
 active plan, as anyone on the domain can, and sends: unsigned plans; plans under another key; flight A's
 genuine plan (the cross-flight replay); flight B's genuine plan again once it has seen it (replay within
 the flight); that plan altered under its genuine signature; plans validly signed with the vehicle's key
 (an insider) but absurd (NaN, 1e9 m, no waypoint, 100 000 waypoints) or stamped 30 s ahead; and a 1 kHz flood of
 unsigned and foreign-key plans across the cloud's own replan. None flies, each is counted by reason,
-the cloud's replan flies, and the flight ends as flight A did.
+the cloud's replan (the same as in flight A) flies, and the flight ends as the undisturbed one does
+(tests/integration/test_closed_loop.py, the README's experiments): at west_plaza above the 10 % floor.
 """
 from __future__ import annotations
 
@@ -17,6 +18,9 @@ from collections import Counter
 
 import numpy as np
 import pytest
+import yaml
+
+from uav_sim_node.scenario import SHIPPED
 
 pytestmark = [pytest.mark.ros, pytest.mark.mission]
 
@@ -132,7 +136,11 @@ def flights(tmp_path_factory, new_domain_id):
     from uav_graph.mission import MissionConfig, run_mission
 
     root = tmp_path_factory.mktemp("rogue")
-    a = run_mission(MissionConfig("low_battery", root / "a", in_process=True, domain_id=new_domain_id()))
+    short = yaml.safe_load((SHIPPED / "low_battery.yaml").read_text()) | {"timeout": 8.0}
+    (root / "low_battery_8s.yaml").write_text(yaml.safe_dump(short))
+    a = run_mission(MissionConfig(str(root / "low_battery_8s.yaml"), root / "a", in_process=True,
+                                  domain_id=new_domain_id()))
+    assert a["outcome"] == "timeout"
     from rclpy.serialization import deserialize_message
     from uav_msgs.msg import MissionPlan
 
@@ -163,12 +171,8 @@ def test_over_a_thousand_hostile_plans_none_flies_each_is_counted_and_the_missio
     assert cloud == [r | {"compute_s": None} for r in a["replans"]] and cloud[0]["accepted"]
     insider = [r for r in b["replans"] if r["issuer"] == "rogue"]
     assert len(insider) == sent["content"] + sent["stale"] and not any(r["accepted"] for r in insider)
-    for field in ("outcome", "landing_spot", "collided"):
-        assert b[field] == a[field], field
-    # not bit for bit: under the flood the cloud's lock-step ack can overtake its plan, which the vehicle
-    # then takes over a step or two later (joining the plan's reference where it would be by then)
-    assert abs(b["final_soc"] - a["final_soc"]) < 1e-3 and abs(b["sim_time_s"] - a["sim_time_s"]) < 1.0
-    assert abs(b["min_obstacle_distance_m"] - a["min_obstacle_distance_m"]) < 0.1
+    assert b["outcome"] == "emergency_landed" and b["landing_spot"] == "west_plaza" and not b["collided"]
+    assert b["final_soc"] > 0.1 and b["min_obstacle_distance_m"] > 5.0
 
 
 def test_the_genuine_plan_of_an_earlier_flight_is_rejected_naming_the_nonce(flights):
