@@ -2,7 +2,7 @@
 
 :class:`MissionAssessor` holds what is fixed for a mission (vehicle, city map, thresholds, predictor)
 and turns a belief, a wind forecast and the active plan into an :class:`~cloud_planner_node.risk.Assessment`.
-The active plan's reference is rebuilt exactly as the vehicle builds it (uav_sim_node.trajectory.
+The active plan's reference is rebuilt exactly as the vehicle builds it (uav_model.trajectory.
 plan_trajectory): the scenario's own plan starts with the vertical take-off from the ground below its
 first waypoint.
 """
@@ -14,10 +14,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from uav_sim_node.flight import REASON_BATTERY_RISK, REASON_FAILSAFE, REASON_INITIAL, Plan
-from uav_sim_node.params import VehicleParams
-from uav_sim_node.scenario import Scenario
-from uav_sim_node.trajectory import plan_trajectory
+from uav_model.params import VehicleParams
+from uav_model.plan import REASON_BATTERY_RISK, REASON_FAILSAFE, REASON_INITIAL, Plan
+from uav_model.scenario import Scenario
+from uav_model.trajectory import plan_trajectory
 
 from .prediction import Belief, PlanReference, Prediction, Predictor, WindBelief
 from .risk import Assessment, Thresholds, assess

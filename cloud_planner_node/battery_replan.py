@@ -5,7 +5,7 @@ anyway), the probabilistic roadmap (cloud_planner_node.prm) gives the shortest p
 the point where the new plan takes over; the path is shortcut where a straight line keeps the preferred
 clearance (or, where the path runs closer, the clearance of what it replaces),
 and flown as the vehicle flies every plan, a cubic B-spline at the cruise speed
-(uav_sim_node.trajectory), whose curve is checked to keep ``dsafe`` from every building. All candidates
+(uav_model.trajectory), whose curve is checked to keep ``dsafe`` from every building. All candidates
 are predicted in one batched run; the shortest one whose F_c^max stays under tau_fail and whose battery
 lasts until touch-down (F_rul with the pack's cut-off as the constraint) is chosen.
 
@@ -19,15 +19,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from uav_sim_node.flight import REASON_BATTERY_RISK, Plan
-from uav_sim_node.scenario import LandingSpot
-from uav_sim_node.trajectory import bspline_path
+from uav_model.plan import REASON_BATTERY_RISK, Plan
+from uav_model.scenario import LandingSpot
+from uav_model.trajectory import bspline_path
 
 from .assessor import MissionAssessor
 from .prediction import Belief, PlanReference, WindBelief
 from .prm import Roadmap, shortcut
 from .risk import Assessment, assess
-
 
 GOAL = "mission goal"
 

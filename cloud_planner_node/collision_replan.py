@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from uav_sim_node.flight import REASON_COLLISION_RISK, Plan
+from uav_model.plan import REASON_COLLISION_RISK, Plan
 
 from .assessor import MissionAssessor
 from .de import DEConfig, DEResult, differential_evolution

@@ -23,13 +23,13 @@ from std_msgs.msg import Header
 from uav_msgs.msg import (BatteryEstimate, HealthEstimate, MissionPlan, MissionStatus, RiskAssessment, SyncAck,
                           WindForecast)
 
-from estimator_node.odometry import state_from_odometry
-from uav_graph.contract import CLOCK, SYNC_ACK, TOPICS, vehicle_id
-from uav_graph.plan_auth import load_key, sign, verify
-from uav_graph.ros import CountingPublisher, published_counts, qos, seconds, stamp, topic_qos
-from uav_sim_node.node import plan_from_msg, plan_to_msg
-from uav_sim_node.params import DEFAULT_PARAMS, load_params
-from uav_sim_node.scenario import load_scenario
+from uav_interfaces.contract import CLOCK, SYNC_ACK, TOPICS, vehicle_id
+from uav_interfaces.odometry import state_from_odometry
+from uav_interfaces.plan_auth import load_key, sign, verify
+from uav_interfaces.plan_codec import plan_from_msg, plan_to_msg
+from uav_interfaces.ros import CountingPublisher, published_counts, qos, seconds, stamp, topic_qos
+from uav_model.params import DEFAULT_PARAMS, load_params
+from uav_model.scenario import load_scenario
 
 from .assessor import AssessorConfig, MissionAssessor
 from .planner import CloudPlanner, PlannerConfig, StampedHistory
@@ -86,7 +86,7 @@ class CloudPlannerNode(Node):
             bool(p["deterministic_budget"])))
         self.vehicle_id = vehicle_id(self.get_namespace())
         self.plan_key = load_key(self.vehicle_id, p["plan_key_file"] or None)
-        self.flight_nonce: list[int] = []  # from the vehicle's signed active plan (uav_graph/plan_auth.py)
+        self.flight_nonce: list[int] = []  # from the vehicle's signed active plan (uav_interfaces/plan_auth.py)
         self.forged_active_plans = 0
         self.odometry, self.battery, self.health = StampedHistory(), StampedHistory(), StampedHistory()
         self.wind: WindBelief | None = None

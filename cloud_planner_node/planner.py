@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from uav_sim_node.flight import REASON_BATTERY_RISK, Plan
+from uav_model.plan import REASON_BATTERY_RISK, Plan
 
 from .assessor import MissionAssessor
 from .battery_replan import replan_battery

@@ -24,12 +24,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from uav_sim_node.control import CascadedController
-from uav_sim_node.flight import CRASH_TILT, CUTOFF_HOLD
-from uav_sim_node.params import VehicleParams
-from uav_sim_node.trajectory import ReferenceBank, Trajectory
-from uav_sim_node.vehicle import OctocopterModel
-from uav_sim_node.wind import DrydenTurbulence, low_altitude_scales
+from uav_model.control import CascadedController
+from uav_model.flight_rules import CRASH_TILT, CUTOFF_HOLD
+from uav_model.params import VehicleParams
+from uav_model.trajectory import ReferenceBank, Trajectory
+from uav_model.vehicle import OctocopterModel
+from uav_model.wind import DrydenTurbulence, low_altitude_scales
 
 from .rollout import COMPLETED, FLYING, HORIZON, LOST_CONTROL, POWER_LOST, rollout
 

@@ -21,7 +21,7 @@ import networkx as nx
 import numpy as np
 from scipy.spatial import cKDTree
 
-from uav_sim_node.city import City
+from uav_model.city import City
 
 DEFAULT_CACHE = Path.home() / ".cache" / "uav_risk" / "prm"
 

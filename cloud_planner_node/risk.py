@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.special import ndtr
 
-from uav_sim_node.city import City
+from uav_model.city import City
 
 from .prediction import Prediction
 

@@ -1,7 +1,7 @@
 """The prediction loop of paper 5.2 (eq 14), compiled: M sampled vehicles flown to the end of a plan.
 
 One call runs every step of every sample: reference lookup, the simulator's cascaded controller and
-octocopter model over the whole batch (uav_sim_node.control.control_batch, uav_sim_node.vehicle.step_batch),
+octocopter model over the whole batch (uav_model.control.control_batch, uav_model.vehicle.step_batch),
 Dryden gusts, the navigation error the vehicle flies with (uav_sim_node.navigation_solution: the
 horizontal loops close on truth plus that error, here a first-order Gauss-Markov process stepped every
 ``stride`` steps), and the simulator's rules (pack protection, landing, loss of control, as in
@@ -14,8 +14,8 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from uav_sim_node.control import control_batch
-from uav_sim_node.vehicle import FAST, step_batch
+from uav_model.control import control_batch
+from uav_model.vehicle import FAST, step_batch
 
 FLYING, COMPLETED, POWER_LOST, LOST_CONTROL, HORIZON = 0, 1, 2, 3, 4
 _GOLDEN = np.uint64(0x9E3779B97F4A7C15)
@@ -91,7 +91,7 @@ def rollout(pos, vel, eul, rates, omega, soc, i_d, v_term, i_pack, q_drawn, inte
         for n in range(m):
             if not power[n] or at_end[n] or status[n] != FLYING:
                 u[n, :] = 0.0
-            # Dryden forming filters, exact discretisation (uav_sim_node.wind.DrydenTurbulence).
+            # Dryden forming filters, exact discretisation (uav_model.wind.DrydenTurbulence).
             for j in range(0, z.shape[0], 2):
                 z[j], z[j + 1] = normal_pair(seed, n, k * z.shape[0] + j)
             for i in range(n_gust):

@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from uav_sim_node import params as vehicle_params
+from uav_model import params as vehicle_params
 
 from .battery import BatteryFilter, BatteryNoise
 from .estimator import Estimator, EstimatorConfig
@@ -60,7 +60,7 @@ def save(path: Path, checkpoint: Checkpoint, vehicle: str) -> None:
 
 
 def load(path: Path, params, vehicle: str) -> Checkpoint:
-    """Read the checkpoint at ``path`` for ``vehicle`` with ``params`` (uav_sim_node.params.VehicleParams)."""
+    """Read the checkpoint at ``path`` for ``vehicle`` with ``params`` (uav_model.params.VehicleParams)."""
     try:
         data = json.loads(Path(path).read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:

@@ -15,8 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from uav_sim_node.params import VehicleParams
-from uav_sim_node.sensors import BatteryReading, EscReading, GpsReading, ImuReading, MagReading, Reading
+from uav_model.params import VehicleParams
+from uav_model.readings import BatteryReading, EscReading, GpsReading, ImuReading, MagReading, Reading
 
 from .battery import BatteryFilter, BatteryNoise, ocv_inverse
 from .health_record import HealthRecord

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from uav_sim_node.params import MotorParams
+from uav_model.params import MotorParams
 
 
 class ScalarRls:

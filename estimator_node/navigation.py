@@ -29,8 +29,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from uav_sim_node.params import SensorParams
-from uav_sim_node.vehicle import euler_rates, rotation_matrix
+from uav_model.params import SensorParams
+from uav_model.vehicle import euler_rates, rotation_matrix
 
 from .spkf import Innovation, SigmaPointFilter
 

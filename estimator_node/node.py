@@ -27,17 +27,16 @@ from sensor_msgs.msg import BatteryState, Imu, MagneticField, NavSatFix, NavSatS
 from std_msgs.msg import Header
 from uav_msgs.msg import BatteryEstimate, EscTelemetry, HealthEstimate, MissionStatus, SyncAck
 
-from uav_graph.contract import CLOCK, SYNC_ACK, TOPICS, vehicle_id
-from uav_graph.ros import (CountingPublisher, diagnostics, published_counts, qos, quaternion_from_euler, seconds, stamp,
-                           topic_qos)
-from uav_sim_node.geo import geodetic_to_enu
-from uav_sim_node.params import DEFAULT_PARAMS, load_params
-from uav_sim_node.sensors import BatteryReading, EscReading, GpsReading, ImuReading, MagReading, Reading
-from uav_sim_node.vehicle import rotation_matrix
+from uav_interfaces.contract import CLOCK, SYNC_ACK, TOPICS, vehicle_id
+from uav_interfaces.ros import (CountingPublisher, diagnostics, published_counts, qos, quaternion_from_euler, seconds,
+                                stamp, topic_qos)
+from uav_model.geo import geodetic_to_enu
+from uav_model.params import DEFAULT_PARAMS, load_params
+from uav_model.readings import BatteryReading, EscReading, GpsReading, ImuReading, MagReading, Reading
+from uav_model.vehicle import rotation_matrix
 
 from . import checkpoint
-from .estimator import (BatteryEstimateOut, Estimator, EstimatorConfig, HealthEstimateOut, NavigationEstimate,
-                        Output)
+from .estimator import BatteryEstimateOut, Estimator, EstimatorConfig, HealthEstimateOut, NavigationEstimate, Output
 from .health_record import HealthRecord
 from .odometry import POSE_STATES
 

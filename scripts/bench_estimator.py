@@ -20,13 +20,13 @@ from filterpy.kalman import MerweScaledSigmaPoints, UnscentedKalmanFilter  # noq
 
 from estimator_node.battery import BatteryFilter, BatteryNoise  # noqa: E402
 from estimator_node.estimator import Estimator, EstimatorConfig  # noqa: E402
-from estimator_node.evaluation import fly  # noqa: E402
 from estimator_node.health_record import HealthRecord  # noqa: E402
 from estimator_node.motor_health import MotorHealthEstimator  # noqa: E402
 from estimator_node.navigation import NavigationFilter, NavigationNoise, gps_model, propagate  # noqa: E402
+from uav_graph.evaluation import fly  # noqa: E402
+from uav_model.params import load_params  # noqa: E402
+from uav_model.scenario import load_scenario  # noqa: E402
 from uav_sim_node.flight import Flight  # noqa: E402
-from uav_sim_node.params import load_params  # noqa: E402
-from uav_sim_node.scenario import load_scenario  # noqa: E402
 
 
 def per_call(fn, calls: int, repeat: int = 5) -> float:

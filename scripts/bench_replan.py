@@ -24,8 +24,8 @@ from conftest import flown_to  # noqa: E402
 from cloud_planner_node import collision_replan  # noqa: E402
 from cloud_planner_node.de import DEConfig, differential_evolution  # noqa: E402
 from cloud_planner_node.prm import Roadmap, RoadmapConfig  # noqa: E402
-from uav_sim_node.params import load_params  # noqa: E402
-from uav_sim_node.scenario import load_scenario  # noqa: E402
+from uav_model.params import load_params  # noqa: E402
+from uav_model.scenario import load_scenario  # noqa: E402
 
 
 def main() -> int:

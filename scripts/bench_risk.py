@@ -19,10 +19,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "cloud_pl
 
 from conftest import flown_to  # noqa: E402
 
-from uav_sim_node.control import CascadedController  # noqa: E402
-from uav_sim_node.params import load_params  # noqa: E402
-from uav_sim_node.vehicle import Degradation, OctocopterModel, VehicleState  # noqa: E402
-from uav_sim_node.wind import DrydenTurbulence, low_altitude_scales  # noqa: E402
+from uav_model.control import CascadedController  # noqa: E402
+from uav_model.params import load_params  # noqa: E402
+from uav_model.vehicle import Degradation, OctocopterModel, VehicleState  # noqa: E402
+from uav_model.wind import DrydenTurbulence, low_altitude_scales  # noqa: E402
 
 
 def loop_rate(params, belief, wind, plan, dt: float, steps: int, vehicles: int) -> float:

@@ -16,12 +16,12 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from uav_sim_node.control import CascadedController  # noqa: E402
+from uav_model.control import CascadedController  # noqa: E402
+from uav_model.params import load_params  # noqa: E402
+from uav_model.scenario import load_scenario  # noqa: E402
+from uav_model.vehicle import Degradation, OctocopterModel, VehicleState  # noqa: E402
+from uav_model.wind import DrydenTurbulence, low_altitude_scales  # noqa: E402
 from uav_sim_node.flight import Flight  # noqa: E402
-from uav_sim_node.params import load_params  # noqa: E402
-from uav_sim_node.scenario import load_scenario  # noqa: E402
-from uav_sim_node.vehicle import Degradation, OctocopterModel, VehicleState  # noqa: E402
-from uav_sim_node.wind import DrydenTurbulence, low_altitude_scales  # noqa: E402
 
 
 class Batch:

@@ -7,8 +7,8 @@ from pathlib import Path
 import yaml
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from uav_model.scenario import parse_scenario  # noqa: E402
 from uav_sim_node.citygen import random_scenario  # noqa: E402
-from uav_sim_node.scenario import parse_scenario  # noqa: E402
 
 
 def main() -> int:

@@ -19,7 +19,7 @@ import matplotlib  # noqa: E402
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from estimator_node.evaluation import Trace, navigation_metrics, trace_from_bag  # noqa: E402
+from uav_graph.evaluation import Trace, navigation_metrics, trace_from_bag  # noqa: E402
 
 
 def position_figure(trace: Trace, path: Path) -> None:

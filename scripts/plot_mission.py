@@ -25,13 +25,13 @@ import matplotlib  # noqa: E402
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.patches import Rectangle  # noqa: E402
-
-from estimator_node.evaluation import trace_from_bag  # noqa: E402
 from plot_estimator import battery_figure, position_figure  # noqa: E402
+
 from uav_graph.bag import read_messages  # noqa: E402
-from uav_sim_node.params import load_params  # noqa: E402
-from uav_sim_node.scenario import parse_scenario  # noqa: E402
-from uav_sim_node.trajectory import bspline_path  # noqa: E402
+from uav_graph.evaluation import trace_from_bag  # noqa: E402
+from uav_model.params import load_params  # noqa: E402
+from uav_model.scenario import parse_scenario  # noqa: E402
+from uav_model.trajectory import bspline_path  # noqa: E402
 
 NS = "/uav1"
 # uav_msgs/MissionStatus events drawn on the map

@@ -11,8 +11,8 @@ env.ensure()
 import rclpy  # noqa: E402
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor  # noqa: E402
 
-from uav_graph.contract import TOPICS  # noqa: E402
 from uav_graph.recorder import RecorderNode  # noqa: E402
+from uav_interfaces.contract import TOPICS  # noqa: E402
 
 
 def main() -> int:

@@ -41,7 +41,7 @@ if [ "$(cat "$INSTALL/.uav_msgs.sha256" 2>/dev/null)" != "$msg_hash" ]; then
   echo "$msg_hash" > "$INSTALL/.uav_msgs.sha256"
 fi
 
-# The plan signing key of each vehicle, kept outside the repository, mode 0600 (uav_graph/plan_auth.py).
-"$PY" -m uav_graph.plan_auth uav1
+# The plan signing key of each vehicle, kept outside the repository, mode 0600 (uav_interfaces/plan_auth.py).
+"$PY" -m uav_interfaces.plan_auth uav1
 
 "$PY" -m uav_graph.env --check

@@ -17,7 +17,7 @@ import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from uav_sim_node.scenario import ScenarioError, load_scenario, parse_scenario
+from uav_model.scenario import ScenarioError, load_scenario, parse_scenario
 
 pytestmark = pytest.mark.fast
 PROPERTY = settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
@@ -89,8 +89,9 @@ def airborne(params):
        speed=st.floats(-5, 50) | anything, plan_id=st.integers(-5, 10**6), land=st.booleans())
 def test_any_plan_is_flown_only_if_flyable_else_rejected_naming_the_field(airborne, params, waypoints, speed,
                                                                         plan_id, land):
-    from uav_sim_node.flight import MAX_ALTITUDE, REASON_COLLISION_RISK, Plan
-    from uav_sim_node.scenario import CRUISE_SPEED
+    from uav_model.plan import REASON_COLLISION_RISK, Plan
+    from uav_model.scenario import CRUISE_SPEED
+    from uav_sim_node.flight import MAX_ALTITUDE
 
     flight = copy.deepcopy(airborne)
     w = np.array(waypoints, dtype=float).reshape(-1, 3)
@@ -108,7 +109,7 @@ def test_any_plan_is_flown_only_if_flyable_else_rejected_naming_the_field(airbor
 
 
 def _readings():
-    from uav_sim_node.sensors import BatteryReading, EscReading, GpsReading, ImuReading, MagReading
+    from uav_model.readings import BatteryReading, EscReading, GpsReading, ImuReading, MagReading
 
     vec = st.lists(finite | anything, min_size=0, max_size=9).map(lambda v: np.array(v, dtype=float))
     t = st.floats(0.0, 100.0) | anything

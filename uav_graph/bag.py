@@ -7,7 +7,7 @@ from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, Qo
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
-from .contract import QOS_KINDS, qos_kind
+from uav_interfaces.contract import QOS_KINDS, qos_kind
 
 MSG_DIR = Path(__file__).resolve().parents[1] / "msgs" / "msg"
 

@@ -40,8 +40,8 @@ class Flight:
 
 def mission_file(out: Path, seed: int) -> Path:
     """Write (once) and return the scenario file of mission ``seed``."""
+    from uav_model.scenario import parse_scenario
     from uav_sim_node.citygen import random_scenario
-    from uav_sim_node.scenario import parse_scenario
 
     path = out / "missions" / f"random_{seed}.yaml"
     if not path.exists():
@@ -55,8 +55,8 @@ def mission_file(out: Path, seed: int) -> Path:
 def fly(job: Flight) -> dict:
     """One flight of the campaign as a CSV row."""
     from uav_graph.direct import DirectConfig, fly_direct
-    from uav_sim_node.params import load_params
-    from uav_sim_node.scenario import load_scenario
+    from uav_model.params import load_params
+    from uav_model.scenario import load_scenario
 
     scenario = load_scenario(job.scenario_file)
     s = fly_direct(scenario, load_params(), job.mission_seed,

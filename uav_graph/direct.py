@@ -25,9 +25,10 @@ from cloud_planner_node.prm import Roadmap, RoadmapConfig
 from estimator_node.estimator import (BatteryEstimateOut, Estimator, EstimatorConfig, HealthEstimateOut,
                                       NavigationEstimate)
 from estimator_node.health_record import HealthRecord
-from uav_sim_node.flight import Flight, Plan
-from uav_sim_node.params import VehicleParams
-from uav_sim_node.scenario import Scenario
+from uav_model.params import VehicleParams
+from uav_model.plan import Plan
+from uav_model.scenario import Scenario
+from uav_sim_node.flight import Flight
 
 from .link import Link, LinkConfig
 

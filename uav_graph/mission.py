@@ -30,14 +30,14 @@ from pathlib import Path
 
 import yaml
 
-from uav_sim_node.scenario import Scenario, ScenarioError, load_scenario
+from uav_interfaces.contract import vehicle_id
+from uav_interfaces.plan_auth import PlanKeyError, authenticate, load_key, verify
+from uav_model.scenario import Scenario, ScenarioError, load_scenario
 
 from . import env
 from .hosts import HostPair
 from .hosts import available as hosts_available
-from .contract import vehicle_id
 from .link import LinkConfig
-from .plan_auth import PlanKeyError, authenticate, load_key, verify
 from .process import PUBLISHED_DIR, collect_published, published_by
 from .supervisor import Supervisor
 
@@ -281,7 +281,7 @@ def risk_summary(bag: Path, key: bytes) -> dict:
     nonce from its own signed active plan), the first of each id; anything else on that topic is rogue
     traffic, which ``plans`` counts. Flown: the vehicle announced it as its active plan.
     """
-    from uav_sim_node.route_rules import MAX_WAYPOINTS
+    from uav_model.route_rules import MAX_WAYPOINTS
 
     from .bag import read_messages
 
@@ -431,7 +431,7 @@ def check_inputs(args) -> str:
         return str(exc)
     if args.health_record is not None and args.health_record.exists():
         from estimator_node.health_record import HealthRecord
-        from uav_sim_node.params import load_params
+        from uav_model.params import load_params
 
         try:
             HealthRecord.load(args.health_record, load_params())

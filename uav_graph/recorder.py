@@ -11,9 +11,10 @@ from rclpy.serialization import deserialize_message
 from rosgraph_msgs.msg import Clock
 from uav_msgs.msg import MissionOutcome, SyncAck
 
+from uav_interfaces.contract import CLOCK, SYNC_ACK, TOPICS, Topic, qualified
+from uav_interfaces.ros import message_class, qos, seconds, stamp, topic_qos
+
 from .bag import BagWriter
-from .contract import CLOCK, SYNC_ACK, TOPICS, Topic, qualified
-from .ros import message_class, qos, seconds, stamp, topic_qos
 
 RECORD_DEPTH = 10000
 FLUSH_PERIOD = 1.0  # sim time between chunks written out [s]: a SIGKILL loses at most this much

@@ -14,9 +14,10 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from uav_msgs.msg import SyncAck
 
-from .contract import CLOCK, SYNC_ACK, TOPICS
+from uav_interfaces.contract import CLOCK, SYNC_ACK, TOPICS
+from uav_interfaces.ros import message_class, qos, seconds, stamp, topic_qos
+
 from .link import Link, LinkConfig
-from .ros import message_class, qos, seconds, stamp, topic_qos
 
 UPLINK = ("estimate/odometry", "estimate/battery", "estimate/health", "mission/active_plan", "mission/status")
 DOWNLINK = ("plan",)

@@ -16,10 +16,9 @@ from rclpy.node import Node
 from rosbags.highlevel import AnyReader
 from uav_msgs.msg import SyncAck
 
-from .contract import CLOCK, SYNC_ACK, TOPICS, qualified
-from .lockstep import LockstepBarrier
-from .ros import message_class, qos, seconds, topic_qos
-
+from uav_interfaces.contract import CLOCK, SYNC_ACK, TOPICS, qualified
+from uav_interfaces.lockstep import LockstepBarrier
+from uav_interfaces.ros import message_class, qos, seconds, topic_qos
 
 
 def header_stamp_ns(raw: bytes) -> int:

@@ -12,7 +12,8 @@ from pathlib import Path
 
 import yaml
 
-from .contract import TOPICS, qualified
+from uav_interfaces.contract import TOPICS, qualified
+
 from .mission import ESTIMATOR, NAMESPACE
 
 ESTIMATE_TOPICS = ("estimate/odometry", "estimate/battery", "estimate/health")

@@ -5,43 +5,25 @@ measurements into messages and feeds it the plans it receives.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
-from .control import CascadedController
-from .failsafe import (TIER_LAND, TIER_NAMES, TIER_NONE, TIER_RETURN, BatteryFailsafe, BatteryMonitor,
-                       clear_ground_point, return_waypoints)
+from uav_model.control import CascadedController
+from uav_model.failsafe import (TIER_LAND, TIER_NAMES, TIER_NONE, TIER_RETURN, BatteryFailsafe, BatteryMonitor,
+                                clear_ground_point, return_waypoints)
+from uav_model.flight_rules import CRASH_TILT, CRASH_TOUCHDOWN_SPEED, CUTOFF_HOLD, LANDED_SPOT_RADIUS
+from uav_model.params import VehicleParams
+from uav_model.plan import REASON_BATTERY_RISK, REASON_FAILSAFE, REASON_INITIAL, Plan
+from uav_model.readings import BatteryReading, EscReading, GpsReading, ImuReading, MagReading, Reading
+from uav_model.route_rules import MAX_ALTITUDE, route_error
+from uav_model.scenario import Fault, Scenario, ScenarioError
+from uav_model.trajectory import Trajectory, plan_trajectory
+from uav_model.vehicle import Degradation, OctocopterModel, StepOutput, VehicleState
+from uav_model.wind import DrydenTurbulence, low_altitude_scales
+
 from .navigation_solution import NavigationSolution
-from .params import VehicleParams
-from .route_rules import MAX_ALTITUDE, route_error
-from .scenario import Fault, Scenario, ScenarioError
-from .sensors import (BatteryReading, EscReading, GpsReading, ImuReading, MagReading, Reading,
-                      SensorSuite)
-from .trajectory import Trajectory, plan_trajectory
-from .vehicle import Degradation, OctocopterModel, StepOutput, VehicleState
-from .wind import DrydenTurbulence, low_altitude_scales
-
-REASON_INITIAL, REASON_COLLISION_RISK, REASON_BATTERY_RISK, REASON_FAILSAFE = 0, 1, 2, 3
-CRASH_TOUCHDOWN_SPEED = 2.0   # vertical speed at ground contact that breaks the vehicle [m/s]
-CRASH_TILT = np.deg2rad(60.0)  # attitude beyond which the vehicle is lost [rad]
-CUTOFF_HOLD = 1.0             # the pack protection opens after this long below cut-off [s]
-LANDED_SPOT_RADIUS = 5.0      # a landing this close to a spot counts as on it [m]
-
-
-@dataclass(frozen=True)
-class Plan:
-    """A mission plan as the vehicle flies it (the content of uav_msgs/MissionPlan)."""
-
-    plan_id: int
-    reason: int
-    planner: str
-    waypoints: np.ndarray        # (W, 3) ENU control waypoints [m]
-    cruise_speed: float          # [m/s]
-    ends_with_landing: bool
-    start_time: float = 0.0      # sim time the plan's reference starts; 0 (or later than now): on acceptance [s]
-    issuer: str = ""
-    arrival_times: np.ndarray = field(default_factory=lambda: np.zeros(0))
+from .sensors import SensorSuite
 
 
 @dataclass(frozen=True)

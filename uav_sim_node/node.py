@@ -22,24 +22,25 @@ from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import BatteryState, Imu, MagneticField, NavSatFix, NavSatStatus
 from std_msgs.msg import Header, String
-from uav_msgs.msg import (EscTelemetry, MissionOutcome, MissionPlan, MissionStatus, SyncAck, TruthState,
-                          Waypoint, WindForecast)
+from uav_msgs.msg import EscTelemetry, MissionOutcome, MissionPlan, MissionStatus, SyncAck, TruthState, WindForecast
 
-from uav_graph.contract import CLOCK, SYNC_ACK, TOPICS, vehicle_id
-from uav_graph.lockstep import LockstepBarrier
-from uav_graph.plan_auth import authenticate, load_key, new_nonce, sign, stale
-from estimator_node.odometry import state_from_odometry
-from uav_graph.ros import (CountingPublisher, diagnostics, published_counts, qos, quaternion_from_euler, seconds, stamp,
-                           topic_qos)
+from uav_interfaces.contract import CLOCK, SYNC_ACK, TOPICS, vehicle_id
+from uav_interfaces.lockstep import LockstepBarrier
+from uav_interfaces.odometry import state_from_odometry
+from uav_interfaces.plan_auth import authenticate, load_key, new_nonce, sign, stale
+from uav_interfaces.plan_codec import plan_from_msg, plan_to_msg
+from uav_interfaces.ros import (CountingPublisher, diagnostics, published_counts, qos, quaternion_from_euler, seconds,
+                                stamp, topic_qos)
+from uav_model.geo import enu_to_geodetic
+from uav_model.params import DEFAULT_PARAMS, load_params
+from uav_model.plan import Plan
+from uav_model.readings import BatteryReading, EscReading, GpsReading, ImuReading, MagReading
+from uav_model.route_rules import MAX_WAYPOINTS
+from uav_model.scenario import load_scenario
+from uav_model.vehicle import rotation_matrix
 
-from .flight import Event, Flight, Plan
+from .flight import Event, Flight
 from .plan_intake import PlanIntake
-from .route_rules import MAX_WAYPOINTS
-from .geo import enu_to_geodetic
-from .params import DEFAULT_PARAMS, load_params
-from .scenario import load_scenario
-from .sensors import BatteryReading, EscReading, GpsReading, ImuReading, MagReading
-from .vehicle import rotation_matrix
 
 STATUS_CODES = {"takeoff": MissionStatus.TAKEOFF, "waypoint_reached": MissionStatus.WAYPOINT_REACHED,
                 "plan_accepted": MissionStatus.PLAN_ACCEPTED, "plan_rejected": MissionStatus.PLAN_REJECTED,
@@ -51,30 +52,6 @@ TRUTH_RATE = 50.0       # truth/odometry [Hz]
 TRUTH_STATE_RATE = 10.0
 WIND_RATE = 1.0
 DIAGNOSTICS_RATE = 1.0
-
-
-def plan_to_msg(plan: Plan, issued: float, start: float | None = None) -> MissionPlan:
-    """``start``: the sim time the plan's reference begins (the active plan), else the plan's own."""
-    msg = MissionPlan()
-    msg.header = Header(stamp=stamp(issued), frame_id="map")
-    msg.plan_id, msg.reason, msg.planner = plan.plan_id, plan.reason, plan.planner
-    msg.start_time = stamp(plan.start_time if start is None else start)
-    times = plan.arrival_times if len(plan.arrival_times) == len(plan.waypoints) else np.zeros(len(plan.waypoints))
-    for w, t in zip(plan.waypoints, times):
-        wp = Waypoint(arrival_time=float(t))
-        wp.position.x, wp.position.y, wp.position.z = map(float, w)
-        msg.waypoints.append(wp)
-    msg.cruise_speed = float(plan.cruise_speed)
-    msg.ends_with_landing = plan.ends_with_landing
-    msg.issuer = plan.issuer
-    return msg
-
-
-def plan_from_msg(msg: MissionPlan) -> Plan:
-    w = np.array([[p.position.x, p.position.y, p.position.z] for p in msg.waypoints], dtype=float).reshape(-1, 3)
-    return Plan(int(msg.plan_id), int(msg.reason), msg.planner, w, float(msg.cruise_speed),
-                bool(msg.ends_with_landing), seconds(msg.start_time), msg.issuer,
-                np.array([p.arrival_time for p in msg.waypoints], dtype=float))
 
 
 class UavSimNode(Node):

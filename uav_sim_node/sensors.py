@@ -10,53 +10,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .params import SensorParams
-from .vehicle import StepOutput, VehicleState, rotation_matrix
+from uav_model.params import SensorParams
+from uav_model.vehicle import StepOutput, VehicleState, rotation_matrix
 
 
 @dataclass(frozen=True)
 class ImuSample:
     accel: np.ndarray  # (N, 3) specific force in base_link [m/s^2]
     gyro: np.ndarray   # (N, 3) body rates [rad/s]
-
-
-# One vehicle's measurements as the estimator receives them, stamped with sim time t [s].
-@dataclass(frozen=True)
-class ImuReading:
-    t: float
-    accel: np.ndarray  # (3,) specific force in base_link [m/s^2]
-    gyro: np.ndarray   # (3,) body rates [rad/s]
-
-
-@dataclass(frozen=True)
-class MagReading:
-    t: float
-    field: np.ndarray  # (3,) in base_link [T]
-
-
-@dataclass(frozen=True)
-class GpsReading:
-    t: float
-    position: np.ndarray  # (3,) ENU in map [m]
-    velocity: np.ndarray  # (3,) ENU [m/s]
-
-
-@dataclass(frozen=True)
-class BatteryReading:
-    t: float
-    voltage: float  # terminal voltage [V]
-    current: float  # pack current, positive discharging [A]
-
-
-@dataclass(frozen=True)
-class EscReading:
-    t: float
-    voltage: np.ndarray  # (8,) averaged voltage applied [V]
-    current: np.ndarray  # (8,) [A]
-    speed: np.ndarray    # (8,) [rad/s]
-
-
-Reading = ImuReading | MagReading | GpsReading | BatteryReading | EscReading
 
 
 class SensorSuite:

@@ -6,10 +6,10 @@ import numpy as np
 from cloud_planner_node.assessor import MissionAssessor
 from cloud_planner_node.prediction import Belief, WindBelief
 from estimator_node.estimator import Estimator, EstimatorConfig
-from estimator_node.evaluation import fly
 from estimator_node.health_record import HealthRecord
+from uav_graph.evaluation import fly
+from uav_model.scenario import load_scenario
 from uav_sim_node.flight import Flight
-from uav_sim_node.scenario import load_scenario
 
 
 def belief_of(estimator: Estimator, t: float) -> Belief:

@@ -3,12 +3,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from conftest import flown_to
 from scipy.optimize import rosen
 
 from cloud_planner_node.collision_replan import replan_collision
 from cloud_planner_node.de import DEConfig, differential_evolution
-from conftest import flown_to
-from estimator_node.evaluation import fly
+from uav_graph.evaluation import fly
 
 
 @pytest.mark.fast

@@ -6,11 +6,11 @@ import dataclasses
 
 import numpy as np
 import pytest
+from conftest import flown_to
 
 from cloud_planner_node.prediction import Predictor
 from cloud_planner_node.risk import assess, end_of_life
-from conftest import flown_to
-from estimator_node.evaluation import fly, navigation_errors
+from uav_graph.evaluation import fly, navigation_errors
 
 
 def fly_on(flight, estimator, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -102,7 +102,7 @@ def test_hover_discharge_end_of_life_is_what_the_pack_gives(params):
 
 
 def flight_plan_hover(position):
-    from uav_sim_node.flight import REASON_COLLISION_RISK, Plan
+    from uav_model.plan import REASON_COLLISION_RISK, Plan
 
     p = np.array([position[0], position[1], 10.0])
     return Plan(1, REASON_COLLISION_RISK, "test", np.array([p, p + [0.01, 0.0, 0.0]]), 1.0, False)

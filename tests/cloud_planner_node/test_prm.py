@@ -3,13 +3,13 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from conftest import flown_to
 
 from cloud_planner_node.battery_replan import replan_battery
 from cloud_planner_node.prm import Roadmap, RoadmapConfig, segment_clear, shortcut
-from conftest import flown_to
-from estimator_node.evaluation import fly
-from uav_sim_node.city import City
-from uav_sim_node.trajectory import bspline_path
+from uav_graph.evaluation import fly
+from uav_model.city import City
+from uav_model.trajectory import bspline_path
 
 BOUNDS = np.array([0.0, 100.0, 0.0, 100.0])
 WALL = City(np.array([[45.0, 55.0, 0.0, 80.0]]), np.array([30.0]), ("wall",), BOUNDS)   # a gap to the north

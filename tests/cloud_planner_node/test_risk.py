@@ -6,9 +6,9 @@ import pytest
 from scipy.stats import norm
 
 from cloud_planner_node.prediction import Belief, Prediction
-from cloud_planner_node.risk import (CONTINUE, REPLAN_BATTERY, REPLAN_COLLISION, Thresholds, assess,
-                                     battery_risk, collision_probability, end_of_life)
-from uav_sim_node.city import City
+from cloud_planner_node.risk import (CONTINUE, REPLAN_BATTERY, REPLAN_COLLISION, Thresholds, assess, battery_risk,
+                                     collision_probability, end_of_life)
+from uav_model.city import City
 
 pytestmark = pytest.mark.fast
 WALL = City(np.array([[0.0, 100.0, 10.0, 20.0]]), np.array([30.0]), ("b",), np.array([-50.0, 150.0, -50.0, 50.0]))

@@ -12,10 +12,10 @@ import pytest
 
 from estimator_node import checkpoint
 from estimator_node.estimator import Estimator, EstimatorConfig
-from estimator_node.evaluation import fly, navigation_metrics
 from estimator_node.health_record import HealthRecord
+from uav_graph.evaluation import fly, navigation_metrics
+from uav_model.scenario import load_scenario
 from uav_sim_node.flight import Flight
-from uav_sim_node.scenario import load_scenario
 
 
 def new_estimator(params, scenario):

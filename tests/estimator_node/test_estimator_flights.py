@@ -5,10 +5,10 @@ import numpy as np
 import pytest
 
 from estimator_node.estimator import Estimator, EstimatorConfig
-from estimator_node.evaluation import fly, navigation_metrics
 from estimator_node.health_record import HealthRecord
+from uav_graph.evaluation import fly, navigation_metrics
+from uav_model.scenario import load_scenario
 from uav_sim_node.flight import Flight
-from uav_sim_node.scenario import load_scenario
 
 
 def run(params, scenario: str, until: float = np.inf, seed: int | None = None, **config):

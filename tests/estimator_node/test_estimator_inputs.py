@@ -8,7 +8,7 @@ import pytest
 
 from estimator_node.estimator import Estimator, EstimatorConfig
 from estimator_node.health_record import HealthRecord
-from uav_sim_node.sensors import BatteryReading, EscReading, GpsReading, ImuReading, MagReading
+from uav_model.readings import BatteryReading, EscReading, GpsReading, ImuReading, MagReading
 
 pytestmark = pytest.mark.fast
 FIELD = np.array([0.0, 2.3e-5, -4.1e-5])

@@ -13,7 +13,7 @@ from uav_graph import hosts
 from uav_graph.bag import read_messages
 from uav_graph.hosts import HostPair
 from uav_graph.mission import MissionConfig, run_mission
-from uav_sim_node.scenario import load_scenario
+from uav_model.scenario import load_scenario
 
 pytestmark = [pytest.mark.ros, pytest.mark.mission]
 ROOT = Path(__file__).resolve().parents[2]

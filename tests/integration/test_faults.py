@@ -42,7 +42,7 @@ def test_a_killed_cloud_and_a_killed_estimator_are_restarted_and_the_vehicle_sti
     assert published["/uav1/imu"] == recorded["/uav1/imu"]
     assert 0 < published["/uav1/estimate/odometry"] < recorded["/uav1/estimate/odometry"]
     # the estimate across the restart: no jump, no re-initialisation
-    from estimator_node.evaluation import navigation_metrics, trace_from_bag
+    from uav_graph.evaluation import navigation_metrics, trace_from_bag
 
     m = navigation_metrics(trace_from_bag(tmp_path / "bag"), after=estimator["killed_at"] + 0.5)
     assert m.samples > 1500 and m.position_rms < 1.5 and m.nees_in_band > 0.85

@@ -11,8 +11,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from uav_graph.contract import TOPICS
 from uav_graph.mission import MissionConfig, run_mission
+from uav_interfaces.contract import TOPICS
 
 pytestmark = [pytest.mark.ros, pytest.mark.mission]
 ROOT = Path(__file__).resolve().parents[2]
@@ -156,7 +156,7 @@ def test_separate_processes_give_the_same_summary_and_bind_only_loopback(in_proc
 
 
 def test_estimates_in_the_bag_track_the_recorded_truth(in_process_run):
-    from estimator_node.evaluation import navigation_metrics, trace_from_bag
+    from uav_graph.evaluation import navigation_metrics, trace_from_bag
 
     out, _ = in_process_run
     trace = trace_from_bag(out / "bag")

@@ -13,11 +13,12 @@ def test_each_kind_of_hostile_plan_is_rejected_with_its_reason_and_a_genuine_one
     from rclpy.node import Node
     from uav_msgs.msg import MissionPlan, MissionStatus
 
-    from uav_graph.contract import TOPICS
-    from uav_graph.plan_auth import load_key, make_key, new_nonce, sign
-    from uav_graph.ros import topic_qos
-    from uav_sim_node.flight import REASON_COLLISION_RISK, Plan
-    from uav_sim_node.node import UavSimNode, plan_to_msg
+    from uav_interfaces.contract import TOPICS
+    from uav_interfaces.plan_auth import load_key, make_key, new_nonce, sign
+    from uav_interfaces.plan_codec import plan_to_msg
+    from uav_interfaces.ros import topic_qos
+    from uav_model.plan import REASON_COLLISION_RISK, Plan
+    from uav_sim_node.node import UavSimNode
 
     context = rclpy.Context()
     rclpy.init(context=context, domain_id=domain_id)

@@ -20,7 +20,7 @@ import numpy as np
 import pytest
 import yaml
 
-from uav_sim_node.scenario import SHIPPED
+from uav_model.scenario import SHIPPED
 
 pytestmark = [pytest.mark.ros, pytest.mark.mission]
 
@@ -50,11 +50,11 @@ class Rogue(threading.Thread):
         from rosgraph_msgs.msg import Clock
         from uav_msgs.msg import MissionPlan
 
-        from uav_graph.contract import TOPICS
-        from uav_graph.plan_auth import load_key, sign
-        from uav_graph.ros import seconds, topic_qos
-        from uav_sim_node.flight import REASON_COLLISION_RISK, Plan
-        from uav_sim_node.node import plan_to_msg
+        from uav_interfaces.contract import TOPICS
+        from uav_interfaces.plan_auth import load_key, sign
+        from uav_interfaces.plan_codec import plan_to_msg
+        from uav_interfaces.ros import seconds, topic_qos
+        from uav_model.plan import REASON_COLLISION_RISK, Plan
 
         context = rclpy.Context()
         rclpy.init(context=context, domain_id=self.domain_id)

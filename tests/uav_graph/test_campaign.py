@@ -10,7 +10,7 @@ from scipy import stats
 
 from uav_graph import campaign
 from uav_graph.direct import DirectConfig, fly_direct
-from uav_sim_node.scenario import load_scenario
+from uav_model.scenario import load_scenario
 
 
 def test_wilson_interval_matches_its_closed_form():

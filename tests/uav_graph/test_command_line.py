@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from uav_sim_node.scenario import SHIPPED
+from uav_model.scenario import SHIPPED
 
 ROOT = Path(__file__).resolve().parents[2]
 pytestmark = [pytest.mark.fast]

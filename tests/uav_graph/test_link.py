@@ -48,7 +48,7 @@ def test_motor_fault_completes_through_a_slow_lossy_link_in_the_direct_loop(para
     """Issue 7 must-show, on the cores without DDS: 1 s each way and 20 % of the messages lost (the graph
     through the relay: `run_mission.py --scenario motor_fault --link-latency 1 --link-drop 0.2`)."""
     from uav_graph.direct import DirectConfig, fly_direct
-    from uav_sim_node.scenario import load_scenario
+    from uav_model.scenario import load_scenario
 
     sc = load_scenario("motor_fault")
     s = fly_direct(sc, params, sc.seed, DirectConfig(link=LinkConfig(latency=1.0, drop=0.2, seed=2)))
@@ -63,7 +63,7 @@ def test_low_battery_with_the_link_cut_after_take_off_lands_by_the_onboard_fails
     the cloud stops assessing stale estimates and the onboard failsafe lands the vehicle at mid_street
     (the graph through the relay, `--link-cut 3 inf`: the same, README's fault table)."""
     from uav_graph.direct import DirectConfig, fly_direct
-    from uav_sim_node.scenario import load_scenario
+    from uav_model.scenario import load_scenario
 
     sc = load_scenario("low_battery")
     s = fly_direct(sc, params, sc.seed, DirectConfig(link=LinkConfig(cut_from=3.0)))

@@ -1,4 +1,4 @@
-"""The onboard battery failsafe (uav_sim_node/failsafe.py): its charge estimate, its tiers, its return
+"""The onboard battery failsafe (uav_model/failsafe.py): its charge estimate, its tiers, its return
 route, and how a latched failsafe treats the cloud's plans."""
 from __future__ import annotations
 
@@ -7,10 +7,11 @@ import dataclasses
 import numpy as np
 import pytest
 
-from uav_sim_node.failsafe import (TIER_LAND, TIER_NONE, TIER_WARN, BatteryFailsafe,
-                                   BatteryMonitor, clear_ground_point, return_waypoints)
-from uav_sim_node.flight import REASON_BATTERY_RISK, REASON_COLLISION_RISK, REASON_FAILSAFE, Flight, Plan
-from uav_sim_node.scenario import load_scenario
+from uav_model.failsafe import (TIER_LAND, TIER_NONE, TIER_WARN, BatteryFailsafe, BatteryMonitor, clear_ground_point,
+                                return_waypoints)
+from uav_model.plan import REASON_BATTERY_RISK, REASON_COLLISION_RISK, REASON_FAILSAFE, Plan
+from uav_model.scenario import load_scenario
+from uav_sim_node.flight import Flight
 
 pytestmark = pytest.mark.fast
 

@@ -6,11 +6,11 @@ import dataclasses
 import numpy as np
 import pytest
 
-from uav_sim_node.control import CascadedController
+from uav_model.control import CascadedController
+from uav_model.scenario import load_scenario
+from uav_model.vehicle import Degradation, OctocopterModel, VehicleState
+from uav_model.wind import DrydenTurbulence, low_altitude_scales
 from uav_sim_node.flight import Flight
-from uav_sim_node.scenario import load_scenario
-from uav_sim_node.vehicle import Degradation, OctocopterModel, VehicleState
-from uav_sim_node.wind import DrydenTurbulence, low_altitude_scales
 
 pytestmark = pytest.mark.fast
 ZERO = np.zeros((1, 3))

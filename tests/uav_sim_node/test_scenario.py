@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 import yaml
 
-from uav_sim_node.scenario import SHIPPED, ScenarioError, load_scenario, parse_scenario
+from uav_model.scenario import SHIPPED, ScenarioError, load_scenario, parse_scenario
 
 pytestmark = pytest.mark.fast
 ROOT = Path(__file__).resolve().parents[2]
@@ -109,7 +109,8 @@ def test_generated_missions_carry_the_hazards_at_their_rates():
     (lambda w, p: (w, dict(cruise_speed=40.0)), "cruise_speed 40.0"),
 ])
 def test_onboard_plan_validation_names_the_field_and_value(params, change, reason):
-    from uav_sim_node.flight import REASON_COLLISION_RISK, Flight, Plan
+    from uav_model.plan import REASON_COLLISION_RISK, Plan
+    from uav_sim_node.flight import Flight
 
     flight = Flight(load_scenario("motor_fault"), params, 1)  # b0 covers (25, 25)
     w, fields = change(flight.plan.waypoints.copy(), params)

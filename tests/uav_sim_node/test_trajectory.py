@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from uav_sim_node.trajectory import ReferenceBank, plan_trajectory
+from uav_model.trajectory import ReferenceBank, plan_trajectory
 
 pytestmark = pytest.mark.fast
 ROUTE = np.array([[0.0, 0.0, 10.0], [50.0, 0.0, 10.0], [50.0, 40.0, 10.0]])

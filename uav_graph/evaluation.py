@@ -12,12 +12,11 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.stats import chi2
 
+from estimator_node.estimator import BatteryEstimateOut, Estimator, HealthEstimateOut, NavigationEstimate
+from estimator_node.navigation import NAV_STATES
+from estimator_node.spkf import wrap
+from uav_interfaces.odometry import state_from_odometry
 from uav_sim_node.flight import Flight
-
-from .estimator import BatteryEstimateOut, Estimator, HealthEstimateOut, NavigationEstimate
-from .navigation import NAV_STATES
-from .odometry import state_from_odometry
-from .spkf import wrap
 
 
 @dataclass

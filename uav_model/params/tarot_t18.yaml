@@ -87,7 +87,7 @@ sensors:
   esc_current_noise: 0.1          # [A]
   esc_speed_noise: 1.0            # [rad/s]
 
-# Onboard battery failsafe (uav_sim_node/failsafe.py): the last resort below the cloud's soc_floor (0.1),
+# Onboard battery failsafe (uav_model/failsafe.py): the last resort below the cloud's soc_floor (0.1),
 # on the autopilot's own coulomb-counted charge; each tier is taken once.
 failsafe:
   warn_soc: 0.10                  # report

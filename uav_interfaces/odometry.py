@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from uav_sim_node.vehicle import rotation_matrix
+from uav_model.vehicle import rotation_matrix
 
 POSE_STATES = [0, 1, 2, 6, 7, 8]  # the navigation states the pose covariance holds, in its order
 
