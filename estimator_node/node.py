@@ -28,6 +28,7 @@ from std_msgs.msg import Header
 from uav_msgs.msg import BatteryEstimate, EscTelemetry, HealthEstimate, MissionStatus, SyncAck
 
 from uav_interfaces.contract import CLOCK, SYNC_ACK, TOPICS, vehicle_id
+from uav_interfaces.odometry import POSE_STATES
 from uav_interfaces.ros import (CountingPublisher, diagnostics, published_counts, qos, quaternion_from_euler, seconds,
                                 stamp, topic_qos)
 from uav_model.geo import geodetic_to_enu
@@ -38,7 +39,6 @@ from uav_model.vehicle import rotation_matrix
 from . import checkpoint
 from .estimator import BatteryEstimateOut, Estimator, EstimatorConfig, HealthEstimateOut, NavigationEstimate, Output
 from .health_record import HealthRecord
-from .odometry import POSE_STATES
 
 # Same-stamp readings are processed IMU first (the prediction to t), then the corrections.
 STREAM_ORDER = {ImuReading: 0, MagReading: 1, GpsReading: 2, BatteryReading: 3, EscReading: 4}

@@ -17,3 +17,17 @@ def test_the_layer_contracts_are_kept():
     run = subprocess.run([str(linter), "--no-cache"], cwd=ROOT, capture_output=True, text=True, timeout=300)
     assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-2000:]
     assert "Contracts: 2 kept, 0 broken." in run.stdout
+
+
+@pytest.mark.fast
+def test_every_module_of_every_layer_imports():
+    """A moved module leaves no import behind (the ROS modules included: the test command runs in the ROS
+    environment)."""
+    import importlib
+    import pkgutil
+
+    for package in ("uav_model", "uav_interfaces", "uav_sim_node", "estimator_node", "cloud_planner_node",
+                    "uav_graph"):
+        root = importlib.import_module(package)
+        for info in pkgutil.walk_packages(root.__path__, f"{package}."):
+            importlib.import_module(info.name)
