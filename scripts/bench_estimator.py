@@ -7,26 +7,25 @@ vectorised SPKF is measured against, in the same run and on the same input. Prin
 """
 from __future__ import annotations
 
+import _bootstrap  # noqa: F401  (re-executes this script in .venv with the ROS environment)
 import argparse
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from filterpy.kalman import MerweScaledSigmaPoints, UnscentedKalmanFilter  # noqa: E402
+from filterpy.kalman import MerweScaledSigmaPoints, UnscentedKalmanFilter
 
-from estimator_node.battery import BatteryFilter, BatteryNoise  # noqa: E402
-from estimator_node.estimator import Estimator, EstimatorConfig  # noqa: E402
-from estimator_node.health_record import HealthRecord  # noqa: E402
-from estimator_node.motor_health import MotorHealthEstimator  # noqa: E402
-from estimator_node.navigation import NavigationFilter, NavigationNoise, gps_model, propagate  # noqa: E402
-from uav_graph.evaluation import fly  # noqa: E402
-from uav_model.params import load_params  # noqa: E402
-from uav_model.scenario import load_scenario  # noqa: E402
-from uav_sim_node.flight import Flight  # noqa: E402
+from estimator_node.battery import BatteryFilter, BatteryNoise
+from estimator_node.estimator import Estimator, EstimatorConfig
+from estimator_node.health_record import HealthRecord
+from estimator_node.motor_health import MotorHealthEstimator
+from estimator_node.navigation import NavigationFilter, NavigationNoise, gps_model, propagate
+from uav_graph.evaluation import fly
+from uav_model.params import load_params
+from uav_model.scenario import load_scenario
+from uav_sim_node.flight import Flight
 
 
 def per_call(fn, calls: int, repeat: int = 5) -> float:

@@ -8,24 +8,22 @@ population (no member seeded with the current plan), stopping at tau_safe = 0.6;
 """
 from __future__ import annotations
 
+import _bootstrap  # noqa: F401  (re-executes this script in .venv with the ROS environment)
 import argparse
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 from scipy.optimize import differential_evolution as scipy_de
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "cloud_planner_node"))
 
-from conftest import flown_to  # noqa: E402
+from uav_graph.evaluation import flown_to
 
-from cloud_planner_node import collision_replan  # noqa: E402
-from cloud_planner_node.de import DEConfig, differential_evolution  # noqa: E402
-from cloud_planner_node.prm import Roadmap, RoadmapConfig  # noqa: E402
-from uav_model.params import load_params  # noqa: E402
-from uav_model.scenario import load_scenario  # noqa: E402
+from cloud_planner_node import collision_replan
+from cloud_planner_node.de import DEConfig, differential_evolution
+from cloud_planner_node.prm import Roadmap, RoadmapConfig
+from uav_model.params import load_params
+from uav_model.scenario import load_scenario
 
 
 def main() -> int:

@@ -7,22 +7,20 @@ at the predictor's step), timed on a few samples and scaled. Prints a markdown t
 """
 from __future__ import annotations
 
+import _bootstrap  # noqa: F401  (re-executes this script in .venv with the ROS environment)
 import argparse
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "cloud_planner_node"))
 
-from conftest import flown_to  # noqa: E402
+from uav_graph.evaluation import flown_to
 
-from uav_model.control import CascadedController  # noqa: E402
-from uav_model.params import load_params  # noqa: E402
-from uav_model.vehicle import Degradation, OctocopterModel, VehicleState  # noqa: E402
-from uav_model.wind import DrydenTurbulence, low_altitude_scales  # noqa: E402
+from uav_model.control import CascadedController
+from uav_model.params import load_params
+from uav_model.vehicle import Degradation, OctocopterModel, VehicleState
+from uav_model.wind import DrydenTurbulence, low_altitude_scales
 
 
 def loop_rate(params, belief, wind, plan, dt: float, steps: int, vehicles: int) -> float:

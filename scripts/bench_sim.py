@@ -7,21 +7,20 @@ Prints a markdown table; the README quotes it.
 """
 from __future__ import annotations
 
+import _bootstrap  # noqa: F401  (re-executes this script in .venv with the ROS environment)
 import argparse
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from uav_model.control import CascadedController  # noqa: E402
-from uav_model.params import load_params  # noqa: E402
-from uav_model.scenario import load_scenario  # noqa: E402
-from uav_model.vehicle import Degradation, OctocopterModel, VehicleState  # noqa: E402
-from uav_model.wind import DrydenTurbulence, low_altitude_scales  # noqa: E402
-from uav_sim_node.flight import Flight  # noqa: E402
+from uav_model.control import CascadedController
+from uav_model.params import load_params
+from uav_model.scenario import load_scenario
+from uav_model.vehicle import Degradation, OctocopterModel, VehicleState
+from uav_model.wind import DrydenTurbulence, low_altitude_scales
+from uav_sim_node.flight import Flight
 
 
 class Batch:

@@ -5,12 +5,12 @@
 
 Rerunning the same command resumes an interrupted campaign; a larger --missions extends a finished one.
 """
+import _bootstrap  # noqa: F401  (re-executes this script in .venv with the ROS environment)
 import argparse
 import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from uav_graph import campaign  # noqa: E402
+from uav_graph import campaign
 
 
 def main() -> int:

@@ -1,14 +1,14 @@
 #!/usr/bin/env python3
 """Write a seeded random city and mission as a scenario YAML file (uav_sim_node/citygen.py)."""
+import _bootstrap  # noqa: F401  (re-executes this script in .venv with the ROS environment)
 import argparse
 import sys
 from pathlib import Path
 
 import yaml
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from uav_model.scenario import parse_scenario  # noqa: E402
-from uav_sim_node.citygen import random_scenario  # noqa: E402
+from uav_model.scenario import parse_scenario
+from uav_sim_node.citygen import random_scenario
 
 
 def main() -> int:

@@ -6,20 +6,20 @@ against truth) and Fig. 13 (terminal voltage and SoC estimate against measuremen
 """
 from __future__ import annotations
 
+import _bootstrap  # noqa: F401  (re-executes this script in .venv with the ROS environment)
 import argparse
 import sys
 from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-import matplotlib  # noqa: E402
+import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.pyplot as plt
 
-from uav_graph.evaluation import Trace, navigation_metrics, trace_from_bag  # noqa: E402
+from uav_graph.evaluation import Trace, navigation_metrics, trace_from_bag
 
 
 def position_figure(trace: Trace, path: Path) -> None:

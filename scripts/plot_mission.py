@@ -11,6 +11,7 @@
 """
 from __future__ import annotations
 
+import _bootstrap  # noqa: F401  (re-executes this script in .venv with the ROS environment)
 import argparse
 import sys
 from pathlib import Path
@@ -18,20 +19,19 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-import matplotlib  # noqa: E402
+import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-from matplotlib.patches import Rectangle  # noqa: E402
-from plot_estimator import battery_figure, position_figure  # noqa: E402
+import matplotlib.pyplot as plt
+from matplotlib.patches import Rectangle
+from plot_estimator import battery_figure, position_figure
 
-from uav_graph.bag import read_messages  # noqa: E402
-from uav_graph.evaluation import trace_from_bag  # noqa: E402
-from uav_model.params import load_params  # noqa: E402
-from uav_model.scenario import parse_scenario  # noqa: E402
-from uav_model.trajectory import bspline_path  # noqa: E402
+from uav_graph.bag import read_messages
+from uav_graph.evaluation import trace_from_bag
+from uav_model.params import load_params
+from uav_model.scenario import parse_scenario
+from uav_model.trajectory import bspline_path
 
 NS = "/uav1"
 # uav_msgs/MissionStatus events drawn on the map

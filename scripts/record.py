@@ -1,18 +1,15 @@
 #!/usr/bin/env python3
 """Record chosen topics of a running graph into a rosbag2 (MCAP) until Ctrl-C; nothing received is lost."""
+import _bootstrap  # noqa: F401  (re-executes this script in .venv with the ROS environment)
 import argparse
 import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from uav_graph import env  # noqa: E402
+import rclpy
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 
-env.ensure()
-import rclpy  # noqa: E402
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor  # noqa: E402
-
-from uav_graph.recorder import RecorderNode  # noqa: E402
-from uav_interfaces.contract import TOPICS  # noqa: E402
+from uav_graph.recorder import RecorderNode
+from uav_interfaces.contract import TOPICS
 
 
 def main() -> int:

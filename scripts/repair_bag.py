@@ -3,12 +3,12 @@
 
     .venv/bin/python scripts/repair_bag.py out/run/bag            # writes out/run/bag_repaired
 """
+import _bootstrap  # noqa: F401  (re-executes this script in .venv with the ROS environment)
 import argparse
 import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from uav_graph.bag_repair import find_mcap, salvage  # noqa: E402
+from uav_graph.bag_repair import find_mcap, salvage
 
 
 def main() -> int:

@@ -4,18 +4,15 @@
 With ``--estimator OUT`` the flight is instead replayed in lock-step through a fresh estimator with the
 run's parameters (RUN/params.yaml), its outputs recorded to OUT/bag and compared with the recorded ones.
 """
+import _bootstrap  # noqa: F401  (re-executes this script in .venv with the ROS environment)
 import argparse
 import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from uav_graph import env  # noqa: E402
+import rclpy
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 
-env.ensure()
-import rclpy  # noqa: E402
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor  # noqa: E402
-
-from uav_graph.replay import ReplayNode, drive  # noqa: E402
+from uav_graph.replay import ReplayNode, drive
 
 
 def main() -> int:

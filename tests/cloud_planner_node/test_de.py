@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import flown_to
+from uav_graph.evaluation import flown_to
 from scipy.optimize import rosen
 
 from cloud_planner_node.collision_replan import replan_collision

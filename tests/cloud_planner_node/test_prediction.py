@@ -6,7 +6,7 @@ import dataclasses
 
 import numpy as np
 import pytest
-from conftest import flown_to
+from uav_graph.evaluation import flown_to
 
 from cloud_planner_node.prediction import Predictor
 from cloud_planner_node.risk import assess, end_of_life

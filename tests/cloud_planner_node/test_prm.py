@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import flown_to
+from uav_graph.evaluation import flown_to
 
 from cloud_planner_node.battery_replan import replan_battery
 from cloud_planner_node.prm import Roadmap, RoadmapConfig, segment_clear, shortcut
