@@ -1,5 +1,6 @@
-"""The layers of DESIGN.md hold: every import points down, node packages do not import each other, and the
-model layer is free of ROS (the import-linter contracts in pyproject.toml)."""
+"""The checks the code is held to: the layers of DESIGN.md (every import points down, node packages do not import
+each other, the model layer is free of ROS: the import-linter contracts in pyproject.toml), every module
+imports, and ruff finds nothing ([tool.ruff] in pyproject.toml)."""
 from __future__ import annotations
 
 import subprocess
@@ -31,3 +32,10 @@ def test_every_module_of_every_layer_imports():
         root = importlib.import_module(package)
         for info in pkgutil.walk_packages(root.__path__, f"{package}."):
             importlib.import_module(info.name)
+
+
+@pytest.mark.fast
+def test_ruff_finds_nothing():
+    ruff = Path(sys.executable).with_name("ruff")
+    run = subprocess.run([str(ruff), "check", "."], cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-2000:]
