@@ -25,7 +25,7 @@ from uav_msgs.msg import (BatteryEstimate, HealthEstimate, MissionPlan, MissionS
 
 from uav_interfaces.contract import CLOCK, SYNC_ACK, TOPICS, vehicle_id
 from uav_interfaces.odometry import state_from_odometry
-from uav_interfaces.plan_auth import load_key, sign, verify
+from uav_interfaces.plan_auth import announced_by, load_key, sign
 from uav_interfaces.plan_codec import plan_from_msg, plan_to_msg
 from uav_interfaces.ros import CountingPublisher, published_counts, qos, seconds, stamp, topic_qos
 from uav_model.params import DEFAULT_PARAMS, load_params
@@ -128,7 +128,7 @@ class CloudPlannerNode(Node):
 
     def _on_plan(self, msg: MissionPlan) -> None:
         """The vehicle's active plan, signed with its key: the plan to assess and the flight nonce to sign with."""
-        if not verify(msg, self.plan_key) or msg.vehicle_id != self.vehicle_id:
+        if not announced_by(msg, self.plan_key, self.vehicle_id):
             self.forged_active_plans += 1
             if self.forged_active_plans % 100 == 1:
                 self.get_logger().warning(f"mission/active_plan {msg.plan_id} ignored: not signed by vehicle "

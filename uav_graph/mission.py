@@ -31,7 +31,7 @@ from pathlib import Path
 import yaml
 
 from uav_interfaces.contract import vehicle_id
-from uav_interfaces.plan_auth import PlanKeyError, authenticate, load_key, verify
+from uav_interfaces.plan_auth import PlanKeyError, announced_by, authenticate, load_key
 from uav_model.scenario import Scenario, ScenarioError, load_scenario
 
 from . import env
@@ -220,10 +220,10 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
         restore_sigint()
         if supervisor is not None:
             supervisor.stop()
-        # every process reported what it published as it stopped (in-process: every publisher is here,
-        # still publishing what it had left); what is still in flight is drained into the bag
-        def published_now() -> dict[str, int]:
-            return collect_published(out / "published")[0] if supervisor is not None else published_by(nodes)
+        # every process reported what it published as it stopped, once and for all (in-process: every
+        # publisher is here, still publishing what it had left); what is still in flight is drained into the bag
+        reported, reports = collect_published(out / "published") if supervisor is not None else ({}, 0)
+        published_now = (lambda: reported) if supervisor is not None else (lambda: published_by(nodes))
         _drain(executor, recorder, published_now)
         published = published_now()
         counts = recorder.close()
@@ -234,8 +234,7 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
         rclpy.try_shutdown(context=context)
     processes, unreported = None, 0
     if supervisor is not None:  # each process reported as it stopped; one killed with SIGKILL could not
-        processes = supervisor.report()
-        unreported = supervisor.instances - collect_published(out / "published")[1]
+        processes, unreported = supervisor.report(), supervisor.instances - reports
     wall = time.monotonic() - wall0
     o = recorder.outcome
     summary = {"scenario": scenario.name, "scenario_file": scenario.source, "seed": seed}
@@ -293,7 +292,7 @@ def risk_summary(bag: Path, key: bytes) -> dict:
         return round(m.header.stamp.sec + m.header.stamp.nanosec * 1e-9, 3)
 
     causes, reasons = {1: "collision", 2: "battery"}, {1: "collision_risk", 2: "battery_risk", 3: "failsafe"}
-    own = [m for m in active if verify(m, key) and m.vehicle_id == VEHICLE]
+    own = [m for m in active if announced_by(m, key, VEHICLE)]
     nonce = bytes(own[0].flight_nonce) if own else b""
     flown = {(m.plan_id, m.planner) for m in own}
     replans, seen = [], set()

@@ -128,6 +128,12 @@ def verify(msg, key: bytes) -> bool:
     return hmac.compare_digest(bytes(msg.signature), _mac(msg, key))
 
 
+def announced_by(msg, key: bytes, vehicle_id: str) -> bool:
+    """Whether the active plan ``msg`` was announced by the vehicle ``vehicle_id``: its signature matches and
+    it names that vehicle (the cloud takes the flight nonce only from such an announcement)."""
+    return verify(msg, key) and msg.vehicle_id == vehicle_id
+
+
 @dataclass(frozen=True)
 class Rejection:
     reason: str   # one of REASONS: what the plan failed first

@@ -156,9 +156,7 @@ class Flight:
         """
         reason, detail = self.validate(plan)
         if reason:
-            event = Event(self.time, "plan_rejected", plan.plan_id, detail=detail, reason=reason)
-            self.events.append(event)
-            return event
+            return self._event("plan_rejected", plan.plan_id, detail=detail, reason=reason)
         return self._fly(plan)
 
     def _fly(self, plan: Plan) -> Event:
@@ -324,8 +322,8 @@ class Flight:
         self.outcome = Outcome(outcome, self.collided, self.min_obstacle_distance, float(self.state.soc[0]),
                                self.time, spot)
 
-    def _event(self, kind: str, plan_id: int, index: int = -1, detail: str = "") -> Event:
-        event = Event(self.time, kind, plan_id, index, detail)
+    def _event(self, kind: str, plan_id: int, index: int = -1, detail: str = "", reason: str = "") -> Event:
+        event = Event(self.time, kind, plan_id, index, detail, reason)
         self.events.append(event)
         return event
 

@@ -293,12 +293,11 @@ class UavSimNode(Node):
                 waypoint_index=e.waypoint_index, detail=e.detail))
 
     def _publish_diagnostics(self, t: float) -> None:
-        counts = self.plans.counts()
-        rejected = self.plans.received - self.plans.flown - self.plans.queued
+        p = self.plans
         self.pub["diagnostics"].publish(diagnostics(
             t, f"{self.get_fully_qualified_name()}: plans", self.vehicle_id,
-            f"plans received {self.plans.received}, flown {self.plans.flown}, rejected {rejected}",
-            counts | {"estimates_rejected": self.rejected_estimates}, warn=rejected > 0))
+            f"plans received {p.received}, flown {p.flown}, rejected {p.rejected_total}",
+            p.counts() | {"estimates_rejected": self.rejected_estimates}, warn=p.rejected_total > 0))
 
     def _publish_outcome(self) -> None:
         o = self.flight.outcome

@@ -44,9 +44,13 @@ class PlanIntake:
         return False
 
     @property
+    def rejected_total(self) -> int:
+        return sum(self.rejected.values())
+
+    @property
     def queued(self) -> int:
         """Plans authenticated and waiting for their take-over time."""
-        return self.received - self.flown - sum(self.rejected.values())
+        return self.received - self.flown - self.rejected_total
 
     def counts(self) -> dict[str, int]:
         """The counters by name (``rejected/<reason>`` per reason), as diagnostics and the summary carry them."""
