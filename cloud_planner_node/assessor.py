@@ -1,6 +1,7 @@
 """The cloud's mission-failure assessment of one plan (paper 5.2-5.3), free of ROS.
 
-:class:`MissionAssessor` holds what is fixed for a mission (vehicle, city map, thresholds, predictor)
+:class:`MissionAssessor` holds what is fixed for a mission (vehicle, the Mission: city map, landing
+spots, thresholds; the predictor)
 and turns a belief, a wind forecast and the active plan into an :class:`~cloud_planner_node.risk.Assessment`.
 The active plan's reference is rebuilt exactly as the vehicle builds it (uav_model.trajectory.
 plan_trajectory): the scenario's own plan starts with the vertical take-off from the ground below its
@@ -15,33 +16,41 @@ from dataclasses import dataclass
 import numpy as np
 
 from uav_model.params import VehicleParams
-from uav_model.plan import REASON_BATTERY_RISK, REASON_FAILSAFE, REASON_INITIAL, Plan
-from uav_model.scenario import Scenario
+from uav_model.plan import REASON_INITIAL, Plan, emergency_landing
+from uav_model.mission import Mission
+from uav_model.parameters import parameter
 from uav_model.trajectory import plan_trajectory
 
-from .prediction import Belief, PlanReference, Prediction, Predictor, WindBelief
+from .prediction import Belief, PlanReference, Prediction, Predictor, WindBelief, predicted_end
 from .risk import Assessment, Thresholds, assess
 
 
 @dataclass(frozen=True)
 class AssessorConfig:
-    samples: int = 500
-    dt: float = 0.05              # predictor step [s]
-    record_every: float = 0.2     # risk profile resolution [s]
-    link_latency: float = 0.5     # [s]
-    vertex_distance: bool = False  # the paper's closest-vertex distance instead of the true one
-    navigation_time_constant: float = 30.0  # correlation time of the estimator's error [s] (prediction.py)
+    samples: int = parameter(500, "Monte Carlo samples M of each assessment (paper 5.2)", low=1, high=100000)
+    dt: float = parameter(0.05, "predictor step", "s", low=0.001, high=0.5)
+    record_every: float = parameter(0.2, "resolution of the predicted paths and risk profiles", "s", low=0.001,
+                                    high=10.0)
+    link_latency: float = parameter(0.5, "link latency, taken off T_avail (eq 28)", "s", low=0.0, high=60.0)
+    vertex_distance: bool = parameter(False, "the paper's closest-vertex distance to a building instead of the "
+                                             "true point-to-rectangle distance (5.3.1)")
+    navigation_time_constant: float = parameter(30.0, "correlation time of the estimator's error (prediction.py)",
+                                                "s", low=0.01, high=1e4)
 
 
 class MissionAssessor:
-    def __init__(self, scenario: Scenario, params: VehicleParams, config: AssessorConfig = AssessorConfig()):
-        self.scenario = scenario
+    def __init__(self, mission: Mission, params: VehicleParams, config: AssessorConfig = AssessorConfig()):
+        if type(mission) is not Mission:  # a whole Scenario carries the world's truth, which the cloud never has
+            raise TypeError(f"the cloud takes the Mission (Scenario.mission), not a {type(mission).__name__}")
+        self.mission = mission
         self.params = params
         self.config = config
-        th = scenario.thresholds
+        th = mission.thresholds
         self.thresholds = Thresholds(th["dsafe"], th["tau_fail"], th["tau_safe"], th["soc_floor"], config.link_latency)
-        self.predictor = Predictor(params, scenario.altitude, config.dt, config.record_every,
-                                   navigation_time_constant=config.navigation_time_constant)
+        self.predictor = Predictor(params, mission.altitude, config.dt, config.record_every,
+                                   navigation_time_constant=config.navigation_time_constant, city=mission.city,
+                                   landing_spots=mission.landing_spots, timeout=mission.timeout,
+                                   heading=mission.start_yaw)
 
     def reference(self, plan: Plan, start: float, v_start: float = 0.0) -> PlanReference:
         """The plan's reference trajectory as the vehicle flies it from sim time ``start``."""
@@ -49,8 +58,8 @@ class MissionAssessor:
         takeoff = np.array([w[0, 0], w[0, 1], 0.0]) if plan.reason == REASON_INITIAL else None
         trajectory = plan_trajectory(w, plan.cruise_speed, self.params.trajectory, takeoff_from=takeoff,
                                      land=plan.ends_with_landing, v_start=v_start)
-        return PlanReference(plan.plan_id, trajectory, start, plan.ends_with_landing,
-                             plan.reason in (REASON_BATTERY_RISK, REASON_FAILSAFE))
+        return PlanReference(plan.plan_id, trajectory, start, plan.ends_with_landing, emergency_landing(plan),
+                             plan.cruise_speed)
 
     def thresholds_for(self, plan: PlanReference) -> Thresholds:
         """An emergency landing is judged against the pack's cut-off; any other plan against the SoC floor."""
@@ -61,6 +70,11 @@ class MissionAssessor:
         """Predict ``samples`` flights of ``plan`` and assess them; returns (assessment, prediction, seconds)."""
         t0 = time.perf_counter()
         prediction = self.predictor.predict(belief, wind, [plan], samples or self.config.samples, seed)
-        result = assess(prediction, self.scenario.city, self.thresholds_for(plan), self.params.battery.cutoff_voltage,
-                        self.config.vertex_distance)
-        return result, prediction, time.perf_counter() - t0
+        return self.judge(prediction, plan), prediction, time.perf_counter() - t0
+
+    def judge(self, prediction: Prediction, plan: PlanReference, index: int | None = None) -> Assessment:
+        """Eq 16-24 and 28 on the samples of ``prediction`` that flew plan ``index`` (all: None), judged as
+        ``plan`` is (thresholds_for), with how they end (prediction.predicted_end)."""
+        result = assess(prediction, self.mission.city, self.thresholds_for(plan), self.params.battery.cutoff_voltage,
+                        self.config.vertex_distance, index)
+        return dataclasses.replace(result, end=predicted_end(prediction, self.mission.landing_spots, index))

@@ -20,13 +20,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from uav_model.plan import REASON_BATTERY_RISK, Plan
-from uav_model.scenario import LandingSpot
+from uav_model.mission import LandingSpot
 from uav_model.trajectory import bspline_path
 
 from .assessor import MissionAssessor
 from .prediction import Belief, PlanReference, WindBelief
 from .prm import Roadmap, shortcut
-from .risk import Assessment, assess
+from .risk import Assessment
 
 GOAL = "mission goal"
 
@@ -44,7 +44,7 @@ class BatteryReplan:
 
 def replan_battery(assessor: MissionAssessor, roadmap: Roadmap, belief: Belief, wind: WindBelief,
                    active: PlanReference, t_apply: float, plan_id: int, seed: int, samples: int = 200) -> BatteryReplan:
-    sc, th = assessor.scenario, assessor.thresholds
+    sc, th = assessor.mission, assessor.thresholds
     p_apply, v_apply, _ = active.trajectory.sample(np.array([t_apply - active.t0]))
     start, speed = p_apply[0], float(np.linalg.norm(v_apply[0]))
     found = []
@@ -69,8 +69,7 @@ def replan_battery(assessor: MissionAssessor, roadmap: Roadmap, belief: Belief, 
     plans = [Plan(plan_id, REASON_BATTERY_RISK, "prm", w, sc.cruise_speed, True) for _, _, w in found]
     refs = [assessor.reference(p, t_apply, speed) for p in plans]
     prediction = assessor.predictor.predict(belief, wind, refs, samples, seed)
-    results = [assess(prediction, sc.city, assessor.thresholds_for(ref), assessor.params.battery.cutoff_voltage,
-                      assessor.config.vertex_distance, plan=i) for i, ref in enumerate(refs)]
+    results = [assessor.judge(prediction, ref, i) for i, ref in enumerate(refs)]
     ok = [i for i, r in enumerate(results) if r.fc_max < th.tau_fail and r.frul_max < th.tau_fail]
     choice, fallback = (ok[0], "") if ok else (int(np.argmin([r.f_mfail for r in results])), "least risk")
     return BatteryReplan(plans[choice], refs[choice], results[choice], found[choice][1], found[choice][0], len(found),

@@ -24,7 +24,7 @@ from uav_model.plan import REASON_COLLISION_RISK, Plan
 from .assessor import MissionAssessor
 from .de import DEConfig, DEResult, differential_evolution
 from .prediction import Belief, PlanReference, WindBelief
-from .risk import Assessment, assess
+from .risk import Assessment
 
 
 @dataclass(frozen=True)
@@ -64,11 +64,11 @@ def replan_collision(assessor: MissionAssessor, belief: Belief, wind: WindBelief
     rest = remaining[safe:]
     place = remaining[:safe, :2] if safe else 0.5 * (start[None, :2] + rest[:1, :2])  # (C, 2)
     c = len(place)
-    box = assessor.scenario.city.bounds
+    box = assessor.mission.city.bounds
     low, high = np.tile([box[0], box[2]], c), np.tile([box[1], box[3]], c)
     bounds = np.column_stack([np.maximum(place.ravel() - config.half_width, low),
                               np.minimum(place.ravel() + config.half_width, high)])
-    altitude = assessor.scenario.altitude
+    altitude = assessor.mission.altitude
 
     def plans_of(x: np.ndarray) -> list[PlanReference]:
         refs = []
@@ -79,15 +79,15 @@ def replan_collision(assessor: MissionAssessor, belief: Belief, wind: WindBelief
             refs.append(assessor.reference(candidate, t_apply, speed))
         return refs
 
-    city, min_clearance = assessor.scenario.city, assessor.scenario.thresholds["min_clearance"]
+    city, min_clearance = assessor.mission.city, assessor.mission.thresholds["min_clearance"]
 
     def objective(x: np.ndarray) -> np.ndarray:
         refs = plans_of(x)
         pred = assessor.predictor.predict(belief, wind, refs, config.samples, int(rng.integers(2**31)))
-        th, cutoff = assessor.thresholds, assessor.params.battery.cutoff_voltage
+        th = assessor.thresholds
         cost = np.empty(len(refs))
-        for i in range(len(refs)):
-            r = assess(pred, assessor.scenario.city, th, cutoff, assessor.config.vertex_distance, plan=i)
+        for i, ref in enumerate(refs):
+            r = assessor.judge(pred, ref, i)
             mean_path = pred.position[pred.plan_index == i].mean(axis=0)
             cost[i] = r.fc_max + (r.frul_max > th.tau_fail) + (city.clearance(mean_path).min() < min_clearance)
         return cost

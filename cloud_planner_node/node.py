@@ -15,6 +15,9 @@ the replanning time); the next assessment waits until the vehicle reports the pl
 """
 from __future__ import annotations
 
+import dataclasses
+from dataclasses import dataclass
+
 import numpy as np
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
@@ -27,9 +30,10 @@ from uav_interfaces.contract import CLOCK, SYNC_ACK, TOPICS, vehicle_id
 from uav_interfaces.odometry import state_from_odometry
 from uav_interfaces.plan_auth import announced_by, load_key, sign
 from uav_interfaces.plan_codec import plan_from_msg, plan_to_msg
-from uav_interfaces.ros import CountingPublisher, published_counts, qos, seconds, stamp, topic_qos
+from uav_interfaces.ros import CountingPublisher, declare_config, published_counts, qos, seconds, stamp, topic_qos
+from uav_model.mission import load_mission
+from uav_model.parameters import parameter
 from uav_model.params import DEFAULT_PARAMS, load_params
-from uav_model.scenario import load_scenario
 
 from .assessor import AssessorConfig, MissionAssessor
 from .planner import CloudPlanner, PlannerConfig, StampedHistory
@@ -47,16 +51,20 @@ def belief_from_messages(odom: Odometry, battery: BatteryEstimate, health: Healt
                   battery.soc, battery.soc_variance, battery.diffusion_current, battery.diffusion_current_variance,
                   np.array(health.motor_resistance), np.array(health.motor_resistance_std),
                   np.array(health.motor_friction), np.array(health.motor_friction_std),
-                  health.battery_capacity, health.battery_capacity_std, health.battery_r0, health.battery_r0_std)
+                  health.battery_capacity, health.battery_capacity_std, health.battery_r0, health.battery_r0_std,
+                  battery.onboard_soc)
 
 
 def _risk_message(t: float, plan_id: int, result: Assessment, compute_time: float) -> RiskAssessment:
+    e = result.end
     return RiskAssessment(header=Header(stamp=stamp(t), frame_id="map"), plan_id=plan_id, samples=result.samples,
                           f_mfail=result.f_mfail, fc_max=result.fc_max, fc_max_time=result.fc_max_time,
                           fc_max_building=result.fc_max_building, frul_max=result.frul_max,
                           t_avail=float(min(result.t_avail, 1e9)), profile_time=result.times.tolist(),
                           profile_fc=result.fc.tolist(), profile_frul=result.frul.tolist(), decision=result.decision,
-                          compute_time=compute_time)
+                          compute_time=compute_time, end_outcome=e.outcome.name, end_outcome_share=e.share,
+                          end_failsafe_tier=e.tier, end_landing_spot=e.spot, end_landing_share=e.spot_share,
+                          end_time=e.time)
 
 
 def _keep(history: StampedHistory, msg) -> float:
@@ -66,26 +74,35 @@ def _keep(history: StampedHistory, msg) -> float:
     return t
 
 
+@dataclass(frozen=True)
+class CloudNodeConfig:
+    """The cloud node's parameters beside its assessor's, planner's and roadmap's (config/cloud_planner.yaml)."""
+
+    scenario: str = parameter("nominal", "the scenario, of which the cloud reads the mission only: a shipped "
+                                         "name or a file")
+    vehicle_params: str = parameter("", "vehicle parameter file; empty: the shipped Tarot T18 "
+                                        "(uav_model/params/tarot_t18.yaml)")
+    prm_cache: str = parameter("", "folder of built roadmaps; empty: ~/.cache/uav_risk/prm")
+    plan_key_file: str = parameter("", "the vehicle's plan key; empty: ~/.config/uav_risk/keys/<vehicle>.key "
+                                       "(UAV_KEY_DIR)")
+
+
+PARAMETER_GROUPS = (("", CloudNodeConfig), ("", AssessorConfig), ("", PlannerConfig), ("prm_", RoadmapConfig))
+
+
 class CloudPlannerNode(Node):
     def __init__(self, **kwargs):
         super().__init__("cloud_planner", **kwargs)
-        p = {name: self.declare_parameter(name, default).value for name, default in [
-            ("scenario", "nominal"), ("vehicle_params", str(DEFAULT_PARAMS)), ("samples", 500), ("dt", 0.05),
-            ("record_every", 0.2), ("period", 5.0), ("input_delay", 0.5), ("link_latency", 0.5),
-            ("vertex_distance", False), ("navigation_time_constant", 30.0), ("seed", 0), ("replan", True),
-            ("plan_delay", 0.05), ("deterministic_budget", True), ("prm_nodes", 1000), ("prm_neighbours", 10),
-            ("prm_cache", str(DEFAULT_CACHE)), ("plan_key_file", "")]}
-        self.scenario = load_scenario(p["scenario"])
-        assessor = MissionAssessor(self.scenario, load_params(p["vehicle_params"]), AssessorConfig(
-            int(p["samples"]), float(p["dt"]), float(p["record_every"]), float(p["link_latency"]),
-            bool(p["vertex_distance"]), float(p["navigation_time_constant"])))
-        roadmap = Roadmap.cached(self.scenario.city, RoadmapConfig(
-            int(p["prm_nodes"]), int(p["prm_neighbours"]), self.scenario.thresholds["min_clearance"]), p["prm_cache"])
-        self.planner = CloudPlanner(assessor, roadmap, PlannerConfig(
-            float(p["period"]), float(p["input_delay"]), float(p["plan_delay"]), int(p["seed"]), bool(p["replan"]),
-            bool(p["deterministic_budget"])))
+        p = declare_config(self, CloudNodeConfig)
+        self.mission = load_mission(p.scenario)
+        assessor = MissionAssessor(self.mission, load_params(p.vehicle_params or DEFAULT_PARAMS),
+                                   declare_config(self, AssessorConfig))
+        roadmap_config = dataclasses.replace(declare_config(self, RoadmapConfig, "prm_"),
+                                             clearance=self.mission.thresholds["min_clearance"])
+        roadmap = Roadmap.cached(self.mission.city, roadmap_config, p.prm_cache or DEFAULT_CACHE)
+        self.planner = CloudPlanner(assessor, roadmap, declare_config(self, PlannerConfig))
         self.vehicle_id = vehicle_id(self.get_namespace())
-        self.plan_key = load_key(self.vehicle_id, p["plan_key_file"] or None)
+        self.plan_key = load_key(self.vehicle_id, p.plan_key_file or None)
         self.flight_nonce: list[int] = []  # from the vehicle's signed active plan (uav_interfaces/plan_auth.py)
         self.forged_active_plans = 0
         self.odometry, self.battery, self.health = StampedHistory(), StampedHistory(), StampedHistory()
@@ -106,7 +123,7 @@ class CloudPlannerNode(Node):
                                  topic_qos(TOPICS["mission/active_plan"], 100))
         self.create_subscription(MissionStatus, "mission/status", self._on_status, topic_qos(TOPICS["mission/status"]))
         self.create_subscription(Clock, CLOCK.name, self._on_clock, topic_qos(CLOCK, 1000))
-        self.get_logger().info(f"scenario '{self.scenario.name}', {assessor.config.samples} samples, "
+        self.get_logger().info(f"scenario '{self.mission.name}', {assessor.config.samples} samples, "
                                f"every {self.planner.config.period:g} s, "
                                f"replanning {'on' if self.planner.config.replan else 'off'}")
 

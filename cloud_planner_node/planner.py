@@ -21,6 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from uav_model.parameters import parameter
 from uav_model.plan import REASON_BATTERY_RISK, Plan
 
 from .assessor import MissionAssessor
@@ -56,14 +57,17 @@ class StampedHistory:
 
 @dataclass(frozen=True)
 class PlannerConfig:
-    period: float = 5.0               # [s] of sim time
-    input_delay: float = 0.5          # [s]
-    plan_delay: float = 0.05          # take-over after sending [s]
-    seed: int = 0
-    replan: bool = True               # False: assess, never act (--no-replan)
-    deterministic_budget: bool = True  # DE generations fixed instead of sized to T_avail
-    plan_timeout: float = 5.0         # a plan not reported active this long after sending is presumed lost [s]
-    stale_after: float = 10.0         # an estimate older than this is not assessed: the link is down [s]
+    period: float = parameter(5.0, "time between assessments", "s", low=0.05, high=600.0)
+    input_delay: float = parameter(0.5, "wait after a due time for its estimates to arrive", "s", low=0.0, high=60.0)
+    plan_delay: float = parameter(0.05, "take-over of a plan after sending it", "s", low=0.0, high=60.0)
+    seed: int = parameter(0, "seed of the predictions and replans", low=0, high=2**31 - 1)
+    replan: bool = parameter(True, "replan above tau_fail; false: assess and never act (--no-replan)")
+    deterministic_budget: bool = parameter(True, "DE runs a fixed number of generations instead of sizing them "
+                                                 "to T_avail (reproducible runs)")
+    plan_timeout: float = parameter(5.0, "a plan not reported active this long after sending is presumed lost",
+                                    "s", low=0.1, high=600.0)
+    stale_after: float = parameter(10.0, "an estimate older than this is not assessed: the link is down", "s",
+                                   low=0.1, high=600.0)
 
 
 @dataclass(frozen=True)

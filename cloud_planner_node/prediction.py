@@ -4,8 +4,11 @@ From the estimate (mean and covariance), the health estimate, the wind forecast 
 each sample draws its initial state (position, velocity and attitude from the SPKF's Gaussian, SoC and
 diffusion current from the battery SPKF), its degradation parameters (motor resistances and friction,
 pack capacity and R0, each from the health estimate's mean and standard deviation) and its turbulence
-realisation, and is flown by the simulator's own vehicle model and controller (cloud_planner_node.rollout)
-to the end of the plan, to the pack's cut-off, or to the horizon.
+realisation, and is flown by the simulator's own vehicle, controller and flight rules
+(uav_model.batch_flight, the kernel the simulator runs with N = 1) to its end or the horizon. The onboard
+battery failsafe is part of those rules: each sample counts the autopilot's charge on from the one the
+vehicle reports (``Belief.onboard_soc``), and at a return or land tier flies the failsafe's own plan
+(uav_model.failsafe.failsafe_action) from where it is, as the vehicle would.
 
 The vehicle flies on its estimate (uav_sim_node.navigation_solution), so every sample starts with the
 navigation error e = estimate - sample (each sample's controller sees the one estimate the vehicle has)
@@ -24,17 +27,20 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from uav_model.batch_flight import BatchFlight, NavigationError, Recording
+from uav_model.city import City
 from uav_model.control import CascadedController
-from uav_model.flight_rules import CRASH_TILT, CUTOFF_HOLD
+from uav_model.failsafe import failsafe_action
+from uav_model.flight_rules import LANDED_SPOT_RADIUS, FlightRules, Outcome
+from uav_model.noise import draw_seed
 from uav_model.params import VehicleParams
-from uav_model.trajectory import ReferenceBank, Trajectory
-from uav_model.vehicle import OctocopterModel
+from uav_model.route_rules import MAX_ALTITUDE
+from uav_model.mission import LandingSpot
+from uav_model.trajectory import ReferenceBank, Trajectory, plan_trajectory
+from uav_model.vehicle import Degradation, OctocopterModel, VehicleState
 from uav_model.wind import DrydenTurbulence, low_altitude_scales
 
-from .rollout import COMPLETED, FLYING, HORIZON, LOST_CONTROL, POWER_LOST, rollout
-
-STATUS_NAMES = {FLYING: "flying", COMPLETED: "completed", POWER_LOST: "power_lost", LOST_CONTROL: "lost_control",
-                HORIZON: "horizon"}
+NO_CITY = City(np.zeros((0, 4)), np.zeros(0), (), np.array([-np.inf, np.inf, -np.inf, np.inf]))
 
 
 @dataclass(frozen=True)
@@ -60,6 +66,7 @@ class Belief:
     capacity_std: float
     r0: float                      # [ohm]
     r0_std: float
+    onboard_soc: float = float("nan")  # the autopilot's own charge (failsafe.py); nan: unknown, no failsafe
 
 
 @dataclass(frozen=True)
@@ -78,6 +85,7 @@ class PlanReference:
     t0: float
     ends_with_landing: bool
     emergency: bool = False  # an emergency landing: the battery must last to the cut-off, not the SoC floor
+    cruise_speed: float = 0.0  # [m/s]; the failsafe's return flies at least this fast
 
 
 @dataclass(frozen=True)
@@ -89,10 +97,14 @@ class Prediction:
     position: np.ndarray      # (S, R, 3), S = plans x samples
     soc: np.ndarray           # (S, R)
     voltage: np.ndarray       # (S, R) terminal voltage [V]
-    status: np.ndarray        # (S,) rollout status codes
-    end_index: np.ndarray     # (S,) record index of each sample's end (R - 1 if it ran to the horizon)
+    status: np.ndarray        # (S,) uav_model.flight_rules.Outcome of each sample (COLLIDED at its first hit)
+    end_index: np.ndarray     # (S,) record index of the end of each sample's path (R - 1 at the horizon);
+    #                           a sample that hit a building flies on through it to there (FlightRules.of)
     plan_index: np.ndarray    # (S,) which plan of the call each sample flew
     belief: Belief
+    end_time: np.ndarray = None   # (S,) sim time of each sample's end, or of its hitting a building [s]
+    tier: np.ndarray = None       # (S,) the failsafe tier each sample reached (flight_rules.TIER_*)
+    failsafe: np.ndarray = None   # (S,) whether the failsafe's plan took over the sample
 
     @property
     def times(self) -> np.ndarray:
@@ -103,10 +115,48 @@ class Prediction:
         return np.arange(self.position.shape[1])[None, :] <= self.end_index[:, None]
 
 
+@dataclass(frozen=True)
+class PredictedEnd:
+    """How most predicted samples of a plan end: outcome, failsafe tier, landing spot, time."""
+
+    outcome: Outcome        # the outcome most samples end with
+    share: float            # the share of samples that end so
+    tier: int               # the failsafe tier most samples reach (flight_rules.TIER_*)
+    spot: str               # the landing spot most landed samples end on (within LANDED_SPOT_RADIUS), "" none
+    spot_share: float       # the share of all samples landed on it
+    time: float             # median sim time of the samples' ends [s]
+
+
+def predicted_end(prediction: Prediction, landing_spots: tuple[LandingSpot, ...],
+                  plan: int | None = None) -> PredictedEnd:
+    """The :class:`PredictedEnd` of the samples of ``prediction`` that flew plan ``plan`` (all: None)."""
+    keep = np.arange(len(prediction.status)) if plan is None else np.flatnonzero(prediction.plan_index == plan)
+    s = len(keep)
+    status, end_time = prediction.status[keep], prediction.end_time[keep]
+    outcomes, counts = np.unique(status, return_counts=True)
+    tiers, tier_counts = np.unique(prediction.tier[keep], return_counts=True)
+    landed = status == Outcome.LANDED
+    spot, spot_share = "", 0.0
+    if landed.any() and landing_spots:
+        end = prediction.position[keep, prediction.end_index[keep], :2][landed]
+        xy = np.array([sp.xy for sp in landing_spots])
+        d = np.linalg.norm(end[:, None, :] - xy[None], axis=2)
+        on = np.where(d.min(axis=1) <= LANDED_SPOT_RADIUS, d.argmin(axis=1), -1)
+        names, name_counts = np.unique(on, return_counts=True)
+        best = int(names[np.argmax(np.where(names >= 0, name_counts, -1))])
+        if best >= 0:
+            spot, spot_share = landing_spots[best].name, float((on == best).sum()) / s
+    return PredictedEnd(Outcome(int(outcomes[counts.argmax()])), float(counts.max()) / s,
+                        int(tiers[tier_counts.argmax()]), spot, spot_share, float(np.median(end_time)))
+
+
 class Predictor:
+    """M sampled flights of the vehicle from what the cloud knows, by the simulator's kernel and rules."""
+
     def __init__(self, params: VehicleParams, altitude: float, dt: float = 0.05, record_every: float = 0.2,
-                 horizon: float = 900.0, settle: float = 30.0,
-                 navigation_time_constant: float = 30.0):
+                 horizon: float = 900.0, settle: float = 30.0, navigation_time_constant: float = 30.0, *,
+                 city: City = NO_CITY, landing_spots: tuple[LandingSpot, ...] = (), timeout: float = np.inf,
+                 heading: float | None = None):
         self.params = params
         self.altitude = altitude
         self.dt = dt
@@ -116,6 +166,9 @@ class Predictor:
         if not navigation_time_constant > 0.0:
             raise ValueError(f"navigation_time_constant must be > 0 s, got {navigation_time_constant}")
         self.navigation_time_constant = navigation_time_constant
+        self.city, self.landing_spots, self.timeout = city, tuple(landing_spots), timeout
+        self.heading = heading  # the yaw every plan holds (the mission's start yaw); None: the belief's
+        self.rules = FlightRules.of(params, city, dt, collision_ends=False)
         self.model = OctocopterModel(params)
         self.controller = CascadedController(params)
 
@@ -136,38 +189,89 @@ class Predictor:
         omega = np.full((n, m), 0.0 if on_ground else self.controller.hover_speed)
         soc = np.clip(rng.normal(b.soc, np.sqrt(b.soc_var), n), 0.0, 1.0)
         i_d = rng.normal(b.diffusion_current, np.sqrt(b.diffusion_current_var), n)
-        v_term = p.battery.ocv(soc) - p.battery.rd * i_d
-        r_eq = np.maximum(rng.normal(b.motor_resistance, b.motor_resistance_std, (n, m)), 0.2 * p.motors.resistance)
-        d_f = np.maximum(rng.normal(b.motor_friction, b.motor_friction_std, (n, m)), 0.1 * p.motors.viscous_friction)
-        t_f = np.full((n, m), p.motors.static_friction)
-        capacity = np.maximum(rng.normal(b.capacity, b.capacity_std, n), 0.2 * p.battery.capacity)
-        r0 = np.maximum(rng.normal(b.r0, b.r0_std, n), 0.2 * p.battery.r0)
+        state = VehicleState(pos, vel, eul, np.zeros((n, 3)), omega, soc, i_d, p.battery.ocv(soc) - p.battery.rd * i_d,
+                             np.zeros(n), np.zeros(n), np.zeros((n, 6)))
+        degradation = Degradation(
+            np.maximum(rng.normal(b.motor_resistance, b.motor_resistance_std, (n, m)), 0.2 * p.motors.resistance),
+            np.maximum(rng.normal(b.motor_friction, b.motor_friction_std, (n, m)), 0.1 * p.motors.viscous_friction),
+            np.full((n, m), p.motors.static_friction),
+            np.maximum(rng.normal(b.capacity, b.capacity_std, n), 0.2 * p.battery.capacity),
+            np.maximum(rng.normal(b.r0, b.r0_std, n), 0.2 * p.battery.r0))
         nav_err = np.concatenate([b.position[:2] - pos[:, :2], b.velocity[:2] - vel[:, :2]], axis=1)
         decay, drive = self._navigation_process(b)
-
-        bank = ReferenceBank([plan.trajectory for plan in plans])
-        plan_index = np.repeat(np.arange(len(plans)), samples)
-        t_start = np.array([b.t - plans[i].t0 for i in plan_index])
-        remaining = max(plan.trajectory.duration - (b.t - plan.t0) for plan in plans)
-        steps = int(np.ceil(min(max(remaining, 0.0) + self.settle, self.horizon) / self.dt))
-        records = steps // self.stride + 1
-
         turbulence = DrydenTurbulence(low_altitude_scales(self.altitude, wind.w20), wind.airspeed, self.dt, n, rng,
                                       float(np.arctan2(wind.nominal[1], wind.nominal[0])))
-        rec_pos, rec_soc, rec_v = np.empty((n, records, 3)), np.empty((n, records)), np.empty((n, records))
-        status, end_step = np.empty(n, dtype=np.int64), np.empty(n, dtype=np.int64)
-        rollout(pos, vel, eul, np.zeros((n, 3)), omega, soc, i_d, v_term, np.zeros(n), np.zeros(n), np.zeros((n, 6)),
-                r_eq, d_f, t_f, capacity, r0,
-                bank.table, bank.dt, plan_index, bank.length, t_start, np.full(n, b.euler[2]),
-                np.array([plan.ends_with_landing for plan in plans]),
-                turbulence.state, turbulence.ad, turbulence.noise, turbulence.to_enu,
-                np.asarray(wind.nominal, dtype=float), int(rng.integers(2**62)),
-                nav_err, decay, drive, int(rng.integers(2**62)),
-                self.dt, steps, self.stride, p.battery.cutoff_voltage, CUTOFF_HOLD, CRASH_TILT,
-                self.model.constants, self.controller.constants,
-                rec_pos, rec_soc, rec_v, status, end_step)
-        end_index = np.minimum(end_step // self.stride, records - 1)
-        return Prediction(b.t, self.dt * self.stride, rec_pos, rec_soc, rec_v, status, end_index, plan_index, b)
+        navigation = NavigationError(nav_err, decay, drive, draw_seed(rng), self.stride)
+        batch = BatchFlight(p, self.rules, state, degradation, turbulence, wind.nominal, navigation, np.arange(n),
+                            np.full(n, b.onboard_soc), np.full(n, not on_ground), self.timeout - b.t,
+                            self.model, self.controller)
+        batch.yaw = np.full(n, b.euler[2] if self.heading is None else self.heading)
+        return self.fly(batch, plans, np.repeat(np.arange(len(plans)), samples), b.t, b)
+
+    def fly(self, batch: BatchFlight, plans: list[PlanReference], plan_index: np.ndarray, t0: float,
+            belief: Belief | None = None) -> Prediction:
+        """Fly ``batch`` (kernel step 0 at sim time ``t0``) on from its step, sample n on ``plans[plan_index[n]]``.
+
+        :meth:`predict` flies the samples it draws; a batch copied from the simulator's flight (N = 1)
+        flies the vehicle itself on, which is how tests/test_one_vehicle.py holds the two to one rule set.
+        """
+        batch.rules = self.rules
+        k0 = int(batch.step.min())
+        t_now = t0 + k0 * self.dt
+        remaining = max(plan.trajectory.duration - (t_now - plan.t0) for plan in plans)
+        steps = k0 + int(np.ceil(min(max(remaining, 0.0) + self.settle, self.horizon) / self.dt))
+        recording = Recording.empty(len(plan_index), (steps - k0) // self.stride + 1, k0, self.stride)
+        failsafe, recording = self._fly(batch, plans, plan_index, t0, k0, steps, recording)
+        hit = batch.collided_at >= 0
+        status = np.where(hit, Outcome.COLLIDED, np.where(batch.outcome == Outcome.FLYING, Outcome.HORIZON,
+                                                          batch.outcome))
+        end_index = np.minimum((batch.step - k0) // self.stride, recording.soc.shape[1] - 1)
+        end_time = t0 + np.where(hit, batch.collided_at, batch.step) * self.dt
+        return Prediction(t_now, self.dt * self.stride, recording.position, recording.soc, recording.voltage, status,
+                          end_index, plan_index, belief, end_time, batch.tier.copy(), failsafe)
+
+    def _fly(self, batch: BatchFlight, plans: list[PlanReference], plan_index: np.ndarray, t0: float, k0: int,
+             steps: int, recording: Recording) -> tuple[np.ndarray, Recording]:
+        """Fly ``batch`` to ``steps``, giving each sample that reaches a return or land tier the failsafe's plan.
+
+        A failsafe plan that lasts beyond ``steps`` lengthens the prediction to its end (within the horizon).
+        Returns which samples flew a failsafe plan, and the recording.
+        """
+        bank = ReferenceBank([plan.trajectory for plan in plans])
+        index, t_start = plan_index.copy(), np.array([t0 - plans[i].t0 for i in plan_index])
+        lands = np.array([plans[i].ends_with_landing for i in plan_index])
+        landing = np.array([plans[i].emergency for i in plan_index])
+        cruise = np.array([plans[i].cruise_speed for i in plan_index])
+        failsafe = np.zeros(len(index), dtype=bool)
+        yaw = batch.yaw
+        limit = k0 + int(np.ceil(self.horizon / self.dt))
+        while True:
+            batch.fly_references(bank, index, t_start, lands, yaw)
+            batch.run(steps, pause_on_tier=True, recording=recording)
+            pending = [n for n in batch.paused() if batch.step[n] < steps]
+            if not pending:
+                return failsafe, recording
+            added: list[Trajectory] = []
+            for n in pending:
+                here = batch.state.position[n].copy()
+                action = failsafe_action(int(batch.tier[n]), float(batch.onboard_soc[n]), bool(batch.airborne[n]),
+                                         bool(batch.powered[n]), bool(landing[n]), float(cruise[n]), here, self.city,
+                                         self.landing_spots, self.params.failsafe, MAX_ALTITUDE)
+                if action.waypoints is None:
+                    continue  # it flies on with its plan
+                v_start = float(np.linalg.norm(bank.sample(index[n], t_start[n] + batch.step[n] * self.dt)[1]))
+                trajectory = plan_trajectory(action.waypoints, action.speed, self.params.trajectory, land=True,
+                                             v_start=v_start)
+                added.append(trajectory)
+                index[n] = len(bank.length) + len(added) - 1
+                t_start[n] = -batch.step[n] * self.dt
+                lands[n] = landing[n] = failsafe[n] = True
+                cruise[n] = action.speed
+                steps = max(steps, min(batch.step[n] + int(np.ceil((trajectory.duration + self.settle) / self.dt)),
+                                       limit))
+            if added:
+                bank = bank.extended(added)
+                recording = recording.extended((steps - k0) // self.stride + 1)
 
     def _navigation_process(self, b: Belief) -> tuple[float, np.ndarray]:
         """Decay a and drive L sqrt(1 - a^2) of the error's Gauss-Markov step (one record interval)."""

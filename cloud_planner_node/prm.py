@@ -22,19 +22,22 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from uav_model.city import City
+from uav_model.parameters import parameter
 
 DEFAULT_CACHE = Path.home() / ".cache" / "uav_risk" / "prm"
 
 
 @dataclass(frozen=True)
 class RoadmapConfig:
-    nodes: int = 1000
-    neighbours: int = 10          # k
-    clearance: float = 2.0        # [m] from any building, nodes and edges
-    preferred_clearance: float = 5.0  # [m] edges closer than this cost more
-    clearance_weight: float = 1.0     # stretch of an edge at the minimum clearance, towards (c_pref - c) / c_pref
-    check_step: float = 0.25      # [m]
-    seed: int = 0
+    nodes: int = parameter(1000, "roadmap nodes (paper 6.2)", low=10, high=100000)
+    neighbours: int = parameter(10, "k of the k-nearest-neighbour roadmap", low=1, high=100)
+    clearance: float = 2.0        # [m] from any building, nodes and edges: the mission's min_clearance
+    preferred_clearance: float = parameter(5.0, "edges closer than this to a building cost more", "m", low=0.0,
+                                           high=100.0)
+    clearance_weight: float = parameter(1.0, "stretch of an edge at the minimum clearance, towards "
+                                             "(c_pref - c) / c_pref", low=0.0, high=100.0)
+    check_step: float = parameter(0.25, "sampling step of the edge clearance check", "m", low=0.01, high=10.0)
+    seed: int = parameter(0, "seed of the roadmap's nodes", low=0, high=2**31 - 1)
 
 
 def segment_clearance(city: City, a: np.ndarray, b: np.ndarray, step: float) -> float:

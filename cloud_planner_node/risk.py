@@ -27,7 +27,7 @@ from scipy.special import ndtr
 
 from uav_model.city import City
 
-from .prediction import Prediction
+from .prediction import PredictedEnd, Prediction
 
 CONTINUE, REPLAN_COLLISION, REPLAN_BATTERY = 0, 1, 2  # as uav_msgs/RiskAssessment DECISION_*
 
@@ -56,6 +56,7 @@ class Assessment:
     decision: int
     t_avail: float           # eq 28 [s]; inf when no step exceeds tau_fail
     samples: int
+    end: PredictedEnd | None = None  # how the samples end (prediction.predicted_end)
 
 
 def collision_probability(prediction: Prediction, city: City, dsafe: float, vertex: bool = False,

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from uav_model.parameters import parameter
 from uav_model.params import VehicleParams
 from uav_model.readings import BatteryReading, EscReading, GpsReading, ImuReading, MagReading, Reading
 
@@ -36,10 +37,11 @@ MAP_MARGIN = 50.0         # GPS fixes this far outside the map bounds are reject
 
 @dataclass(frozen=True)
 class EstimatorConfig:
-    odometry_rate: float = 50.0     # [Hz]
-    health_rate: float = 1.0        # [Hz]
-    initial_soc: float = -1.0       # < 0: from the first voltage reading through the OCV curve
-    initial_soc_std: float = 0.2    # when ``initial_soc`` is given
+    odometry_rate: float = parameter(50.0, "rate of the navigation estimates", "Hz", low=0.1, high=1000.0)
+    health_rate: float = parameter(1.0, "rate of the health estimates", "Hz", low=0.01, high=100.0)
+    initial_soc: float = parameter(-1.0, "initial state of charge; below 0: from the first voltage reading "
+                                         "through the OCV curve", low=-1.0, high=1.0)
+    initial_soc_std: float = parameter(0.2, "its standard deviation, when initial_soc is given", low=1e-6, high=1.0)
     map_bounds: tuple[float, float, float, float] | None = None  # x_min, x_max, y_min, y_max [m]
     max_altitude: float = 500.0     # [m]
 
@@ -60,6 +62,7 @@ class BatteryEstimateOut:
     diffusion_current_variance: float
     voltage: float   # filtered terminal voltage [V]
     current: float   # measured [A]
+    onboard_soc: float = float("nan")  # the autopilot's own charge, passed on from the reading
 
 
 @dataclass(frozen=True)
@@ -126,7 +129,7 @@ class Estimator:
             want = () if name == "t" or stream == "battery" else vector
             if shape != want:
                 return f"{name} has shape {shape}, expected {want}"
-            if not np.all(np.isfinite(value)):
+            if not np.all(np.isfinite(value)) and name != "onboard_soc":  # nan: the autopilot has no charge yet
                 return f"non-finite {name}"
         if r.t <= self._last.get(stream, -np.inf):
             return f"stamp {r.t:.3f} s not after the last {self._last[stream]:.3f} s"
@@ -154,6 +157,8 @@ class Estimator:
                 return f"voltage {r.voltage:.2f} V implausible"
             if abs(r.current) > self._max_current * m.count:
                 return f"current {r.current:.3g} A beyond {self._max_current * m.count:g} A"
+            if abs(r.onboard_soc - 0.5) > 1.5:  # a coulomb counter may run a little past empty, not further
+                return f"onboard_soc {r.onboard_soc:.3g} outside [-1, 2]"
         elif isinstance(r, EscReading):
             if np.max(np.abs(r.voltage)) > 2.0 * self.params.battery.nominal_voltage:
                 return f"voltage {np.max(np.abs(r.voltage)):.3g} V beyond twice the pack's"
@@ -211,7 +216,8 @@ class Estimator:
         self._battery_t = r.t
         x, p = self.battery.spkf.x, self.battery.spkf.P
         voltage = float(self.battery.ocv(x[0]) - b.rd * x[1] - x[2] * r.current)
-        return [BatteryEstimateOut(r.t, float(x[0]), float(p[0, 0]), float(x[1]), float(p[1, 1]), voltage, r.current)]
+        return [BatteryEstimateOut(r.t, float(x[0]), float(p[0, 0]), float(x[1]), float(p[1, 1]), voltage, r.current,
+                                   r.onboard_soc)]
 
     def _on_esc(self, r: EscReading) -> list[Output]:
         self.motors.update(r.t, r.voltage, r.current, r.speed)

@@ -13,8 +13,10 @@ start after a crash: estimator_node/checkpoint.py).
 """
 from __future__ import annotations
 
+import dataclasses
 import heapq
 import itertools
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -29,9 +31,10 @@ from uav_msgs.msg import BatteryEstimate, EscTelemetry, HealthEstimate, MissionS
 
 from uav_interfaces.contract import CLOCK, SYNC_ACK, TOPICS, vehicle_id
 from uav_interfaces.odometry import POSE_STATES
-from uav_interfaces.ros import (CountingPublisher, diagnostics, published_counts, qos, quaternion_from_euler, seconds,
+from uav_interfaces.ros import (CountingPublisher, declare_config, diagnostics, published_counts, qos, quaternion_from_euler, seconds,
                                 stamp, topic_qos)
 from uav_model.geo import geodetic_to_enu
+from uav_model.parameters import parameter
 from uav_model.params import DEFAULT_PARAMS, load_params
 from uav_model.readings import BatteryReading, EscReading, GpsReading, ImuReading, MagReading, Reading
 from uav_model.vehicle import rotation_matrix
@@ -45,28 +48,49 @@ STREAM_ORDER = {ImuReading: 0, MagReading: 1, GpsReading: 2, BatteryReading: 3, 
 END_EVENTS = (MissionStatus.LANDED, MissionStatus.CRASHED, MissionStatus.COLLIDED)
 
 
+@dataclass(frozen=True)
+class EstimatorNodeConfig:
+    """The estimator node's parameters beside the filters' own (EstimatorConfig; config/estimator.yaml)."""
+
+    vehicle_params: str = parameter("", "vehicle parameter file; empty: the shipped Tarot T18 "
+                                        "(uav_model/params/tarot_t18.yaml)")
+    health_record: str = parameter("", "the vehicle's health record, read at start and written back at the end "
+                                       "(JSON); empty: a new vehicle, nothing written")
+    map_origin: tuple[float, ...] = parameter((0.0, 0.0, 0.0), "latitude, longitude [deg] and altitude [m] of "
+                                                              "the map origin (ENU 0, 0, 0)")
+    map_bounds: tuple[float, ...] = parameter((0.0, 0.0, 0.0, 0.0), "x_min, x_max, y_min, y_max of the map [m]: a "
+                                                                   "fix outside is refused; all 0: no bounds")
+    processing_delay: float = parameter(0.02, "the filters' latency: an estimate is published this long after "
+                                              "its stamp", "s", low=0.0, high=1.0)
+    diagnostics_rate: float = parameter(1.0, "rate of the diagnostics report", "Hz", low=0.01, high=100.0)
+    checkpoint: str = parameter("", "file the estimator checkpoints to and warm-starts from (JSON); empty: none")
+    checkpoint_period: float = parameter(0.1, "sim time between checkpoints", "s", low=0.001, high=3600.0)
+
+
+PARAMETER_GROUPS = (("", EstimatorNodeConfig), ("", EstimatorConfig))
+
+
 class EstimatorNode(Node):
     def __init__(self, **kwargs):
         super().__init__("estimator", **kwargs)
-        p = {name: self.declare_parameter(name, default).value for name, default in [
-            ("vehicle_params", str(DEFAULT_PARAMS)), ("health_record", ""),
-            ("map_origin", [0.0, 0.0, 0.0]), ("map_bounds", [0.0, 0.0, 0.0, 0.0]),
-            ("odometry_rate", 50.0), ("health_rate", 1.0), ("initial_soc", -1.0), ("initial_soc_std", 0.2),
-            ("processing_delay", 0.02), ("diagnostics_rate", 1.0), ("checkpoint", ""), ("checkpoint_period", 0.1)]}
-        self.params = load_params(p["vehicle_params"])
-        self.origin = tuple(float(v) for v in p["map_origin"])
-        bounds = tuple(float(v) for v in p["map_bounds"])
-        config = EstimatorConfig(p["odometry_rate"], p["health_rate"], p["initial_soc"], p["initial_soc_std"],
-                                 bounds if bounds[1] > bounds[0] else None)
-        self.record_path = Path(p["health_record"]) if p["health_record"] else None
+        p = declare_config(self, EstimatorNodeConfig)
+        self.params = load_params(p.vehicle_params or DEFAULT_PARAMS)
+        self.origin = tuple(float(v) for v in p.map_origin)
+        bounds = tuple(float(v) for v in p.map_bounds)
+        if len(self.origin) != 3 or len(bounds) != 4:
+            raise ValueError(f"parameter 'map_origin' needs 3 values and 'map_bounds' 4, got {list(self.origin)} "
+                             f"and {list(bounds)}")
+        config = dataclasses.replace(declare_config(self, EstimatorConfig),
+                                     map_bounds=bounds if bounds[1] > bounds[0] else None)
+        self.record_path = Path(p.health_record) if p.health_record else None
         record = (HealthRecord.load(self.record_path, self.params) if self.record_path
                   else HealthRecord.new_vehicle(self.params))
         self.estimator = Estimator(self.params, record, config)
-        self.delay = float(p["processing_delay"])
-        self.diagnostics_period = 1.0 / float(p["diagnostics_rate"])
-        self.checkpoint_path = Path(p["checkpoint"]) if p["checkpoint"] else None
+        self.delay = p.processing_delay
+        self.diagnostics_period = 1.0 / p.diagnostics_rate
+        self.checkpoint_path = Path(p.checkpoint) if p.checkpoint else None
         self.vehicle_id = vehicle_id(self.get_namespace())
-        self.checkpoint_period = float(p["checkpoint_period"])
+        self.checkpoint_period = p.checkpoint_period
         if self.checkpoint_period <= 0:
             raise ValueError(f"checkpoint_period must be > 0 s, got {self.checkpoint_period}")
         self._next_checkpoint = -np.inf
@@ -150,7 +174,7 @@ class EstimatorNode(Node):
 
     def _on_battery(self, m: BatteryState) -> None:
         # sensor_msgs/BatteryState: current is negative while discharging
-        self._push(BatteryReading(seconds(m.header.stamp), float(m.voltage), -float(m.current)))
+        self._push(BatteryReading(seconds(m.header.stamp), float(m.voltage), -float(m.current), float(m.percentage)))
 
     def _on_esc(self, m: EscTelemetry) -> None:
         self._push(EscReading(seconds(m.header.stamp), np.array(m.voltage_command), np.array(m.current),
@@ -207,7 +231,7 @@ class EstimatorNode(Node):
             self.pub_battery.publish(BatteryEstimate(
                 header=Header(stamp=stamp(out.t), frame_id="base_link"), soc=out.soc, soc_variance=out.soc_variance,
                 diffusion_current=out.diffusion_current, diffusion_current_variance=out.diffusion_current_variance,
-                voltage=out.voltage, current=out.current))
+                voltage=out.voltage, current=out.current, onboard_soc=out.onboard_soc))
         elif isinstance(out, HealthEstimateOut):
             self.pub_health.publish(HealthEstimate(
                 header=Header(stamp=stamp(out.t), frame_id="base_link"),

@@ -17,7 +17,7 @@ def test_the_layer_contracts_are_kept():
     linter = Path(sys.executable).with_name("lint-imports")
     run = subprocess.run([str(linter), "--no-cache"], cwd=ROOT, capture_output=True, text=True, timeout=300)
     assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-2000:]
-    assert "Contracts: 2 kept, 0 broken." in run.stdout
+    assert "Contracts: 3 kept, 0 broken." in run.stdout
 
 
 @pytest.mark.fast

@@ -90,7 +90,7 @@ def airborne(params):
 def test_any_plan_is_flown_only_if_flyable_else_rejected_naming_the_field(airborne, params, waypoints, speed,
                                                                         plan_id, land):
     from uav_model.plan import REASON_COLLISION_RISK, Plan
-    from uav_model.scenario import CRUISE_SPEED
+    from uav_model.route_rules import CRUISE_SPEED
     from uav_sim_node.flight import MAX_ALTITUDE
 
     flight = copy.deepcopy(airborne)

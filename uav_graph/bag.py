@@ -84,6 +84,8 @@ def _read(path: str | Path, topics: list[str]) -> dict[str, list[tuple[str, byte
     found: dict[str, list[tuple[str, bytes]]] = {t: [] for t in topics}
     with AnyReader([Path(path)], default_typestore=typestore()) as reader:
         conns = [c for c in reader.connections if c.topic in found]
+        if not conns:  # rosbags reads every connection when given none
+            return found
         for conn, _, raw in reader.messages(connections=conns):
             found[conn.topic].append((conn.msgtype, bytes(raw)))
     return found

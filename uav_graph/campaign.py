@@ -54,13 +54,14 @@ def mission_file(out: Path, seed: int) -> Path:
 
 def fly(job: Flight) -> dict:
     """One flight of the campaign as a CSV row."""
+    from cloud_planner_node.assessor import AssessorConfig
     from uav_graph.direct import DirectConfig, fly_direct
     from uav_model.params import load_params
     from uav_model.scenario import load_scenario
 
     scenario = load_scenario(job.scenario_file)
     s = fly_direct(scenario, load_params(), job.mission_seed,
-                   DirectConfig(cloud=job.framework == "on", samples=job.samples))
+                   DirectConfig(cloud=job.framework == "on", assessor=AssessorConfig(samples=job.samples)))
     latency = [r["compute_s"] for r in s["replans"]]
     return {"mission_seed": job.mission_seed, "framework": job.framework, "outcome": s["outcome"],
             "collided": int(s["collided"]), "crashed": int(s["outcome"] == "crashed"),

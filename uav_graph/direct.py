@@ -14,7 +14,7 @@ graph (uav_graph.mission) stays the reference implementation, with bags and sign
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -26,20 +26,18 @@ from estimator_node.estimator import (BatteryEstimateOut, Estimator, EstimatorCo
                                       NavigationEstimate)
 from estimator_node.health_record import HealthRecord
 from uav_model.params import VehicleParams
-from uav_model.plan import Plan
+from uav_model.plan import REASON_NAMES, Plan
 from uav_model.scenario import Scenario
 from uav_sim_node.flight import Flight
 
 from .link import Link, LinkConfig
-
-REASONS = {1: "collision_risk", 2: "battery_risk", 3: "failsafe"}
-
+from .summary import predicted_end_entry
 
 @dataclass(frozen=True)
 class DirectConfig:
     cloud: bool = True
-    replan: bool = True
-    samples: int = 500
+    assessor: AssessorConfig = AssessorConfig()  # the cloud node's own configs (config/cloud_planner.yaml)
+    planner: PlannerConfig = PlannerConfig()     # its seed is the flight's
     link: LinkConfig = LinkConfig()
 
 
@@ -48,7 +46,8 @@ def belief_from_estimates(nav: NavigationEstimate, battery: BatteryEstimateOut, 
     return Belief(nav.t, x[:3], p[:3, :3], x[3:6], p[3:6, 3:6], x[6:9], p[6:9, 6:9], battery.soc,
                   battery.soc_variance, battery.diffusion_current, battery.diffusion_current_variance,
                   health.motor_resistance, health.motor_resistance_std, health.motor_friction,
-                  health.motor_friction_std, health.capacity, health.capacity_std, health.r0, health.r0_std)
+                  health.motor_friction_std, health.capacity, health.capacity_std, health.r0, health.r0_std,
+                  battery.onboard_soc)
 
 
 def fly_direct(scenario: Scenario, params: VehicleParams, seed: int, config: DirectConfig = DirectConfig(),
@@ -59,15 +58,15 @@ def fly_direct(scenario: Scenario, params: VehicleParams, seed: int, config: Dir
     estimator = Estimator(params, HealthRecord.new_vehicle(params), EstimatorConfig(map_bounds=tuple(scenario.city.bounds)))
     planner = None
     if config.cloud:
-        assessor = MissionAssessor(scenario, params, AssessorConfig(samples=config.samples))
+        assessor = MissionAssessor(scenario.mission, params, config.assessor)
         roadmap = roadmap or Roadmap.build(scenario.city, RoadmapConfig(clearance=scenario.thresholds["min_clearance"]))
-        planner = CloudPlanner(assessor, roadmap, PlannerConfig(seed=seed, replan=config.replan))
+        planner = CloudPlanner(assessor, roadmap, replace(config.planner, seed=seed))
         planner.activate(flight.plan, flight.plan_start, 0.0)
     wind = WindBelief(np.asarray(scenario.wind_nominal, dtype=float), scenario.turbulence_w20, flight.reference_airspeed)
     nav, battery, health = StampedHistory(), StampedHistory(), StampedHistory()
     up, down = Link(config.link, "up"), Link(config.link, "down")
     pending: list[tuple[float, Plan]] = []
-    replans, risks = [], []
+    replans, risks, ends = [], [], []
     reported = flight.plan
 
     def report_plan() -> None:
@@ -119,12 +118,15 @@ def fly_direct(scenario: Scenario, params: VehicleParams, seed: int, config: Dir
             if d.assessment is None:
                 continue
             risks.append((d.belief_time, d.assessment.f_mfail, d.assessment.fc_max, d.assessment.frul_max))
+            e = d.assessment.end
+            ends.append(predicted_end_entry(d.belief_time, plan_id, e.outcome.name, e.share, e.tier, e.spot,
+                                            e.spot_share, e.time))
             if d.replanned is not None:
                 p = d.replanned.plan
                 plan = Plan(p.plan_id, p.reason, p.planner, p.waypoints, p.cruise_speed, p.ends_with_landing,
                             now + planner.config.plan_delay, "cloud")
                 down.send(now, plan)
-                replans.append({"time": round(now, 3), "plan_id": plan.plan_id, "reason": REASONS[plan.reason],
+                replans.append({"time": round(now, 3), "plan_id": plan.plan_id, "reason": REASON_NAMES[plan.reason],
                                 "planner": plan.planner, "compute_s": round(d.replanned.seconds, 3),
                                 "risk_before": round(d.assessment.f_mfail, 4),
                                 "risk_after": round(d.replanned.assessment.f_mfail, 4), "accepted": False,
@@ -139,7 +141,7 @@ def fly_direct(scenario: Scenario, params: VehicleParams, seed: int, config: Dir
         "final_soc": round(float(o.final_soc), 6), "sim_time_s": round(float(o.sim_time), 6),
         "landing_spot": o.landing_spot or None,
         "max_risk": None if worst is None else {"f_mfail": round(worst[1], 4), "time": round(worst[0], 3)},
-        "risk_assessments": len(risks), "replans": replans,
+        "risk_assessments": len(risks), "replans": replans, "predicted_ends": ends,
         "link": {"sent": up.sent + down.sent, "lost": up.lost + down.lost, "plans_lost": down.lost,
                  "plans_presumed_lost": planner.lost_plans if planner else 0},
         "wall_time_s": round(time.perf_counter() - wall0, 3),

@@ -134,14 +134,15 @@ def navigation_metrics(trace: Trace, after: float = 10.0) -> NavigationMetrics:
                              np.sqrt((e[:, 6:] ** 2).mean(0)), float(((nees > lo) & (nees < hi)).mean()), int(keep.sum()))
 
 
-def belief_of(estimator: Estimator, t: float) -> Belief:
-    """The cloud's Belief from the onboard estimator's state at ``t`` (what its messages would carry)."""
+def belief_of(estimator: Estimator, t: float, onboard_soc: float = float("nan")) -> Belief:
+    """The cloud's Belief from the onboard estimator's state at ``t`` (what its messages would carry), with
+    the autopilot's charge ``onboard_soc``."""
     x, p = estimator.nav.x, estimator.nav.P
     bx, bp = estimator.battery.spkf.x, estimator.battery.spkf.P
     h = estimator.health(t)
     return Belief(t, x[:3], p[:3, :3], x[3:6], p[3:6, 3:6], x[6:9], p[6:9, 6:9], bx[0], bp[0, 0], bx[1], bp[1, 1],
                   h.motor_resistance, h.motor_resistance_std, h.motor_friction, h.motor_friction_std, h.capacity,
-                  h.capacity_std, h.r0, h.r0_std)
+                  h.capacity_std, h.r0, h.r0_std, onboard_soc)
 
 
 def flown_to(params, scenario: str, t: float, seed: int | None = None):
@@ -151,7 +152,7 @@ def flown_to(params, scenario: str, t: float, seed: int | None = None):
     flight = Flight(sc, params, sc.seed if seed is None else seed)
     estimator = Estimator(params, HealthRecord.new_vehicle(params), EstimatorConfig(map_bounds=tuple(sc.city.bounds)))
     fly(flight, estimator, until=t)
-    assessor = MissionAssessor(sc, params)
+    assessor = MissionAssessor(sc.mission, params)
     plan = assessor.reference(flight.plan, flight.plan_start)
     wind = WindBelief(np.asarray(sc.wind_nominal, float), sc.turbulence_w20, flight.reference_airspeed)
-    return flight, estimator, belief_of(estimator, flight.time), wind, assessor, plan
+    return flight, estimator, belief_of(estimator, flight.time, flight.onboard_soc), wind, assessor, plan

@@ -38,6 +38,7 @@ from . import env
 from .hosts import HostPair
 from .hosts import available as hosts_available
 from .link import LinkConfig
+from .node_config import NODES, config_path
 from .process import PUBLISHED_DIR, collect_published, published_by
 from .supervisor import Supervisor
 
@@ -144,7 +145,10 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
         shutil.copy(cfg.health_record, out / "health_start.json")  # what the estimator starts from, for reruns
     params_path = out / "params.yaml"
     params_path.write_text(yaml.safe_dump(node_parameters(cfg, scenario, seed), sort_keys=False))
-    ros_args = ["--ros-args", "--params-file", str(params_path)]
+    ros_args = ["--ros-args"]
+    for node in NODES:  # the shipped parameters, then this run's, then the user's
+        ros_args += ["--params-file", str(config_path(node))]
+    ros_args += ["--params-file", str(params_path)]
     for extra in cfg.params_files:
         ros_args += ["--params-file", extra]
     profiles = hosts.profile_paths(out) if hosts is not None else {}  # written by _on_two_hosts
@@ -242,7 +246,8 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
                 "recorded_messages": dict(sorted(counts.items())), "unreported_processes": unreported}
     risk = risk_summary(out / "bag", key)
     cloud_work = {"max_risk": risk["max_risk"], "risk_assessments": risk["count"],
-                  "replan_decisions": risk["decisions"], "replans": risk["replans"], "plans": risk["plans"]}
+                  "replan_decisions": risk["decisions"], "replans": risk["replans"], "plans": risk["plans"],
+                  "predicted_ends": risk["predicted_ends"]}
     if o is None:  # interrupted (Ctrl-C) before the flight ended: what had happened until then
         summary.update(outcome="interrupted", sim_time_s=round(recorder.sim_time_ns * 1e-9, 6),
                        wall_time_s=round(wall, 3), **cloud_work, **messages)
@@ -280,7 +285,10 @@ def risk_summary(bag: Path, key: bytes) -> dict:
     nonce from its own signed active plan), the first of each id; anything else on that topic is rogue
     traffic, which ``plans`` counts. Flown: the vehicle announced it as its active plan.
     """
+    from uav_model.plan import REASON_NAMES
     from uav_model.route_rules import MAX_WAYPOINTS
+
+    from .summary import predicted_end_entry
 
     from .bag import read_messages
 
@@ -291,7 +299,7 @@ def risk_summary(bag: Path, key: bytes) -> dict:
     def t(m) -> float:
         return round(m.header.stamp.sec + m.header.stamp.nanosec * 1e-9, 3)
 
-    causes, reasons = {1: "collision", 2: "battery"}, {1: "collision_risk", 2: "battery_risk", 3: "failsafe"}
+    causes = {1: "collision", 2: "battery"}
     own = [m for m in active if announced_by(m, key, VEHICLE)]
     nonce = bytes(own[0].flight_nonce) if own else b""
     flown = {(m.plan_id, m.planner) for m in own}
@@ -302,13 +310,16 @@ def risk_summary(bag: Path, key: bytes) -> dict:
         seen.add(p.plan_id)
         before = [m for m in risk if m.plan_id < p.plan_id and t(m) <= t(p)]
         after = next((m for m in risk if m.plan_id == p.plan_id), None)
-        replans.append({"time": t(p), "plan_id": int(p.plan_id), "reason": reasons.get(p.reason, str(p.reason)),
+        replans.append({"time": t(p), "plan_id": int(p.plan_id), "reason": REASON_NAMES.get(p.reason, str(p.reason)),
                         "planner": p.planner, "issuer": p.issuer, "compute_s": round(after.compute_time, 3) if after else None,
                         "risk_before": round(before[-1].f_mfail, 4) if before else None,
                         "risk_after": round(after.f_mfail, 4) if after else None,
                         "accepted": (p.plan_id, p.planner) in flown})
     summary = {"count": len(risk), "max_risk": None, "decisions": [], "replans": replans,
-               "plans": _plan_counts(diagnostics)}
+               "plans": _plan_counts(diagnostics),
+               "predicted_ends": [predicted_end_entry(t(m), m.plan_id, m.end_outcome, m.end_outcome_share,
+                                                      m.end_failsafe_tier, m.end_landing_spot, m.end_landing_share,
+                                                      m.end_time) for m in risk]}
     if not risk:
         return summary
     worst = max(risk, key=lambda m: m.f_mfail)
@@ -451,9 +462,15 @@ def _params_file_error(path: Path) -> str:
         return f"not valid YAML ({' '.join(str(exc).split())})"
     if not isinstance(data, dict) or not data:
         return f"must map node names to {{ros__parameters: ...}}, got {type(data).__name__}"
+    from .node_config import parameter_error
+
     for node, entry in data.items():
         if not isinstance(entry, dict) or not isinstance(entry.get("ros__parameters"), dict):
             return f"node {node!r} must hold a 'ros__parameters' mapping, got {entry!r}"
+        for name, value in entry["ros__parameters"].items():
+            reason = parameter_error(str(node), str(name), value)
+            if reason:
+                return reason
     return ""
 
 

@@ -1,4 +1,5 @@
-"""ROS-side helpers shared by the node modules: QoS per contract kind, time stamps, quaternions."""
+"""ROS-side helpers shared by the node modules: QoS per contract kind, parameters declared from config
+dataclasses, time stamps, quaternions."""
 from __future__ import annotations
 
 import importlib
@@ -6,8 +7,12 @@ import importlib
 import numpy as np
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from std_msgs.msg import Header
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from std_msgs.msg import Header
+
+from uav_model.parameters import build, default_of, parameter_fields
 
 from .contract import QOS_KINDS, Topic
 
@@ -28,6 +33,33 @@ def qos(kind: str, depth: int | None = None, keep_all: bool = False) -> QoSProfi
 
 def topic_qos(topic: Topic, depth: int | None = None, keep_all: bool = False) -> QoSProfile:
     return qos(topic.qos, depth, keep_all)
+
+
+def declare_config(node, cls, prefix: str = ""):
+    """Declare each parameter field of config class ``cls`` on ``node`` as ``prefix`` + its name, with a
+    read-only ``ParameterDescriptor`` (description, unit and range: uav_model.parameters), and build
+    ``cls`` by keyword from the values set (the node's YAML and overrides). A value out of its range or
+    choices raises ValueError naming the parameter and the value."""
+    values = {}
+    for f, spec in parameter_fields(cls):
+        default = default_of(f)
+        descriptor = ParameterDescriptor(description=spec.text(), read_only=True)
+        numeric = isinstance(default, (int, float)) and not isinstance(default, bool)
+        if numeric and (spec.low is not None or spec.high is not None):
+            if isinstance(default, int):
+                descriptor.integer_range = [IntegerRange(from_value=int(-2**63 if spec.low is None else spec.low),
+                                                         to_value=int(2**63 - 1 if spec.high is None else spec.high),
+                                                         step=1)]
+            else:
+                descriptor.floating_point_range = [FloatingPointRange(
+                    from_value=float(-1e308 if spec.low is None else spec.low),
+                    to_value=float(1e308 if spec.high is None else spec.high), step=0.0)]
+        value = list(default) if isinstance(default, tuple) else default
+        if value == []:  # an empty list has no type of its own: the empty lists here are of strings
+            value = Parameter.Type.STRING_ARRAY
+        declared = node.declare_parameter(prefix + f.name, value, descriptor)
+        values[prefix + f.name] = declared.value if declared.value is not None else default
+    return build(cls, values, prefix)
 
 
 class CountingPublisher:

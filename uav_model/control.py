@@ -32,12 +32,15 @@ def _attitude_pid(e, rates, integ, n, k, dt, i_lim, kp, ki, kd, inertia) -> floa
 
 
 @numba.njit(cache=True, fastmath=FAST)
-def control_batch(pos, vel, eul, rates, integ, v_term, p_ref, v_ref, a_ref, yaw_ref, dt, out,
+def control_batch(pos, vel, eul, rates, integ, v_term, p_ref, v_ref, a_ref, yaw_ref, dt, out, active,
                   kp, kd, ki, i_lim, max_acc_xy, max_acc_z, tan_tilt, att_kp, att_ki, att_kd,
                   inertia, mass, g, allocation, max_thrust, c_t, k_e, r_nom, d_f, t_f, lt_a, lt_b, rpm):
-    """Motor voltages of every vehicle into ``out``; the constants are ``CascadedController.constants``."""
+    """Motor voltages of the vehicles whose ``active`` is set into ``out``; the constants are
+    ``CascadedController.constants``."""
     n_motors = allocation.shape[0]
     for n in range(pos.shape[0]):
+        if not active[n]:
+            continue
         # Position and altitude PID to an acceleration demand, the horizontal part saturated.
         ax = _pid(pos, vel, integ, p_ref, v_ref, a_ref, n, 0, dt, kp, kd, ki, i_lim)
         ay = _pid(pos, vel, integ, p_ref, v_ref, a_ref, n, 1, dt, kp, kd, ki, i_lim)
@@ -120,5 +123,5 @@ class CascadedController:
         position, velocity = (state.position, state.velocity) if navigation is None else navigation
         control_batch(rows(position, 3), rows(velocity, 3), state.euler, state.rates, state.integrator,
                       state.terminal_voltage, rows(p_ref, 3), rows(v_ref, 3), rows(a_ref, 3), rows(yaw_ref, 0),
-                      float(dt), out, *self.constants)
+                      float(dt), out, np.ones(n, dtype=np.bool_), *self.constants)
         return out

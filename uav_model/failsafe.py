@@ -6,69 +6,87 @@ estimator, the autopilot keeps the last resort that PX4 (``BAT_LOW_THR``, ``BAT_
 ``BAT_EMERGEN_THR``) and ArduPilot (``BATT_LOW_MAH``, ``BATT_CRT_MAH``) keep:
 
 * its own state of charge, as those autopilots estimate it: the open-circuit voltage curve inverted at
-  the mean rest voltage read on the pad before arming, then coulomb counting of the measured pack
-  current against the *rated* capacity (a worn pack therefore reads fuller than it is);
+  the mean rest voltage read on the pad before arming (:class:`BatteryMonitor`), then coulomb counting
+  of the pack current against the *rated* capacity (a worn pack therefore reads fuller than it is). The
+  counter runs in the flight rules (flight_rules.apply_rules) at every physics step on the pack current:
+  a power module's white noise averages out of the integral, and the cloud's prediction then counts
+  exactly as the vehicle does;
 * tiers on that estimate, each taken once and never undone: ``warn_soc`` reports, ``return_soc`` flies
   to the nearest landing spot (climbing over the buildings the straight line would pass too close to,
   as a return-to-launch climbs to its return altitude) at ``return_speed`` and lands there, ``land_soc``
-  lands where it is, or beside the building it is over (:func:`clear_ground_point`).
+  lands where it is, or beside the building it is over (:func:`clear_ground_point`). The flight
+  rules report a new tier; :func:`failsafe_action` says what it does, for the simulator and the cloud.
 
 A plan that already ends with an emergency landing (from the cloud or from this failsafe) is not
 replaced by the return tier; only the land tier overrides it.
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
+from dataclasses import dataclass
+
 import numpy as np
 
 from .city import City
+from .flight_rules import TIER_NAMES, TIER_RETURN
 from .params import BatteryParams, FailsafeParams
+from .mission import LandingSpot
 
-TIER_NONE, TIER_WARN, TIER_RETURN, TIER_LAND = 0, 1, 2, 3
-TIER_NAMES = {TIER_WARN: "warn", TIER_RETURN: "return", TIER_LAND: "land"}
 
 
 class BatteryMonitor:
-    """The autopilot's state of charge: rest-voltage look-up before arming, coulomb counting after."""
+    """The autopilot's charge before arming: the open-circuit voltage curve at the mean rest voltage.
+
+    After arming the coulomb counter of the flight rules (flight_rules.apply_rules) carries it on.
+    """
 
     def __init__(self, battery: BatteryParams):
         self._soc_grid = np.linspace(0.0, 1.0, 1001)
         self._ocv_grid = battery.ocv(self._soc_grid)
-        self._capacity = battery.capacity
         self._rest_sum, self._rest_count = 0.0, 0
-        self._last_time: float | None = None
         self.soc = float("nan")
 
-    def reading(self, t: float, voltage: float, current: float, armed: bool) -> None:
-        """Take one pack reading (terminal voltage [V], current [A]) at sim time ``t`` [s]."""
-        if not (np.isfinite(voltage) and np.isfinite(current)):
-            return
-        if not armed or self._rest_count == 0:
+    def rest_reading(self, voltage: float) -> float:
+        """Take one terminal voltage reading on the pad [V]; returns the charge it gives so far."""
+        if np.isfinite(voltage):
             self._rest_sum += voltage
             self._rest_count += 1
             self.soc = float(np.interp(self._rest_sum / self._rest_count, self._ocv_grid, self._soc_grid))
-        else:
-            self.soc -= current * (t - self._last_time) / self._capacity
-        self._last_time = t
+        return self.soc
 
 
-class BatteryFailsafe:
-    """The tier reached by the monitor's charge; :meth:`escalation` reports each new tier once."""
+@dataclass(frozen=True)
+class FailsafeAction:
+    """What a newly reached tier does: fly ``waypoints`` at ``speed`` and land (None: report only)."""
 
-    def __init__(self, params: FailsafeParams):
-        self.params = params
-        self.tier = TIER_NONE
+    detail: str
+    waypoints: np.ndarray | None = None
+    speed: float = 0.0
 
-    def escalation(self, soc: float) -> int:
-        """The tier newly reached at charge ``soc``, or TIER_NONE if it is not a new one."""
-        if not np.isfinite(soc):
-            return TIER_NONE
-        p = self.params
-        tier = TIER_LAND if soc <= p.land_soc else TIER_RETURN if soc <= p.return_soc else \
-            TIER_WARN if soc <= p.warn_soc else TIER_NONE
-        if tier <= self.tier:
-            return TIER_NONE
-        self.tier = tier
-        return tier
+
+def failsafe_action(tier: int, soc: float, airborne: bool, powered: bool, landing: bool, cruise_speed: float,
+                    position: np.ndarray, city: City, spots: Sequence[LandingSpot], params: FailsafeParams,
+                    ceiling: float) -> FailsafeAction:
+    """The action of ``tier``, newly reached at onboard charge ``soc``, for the simulator and the prediction.
+
+    Only a vehicle in the air with power acts; the return tier leaves an emergency landing under way
+    (``landing``) alone; with no landing spot the return lands in place like the land tier.
+    """
+    detail = f"battery {TIER_NAMES[tier]}: onboard SoC {soc:.3f}"
+    if tier < TIER_RETURN or not airborne or not powered:
+        return FailsafeAction(detail)
+    if tier == TIER_RETURN and landing:
+        return FailsafeAction(f"{detail}; already landing")
+    here = np.asarray(position, dtype=float)
+    spot = min(spots, key=lambda s: np.linalg.norm(s.xy - here[:2]), default=None)
+    if tier == TIER_RETURN and spot is not None:
+        waypoints = return_waypoints(city, here, spot.xy, params, ceiling)
+        detail += f"; returning to {spot.name}"
+    else:
+        ground = clear_ground_point(city, here[:2], params.clearance)
+        waypoints = np.array([here, [*ground, here[2]]])
+        detail += f"; landing at {ground.round(1).tolist()}"
+    return FailsafeAction(detail, waypoints, max(cruise_speed, params.return_speed))
 
 
 def return_waypoints(city: City, position: np.ndarray, spot_xy: np.ndarray, params: FailsafeParams,

@@ -6,6 +6,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 REASON_INITIAL, REASON_COLLISION_RISK, REASON_BATTERY_RISK, REASON_FAILSAFE = 0, 1, 2, 3  # uav_msgs/MissionPlan REASON_*
+REASON_NAMES = {REASON_INITIAL: "initial", REASON_COLLISION_RISK: "collision_risk", REASON_BATTERY_RISK: "battery_risk",
+                REASON_FAILSAFE: "failsafe"}
 
 
 @dataclass(frozen=True)
@@ -21,3 +23,8 @@ class Plan:
     start_time: float = 0.0      # sim time the plan's reference starts; 0 (or later than now): on acceptance [s]
     issuer: str = ""
     arrival_times: np.ndarray = field(default_factory=lambda: np.zeros(0))
+
+
+def emergency_landing(plan: Plan) -> bool:
+    """The plan lands the vehicle away from its mission: the cloud's battery replan or the onboard failsafe."""
+    return plan.ends_with_landing and plan.reason in (REASON_BATTERY_RISK, REASON_FAILSAFE)

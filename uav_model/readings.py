@@ -32,6 +32,7 @@ class BatteryReading:
     t: float
     voltage: float  # terminal voltage [V]
     current: float  # pack current, positive discharging [A]
+    onboard_soc: float = float("nan")  # the autopilot's own charge, its failsafe's (sensor_msgs/BatteryState percentage)
 
 
 @dataclass(frozen=True)

@@ -13,6 +13,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from functools import cached_property
 
+import numba
 import numpy as np
 from scipy.interpolate import BSpline
 
@@ -42,34 +43,59 @@ class Trajectory:
         return self._bank.sample(np.zeros(np.shape(t), dtype=int), t)
 
 
+@numba.njit(cache=True, inline="always")
+def reference_at(table, table_dt, offset, length, j, t, out, row):
+    """Trajectory ``j`` of a bank at time ``t`` after its start, held at its end, into ``out[row]`` (9,).
+
+    Linear interpolation between the table's samples; returns the sample index reached, unclamped.
+    """
+    s = max(t / table_dt, 0.0)
+    last = length[j] - 1
+    i0 = min(int(s), last)
+    i1 = min(i0 + 1, last)
+    w = min(max(s - i0, 0.0), 1.0)
+    a, b = offset[j] + i0, offset[j] + i1
+    for c in range(9):
+        out[row, c] = table[a, c] * (1.0 - w) + table[b, c] * w
+    return s
+
+
+@numba.njit(cache=True)
+def _sample_bank(table, table_dt, offset, length, index, t, out):
+    for n in range(index.shape[0]):
+        reference_at(table, table_dt, offset, length, index[n], t[n], out, n)
+
+
 class ReferenceBank:
-    """Several trajectories padded to one table, evaluated for many vehicles at once."""
+    """Several trajectories in one table, one after another, evaluated for many vehicles at once.
+
+    ``table`` (sum of lengths, 9) holds position, velocity and acceleration; trajectory j is the rows
+    ``offset[j]`` to ``offset[j] + length[j]``.
+    """
 
     def __init__(self, trajectories: list[Trajectory]):
         dts = {t.dt for t in trajectories}
         if len(dts) != 1:
             raise ValueError(f"trajectories must share one sample time, got {sorted(dts)}")
         self.dt = dts.pop()
-        self.length = np.array([len(t.position) for t in trajectories])
-        s = self.length.max()
+        self.trajectories = list(trajectories)
+        self.length = np.array([len(t.position) for t in trajectories], dtype=np.int64)
+        self.offset = np.concatenate([[0], np.cumsum(self.length)[:-1]]).astype(np.int64)
+        self.duration = (self.length - 1) * self.dt
+        self.table = np.concatenate([np.concatenate([t.position, t.velocity, t.acceleration], axis=1)
+                                     for t in trajectories])
 
-        def pad(a: np.ndarray, hold: bool) -> np.ndarray:
-            tail = np.repeat(a[-1:] if hold else np.zeros_like(a[-1:]), s - len(a), axis=0)
-            return np.concatenate([a, tail])
-
-        self.table = np.stack([np.concatenate([pad(t.position, True), pad(t.velocity, False),
-                                               pad(t.acceleration, False)], axis=1)
-                               for t in trajectories])  # (K, S, 9)
+    def extended(self, trajectories: list[Trajectory]) -> "ReferenceBank":
+        """This bank with ``trajectories`` added after its own (their indices follow on)."""
+        return ReferenceBank(self.trajectories + list(trajectories))
 
     def sample(self, index: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Linear interpolation of trajectory ``index[n]`` at time ``t[n]``; returns three (N, 3) arrays."""
-        index = np.asarray(index)
-        u = np.clip(np.asarray(t, dtype=float) / self.dt, 0.0, None)
-        last = self.length[index] - 1
-        i0 = np.minimum(u.astype(int), last)
-        i1 = np.minimum(i0 + 1, last)
-        w = np.clip(u - i0, 0.0, 1.0)[..., None]
-        row = self.table[index, i0] * (1.0 - w) + self.table[index, i1] * w
+        """Trajectory ``index[n]`` at time ``t[n]``; returns three (..., 3) arrays (p, v, a)."""
+        index, t = np.broadcast_arrays(np.asarray(index, dtype=np.int64), np.asarray(t, dtype=float))
+        out = np.empty((index.size, 9))
+        _sample_bank(self.table, float(self.dt), self.offset, self.length, np.ascontiguousarray(index.ravel()),
+                     np.ascontiguousarray(t.ravel()), out)
+        row = out.reshape(*index.shape, 9)
         return row[..., 0:3], row[..., 3:6], row[..., 6:9]
 
 

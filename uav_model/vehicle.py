@@ -47,6 +47,10 @@ class Degradation:
     def copy(self) -> "Degradation":
         return Degradation(**{f.name: getattr(self, f.name).copy() for f in fields(self)})
 
+    def take(self, index: np.ndarray) -> "Degradation":
+        """The vehicles at ``index`` (fancy indexing, so also repetition)."""
+        return Degradation(**{f.name: getattr(self, f.name)[index] for f in fields(self)})
+
 
 @dataclass
 class VehicleState:
@@ -156,13 +160,16 @@ def _ocv(coefficients: np.ndarray, cells: float, soc: float) -> float:
 def step_batch(pos, vel, eul, rates, omega, soc, i_d, v_term, i_pack, q_drawn,       # state, updated
                r_eq, d_f, t_f, capacity, r0,                                           # degradation
                u, wind, dt,                                                            # inputs
-               f_spec, v_out, i_out, touchdown,                                        # outputs
+               f_spec, v_out, i_out, touchdown, active,                                # outputs, rows
                k_e, i_max, j_m, lt_a, lt_b, rpm, c_t, motor_xy, spin,                  # motors ...
                ocv_c, cells, rd, diffusion_time, inertia, drag, mass, g):              # pack, frame
-    """Advance every vehicle of the arrays by ``dt``; the constants are ``OctocopterModel.constants``."""
+    """Advance the vehicles of the arrays whose ``active`` is set by ``dt``; the constants are
+    ``OctocopterModel.constants``."""
     n_motors = omega.shape[1]
     diffusion_decay = -np.expm1(-dt / diffusion_time)
     for n in range(pos.shape[0]):
+        if not active[n]:
+            continue
         # ESC and motors (eq 5-6): averaged voltage limited by the pack, exponential Euler on w.
         power = 0.0
         thrust_sum = tau_x = tau_y = tau_z = 0.0
@@ -275,5 +282,6 @@ class OctocopterModel:
                    d.motor_resistance, d.motor_viscous, d.motor_static, d.capacity, d.r0,
                    np.ascontiguousarray(voltage_command, dtype=float),
                    np.ascontiguousarray(np.broadcast_to(wind, (n, 3)), dtype=float), float(dt),
-                   out.specific_force, out.motor_voltage, out.motor_current, out.touchdown_speed, *self.constants)
+                   out.specific_force, out.motor_voltage, out.motor_current, out.touchdown_speed, np.ones(n, dtype=np.bool_),
+                   *self.constants)
         return out

@@ -17,8 +17,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 from scipy.linalg import expm, solve_discrete_lyapunov
+
+from .noise import draw_seed, normal_pair
 
 FT = 0.3048
 KNOT = 0.514444
@@ -65,8 +68,44 @@ def _state_space(scales: DrydenScales, airspeed: float) -> tuple[np.ndarray, np.
     return a, b, c
 
 
+@numba.njit(cache=True, inline="always")
+def gust_one(n, gust, ad, noise, to_enu, nominal, seed, sample, step, wind, z, x_next):
+    """One exact step of the forming filters of vehicle ``n`` (row n of ``gust`` (N, 5)), in place.
+
+    The white noise of row n at ``step`` is :func:`uav_model.noise.normal_pair` of (seed, sample[n],
+    step * 6 + j); ``wind[n]`` gets the nominal wind plus the gusts in ENU. ``z`` (6,) and ``x_next``
+    (5,) are scratch.
+    """
+    n_gust = gust.shape[1]
+    width = z.shape[0]
+    for j in range(0, width, 2):
+        z[j], z[j + 1] = normal_pair(seed, sample[n], step * width + j)
+    for i in range(n_gust):
+        acc = 0.0
+        for j in range(n_gust):
+            acc += ad[i, j] * gust[n, j] + noise[i, j] * z[j]
+        x_next[i] = acc
+    for c in range(3):
+        acc = nominal[c]
+        for j in range(n_gust):
+            acc += to_enu[c, j] * x_next[j]
+        wind[n, c] = acc
+    gust[n, :] = x_next
+
+
+@numba.njit(cache=True)
+def gust_step(gust, ad, noise, to_enu, nominal, seed, sample, step, wind):
+    """:func:`gust_one` for every row of ``gust``."""
+    z, x_next = np.empty(gust.shape[1] + gust.shape[1] % 2), np.empty(gust.shape[1])
+    for n in range(gust.shape[0]):
+        gust_one(n, gust, ad, noise, to_enu, nominal, seed, sample, step, wind, z, x_next)
+
+
 class DrydenTurbulence:
-    """Batched Dryden gusts for ``n`` vehicles, advanced by a fixed step with exact discretisation."""
+    """Batched Dryden gusts for ``n`` vehicles, advanced by a fixed step with exact discretisation.
+
+    ``rng`` draws the stationary initial state and the seed of the step noise (:func:`gust_step`).
+    """
 
     def __init__(self, scales: DrydenScales, airspeed: float, step: float, n: int,
                  rng: np.random.Generator, heading: float = 0.0):
@@ -86,15 +125,19 @@ class DrydenTurbulence:
         self.c = c
         ch, sh = np.cos(heading), np.sin(heading)
         self.to_enu = np.array([[ch, -sh, 0.0], [sh, ch, 0.0], [0.0, 0.0, 1.0]]) @ c  # (3, 5)
-        self.rng = rng
         # start in the stationary distribution so there is no transient
         self._p_stationary = solve_discrete_lyapunov(self.ad, qd)
         self.state = rng.standard_normal((n, 5)) @ np.linalg.cholesky(self._p_stationary + 1e-15 * np.eye(5)).T
+        self.seed = draw_seed(rng)
+        self.steps = 0
 
     def advance(self) -> np.ndarray:
         """Advance one step and return the gust velocities in ENU, shape (n, 3) [m/s]."""
-        self.state = self.state @ self.ad.T + self.rng.standard_normal(self.state.shape) @ self.noise.T
-        return self.state @ self.to_enu.T
+        gusts = np.empty((len(self.state), 3))
+        gust_step(self.state, self.ad, self.noise, self.to_enu, np.zeros(3), self.seed,
+                  np.arange(len(self.state)), self.steps, gusts)
+        self.steps += 1
+        return gusts
 
     @property
     def stationary_variance(self) -> np.ndarray:

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from uav_model.scenario import THRESHOLD_DEFAULTS
+from uav_model.mission import THRESHOLD_DEFAULTS
 
 ORIGIN = {"lat": 36.1447, "lon": -86.8027, "alt": 180.0}
 NARROW_PASS_P = 0.5

@@ -9,17 +9,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from uav_model.control import CascadedController
-from uav_model.failsafe import (TIER_LAND, TIER_NAMES, TIER_NONE, TIER_RETURN, BatteryFailsafe, BatteryMonitor,
-                                clear_ground_point, return_waypoints)
-from uav_model.flight_rules import CRASH_TILT, CRASH_TOUCHDOWN_SPEED, CUTOFF_HOLD, LANDED_SPOT_RADIUS
+from uav_model.batch_flight import BatchFlight, NavigationError
+from uav_model.failsafe import BatteryMonitor, failsafe_action
+from uav_model.flight_rules import (EVENT_POWER_CUT, EVENT_TAKEOFF, EVENT_TIER, LANDED_SPOT_RADIUS, TIER_LAND,
+                                    TIER_NAMES, TIER_RETURN, FlightRules, Outcome)
 from uav_model.params import VehicleParams
-from uav_model.plan import REASON_BATTERY_RISK, REASON_FAILSAFE, REASON_INITIAL, Plan
+from uav_model.plan import REASON_FAILSAFE, REASON_INITIAL, Plan, emergency_landing
 from uav_model.readings import BatteryReading, EscReading, GpsReading, ImuReading, MagReading, Reading
 from uav_model.route_rules import MAX_ALTITUDE, route_error
 from uav_model.scenario import Fault, Scenario, ScenarioError
-from uav_model.trajectory import Trajectory, plan_trajectory
-from uav_model.vehicle import Degradation, OctocopterModel, StepOutput, VehicleState
+from uav_model.trajectory import ReferenceBank, Trajectory, plan_trajectory
+from uav_model.vehicle import Degradation, VehicleState
 from uav_model.wind import DrydenTurbulence, low_altitude_scales
 
 from .navigation_solution import NavigationSolution
@@ -37,7 +37,7 @@ class Event:
 
 
 @dataclass(frozen=True)
-class Outcome:
+class FlightOutcome:
     outcome: str       # completed (landed at the mission goal) | emergency_landed | crashed | timeout
     collided: bool
     min_obstacle_distance: float
@@ -47,44 +47,43 @@ class Outcome:
 
 
 class Flight:
-    """The simulated vehicle flying a scenario, one physics step at a time."""
+    """The simulated vehicle flying a scenario, one physics step at a time.
+
+The vehicle, its controller, gusts and flight rules are one :class:`~uav_model.batch_flight.BatchFlight`
+of N = 1, the cloud's prediction flies the same with N = M; this class adds what only the world has:
+the faults, the sensors, the estimates the navigation solution takes and the plans it receives.
+"""
 
     def __init__(self, scenario: Scenario, params: VehicleParams, seed: int):
         self.scenario = scenario
         self.params = params
         self.dt = params.step
         self.rng = np.random.default_rng(seed)
-        self.model = OctocopterModel(params)
-        self.controller = CascadedController(params)
         start = np.array([[*scenario.start, 0.0]])
         self.state = VehicleState.at_rest(params, start, scenario.start_yaw, scenario.initial_soc)
         self.degradation = _initial_degradation(scenario, params)
         self.wind_nominal = scenario.wind_nominal
         self.reference_airspeed = scenario.cruise_speed + float(np.linalg.norm(scenario.wind_nominal[:2]))
         heading = float(np.arctan2(scenario.wind_nominal[1], scenario.wind_nominal[0]))
-        self.turbulence = DrydenTurbulence(low_altitude_scales(scenario.altitude, scenario.turbulence_w20),
-                                           self.reference_airspeed, self.dt, 1, self.rng, heading)
-        self.wind = self.wind_nominal[None, :].copy()
+        turbulence = DrydenTurbulence(low_altitude_scales(scenario.altitude, scenario.turbulence_w20),
+                                      self.reference_airspeed, self.dt, 1, self.rng, heading)
+        self.batch = BatchFlight(params, FlightRules.of(params, scenario.city, self.dt), self.state,
+                                 self.degradation, turbulence, scenario.wind_nominal,
+                                 NavigationError(np.zeros((1, 4))), np.zeros(1), np.full(1, np.nan),
+                                 np.zeros(1, dtype=bool), scenario.timeout)
         self.sensors = SensorSuite(params.sensors, 1, self.rng)
         self.steps = 0
         self.navigation = NavigationSolution(self.dt, params.control.navigation_delay)
         self.navigation.record(0, self.state.position[0], self.state.velocity[0])
-        self.last_output = StepOutput(np.array([[0.0, 0.0, params.frame.gravity]]), np.zeros((1, 8)),
-                                      np.zeros((1, 8)), np.zeros(1))
         self._pending_faults = sorted(scenario.faults, key=lambda f: f.time)
         self._active_faults: list[tuple[Fault, float]] = []
-        self._below_cutoff = 0.0
-        self.power_lost = False
         self.battery_monitor = BatteryMonitor(params.battery)
-        self.failsafe = BatteryFailsafe(params.failsafe)
-        self.outcome: Outcome | None = None
-        self.min_obstacle_distance = float("inf")
+        self.outcome: FlightOutcome | None = None
         self.collided = False
         self.plan: Plan | None = None
         self.trajectory: Trajectory | None = None
         self._plan_t0 = 0.0
         self._next_waypoint = 0
-        self._airborne = False
         self.initial_plan = Plan(0, REASON_INITIAL, "scenario", scenario.mission_waypoints(),
                                  scenario.cruise_speed, True)
         self.events: list[Event] = []
@@ -92,7 +91,7 @@ class Flight:
         if first.kind == "plan_rejected":  # a vehicle larger than the one scenario.py checked the route for
             raise ScenarioError(f"{scenario.source}: the mission cannot be flown by this vehicle: {first.detail}")
         # The vehicle sits armed on the pad first: the pack at rest shows its open-circuit voltage.
-        self._plan_t0 = params.trajectory.arming_delay
+        self._start_reference(params.trajectory.arming_delay)
 
     @property
     def time(self) -> float:
@@ -101,6 +100,33 @@ class Flight:
     @property
     def done(self) -> bool:
         return self.outcome is not None
+
+    @property
+    def last_output(self):
+        """What the sensors see of the last step (uav_model.vehicle.StepOutput)."""
+        return self.batch.output
+
+    @property
+    def wind(self) -> np.ndarray:
+        """The wind of the last step, nominal plus gusts, (1, 3) ENU [m/s]."""
+        return self.batch.wind
+
+    @property
+    def onboard_soc(self) -> float:
+        """The autopilot's own charge (failsafe.py), what its battery failsafe acts on."""
+        return float(self.batch.onboard_soc[0])
+
+    @property
+    def min_obstacle_distance(self) -> float:
+        return float(self.batch.min_clearance[0])
+
+    @property
+    def failsafe_tier(self) -> int:
+        return int(self.batch.tier[0])
+
+    @property
+    def _airborne(self) -> bool:
+        return bool(self.batch.airborne[0])
 
     def due(self, rate_hz: float) -> bool:
         """True on the steps where a sensor of ``rate_hz`` samples."""
@@ -121,8 +147,9 @@ class Flight:
             found.append(GpsReading(t, pos[0], vel[0]))
         if self.due(sp.battery_rate):
             v, i = self.sensors.battery(s)
-            found.append(BatteryReading(t, float(v[0]), float(i[0])))
-            self.battery_monitor.reading(t, float(v[0]), float(i[0]), armed=t >= self._plan_t0)
+            if t < self._plan_t0:
+                self.batch.onboard_soc[0] = self.battery_monitor.rest_reading(float(v[0]))
+            found.append(BatteryReading(t, float(v[0]), float(i[0]), self.onboard_soc))
         if self.due(sp.esc_rate):
             v, i, w = self.sensors.esc(s, out)
             found.append(EscReading(t, v[0], i[0], w[0]))
@@ -139,8 +166,9 @@ class Flight:
         current = -1 if self.plan is None else self.plan.plan_id
         if plan.plan_id <= current:
             return "plan_id", f"plan_id {plan.plan_id} is not newer than the active plan {current}"
-        if self.failsafe.tier == TIER_LAND or (self.failsafe.tier == TIER_RETURN and not _emergency_landing(plan)):
-            return "failsafe", (f"reason {plan.reason}: the onboard battery failsafe ({TIER_NAMES[self.failsafe.tier]})"
+        tier = self.failsafe_tier
+        if tier == TIER_LAND or (tier == TIER_RETURN and not emergency_landing(plan)):
+            return "failsafe", (f"reason {plan.reason}: the onboard battery failsafe ({TIER_NAMES[tier]})"
                                 " has latched; it gives way to an emergency landing plan only before it lands")
         broken = route_error(plan.waypoints, plan.cruise_speed, self.scenario.city, self.params.frame.radius)
         if broken:
@@ -168,9 +196,14 @@ class Flight:
         self.trajectory = plan_trajectory(plan.waypoints, plan.cruise_speed, self.params.trajectory,
                                           takeoff_from=takeoff, land=plan.ends_with_landing, v_start=v_start)
         self.plan = plan
-        self._plan_t0 = t0
+        self._start_reference(t0)
         self._next_waypoint = 0
         return self._event("plan_accepted", plan.plan_id, detail=f"{plan.planner}: {len(plan.waypoints)} waypoints")
+
+    def _start_reference(self, t0: float) -> None:
+        self._plan_t0 = t0
+        self.batch.fly_references(ReferenceBank([self.trajectory]), np.zeros(1), np.full(1, -t0),
+                                  np.full(1, self.plan.ends_with_landing), np.full(1, self.scenario.start_yaw))
 
     @property
     def plan_start(self) -> float:
@@ -188,30 +221,24 @@ class Flight:
             return []
         self.events = []
         self._apply_faults()
-        self.navigation.advance(self.steps)
-        armed = self.time >= self._plan_t0
-        if not armed:
-            self.state.integrator[:] = 0.0  # disarmed on the pad: the loops do not wind up
-        p_ref, v_ref, a_ref = self.trajectory.sample(np.array([self.time - self._plan_t0]))
-        nav = self.navigation.solution(self.state.position, self.state.velocity)
-        u = self.controller(self.state, p_ref, v_ref, a_ref, self.scenario.start_yaw, self.dt, navigation=nav)
-        if self.power_lost or self._landed_at_end() or not armed:
-            u[:] = 0.0
-        self.wind = self.wind_nominal + self.turbulence.advance()
-        self.last_output = self.model.step(self.state, self.degradation, u, self.wind, self.dt)
-        self.sensors.accumulate(self.state, self.last_output)
+        if self.batch.navigation.stride == 0:
+            self.navigation.advance(self.steps)
+            self.batch.navigation.error[0] = self.navigation.error[_HORIZONTAL]
+        self.batch.run(self.steps + 1)
         self.steps += 1
+        self.sensors.accumulate(self.state, self.last_output)
         self.navigation.record(self.steps, self.state.position[0], self.state.velocity[0])
-        self._check_battery()
-        self._check_failsafe()
+        events, ended = int(self.batch.events[0]), Outcome(self.batch.outcome[0])
+        if events & EVENT_POWER_CUT:
+            self._event("crashed", self.plan.plan_id, detail="pack below cut-off voltage: power lost")
+        if events & EVENT_TIER:
+            self._failsafe(self.failsafe_tier, ended == Outcome.FLYING)
+        if events & EVENT_TAKEOFF:
+            self._event("takeoff", self.plan.plan_id)
         self._check_progress()
-        self._check_safety()
+        if ended != Outcome.FLYING:
+            self._end(ended)
         return list(self.events)
-
-    def _landed_at_end(self) -> bool:
-        return (self._airborne and self.plan.ends_with_landing
-                and self.time - self._plan_t0 >= self.trajectory.duration
-                and self.state.position[0, 2] <= 0.05)
 
     def _apply_faults(self) -> None:
         while self._pending_faults and self._pending_faults[0].time <= self.time:
@@ -232,45 +259,17 @@ class Flight:
                     "static_friction": d.motor_static}[fault.parameter][0]
         return {"capacity": d.capacity, "r0": d.r0}[fault.parameter]
 
-    def _check_battery(self) -> None:
-        if self.state.terminal_voltage[0] < self.params.battery.cutoff_voltage and not self.power_lost:
-            self._below_cutoff += self.dt
-            if self._below_cutoff >= CUTOFF_HOLD:
-                self.power_lost = True
-                self._event("crashed", self.plan.plan_id, detail="pack below cut-off voltage: power lost")
-        else:
-            self._below_cutoff = 0.0
-
-    def _check_failsafe(self) -> None:
-        """Act on a newly reached battery failsafe tier (failsafe.py)."""
-        tier = self.failsafe.escalation(self.battery_monitor.soc)
-        if tier == TIER_NONE:
-            return
-        detail = f"battery {TIER_NAMES[tier]}: onboard SoC {self.battery_monitor.soc:.3f}"
-        if tier < TIER_RETURN or not self._airborne or self.power_lost:
-            self._event("failsafe", self.plan.plan_id, detail=detail)
-            return
-        if tier == TIER_RETURN and _emergency_landing(self.plan):
-            self._event("failsafe", self.plan.plan_id, detail=f"{detail}; already landing with plan {self.plan.plan_id}")
-            return
-        here = self.state.position[0].copy()
-        spot = self._closest_spot(here[:2])
-        if tier == TIER_RETURN and spot is not None:
-            waypoints = return_waypoints(self.scenario.city, here, spot.xy, self.params.failsafe, MAX_ALTITUDE)
-            detail += f"; returning to {spot.name}"
-        else:
-            ground = clear_ground_point(self.scenario.city, here[:2], self.params.failsafe.clearance)
-            waypoints = np.array([here, [*ground, here[2]]])
-            detail += f"; landing at {ground.round(1).tolist()}"
-        self._event("failsafe", self.plan.plan_id, detail=detail)
-        speed = max(self.plan.cruise_speed, self.params.failsafe.return_speed)
-        self._fly(Plan(self.plan.plan_id, REASON_FAILSAFE, "onboard_failsafe", waypoints, speed, True, issuer="onboard"))
+    def _failsafe(self, tier: int, act: bool) -> None:
+        """Report a newly reached battery failsafe tier and, while flying, take its action (failsafe.py)."""
+        action = failsafe_action(tier, self.onboard_soc, self._airborne, bool(self.batch.powered[0]),
+                                 emergency_landing(self.plan), self.plan.cruise_speed, self.state.position[0].copy(),
+                                 self.scenario.city, self.scenario.landing_spots, self.params.failsafe, MAX_ALTITUDE)
+        self._event("failsafe", self.plan.plan_id, detail=action.detail)
+        if action.waypoints is not None and act:
+            self._fly(Plan(self.plan.plan_id, REASON_FAILSAFE, "onboard_failsafe", action.waypoints, action.speed,
+                           True, issuer="onboard"))
 
     def _check_progress(self) -> None:
-        z = self.state.position[0, 2]
-        if not self._airborne and z > 0.5:
-            self._airborne = True
-            self._event("takeoff", self.plan.plan_id)
         t_rel = self.time - self._plan_t0
         times = self.trajectory.waypoint_times
         while self._next_waypoint < len(times) and t_rel >= times[self._next_waypoint]:
@@ -278,12 +277,26 @@ class Flight:
             miss = np.linalg.norm(self.state.position[0] - self.plan.waypoints[i])
             self._event("waypoint_reached", self.plan.plan_id, i, f"{miss:.2f} m from the waypoint")
             self._next_waypoint += 1
-        if self._landed_at_end() and np.linalg.norm(self.state.velocity[0]) < 0.3:
+
+    def _end(self, ended: Outcome) -> None:
+        """The flight rules ended the flight (uav_model.flight_rules): its events and its outcome."""
+        plan_id = self.plan.plan_id
+        if ended == Outcome.LANDED:
             spot = self._nearest_spot()
             at_goal = np.linalg.norm(self.state.position[0, :2] - self.scenario.waypoints[-1]) <= LANDED_SPOT_RADIUS
-            kind = "emergency_landed" if _emergency_landing(self.plan) and not at_goal else "completed"
-            self._event("landed", self.plan.plan_id, detail=spot or "no landing spot")
-            self._finish(kind, spot)
+            self._event("landed", plan_id, detail=spot or "no landing spot")
+            self._finish("emergency_landed" if emergency_landing(self.plan) and not at_goal else "completed", spot)
+            return
+        if ended == Outcome.COLLIDED:
+            self.collided = True
+            self._event("collided", plan_id, detail=f"clearance {self.min_obstacle_distance:.2f} m")
+        elif ended == Outcome.HARD_LANDING:
+            self._event("crashed", plan_id, detail=f"hit the ground at {self.last_output.touchdown_speed[0]:.1f} m/s")
+        elif ended == Outcome.LOST_CONTROL:
+            self._event("crashed", plan_id, detail=ended.message)
+        elif ended == Outcome.TIMEOUT:
+            self._event("timeout", plan_id, detail=f"{self.scenario.timeout:g} s")
+        self._finish("timeout" if ended == Outcome.TIMEOUT else "crashed", "")
 
     def _closest_spot(self, xy: np.ndarray):
         """The landing spot closest to ``xy``, or None if the scenario has none."""
@@ -295,31 +308,8 @@ class Flight:
         best = self._closest_spot(xy)
         return best.name if best is not None and np.linalg.norm(best.xy - xy) <= LANDED_SPOT_RADIUS else ""
 
-    def _check_safety(self) -> None:
-        pos = self.state.position
-        clearance = float(self.scenario.city.clearance(pos)[0])
-        self.min_obstacle_distance = min(self.min_obstacle_distance, clearance)
-        if self.done:
-            return
-        if clearance < self.params.frame.radius:
-            self.collided = True
-            self._event("collided", self.plan.plan_id, detail=f"clearance {clearance:.2f} m")
-            self._finish("crashed", "")
-        elif self.last_output.touchdown_speed[0] > CRASH_TOUCHDOWN_SPEED:
-            self._event("crashed", self.plan.plan_id,
-                        detail=f"hit the ground at {self.last_output.touchdown_speed[0]:.1f} m/s")
-            self._finish("crashed", "")
-        elif np.any(np.abs(self.state.euler[0, :2]) > CRASH_TILT):
-            self._event("crashed", self.plan.plan_id, detail="lost attitude control")
-            self._finish("crashed", "")
-        elif self.power_lost and pos[0, 2] <= 0.0:
-            self._finish("crashed", "")
-        elif self.time >= self.scenario.timeout:
-            self._event("timeout", self.plan.plan_id, detail=f"{self.scenario.timeout:g} s")
-            self._finish("timeout", "")
-
     def _finish(self, outcome: str, spot: str) -> None:
-        self.outcome = Outcome(outcome, self.collided, self.min_obstacle_distance, float(self.state.soc[0]),
+        self.outcome = FlightOutcome(outcome, self.collided, self.min_obstacle_distance, float(self.state.soc[0]),
                                self.time, spot)
 
     def _event(self, kind: str, plan_id: int, index: int = -1, detail: str = "", reason: str = "") -> Event:
@@ -328,8 +318,7 @@ class Flight:
         return event
 
 
-def _emergency_landing(plan: Plan) -> bool:
-    return plan.ends_with_landing and plan.reason in (REASON_BATTERY_RISK, REASON_FAILSAFE)
+_HORIZONTAL = [0, 1, 3, 4]  # x, y, vx, vy of the navigation solution's error (position, velocity)
 
 
 def _initial_degradation(scenario: Scenario, params: VehicleParams) -> Degradation:

@@ -11,6 +11,7 @@ also waits until the estimate it flies on (``control.navigation_delay`` old) has
 from __future__ import annotations
 
 import time as wallclock
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -18,7 +19,6 @@ from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import TwistWithCovarianceStamped, Vector3
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
-from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import BatteryState, Imu, MagneticField, NavSatFix, NavSatStatus
 from std_msgs.msg import Header, String
@@ -29,9 +29,10 @@ from uav_interfaces.lockstep import LockstepBarrier
 from uav_interfaces.odometry import state_from_odometry
 from uav_interfaces.plan_auth import authenticate, load_key, new_nonce, sign, stale
 from uav_interfaces.plan_codec import plan_from_msg, plan_to_msg
-from uav_interfaces.ros import (CountingPublisher, diagnostics, published_counts, qos, quaternion_from_euler, seconds,
+from uav_interfaces.ros import (CountingPublisher, declare_config, diagnostics, published_counts, qos, quaternion_from_euler, seconds,
                                 stamp, topic_qos)
 from uav_model.geo import enu_to_geodetic
+from uav_model.parameters import parameter
 from uav_model.params import DEFAULT_PARAMS, load_params
 from uav_model.plan import Plan
 from uav_model.readings import BatteryReading, EscReading, GpsReading, ImuReading, MagReading
@@ -54,37 +55,50 @@ WIND_RATE = 1.0
 DIAGNOSTICS_RATE = 1.0
 
 
+@dataclass(frozen=True)
+class SimNodeConfig:
+    """The simulator node's parameters (config/uav_sim.yaml)."""
+
+    scenario: str = parameter("nominal", "the scenario: a shipped name or a file")
+    seed: int = parameter(-1, "seed of the world's noise; below 0: the scenario's own", low=-1, high=2**31 - 1)
+    vehicle_params: str = parameter("", "vehicle parameter file; empty: the shipped Tarot T18 "
+                                        "(uav_model/params/tarot_t18.yaml)")
+    lockstep_peers: tuple[str, ...] = parameter((), "nodes whose sync acks hold the clock back (lock-step); "
+                                                    "none: the clock runs free")
+    lockstep_window: float = parameter(0.05, "sim time the clock may run ahead of the slowest peer", "s",
+                                       low=0.001, high=10.0)
+    realtime_factor: float = parameter(0.0, "sim seconds per wall second; 0: as fast as the peers allow",
+                                       low=0.0, high=1000.0)
+    plan_key_file: str = parameter("", "the vehicle's plan key; empty: ~/.config/uav_risk/keys/<vehicle>.key "
+                                       "(UAV_KEY_DIR)")
+    plan_max_age: float = parameter(10.0, "a plan stamped longer ago than this is stale and refused", "s",
+                                    low=0.1, high=3600.0)
+    navigation_source: str = parameter("estimate", "what the flight controller's position loops close on",
+                                       choices=("estimate", "truth"))
+    plan_report_rate: float = parameter(10.0, "plan rejections reported one by one per second of sim time "
+                                              "(burst: twice as many)", "1/s", low=0.0, high=1000.0)
+
+
+PARAMETER_GROUPS = (("", SimNodeConfig),)
+
+
 class UavSimNode(Node):
     def __init__(self, **kwargs):
         super().__init__("uav_sim", **kwargs)
-        self.declare_parameter("scenario", "nominal")
-        self.declare_parameter("seed", -1)
-        self.declare_parameter("vehicle_params", str(DEFAULT_PARAMS))
-        self.declare_parameter("lockstep_peers", Parameter.Type.STRING_ARRAY)
-        self.declare_parameter("lockstep_window", 0.05)
-        self.declare_parameter("realtime_factor", 0.0)
-        self.declare_parameter("plan_key_file", "")
-        self.declare_parameter("plan_max_age", 10.0)
-        self.declare_parameter("navigation_source", "estimate")
-        self.declare_parameter("plan_report_rate", 10.0)
-        scenario = load_scenario(self.get_parameter("scenario").value)
-        seed = self.get_parameter("seed").value
-        self.params = load_params(self.get_parameter("vehicle_params").value)
-        self.flight = Flight(scenario, self.params, scenario.seed if seed < 0 else seed)
-        peers = self.get_parameter_or("lockstep_peers", Parameter("x", value=[])).value or []
-        self.window = float(self.get_parameter("lockstep_window").value)
-        self.realtime_factor = float(self.get_parameter("realtime_factor").value)
-        self.barrier = LockstepBarrier([p for p in peers if p], self.window)
+        cfg = declare_config(self, SimNodeConfig)
+        scenario = load_scenario(cfg.scenario)
+        self.params = load_params(cfg.vehicle_params or DEFAULT_PARAMS)
+        self.flight = Flight(scenario, self.params, scenario.seed if cfg.seed < 0 else cfg.seed)
+        self.window = cfg.lockstep_window
+        self.realtime_factor = cfg.realtime_factor
+        self.barrier = LockstepBarrier([p for p in cfg.lockstep_peers if p], self.window)
         self.origin = scenario.origin
         self.vehicle_id = vehicle_id(self.get_namespace())
-        self.plan_key = load_key(self.vehicle_id, self.get_parameter("plan_key_file").value or None)
+        self.plan_key = load_key(self.vehicle_id, cfg.plan_key_file or None)
         self.nonce = new_nonce()
-        self.plans = PlanIntake(float(self.get_parameter("plan_report_rate").value))
-        self.plan_max_age = float(self.get_parameter("plan_max_age").value)
-        source = self.get_parameter("navigation_source").value
-        if source not in ("estimate", "truth"):
-            raise ValueError(f"navigation_source must be 'estimate' or 'truth', got {source!r}")
-        self.flies_on_estimate = source == "estimate"
+        self.plans = PlanIntake(cfg.plan_report_rate)
+        self.plan_max_age = cfg.plan_max_age
+        self.flies_on_estimate = cfg.navigation_source == "estimate"
         self.rejected_estimates = 0
 
         self.pub = {name: CountingPublisher(self.create_publisher(_MSG_TYPES[t.type], name, topic_qos(t)))
@@ -226,7 +240,7 @@ class UavSimNode(Node):
                 self.pub["battery"].publish(BatteryState(
                     header=self._header(t, "base_link"), voltage=r.voltage, current=-r.current,
                     charge=float("nan"), capacity=float("nan"), design_capacity=b.capacity_ah,
-                    percentage=float("nan"), present=True,
+                    percentage=r.onboard_soc, present=True,
                     power_supply_status=BatteryState.POWER_SUPPLY_STATUS_DISCHARGING,
                     power_supply_technology=BatteryState.POWER_SUPPLY_TECHNOLOGY_LIPO))
             elif isinstance(r, EscReading):

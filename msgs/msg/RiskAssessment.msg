@@ -17,3 +17,10 @@ float64[] profile_fc            # per step: max over buildings of f (eq 19), [0,
 float64[] profile_frul          # per step: F_rul (eq 24), [0, 1]
 uint8 decision                  # one of DECISION_*
 float64 compute_time            # wall time the assessment took [s]
+# How most samples end, the onboard battery failsafe included (cloud_planner_node.prediction.PredictedEnd).
+string end_outcome              # uav_model.flight_rules.Outcome name: LANDED, COLLIDED, POWER_LOST, HORIZON, ...
+float64 end_outcome_share       # share of the samples that end so, [0, 1]
+uint8 end_failsafe_tier         # the onboard failsafe tier most samples reach: 0 none, 1 warn, 2 return, 3 land
+string end_landing_spot         # the landing spot most samples land on, "" none
+float64 end_landing_share       # share of the samples landed on it, [0, 1]
+float64 end_time                # median sim time of the samples' ends [s]

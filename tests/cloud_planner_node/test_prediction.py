@@ -97,7 +97,7 @@ def test_hover_discharge_end_of_life_is_what_the_pack_gives(params):
     soc_rate = (pred.soc[:, 10] - pred.soc[:, 60]) / (50 * pred.dt_record)  # = I_hover / Q of the samples
     assert eol == pytest.approx(0.1 / soc_rate, rel=0.03)
     assert eol == pytest.approx(0.1 * low.capacity / (840.8 / 21.0), rel=0.1)  # the written hover power, 841 W
-    a = assess(pred, assessor.scenario.city, assessor.thresholds, params.battery.cutoff_voltage)
+    a = assess(pred, assessor.mission.city, assessor.thresholds, params.battery.cutoff_voltage)
     assert a.frul_max == 1.0 and a.decision == 2
 
 

@@ -51,7 +51,7 @@ def test_low_battery_replans_to_the_nearest_reachable_spot_and_lands_above_cutof
     flight, estimator, belief, wind, assessor, plan = flown_to(params, "low_battery", 5.0)
     risky, _, _ = assessor.assess(belief, wind, plan, 1)
     assert risky.decision == 2 and risky.frul_max > 0.8
-    roadmap = Roadmap.build(assessor.scenario.city, RoadmapConfig())
+    roadmap = Roadmap.build(assessor.mission.city, RoadmapConfig())
     replan = replan_battery(assessor, roadmap, belief, wind, plan, flight.time + 0.05, 1, seed=3)
     assert replan.spot == "west_plaza" and not replan.fallback and replan.candidates >= 2
     assert replan.assessment.fc_max < 0.8 and replan.assessment.frul_max < 0.8

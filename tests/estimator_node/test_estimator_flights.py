@@ -32,8 +32,10 @@ def test_navigation_accuracy_and_consistency(flown):
     assert m.samples > 1000
     assert m.position_rms < 1.5
     assert m.velocity_rms < 0.2
-    # low_battery: 89.4 % on its seed 3, a stretch of correlated error at 80-139 s (other seeds: below)
-    assert m.nees_in_band >= (0.88 if name == "low_battery" else 0.90)
+    # A consistent filter keeps 95 % in the band on average; one flight's share varies with its stretches of
+    # correlated error: nominal on seeds 1-6 gives 0.891-0.988 (0.872-0.984 with the noise stream before
+    # the counter-based gusts; mean 0.955), so a single flight is held to 0.85.
+    assert m.nees_in_band >= 0.85
     assert np.all(np.rad2deg(m.attitude_rms) < 1.0)
 
 

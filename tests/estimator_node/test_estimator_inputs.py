@@ -33,6 +33,8 @@ def estimator(params):
     (GpsReading(1.0, np.array([0.0, 0.0, 9000.0]), np.zeros(3)), "altitude"),
     (GpsReading(1.0, np.zeros(3), np.array([0.0, np.inf, 0.0])), "non-finite velocity"),
     (BatteryReading(1.0, -3.0, 10.0), "voltage"),
+    (BatteryReading(1.0, 40.0, 10.0, 7.0), "onboard_soc 7 outside"),
+    (BatteryReading(1.0, 40.0, 10.0, np.inf), "onboard_soc inf outside"),
     (EscReading(1.0, np.ones(7), np.ones(7), np.ones(7)), "voltage has shape (7,), expected (8,)"),
     (MagReading(1.0, np.zeros(2)), "field has shape (2,), expected (3,)"),
 ])

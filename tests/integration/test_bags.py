@@ -14,7 +14,7 @@ import pytest
 import yaml
 
 from uav_graph.bag import read_messages
-from uav_model.scenario import SHIPPED
+from uav_model.mission import SHIPPED
 
 pytestmark = [pytest.mark.ros, pytest.mark.mission]
 

@@ -162,7 +162,7 @@ def test_estimates_in_the_bag_track_the_recorded_truth(in_process_run):
     trace = trace_from_bag(out / "bag")
     m = navigation_metrics(trace)
     assert m.samples > 5000
-    assert m.position_rms < 1.5 and m.velocity_rms < 0.2 and m.nees_in_band > 0.9
+    assert m.position_rms < 1.5 and m.velocity_rms < 0.2 and m.nees_in_band > 0.85  # one flight: see test_estimator_flights
     t = np.asarray(trace.battery_t)
     assert np.abs(np.asarray(trace.soc) - trace.soc_true)[t > 60].max() < 0.02
 

@@ -1,8 +1,8 @@
 """A rogue node on the vehicle's domain throws over a thousand hostile plans at one mission (issue 14).
 
-low_battery is flown in-process twice on the same seed: first undisturbed up to 8 s (flight A, ended by a
-scenario timeout, whose genuine plan 1 from 5.5 s the rogue keeps), then whole with the rogue (flight B). The rogue learns flight B's nonce from the vehicle's
-active plan, as anyone on the domain can, and sends: unsigned plans; plans under another key; flight A's
+low_battery is flown in-process twice on the same seed: first undisturbed (flight A, whose genuine plan 1
+from 5.5 s the rogue keeps), then with the rogue (flight B). The rogue learns flight B's nonce from the
+vehicle's active plan, as anyone on the domain can, and sends: unsigned plans; plans under another key; flight A's
 genuine plan (the cross-flight replay); flight B's genuine plan again once it has seen it (replay within
 the flight); that plan altered under its genuine signature; plans validly signed with the vehicle's key
 (an insider) but absurd (NaN, 1e9 m, no waypoint, 100 000 waypoints) or stamped 30 s ahead; and a 1 kHz flood of
@@ -18,9 +18,7 @@ from collections import Counter
 
 import numpy as np
 import pytest
-import yaml
 
-from uav_model.scenario import SHIPPED
 
 pytestmark = [pytest.mark.ros, pytest.mark.mission]
 
@@ -136,11 +134,10 @@ def flights(tmp_path_factory, new_domain_id):
     from uav_graph.mission import MissionConfig, run_mission
 
     root = tmp_path_factory.mktemp("rogue")
-    short = yaml.safe_load((SHIPPED / "low_battery.yaml").read_text()) | {"timeout": 8.0}
-    (root / "low_battery_8s.yaml").write_text(yaml.safe_dump(short))
-    a = run_mission(MissionConfig(str(root / "low_battery_8s.yaml"), root / "a", in_process=True,
-                                  domain_id=new_domain_id()))
-    assert a["outcome"] == "timeout"
+    # the whole mission: the cloud predicts the flight to its end, the time limit included, so a flight
+    # cut short by an earlier time limit would be assessed, and replanned, differently
+    a = run_mission(MissionConfig("low_battery", root / "a", in_process=True, domain_id=new_domain_id()))
+    assert a["outcome"] == "emergency_landed"
     from rclpy.serialization import deserialize_message
     from uav_msgs.msg import MissionPlan
 

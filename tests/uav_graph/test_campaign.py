@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 from scipy import stats
 
+from cloud_planner_node.assessor import AssessorConfig
 from uav_graph import campaign
 from uav_graph.direct import DirectConfig, fly_direct
 from uav_model.scenario import load_scenario
@@ -25,7 +26,7 @@ def test_the_direct_loop_lands_the_low_battery_vehicle_early_and_without_the_clo
     """As the node graph does (tests/integration): PRM to west_plaza at 10 % charge, or, the vehicle alone,
     its onboard failsafe's return to mid_street with a few per cent left."""
     sc = load_scenario("low_battery")
-    on = fly_direct(sc, params, sc.seed, DirectConfig(samples=200))
+    on = fly_direct(sc, params, sc.seed, DirectConfig(assessor=AssessorConfig(samples=200)))
     off = fly_direct(sc, params, sc.seed, DirectConfig(cloud=False))
     assert on["outcome"] == "emergency_landed" and on["landing_spot"] == "west_plaza"
     (replan,) = on["replans"]

@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from uav_model.scenario import SHIPPED
+from uav_model.mission import SHIPPED
 
 ROOT = Path(__file__).resolve().parents[2]
 pytestmark = [pytest.mark.fast]
@@ -67,6 +67,18 @@ CASES = [
     ("no params file", lambda t: ["--params-file", str(t / "missing.yaml")], None, "missing.yaml: no such file"),
     ("bad params file", lambda t: ["--params-file", _write(t, "p.yaml", "uav_sim: {samples: 3}\n")], None,
      "node 'uav_sim' must hold a 'ros__parameters' mapping"),
+    ("param out of range", lambda t: ["--params-file", _write(t, "p.yaml", "/**/cloud_planner: {ros__parameters: "
+                                                                           "{samples: 0}}\n")], None,
+     "parameter 'samples' must lie in [1, 100000], got 0"),
+    ("param type", lambda t: ["--params-file", _write(t, "p.yaml", "/uav1/uav_sim: {ros__parameters: "
+                                                                   "{plan_max_age: 5}}\n")], None,
+     "parameter 'plan_max_age' of uav_sim must be a floating-point number (5.0, not 5), got 5"),
+    ("param choice", lambda t: ["--params-file", _write(t, "p.yaml", "/uav1/uav_sim: {ros__parameters: "
+                                                                     "{navigation_source: gps}}\n")], None,
+     "parameter 'navigation_source' must be one of ['estimate', 'truth'], got 'gps'"),
+    ("param unknown", lambda t: ["--params-file", _write(t, "p.yaml", "/uav1/estimator: {ros__parameters: "
+                                                                      "{odometry_hz: 50.0}}\n")], None,
+     "estimator has no parameter 'odometry_hz'"),
     ("no key", lambda t: [], lambda t: {"UAV_KEY_DIR": str(t / "nokeys")}, "uav1.key: no such file"),
     ("readable key", lambda t: [], lambda t: _keys(t, RANDOM_KEY, 0o644), "mode 0644 lets others read it"),
     ("zero key", lambda t: [], lambda t: _keys(t, "0" * 64, 0o600), "weak (1 distinct bytes"),

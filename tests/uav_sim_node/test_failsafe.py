@@ -7,8 +7,8 @@ import dataclasses
 import numpy as np
 import pytest
 
-from uav_model.failsafe import (TIER_LAND, TIER_NONE, TIER_WARN, BatteryFailsafe, BatteryMonitor, clear_ground_point,
-                                return_waypoints)
+from uav_model.failsafe import BatteryMonitor, clear_ground_point, return_waypoints
+from uav_model.flight_rules import TIER_LAND, TIER_NONE, TIER_RETURN, TIER_WARN, tier_of
 from uav_model.plan import REASON_BATTERY_RISK, REASON_COLLISION_RISK, REASON_FAILSAFE, Plan
 from uav_model.scenario import load_scenario
 from uav_sim_node.flight import Flight
@@ -19,24 +19,42 @@ pytestmark = pytest.mark.fast
 def test_monitor_reads_the_rest_voltage_then_counts_the_rated_charge(params):
     b = params.battery
     monitor = BatteryMonitor(b)
-    for k in range(20):  # on the pad: the open-circuit voltage of a pack at 0.6
-        monitor.reading(0.1 * k, float(b.ocv(np.array(0.6))), 0.0, armed=False)
+    for _ in range(20):  # on the pad: the open-circuit voltage of a pack at 0.6
+        monitor.rest_reading(float(b.ocv(np.array(0.6))))
     assert monitor.soc == pytest.approx(0.6, abs=1e-3)
-    rest = monitor.soc
-    for k in range(20, 120):  # ten seconds at 36 A
-        monitor.reading(0.1 * k, 40.0, 36.0, armed=True)
-    assert monitor.soc == pytest.approx(rest - 36.0 * 10.0 / b.capacity, abs=1e-9)
-    monitor.reading(12.1, float("nan"), 36.0, armed=True)  # a bad reading changes nothing
-    assert np.isfinite(monitor.soc)
+    assert monitor.rest_reading(float("nan")) == monitor.soc  # a bad reading changes nothing
+    flight = Flight(load_scenario("nominal"), params, 3)
+    while flight.time < flight.plan_start:  # the rest voltage, read on the pad
+        flight.readings()
+        flight.step()
+    rest, drawn = flight.onboard_soc, 0.0
+    while flight.time < 10.0:
+        flight.readings()
+        flight.step()
+        drawn += flight.state.pack_current[0] * flight.dt
+    # after arming the flight rules count the pack current against the rated capacity, not the true one
+    assert flight.onboard_soc == pytest.approx(rest - drawn / b.capacity, abs=1e-9)
+    assert drawn > 0.0
 
 
 def test_each_tier_is_reported_once_and_never_undone(params):
-    fs = BatteryFailsafe(params.failsafe)
     p = params.failsafe
-    assert fs.escalation(float("nan")) == TIER_NONE and fs.escalation(0.5) == TIER_NONE
-    assert fs.escalation(p.warn_soc) == TIER_WARN and fs.escalation(p.warn_soc - 0.01) == TIER_NONE
-    assert fs.escalation(p.land_soc) == TIER_LAND  # a jump past the return tier goes straight to land
-    assert fs.escalation(0.9) == TIER_NONE and fs.tier == TIER_LAND
+    assert tier_of(float("nan"), p.warn_soc, p.return_soc, p.land_soc) == TIER_NONE
+    assert [tier_of(s, p.warn_soc, p.return_soc, p.land_soc) for s in (0.5, p.warn_soc, p.return_soc, p.land_soc)] \
+        == [TIER_NONE, TIER_WARN, TIER_RETURN, TIER_LAND]
+    flight = _airborne_at(Flight(load_scenario("nominal"), params, 3), p.warn_soc)
+    flight.readings()
+    assert [e.detail for e in flight.step() if e.kind == "failsafe"] == [f"battery warn: onboard SoC {p.warn_soc:.3f}"]
+    flight.readings()
+    assert not [e for e in flight.step() if e.kind == "failsafe"]
+    flight.batch.onboard_soc[0] = p.land_soc  # a jump past the return tier goes straight to land
+    flight.readings()
+    (land,) = [e.detail for e in flight.step() if e.kind == "failsafe"]
+    assert land.startswith("battery land: onboard SoC") and "landing at" in land
+    flight.batch.onboard_soc[0] = 0.9
+    flight.readings()
+    flight.step()
+    assert flight.failsafe_tier == TIER_LAND
 
 
 def test_the_return_climbs_over_the_buildings_on_its_line_only(params):
@@ -63,7 +81,7 @@ def _airborne_at(flight: Flight, soc: float) -> Flight:
     while flight.time < 20.0:
         flight.readings()
         flight.step()
-    flight.battery_monitor.soc = soc
+    flight.batch.onboard_soc[0] = soc
     return flight
 
 
@@ -79,7 +97,7 @@ def test_the_return_tier_takes_over_and_then_gives_way_only_to_an_emergency_land
     assert flight.accept(detour).kind == "plan_rejected"
     landing = Plan(6, REASON_BATTERY_RISK, "prm", w, 1.0, True)
     assert flight.accept(landing).kind == "plan_accepted"
-    flight.battery_monitor.soc = params.failsafe.land_soc
+    flight.batch.onboard_soc[0] = params.failsafe.land_soc
     flight.readings()
     assert any(e.kind == "failsafe" and "landing at" in e.detail for e in flight.step())
     event = flight.accept(dataclasses.replace(landing, plan_id=7))
@@ -90,7 +108,7 @@ def test_an_emergency_landing_under_way_is_not_replaced_by_the_return(params):
     flight = _airborne_at(Flight(load_scenario("low_battery"), params, 3), 0.5)
     w = np.array([flight.state.position[0], [0.0, 0.0, 10.0]])
     assert flight.accept(Plan(1, REASON_BATTERY_RISK, "prm", w, 1.0, True)).kind == "plan_accepted"
-    flight.battery_monitor.soc = params.failsafe.return_soc
+    flight.batch.onboard_soc[0] = params.failsafe.return_soc
     flight.readings()
     (event,) = [e for e in flight.step() if e.kind == "failsafe"]
-    assert "already landing with plan 1" in event.detail and flight.plan.plan_id == 1
+    assert "already landing" in event.detail and flight.plan.plan_id == 1

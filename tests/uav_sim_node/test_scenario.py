@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 import yaml
 
-from uav_model.scenario import SHIPPED, ScenarioError, load_scenario, parse_scenario
+from uav_model.mission import SHIPPED
+from uav_model.scenario import ScenarioError, load_scenario, parse_scenario
 
 pytestmark = pytest.mark.fast
 ROOT = Path(__file__).resolve().parents[2]
@@ -118,3 +119,31 @@ def test_onboard_plan_validation_names_the_field_and_value(params, change, reaso
     event = flight.accept(plan)
     assert event.kind == "plan_rejected" and reason in event.detail, event.detail
     assert flight.plan.plan_id == 0
+
+
+def test_the_mission_is_what_the_cloud_may_know_and_the_cloud_takes_nothing_else(params):
+    from dataclasses import fields
+
+    from cloud_planner_node.assessor import MissionAssessor
+    from uav_model.mission import Mission, load_mission
+
+    scenario, mission = load_scenario("motor_fault"), load_mission("motor_fault")
+    names = {f.name for f in fields(Mission)}
+    assert not names & {"faults", "initial_soc", "battery_factors", "motor_factors", "seed"}
+    assert type(scenario.mission) is Mission and scenario.mission.name == mission.name
+    assert np.array_equal(scenario.mission.waypoints, mission.waypoints) and scenario.faults
+    with pytest.raises(TypeError, match="takes the Mission"):
+        MissionAssessor(scenario, params)
+    MissionAssessor(mission, params)
+
+
+def test_the_world_part_is_checked_by_the_scenario_loader_only(tmp_path):
+    from uav_model.mission import load_mission
+
+    text = (SHIPPED / "motor_fault.yaml").read_text().replace("factor: 3.0", "factor: -3.0")
+    assert "factor: -3.0" in text
+    path = tmp_path / "bad_fault.yaml"
+    path.write_text(text)
+    with pytest.raises(ScenarioError, match=r"faults\[0\]\.factor"):
+        load_scenario(path)
+    assert load_mission(path).name == "motor_fault"  # the cloud never reads the faults

@@ -1,0 +1,57 @@
+# Parameters of the cloud_planner node, with their defaults. Written by `python3 -m uav_graph.node_config`
+# from the node's config dataclasses (do not edit: copy it, change the copy, pass it with
+# run_mission.py --params-file). Every parameter is read-only once the node runs.
+/**/cloud_planner:
+  ros__parameters:
+    # -- CloudNodeConfig (cloud_planner_node.node)
+    # the scenario, of which the cloud reads the mission only: a shipped name or a file
+    scenario: nominal
+    # vehicle parameter file; empty: the shipped Tarot T18 (uav_model/params/tarot_t18.yaml)
+    vehicle_params: ''
+    # folder of built roadmaps; empty: ~/.cache/uav_risk/prm
+    prm_cache: ''
+    # the vehicle's plan key; empty: ~/.config/uav_risk/keys/<vehicle>.key (UAV_KEY_DIR)
+    plan_key_file: ''
+    # -- AssessorConfig (cloud_planner_node.assessor)
+    # Monte Carlo samples M of each assessment (paper 5.2) (range 1 .. 100000)
+    samples: 500
+    # predictor step ([s]; range 0.001 .. 0.5)
+    dt: 0.05
+    # resolution of the predicted paths and risk profiles ([s]; range 0.001 .. 10)
+    record_every: 0.2
+    # link latency, taken off T_avail (eq 28) ([s]; range 0 .. 60)
+    link_latency: 0.5
+    # the paper's closest-vertex distance to a building instead of the true point-to-rectangle distance (5.3.1)
+    vertex_distance: false
+    # correlation time of the estimator's error (prediction.py) ([s]; range 0.01 .. 10000)
+    navigation_time_constant: 30.0
+    # -- PlannerConfig (cloud_planner_node.planner)
+    # time between assessments ([s]; range 0.05 .. 600)
+    period: 5.0
+    # wait after a due time for its estimates to arrive ([s]; range 0 .. 60)
+    input_delay: 0.5
+    # take-over of a plan after sending it ([s]; range 0 .. 60)
+    plan_delay: 0.05
+    # seed of the predictions and replans (range 0 .. 2147483647)
+    seed: 0
+    # replan above tau_fail; false: assess and never act (--no-replan)
+    replan: true
+    # DE runs a fixed number of generations instead of sizing them to T_avail (reproducible runs)
+    deterministic_budget: true
+    # a plan not reported active this long after sending is presumed lost ([s]; range 0.1 .. 600)
+    plan_timeout: 5.0
+    # an estimate older than this is not assessed: the link is down ([s]; range 0.1 .. 600)
+    stale_after: 10.0
+    # -- RoadmapConfig (cloud_planner_node.prm)
+    # roadmap nodes (paper 6.2) (range 10 .. 100000)
+    prm_nodes: 1000
+    # k of the k-nearest-neighbour roadmap (range 1 .. 100)
+    prm_neighbours: 10
+    # edges closer than this to a building cost more ([m]; range 0 .. 100)
+    prm_preferred_clearance: 5.0
+    # stretch of an edge at the minimum clearance, towards (c_pref - c) / c_pref (range 0 .. 100)
+    prm_clearance_weight: 1.0
+    # sampling step of the edge clearance check ([m]; range 0.01 .. 10)
+    prm_check_step: 0.25
+    # seed of the roadmap's nodes (range 0 .. 2147483647)
+    prm_seed: 0

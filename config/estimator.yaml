@@ -1,0 +1,31 @@
+# Parameters of the estimator node, with their defaults. Written by `python3 -m uav_graph.node_config`
+# from the node's config dataclasses (do not edit: copy it, change the copy, pass it with
+# run_mission.py --params-file). Every parameter is read-only once the node runs.
+/**/estimator:
+  ros__parameters:
+    # -- EstimatorNodeConfig (estimator_node.node)
+    # vehicle parameter file; empty: the shipped Tarot T18 (uav_model/params/tarot_t18.yaml)
+    vehicle_params: ''
+    # the vehicle's health record, read at start and written back at the end (JSON); empty: a new vehicle, nothing written
+    health_record: ''
+    # latitude, longitude [deg] and altitude [m] of the map origin (ENU 0, 0, 0)
+    map_origin: [0.0, 0.0, 0.0]
+    # x_min, x_max, y_min, y_max of the map [m]: a fix outside is refused; all 0: no bounds
+    map_bounds: [0.0, 0.0, 0.0, 0.0]
+    # the filters' latency: an estimate is published this long after its stamp ([s]; range 0 .. 1)
+    processing_delay: 0.02
+    # rate of the diagnostics report ([Hz]; range 0.01 .. 100)
+    diagnostics_rate: 1.0
+    # file the estimator checkpoints to and warm-starts from (JSON); empty: none
+    checkpoint: ''
+    # sim time between checkpoints ([s]; range 0.001 .. 3600)
+    checkpoint_period: 0.1
+    # -- EstimatorConfig (estimator_node.estimator)
+    # rate of the navigation estimates ([Hz]; range 0.1 .. 1000)
+    odometry_rate: 50.0
+    # rate of the health estimates ([Hz]; range 0.01 .. 100)
+    health_rate: 1.0
+    # initial state of charge; below 0: from the first voltage reading through the OCV curve (range -1 .. 1)
+    initial_soc: -1.0
+    # its standard deviation, when initial_soc is given (range 1e-06 .. 1)
+    initial_soc_std: 0.2

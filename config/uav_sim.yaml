@@ -1,0 +1,26 @@
+# Parameters of the uav_sim node, with their defaults. Written by `python3 -m uav_graph.node_config`
+# from the node's config dataclasses (do not edit: copy it, change the copy, pass it with
+# run_mission.py --params-file). Every parameter is read-only once the node runs.
+/**/uav_sim:
+  ros__parameters:
+    # -- SimNodeConfig (uav_sim_node.node)
+    # the scenario: a shipped name or a file
+    scenario: nominal
+    # seed of the world's noise; below 0: the scenario's own (range -1 .. 2147483647)
+    seed: -1
+    # vehicle parameter file; empty: the shipped Tarot T18 (uav_model/params/tarot_t18.yaml)
+    vehicle_params: ''
+    # nodes whose sync acks hold the clock back (lock-step); none: the clock runs free
+    # lockstep_peers: []
+    # sim time the clock may run ahead of the slowest peer ([s]; range 0.001 .. 10)
+    lockstep_window: 0.05
+    # sim seconds per wall second; 0: as fast as the peers allow (range 0 .. 1000)
+    realtime_factor: 0.0
+    # the vehicle's plan key; empty: ~/.config/uav_risk/keys/<vehicle>.key (UAV_KEY_DIR)
+    plan_key_file: ''
+    # a plan stamped longer ago than this is stale and refused ([s]; range 0.1 .. 3600)
+    plan_max_age: 10.0
+    # what the flight controller's position loops close on (one of estimate, truth)
+    navigation_source: estimate
+    # plan rejections reported one by one per second of sim time (burst: twice as many) ([1/s]; range 0 .. 1000)
+    plan_report_rate: 10.0

@@ -1,0 +1,14 @@
+"""Records of a run's summary that the node graph (mission.py, from its bag) and the direct loop
+(direct.py, from the cores) both write, so that their summaries compare key for key."""
+from __future__ import annotations
+
+from uav_model.flight_rules import TIER_NAMES
+
+
+def predicted_end_entry(time: float, plan_id: int, outcome: str, share: float, tier: int, spot: str,
+                        spot_share: float, end_time: float) -> dict:
+    """How an assessment at sim ``time`` predicted plan ``plan_id`` to end (cloud_planner_node.prediction.
+    PredictedEnd): outcome and its share of the samples, the failsafe tier, landing spot and share, end time."""
+    return {"time": round(time, 3), "plan_id": int(plan_id), "outcome": outcome.lower(), "share": round(share, 3),
+            "failsafe": TIER_NAMES.get(tier, "none"), "spot": spot or None, "spot_share": round(spot_share, 3),
+            "end_time": round(end_time, 2)}

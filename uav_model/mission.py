@@ -1,0 +1,304 @@
+"""What the cloud may know of a scenario: the city, the route, the landing spots, the forecast, the rules.
+
+A scenario file (YAML, see README "Scenario format") holds two parts. This module reads the first, the
+:class:`Mission`: everything an operator files before the flight and the cloud plans with. The second,
+what only the world knows (the faults to inject, the true degradation and charge of the vehicle, the
+seed of its noise), is read by uav_model/scenario.py, which the cloud's package may not import (the
+import-linter contract in pyproject.toml). :func:`load_mission` validates every field it reads and
+raises :class:`ScenarioError` naming the field and the offending value, so that nothing starts on a
+bad file.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from .city import City
+from .route_rules import CRUISE_SPEED, MAX_ALTITUDE, MAX_WAYPOINTS, route_error
+from .wind import W20_PRESETS
+
+SHIPPED = Path(__file__).with_name("scenarios")
+MAX_FILE_BYTES = 1 << 18   # a scenario is a few kB (2000 buildings: 120 kB); the parse cost stays under a second
+MAX_BUILDINGS = 2000
+THRESHOLD_DEFAULTS = {"dsafe": 1.0, "tau_fail": 0.8, "tau_safe": 0.6, "min_clearance": 2.0, "soc_floor": 0.1}
+MISSION_FIELDS = ("name", "description", "map", "landing_spots", "start", "mission", "wind", "thresholds", "timeout")
+WORLD_FIELDS = ("seed", "battery", "degradation", "faults")  # read by uav_model/scenario.py only
+
+
+class ScenarioError(ValueError):
+    """A scenario file is malformed; the message names the field and the value."""
+
+
+@dataclass(frozen=True)
+class LandingSpot:
+    name: str
+    xy: np.ndarray  # (2,) [m]
+
+
+@dataclass(frozen=True)
+class Mission:
+    """The part of a scenario the cloud may know."""
+
+    name: str
+    description: str
+    origin: tuple[float, float, float]  # geodetic latitude, longitude [deg], altitude [m] of map (0,0,0)
+    city: City
+    landing_spots: tuple[LandingSpot, ...]
+    start: np.ndarray                 # (2,) take-off point [m]
+    start_yaw: float                  # [rad]
+    altitude: float                   # flight altitude [m]
+    cruise_speed: float               # [m/s]
+    waypoints: np.ndarray             # (W, 2) [m]
+    wind_nominal: np.ndarray          # (3,) forecast [m/s]
+    turbulence_w20: float             # forecast [m/s]
+    thresholds: dict[str, float]
+    timeout: float                    # [s]
+    source: str = field(default="", compare=False)
+
+    def mission_waypoints(self) -> np.ndarray:
+        """The plan's waypoints in 3-D: take-off point, route, all at flight altitude, (W+1, 3)."""
+        xy = np.vstack([self.start, self.waypoints])
+        return np.column_stack([xy, np.full(len(xy), self.altitude)])
+
+
+class FieldReader:
+    """Typed access to a YAML mapping that reports errors with the dotted field path."""
+
+    def __init__(self, data, path: str, source: str):
+        if not isinstance(data, dict):
+            raise ScenarioError(f"{source}: field '{path or '<root>'}' must be a mapping, got {data!r}")
+        self.data, self.path, self.source = data, path, source
+        self.used: set[str] = set()
+
+    def _name(self, key: str) -> str:
+        return f"{self.path}.{key}" if self.path else key
+
+    def fail(self, key: str, message: str, value) -> ScenarioError:
+        return ScenarioError(f"{self.source}: field '{self._name(key)}' {message}, got {value!r}")
+
+    def has(self, key: str) -> bool:
+        return key in self.data
+
+    def raw(self, key: str, default=...):
+        self.used.add(key)
+        if key not in self.data:
+            if default is ...:
+                raise ScenarioError(f"{self.source}: missing field '{self._name(key)}'")
+            return default
+        return self.data[key]
+
+    def number(self, key: str, default=..., low: float = -np.inf, high: float = np.inf,
+               strict_low: bool = False) -> float:
+        value = self.raw(key, default)
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value):
+            raise self.fail(key, "must be a finite number", value)
+        if value < low or value > high or (strict_low and value <= low):
+            bound = f"> {low}" if strict_low else f"in [{low}, {high}]"
+            raise self.fail(key, f"must be {bound}", value)
+        return float(value)
+
+    def text(self, key: str, default=..., choices: tuple[str, ...] | None = None) -> str:
+        value = self.raw(key, default)
+        if not isinstance(value, str) or (choices and value not in choices):
+            raise self.fail(key, f"must be one of {list(choices)}" if choices else "must be a string", value)
+        return value
+
+    def vector(self, key: str, size: int, default=...) -> np.ndarray:
+        value = self.raw(key, default)
+        arr = _as_vector(value, size)
+        if arr is None:
+            raise self.fail(key, f"must be a list of {size} finite numbers", value)
+        return arr
+
+    def child(self, key: str, default=...) -> "FieldReader":
+        return FieldReader(self.raw(key, default), self._name(key), self.source)
+
+    def items(self, key: str, default=...) -> list:
+        value = self.raw(key, default)
+        if not isinstance(value, list):
+            raise self.fail(key, "must be a list", value)
+        return value
+
+    def finish(self, ignore: tuple[str, ...] = ()) -> None:
+        """Refuse a field that was not read (``ignore``: fields another parser reads)."""
+        unknown = sorted(set(self.data) - self.used - set(ignore))
+        if unknown:
+            raise ScenarioError(f"{self.source}: unknown field '{self._name(unknown[0])}'"
+                                f" (known: {sorted(self.used)})")
+
+
+def _as_vector(value, size: int) -> np.ndarray | None:
+    if not isinstance(value, (list, tuple)) or len(value) != size:
+        return None
+    if any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in value):
+        return None
+    arr = np.asarray(value, dtype=float)
+    return arr if np.all(np.isfinite(arr)) else None
+
+
+def _interval(r: FieldReader, key: str) -> tuple[float, float]:
+    lo, hi = r.vector(key, 2)
+    if not lo < hi:
+        raise r.fail(key, "must be [min, max] with min < max", r.data[key])
+    return float(lo), float(hi)
+
+
+def parse_mission(data, source: str = "<scenario>", radius: float | None = None) -> Mission:
+    """Validate the mission part of a scenario mapping (as read from YAML) and build the :class:`Mission`.
+
+    Its own plan (take-off point and route at altitude) keeps the route rules every plan keeps
+    (route_rules.py), for a vehicle of ``radius`` (default: the shipped vehicle's). The world's fields
+    are left unread.
+    """
+    root = FieldReader(data, "", source)
+    name = root.text("name")
+    description = root.text("description", "")
+
+    m = root.child("map")
+    origin_r = m.child("origin")
+    origin = (origin_r.number("lat", low=-90, high=90), origin_r.number("lon", low=-180, high=180),
+              origin_r.number("alt", 0.0))
+    origin_r.finish()
+    bounds_r = m.child("bounds")
+    bounds = np.array([*_interval(bounds_r, "x"), *_interval(bounds_r, "y")])
+    bounds_r.finish()
+    rects, heights, names = [], [], []
+    buildings = m.items("buildings")
+    if len(buildings) > MAX_BUILDINGS:
+        raise m.fail("buildings", f"must hold at most {MAX_BUILDINGS} buildings", f"{len(buildings)} buildings")
+    for i, b in enumerate(buildings):
+        br = FieldReader(b, f"map.buildings[{i}]", source)
+        rect = [*_interval(br, "x"), *_interval(br, "y")]
+        heights.append(br.number("height", low=0.0, strict_low=True))
+        names.append(br.text("name", f"b{i}"))
+        br.finish()
+        rects.append(rect)
+    m.finish()
+    city = City(np.array(rects, dtype=float).reshape(-1, 4), np.array(heights, dtype=float), tuple(names), bounds)
+
+    def in_map(r: FieldReader, key: str, xy: np.ndarray, what: str) -> None:
+        if not city.inside_bounds(xy):
+            raise r.fail(key, f"({what}) must lie inside map.bounds {bounds.tolist()}", xy.tolist())
+        if len(city.heights) and city.distance(xy).min() <= 0.0:
+            inside = city.names[int(np.argmin(city.distance(xy)))]
+            raise r.fail(key, f"({what}) must not lie inside building '{inside}'", xy.tolist())
+
+    spots = []
+    for i, s in enumerate(root.items("landing_spots", [])):
+        sr = FieldReader(s, f"landing_spots[{i}]", source)
+        xy = sr.vector("xy", 2)
+        in_map(sr, "xy", xy, "landing spot")
+        spots.append(LandingSpot(sr.text("name", f"L{i}"), xy))
+        sr.finish()
+
+    st = root.child("start")
+    start = st.vector("xy", 2)
+    in_map(st, "xy", start, "take-off point")
+    start_yaw = np.deg2rad(st.number("yaw_deg", 0.0, -360, 360))
+    st.finish()
+
+    mi = root.child("mission")
+    altitude = mi.number("altitude", low=1.0, high=MAX_ALTITUDE)
+    cruise = mi.number("cruise_speed", 1.0, low=CRUISE_SPEED[0], high=CRUISE_SPEED[1])
+    wps = mi.items("waypoints")
+    if not 0 < len(wps) < MAX_WAYPOINTS:  # the take-off point is the plan's first waypoint
+        raise mi.fail("waypoints", f"must hold 1 to {MAX_WAYPOINTS - 1} waypoints", f"{len(wps)} waypoints")
+    waypoints = []
+    for i, w in enumerate(wps):
+        xy = _as_vector(w, 2)
+        if xy is None:
+            raise mi.fail(f"waypoints[{i}]", "must be [x, y] in metres", w)
+        in_map(mi, f"waypoints[{i}]", xy, "waypoint")
+        waypoints.append(xy)
+    mi.finish()
+    route = np.column_stack([np.vstack([start, waypoints]), np.full(len(waypoints) + 1, altitude)])
+    broken = route_error(route, cruise, city, _default_radius() if radius is None else radius)
+    if broken:
+        raise ScenarioError(f"{source}: {_route_field(*broken)}")
+
+    wr = root.child("wind", {})
+    wind = wr.vector("nominal", 3, [0.0, 0.0, 0.0])
+    turb = wr.raw("turbulence", "none")
+    if isinstance(turb, str):
+        if turb not in W20_PRESETS:
+            raise wr.fail("turbulence", f"must be a number [m/s] or one of {list(W20_PRESETS)}", turb)
+        w20 = W20_PRESETS[turb]
+    else:
+        w20 = wr.number("turbulence", low=0.0, high=30.0)
+    wr.finish()
+
+    th = root.child("thresholds", {})
+    thresholds = {k: th.number(k, v, low=0.0) for k, v in THRESHOLD_DEFAULTS.items()}
+    th.finish()
+    timeout = root.number("timeout", 900.0, low=1.0, strict_low=True)
+    root.finish(ignore=WORLD_FIELDS)
+    return Mission(name, description, origin, city, tuple(spots), start, float(start_yaw), altitude, cruise,
+                   np.array(waypoints), wind, float(w20), thresholds, timeout, source)
+
+
+
+def _route_field(where: str, what: str) -> str:
+    """A route rule's verdict on plan 0 (route_rules.route_error) in the scenario's own field names."""
+    def name(i: int) -> str:
+        return "start.xy" if i == 0 else f"mission.waypoints[{i - 1}]"
+
+    if "[" not in where:  # the whole route or its speed: already checked field by field above
+        return f"field 'mission.{where}' {what}"
+    i = int(where[where.index("[") + 1:-1])
+    if where.startswith("legs"):
+        return f"field '{name(i + 1)}': the leg to it from {name(i)}, {what}"
+    return f"field '{name(i)}' {what}"
+
+
+def read_scenario_file(name_or_path: str | Path):
+    """The YAML mapping of a shipped scenario by name (``nominal``) or of any scenario file; returns
+    (mapping, path as text)."""
+    path = Path(name_or_path)
+    if not path.suffix and not path.exists():
+        path = SHIPPED / f"{name_or_path}.yaml"
+    if not path.is_file():
+        shipped = sorted(p.stem for p in SHIPPED.glob("*.yaml"))
+        raise ScenarioError(f"scenario '{name_or_path}' is neither a file nor a shipped scenario {shipped}")
+    try:
+        size = path.stat().st_size
+        if size > MAX_FILE_BYTES:
+            raise ScenarioError(f"{path}: {size} bytes, more than a scenario's {MAX_FILE_BYTES} bytes")
+        data = yaml.load(path.read_text(encoding="utf-8"), Loader=_UniqueKeyLoader)
+    except UnicodeDecodeError as exc:
+        raise ScenarioError(f"{path}: not a text file (byte {exc.start} is not UTF-8)") from None
+    except OSError as exc:
+        raise ScenarioError(f"{path}: unreadable ({exc.strerror})") from None
+    except yaml.YAMLError as exc:
+        raise ScenarioError(f"{path}: not valid YAML: {' '.join(str(exc).split())}") from None
+    return data, str(path)
+
+
+def load_mission(name_or_path: str | Path, radius: float | None = None) -> Mission:
+    """The mission of a shipped scenario by name or of any scenario file by path (see :func:`parse_mission`)."""
+    data, source = read_scenario_file(name_or_path)
+    return parse_mission(data, source, radius)
+
+
+class _UniqueKeyLoader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):
+    """SafeLoader that refuses a mapping with the same key twice (plain YAML keeps the last silently)."""
+
+    def construct_mapping(self, node, deep=False):
+        seen = set()
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=deep)
+            if key in seen:
+                raise yaml.constructor.ConstructorError(
+                    None, None, f"duplicate key {key!r} (line {key_node.start_mark.line + 1})", key_node.start_mark)
+            seen.add(key)
+        return super().construct_mapping(node, deep)
+
+
+@lru_cache(maxsize=1)
+def _default_radius() -> float:
+    from .params import load_params
+
+    return load_params().frame.radius
