@@ -32,7 +32,7 @@ from uav_interfaces.plan_auth import announced_by, load_key, sign
 from uav_interfaces.plan_codec import plan_from_msg, plan_to_msg
 from uav_interfaces.ros import CountingPublisher, declare_config, published_counts, qos, seconds, stamp, topic_qos
 from uav_model.mission import load_mission
-from uav_model.parameters import parameter
+from uav_model.parameters import parameter, plan_key_parameter, vehicle_params_parameter
 from uav_model.params import DEFAULT_PARAMS, load_params
 
 from .assessor import AssessorConfig, MissionAssessor
@@ -80,11 +80,9 @@ class CloudNodeConfig:
 
     scenario: str = parameter("nominal", "the scenario, of which the cloud reads the mission only: a shipped "
                                          "name or a file")
-    vehicle_params: str = parameter("", "vehicle parameter file; empty: the shipped Tarot T18 "
-                                        "(uav_model/params/tarot_t18.yaml)")
+    vehicle_params: str = vehicle_params_parameter()
     prm_cache: str = parameter("", "folder of built roadmaps; empty: ~/.cache/uav_risk/prm")
-    plan_key_file: str = parameter("", "the vehicle's plan key; empty: ~/.config/uav_risk/keys/<vehicle>.key "
-                                       "(UAV_KEY_DIR)")
+    plan_key_file: str = plan_key_parameter()
 
 
 PARAMETER_GROUPS = (("", CloudNodeConfig), ("", AssessorConfig), ("", PlannerConfig), ("prm_", RoadmapConfig))

@@ -34,7 +34,7 @@ from uav_interfaces.odometry import POSE_STATES
 from uav_interfaces.ros import (CountingPublisher, declare_config, diagnostics, published_counts, qos, quaternion_from_euler, seconds,
                                 stamp, topic_qos)
 from uav_model.geo import geodetic_to_enu
-from uav_model.parameters import parameter
+from uav_model.parameters import parameter, vehicle_params_parameter
 from uav_model.params import DEFAULT_PARAMS, load_params
 from uav_model.readings import BatteryReading, EscReading, GpsReading, ImuReading, MagReading, Reading
 from uav_model.vehicle import rotation_matrix
@@ -52,8 +52,7 @@ END_EVENTS = (MissionStatus.LANDED, MissionStatus.CRASHED, MissionStatus.COLLIDE
 class EstimatorNodeConfig:
     """The estimator node's parameters beside the filters' own (EstimatorConfig; config/estimator.yaml)."""
 
-    vehicle_params: str = parameter("", "vehicle parameter file; empty: the shipped Tarot T18 "
-                                        "(uav_model/params/tarot_t18.yaml)")
+    vehicle_params: str = vehicle_params_parameter()
     health_record: str = parameter("", "the vehicle's health record, read at start and written back at the end "
                                        "(JSON); empty: a new vehicle, nothing written")
     map_origin: tuple[float, ...] = parameter((0.0, 0.0, 0.0), "latitude, longitude [deg] and altitude [m] of "

@@ -1,6 +1,7 @@
 """The checks the code is held to: the layers of DESIGN.md (every import points down, node packages do not import
 each other, the model layer is free of ROS: the import-linter contracts in pyproject.toml), every module
-imports, and ruff finds nothing ([tool.ruff] in pyproject.toml)."""
+imports, ruff finds nothing ([tool.ruff] in pyproject.toml) and mypy nothing in the model and interface layers
+([tool.mypy])."""
 from __future__ import annotations
 
 import subprocess
@@ -38,4 +39,10 @@ def test_every_module_of_every_layer_imports():
 def test_ruff_finds_nothing():
     ruff = Path(sys.executable).with_name("ruff")
     run = subprocess.run([str(ruff), "check", "."], cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-2000:]
+
+
+@pytest.mark.fast
+def test_mypy_finds_nothing_in_the_model_and_interface_layers():
+    run = subprocess.run([sys.executable, "-m", "mypy"], cwd=ROOT, capture_output=True, text=True, timeout=600)
     assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-2000:]

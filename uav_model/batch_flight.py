@@ -144,7 +144,7 @@ class NavigationError:
 
     error: np.ndarray
     decay: float = 1.0
-    drive: np.ndarray = None
+    drive: np.ndarray | None = None
     seed: int = 0
     stride: int = 0
 
@@ -236,6 +236,8 @@ class BatchFlight:
     def run(self, k_stop: int, pause_on_tier: bool = False, recording: Recording | None = None) -> None:
         """Step every vehicle to step ``k_stop``, its end, or (``pause_on_tier``) a return or land tier."""
         s, d, b, w = self.state, self.degradation, self.bank, self.turbulence
+        if b is None:
+            raise RuntimeError("BatchFlight.run before fly_references: no reference to fly")
         fly(int(k_stop), pause_on_tier,
             (s.position, s.velocity, s.euler, s.rates, s.motor_speed, s.soc, s.diffusion_current,
              s.terminal_voltage, s.pack_current, s.charge_drawn, s.integrator),

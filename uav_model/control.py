@@ -115,7 +115,7 @@ class CascadedController:
         """
         n = len(state)
 
-        def rows(a: np.ndarray, width: int) -> np.ndarray:
+        def rows(a: np.ndarray | float, width: int) -> np.ndarray:
             return np.ascontiguousarray(np.broadcast_to(a, (n, width)) if width else np.broadcast_to(a, (n,)),
                                         dtype=float)
 

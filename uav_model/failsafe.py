@@ -120,11 +120,11 @@ def clear_ground_point(city: City, xy: np.ndarray, clearance: float) -> np.ndarr
     d = city.distance(xy)
     if len(d) == 0 or d.min() >= clearance:
         return xy
-    candidates = []
+    around = []
     for x0, x1, y0, y1 in city.rectangles[d < clearance]:
-        candidates += [[x0 - clearance - 1e-3, xy[1]], [x1 + clearance + 1e-3, xy[1]],
-                       [xy[0], y0 - clearance - 1e-3], [xy[0], y1 + clearance + 1e-3]]
-    candidates = np.array(candidates)
+        around += [[x0 - clearance - 1e-3, xy[1]], [x1 + clearance + 1e-3, xy[1]],
+                   [xy[0], y0 - clearance - 1e-3], [xy[0], y1 + clearance + 1e-3]]
+    candidates = np.array(around)
     ok = (city.distance(candidates).min(axis=1) >= clearance) & city.inside_bounds(candidates)
     if not ok.any():
         return xy

@@ -209,11 +209,11 @@ def parse_mission(data, source: str = "<scenario>", radius: float | None = None)
         raise mi.fail("waypoints", f"must hold 1 to {MAX_WAYPOINTS - 1} waypoints", f"{len(wps)} waypoints")
     waypoints = []
     for i, w in enumerate(wps):
-        xy = _as_vector(w, 2)
-        if xy is None:
+        point = _as_vector(w, 2)
+        if point is None:
             raise mi.fail(f"waypoints[{i}]", "must be [x, y] in metres", w)
-        in_map(mi, f"waypoints[{i}]", xy, "waypoint")
-        waypoints.append(xy)
+        in_map(mi, f"waypoints[{i}]", point, "waypoint")
+        waypoints.append(point)
     mi.finish()
     route = np.column_stack([np.vstack([start, waypoints]), np.full(len(waypoints) + 1, altitude)])
     broken = route_error(route, cruise, city, _default_radius() if radius is None else radius)
@@ -283,7 +283,7 @@ def load_mission(name_or_path: str | Path, radius: float | None = None) -> Missi
     return parse_mission(data, source, radius)
 
 
-class _UniqueKeyLoader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):
+class _UniqueKeyLoader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):  # type: ignore[misc]
     """SafeLoader that refuses a mapping with the same key twice (plain YAML keeps the last silently)."""
 
     def construct_mapping(self, node, deep=False):

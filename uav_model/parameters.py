@@ -51,13 +51,24 @@ def parameter(default, description: str, unit: str = "", low: float | None = Non
     return field(default=default, metadata={"parameter": spec})
 
 
+def vehicle_params_parameter():
+    """The vehicle parameter file, a parameter of every node that models the vehicle."""
+    return parameter("", "vehicle parameter file; empty: the shipped Tarot T18 (uav_model/params/tarot_t18.yaml)")
+
+
+def plan_key_parameter():
+    """The vehicle's plan key (uav_interfaces/plan_auth.py), a parameter of each node that signs or checks plans."""
+    return parameter("", "the vehicle's plan key; empty: ~/.config/uav_risk/keys/<vehicle>.key (UAV_KEY_DIR)")
+
+
 def parameter_fields(cls) -> list[tuple[Field, ParameterSpec]]:
     """The fields of config class ``cls`` that are node parameters, in declaration order."""
     return [(f, f.metadata["parameter"]) for f in fields(cls) if "parameter" in f.metadata]
 
 
 def default_of(f: Field):
-    return f.default_factory() if f.default is MISSING else f.default
+    """The default value of field ``f``, from its factory if it has one."""
+    return f.default_factory() if f.default_factory is not MISSING else f.default
 
 
 def build(cls, values: dict, prefix: str = ""):

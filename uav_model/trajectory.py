@@ -89,7 +89,7 @@ class ReferenceBank:
         """This bank with ``trajectories`` added after its own (their indices follow on)."""
         return ReferenceBank(self.trajectories + list(trajectories))
 
-    def sample(self, index: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def sample(self, index: np.ndarray | int, t: np.ndarray | float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Trajectory ``index[n]`` at time ``t[n]``; returns three (..., 3) arrays (p, v, a)."""
         index, t = np.broadcast_arrays(np.asarray(index, dtype=np.int64), np.asarray(t, dtype=float))
         out = np.empty((index.size, 9))

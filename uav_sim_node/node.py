@@ -32,7 +32,7 @@ from uav_interfaces.plan_codec import plan_from_msg, plan_to_msg
 from uav_interfaces.ros import (CountingPublisher, declare_config, diagnostics, published_counts, qos, quaternion_from_euler, seconds,
                                 stamp, topic_qos)
 from uav_model.geo import enu_to_geodetic
-from uav_model.parameters import parameter
+from uav_model.parameters import parameter, plan_key_parameter, vehicle_params_parameter
 from uav_model.params import DEFAULT_PARAMS, load_params
 from uav_model.plan import Plan
 from uav_model.readings import BatteryReading, EscReading, GpsReading, ImuReading, MagReading
@@ -61,16 +61,14 @@ class SimNodeConfig:
 
     scenario: str = parameter("nominal", "the scenario: a shipped name or a file")
     seed: int = parameter(-1, "seed of the world's noise; below 0: the scenario's own", low=-1, high=2**31 - 1)
-    vehicle_params: str = parameter("", "vehicle parameter file; empty: the shipped Tarot T18 "
-                                        "(uav_model/params/tarot_t18.yaml)")
+    vehicle_params: str = vehicle_params_parameter()
     lockstep_peers: tuple[str, ...] = parameter((), "nodes whose sync acks hold the clock back (lock-step); "
                                                     "none: the clock runs free")
     lockstep_window: float = parameter(0.05, "sim time the clock may run ahead of the slowest peer", "s",
                                        low=0.001, high=10.0)
     realtime_factor: float = parameter(0.0, "sim seconds per wall second; 0: as fast as the peers allow",
                                        low=0.0, high=1000.0)
-    plan_key_file: str = parameter("", "the vehicle's plan key; empty: ~/.config/uav_risk/keys/<vehicle>.key "
-                                       "(UAV_KEY_DIR)")
+    plan_key_file: str = plan_key_parameter()
     plan_max_age: float = parameter(10.0, "a plan stamped longer ago than this is stale and refused", "s",
                                     low=0.1, high=3600.0)
     navigation_source: str = parameter("estimate", "what the flight controller's position loops close on",
