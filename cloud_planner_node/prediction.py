@@ -174,7 +174,7 @@ class Predictor:
 
     def predict(self, belief: Belief, wind: WindBelief, plans: list[PlanReference], samples: int,
                 seed: int) -> Prediction:
-        """``samples`` predicted flights of each plan in ``plans`` (one batched rollout)."""
+        """``samples`` predicted flights of each plan in ``plans`` (one batched flight, uav_model.batch_flight)."""
         p, m = self.params, self.params.motors.count
         rng = np.random.default_rng(seed)
         n = samples * len(plans)

@@ -1,9 +1,9 @@
 #!/usr/bin/env python3
 """Benchmark one full mission-failure assessment (paper 5.2-5.3) of the motor_fault mission from take-off.
 
-The compiled batched rollout is compared, in the same run and on the same belief, with a per-sample loop
-of the same model (one vehicle at a time through the simulator's OctocopterModel and CascadedController
-at the predictor's step), timed on a few samples and scaled. Prints a markdown table; the README quotes it.
+The compiled batched flight kernel (uav_model.batch_flight) is compared, in the same run and on the same
+belief, with a per-sample loop of the same model (one vehicle at a time through the simulator's
+OctocopterModel and CascadedController at the predictor's step), timed on a few samples and scaled. Prints a markdown table; the README quotes it.
 """
 from __future__ import annotations
 
