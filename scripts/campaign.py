@@ -10,6 +10,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from cloud_planner_node.assessor import AssessorConfig
 from uav_graph import campaign
 
 
@@ -18,7 +19,8 @@ def main() -> int:
     parser.add_argument("--missions", type=int, required=True, help="number of random missions (each flown twice)")
     parser.add_argument("--seed", type=int, default=1, help="seed of the first mission; mission k has seed + k")
     parser.add_argument("--workers", type=int, default=1, help="parallel flights")
-    parser.add_argument("--samples", type=int, default=500, help="the cloud's Monte Carlo samples per assessment")
+    parser.add_argument("--samples", type=int, default=AssessorConfig().samples,
+                        help="the cloud's Monte Carlo samples per assessment (default: the node's)")
     parser.add_argument("--out", type=Path, required=True, help="output folder (flights.csv, table.md, missions/)")
     args = parser.parse_args()
     if args.missions < 1 or args.workers < 1 or args.samples < 2:

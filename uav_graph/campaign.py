@@ -81,8 +81,11 @@ def read_rows(path: Path) -> list[dict]:
         return list(csv.DictReader(f))
 
 
-def run(missions: int, seed: int, out: Path, workers: int = 1, samples: int = 500) -> list[dict]:
-    """Fly what the CSV does not hold yet; returns every row."""
+def run(missions: int, seed: int, out: Path, workers: int = 1, samples: int | None = None) -> list[dict]:
+    """Fly what the CSV does not hold yet (``samples`` per assessment; None: the cloud node's); returns every row."""
+    from cloud_planner_node.assessor import AssessorConfig
+
+    samples = AssessorConfig().samples if samples is None else samples
     out.mkdir(parents=True, exist_ok=True)
     table = out / "flights.csv"
     done = {(int(r["mission_seed"]), r["framework"]) for r in read_rows(table)}
