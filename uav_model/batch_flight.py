@@ -144,13 +144,15 @@ class NavigationError:
 
     error: np.ndarray
     decay: float = 1.0
-    drive: np.ndarray | None = None
+    drive: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros((4, 4)))
     seed: int = 0
     stride: int = 0
 
+    def __post_init__(self) -> None:
+        self.drive = np.ascontiguousarray(self.drive, dtype=float)
+
     def arrays(self) -> tuple:
-        drive = np.zeros((4, 4)) if self.drive is None else np.ascontiguousarray(self.drive, dtype=float)
-        return self.error, float(self.decay), drive, int(self.seed), int(self.stride)
+        return self.error, float(self.decay), self.drive, int(self.seed), int(self.stride)
 
 
 @dataclass
