@@ -30,6 +30,7 @@ from uav_interfaces.contract import CLOCK, SYNC_ACK, TOPICS, vehicle_id
 from uav_interfaces.odometry import state_from_odometry
 from uav_interfaces.plan_auth import announced_by, load_key, sign
 from uav_interfaces.plan_codec import plan_from_msg, plan_to_msg
+from uav_interfaces.work import WorkTimes
 from uav_interfaces.ros import CountingPublisher, declare_config, published_counts, qos, seconds, stamp, topic_qos
 from uav_model.mission import load_mission
 from uav_model.parameters import parameter, plan_key_parameter, vehicle_params_parameter
@@ -107,6 +108,7 @@ class CloudPlannerNode(Node):
         self.wind: WindBelief | None = None
         self.finished = False
         self.clocked = False
+        self.work = WorkTimes()  # "assess": the decision loop's compute, replans included
         self.pub_risk = CountingPublisher(self.create_publisher(RiskAssessment, "risk", topic_qos(TOPICS["risk"])))
         self.pub_plan = CountingPublisher(self.create_publisher(MissionPlan, "plan", topic_qos(TOPICS["plan"])))
         self.pub_ack = self.create_publisher(SyncAck, SYNC_ACK.name, qos(SYNC_ACK.qos))
@@ -179,7 +181,8 @@ class CloudPlannerNode(Node):
             return
         belief = belief_from_messages(odom, battery, health)
         plan_id = self.planner.plan.plan_id
-        d = self.planner.decide(belief, self.wind, now)
+        with self.work.timed("assess"):
+            d = self.planner.decide(belief, self.wind, now)
         if d.error:
             self.get_logger().error(f"assessment at t={belief.t:.2f} s failed ({self.planner.failures} so far): "
                                     f"{d.error}")

@@ -31,6 +31,7 @@ from uav_msgs.msg import BatteryEstimate, EscTelemetry, HealthEstimate, MissionS
 
 from uav_interfaces.contract import CLOCK, SYNC_ACK, TOPICS, vehicle_id
 from uav_interfaces.odometry import POSE_STATES
+from uav_interfaces.work import WorkTimes
 from uav_interfaces.ros import (CountingPublisher, declare_config, diagnostics, published_counts, qos, quaternion_from_euler, seconds,
                                 stamp, topic_qos)
 from uav_model.geo import geodetic_to_enu
@@ -103,6 +104,7 @@ class EstimatorNode(Node):
         self._next_diagnostics = 0.0
         self._logged: dict[tuple[str, str], int] = {}
         self.processed_until = -np.inf
+        self.work = WorkTimes()  # "estimate": the filters
         if self.checkpoint_path is not None and self.checkpoint_path.exists():
             self._resume(checkpoint.load(self.checkpoint_path, self.params, self.vehicle_id))
 
@@ -196,7 +198,9 @@ class EstimatorNode(Node):
         while self._buffer and self._buffer[0][0] <= until + 1e-9:
             reading = heapq.heappop(self._buffer)[3]
             before = sum(self.estimator.rejected.values())
-            for out in self.estimator.ingest(reading):
+            with self.work.timed("estimate"):
+                outputs = self.estimator.ingest(reading)
+            for out in outputs:
                 self._publish(out)
             if isinstance(reading, ImuReading) and np.all(np.isfinite(reading.gyro)):
                 self._last_gyro = reading.gyro

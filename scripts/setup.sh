@@ -45,3 +45,4 @@ fi
 "$PY" -m uav_interfaces.plan_auth uav1
 
 "$PY" -m uav_graph.env --check
+"$PY" -m uav_graph.warm  # every compiled kernel into the kernel cache, so that no flight compiles

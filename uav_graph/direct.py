@@ -25,6 +25,7 @@ from cloud_planner_node.prm import Roadmap, RoadmapConfig
 from estimator_node.estimator import (BatteryEstimateOut, Estimator, EstimatorConfig, HealthEstimateOut,
                                       NavigationEstimate)
 from estimator_node.health_record import HealthRecord
+from uav_interfaces.work import WorkTimes
 from uav_model.params import VehicleParams
 from uav_model.plan import REASON_NAMES, Plan
 from uav_model.scenario import Scenario
@@ -68,6 +69,7 @@ def fly_direct(scenario: Scenario, params: VehicleParams, seed: int, config: Dir
     pending: list[tuple[float, Plan]] = []
     replans, risks, ends = [], [], []
     reported = flight.plan
+    work = WorkTimes()
 
     def report_plan() -> None:
         """Tell the cloud about a plan the vehicle took over (the cloud's, or its failsafe's)."""
@@ -87,10 +89,14 @@ def fly_direct(scenario: Scenario, params: VehicleParams, seed: int, config: Dir
                 report_plan()
             else:
                 up.send(flight.time, ("rejected", plan.plan_id))
-        flight.step()
+        with work.timed("step"):
+            flight.step()
+            readings = flight.readings()
         report_plan()
-        for reading in flight.readings():
-            for out in estimator.ingest(reading):
+        for reading in readings:
+            with work.timed("estimate"):
+                outputs = estimator.ingest(reading)
+            for out in outputs:
                 if isinstance(out, NavigationEstimate):
                     flight.navigation.push(out.t, out.x[:3], out.x[3:6])
                 up.send(out.t, out)
@@ -114,7 +120,8 @@ def fly_direct(scenario: Scenario, params: VehicleParams, seed: int, config: Dir
             if any(e is None for e in estimates):
                 continue
             plan_id = planner.plan.plan_id
-            d = planner.decide(belief_from_estimates(*estimates), wind, now)
+            with work.timed("assess"):
+                d = planner.decide(belief_from_estimates(*estimates), wind, now)
             if d.assessment is None:
                 continue
             risks.append((d.belief_time, d.assessment.f_mfail, d.assessment.fc_max, d.assessment.frul_max))
@@ -145,4 +152,5 @@ def fly_direct(scenario: Scenario, params: VehicleParams, seed: int, config: Dir
         "link": {"sent": up.sent + down.sent, "lost": up.lost + down.lost, "plans_lost": down.lost,
                  "plans_presumed_lost": planner.lost_plans if planner else 0},
         "wall_time_s": round(time.perf_counter() - wall0, 3),
+        "work_s": {"direct": {kind: round(s, 3) for kind, s in work.seconds.items()}},
     }

@@ -21,6 +21,13 @@ _MARK = "UAV_RISK_ENV"
 MAX_DOMAIN_ID = 232  # Fast DDS refuses larger ROS domain ids (its port formula)
 
 
+def kernel_cache() -> Path:
+    """Where numba caches the compiled kernels: per user, outside the checkout (which may be read-only)."""
+    if os.environ.get("NUMBA_CACHE_DIR"):
+        return Path(os.environ["NUMBA_CACHE_DIR"])
+    return Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "uav_risk" / "numba"
+
+
 def ros_environment(base: dict[str, str] | None = None, domain_id: int | None = None,
                     profile: Path | None = None) -> dict[str, str]:
     """Return a copy of ``base`` (default ``os.environ``) with the ROS 2 variables of this project; DDS
@@ -43,6 +50,7 @@ def ros_environment(base: dict[str, str] | None = None, domain_id: int | None = 
     env.pop("ROS_AUTOMATIC_DISCOVERY_RANGE", None)
     env.pop("ROS_STATIC_PEERS", None)
     env.setdefault("RCUTILS_COLORIZED_OUTPUT", "0")
+    env["NUMBA_CACHE_DIR"] = str(kernel_cache())
     if domain_id is not None:
         env["ROS_DOMAIN_ID"] = str(domain_id)
     env[_MARK] = "1"

@@ -39,7 +39,9 @@ from .hosts import HostPair
 from .hosts import available as hosts_available
 from .link import LinkConfig
 from .node_config import NODES, config_path
-from .process import PUBLISHED_DIR, collect_published, published_by
+from uav_interfaces.work import cpu_seconds
+
+from .process import PUBLISHED_DIR, collect_published, collect_work, published_by, work_by
 from .supervisor import Supervisor
 
 NAMESPACE = "/uav1"
@@ -168,7 +170,7 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
     from .shm import clean_stale_segments
 
     clean_stale_segments()
-    wall0 = time.monotonic()
+    wall0, cpu0 = time.monotonic(), cpu_seconds()
     context = rclpy.Context()
     rclpy.init(args=["run_mission", *ros_args], context=context, domain_id=domain,
                signal_handler_options=SignalHandlerOptions.NO)
@@ -237,13 +239,18 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
         executor.shutdown()
         rclpy.try_shutdown(context=context)
     processes, unreported = None, 0
+    here_work = {"cpu": cpu_seconds() - cpu0, **work_by([recorder, *nodes])}
     if supervisor is not None:  # each process reported as it stopped; one killed with SIGKILL could not
         processes, unreported = supervisor.report(), supervisor.instances - reports
+        work = {"runner": here_work, **collect_work(out / "published")}
+    else:
+        work = {"in_process": here_work}
     wall = time.monotonic() - wall0
     o = recorder.outcome
     summary = {"scenario": scenario.name, "scenario_file": scenario.source, "seed": seed}
     messages = {"published_messages": dict(sorted(published.items())) or None,
-                "recorded_messages": dict(sorted(counts.items())), "unreported_processes": unreported}
+                "recorded_messages": dict(sorted(counts.items())), "unreported_processes": unreported,
+                "work_s": {name: {k: round(v, 3) for k, v in w.items()} for name, w in work.items()}}
     risk = risk_summary(out / "bag", key)
     cloud_work = {"max_risk": risk["max_risk"], "risk_assessments": risk["count"],
                   "replan_decisions": risk["decisions"], "replans": risk["replans"], "plans": risk["plans"],

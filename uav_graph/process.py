@@ -3,7 +3,8 @@
 The onboard, estimator and cloud processes that ``scripts/run_mission.py`` starts all run through
 :func:`serve`. When the runner sets ``UAV_RISK_PUBLISHED_DIR``, each process writes there, as it stops,
 how many messages it published per topic (``<process>-<pid>.json``), so that a run in separate processes
-can compare what was published with what the recorder holds. A process killed with SIGKILL writes nothing.
+can compare what was published with what the recorder holds, and where its time went (each node's timed
+work, uav_interfaces/work.py, and the process's CPU time). A process killed with SIGKILL writes nothing.
 """
 from __future__ import annotations
 
@@ -12,6 +13,8 @@ import os
 import sys
 from pathlib import Path
 from typing import Callable
+
+from uav_interfaces.work import cpu_seconds, summed
 
 PUBLISHED_DIR = "UAV_RISK_PUBLISHED_DIR"
 
@@ -50,25 +53,37 @@ def report_published(name: str, nodes: list) -> Path | None:
         return None
     path = Path(folder) / f"{name}-{os.getpid()}.json"
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(published_by(nodes), indent=1, sort_keys=True) + "\n")
+    report = {"process": name, "published": published_by(nodes), "work_s": work_by(nodes), "cpu_s": cpu_seconds()}
+    path.write_text(json.dumps(report, indent=1, sort_keys=True) + "\n")
     return path
 
 
 def published_by(nodes: list) -> dict[str, int]:
     """Messages the ``nodes`` published per topic (each node's ``published()``), summed."""
-    return _summed(node.published() for node in nodes)
+    return summed(node.published() for node in nodes)
+
+
+def work_by(nodes: list) -> dict[str, float]:
+    """Wall seconds the ``nodes`` spent per kind of timed work, summed."""
+    return summed(node.work.seconds for node in nodes if hasattr(node, "work"))
 
 
 def collect_published(folder: Path) -> tuple[dict[str, int], int]:
     """The counts the processes of a run reported (see :func:`report_published`), summed per topic, and
     how many processes reported."""
-    reports = sorted(Path(folder).glob("*.json"))
-    return _summed(json.loads(path.read_text()) for path in reports), len(reports)
+    reports = _reports(folder)
+    return summed(r["published"] for r in reports), len(reports)
 
 
-def _summed(counts) -> dict[str, int]:
-    total: dict[str, int] = {}
-    for c in counts:
-        for topic, n in c.items():
-            total[topic] = total.get(topic, 0) + int(n)
-    return total
+def collect_work(folder: Path) -> dict[str, dict[str, float]]:
+    """Per process name (its restarts summed): the CPU seconds and the timed work it reported."""
+    work: dict[str, dict[str, float]] = {}
+    for r in _reports(folder):
+        entry = work.setdefault(r["process"], {})
+        for kind, s in {"cpu": r["cpu_s"], **r["work_s"]}.items():
+            entry[kind] = entry.get(kind, 0.0) + s
+    return work
+
+
+def _reports(folder: Path) -> list[dict]:
+    return [json.loads(path.read_text()) for path in sorted(Path(folder).glob("*.json"))]

@@ -14,6 +14,8 @@ from uav_msgs.msg import MissionOutcome, SyncAck
 from uav_interfaces.contract import CLOCK, SYNC_ACK, TOPICS, Topic, qualified
 from uav_interfaces.ros import message_class, qos, seconds, stamp, topic_qos
 
+from uav_interfaces.work import WorkTimes
+
 from .bag import BagWriter
 
 RECORD_DEPTH = 10000
@@ -27,6 +29,7 @@ class RecorderNode(Node):
         self.vehicle_ns = namespace
         self.bag = BagWriter(bag_path)
         self.sim_time_ns = 0
+        self.work = WorkTimes()  # "record": writing the bag
         self._next_flush = int(FLUSH_PERIOD * 1e9)
         self.outcome: MissionOutcome | None = None
         self.expect = [qualified(namespace, t) for t in expect]
@@ -42,7 +45,8 @@ class RecorderNode(Node):
 
     def _writer(self, full: str, topic: Topic):
         def callback(data: bytes) -> None:
-            self.bag.write(full, topic.type, data, self.sim_time_ns)
+            with self.work.timed("record"):
+                self.bag.write(full, topic.type, data, self.sim_time_ns)
             if topic.name == "truth/outcome":
                 self.outcome = deserialize_message(data, MissionOutcome)
         return callback

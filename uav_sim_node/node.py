@@ -29,6 +29,7 @@ from uav_interfaces.lockstep import LockstepBarrier
 from uav_interfaces.odometry import state_from_odometry
 from uav_interfaces.plan_auth import authenticate, load_key, new_nonce, sign, stale
 from uav_interfaces.plan_codec import plan_from_msg, plan_to_msg
+from uav_interfaces.work import WorkTimes
 from uav_interfaces.ros import (CountingPublisher, declare_config, diagnostics, published_counts, qos, quaternion_from_euler, seconds,
                                 stamp, topic_qos)
 from uav_model.geo import enu_to_geodetic
@@ -98,6 +99,7 @@ class UavSimNode(Node):
         self.plan_max_age = cfg.plan_max_age
         self.flies_on_estimate = cfg.navigation_source == "estimate"
         self.rejected_estimates = 0
+        self.work = WorkTimes()  # "step": the vehicle and its sensors; "barrier": waiting for the peers
 
         self.pub = {name: CountingPublisher(self.create_publisher(_MSG_TYPES[t.type], name, topic_qos(t)))
                     for name, t in TOPICS.items() if name in _PUBLISHED}
@@ -189,13 +191,15 @@ class UavSimNode(Node):
             else:
                 self._reject(event)
         flown = f.plan
-        events = f.step()
+        with self.work.timed("step"):
+            events = f.step()
+            readings = f.readings()
         if f.plan is not flown:  # the onboard failsafe took over
             self._announce(f.plan, f.time)
         t = f.time
         if f.due(CLOCK_RATE):
             self.clock_pub.publish(Clock(clock=stamp(t)))
-        self._publish_sensors(t)
+        self._publish_sensors(t, readings)
         self._publish_events(events)
         if f.due(DIAGNOSTICS_RATE) or f.done:
             self._publish_diagnostics(t)
@@ -214,10 +218,10 @@ class UavSimNode(Node):
     def _header(self, t: float, frame: str) -> Header:
         return Header(stamp=stamp(t), frame_id=frame)
 
-    def _publish_sensors(self, t: float) -> None:
+    def _publish_sensors(self, t: float, readings: list) -> None:
         f, sp = self.flight, self.params.sensors
         s = f.state
-        for r in f.readings():
+        for r in readings:
             if isinstance(r, ImuReading):
                 msg = Imu(header=self._header(t, "base_link"))
                 msg.orientation_covariance[0] = -1.0  # orientation not provided
@@ -355,3 +359,4 @@ def drive(executor, sim: UavSimNode, poll: float = 0.002, announce: float = 0.1,
                 sim.publish_clock()
                 last = now
             executor.spin_once(timeout_sec=poll)
+            sim.work.add("barrier", wallclock.monotonic() - now)

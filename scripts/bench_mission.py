@@ -1,0 +1,94 @@
+#!/usr/bin/env python3
+"""Benchmark the README's main command: one mission, in each mode, with its wall time split by work.
+
+Each graph mode runs ``scripts/run_mission.py`` as a user does (a fresh process tree, lock-step,
+deterministic); the direct loop (uav_graph.direct, the campaign's) runs here. The split comes from the
+run's ``summary.json`` (``work_s``: each process's CPU time and the work its nodes timed,
+uav_interfaces/work.py):
+
+- step: the simulator's vehicle, rules and sensors; estimate: the onboard filters; assess: the cloud's
+  decision loop (its replans included); record: writing the bag;
+- barrier: wall time the simulator waited for its lock-step peers (spinning meanwhile);
+- ROS/DDS: every process's CPU time outside the timed work: executors, (de)serialisation, transport.
+
+``--cold`` first empties the compiled-kernel cache, so that the first row shows what a first flight
+costs and the second what every later one does. Prints a markdown table; the README quotes it.
+"""
+from __future__ import annotations
+
+import _bootstrap  # noqa: F401  (re-executes this script in .venv with the ROS environment)
+import argparse
+import json
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from uav_graph import env
+
+ROOT = Path(__file__).resolve().parents[1]
+MODES = {"processes": [], "in-process": ["--in-process"], "two-host": ["--two-host"]}
+TIMED = ("step", "estimate", "assess", "record")
+
+
+def run_graph(scenario: str, mode: str, out: Path) -> dict:
+    """Fly ``scenario`` with the main command in ``mode``; its summary, with the command's own wall time."""
+    cmd = [sys.executable, str(ROOT / "scripts" / "run_mission.py"), "--scenario", scenario, "--out", str(out),
+           "--no-plots", *MODES[mode]]
+    t0 = time.perf_counter()
+    done = subprocess.run(cmd, capture_output=True, text=True)
+    wall = time.perf_counter() - t0
+    if done.returncode != 0:
+        raise SystemExit(f"{mode}: exit {done.returncode}: {done.stderr.strip().splitlines()[-1:]}")
+    return json.loads((out / "summary.json").read_text()) | {"command_s": wall}
+
+
+def run_direct(scenario: str) -> dict:
+    from uav_graph.direct import fly_direct
+    from uav_model.params import load_params
+    from uav_model.scenario import load_scenario
+
+    s = load_scenario(scenario)
+    t0 = time.perf_counter()
+    summary = fly_direct(s, load_params(), s.seed)
+    return summary | {"command_s": time.perf_counter() - t0}
+
+
+def row(mode: str, s: dict) -> str:
+    work = s.get("work_s", {})
+    total = {k: sum(w.get(k, 0.0) for w in work.values()) for k in (*TIMED, "cpu", "barrier")}
+    overhead = total["cpu"] - sum(total[k] for k in TIMED) if total["cpu"] else 0.0
+    cells = [f"{total[k]:.1f}" for k in (*TIMED, "barrier")]
+    return (f"| {mode} | {s['command_s']:.1f} | {s['sim_time_s']:.1f} | {s['sim_time_s'] / s['command_s']:.2f} | "
+            + " | ".join(cells) + f" | {overhead:.1f} | {total['cpu']:.1f} | {s['outcome']} |")
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--scenario", default="nominal")
+    parser.add_argument("--modes", nargs="+", default=[*MODES, "direct"], choices=[*MODES, "direct"])
+    parser.add_argument("--cold", action="store_true", help="empty the kernel cache first, then run twice")
+    args = parser.parse_args()
+    from uav_graph import hosts
+
+    modes = [m for m in args.modes if m != "two-host" or hosts.available()]
+    if args.cold:
+        shutil.rmtree(env.kernel_cache(), ignore_errors=True)
+        modes = [modes[0], *modes]
+    print(f"`scripts/bench_mission.py --scenario {args.scenario}`{' --cold' * args.cold}: wall [s] of the whole "
+          "command (start-up included); work [s] summed over the processes\n")
+    print("| mode | wall | sim time | x real time | step | estimate | assess | record | barrier | ROS/DDS | CPU | "
+          "outcome |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|")
+    with tempfile.TemporaryDirectory() as tmp:
+        for i, mode in enumerate(modes):
+            s = run_direct(args.scenario) if mode == "direct" else run_graph(args.scenario, mode, Path(tmp) / str(i))
+            label = f"{mode} ({'first' if i == 0 else 'second'})" if args.cold and i < 2 else mode
+            print(row(label, s), flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
