@@ -36,6 +36,8 @@ class AssessorConfig:
                                              "true point-to-rectangle distance (5.3.1)")
     navigation_time_constant: float = parameter(30.0, "correlation time of the estimator's error (prediction.py)",
                                                 "s", low=0.01, high=1e4)
+    threads: int = parameter(0, "threads the samples are flown on (the same prediction for any number); 0: one "
+                                "per core", low=0, high=256)
 
 
 class MissionAssessor:
@@ -50,7 +52,7 @@ class MissionAssessor:
         self.predictor = Predictor(params, mission.altitude, config.dt, config.record_every,
                                    navigation_time_constant=config.navigation_time_constant, city=mission.city,
                                    landing_spots=mission.landing_spots, timeout=mission.timeout,
-                                   heading=mission.start_yaw)
+                                   heading=mission.start_yaw, threads=config.threads)
 
     def reference(self, plan: Plan, start: float, v_start: float = 0.0) -> PlanReference:
         """The plan's reference trajectory as the vehicle flies it from sim time ``start``."""

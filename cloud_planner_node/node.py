@@ -27,11 +27,12 @@ from uav_msgs.msg import (BatteryEstimate, HealthEstimate, MissionPlan, MissionS
                           WindForecast)
 
 from uav_interfaces.contract import CLOCK, SYNC_ACK, TOPICS, vehicle_id
+from uav_interfaces.lockstep import AckSchedule
 from uav_interfaces.odometry import state_from_odometry
 from uav_interfaces.plan_auth import announced_by, load_key, sign
 from uav_interfaces.plan_codec import plan_from_msg, plan_to_msg
 from uav_interfaces.work import WorkTimes
-from uav_interfaces.ros import CountingPublisher, declare_config, published_counts, qos, seconds, stamp, topic_qos
+from uav_interfaces.ros import publisher, subscription, CountingPublisher, declare_config, published_counts, qos, seconds, stamp, topic_qos
 from uav_model.mission import load_mission
 from uav_model.parameters import parameter, plan_key_parameter, vehicle_params_parameter
 from uav_model.params import DEFAULT_PARAMS, load_params
@@ -84,6 +85,9 @@ class CloudNodeConfig:
     vehicle_params: str = vehicle_params_parameter()
     prm_cache: str = parameter("", "folder of built roadmaps; empty: ~/.cache/uav_risk/prm")
     plan_key_file: str = plan_key_parameter()
+    ack_period: float = parameter(0.1, "sim time between lock-step acknowledgements (at once after an "
+                                       "assessment); well inside the vehicle's window of the cloud", "s",
+                                  low=0.001, high=10.0)
 
 
 PARAMETER_GROUPS = (("", CloudNodeConfig), ("", AssessorConfig), ("", PlannerConfig), ("prm_", RoadmapConfig))
@@ -109,20 +113,21 @@ class CloudPlannerNode(Node):
         self.finished = False
         self.clocked = False
         self.work = WorkTimes()  # "assess": the decision loop's compute, replans included
-        self.pub_risk = CountingPublisher(self.create_publisher(RiskAssessment, "risk", topic_qos(TOPICS["risk"])))
-        self.pub_plan = CountingPublisher(self.create_publisher(MissionPlan, "plan", topic_qos(TOPICS["plan"])))
-        self.pub_ack = self.create_publisher(SyncAck, SYNC_ACK.name, qos(SYNC_ACK.qos))
-        self.create_subscription(Odometry, "estimate/odometry", lambda m: _keep(self.odometry, m),
+        self.pub_risk = CountingPublisher(publisher(self, RiskAssessment, "risk", topic_qos(TOPICS["risk"])))
+        self.pub_plan = CountingPublisher(publisher(self, MissionPlan, "plan", topic_qos(TOPICS["plan"])))
+        self.pub_ack = publisher(self, SyncAck, SYNC_ACK.name, qos(SYNC_ACK.qos))
+        self.acks = AckSchedule(p.ack_period)
+        subscription(self, Odometry, "estimate/odometry", lambda m: _keep(self.odometry, m),
                                  topic_qos(TOPICS["estimate/odometry"], 1000))
-        self.create_subscription(BatteryEstimate, "estimate/battery", lambda m: _keep(self.battery, m),
+        subscription(self, BatteryEstimate, "estimate/battery", lambda m: _keep(self.battery, m),
                                  topic_qos(TOPICS["estimate/battery"], 1000))
-        self.create_subscription(HealthEstimate, "estimate/health", self._on_health,
+        subscription(self, HealthEstimate, "estimate/health", self._on_health,
                                  topic_qos(TOPICS["estimate/health"], 100))
-        self.create_subscription(WindForecast, "weather/wind", self._on_wind, topic_qos(TOPICS["weather/wind"]))
-        self.create_subscription(MissionPlan, "mission/active_plan", self._on_plan,
+        subscription(self, WindForecast, "weather/wind", self._on_wind, topic_qos(TOPICS["weather/wind"]))
+        subscription(self, MissionPlan, "mission/active_plan", self._on_plan,
                                  topic_qos(TOPICS["mission/active_plan"], 100))
-        self.create_subscription(MissionStatus, "mission/status", self._on_status, topic_qos(TOPICS["mission/status"]))
-        self.create_subscription(Clock, CLOCK.name, self._on_clock, topic_qos(CLOCK, 1000))
+        subscription(self, MissionStatus, "mission/status", self._on_status, topic_qos(TOPICS["mission/status"]))
+        subscription(self, Clock, CLOCK.name, self._on_clock, topic_qos(CLOCK, 1000))
         self.get_logger().info(f"scenario '{self.mission.name}', {assessor.config.samples} samples, "
                                f"every {self.planner.config.period:g} s, "
                                f"replanning {'on' if self.planner.config.replan else 'off'}")
@@ -171,9 +176,12 @@ class CloudPlannerNode(Node):
         if not self.clocked:  # started (or restarted) mid-mission: the schedule begins now
             self.clocked = True
             self.planner.start_at(now)
+        assessed = False
         while not self.finished and (due := self.planner.due(now)) is not None:
             self._assess(due, now)
-        self.pub_ack.publish(SyncAck(node=self.get_fully_qualified_name(), stamp=stamp(now)))
+            assessed = True
+        if self.acks.due(now, assessed):
+            self.pub_ack.publish(SyncAck(node=self.get_fully_qualified_name(), stamp=stamp(now)))
 
     def _assess(self, due: float, now: float) -> None:
         odom, battery, health = self.odometry.at(due), self.battery.at(due), self.health.at(due)

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from uav_interfaces.contract import CLOUD_LATENCY
 from uav_model.parameters import parameter
 from uav_model.plan import REASON_BATTERY_RISK, Plan
 
@@ -59,7 +60,8 @@ class StampedHistory:
 class PlannerConfig:
     period: float = parameter(5.0, "time between assessments", "s", low=0.05, high=600.0)
     input_delay: float = parameter(0.5, "wait after a due time for its estimates to arrive", "s", low=0.0, high=60.0)
-    plan_delay: float = parameter(0.05, "take-over of a plan after sending it", "s", low=0.0, high=60.0)
+    plan_delay: float = parameter(CLOUD_LATENCY, "take-over of a plan after sending it (the vehicle's "
+                                                 "lock-step window of the cloud)", "s", low=0.0, high=60.0)
     seed: int = parameter(0, "seed of the predictions and replans", low=0, high=2**31 - 1)
     replan: bool = parameter(True, "replan above tau_fail; false: assess and never act (--no-replan)")
     deterministic_budget: bool = parameter(True, "DE runs a fixed number of generations instead of sizing them "

@@ -23,6 +23,9 @@ discretised exactly; tests/cloud_planner_node shows what the coarser step costs 
 """
 from __future__ import annotations
 
+import dataclasses
+import os
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
@@ -150,14 +153,37 @@ def predicted_end(prediction: Prediction, landing_spots: tuple[LandingSpot, ...]
                         int(tiers[tier_counts.argmax()]), spot, spot_share, float(np.median(end_time)))
 
 
+MIN_SAMPLES_PER_THREAD = 64  # fewer are not worth a thread's start
+
+
+def joined(parts: list[Prediction]) -> Prediction:
+    """Predictions of consecutive sample ranges as one; a shorter recording holds each sample's last record."""
+    records = max(p.position.shape[1] for p in parts)
+
+    def grown(a: np.ndarray) -> np.ndarray:
+        return np.concatenate([a, np.repeat(a[:, -1:], records - a.shape[1], axis=1)], axis=1)
+
+    first = parts[0]
+    return dataclasses.replace(
+        first, position=np.concatenate([grown(p.position) for p in parts]),
+        soc=np.concatenate([grown(p.soc) for p in parts]), voltage=np.concatenate([grown(p.voltage) for p in parts]),
+        **{name: np.concatenate([getattr(p, name) for p in parts])
+           for name in ("status", "end_index", "plan_index", "end_time", "tier", "failsafe")})
+
+
 class Predictor:
-    """M sampled flights of the vehicle from what the cloud knows, by the simulator's kernel and rules."""
+    """M sampled flights of the vehicle from what the cloud knows, by the simulator's kernel and rules.
+
+    The samples are split over ``threads`` threads (the kernel releases the GIL), at least
+    MIN_SAMPLES_PER_THREAD each; the prediction is the same for any split.
+    """
 
     def __init__(self, params: VehicleParams, altitude: float, dt: float = 0.05, record_every: float = 0.2,
                  horizon: float = 900.0, settle: float = 30.0, navigation_time_constant: float = 30.0, *,
                  city: City = NO_CITY, landing_spots: tuple[LandingSpot, ...] = (), timeout: float = np.inf,
-                 heading: float | None = None):
+                 heading: float | None = None, threads: int = 0):
         self.params = params
+        self.threads = threads or os.cpu_count() or 1
         self.altitude = altitude
         self.dt = dt
         self.stride = max(int(round(record_every / dt)), 1)
@@ -206,7 +232,14 @@ class Predictor:
                             np.full(n, b.onboard_soc), np.full(n, not on_ground), self.timeout - b.t,
                             self.model, self.controller)
         batch.yaw = np.full(n, b.euler[2] if self.heading is None else self.heading)
-        return self.fly(batch, plans, np.repeat(np.arange(len(plans)), samples), b.t, b)
+        plan_index = np.repeat(np.arange(len(plans)), samples)
+        parts = np.array_split(np.arange(n), min(self.threads, max(n // MIN_SAMPLES_PER_THREAD, 1)))
+        if len(parts) == 1:
+            return self.fly(batch, plans, plan_index, b.t, b)
+        # the samples' noise is keyed by their sample id, so the split does not change any sample's flight
+        with ThreadPoolExecutor(len(parts)) as pool:
+            flown = list(pool.map(lambda idx: self.fly(batch.take(idx), plans, plan_index[idx], b.t, b), parts))
+        return joined(flown)
 
     def fly(self, batch: BatchFlight, plans: list[PlanReference], plan_index: np.ndarray, t0: float,
             belief: Belief | None = None) -> Prediction:

@@ -4,8 +4,8 @@ Nodes are drawn uniformly in the map bounds and kept where they are at least ``c
 building; each is joined to its ``k`` nearest neighbours when the straight edge keeps that clearance too
 (checked every ``check_step`` metres along it, a spacing well below the clearance). The roadmap depends
 on the map and these settings only, so it is built once and cached on disk under a hash of them. A query
-joins the start and the goal to their nearest visible nodes and runs networkx's Dijkstra on edge length,
-stretched where the edge comes closer than ``preferred_clearance`` to a building: by the factor
+joins the start and the goal to their nearest visible nodes and runs Dijkstra (scipy's, on the
+roadmap's sparse adjacency with the start appended as one more row) on edge length, stretched where the edge comes closer than ``preferred_clearance`` to a building: by the factor
 1 + ``clearance_weight`` (c_pref - c) / c_pref for an edge of clearance c. The shortest path may still
 run ``clearance`` from a wall where nothing wider exists, but a street's centre is worth a detour of up
 to that factor (a vehicle drifting after a fault, on a 3 m GPS, needs the margin).
@@ -19,6 +19,8 @@ from pathlib import Path
 
 import networkx as nx
 import numpy as np
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import dijkstra
 from scipy.spatial import cKDTree
 
 from uav_model.city import City
@@ -64,6 +66,9 @@ class Roadmap:
         for (i, j), c in zip(edges, clearances):
             self.graph.add_edge(int(i), int(j), weight=self._weight(nodes[i], nodes[j], c), clearance=float(c))
         self.tree = cKDTree(nodes)
+        i, j = np.asarray(edges, dtype=int).reshape(-1, 2).T
+        w = np.array([self.graph.edges[a, b]["weight"] for a, b in zip(i, j)])
+        self.adjacency = csr_matrix((np.r_[w, w], (np.r_[i, j], np.r_[j, i])), shape=(len(nodes), len(nodes)))
 
     def _weight(self, a: np.ndarray, b: np.ndarray, clearance: float) -> float:
         """Length of the edge a-b, stretched for the ``clearance`` it lacks (module docstring)."""
@@ -115,27 +120,34 @@ class Roadmap:
         return roadmap
 
     # -- queries ------------------------------------------------------------------------------------------
-    def _attach(self, graph: nx.Graph, name: str, xy: np.ndarray) -> None:
+    def _visible(self, xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The nearest nodes a straight edge from ``xy`` reaches with the clearance, and those edges' weights."""
         _, near = self.tree.query(xy, k=min(self.config.neighbours, len(self.nodes)))
-        for j in np.atleast_1d(near):
-            if (weight := self._edge(xy, self.nodes[j])) is not None:
-                graph.add_edge(name, int(j), weight=weight)
+        joined = [(int(j), w) for j in np.atleast_1d(near) if (w := self._edge(xy, self.nodes[j])) is not None]
+        return np.array([j for j, _ in joined], dtype=int), np.array([w for _, w in joined])
 
     def shortest_path(self, start: np.ndarray, goal: np.ndarray) -> np.ndarray | None:
         """The shortest roadmap path from ``start`` to ``goal`` (x-y), as points (P, 2), or None."""
         start, goal = np.asarray(start, float)[:2], np.asarray(goal, float)[:2]
-        graph = self.graph.copy()
-        graph.add_node("start")
-        graph.add_node("goal")
-        if (weight := self._edge(start, goal)) is not None:
-            graph.add_edge("start", "goal", weight=weight)
-        self._attach(graph, "start", start)
-        self._attach(graph, "goal", goal)
-        try:
-            route = nx.dijkstra_path(graph, "start", "goal")
-        except nx.NetworkXNoPath:
+        direct = self._edge(start, goal)
+        best, route = (np.inf, None) if direct is None else (direct, [])
+        (from_start, w_start), (to_goal, w_goal) = self._visible(start), self._visible(goal)
+        if len(from_start) and len(to_goal):
+            a, n = self.adjacency, len(self.nodes)  # the start: row n, with an edge to each node it sees
+            augmented = csr_matrix((np.r_[a.data, w_start], np.r_[a.indices, from_start],
+                                    np.r_[a.indptr, a.indptr[-1] + len(from_start)]), shape=(n + 1, n + 1))
+            dist, before = dijkstra(augmented, indices=n, return_predecessors=True)
+            total = dist[to_goal] + w_goal
+            last = int(np.argmin(total))
+            if total[last] < best:
+                best, route, j = total[last], [], int(to_goal[last])
+                while j != n:
+                    route.append(j)
+                    j = int(before[j])
+                route.reverse()
+        if route is None:
             return None
-        return np.array([start if r == "start" else goal if r == "goal" else self.nodes[r] for r in route])
+        return np.array([start, *self.nodes[route], goal])
 
 
 def shortcut(city: City, path: np.ndarray, clearance: float, step: float = 0.25) -> np.ndarray:

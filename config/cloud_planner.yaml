@@ -12,6 +12,8 @@
     prm_cache: ''
     # the vehicle's plan key; empty: ~/.config/uav_risk/keys/<vehicle>.key (UAV_KEY_DIR)
     plan_key_file: ''
+    # sim time between lock-step acknowledgements (at once after an assessment); well inside the vehicle's window of the cloud ([s]; range 0.001 .. 10)
+    ack_period: 0.1
     # -- AssessorConfig (cloud_planner_node.assessor)
     # Monte Carlo samples M of each assessment (paper 5.2) (range 1 .. 100000)
     samples: 500
@@ -25,13 +27,15 @@
     vertex_distance: false
     # correlation time of the estimator's error (prediction.py) ([s]; range 0.01 .. 10000)
     navigation_time_constant: 30.0
+    # threads the samples are flown on (the same prediction for any number); 0: one per core (range 0 .. 256)
+    threads: 0
     # -- PlannerConfig (cloud_planner_node.planner)
     # time between assessments ([s]; range 0.05 .. 600)
     period: 5.0
     # wait after a due time for its estimates to arrive ([s]; range 0 .. 60)
     input_delay: 0.5
-    # take-over of a plan after sending it ([s]; range 0 .. 60)
-    plan_delay: 0.05
+    # take-over of a plan after sending it (the vehicle's lock-step window of the cloud) ([s]; range 0 .. 60)
+    plan_delay: 1.0
     # seed of the predictions and replans (range 0 .. 2147483647)
     seed: 0
     # replan above tau_fail; false: assess and never act (--no-replan)

@@ -12,8 +12,10 @@
     vehicle_params: ''
     # nodes whose sync acks hold the clock back (lock-step); none: the clock runs free
     # lockstep_peers: []
-    # sim time the clock may run ahead of the slowest peer ([s]; range 0.001 .. 10)
+    # sim time the clock may run ahead of a peer, and the latency of its outputs (a plan takes over this long after its stamp) ([s]; range 0.001 .. 10)
     lockstep_window: 0.05
+    # each peer's own window, in the order of lockstep_peers; empty: lockstep_window for every peer ([s])
+    # lockstep_windows: []
     # sim seconds per wall second; 0: as fast as the peers allow (range 0 .. 1000)
     realtime_factor: 0.0
     # the vehicle's plan key; empty: ~/.config/uav_risk/keys/<vehicle>.key (UAV_KEY_DIR)

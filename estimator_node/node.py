@@ -4,7 +4,11 @@ Subscribes to the vehicle's sensor topics, publishes ``estimate/odometry`` (50 H
 covariance), ``estimate/battery`` (at the battery sensor's 10 Hz), ``estimate/health`` (1 Hz and at once
 when a motor fault is raised) and ``diagnostics`` (1 Hz: accepted and rejected readings per stream and
 reason). Readings are buffered and processed in stamp order ``processing_delay`` behind the latest
-/clock, so the filters see the same sequence whatever order DDS delivered the topics in; the node acks
+/clock, so the filters see the same sequence whatever order DDS delivered the topics in. That needs the
+clock to tick as often as the fastest sensor (the simulator's 100 Hz, the IMU's rate): rclpy's executor
+takes one message per subscription per wait, so with a slower clock the IMU's queue falls ever further
+behind it and its readings arrive after the tick that should have covered them (measured: at a 50 Hz
+clock the estimates came out different from one run to the next). The node acks
 that time on ``sync/ack`` as a lock-step peer, once the IMU has a publisher (a restarted node loses no
 step to discovery). The health record is loaded at start-up and written when the vehicle lands or
 crashes, and at shutdown. With ``checkpoint`` set, the whole estimator is saved every
@@ -32,7 +36,7 @@ from uav_msgs.msg import BatteryEstimate, EscTelemetry, HealthEstimate, MissionS
 from uav_interfaces.contract import CLOCK, SYNC_ACK, TOPICS, vehicle_id
 from uav_interfaces.odometry import POSE_STATES
 from uav_interfaces.work import WorkTimes
-from uav_interfaces.ros import (CountingPublisher, declare_config, diagnostics, published_counts, qos, quaternion_from_euler, seconds,
+from uav_interfaces.ros import (CountingPublisher, declare_config, diagnostics, published_counts, publisher, subscription, qos, quaternion_from_euler, seconds,
                                 stamp, topic_qos)
 from uav_model.geo import geodetic_to_enu
 from uav_model.parameters import parameter, vehicle_params_parameter
@@ -108,22 +112,22 @@ class EstimatorNode(Node):
         if self.checkpoint_path is not None and self.checkpoint_path.exists():
             self._resume(checkpoint.load(self.checkpoint_path, self.params, self.vehicle_id))
 
-        def publisher(msg_type, name: str) -> CountingPublisher:
-            return CountingPublisher(self.create_publisher(msg_type, name, topic_qos(TOPICS[name])))
-        self.pub_odom = publisher(Odometry, "estimate/odometry")
-        self.pub_battery = publisher(BatteryEstimate, "estimate/battery")
-        self.pub_health = publisher(HealthEstimate, "estimate/health")
-        self.pub_diag = publisher(DiagnosticArray, "diagnostics")
-        self.pub_ack = self.create_publisher(SyncAck, SYNC_ACK.name, qos(SYNC_ACK.qos))
+        def counting(msg_type, name: str) -> CountingPublisher:
+            return CountingPublisher(publisher(self, msg_type, name, topic_qos(TOPICS[name])))
+        self.pub_odom = counting(Odometry, "estimate/odometry")
+        self.pub_battery = counting(BatteryEstimate, "estimate/battery")
+        self.pub_health = counting(HealthEstimate, "estimate/health")
+        self.pub_diag = counting(DiagnosticArray, "diagnostics")
+        self.pub_ack = publisher(self, SyncAck, SYNC_ACK.name, qos(SYNC_ACK.qos))
         sensor = {name: topic_qos(TOPICS[name], 1000) for name in ("imu", "mag", "gps/fix", "gps/vel", "battery", "esc")}
-        self.create_subscription(Imu, "imu", self._on_imu, sensor["imu"])
-        self.create_subscription(MagneticField, "mag", self._on_mag, sensor["mag"])
-        self.create_subscription(NavSatFix, "gps/fix", self._on_fix, sensor["gps/fix"])
-        self.create_subscription(TwistWithCovarianceStamped, "gps/vel", self._on_vel, sensor["gps/vel"])
-        self.create_subscription(BatteryState, "battery", self._on_battery, sensor["battery"])
-        self.create_subscription(EscTelemetry, "esc", self._on_esc, sensor["esc"])
-        self.create_subscription(MissionStatus, "mission/status", self._on_status, topic_qos(TOPICS["mission/status"]))
-        self.create_subscription(Clock, CLOCK.name, self._on_clock, topic_qos(CLOCK, 1000))
+        subscription(self, Imu, "imu", self._on_imu, sensor["imu"])
+        subscription(self, MagneticField, "mag", self._on_mag, sensor["mag"])
+        subscription(self, NavSatFix, "gps/fix", self._on_fix, sensor["gps/fix"])
+        subscription(self, TwistWithCovarianceStamped, "gps/vel", self._on_vel, sensor["gps/vel"])
+        subscription(self, BatteryState, "battery", self._on_battery, sensor["battery"])
+        subscription(self, EscTelemetry, "esc", self._on_esc, sensor["esc"])
+        subscription(self, MissionStatus, "mission/status", self._on_status, topic_qos(TOPICS["mission/status"]))
+        subscription(self, Clock, CLOCK.name, self._on_clock, topic_qos(CLOCK, 1000))
         self._imu_topic = self.resolve_topic_name("imu")
         self._sensors_found = False
         if self.warm_start is None:

@@ -73,7 +73,7 @@ def main() -> int:
     args = parser.parse_args()
     from uav_graph import hosts
 
-    modes = [m for m in args.modes if m != "two-host" or hosts.available()]
+    modes = [m for m in args.modes if m != "two-host" or not hosts.available()]  # available(): why not
     if args.cold:
         shutil.rmtree(env.kernel_cache(), ignore_errors=True)
         modes = [modes[0], *modes]

@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """Benchmark the replanners: DE against scipy's differential_evolution on the motor_fault replan, and the
-probabilistic roadmap's build and query times for 500, 1000 and 2000 nodes.
+probabilistic roadmap's build and query times for 500, 1000 and 2000 nodes, each query (best and worst of 7)
+beside the networkx query it replaced, in the same run and on the same roadmap.
 
 DE: the same objective (F_c^max of each candidate by the batched predictor, 40 samples each), the same
 population (20), mutation (0.6), crossover (0.9), bounds and generation budget, both from a random first
@@ -13,6 +14,7 @@ import argparse
 import sys
 import time
 
+import networkx as nx
 import numpy as np
 from scipy.optimize import differential_evolution as scipy_de
 
@@ -26,11 +28,47 @@ from uav_model.params import load_params
 from uav_model.scenario import load_scenario
 
 
+def best_of(query, repeat: int = 7) -> tuple[tuple[float, float], object]:
+    """(best, worst) wall time of ``repeat`` calls of ``query``, and its result."""
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        result = query()
+        times.append(time.perf_counter() - t0)
+    return (min(times), max(times)), result
+
+
+def networkx_path(roadmap: Roadmap, start: np.ndarray, goal: np.ndarray) -> np.ndarray | None:
+    """The roadmap query as it was before the sparse adjacency, the anchor: networkx's Dijkstra on a copy of
+    the graph with the start and the goal joined to it."""
+    graph = roadmap.graph.copy()
+    graph.add_nodes_from(["start", "goal"])
+    if (weight := roadmap._edge(start, goal)) is not None:
+        graph.add_edge("start", "goal", weight=weight)
+    for name, xy in (("start", start), ("goal", goal)):
+        for j, w in zip(*roadmap._visible(xy)):
+            graph.add_edge(name, int(j), weight=w)
+    try:
+        route = nx.dijkstra_path(graph, "start", "goal")
+    except nx.NetworkXNoPath:
+        return None
+    return np.array([start if r == "start" else goal if r == "goal" else roadmap.nodes[r] for r in route])
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, default=3)
     parser.add_argument("--generations", type=int, default=8)
+    parser.add_argument("--parts", nargs="+", choices=("de", "prm"), default=["de", "prm"])
     args = parser.parse_args()
+    if "de" in args.parts:
+        bench_de(args)
+    if "prm" in args.parts:
+        bench_prm()
+    return 0
+
+
+def bench_de(args) -> None:
     params = load_params()
     flight, _, belief, wind, assessor, plan = flown_to(params, "motor_fault", 32.0)
     risky, _, _ = assessor.assess(belief, wind, plan, 1)
@@ -69,19 +107,22 @@ def main() -> int:
         print(f"| scipy rand1bin | {seed} | {res.fun:.3f} | {res.nit} | {calls['n']} | "
               f"{time.perf_counter() - t0:.1f} | {bool(res.fun < config.target)} |")
 
+
+def bench_prm() -> None:
     city = load_scenario("low_battery").city
-    print("\n| PRM nodes | build [s] | edges | query to a landing spot [ms] |")
-    print("|---:|---:|---:|---:|")
+    start, goal = np.array([0.0, 48.0]), np.array([160.0, 110.0])
+    print("\n| PRM nodes | build [s] | edges | query, scipy on the sparse adjacency [ms] | query, networkx on a copy "
+          "of the graph [ms] | speed-up | same path |")
+    print("|---:|---:|---:|---:|---:|---:|---|")
     for n in (500, 1000, 2000):
         t0 = time.perf_counter()
         roadmap = Roadmap.build(city, RoadmapConfig(nodes=n))
         build = time.perf_counter() - t0
-        t0 = time.perf_counter()
-        for _ in range(5):
-            roadmap.shortest_path(np.array([0.0, 48.0]), np.array([160.0, 110.0]))
-        query = (time.perf_counter() - t0) / 5
-        print(f"| {n} | {build:.2f} | {roadmap.graph.number_of_edges()} | {query * 1e3:.0f} |")
-    return 0
+        fast, fast_path = best_of(lambda: roadmap.shortest_path(start, goal))
+        slow, slow_path = best_of(lambda: networkx_path(roadmap, start, goal))
+        print(f"| {n} | {build:.2f} | {roadmap.graph.number_of_edges()} | {fast[0] * 1e3:.1f} ({fast[1] * 1e3:.1f}) | "
+              f"{slow[0] * 1e3:.1f} ({slow[1] * 1e3:.1f}) | {slow[0] / fast[0]:.1f} | "
+              f"{np.array_equal(fast_path, slow_path)} |")
 
 
 if __name__ == "__main__":

@@ -3,7 +3,9 @@
 
 The compiled batched flight kernel (uav_model.batch_flight) is compared, in the same run and on the same
 belief, with a per-sample loop of the same model (one vehicle at a time through the simulator's
-OctocopterModel and CascadedController at the predictor's step), timed on a few samples and scaled. Prints a markdown table; the README quotes it.
+OctocopterModel and CascadedController at the predictor's step), timed on a few samples and scaled, and the
+kernel on one thread with it on the predictor's threads (one per core). Prints a markdown table; the README
+quotes it.
 """
 from __future__ import annotations
 
@@ -54,17 +56,24 @@ def main() -> int:
     loop = loop_rate(params, belief, wind, plan, dt, steps // 10, 3)
     print(f"motor_fault from t = {belief.t:.1f} s: {remaining:.0f} s of flight left, predictor step {dt * 1e3:.0f} ms, "
           f"{steps} steps per sample\n")
-    print("| M | assessment wall time [s] | vehicle-steps/s | per-sample loop vehicle-steps/s | speed-up | f_mfail |")
-    print("|---:|---:|---:|---:|---:|---:|")
+    threads = assessor.predictor.threads
+    print(f"| M | assessment [s], {threads} threads: best (worst) | vehicle-steps/s | 1 thread [s] | speed-up of the "
+          "threads | per-sample loop vehicle-steps/s | speed-up of the kernel | f_mfail |")
+    print("|---:|---:|---:|---:|---:|---:|---:|---:|")
     for m in args.samples:
-        best, result, pred = np.inf, None, None
-        for seed in range(args.repeat):
-            t0 = time.perf_counter()
-            result, pred, _ = assessor.assess(belief, wind, plan, seed, samples=m)
-            best = min(best, time.perf_counter() - t0)
+        timing = {}
+        for assessor.predictor.threads in (1, threads):
+            times = []
+            for seed in range(args.repeat):
+                t0 = time.perf_counter()
+                result, pred, _ = assessor.assess(belief, wind, plan, seed, samples=m)
+                times.append(time.perf_counter() - t0)
+            timing[assessor.predictor.threads] = (min(times), max(times))
+        best, worst = timing[threads]
         flown = int((pred.end_index + 1).sum()) * assessor.predictor.stride  # steps actually simulated
         rate = flown / best
-        print(f"| {m} | {best:.3f} | {rate:,.0f} | {loop:,.0f} | {rate / loop:.0f} | {result.f_mfail:.3f} |")
+        print(f"| {m} | {best:.3f} ({worst:.3f}) | {rate:,.0f} | {timing[1][0]:.3f} | {timing[1][0] / best:.2f} | "
+              f"{loop:,.0f} | {rate / loop:.0f} | {result.f_mfail:.3f} |")
     return 0
 
 

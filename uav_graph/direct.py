@@ -32,7 +32,7 @@ from uav_model.scenario import Scenario
 from uav_sim_node.flight import Flight
 
 from .link import Link, LinkConfig
-from .summary import predicted_end_entry
+from .summary import predicted_end_entry, replan_budget
 
 @dataclass(frozen=True)
 class DirectConfig:
@@ -137,7 +137,7 @@ def fly_direct(scenario: Scenario, params: VehicleParams, seed: int, config: Dir
                                 "planner": plan.planner, "compute_s": round(d.replanned.seconds, 3),
                                 "risk_before": round(d.assessment.f_mfail, 4),
                                 "risk_after": round(d.replanned.assessment.f_mfail, 4), "accepted": False,
-                                "from_plan": plan_id})
+                                "from_plan": plan_id, **replan_budget(d.replanned.seconds, d.assessment.t_avail)})
     o = flight.outcome
     worst = max(risks, key=lambda r: r[1], default=None)
     return {

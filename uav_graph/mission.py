@@ -30,8 +30,9 @@ from pathlib import Path
 
 import yaml
 
-from uav_interfaces.contract import vehicle_id
+from uav_interfaces.contract import CLOUD_LATENCY, vehicle_id
 from uav_interfaces.plan_auth import PlanKeyError, announced_by, authenticate, load_key
+from uav_interfaces.work import cpu_seconds
 from uav_model.scenario import Scenario, ScenarioError, load_scenario
 
 from . import env
@@ -39,14 +40,16 @@ from .hosts import HostPair
 from .hosts import available as hosts_available
 from .link import LinkConfig
 from .node_config import NODES, config_path
-from uav_interfaces.work import cpu_seconds
-
 from .process import PUBLISHED_DIR, collect_published, collect_work, published_by, work_by
 from .supervisor import Supervisor
 
 NAMESPACE = "/uav1"
 VEHICLE = vehicle_id(NAMESPACE)
 RECORDER = "recorder"
+# How far the clock may run ahead of the recorder [s]: its queues hold 10000 messages a topic (100 s of the
+# fastest), so it may take them in batches (uav_graph/recorder.py); it acknowledges every RECORDER_ACK_PERIOD.
+RECORDER_WINDOW = 1.0
+RECORDER_ACK_PERIOD = 0.1
 ESTIMATOR = "estimator"
 CLOUD = "cloud_planner"
 RELAY = "link_relay"
@@ -66,7 +69,8 @@ class MissionConfig:
     in_process: bool = False
     domain_id: int | None = None
     params_files: tuple[str, ...] = ()
-    lockstep_window: float = 0.05
+    lockstep_window: float = 0.05     # the estimator's and the relay's window [s] (uav_interfaces/lockstep.py)
+    cloud_latency: float = CLOUD_LATENCY  # a cloud plan takes over this long after its stamp [s]
     wall_timeout: float = 1800.0
     health_record: Path | None = None  # the vehicle's health record (default: none, a new vehicle)
     replan: bool = True                # False: the cloud assesses but never acts (--no-replan)
@@ -101,15 +105,19 @@ class MissionConfig:
 
 def node_parameters(cfg: MissionConfig, scenario: Scenario, seed: int) -> dict:
     """The ROS parameters of every node of the run, keyed as a ``--params-file`` expects."""
-    peers = [f"{NAMESPACE}/{RECORDER}", f"{NAMESPACE}/{ESTIMATOR}"] + ([f"{NAMESPACE}/{CLOUD}"] if cfg.cloud else [])
-    peers += [f"{NAMESPACE}/{RELAY}"] if cfg.link is not None else []
-    cloud = {"scenario": scenario.source, "seed": seed, "replan": cfg.replan}
+    windows = {f"{NAMESPACE}/{RECORDER}": RECORDER_WINDOW, f"{NAMESPACE}/{ESTIMATOR}": cfg.lockstep_window}
+    if cfg.cloud:  # the cloud's plans take over cloud_latency after their stamp: it may lag the vehicle as much
+        windows[f"{NAMESPACE}/{CLOUD}"] = cfg.cloud_latency
+    if cfg.link is not None:
+        windows[f"{NAMESPACE}/{RELAY}"] = cfg.lockstep_window
+    cloud = {"scenario": scenario.source, "seed": seed, "replan": cfg.replan, "plan_delay": cfg.cloud_latency}
     if cfg.link is not None:  # the cloud waits out the uplink and counts it in T_avail
         cloud.update(input_delay=cfg.link.latency + 0.5, link_latency=max(cfg.link.latency, 0.5))
     return {
         f"{NAMESPACE}/uav_sim": {"ros__parameters": {
             "scenario": scenario.source, "seed": seed, "realtime_factor": float(cfg.realtime),
-            "lockstep_peers": peers or [""], "lockstep_window": cfg.lockstep_window}},
+            "lockstep_peers": list(windows), "lockstep_windows": list(windows.values()),
+            "lockstep_window": cfg.lockstep_window}},
         f"{NAMESPACE}/{ESTIMATOR}": {"ros__parameters": {
             "map_origin": [float(v) for v in scenario.origin],
             "map_bounds": [float(v) for v in scenario.city.bounds],
@@ -178,7 +186,8 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
     interrupted = {"flag": False}
     restore_sigint = _take_sigint(lambda *_: interrupted.update(flag=True))
     executor = SingleThreadedExecutor(context=context)
-    recorder = RecorderNode(str(out / "bag"), NAMESPACE, expect=ONBOARD_TOPICS, context=context)
+    recorder = RecorderNode(str(out / "bag"), NAMESPACE, expect=ONBOARD_TOPICS, ack_period=RECORDER_ACK_PERIOD,
+                            context=context)
     executor.add_node(recorder)
     link, cut = cfg.link, None
     if hosts is not None and link is not None:  # the cut is the real link's, latency and loss the relay's
@@ -295,9 +304,8 @@ def risk_summary(bag: Path, key: bytes) -> dict:
     from uav_model.plan import REASON_NAMES
     from uav_model.route_rules import MAX_WAYPOINTS
 
-    from .summary import predicted_end_entry
-
     from .bag import read_messages
+    from .summary import predicted_end_entry, replan_budget
 
     names = {k: f"{NAMESPACE}/{k}" for k in ("risk", "plan", "mission/active_plan", "diagnostics")}
     msgs = read_messages(bag, list(names.values()))
@@ -321,7 +329,9 @@ def risk_summary(bag: Path, key: bytes) -> dict:
                         "planner": p.planner, "issuer": p.issuer, "compute_s": round(after.compute_time, 3) if after else None,
                         "risk_before": round(before[-1].f_mfail, 4) if before else None,
                         "risk_after": round(after.f_mfail, 4) if after else None,
-                        "accepted": (p.plan_id, p.planner) in flown})
+                        "accepted": (p.plan_id, p.planner) in flown,
+                        **replan_budget(after.compute_time if after else None,
+                                        before[-1].t_avail if before else None)})
     summary = {"count": len(risk), "max_risk": None, "decisions": [], "replans": replans,
                "plans": _plan_counts(diagnostics),
                "predicted_ends": [predicted_end_entry(t(m), m.plan_id, m.end_outcome, m.end_outcome_share,
@@ -505,6 +515,9 @@ def main(argv: list[str] | None = None) -> int:
                              "restarts it (repeatable)")
     parser.add_argument("--health-record", type=Path, default=None,
                         help="the vehicle's health record (JSON), read at start and updated at the end")
+    parser.add_argument("--cloud-latency", type=float, default=CLOUD_LATENCY, metavar="S",
+                        help=f"a cloud plan takes over S after its stamp; the cloud may lag the vehicle as much "
+                             f"(default {CLOUD_LATENCY:g})")
     parser.add_argument("--two-host", action="store_true",
                         help="vehicle and cloud in two network namespaces joined by a veth link (root); "
                              "--link-cut then takes that link down (needs --realtime)")
@@ -516,6 +529,8 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if not math.isfinite(args.realtime) or args.realtime < 0:
         parser.error(f"--realtime must be >= 0, got {args.realtime}")
+    if not 0.01 <= args.cloud_latency <= 10.0:
+        parser.error(f"--cloud-latency must be within [0.01, 10] s, got {args.cloud_latency}")
     try:
         load_scenario(args.scenario)
     except ScenarioError as exc:
@@ -546,7 +561,8 @@ def main(argv: list[str] | None = None) -> int:
     try:
         cfg = MissionConfig(args.scenario, args.out, args.seed, args.realtime, args.in_process, args.domain_id,
                             tuple(args.params_file), health_record=args.health_record, replan=not args.no_replan,
-                            cloud=not args.no_cloud, kill=tuple(kill), link=link, two_host=args.two_host)
+                            cloud=not args.no_cloud, kill=tuple(kill), link=link, two_host=args.two_host,
+                            cloud_latency=args.cloud_latency)
     except ValueError as exc:
         parser.error(str(exc))
     summary = run_mission(cfg)

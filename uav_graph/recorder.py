@@ -1,8 +1,9 @@
 """Recorder node: every contract topic, serialized as received, into a rosbag2 (MCAP) file.
 
 Messages are time-stamped with the sim time of the latest /clock (the bag is on sim time). As a lock-step
-peer it acknowledges each /clock only once all the contract topics it expects have a publisher, so that
-the simulator does not run ahead of it and nothing is missed.
+peer it acknowledges the /clock (every tick, or every ``ack_period`` of sim time for a clock source that
+gives it a wider window) only once all the contract topics it expects have a publisher, so that the
+simulator does not run ahead of it and nothing is missed.
 """
 from __future__ import annotations
 
@@ -12,8 +13,9 @@ from rosgraph_msgs.msg import Clock
 from uav_msgs.msg import MissionOutcome, SyncAck
 
 from uav_interfaces.contract import CLOCK, SYNC_ACK, TOPICS, Topic, qualified
-from uav_interfaces.ros import message_class, qos, seconds, stamp, topic_qos
+from uav_interfaces.ros import message_class, publisher, subscription, qos, seconds, stamp, topic_qos
 
+from uav_interfaces.lockstep import AckSchedule
 from uav_interfaces.work import WorkTimes
 
 from .bag import BagWriter
@@ -24,7 +26,7 @@ FLUSH_PERIOD = 1.0  # sim time between chunks written out [s]: a SIGKILL loses a
 
 class RecorderNode(Node):
     def __init__(self, bag_path: str, namespace: str = "/uav1", topics: list[Topic] | None = None,
-                 expect: tuple[str, ...] = (), name: str = "recorder", **kwargs):
+                 expect: tuple[str, ...] = (), name: str = "recorder", ack_period: float = 0.0, **kwargs):
         super().__init__(name, namespace=namespace, **kwargs)
         self.vehicle_ns = namespace
         self.bag = BagWriter(bag_path)
@@ -34,14 +36,15 @@ class RecorderNode(Node):
         self.outcome: MissionOutcome | None = None
         self.expect = [qualified(namespace, t) for t in expect]
         self._ready = not self.expect
-        self._ack_pub = self.create_publisher(SyncAck, SYNC_ACK.name, qos(SYNC_ACK.qos))
+        self._acks = AckSchedule(ack_period)
+        self._ack_pub = publisher(self, SyncAck, SYNC_ACK.name, qos(SYNC_ACK.qos))
         topics = list(TOPICS.values()) if topics is None else topics
         self.topics = {qualified(namespace, t.name) for t in topics}
         for topic in topics:
             full = qualified(namespace, topic.name)
-            self.create_subscription(message_class(topic.type), full, self._writer(full, topic),
+            subscription(self, message_class(topic.type), full, self._writer(full, topic),
                                      topic_qos(topic, RECORD_DEPTH), raw=True)
-        self.create_subscription(Clock, CLOCK.name, self._on_clock, topic_qos(CLOCK, RECORD_DEPTH), raw=True)
+        subscription(self, Clock, CLOCK.name, self._on_clock, topic_qos(CLOCK, RECORD_DEPTH), raw=True)
 
     def _writer(self, full: str, topic: Topic):
         def callback(data: bytes) -> None:
@@ -62,7 +65,7 @@ class RecorderNode(Node):
         self.sim_time_ns = t_ns
         if not self._ready:
             self._ready = all(self.count_publishers(t) > 0 for t in self.expect)
-        if self._ready:
+        if self._ready and self._acks.due(t_ns * 1e-9):
             self._ack_pub.publish(SyncAck(node=self.get_fully_qualified_name(), stamp=stamp(seconds(clock.clock))))
 
     def missing(self, published: dict[str, int]) -> dict[str, int]:

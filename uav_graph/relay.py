@@ -15,7 +15,7 @@ from rosgraph_msgs.msg import Clock
 from uav_msgs.msg import SyncAck
 
 from uav_interfaces.contract import CLOCK, SYNC_ACK, TOPICS
-from uav_interfaces.ros import message_class, qos, seconds, stamp, topic_qos
+from uav_interfaces.ros import publisher, subscription, message_class, qos, seconds, stamp, topic_qos
 
 from .link import Link, LinkConfig
 
@@ -37,16 +37,16 @@ class LinkRelayNode(Node):
         super().__init__("link_relay", **kwargs)
         self.links = {"up": Link(config, "up"), "down": Link(config, "down")}
         self.now = 0.0
-        self._ack = self.create_publisher(SyncAck, SYNC_ACK.name, qos(SYNC_ACK.qos))
+        self._ack = publisher(self, SyncAck, SYNC_ACK.name, qos(SYNC_ACK.qos))
         self._out = {}
         for direction, names in (("up", UPLINK), ("down", DOWNLINK)):
             for name in names:
                 source, target = (name, PREFIX + name) if direction == "up" else (PREFIX + name, name)
                 topic = TOPICS[name]
-                self._out[name] = self.create_publisher(message_class(topic.type), target, topic_qos(topic))
-                self.create_subscription(message_class(topic.type), source, self._carry(direction, name),
+                self._out[name] = publisher(self, message_class(topic.type), target, topic_qos(topic))
+                subscription(self, message_class(topic.type), source, self._carry(direction, name),
                                          topic_qos(topic, 1000), raw=True)
-        self.create_subscription(Clock, CLOCK.name, self._on_clock, topic_qos(CLOCK, 1000))
+        subscription(self, Clock, CLOCK.name, self._on_clock, topic_qos(CLOCK, 1000))
         self.get_logger().info(f"link: latency {config.latency:g} s, drop {config.drop:.0%}, "
                                f"cut from {config.cut_from:g} s to {config.cut_until:g} s")
 

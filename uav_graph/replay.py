@@ -18,7 +18,7 @@ from uav_msgs.msg import SyncAck
 
 from uav_interfaces.contract import CLOCK, SYNC_ACK, TOPICS, qualified
 from uav_interfaces.lockstep import LockstepBarrier
-from uav_interfaces.ros import message_class, qos, seconds, topic_qos
+from uav_interfaces.ros import publisher, subscription, message_class, qos, seconds, topic_qos
 
 
 def header_stamp_ns(raw: bytes) -> int:
@@ -36,13 +36,13 @@ class ReplayNode(Node):
                  rate: float = 0.0, window: float = 0.05, **kwargs):
         super().__init__("replay", namespace=namespace, **kwargs)
         self.rate = rate
-        self.barrier = LockstepBarrier(list(peers), window)
+        self.barrier = LockstepBarrier(dict.fromkeys(peers, window))
         wanted = {qualified(namespace, n): t for n, t in TOPICS.items() if t.sensor}
         wanted[CLOCK.name] = CLOCK
         self._reader = AnyReader([Path(bag)])
         self._reader.open()
         conns = [c for c in self._reader.connections if c.topic in wanted]
-        self.pub = {c.topic: self.create_publisher(message_class(c.msgtype), c.topic, topic_qos(wanted[c.topic]))
+        self.pub = {c.topic: publisher(self, message_class(c.msgtype), c.topic, topic_qos(wanted[c.topic]))
                     for c in conns}
         recorded = [(conn, raw) for conn, _, raw in self._reader.messages(connections=conns)]
         recorded.sort(key=lambda item: (header_stamp_ns(item[1]), item[0].topic == CLOCK.name))
@@ -51,7 +51,7 @@ class ReplayNode(Node):
         self.published: dict[str, int] = {}
         self.time = 0.0
         self._wall0: float | None = None
-        self.create_subscription(SyncAck, SYNC_ACK.name, lambda m: self.barrier.ack(m.node, seconds(m.stamp)),
+        subscription(self, SyncAck, SYNC_ACK.name, lambda m: self.barrier.ack(m.node, seconds(m.stamp)),
                                  qos(SYNC_ACK.qos))
 
     @property

@@ -2,6 +2,7 @@
 (direct.py, from the cores) both write, so that their summaries compare key for key."""
 from __future__ import annotations
 
+from cloud_planner_node.collision_replan import CollisionReplanConfig
 from uav_model.flight_rules import TIER_NAMES
 
 
@@ -12,3 +13,12 @@ def predicted_end_entry(time: float, plan_id: int, outcome: str, share: float, t
     return {"time": round(time, 3), "plan_id": int(plan_id), "outcome": outcome.lower(), "share": round(share, 3),
             "failsafe": TIER_NAMES.get(tier, "none"), "spot": spot or None, "spot_share": round(spot_share, 3),
             "end_time": round(end_time, 2)}
+
+
+def replan_budget(compute_s: float | None, t_avail: float | None) -> dict:
+    """A replan's compute against its budget, the share of T_avail the DE may spend in real time
+    (cloud_planner_node.collision_replan): ``budget_s`` and whether the replan went ``over_budget``."""
+    if compute_s is None or t_avail is None:
+        return {"budget_s": None, "over_budget": None}
+    budget = CollisionReplanConfig().budget_fraction * max(t_avail, 0.0)
+    return {"budget_s": round(budget, 2), "over_budget": bool(compute_s > budget)}

@@ -27,6 +27,11 @@ QOS_KINDS: dict[str, tuple[str, str, int]] = {
     "reliable": ("reliable", "volatile", 100),
 }
 
+# The latency a cloud plan is modelled with, from its stamp to the vehicle's take-over: link and compute
+# (uav_interfaces/lockstep.py). The simulator lets the cloud fall this far behind, so that its compute
+# overlaps the flight; the cloud plans the take-over this much after it sends.
+CLOUD_LATENCY = 1.0  # [s]
+
 CLOCK = Topic("/clock", "rosgraph_msgs/msg/Clock", "reliable")
 SYNC_ACK = Topic("sync/ack", "uav_msgs/msg/SyncAck", "reliable")
 

@@ -8,6 +8,7 @@ import numpy as np
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import Header
@@ -55,11 +56,30 @@ def declare_config(node, cls, prefix: str = ""):
                     from_value=float(-1e308 if spec.low is None else spec.low),
                     to_value=float(1e308 if spec.high is None else spec.high), step=0.0)]
         value = list(default) if isinstance(default, tuple) else default
-        if value == []:  # an empty list has no type of its own: the empty lists here are of strings
-            value = Parameter.Type.STRING_ARRAY
+        if value == []:  # an empty list has no type of its own: the field's annotation gives it
+            value = Parameter.Type.DOUBLE_ARRAY if "float" in str(f.type) else Parameter.Type.STRING_ARRAY
         declared = node.declare_parameter(prefix + f.name, value, descriptor)
         values[prefix + f.name] = declared.value if declared.value is not None else default
     return build(cls, values, prefix)
+
+
+# rclpy gives every publisher and subscription two QoS-event handlers by default (incompatible QoS, incompatible
+# type), and its executor walks each of them on every wait: on the simulator node they made a callback cost
+# 2.5x as much (340 against 130 us, 16 publishers). The graph's own publishers and subscriptions go without
+# them (their QoS is the contract's); an outside node with an incompatible QoS still hears of it on its side.
+_NO_PUBLISHER_EVENTS = PublisherEventCallbacks(use_default_callbacks=False)
+_NO_SUBSCRIPTION_EVENTS = SubscriptionEventCallbacks(use_default_callbacks=False)
+
+
+def publisher(node, msg_type, topic: str, qos_profile: QoSProfile):
+    """``node.create_publisher`` without the default QoS-event handlers (above)."""
+    return node.create_publisher(msg_type, topic, qos_profile, event_callbacks=_NO_PUBLISHER_EVENTS)
+
+
+def subscription(node, msg_type, topic: str, callback, qos_profile: QoSProfile, raw: bool = False):
+    """``node.create_subscription`` without the default QoS-event handlers (above)."""
+    return node.create_subscription(msg_type, topic, callback, qos_profile, raw=raw,
+                                    event_callbacks=_NO_SUBSCRIPTION_EVENTS)
 
 
 class CountingPublisher:

@@ -17,7 +17,9 @@ vehicle:
 
 A vehicle stops at its end (an :class:`~uav_model.flight_rules.Outcome`), at ``k_stop``, or, when asked,
 at a new failsafe tier that acts (return or land), for its caller to give it the failsafe's trajectory.
-All noise is counter-based (uav_model.noise), keyed by the vehicle's sample id and the step.
+All noise is counter-based (uav_model.noise), keyed by the vehicle's sample id and the step, so a batch
+split into parts flies each vehicle as the whole batch would; the loop releases the GIL, so that the
+parts can fly on threads (cloud_planner_node/prediction.py).
 """
 from __future__ import annotations
 
@@ -37,7 +39,7 @@ from .vehicle import FAST, Degradation, OctocopterModel, StepOutput, VehicleStat
 from .wind import DrydenTurbulence, gust_one
 
 
-@numba.njit(cache=True, fastmath=FAST)
+@numba.njit(cache=True, fastmath=FAST, nogil=True)
 def fly(k_stop, pause_on_tier, state, degradation, reference, turbulence, navigation, progress, outputs,
         recording, rules, model_c, control_c):
     """Step every vehicle from its ``progress`` step to ``k_stop``, its end or (``pause_on_tier``) a tier.
@@ -223,8 +225,9 @@ class BatchFlight:
                                  np.zeros((n, params.motors.count)), np.zeros(n))
         self.wind = np.tile(self.wind_nominal, (n, 1))
         self.timeout = timeout
-        self.bank: ReferenceBank | None = None
-        self.yaw = np.zeros(n)  # the heading each vehicle holds [rad]
+        self.bank: ReferenceBank | None = None  # what fly_references gives each vehicle to fly:
+        self.index, self.t_start = np.zeros(n, dtype=np.int64), np.zeros(n)
+        self.lands, self.yaw = np.zeros(n, dtype=np.bool_), np.zeros(n)  # the heading each vehicle holds [rad]
 
     def fly_references(self, bank: ReferenceBank, index: np.ndarray, t_start: np.ndarray, lands: np.ndarray,
                        yaw: np.ndarray) -> None:

@@ -30,7 +30,7 @@ from uav_interfaces.odometry import state_from_odometry
 from uav_interfaces.plan_auth import authenticate, load_key, new_nonce, sign, stale
 from uav_interfaces.plan_codec import plan_from_msg, plan_to_msg
 from uav_interfaces.work import WorkTimes
-from uav_interfaces.ros import (CountingPublisher, declare_config, diagnostics, published_counts, qos, quaternion_from_euler, seconds,
+from uav_interfaces.ros import (CountingPublisher, declare_config, diagnostics, published_counts, publisher, subscription, qos, quaternion_from_euler, seconds,
                                 stamp, topic_qos)
 from uav_model.geo import enu_to_geodetic
 from uav_model.parameters import parameter, plan_key_parameter, vehicle_params_parameter
@@ -49,7 +49,7 @@ STATUS_CODES = {"takeoff": MissionStatus.TAKEOFF, "waypoint_reached": MissionSta
                 "landed": MissionStatus.LANDED, "collided": MissionStatus.COLLIDED,
                 "crashed": MissionStatus.CRASHED, "timeout": MissionStatus.TIMEOUT,
                 "fault_injected": MissionStatus.FAULT_INJECTED, "failsafe": MissionStatus.FAILSAFE}
-CLOCK_RATE = 100.0      # /clock publication [Hz]
+CLOCK_RATE = 100.0      # /clock publication [Hz]: one tick per IMU reading (estimator_node/node.py)
 TRUTH_RATE = 50.0       # truth/odometry [Hz]
 TRUTH_STATE_RATE = 10.0
 WIND_RATE = 1.0
@@ -65,8 +65,11 @@ class SimNodeConfig:
     vehicle_params: str = vehicle_params_parameter()
     lockstep_peers: tuple[str, ...] = parameter((), "nodes whose sync acks hold the clock back (lock-step); "
                                                     "none: the clock runs free")
-    lockstep_window: float = parameter(0.05, "sim time the clock may run ahead of the slowest peer", "s",
+    lockstep_window: float = parameter(0.05, "sim time the clock may run ahead of a peer, and the latency of "
+                                             "its outputs (a plan takes over this long after its stamp)", "s",
                                        low=0.001, high=10.0)
+    lockstep_windows: tuple[float, ...] = parameter((), "each peer's own window, in the order of lockstep_peers; "
+                                                        "empty: lockstep_window for every peer", "s")
     realtime_factor: float = parameter(0.0, "sim seconds per wall second; 0: as fast as the peers allow",
                                        low=0.0, high=1000.0)
     plan_key_file: str = plan_key_parameter()
@@ -90,7 +93,7 @@ class UavSimNode(Node):
         self.flight = Flight(scenario, self.params, scenario.seed if cfg.seed < 0 else cfg.seed)
         self.window = cfg.lockstep_window
         self.realtime_factor = cfg.realtime_factor
-        self.barrier = LockstepBarrier([p for p in cfg.lockstep_peers if p], self.window)
+        self.barrier = LockstepBarrier(_peer_windows(cfg))
         self.origin = scenario.origin
         self.vehicle_id = vehicle_id(self.get_namespace())
         self.plan_key = load_key(self.vehicle_id, cfg.plan_key_file or None)
@@ -100,14 +103,15 @@ class UavSimNode(Node):
         self.flies_on_estimate = cfg.navigation_source == "estimate"
         self.rejected_estimates = 0
         self.work = WorkTimes()  # "step": the vehicle and its sensors; "barrier": waiting for the peers
+        self.clock_time = self.flight.time  # of the last /clock tick
 
-        self.pub = {name: CountingPublisher(self.create_publisher(_MSG_TYPES[t.type], name, topic_qos(t)))
+        self.pub = {name: CountingPublisher(publisher(self, _MSG_TYPES[t.type], name, topic_qos(t)))
                     for name, t in TOPICS.items() if name in _PUBLISHED}
-        self.clock_pub = self.create_publisher(Clock, CLOCK.name, topic_qos(CLOCK))
-        self.create_subscription(MissionPlan, "plan", self._on_plan, topic_qos(TOPICS["plan"], keep_all=True))
-        self.create_subscription(SyncAck, SYNC_ACK.name, self._on_ack, qos(SYNC_ACK.qos))
+        self.clock_pub = publisher(self, Clock, CLOCK.name, topic_qos(CLOCK))
+        subscription(self, MissionPlan, "plan", self._on_plan, topic_qos(TOPICS["plan"], keep_all=True))
+        subscription(self, SyncAck, SYNC_ACK.name, self._on_ack, qos(SYNC_ACK.qos))
         if self.flies_on_estimate:
-            self.create_subscription(Odometry, "estimate/odometry", self._on_estimate,
+            subscription(self, Odometry, "estimate/odometry", self._on_estimate,
                                      topic_qos(TOPICS["estimate/odometry"], 1000))
         self._pending: list[tuple[float, Plan]] = []
         self._wall_start: float | None = None
@@ -118,7 +122,7 @@ class UavSimNode(Node):
         self._announce(self.flight.plan, 0.0)
         self._publish_wind()
         self.get_logger().info(f"scenario '{scenario.name}' seed {self.flight.rng.bit_generator.seed_seq.entropy}"
-                               f", lock-step peers {sorted(self.barrier.acked)}")
+                               f", lock-step peers {self.barrier.windows}")
 
     # -- inputs --------------------------------------------------------------------------------------
     def _on_ack(self, msg: SyncAck) -> None:
@@ -144,7 +148,7 @@ class UavSimNode(Node):
             return
         plan = plan_from_msg(msg)
         issued = seconds(msg.header.stamp)
-        due = now if self.realtime_factor > 0 else max(issued + self.window, now)
+        due = now if self.realtime_factor > 0 else max(issued + self.barrier.windows.get(msg.issuer, self.window), now)
         self._pending.append((due, plan))
         self._pending.sort(key=lambda item: (item[0], item[1].plan_id))
 
@@ -198,6 +202,7 @@ class UavSimNode(Node):
             self._announce(f.plan, f.time)
         t = f.time
         if f.due(CLOCK_RATE):
+            self.clock_time = t
             self.clock_pub.publish(Clock(clock=stamp(t)))
         self._publish_sensors(t, readings)
         self._publish_events(events)
@@ -211,8 +216,9 @@ class UavSimNode(Node):
         return published_counts(self.pub.values())
 
     def publish_clock(self) -> None:
-        """Re-announce the current time (while waiting for peers, so that they can acknowledge it)."""
-        self.clock_pub.publish(Clock(clock=stamp(self.flight.time)))
+        """Re-announce the last clock tick (while waiting for peers, so that they can acknowledge it): the
+        same time again, never a new one, so the ticks a peer sees do not depend on how long it took."""
+        self.clock_pub.publish(Clock(clock=stamp(self.clock_time)))
 
     # -- outputs -------------------------------------------------------------------------------------
     def _header(self, t: float, frame: str) -> Header:
@@ -322,6 +328,16 @@ class UavSimNode(Node):
             min_obstacle_distance=o.min_obstacle_distance, final_soc=o.final_soc, sim_time=o.sim_time,
             landing_spot=o.landing_spot))
         self.get_logger().info(f"outcome {o.outcome} at t={o.sim_time:.2f} s")
+
+
+def _peer_windows(cfg: SimNodeConfig) -> dict[str, float]:
+    """The lock-step window of each named peer (``lockstep_windows``, else ``lockstep_window`` for all)."""
+    peers = [p for p in cfg.lockstep_peers if p]
+    windows = cfg.lockstep_windows or (cfg.lockstep_window,) * len(peers)
+    if len(windows) != len(peers):
+        raise ValueError(f"lockstep_windows has {len(windows)} values {list(windows)}, but lockstep_peers names "
+                         f"{len(peers)} peers {peers}")
+    return dict(zip(peers, windows))
 
 
 def _diag3(value: float) -> list[float]:

@@ -142,7 +142,7 @@ def test_separate_processes_give_the_same_summary_and_bind_only_loopback(in_proc
     second = json.loads((out / "summary.json").read_text())
     assert second.pop("processes") == {name: {"restarts": 0, "killed_at": None}
                                        for name in ("onboard", "estimator", "cloud")}
-    for key in ("wall_time_s", "scenario_file", "processes"):
+    for key in ("wall_time_s", "work_s", "scenario_file", "processes"):
         first.pop(key, None)
         second.pop(key, None)
     assert second == first  # the published counts too: every process reported its own as it stopped
