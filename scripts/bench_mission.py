@@ -11,8 +11,8 @@ uav_interfaces/work.py):
 - barrier: wall time the simulator waited for its lock-step peers (spinning meanwhile);
 - ROS/DDS: every process's CPU time outside the timed work: executors, (de)serialisation, transport.
 
-``--cold`` first empties the compiled-kernel cache, so that the first row shows what a first flight
-costs and the second what every later one does. Prints a markdown table; the README quotes it.
+``--cold`` first empties the compiled-kernel cache and runs set-up's warm-up, as a fresh
+``scripts/setup.sh`` does, then flies the first mode twice: the first flight after set-up and a later one. Prints a markdown table; the README quotes it.
 """
 from __future__ import annotations
 
@@ -74,11 +74,15 @@ def main() -> int:
     from uav_graph import hosts
 
     modes = [m for m in args.modes if m != "two-host" or not hosts.available()]  # available(): why not
-    if args.cold:
+    warm = ""
+    if args.cold:  # what a fresh set-up does: an empty cache, then scripts/setup.sh's warm-up
         shutil.rmtree(env.kernel_cache(), ignore_errors=True)
+        t0 = time.perf_counter()
+        subprocess.run([sys.executable, "-m", "uav_graph.warm"], check=True, capture_output=True)
+        warm = f"; the set-up's kernel warm-up (uav_graph/warm.py) took {time.perf_counter() - t0:.1f} s"
         modes = [modes[0], *modes]
     print(f"`scripts/bench_mission.py --scenario {args.scenario}`{' --cold' * args.cold}: wall [s] of the whole "
-          "command (start-up included); work [s] summed over the processes\n")
+          f"command (start-up included); work [s] summed over the processes{warm}\n")
     print("| mode | wall | sim time | x real time | step | estimate | assess | record | barrier | ROS/DDS | CPU | "
           "outcome |")
     print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|")

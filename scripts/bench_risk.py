@@ -53,6 +53,7 @@ def main() -> int:
     dt = assessor.predictor.dt
     remaining = plan.trajectory.duration - (belief.t - plan.t0) + assessor.predictor.settle
     steps = int(np.ceil(remaining / dt))
+    loop_rate(params, belief, wind, plan, dt, 2, 1)  # compile outside the timing
     loop = loop_rate(params, belief, wind, plan, dt, steps // 10, 3)
     print(f"motor_fault from t = {belief.t:.1f} s: {remaining:.0f} s of flight left, predictor step {dt * 1e3:.0f} ms, "
           f"{steps} steps per sample\n")
