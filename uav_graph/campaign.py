@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import csv
 import multiprocessing
+import os
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -36,6 +37,7 @@ class Flight:
     framework: str   # on | off
     scenario_file: str
     samples: int
+    threads: int = 1  # of each prediction: the cores a worker has to itself (the flight is the same on any)
 
 
 def mission_file(out: Path, seed: int) -> Path:
@@ -61,7 +63,8 @@ def fly(job: Flight) -> dict:
 
     scenario = load_scenario(job.scenario_file)
     s = fly_direct(scenario, load_params(), job.mission_seed,
-                   DirectConfig(cloud=job.framework == "on", assessor=AssessorConfig(samples=job.samples)))
+                   DirectConfig(cloud=job.framework == "on",
+                                assessor=AssessorConfig(samples=job.samples, threads=job.threads)))
     latency = [r["compute_s"] for r in s["replans"]]
     return {"mission_seed": job.mission_seed, "framework": job.framework, "outcome": s["outcome"],
             "collided": int(s["collided"]), "crashed": int(s["outcome"] == "crashed"),
@@ -89,7 +92,8 @@ def run(missions: int, seed: int, out: Path, workers: int = 1, samples: int | No
     out.mkdir(parents=True, exist_ok=True)
     table = out / "flights.csv"
     done = {(int(r["mission_seed"]), r["framework"]) for r in read_rows(table)}
-    jobs = [Flight(seed + k, fw, str(mission_file(out, seed + k)), samples)
+    threads = max((os.cpu_count() or 1) // max(workers, 1), 1)
+    jobs = [Flight(seed + k, fw, str(mission_file(out, seed + k)), samples, threads)
             for k in range(missions) for fw in ("on", "off") if (seed + k, fw) not in done]
     total, finished = 2 * missions, len(done)
     if not table.exists():
