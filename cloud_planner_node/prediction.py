@@ -30,7 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from uav_model.batch_flight import BatchFlight, NavigationError, Recording
+from uav_model.batch_flight import BatchFlight, NavigationError, Recording, held
 from uav_model.city import City
 from uav_model.control import CascadedController
 from uav_model.failsafe import failsafe_action
@@ -159,14 +159,10 @@ MIN_SAMPLES_PER_THREAD = 64  # fewer are not worth a thread's start
 def joined(parts: list[Prediction]) -> Prediction:
     """Predictions of consecutive sample ranges as one; a shorter recording holds each sample's last record."""
     records = max(p.position.shape[1] for p in parts)
-
-    def grown(a: np.ndarray) -> np.ndarray:
-        return np.concatenate([a, np.repeat(a[:, -1:], records - a.shape[1], axis=1)], axis=1)
-
-    first = parts[0]
     return dataclasses.replace(
-        first, position=np.concatenate([grown(p.position) for p in parts]),
-        soc=np.concatenate([grown(p.soc) for p in parts]), voltage=np.concatenate([grown(p.voltage) for p in parts]),
+        parts[0], position=np.concatenate([held(p.position, records) for p in parts]),
+        soc=np.concatenate([held(p.soc, records) for p in parts]),
+        voltage=np.concatenate([held(p.voltage, records) for p in parts]),
         **{name: np.concatenate([getattr(p, name) for p in parts])
            for name in ("status", "end_index", "plan_index", "end_time", "tier", "failsafe")})
 

@@ -176,12 +176,13 @@ class Recording:
 
     def extended(self, records: int) -> "Recording":
         """This recording lengthened to ``records``, the new ones holding each vehicle's last."""
-        more = max(records - self.soc.shape[1], 0)
+        return Recording(self.origin, self.stride, held(self.position, records), held(self.soc, records),
+                         held(self.voltage, records))
 
-        def grow(a: np.ndarray) -> np.ndarray:
-            return np.concatenate([a, np.repeat(a[:, -1:], more, axis=1)], axis=1)
 
-        return Recording(self.origin, self.stride, grow(self.position), grow(self.soc), grow(self.voltage))
+def held(a: np.ndarray, records: int) -> np.ndarray:
+    """Records ``a`` (N, R, ...) lengthened to ``records`` along R, each vehicle holding its last one."""
+    return np.concatenate([a, np.repeat(a[:, -1:], max(records - a.shape[1], 0), axis=1)], axis=1)
 
 
 _PER_VEHICLE = ("samples", "step", "below", "powered", "airborne", "onboard_soc", "tier", "outcome", "events",

@@ -106,3 +106,19 @@ def flight_plan_hover(position):
 
     p = np.array([position[0], position[1], 10.0])
     return Plan(1, REASON_COLLISION_RISK, "test", np.array([p, p + [0.01, 0.0, 0.0]]), 1.0, False)
+
+
+@pytest.mark.parametrize("scenario, t", [("motor_fault", 30.0), ("low_battery", 120.0)])
+def test_a_prediction_is_the_same_on_any_number_of_threads(params, scenario, t):
+    """The samples split over 1, 2 or 3 threads fly the same flights (their noise is keyed by the sample id),
+    the failsafe plans of low_battery's samples included, so the records join to the same arrays."""
+    _, _, belief, wind, assessor, plan = flown_to(params, scenario, t)
+    predictions = []
+    for threads in (1, 2, 3):
+        assessor.predictor.threads = threads
+        predictions.append(assessor.predictor.predict(belief, wind, [plan], 200, seed=4))
+    one = predictions[0]
+    assert scenario != "low_battery" or one.failsafe.any()
+    for other in predictions[1:]:
+        for field in ("position", "soc", "voltage", "status", "end_index", "end_time", "tier", "failsafe"):
+            assert np.array_equal(getattr(one, field), getattr(other, field)), field
