@@ -110,7 +110,9 @@ def node_parameters(cfg: MissionConfig, scenario: Scenario, seed: int) -> dict:
         windows[f"{NAMESPACE}/{CLOUD}"] = cfg.cloud_latency
     if cfg.link is not None:
         windows[f"{NAMESPACE}/{RELAY}"] = cfg.lockstep_window
-    cloud = {"scenario": scenario.source, "seed": seed, "replan": cfg.replan, "plan_delay": cfg.cloud_latency}
+    # in lock-step the DE runs its fixed generations (reproducible); in real time it stops at its budget
+    cloud = {"scenario": scenario.source, "seed": seed, "replan": cfg.replan, "plan_delay": cfg.cloud_latency,
+             "deterministic_budget": cfg.realtime == 0}
     if cfg.link is not None:  # the cloud waits out the uplink and counts it in T_avail
         cloud.update(input_delay=cfg.link.latency + 0.5, link_latency=max(cfg.link.latency, 0.5))
     return {
