@@ -31,8 +31,9 @@ from uav_interfaces.lockstep import AckSchedule
 from uav_interfaces.odometry import state_from_odometry
 from uav_interfaces.plan_auth import announced_by, load_key, sign
 from uav_interfaces.plan_codec import plan_from_msg, plan_to_msg
+from uav_interfaces.ros import (CountingPublisher, declare_config, published_counts, publisher, qos, seconds, stamp,
+                                subscription, topic_qos)
 from uav_interfaces.work import WorkTimes
-from uav_interfaces.ros import publisher, subscription, CountingPublisher, declare_config, published_counts, qos, seconds, stamp, topic_qos
 from uav_model.mission import load_mission
 from uav_model.parameters import parameter, plan_key_parameter, vehicle_params_parameter
 from uav_model.params import DEFAULT_PARAMS, load_params
@@ -118,14 +119,14 @@ class CloudPlannerNode(Node):
         self.pub_ack = publisher(self, SyncAck, SYNC_ACK.name, qos(SYNC_ACK.qos))
         self.acks = AckSchedule(p.ack_period)
         subscription(self, Odometry, "estimate/odometry", lambda m: _keep(self.odometry, m),
-                                 topic_qos(TOPICS["estimate/odometry"], 1000))
+                     topic_qos(TOPICS["estimate/odometry"], 1000))
         subscription(self, BatteryEstimate, "estimate/battery", lambda m: _keep(self.battery, m),
-                                 topic_qos(TOPICS["estimate/battery"], 1000))
+                     topic_qos(TOPICS["estimate/battery"], 1000))
         subscription(self, HealthEstimate, "estimate/health", self._on_health,
-                                 topic_qos(TOPICS["estimate/health"], 100))
+                     topic_qos(TOPICS["estimate/health"], 100))
         subscription(self, WindForecast, "weather/wind", self._on_wind, topic_qos(TOPICS["weather/wind"]))
         subscription(self, MissionPlan, "mission/active_plan", self._on_plan,
-                                 topic_qos(TOPICS["mission/active_plan"], 100))
+                     topic_qos(TOPICS["mission/active_plan"], 100))
         subscription(self, MissionStatus, "mission/status", self._on_status, topic_qos(TOPICS["mission/status"]))
         subscription(self, Clock, CLOCK.name, self._on_clock, topic_qos(CLOCK, 1000))
         self.get_logger().info(f"scenario '{self.mission.name}', {assessor.config.samples} samples, "

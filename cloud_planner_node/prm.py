@@ -4,8 +4,9 @@ Nodes are drawn uniformly in the map bounds and kept where they are at least ``c
 building; each is joined to its ``k`` nearest neighbours when the straight edge keeps that clearance too
 (checked every ``check_step`` metres along it, a spacing well below the clearance). The roadmap depends
 on the map and these settings only, so it is built once and cached on disk under a hash of them. A query
-joins the start and the goal to their nearest visible nodes and runs Dijkstra (scipy's, on the
-roadmap's sparse adjacency with the start appended as one more row) on edge length, stretched where the edge comes closer than ``preferred_clearance`` to a building: by the factor
+joins the start and the goal to their nearest visible nodes and runs Dijkstra (scipy's, on the roadmap's
+sparse adjacency with the start appended as one more row) on edge length, stretched where the edge comes
+closer than ``preferred_clearance`` to a building: by the factor
 1 + ``clearance_weight`` (c_pref - c) / c_pref for an edge of clearance c. The shortest path may still
 run ``clearance`` from a wall where nothing wider exists, but a street's centre is worth a detour of up
 to that factor (a vehicle drifting after a fault, on a 3 m GPS, needs the margin).
@@ -61,14 +62,14 @@ class Roadmap:
                  clearances: np.ndarray):
         self.city, self.config = city, config
         self.nodes = nodes  # (N, 2)
+        i, j = np.asarray(edges, dtype=int).reshape(-1, 2).T
+        w = np.array([self._weight(nodes[a], nodes[b], c) for a, b, c in zip(i, j, clearances)])
         self.graph = nx.Graph()
         self.graph.add_nodes_from(range(len(nodes)))
-        for (i, j), c in zip(edges, clearances):
-            self.graph.add_edge(int(i), int(j), weight=self._weight(nodes[i], nodes[j], c), clearance=float(c))
-        self.tree = cKDTree(nodes)
-        i, j = np.asarray(edges, dtype=int).reshape(-1, 2).T
-        w = np.array([self.graph.edges[a, b]["weight"] for a, b in zip(i, j)])
+        self.graph.add_edges_from((int(a), int(b), {"weight": float(wab), "clearance": float(c)})
+                                  for a, b, wab, c in zip(i, j, w, clearances))
         self.adjacency = csr_matrix((np.r_[w, w], (np.r_[i, j], np.r_[j, i])), shape=(len(nodes), len(nodes)))
+        self.tree = cKDTree(nodes)
 
     def _weight(self, a: np.ndarray, b: np.ndarray, clearance: float) -> float:
         """Length of the edge a-b, stretched for the ``clearance`` it lacks (module docstring)."""

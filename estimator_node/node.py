@@ -35,9 +35,9 @@ from uav_msgs.msg import BatteryEstimate, EscTelemetry, HealthEstimate, MissionS
 
 from uav_interfaces.contract import CLOCK, SYNC_ACK, TOPICS, vehicle_id
 from uav_interfaces.odometry import POSE_STATES
+from uav_interfaces.ros import (CountingPublisher, declare_config, diagnostics, published_counts, publisher, qos,
+                                quaternion_from_euler, seconds, stamp, subscription, topic_qos)
 from uav_interfaces.work import WorkTimes
-from uav_interfaces.ros import (CountingPublisher, declare_config, diagnostics, published_counts, publisher, subscription, qos, quaternion_from_euler, seconds,
-                                stamp, topic_qos)
 from uav_model.geo import geodetic_to_enu
 from uav_model.parameters import parameter, vehicle_params_parameter
 from uav_model.params import DEFAULT_PARAMS, load_params

@@ -12,7 +12,8 @@ uav_interfaces/work.py):
 - ROS/DDS: every process's CPU time outside the timed work: executors, (de)serialisation, transport.
 
 ``--cold`` first empties the compiled-kernel cache and runs set-up's warm-up, as a fresh
-``scripts/setup.sh`` does, then flies the first mode twice: the first flight after set-up and a later one. Prints a markdown table; the README quotes it.
+``scripts/setup.sh`` does, then flies the first mode twice: the first flight after set-up and a later one.
+Prints a markdown table; the README quotes it.
 """
 from __future__ import annotations
 
@@ -69,7 +70,7 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--scenario", default="nominal")
     parser.add_argument("--modes", nargs="+", default=[*MODES, "direct"], choices=[*MODES, "direct"])
-    parser.add_argument("--cold", action="store_true", help="empty the kernel cache first, then run twice")
+    parser.add_argument("--cold", action="store_true", help="empty the kernel cache and warm it as set-up does, then fly the first mode twice")
     args = parser.parse_args()
     from uav_graph import hosts
 

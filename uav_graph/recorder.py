@@ -13,9 +13,8 @@ from rosgraph_msgs.msg import Clock
 from uav_msgs.msg import MissionOutcome, SyncAck
 
 from uav_interfaces.contract import CLOCK, SYNC_ACK, TOPICS, Topic, qualified
-from uav_interfaces.ros import message_class, publisher, subscription, qos, seconds, stamp, topic_qos
-
 from uav_interfaces.lockstep import AckSchedule
+from uav_interfaces.ros import message_class, publisher, qos, seconds, stamp, subscription, topic_qos
 from uav_interfaces.work import WorkTimes
 
 from .bag import BagWriter
@@ -43,7 +42,7 @@ class RecorderNode(Node):
         for topic in topics:
             full = qualified(namespace, topic.name)
             subscription(self, message_class(topic.type), full, self._writer(full, topic),
-                                     topic_qos(topic, RECORD_DEPTH), raw=True)
+                         topic_qos(topic, RECORD_DEPTH), raw=True)
         subscription(self, Clock, CLOCK.name, self._on_clock, topic_qos(CLOCK, RECORD_DEPTH), raw=True)
 
     def _writer(self, full: str, topic: Topic):

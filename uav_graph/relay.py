@@ -15,7 +15,7 @@ from rosgraph_msgs.msg import Clock
 from uav_msgs.msg import SyncAck
 
 from uav_interfaces.contract import CLOCK, SYNC_ACK, TOPICS
-from uav_interfaces.ros import publisher, subscription, message_class, qos, seconds, stamp, topic_qos
+from uav_interfaces.ros import message_class, publisher, qos, seconds, stamp, subscription, topic_qos
 
 from .link import Link, LinkConfig
 
@@ -45,7 +45,7 @@ class LinkRelayNode(Node):
                 topic = TOPICS[name]
                 self._out[name] = publisher(self, message_class(topic.type), target, topic_qos(topic))
                 subscription(self, message_class(topic.type), source, self._carry(direction, name),
-                                         topic_qos(topic, 1000), raw=True)
+                             topic_qos(topic, 1000), raw=True)
         subscription(self, Clock, CLOCK.name, self._on_clock, topic_qos(CLOCK, 1000))
         self.get_logger().info(f"link: latency {config.latency:g} s, drop {config.drop:.0%}, "
                                f"cut from {config.cut_from:g} s to {config.cut_until:g} s")

@@ -18,7 +18,7 @@ from uav_msgs.msg import SyncAck
 
 from uav_interfaces.contract import CLOCK, SYNC_ACK, TOPICS, qualified
 from uav_interfaces.lockstep import LockstepBarrier
-from uav_interfaces.ros import publisher, subscription, message_class, qos, seconds, topic_qos
+from uav_interfaces.ros import message_class, publisher, qos, seconds, subscription, topic_qos
 
 
 def header_stamp_ns(raw: bytes) -> int:
@@ -52,7 +52,7 @@ class ReplayNode(Node):
         self.time = 0.0
         self._wall0: float | None = None
         subscription(self, SyncAck, SYNC_ACK.name, lambda m: self.barrier.ack(m.node, seconds(m.stamp)),
-                                 qos(SYNC_ACK.qos))
+                     qos(SYNC_ACK.qos))
 
     @property
     def done(self) -> bool:

@@ -29,9 +29,9 @@ from uav_interfaces.lockstep import LockstepBarrier
 from uav_interfaces.odometry import state_from_odometry
 from uav_interfaces.plan_auth import authenticate, load_key, new_nonce, sign, stale
 from uav_interfaces.plan_codec import plan_from_msg, plan_to_msg
+from uav_interfaces.ros import (CountingPublisher, declare_config, diagnostics, published_counts, publisher, qos,
+                                quaternion_from_euler, seconds, stamp, subscription, topic_qos)
 from uav_interfaces.work import WorkTimes
-from uav_interfaces.ros import (CountingPublisher, declare_config, diagnostics, published_counts, publisher, subscription, qos, quaternion_from_euler, seconds,
-                                stamp, topic_qos)
 from uav_model.geo import enu_to_geodetic
 from uav_model.parameters import parameter, plan_key_parameter, vehicle_params_parameter
 from uav_model.params import DEFAULT_PARAMS, load_params
@@ -112,7 +112,7 @@ class UavSimNode(Node):
         subscription(self, SyncAck, SYNC_ACK.name, self._on_ack, qos(SYNC_ACK.qos))
         if self.flies_on_estimate:
             subscription(self, Odometry, "estimate/odometry", self._on_estimate,
-                                     topic_qos(TOPICS["estimate/odometry"], 1000))
+                         topic_qos(TOPICS["estimate/odometry"], 1000))
         self._pending: list[tuple[float, Plan]] = []
         self._wall_start: float | None = None
         self._unreported_logged = 0
