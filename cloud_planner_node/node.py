@@ -16,6 +16,7 @@ the replanning time); the next assessment waits until the vehicle reports the pl
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -31,8 +32,8 @@ from uav_interfaces.lockstep import AckSchedule
 from uav_interfaces.odometry import state_from_odometry
 from uav_interfaces.plan_auth import announced_by, load_key, sign
 from uav_interfaces.plan_codec import plan_from_msg, plan_to_msg
-from uav_interfaces.ros import (CountingPublisher, declare_config, published_counts, publisher, qos, seconds, stamp,
-                                subscription, topic_qos)
+from uav_interfaces.ros import (END_EVENTS, CountingPublisher, declare_config, published_counts, publisher, qos, seconds,
+                                stamp, subscription, sync_ack, topic_qos)
 from uav_interfaces.work import WorkTimes
 from uav_model.mission import load_mission
 from uav_model.parameters import parameter, plan_key_parameter, vehicle_params_parameter
@@ -44,7 +45,6 @@ from .prediction import Belief, WindBelief
 from .prm import DEFAULT_CACHE, Roadmap, RoadmapConfig
 from .risk import Assessment
 
-END_EVENTS = (MissionStatus.LANDED, MissionStatus.CRASHED, MissionStatus.COLLIDED, MissionStatus.TIMEOUT)
 
 
 def belief_from_messages(odom: Odometry, battery: BatteryEstimate, health: HealthEstimate) -> Belief:
@@ -111,7 +111,7 @@ class CloudPlannerNode(Node):
         self.forged_active_plans = 0
         self.odometry, self.battery, self.health = StampedHistory(), StampedHistory(), StampedHistory()
         self.wind: WindBelief | None = None
-        self.finished = False
+        self.end_time = math.inf  # of the flight: no tick after it is assessed
         self.clocked = False
         self.work = WorkTimes()  # "assess": the decision loop's compute, replans included
         self.pub_risk = CountingPublisher(publisher(self, RiskAssessment, "risk", topic_qos(TOPICS["risk"])))
@@ -163,7 +163,8 @@ class CloudPlannerNode(Node):
             self.get_logger().info(f"assessment at t={t:.2f} s: plan {msg.plan_id} active")
 
     def _on_status(self, msg: MissionStatus) -> None:
-        self.finished |= msg.event in END_EVENTS
+        if msg.event in END_EVENTS:
+            self.end_time = min(self.end_time, seconds(msg.header.stamp))
         if msg.event == MissionStatus.PLAN_REJECTED and self.planner.rejected(msg.plan_id):
             self.get_logger().error(f"plan {msg.plan_id} rejected by the vehicle: {msg.detail}")
 
@@ -178,11 +179,11 @@ class CloudPlannerNode(Node):
             self.clocked = True
             self.planner.start_at(now)
         assessed = False
-        while not self.finished and (due := self.planner.due(now)) is not None:
+        while now <= self.end_time and (due := self.planner.due(now)) is not None:
             self._assess(due, now)
             assessed = True
         if self.acks.due(now, assessed):
-            self.pub_ack.publish(SyncAck(node=self.get_fully_qualified_name(), stamp=stamp(now)))
+            self.pub_ack.publish(sync_ack(self, now, now))
 
     def _assess(self, due: float, now: float) -> None:
         odom, battery, health = self.odometry.at(due), self.battery.at(due), self.health.at(due)

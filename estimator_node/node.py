@@ -36,7 +36,7 @@ from uav_msgs.msg import BatteryEstimate, EscTelemetry, HealthEstimate, MissionS
 from uav_interfaces.contract import CLOCK, SYNC_ACK, TOPICS, vehicle_id
 from uav_interfaces.odometry import POSE_STATES
 from uav_interfaces.ros import (CountingPublisher, declare_config, diagnostics, published_counts, publisher, qos,
-                                quaternion_from_euler, seconds, stamp, subscription, topic_qos)
+                                END_EVENTS, quaternion_from_euler, seconds, stamp, subscription, sync_ack, topic_qos)
 from uav_interfaces.work import WorkTimes
 from uav_model.geo import geodetic_to_enu
 from uav_model.parameters import parameter, vehicle_params_parameter
@@ -50,7 +50,6 @@ from .health_record import HealthRecord
 
 # Same-stamp readings are processed IMU first (the prediction to t), then the corrections.
 STREAM_ORDER = {ImuReading: 0, MagReading: 1, GpsReading: 2, BatteryReading: 3, EscReading: 4}
-END_EVENTS = (MissionStatus.LANDED, MissionStatus.CRASHED, MissionStatus.COLLIDED)
 
 
 @dataclass(frozen=True)
@@ -195,7 +194,7 @@ class EstimatorNode(Node):
         self.process_until(until)
         self._sensors_found = self._sensors_found or self.count_publishers(self._imu_topic) > 0
         if self._sensors_found:
-            self.pub_ack.publish(SyncAck(node=self.get_fully_qualified_name(), stamp=stamp(max(until, 0.0))))
+            self.pub_ack.publish(sync_ack(self, max(until, 0.0), seconds(m.clock)))
 
     def process_until(self, until: float) -> None:
         """Run the filters over every buffered reading stamped up to ``until`` and publish the results."""

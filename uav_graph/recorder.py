@@ -14,7 +14,7 @@ from uav_msgs.msg import MissionOutcome, SyncAck
 
 from uav_interfaces.contract import CLOCK, SYNC_ACK, TOPICS, Topic, qualified
 from uav_interfaces.lockstep import AckSchedule
-from uav_interfaces.ros import message_class, publisher, qos, seconds, stamp, subscription, topic_qos
+from uav_interfaces.ros import message_class, publisher, qos, subscription, sync_ack, topic_qos
 from uav_interfaces.work import WorkTimes
 
 from .bag import BagWriter
@@ -65,7 +65,7 @@ class RecorderNode(Node):
         if not self._ready:
             self._ready = all(self.count_publishers(t) > 0 for t in self.expect)
         if self._ready and self._acks.due(t_ns * 1e-9):
-            self._ack_pub.publish(SyncAck(node=self.get_fully_qualified_name(), stamp=stamp(seconds(clock.clock))))
+            self._ack_pub.publish(sync_ack(self, t_ns * 1e-9, t_ns * 1e-9))
 
     def missing(self, published: dict[str, int]) -> dict[str, int]:
         """Of ``published`` (messages per topic), how many of the topics it records it has not yet received."""

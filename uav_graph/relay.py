@@ -15,7 +15,7 @@ from rosgraph_msgs.msg import Clock
 from uav_msgs.msg import SyncAck
 
 from uav_interfaces.contract import CLOCK, SYNC_ACK, TOPICS
-from uav_interfaces.ros import message_class, publisher, qos, seconds, stamp, subscription, topic_qos
+from uav_interfaces.ros import message_class, publisher, qos, seconds, subscription, sync_ack, topic_qos
 
 from .link import Link, LinkConfig
 
@@ -60,7 +60,7 @@ class LinkRelayNode(Node):
         for link in self.links.values():
             for name, data in link.deliver(self.now):
                 self._out[name].publish(data)
-        self._ack.publish(SyncAck(node=self.get_fully_qualified_name(), stamp=stamp(self.now)))
+        self._ack.publish(sync_ack(self, self.now, self.now))
 
     def counts(self) -> dict[str, dict[str, int]]:
         return {d: {"sent": k.sent, "lost": k.lost, "delivered": k.delivered} for d, k in self.links.items()}

@@ -51,7 +51,7 @@ class ReplayNode(Node):
         self.published: dict[str, int] = {}
         self.time = 0.0
         self._wall0: float | None = None
-        subscription(self, SyncAck, SYNC_ACK.name, lambda m: self.barrier.ack(m.node, seconds(m.stamp)),
+        subscription(self, SyncAck, SYNC_ACK.name, lambda m: self.barrier.ack(m.node, seconds(m.stamp), seconds(m.clock)),
                      qos(SYNC_ACK.qos))
 
     @property

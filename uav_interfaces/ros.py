@@ -12,6 +12,7 @@ from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallba
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import Header
+from uav_msgs.msg import MissionStatus, SyncAck
 
 from uav_model.parameters import build, default_of, parameter_fields
 
@@ -112,6 +113,16 @@ def diagnostics(t: float, name: str, hardware_id: str, message: str, values: dic
                               hardware_id=hardware_id, message=message,
                               values=[KeyValue(key=k, value=str(v)) for k, v in values.items()])
     return DiagnosticArray(header=Header(stamp=stamp(t)), status=[status])
+
+
+END_EVENTS = frozenset({MissionStatus.LANDED, MissionStatus.CRASHED, MissionStatus.COLLIDED,
+                        MissionStatus.TIMEOUT})  # the mission/status events that end a flight
+
+
+def sync_ack(node, processed: float, clock: float):
+    """The lock-step acknowledgement of ``node``: inputs processed up to ``processed``, the /clock tick
+    ``clock`` handled (uav_interfaces.lockstep)."""
+    return SyncAck(node=node.get_fully_qualified_name(), stamp=stamp(processed), clock=stamp(clock))
 
 
 def stamp(t: float) -> Time:

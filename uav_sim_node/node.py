@@ -126,7 +126,7 @@ class UavSimNode(Node):
 
     # -- inputs --------------------------------------------------------------------------------------
     def _on_ack(self, msg: SyncAck) -> None:
-        self.barrier.ack(msg.node, seconds(msg.stamp))
+        self.barrier.ack(msg.node, seconds(msg.stamp), seconds(msg.clock))
 
     def _on_estimate(self, msg: Odometry) -> None:
         x, _ = state_from_odometry(msg)
@@ -208,8 +208,6 @@ class UavSimNode(Node):
         self._publish_events(events)
         if f.due(DIAGNOSTICS_RATE) or f.done:
             self._publish_diagnostics(t)
-        if f.done:
-            self._publish_outcome()
 
     def published(self) -> dict[str, int]:
         """Messages published per topic (/clock aside: its re-announcements are not recorded)."""
@@ -321,7 +319,8 @@ class UavSimNode(Node):
             f"plans received {p.received}, flown {p.flown}, rejected {p.rejected_total}",
             p.counts() | {"estimates_rejected": self.rejected_estimates}, warn=p.rejected_total > 0))
 
-    def _publish_outcome(self) -> None:
+    def publish_outcome(self) -> None:
+        """Announce how the flight ended on truth/outcome (latched): the runner stops the graph on it."""
         o = self.flight.outcome
         self.pub["truth/outcome"].publish(MissionOutcome(
             header=self._header(o.sim_time, "map"), outcome=o.outcome, collided=o.collided,
@@ -361,18 +360,30 @@ def drive(executor, sim: UavSimNode, poll: float = 0.002, announce: float = 0.1,
 
     While it waits longer than ``announce`` seconds for its peers, it tells them the time again: a peer
     that joins late, or is restarted mid-mission, has missed the last /clock and would otherwise never
-    acknowledge it.
+    acknowledge it. When the flight has ended, it waits in lock-step for every peer to have handled the
+    last tick, and then publishes the outcome.
     """
     last = wallclock.monotonic()
+
+    def wait() -> None:
+        nonlocal last
+        now = wallclock.monotonic()
+        if now - last > announce:
+            sim.publish_clock()
+            last = now
+        executor.spin_once(timeout_sec=poll)
+        sim.work.add("barrier", wallclock.monotonic() - now)
+
     while sim.context.ok() and not sim.flight.done and not stop():
         if sim.ready():
             sim.advance()
             executor.spin_once(timeout_sec=0.0)
             last = wallclock.monotonic()
         else:
-            now = wallclock.monotonic()
-            if now - last > announce:
-                sim.publish_clock()
-                last = now
-            executor.spin_once(timeout_sec=poll)
-            sim.work.add("barrier", wallclock.monotonic() - now)
+            wait()
+    if not sim.flight.done:
+        return
+    while sim.realtime_factor == 0 and sim.context.ok() and not stop() and not sim.barrier.heard(sim.clock_time):
+        wait()
+    if sim.context.ok():
+        sim.publish_outcome()
