@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from uav_model.plan import REASON_COLLISION_RISK, Plan
+from uav_model.route_progress import ROUTE_CORRIDOR
 
 from .assessor import MissionAssessor
 from .de import DEConfig, DEResult, differential_evolution
@@ -29,7 +30,7 @@ from .risk import Assessment
 
 @dataclass(frozen=True)
 class CollisionReplanConfig:
-    half_width: float = 6.0       # [m]
+    half_width: float = ROUTE_CORRIDOR  # [m]
     samples: int = 40             # per candidate during the search
     budget_fraction: float = 0.5  # of T_avail
     de: DEConfig = DEConfig()

@@ -26,6 +26,7 @@ import numpy as np
 from scipy.special import ndtr
 
 from uav_model.city import City
+from uav_model.mission import THRESHOLD_DEFAULTS
 
 from .prediction import PredictedEnd, Prediction
 
@@ -34,10 +35,12 @@ CONTINUE, REPLAN_COLLISION, REPLAN_BATTERY = 0, 1, 2  # as uav_msgs/RiskAssessme
 
 @dataclass(frozen=True)
 class Thresholds:
-    dsafe: float = 1.0
-    tau_fail: float = 0.8
-    tau_safe: float = 0.6
-    soc_floor: float = 0.1
+    """The paper's thresholds, a mission's own where its scenario sets them (uav_model.mission)."""
+
+    dsafe: float = THRESHOLD_DEFAULTS["dsafe"]
+    tau_fail: float = THRESHOLD_DEFAULTS["tau_fail"]
+    tau_safe: float = THRESHOLD_DEFAULTS["tau_safe"]
+    soc_floor: float = THRESHOLD_DEFAULTS["soc_floor"]
     link_latency: float = 0.5  # [s], subtracted from T_avail
 
 

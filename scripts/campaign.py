@@ -25,7 +25,11 @@ def main() -> int:
     args = parser.parse_args()
     if args.missions < 1 or args.workers < 1 or args.samples < 2:
         parser.error("--missions and --workers must be >= 1, --samples >= 2")
-    rows = campaign.run(args.missions, args.seed, args.out, args.workers, args.samples)
+    try:
+        rows = campaign.run(args.missions, args.seed, args.out, args.workers, args.samples)
+    except campaign.CampaignError as e:
+        print(f"campaign.py: error: {e}", file=sys.stderr)
+        return 2
     seeds = set(range(args.seed, args.seed + args.missions))
     rows = [r for r in rows if int(r["mission_seed"]) in seeds]
     table = campaign.summarise(rows)

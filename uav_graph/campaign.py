@@ -26,9 +26,17 @@ import numpy as np
 import yaml
 from scipy import stats
 
+from . import detector
+from .statistics import mean_interval, wilson
+
 FIELDS = ["mission_seed", "framework", "outcome", "collided", "crashed", "completed", "emergency_landed",
-          "min_clearance_m", "final_soc", "flight_time_s", "replans", "replan_latency_s", "max_risk", "fault",
+          "min_clearance_m", "final_soc", "route_progress", "flight_time_s", "replans", "diverted",
+          "replan_latency_s", "max_risk", "alarms", "first_time", "first_fmfail", "first_fc", "first_frul", "fault",
           "initial_soc", "scenario_file", "wall_s"]
+
+
+class CampaignError(ValueError):
+    """An output folder that holds another campaign's table."""
 
 
 @dataclass(frozen=True)
@@ -59,6 +67,7 @@ def fly(job: Flight) -> dict:
     from cloud_planner_node.assessor import AssessorConfig
     from uav_graph.direct import DirectConfig, fly_direct
     from uav_model.params import load_params
+    from uav_model.plan import REASON_BATTERY_RISK, REASON_NAMES
     from uav_model.scenario import load_scenario
 
     scenario = load_scenario(job.scenario_file)
@@ -66,13 +75,18 @@ def fly(job: Flight) -> dict:
                    DirectConfig(cloud=job.framework == "on",
                                 assessor=AssessorConfig(samples=job.samples, threads=job.threads)))
     latency = [r["compute_s"] for r in s["replans"]]
+    first = s["first_assessment"] or dict.fromkeys(("time", "f_mfail", "fc_max", "frul_max"), "")
     return {"mission_seed": job.mission_seed, "framework": job.framework, "outcome": s["outcome"],
             "collided": int(s["collided"]), "crashed": int(s["outcome"] == "crashed"),
             "completed": int(s["outcome"] == "completed"), "emergency_landed": int(s["outcome"] == "emergency_landed"),
             "min_clearance_m": s["min_obstacle_distance_m"], "final_soc": s["final_soc"],
-            "flight_time_s": s["sim_time_s"], "replans": len(s["replans"]),
+            "route_progress": s["route_progress"], "flight_time_s": s["sim_time_s"], "replans": len(s["replans"]),
+            "diverted": int(any(r["accepted"] and r["reason"] == REASON_NAMES[REASON_BATTERY_RISK]
+                                for r in s["replans"])),
             "replan_latency_s": round(float(np.mean(latency)), 3) if latency else "",
             "max_risk": "" if s["max_risk"] is None else s["max_risk"]["f_mfail"],
+            "alarms": s.get("alarms", 0), "first_time": first["time"], "first_fmfail": first["f_mfail"],
+            "first_fc": first["fc_max"], "first_frul": first["frul_max"],
             "fault": int(bool(scenario.faults)), "initial_soc": scenario.initial_soc,
             "scenario_file": job.scenario_file, "wall_s": s["wall_time_s"]}
 
@@ -91,6 +105,13 @@ def run(missions: int, seed: int, out: Path, workers: int = 1, samples: int | No
     samples = AssessorConfig().samples if samples is None else samples
     out.mkdir(parents=True, exist_ok=True)
     table = out / "flights.csv"
+    if table.exists():
+        with table.open() as f:
+            header = next(csv.reader(f), [])
+        if header != FIELDS:
+            missing = next((c for c in FIELDS if c not in header), None)
+            raise CampaignError(f"{table} is another campaign's table (column {missing or header!r} differs): "
+                                "give a new --out")
     done = {(int(r["mission_seed"]), r["framework"]) for r in read_rows(table)}
     threads = max((os.cpu_count() or 1) // max(workers, 1), 1)
     jobs = [Flight(seed + k, fw, str(mission_file(out, seed + k)), samples, threads)
@@ -120,31 +141,10 @@ def _progress(done: int, total: int, row: dict) -> None:
     sys.stderr.flush()
 
 
-def wilson(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:
-    """Wilson score interval of a proportion."""
-    if n == 0:
-        return (np.nan, np.nan)
-    p = successes / n
-    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
-    half = z * np.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
-    return (max(centre - half, 0.0), min(centre + half, 1.0))
-
-
-def mean_interval(values: np.ndarray) -> tuple[float, float, float]:
-    """Mean and its two-sided 95 % t interval."""
-    values = np.asarray(values, dtype=float)
-    if len(values) < 2:
-        m = float(values.mean()) if len(values) else np.nan
-        return (m, np.nan, np.nan)
-    m, se = values.mean(), values.std(ddof=1) / np.sqrt(len(values))
-    h = stats.t.ppf(0.975, len(values) - 1) * se
-    return (float(m), float(m - h), float(m + h))
-
-
 RATES = [("collision", "collided"), ("collision or crash (a collision ends as crashed)", "crashed"),
          ("completed", "completed"), ("emergency landing", "emergency_landed")]
 MEANS = [("min clearance [m]", "min_clearance_m"), ("final SoC", "final_soc"), ("flight time [s]", "flight_time_s"),
-         ("replan latency [s]", "replan_latency_s")]
+         ("route progress (share of the route flown)", "route_progress"), ("replan latency [s]", "replan_latency_s")]
 
 
 def summarise(rows: list[dict]) -> str:
@@ -169,8 +169,8 @@ def summarise(rows: list[dict]) -> str:
         lines.append(f"| {label} | {cells[0]} | {cells[1]} |")
     lost_on, lost_off, p = paired_losses(rows)
     lines += ["", f"Paired by mission (each flown both ways): lost (collision or crash) with the framework only "
-                  f"{lost_on}, without it only {lost_off}; exact McNemar p = {p:.2g}."]
-    return "\n".join(lines) + "\n"
+                  f"{lost_on}, without it only {lost_off}; exact McNemar p = {p:.2g}.", "", detector.table(rows)]
+    return "\n".join(lines)
 
 
 def paired_losses(rows: list[dict]) -> tuple[int, int, float]:
@@ -189,7 +189,7 @@ def plot(rows: list[dict], path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, 3, figsize=(13, 3.6))
+    fig, axes = plt.subplots(1, 4, figsize=(17, 3.8))
     for ax, (label, key) in zip(axes, [MEANS[0], MEANS[1], MEANS[2]]):
         by = {}
         for fw in ("off", "on"):
@@ -202,6 +202,7 @@ def plot(rows: list[dict], path: Path) -> None:
         ax.set_ylabel("flights")
     axes[0].axvline(0.9, color="k", lw=0.8, ls="--")  # the vehicle's radius: a collision below it
     axes[0].legend()
+    detector.plot_reliability(rows, axes[3])
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)

@@ -21,6 +21,7 @@ import numpy as np
 from cloud_planner_node.assessor import AssessorConfig, MissionAssessor
 from cloud_planner_node.planner import CloudPlanner, PlannerConfig, StampedHistory
 from cloud_planner_node.prediction import Belief, WindBelief
+from cloud_planner_node.risk import CONTINUE
 from cloud_planner_node.prm import Roadmap, RoadmapConfig
 from estimator_node.estimator import (BatteryEstimateOut, Estimator, EstimatorConfig, HealthEstimateOut,
                                       NavigationEstimate)
@@ -32,7 +33,7 @@ from uav_model.scenario import Scenario
 from uav_sim_node.flight import Flight
 
 from .link import Link, LinkConfig
-from .summary import predicted_end_entry, replan_budget
+from .summary import assessment_entry, predicted_end_entry, reassessed, replan_budget
 
 @dataclass(frozen=True)
 class DirectConfig:
@@ -124,7 +125,9 @@ def fly_direct(scenario: Scenario, params: VehicleParams, seed: int, config: Dir
                 d = planner.decide(belief_from_estimates(*estimates), wind, now)
             if d.assessment is None:
                 continue
-            risks.append((d.belief_time, d.assessment.f_mfail, d.assessment.fc_max, d.assessment.frul_max))
+            a = d.assessment
+            risks.append(assessment_entry(d.belief_time, a.f_mfail, a.fc_max, a.frul_max)
+                         | {"plan_id": plan_id, "alarm": a.decision != CONTINUE})
             e = d.assessment.end
             ends.append(predicted_end_entry(d.belief_time, plan_id, e.outcome.name, e.share, e.tier, e.spot,
                                             e.spot_share, e.time))
@@ -139,16 +142,20 @@ def fly_direct(scenario: Scenario, params: VehicleParams, seed: int, config: Dir
                                 "risk_after": round(d.replanned.assessment.f_mfail, 4), "accepted": False,
                                 "from_plan": plan_id, **replan_budget(d.replanned.seconds, d.assessment.t_avail)})
     o = flight.outcome
-    worst = max(risks, key=lambda r: r[1], default=None)
+    worst = max(risks, key=lambda r: r["f_mfail"], default=None)
+    for r in replans:
+        r |= reassessed([a["f_mfail"] for a in risks if a["plan_id"] == r["plan_id"]])
     return {
         "scenario": scenario.name, "scenario_file": scenario.source, "seed": seed,
         "framework": "on" if config.cloud else "off",
         "outcome": o.outcome, "collided": bool(o.collided),
         "min_obstacle_distance_m": round(float(o.min_obstacle_distance), 6),
-        "final_soc": round(float(o.final_soc), 6), "sim_time_s": round(float(o.sim_time), 6),
+        "final_soc": round(float(o.final_soc), 6), "route_progress": round(float(o.route_progress), 4),
+        "sim_time_s": round(float(o.sim_time), 6),
         "landing_spot": o.landing_spot or None,
-        "max_risk": None if worst is None else {"f_mfail": round(worst[1], 4), "time": round(worst[0], 3)},
-        "risk_assessments": len(risks), "replans": replans, "predicted_ends": ends,
+        "max_risk": None if worst is None else {"f_mfail": worst["f_mfail"], "time": worst["time"]},
+        "first_assessment": {k: risks[0][k] for k in ("time", "f_mfail", "fc_max", "frul_max")} if risks else None,
+        "risk_assessments": len(risks), "alarms": sum(r["alarm"] for r in risks), "replans": replans, "predicted_ends": ends,
         "link": {"sent": up.sent + down.sent, "lost": up.lost + down.lost, "plans_lost": down.lost,
                  "plans_presumed_lost": planner.lost_plans if planner else 0},
         "wall_time_s": round(time.perf_counter() - wall0, 3),

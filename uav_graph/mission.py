@@ -263,7 +263,7 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
                 "recorded_messages": dict(sorted(counts.items())), "unreported_processes": unreported,
                 "work_s": {name: {k: round(v, 3) for k, v in w.items()} for name, w in work.items()}}
     risk = risk_summary(out / "bag", key)
-    cloud_work = {"max_risk": risk["max_risk"], "risk_assessments": risk["count"],
+    cloud_work = {"max_risk": risk["max_risk"], "first_assessment": risk["first"], "risk_assessments": risk["count"],
                   "replan_decisions": risk["decisions"], "replans": risk["replans"], "plans": risk["plans"],
                   "predicted_ends": risk["predicted_ends"]}
     if o is None:  # interrupted (Ctrl-C) before the flight ended: what had happened until then
@@ -276,6 +276,7 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
         "collided": bool(o.collided),
         "min_obstacle_distance_m": round(float(o.min_obstacle_distance), 6),
         "final_soc": round(float(o.final_soc), 6),
+        "route_progress": round(float(o.route_progress), 4),
         "sim_time_s": round(float(o.sim_time), 6),
         "wall_time_s": round(wall, 3),
         **cloud_work,
@@ -307,7 +308,7 @@ def risk_summary(bag: Path, key: bytes) -> dict:
     from uav_model.route_rules import MAX_WAYPOINTS
 
     from .bag import read_messages
-    from .summary import predicted_end_entry, replan_budget
+    from .summary import assessment_entry, predicted_end_entry, reassessed, replan_budget
 
     names = {k: f"{NAMESPACE}/{k}" for k in ("risk", "plan", "mission/active_plan", "diagnostics")}
     msgs = read_messages(bag, list(names.values()))
@@ -326,15 +327,17 @@ def risk_summary(bag: Path, key: bytes) -> dict:
             continue
         seen.add(p.plan_id)
         before = [m for m in risk if m.plan_id < p.plan_id and t(m) <= t(p)]
-        after = next((m for m in risk if m.plan_id == p.plan_id), None)
+        of_plan = [m for m in risk if m.plan_id == p.plan_id]
+        after = of_plan[0] if of_plan else None
         replans.append({"time": t(p), "plan_id": int(p.plan_id), "reason": REASON_NAMES.get(p.reason, str(p.reason)),
                         "planner": p.planner, "issuer": p.issuer, "compute_s": round(after.compute_time, 3) if after else None,
                         "risk_before": round(before[-1].f_mfail, 4) if before else None,
                         "risk_after": round(after.f_mfail, 4) if after else None,
                         "accepted": (p.plan_id, p.planner) in flown,
+                        **reassessed([m.f_mfail for m in of_plan[1:]]),
                         **replan_budget(after.compute_time if after else None,
                                         before[-1].t_avail if before else None)})
-    summary = {"count": len(risk), "max_risk": None, "decisions": [], "replans": replans,
+    summary = {"count": len(risk), "max_risk": None, "first": None, "decisions": [], "replans": replans,
                "plans": _plan_counts(diagnostics),
                "predicted_ends": [predicted_end_entry(t(m), m.plan_id, m.end_outcome, m.end_outcome_share,
                                                       m.end_failsafe_tier, m.end_landing_spot, m.end_landing_share,
@@ -342,6 +345,7 @@ def risk_summary(bag: Path, key: bytes) -> dict:
     if not risk:
         return summary
     worst = max(risk, key=lambda m: m.f_mfail)
+    summary["first"] = assessment_entry(t(risk[0]), risk[0].f_mfail, risk[0].fc_max, risk[0].frul_max)
     summary["decisions"] = [{"time": t(m), "plan_id": int(m.plan_id), "cause": causes[m.decision],
                              "f_mfail": round(m.f_mfail, 4), "fc_max": round(m.fc_max, 4),
                              "frul_max": round(m.frul_max, 4), "t_avail": round(m.t_avail, 2),

@@ -15,6 +15,22 @@ def predicted_end_entry(time: float, plan_id: int, outcome: str, share: float, t
             "end_time": round(end_time, 2)}
 
 
+REASSESSMENTS = 3  # of a replan's plan, reported beside the risk it was claimed at
+
+
+def assessment_entry(time: float, f_mfail: float, fc_max: float, frul_max: float) -> dict:
+    """One assessment's risks (eq 16, 20, 24) at sim ``time``: the summary's ``first_assessment``, the one
+    the campaign's calibration holds against the flight without the framework (uav_graph.detector)."""
+    return {"time": round(time, 3), "f_mfail": round(f_mfail, 4), "fc_max": round(fc_max, 4),
+            "frul_max": round(frul_max, 4)}
+
+
+def reassessed(later: list[float]) -> dict:
+    """The f_mfail of the first REASSESSMENTS assessments of a replan's plan after the one it was sent with:
+    what the cloud found of the plan once the vehicle flew it, beside ``risk_after``, its claimed risk."""
+    return {"reassessed": [round(f, 4) for f in later[:REASSESSMENTS]]}
+
+
 def replan_budget(compute_s: float | None, t_avail: float | None) -> dict:
     """A replan's compute against its budget, the share of T_avail the DE may spend in real time
     (cloud_planner_node.collision_replan): ``budget_s`` and whether the replan went ``over_budget``."""

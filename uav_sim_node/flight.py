@@ -16,6 +16,8 @@ from uav_model.flight_rules import (EVENT_POWER_CUT, EVENT_TAKEOFF, EVENT_TIER, 
 from uav_model.params import VehicleParams
 from uav_model.plan import REASON_FAILSAFE, REASON_INITIAL, Plan, emergency_landing
 from uav_model.readings import BatteryReading, EscReading, GpsReading, ImuReading, MagReading, Reading
+from uav_model.route_progress import RATE as PROGRESS_RATE
+from uav_model.route_progress import RouteProgress
 from uav_model.route_rules import MAX_ALTITUDE, route_error
 from uav_model.scenario import Fault, Scenario, ScenarioError
 from uav_model.trajectory import ReferenceBank, Trajectory, plan_trajectory
@@ -38,12 +40,13 @@ class Event:
 
 @dataclass(frozen=True)
 class FlightOutcome:
-    outcome: str       # completed (landed at the mission goal) | emergency_landed | crashed | timeout
+    outcome: str       # completed (landed at the goal on the mission's plan) | emergency_landed | crashed | timeout
     collided: bool
     min_obstacle_distance: float
     final_soc: float
     sim_time: float
     landing_spot: str
+    route_progress: float  # the share of the mission's route flown (uav_model.route_progress)
 
 
 class Flight:
@@ -87,6 +90,7 @@ the faults, the sensors, the estimates the navigation solution takes and the pla
         self.initial_plan = Plan(0, REASON_INITIAL, "scenario", scenario.mission_waypoints(),
                                  scenario.cruise_speed, True)
         self.events: list[Event] = []
+        self.progress = RouteProgress(self.initial_plan.waypoints)
         first = self.accept(self.initial_plan)
         if first.kind == "plan_rejected":  # a vehicle larger than the one scenario.py checked the route for
             raise ScenarioError(f"{scenario.source}: the mission cannot be flown by this vehicle: {first.detail}")
@@ -228,6 +232,8 @@ the faults, the sensors, the estimates the navigation solution takes and the pla
         self.steps += 1
         self.sensors.accumulate(self.state, self.last_output)
         self.navigation.record(self.steps, self.state.position[0], self.state.velocity[0])
+        if self.due(PROGRESS_RATE):
+            self.progress.observe(self.state.position[0])
         events, ended = int(self.batch.events[0]), Outcome(self.batch.outcome[0])
         if events & EVENT_POWER_CUT:
             self._event("crashed", self.plan.plan_id, detail="pack below cut-off voltage: power lost")
@@ -285,7 +291,8 @@ the faults, the sensors, the estimates the navigation solution takes and the pla
             spot = self._nearest_spot()
             at_goal = np.linalg.norm(self.state.position[0, :2] - self.scenario.waypoints[-1]) <= LANDED_SPOT_RADIUS
             self._event("landed", plan_id, detail=spot or "no landing spot")
-            self._finish("emergency_landed" if emergency_landing(self.plan) and not at_goal else "completed", spot)
+            # a landing plan diverts the flight, even to the goal: completed means the mission's route was flown
+            self._finish("completed" if at_goal and not emergency_landing(self.plan) else "emergency_landed", spot)
             return
         if ended == Outcome.COLLIDED:
             self.collided = True
@@ -309,8 +316,9 @@ the faults, the sensors, the estimates the navigation solution takes and the pla
         return best.name if best is not None and np.linalg.norm(best.xy - xy) <= LANDED_SPOT_RADIUS else ""
 
     def _finish(self, outcome: str, spot: str) -> None:
+        self.progress.observe(self.state.position[0])
         self.outcome = FlightOutcome(outcome, self.collided, self.min_obstacle_distance, float(self.state.soc[0]),
-                               self.time, spot)
+                                     self.time, spot, self.progress.fraction)
 
     def _event(self, kind: str, plan_id: int, index: int = -1, detail: str = "", reason: str = "") -> Event:
         event = Event(self.time, kind, plan_id, index, detail, reason)

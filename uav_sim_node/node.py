@@ -325,7 +325,7 @@ class UavSimNode(Node):
         self.pub["truth/outcome"].publish(MissionOutcome(
             header=self._header(o.sim_time, "map"), outcome=o.outcome, collided=o.collided,
             min_obstacle_distance=o.min_obstacle_distance, final_soc=o.final_soc, sim_time=o.sim_time,
-            landing_spot=o.landing_spot))
+            landing_spot=o.landing_spot, route_progress=o.route_progress))
         self.get_logger().info(f"outcome {o.outcome} at t={o.sim_time:.2f} s")
 
 

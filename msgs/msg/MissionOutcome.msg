@@ -6,3 +6,4 @@ float64 min_obstacle_distance   # smallest horizontal distance to a building [m]
 float64 final_soc               # [0, 1]
 float64 sim_time                # [s]
 string landing_spot             # name of the spot landed on, empty if none
+float64 route_progress          # share of the mission route's length flown, [0, 1] (uav_model/route_progress.py)

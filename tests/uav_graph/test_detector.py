@@ -1,0 +1,40 @@
+"""The campaign read as a detector (uav_graph/detector.py): its outcomes per mission, and calibration."""
+import numpy as np
+import pytest
+
+from uav_graph import detector
+
+pytestmark = pytest.mark.fast
+
+
+def row(seed: int, fw: str, crashed=0, collided=0, completed=1, clearance=5.0, soc=0.3, alarms=0, diverted=0,
+        fc=0.0, frul=0.0) -> dict:
+    return {"mission_seed": seed, "framework": fw, "crashed": crashed, "collided": collided, "completed": completed,
+            "min_clearance_m": clearance, "final_soc": soc, "alarms": alarms, "diverted": diverted,
+            "first_fc": fc, "first_frul": frul, "first_fmfail": max(fc, frul)}
+
+
+def test_each_mission_is_a_miss_a_save_a_false_alarm_or_a_needless_loss_by_its_pair():
+    rows = [row(1, "off", crashed=1, collided=1), row(1, "on", alarms=2),                # save
+            row(2, "off", crashed=1, collided=1), row(2, "on", crashed=1, alarms=1),     # miss: lost anyway
+            row(3, "off", crashed=1), row(3, "on", completed=0),                         # miss: no alarm
+            row(4, "off"), row(4, "on", completed=0, alarms=1, diverted=1),              # false alarm
+            row(5, "off", soc=0.05), row(5, "on", completed=0, alarms=1, diverted=1),    # a needed diversion
+            row(6, "off"), row(6, "on", crashed=1),                                      # needless loss
+            row(7, "on")]                                                                # unpaired: not counted
+    counts = detector.outcome_counts(rows)
+    assert counts == {"misses": (2, 6), "saves": (2, 6), "false alarms": (1, 6), "needless losses": (1, 6)}
+
+
+def test_a_calibrated_forecast_has_the_event_at_its_rate_and_a_low_brier_score():
+    rng = np.random.default_rng(3)
+    p = rng.uniform(0.0, 1.0, 2000)
+    happened = rng.uniform(0.0, 1.0, 2000) < p
+    rows = [r for k in range(2000) for r in (row(k, "on", fc=p[k]),
+                                             row(k, "off", clearance=0.5 if happened[k] else 5.0))]
+    r = detector.reliability(rows, "F_c")
+    keep = r.count > 20
+    assert np.all((r.low[keep] <= r.mean[keep] + 0.02) & (r.mean[keep] - 0.02 <= r.high[keep]))
+    assert r.brier == pytest.approx(1 / 6, abs=0.02) and r.n == 2000  # E[p(1 - p)] for p uniform
+    overconfident = [dict(x, first_fc=float(x["first_fc"] > 0.5)) if x["framework"] == "on" else x for x in rows]
+    assert detector.reliability(overconfident, "F_c").brier > r.brier + 0.05
