@@ -1,0 +1,67 @@
+#!/usr/bin/env python3
+"""The fault study (uav_graph/fault_study.py): every motor, factor and onset of a motor fault on the
+motor_fault mission; how well the cloud's prediction from the first fault report covers the flown path.
+
+    python3 scripts/fault_study.py [--motors 1 2 ...] [--factors 1.5 2 ...] [--onsets early late]
+                                   [--samples 500] [--workers 2] [--out out/fault_study.csv]
+
+Prints a markdown table per case and the coverage per motor and factor; writes the rows as CSV.
+"""
+from __future__ import annotations
+
+import _bootstrap  # noqa: F401  (re-executes this script in .venv with the ROS environment)
+import argparse
+import csv
+import dataclasses
+import multiprocessing
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from uav_graph import fault_study
+from uav_model.params import load_params
+
+
+def one(args: tuple[fault_study.FaultCase, int]) -> fault_study.FaultResult:
+    case, samples = args
+    return fault_study.run_case(case, load_params(), samples)
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--motors", type=int, nargs="+", default=[m + 1 for m in fault_study.MOTORS],
+                        choices=range(1, 9), metavar="1-8")
+    parser.add_argument("--factors", type=float, nargs="+", default=list(fault_study.FACTORS))
+    parser.add_argument("--onsets", nargs="+", default=list(fault_study.ONSETS), choices=list(fault_study.ONSETS))
+    parser.add_argument("--samples", type=int, default=500)
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--out", type=Path, default=Path("out/fault_study.csv"))
+    args = parser.parse_args()
+    if args.samples < 10 or args.workers < 1 or any(not 1.0 < f <= 10.0 for f in args.factors):
+        parser.error("--samples must be >= 10, --workers >= 1, each factor in (1, 10]")
+    cases = [fault_study.FaultCase(m - 1, f, o) for o in args.onsets for f in args.factors for m in args.motors]
+    with multiprocessing.get_context("spawn").Pool(args.workers) as pool:
+        results = pool.map(one, [(c, args.samples) for c in cases])
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    with args.out.open("w", newline="") as f:
+        writer = csv.writer(f)
+        fields = [x.name for x in dataclasses.fields(fault_study.FaultResult) if x.name != "case"]
+        writer.writerow(["motor", "factor", "onset", *fields])
+        for r in results:
+            writer.writerow([r.case.motor + 1, r.case.factor, r.case.onset, *(getattr(r, k) for k in fields)])
+    print("| motor | factor | onset | reported [s] | coverage | offset at the pass: predicted / flown [m] | "
+          "clearance: predicted / flown [m] | outcome |")
+    print("|---|---|---|---|---|---|---|---|")
+    for r in results:
+        print(f"| {r.case.motor + 1} | {r.case.factor:g} | {r.case.onset} | {r.reported_at:.1f} | {r.coverage:.2f} | "
+              f"{r.offset_predicted:+.2f} / {r.offset_flown:+.2f} | {r.clearance_predicted:.2f} / "
+              f"{r.clearance_flown:.2f} | {r.outcome} |")
+    coverage = np.array([r.coverage for r in results])
+    print(f"\ncoverage: min {np.nanmin(coverage):.2f}, median {np.nanmedian(coverage):.2f}; "
+          f"cases under 0.90: {int(np.sum(coverage < 0.9))} of {len(results)}; rows in {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
