@@ -32,12 +32,21 @@ class AssessorConfig:
     record_every: float = parameter(0.2, "resolution of the predicted paths and risk profiles", "s", low=0.001,
                                     high=10.0)
     link_latency: float = parameter(0.5, "link latency, taken off T_avail (eq 28)", "s", low=0.0, high=60.0)
+    dsafe_from_hull: bool = parameter(False, "measure D of eq 19 from the vehicle's hull (the centre distance less "
+                                             "the frame radius, as a collision is); false: from its centre")
     vertex_distance: bool = parameter(False, "the paper's closest-vertex distance to a building instead of the "
                                              "true point-to-rectangle distance (5.3.1)")
     navigation_time_constant: float = parameter(30.0, "correlation time of the estimator's error (prediction.py)",
                                                 "s", low=0.01, high=1e4)
     threads: int = parameter(0, "threads the samples are flown on (the same prediction for any number); 0: one "
                                 "per core", low=0, high=256)
+
+
+def thresholds_of(mission_thresholds: dict, params: VehicleParams, config: AssessorConfig) -> Thresholds:
+    """The thresholds a mission is judged by: its scenario's (uav_model.mission), D from the hull or not."""
+    th = mission_thresholds
+    return Thresholds(th["dsafe"], th["tau_fail"], th["tau_safe"], th["soc_floor"], config.link_latency,
+                      params.frame.radius if config.dsafe_from_hull else 0.0)
 
 
 class MissionAssessor:
@@ -47,8 +56,7 @@ class MissionAssessor:
         self.mission = mission
         self.params = params
         self.config = config
-        th = mission.thresholds
-        self.thresholds = Thresholds(th["dsafe"], th["tau_fail"], th["tau_safe"], th["soc_floor"], config.link_latency)
+        self.thresholds = thresholds_of(mission.thresholds, params, config)
         self.predictor = Predictor(params, mission.altitude, config.dt, config.record_every,
                                    navigation_time_constant=config.navigation_time_constant, city=mission.city,
                                    landing_spots=mission.landing_spots, timeout=mission.timeout,

@@ -56,7 +56,7 @@ def replan_battery(assessor: MissionAssessor, roadmap: Roadmap, belief: Belief, 
         path = shortcut(sc.city, path, roadmap.config.preferred_clearance, roadmap.config.check_step)
         waypoints = np.vstack([start[None], np.column_stack([path[1:], np.full(len(path) - 1, sc.altitude)])])
         curve = bspline_path(waypoints, assessor.params.trajectory.corner_radius)
-        if len(sc.city.rectangles) and sc.city.distance(curve[:, :2]).min() < th.dsafe:
+        if len(sc.city.rectangles) and sc.city.distance(curve[:, :2]).min() < th.radius + th.dsafe:
             continue
         length = float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
         found.append((length, spot.name, waypoints))

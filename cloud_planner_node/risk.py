@@ -1,8 +1,9 @@
 """Mission-failure assessment of paper 5.3 (eq 16-24) and the time available to act on it (eq 28).
 
-Collision (5.3.1). At each recorded step n and for each building k, the distance D_k^n from the centre
-of mass to the building (the true point-to-rectangle distance; the paper's closest-vertex distance with
-``vertex=True``) is normal (the paper's assumption); its mean and variance are those of the predicted
+Collision (5.3.1). At each recorded step n and for each building k, the distance D_k^n from the vehicle's
+hull to the building (the centre of mass's true point-to-rectangle distance less the vehicle's radius, so
+that D < 0 is a collision and dsafe is air between hull and wall; ``Thresholds.radius`` 0 measures from
+the centre, as the paper writes; the paper's closest-vertex distance with ``vertex=True``) is normal (the paper's assumption); its mean and variance are those of the predicted
 samples still flying. The samples carry the SPKF's position uncertainty along the horizon (the standard
 deviation "inferred from the position variance estimated through the SPKF", 5.3.1): each flies with a
 navigation error drawn from it (cloud_planner_node.prediction). Then f(n, k) = p(D_k^n < dsafe) = Phi((dsafe - mu) / sigma) (eq 19), Risk_tot is their
@@ -42,6 +43,7 @@ class Thresholds:
     tau_safe: float = THRESHOLD_DEFAULTS["tau_safe"]
     soc_floor: float = THRESHOLD_DEFAULTS["soc_floor"]
     link_latency: float = 0.5  # [s], subtracted from T_avail
+    radius: float = 0.0        # [m] D is measured from the hull, this far from the centre (0: from the centre)
 
 
 @dataclass(frozen=True)
@@ -63,11 +65,12 @@ class Assessment:
 
 
 def collision_probability(prediction: Prediction, city: City, dsafe: float, vertex: bool = False,
-                          plan: int | None = None) -> np.ndarray:
-    """f(n, k) of eq 19 for each record n and building k, (R, K); ``plan`` selects one plan's samples."""
+                          plan: int | None = None, radius: float = 0.0) -> np.ndarray:
+    """f(n, k) of eq 19 for each record n and building k, (R, K), with D measured ``radius`` out from the
+    centre (the hull); ``plan`` selects one plan's samples."""
     keep = slice(None) if plan is None else prediction.plan_index == plan
     xy = prediction.position[keep, :, :2]
-    d = city.vertex_distance(xy) if vertex else city.distance(xy)  # (S, R, K)
+    d = (city.vertex_distance(xy) if vertex else city.distance(xy)) - radius  # (S, R, K)
     tall = prediction.position[keep, :, 2:3] < city.heights          # the building reaches above the vehicle
     active = prediction.active()[keep][:, :, None] & tall
     count = active.sum(axis=0)
@@ -99,7 +102,7 @@ def battery_risk(prediction: Prediction, soc_floor: float, cutoff_voltage: float
 def assess(prediction: Prediction, city: City, thresholds: Thresholds, cutoff_voltage: float,
            vertex: bool = False, plan: int | None = None) -> Assessment:
     """Eq 16-24 and 28 for the predicted flights of one plan (``plan``) or all of them."""
-    f = collision_probability(prediction, city, thresholds.dsafe, vertex, plan)
+    f = collision_probability(prediction, city, thresholds.dsafe, vertex, plan, thresholds.radius)
     times = prediction.times
     if f.shape[1]:
         fc, building = f.max(axis=1), np.where(f.max(axis=1) > 0, f.argmax(axis=1), -1)

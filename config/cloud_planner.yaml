@@ -23,6 +23,8 @@
     record_every: 0.2
     # link latency, taken off T_avail (eq 28) ([s]; range 0 .. 60)
     link_latency: 0.5
+    # measure D of eq 19 from the vehicle's hull (the centre distance less the frame radius, as a collision is); false: from its centre
+    dsafe_from_hull: false
     # the paper's closest-vertex distance to a building instead of the true point-to-rectangle distance (5.3.1)
     vertex_distance: false
     # correlation time of the estimator's error (prediction.py) ([s]; range 0.01 .. 10000)

@@ -14,6 +14,14 @@ out: motor stopped or nearly unloaded (i < ``min_current``) and the ESC at its c
 A motor is flagged faulty when its resistance departs from the reference (the health record's value at
 start-up) by more than ``fault_fraction`` of it and by more than ``fault_sigma`` standard deviations,
 for ``persistence`` seconds in a row.
+
+A departure that large is a change, not noise: the resistance regression of that motor restarts from its
+current estimate with no memory, and re-estimates from the samples after the change alone. Forgetting
+alone follows a step with the window as its time constant: 3 s after the motor_fault mission's winding
+resistance triples, at its flag, it estimates 0.64 ohm for the true 0.81, 4 standard deviations off (the
+standard deviation of a regression that lags does not hold its lag), and the cloud's prediction from it
+gives 40 % of the drift the vehicle flies (scripts/fault_study.py). After the restart the flag waits
+``persistence`` on the fresh estimate.
 """
 from __future__ import annotations
 
@@ -33,6 +41,11 @@ class ScalarRls:
         self.info = np.zeros_like(self.theta)      # sum lam^k phi^2
         self.weight = np.zeros_like(self.theta)    # sum lam^k
         self.sq_res = np.zeros_like(self.theta)    # sum lam^k residual^2
+
+    def restart(self, channels: np.ndarray) -> None:
+        """Forget everything seen on ``channels`` (a mask): the next samples estimate theta afresh."""
+        for memory in (self.info, self.weight, self.sq_res):
+            memory[channels] = 0.0
 
     def update(self, y: np.ndarray, phi: np.ndarray, use: np.ndarray) -> None:
         lam = np.where(use, self.lam, 1.0)
@@ -73,6 +86,7 @@ class MotorHealthEstimator:
         self.fault = np.zeros(motors.count, dtype=bool)
         self.fault_time = np.full(motors.count, np.nan)
         self._over_since = np.full(motors.count, np.nan)
+        self._restarted = np.zeros(motors.count, dtype=bool)  # a change seen and re-estimated since
         self._last: tuple[float, np.ndarray] | None = None
 
     def update(self, t: float, voltage: np.ndarray, current: np.ndarray, speed: np.ndarray) -> None:
@@ -89,7 +103,12 @@ class MotorHealthEstimator:
     def _detect(self, t: float) -> None:
         c = self.config
         departure = np.abs(self.resistance.theta - self.reference)
-        over = (departure > c.fault_fraction * self.reference) & (departure > c.fault_sigma * self.resistance.std)
+        departed = departure > c.fault_fraction * self.reference
+        change = departed & ~self._restarted & (departure > c.fault_sigma * self.resistance.std)
+        if change.any():
+            self.resistance.restart(change)
+        self._restarted = departed & (self._restarted | change)
+        over = departed & (departure > c.fault_sigma * self.resistance.std)
         self._over_since = np.where(over, np.where(np.isnan(self._over_since), t, self._over_since), np.nan)
         newly = over & ~self.fault & (t - self._over_since >= c.persistence - 1e-9)
         self.fault_time = np.where(newly, t, self.fault_time)

@@ -16,12 +16,19 @@ def test_the_fault_is_reported_soon_after_its_onset_and_the_pass_is_measured(mot
     r = motor_2_tripled
     assert fault_study.ONSETS["early"] < r.reported_at < fault_study.ONSETS["early"] + 5.0
     assert r.records > 100 and 0.0 <= r.coverage <= 1.0
-    assert r.offset_flown < -0.5 and r.offset_predicted < 0.0  # drifted right of the north leg, towards b2
-    assert r.clearance_flown < r.clearance_predicted
+    assert r.offset_flown < -0.5 and r.clearance_flown < 1.5  # drifted right of the north leg, towards b2
 
 
-@pytest.mark.xfail(strict=True, reason="the motor-fault drift is under-predicted (issue 17): motor 2 x3 from "
-                                       "25 s, 67 % of the records inside the 95 % band, flown offset at b2 "
-                                       "-1.22 m against -0.49 m predicted (300 samples)")
-def test_the_flown_path_stays_inside_the_predicted_band(motor_2_tripled):
-    assert motor_2_tripled.coverage >= 0.9
+def test_the_flown_path_stays_inside_the_band_predicted_at_the_report(motor_2_tripled):
+    """The resistance re-estimated from the change on (estimator_node/motor_health.py): 40 % of the drift
+    predicted before, when the estimate lagged the fault."""
+    r = motor_2_tripled
+    assert r.coverage >= 0.9
+    assert r.offset_predicted == pytest.approx(r.offset_flown, abs=0.25)
+
+
+@pytest.mark.xfail(strict=True, reason="motor 5 x3 from 45 s is over-predicted (issue 17): 67 % of the records "
+                                       "inside the 95 % band, offset at the pass +1.78 m predicted, +1.35 m flown")
+def test_a_weakened_left_motor_is_predicted_as_it_flies(params):
+    r = fault_study.run_case(fault_study.FaultCase(4, 3.0, "late"), params, samples=300)
+    assert r.coverage >= 0.9

@@ -24,7 +24,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from cloud_planner_node.assessor import AssessorConfig, thresholds_of
 from cloud_planner_node.risk import Thresholds
+from uav_model.mission import THRESHOLD_DEFAULTS
+from uav_model.params import load_params
 
 from .statistics import wilson
 
@@ -41,16 +44,19 @@ def lost(r: dict) -> bool:
     return bool(int(r["crashed"]))  # a collision ends as a crash
 
 
-def safely_completed(r: dict, thresholds: Thresholds = Thresholds()) -> bool:
+CLOUD = thresholds_of(THRESHOLD_DEFAULTS, load_params(), AssessorConfig())  # the campaign's missions keep the defaults
+
+
+def safely_completed(r: dict, thresholds: Thresholds = CLOUD) -> bool:
     return bool(int(r["completed"])) and not int(r["collided"]) and float(r["final_soc"]) >= thresholds.soc_floor
 
 
-def came_close(r: dict, thresholds: Thresholds = Thresholds()) -> bool:
-    """The event F_c forecasts: closer than dsafe to a building (or into it)."""
-    return float(r["min_clearance_m"]) < thresholds.dsafe or bool(int(r["collided"]))
+def came_close(r: dict, thresholds: Thresholds = CLOUD) -> bool:
+    """The event F_c forecasts: D below dsafe (from the hull, as the cloud measures it) or a collision."""
+    return float(r["min_clearance_m"]) < thresholds.radius + thresholds.dsafe or bool(int(r["collided"]))
 
 
-def battery_failed(r: dict, thresholds: Thresholds = Thresholds()) -> bool:
+def battery_failed(r: dict, thresholds: Thresholds = CLOUD) -> bool:
     """The event F_rul forecasts: the charge below the floor, or the power cut (a crash without a collision)."""
     return float(r["final_soc"]) < thresholds.soc_floor or (lost(r) and not int(r["collided"]))
 

@@ -62,8 +62,9 @@ def cases() -> list[FaultCase]:
     return [FaultCase(m, f, o) for o in ONSETS for f in FACTORS for m in MOTORS]
 
 
-def run_case(case: FaultCase, params: VehicleParams, samples: int = 500, seed: int | None = None) -> FaultResult:
-    """Fly one fault case and measure its prediction (module docstring)."""
+def run_case(case: FaultCase, params: VehicleParams, samples: int = 500, seed: int | None = None,
+             delay: float = 0.0) -> FaultResult:
+    """Fly one fault case and measure its prediction (module docstring), made ``delay`` after the report."""
     base = load_scenario("motor_fault")
     fault = Fault(ONSETS[case.onset], "motor", case.motor, "resistance", case.factor, 0.0)
     scenario = dataclasses.replace(base, faults=(fault,))
@@ -77,6 +78,7 @@ def run_case(case: FaultCase, params: VehicleParams, samples: int = 500, seed: i
         if any(h.motor_fault.any() for h in trace.health):
             reported = flight.time
             break
+    fly(flight, estimator, until=flight.time + delay)
     if flight.done:
         return FaultResult(case, reported, np.nan, 0, np.nan, np.nan, np.nan, np.nan, np.nan,
                            flight.outcome.outcome)

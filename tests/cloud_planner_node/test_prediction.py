@@ -52,7 +52,8 @@ def test_prediction_matches_the_truth_flight(params):
 
 
 def test_the_risk_estimates_standard_error_shrinks_as_one_over_sqrt_m(params):
-    _, _, belief, wind, assessor, plan = flown_to(params, "motor_fault", 29.0)
+    """Before the fault, where F_c^max is about 0.37: away from 0 and 1, where its estimate saturates."""
+    _, _, belief, wind, assessor, plan = flown_to(params, "motor_fault", 20.0)
     spread = {}
     for m in (16, 64):
         values = [assessor.assess(belief, wind, plan, seed, samples=m)[0].fc_max for seed in range(12)]

@@ -61,9 +61,6 @@ def test_the_motor_fault_replan_crosses_a_slow_lossy_link(through_a_lossy_link):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="the prediction under-spreads the motor-fault drift (the detector issue): "
-                   "the DE plan sent at 32.7 s, predicted F_c^max 0.021, is flown into b2 (0.8994 m < the 0.9 m "
-                   "radius at 93.9 s) on this seed")
 def test_the_motor_fault_replan_through_a_slow_lossy_link_completes(through_a_lossy_link):
     s = through_a_lossy_link
     assert s["outcome"] == "completed" and not s["collided"] and s["min_obstacle_distance_m"] > 1.0
