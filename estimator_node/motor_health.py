@@ -20,8 +20,8 @@ current estimate with no memory, and re-estimates from the samples after the cha
 alone follows a step with the window as its time constant: 3 s after the motor_fault mission's winding
 resistance triples, at its flag, it estimates 0.64 ohm for the true 0.81, 4 standard deviations off (the
 standard deviation of a regression that lags does not hold its lag), and the cloud's prediction from it
-gives 40 % of the drift the vehicle flies (scripts/fault_study.py). After the restart the flag waits
-``persistence`` on the fresh estimate.
+gives 40 % of the drift the vehicle flies (scripts/fault_study.py). The departure's ``persistence`` runs on
+through the restart, so the flag comes as soon as without it, on the fresh estimate.
 """
 from __future__ import annotations
 
@@ -108,7 +108,8 @@ class MotorHealthEstimator:
         if change.any():
             self.resistance.restart(change)
         self._restarted = departed & (self._restarted | change)
-        over = departed & (departure > c.fault_sigma * self.resistance.std)
+        # after a restart the few fresh samples' spread is wide: a departure confirmed once stands on its size
+        over = departed & ((departure > c.fault_sigma * self.resistance.std) | self._restarted)
         self._over_since = np.where(over, np.where(np.isnan(self._over_since), t, self._over_since), np.nan)
         newly = over & ~self.fault & (t - self._over_since >= c.persistence - 1e-9)
         self.fault_time = np.where(newly, t, self.fault_time)

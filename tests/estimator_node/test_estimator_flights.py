@@ -66,6 +66,8 @@ def test_motor_fault_detected_on_the_right_motor_within_5_s(flown, params):
     assert np.flatnonzero(first.motor_fault).tolist() == [fault.motor]
     assert first.t - fault.time < 5.0
     r_true = params.motors.resistance * fault.factor
+    print(f"flagged at {first.t:.2f} s, R_eq {first.motor_resistance[fault.motor]:.3f} ohm (true {r_true:.3f})")
+    assert first.motor_resistance[fault.motor] == pytest.approx(r_true, rel=0.05)  # re-estimated from the change
     assert trace.health[-1].motor_resistance[fault.motor] == pytest.approx(r_true, rel=0.10)
 
 
