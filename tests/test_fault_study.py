@@ -28,7 +28,8 @@ def test_the_flown_path_stays_inside_the_band_predicted_at_the_report(motor_2_tr
 
 
 @pytest.mark.xfail(strict=True, reason="motor 5 x3 from 45 s is over-predicted (issue 17): 67 % of the records "
-                                       "inside the 95 % band, offset at the pass +1.78 m predicted, +1.35 m flown")
+                                       "inside the 95 % band, offset at the pass +1.79 m predicted, +1.35 m "
+                                       "flown (500 samples)")
 def test_a_weakened_left_motor_is_predicted_as_it_flies(params):
     r = fault_study.run_case(fault_study.FaultCase(4, 3.0, "late"), params, samples=300)
     assert r.coverage >= 0.9

@@ -32,6 +32,7 @@ from uav_model.params import load_params
 from .statistics import wilson
 
 BINS = (0.0, 0.01, 0.1, 0.3, 0.5, 0.7, 0.9, 0.99, 1.0)  # of the forecast probability
+TAUS = (0.1, 0.3, 0.5, 0.6, 0.7, 0.8, 0.9, 0.95, 0.99)  # thresholds of the first assessment's trade-off
 
 
 def pairs(rows: list[dict]) -> list[tuple[dict, dict]]:
@@ -113,6 +114,18 @@ def reliability(rows: list[dict], forecast: str, edges: tuple[float, ...] = BINS
                        float(y.mean()) if len(y) else np.nan, len(p))
 
 
+def tradeoff(rows: list[dict], taus: tuple[float, ...] = TAUS) -> list[tuple[float, int, int, int, int]]:
+    """The first assessment's f_mfail as a detector of the off-flight's failure (its f_mfail event), at each
+    threshold tau: (tau, failures it misses, failures, alarms it raises on flights that did not fail, such
+    flights). The closed loop acts on later assessments too, so this bounds what one threshold does to the
+    first alarm, not the campaign's outcome at that threshold."""
+    column, event = FORECASTS["f_mfail"]
+    both = [(float(on[column]), bool(event(off))) for on, off in pairs(rows) if on.get(column) not in ("", None)]
+    failed = sum(y for _, y in both)
+    return [(tau, sum(y and p <= tau for p, y in both), failed, sum(not y and p > tau for p, y in both),
+             len(both) - failed) for tau in taus]
+
+
 def table(rows: list[dict]) -> str:
     """The detector's rows and the calibration of the first assessment, as markdown."""
     lines = ["| per mission (on against off, the same seed) | missions |", "|---|---|"]
@@ -130,6 +143,12 @@ def table(rows: list[dict]) -> str:
                  else "-" for b in range(len(r.count))]
         lines.append(f"| {forecast} | " + " | ".join(cells) +
                      f" | {r.brier:.3f} (base rate {r.base_rate:.2f}: {r.base_rate * (1 - r.base_rate):.3f}) |")
+    lines += ["", "The first assessment's f_mfail against the off-flight's failure, as tau_fail moves (misses: "
+              "failures at or under tau; false alarms: flights without one above it):", "",
+              "| tau | " + " | ".join(f"{t:g}" for t in TAUS) + " |", "|---|" + "---|" * len(TAUS)]
+    curve = tradeoff(rows)
+    lines.append("| misses | " + " | ".join(f"{m}/{n}" for _, m, n, _, _ in curve) + " |")
+    lines.append("| false alarms | " + " | ".join(f"{f}/{k}" for _, _, _, f, k in curve) + " |")
     return "\n".join(lines) + "\n"
 
 

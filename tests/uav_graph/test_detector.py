@@ -38,3 +38,11 @@ def test_a_calibrated_forecast_has_the_event_at_its_rate_and_a_low_brier_score()
     assert r.brier == pytest.approx(1 / 6, abs=0.02) and r.n == 2000  # E[p(1 - p)] for p uniform
     overconfident = [dict(x, first_fc=float(x["first_fc"] > 0.5)) if x["framework"] == "on" else x for x in rows]
     assert detector.reliability(overconfident, "F_c").brier > r.brier + 0.05
+
+
+def test_a_higher_threshold_misses_more_failures_and_raises_fewer_false_alarms():
+    rows = [r for k, (p, failed) in enumerate([(0.05, False), (0.4, False), (0.85, False), (0.5, True), (0.95, True),
+                                               (0.99, True)])
+            for r in (row(k, "on", frul=p), row(k, "off", soc=0.05 if failed else 0.3))]
+    curve = {tau: (m, n, f, k) for tau, m, n, f, k in detector.tradeoff(rows, (0.3, 0.8, 0.99))}
+    assert curve == {0.3: (0, 3, 2, 3), 0.8: (1, 3, 1, 3), 0.99: (3, 3, 0, 3)}
