@@ -158,8 +158,8 @@ def plot_reliability(rows: list[dict], ax) -> None:
     for forecast, colour in zip(FORECASTS, ("tab:orange", "tab:green", "tab:purple")):
         r = reliability(rows, forecast)
         keep = r.count > 0
-        ax.errorbar(r.mean[keep], r.observed[keep], yerr=[r.observed[keep] - r.low[keep],
-                                                           r.high[keep] - r.observed[keep]],
+        below, above = r.observed[keep] - r.low[keep], r.high[keep] - r.observed[keep]
+        ax.errorbar(r.mean[keep], r.observed[keep], yerr=np.clip([below, above], 0.0, None),
                     fmt="o-", color=colour, ms=4, capsize=2, label=f"{forecast} (Brier {r.brier:.3f})")
     ax.set_xlabel("first assessment's forecast")
     ax.set_ylabel("share of off-flights with the event")

@@ -16,7 +16,8 @@ from uav_sim_node.node import UavSimNode, drive  # noqa: E402
 
 
 def main(argv: list[str] | None = None) -> int:
-    return serve("onboard", lambda: [UavSimNode()], lambda executor, nodes: drive(executor, nodes[0]), argv)
+    return serve("onboard", lambda: [UavSimNode()], lambda executor, nodes, stop: drive(executor, nodes[0], stop=stop),
+                 argv)
 
 
 if __name__ == "__main__":

@@ -1,5 +1,9 @@
 """One node process of the graph: start its nodes, serve until Ctrl-C / SIGINT, stop, report.
 
+SIGINT and SIGTERM set a flag that the serving loop checks between callbacks, instead of raising in
+whatever line runs: a message being published when the runner stops the graph is published and counted,
+never one without the other.
+
 The onboard, estimator and cloud processes that ``scripts/run_mission.py`` starts all run through
 :func:`serve`. When the runner sets ``UAV_RISK_PUBLISHED_DIR``, each process writes there, as it stops,
 how many messages it published per topic (``<process>-<pid>.json``), so that a run in separate processes
@@ -10,7 +14,9 @@ from __future__ import annotations
 
 import json
 import os
+import signal
 import sys
+import threading
 from pathlib import Path
 from typing import Callable
 
@@ -21,21 +27,26 @@ PUBLISHED_DIR = "UAV_RISK_PUBLISHED_DIR"
 
 def serve(name: str, make_nodes: Callable[[], list], drive: Callable | None = None,
           argv: list[str] | None = None) -> int:
-    """Create ``make_nodes()`` in one executor; ``drive(executor, nodes)`` runs first (the simulator's
-    stepping), then the nodes are spun until SIGINT. Returns the process's exit code."""
+    """Create ``make_nodes()`` in one executor; ``drive(executor, nodes, stop)`` runs first (the simulator's
+    stepping, until ``stop()``), then the nodes are spun until SIGINT or SIGTERM. Returns the exit code."""
     import rclpy
     from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+    from rclpy.signals import SignalHandlerOptions
 
-    rclpy.init(args=sys.argv if argv is None else argv)
+    rclpy.init(args=sys.argv if argv is None else argv, signal_handler_options=SignalHandlerOptions.NO)
+    stopping = threading.Event()
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda *_: stopping.set())
     executor = SingleThreadedExecutor()
     nodes = make_nodes()
     for node in nodes:
         executor.add_node(node)
     try:
         if drive is not None:
-            drive(executor, nodes)
-        executor.spin()
-    except (KeyboardInterrupt, ExternalShutdownException):
+            drive(executor, nodes, stopping.is_set)
+        while not stopping.is_set() and rclpy.ok():
+            executor.spin_once(timeout_sec=0.1)
+    except ExternalShutdownException:
         pass
     finally:
         report_published(name, nodes)
