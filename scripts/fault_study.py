@@ -40,7 +40,7 @@ def main() -> int:
     args = parser.parse_args()
     if args.samples < 10 or args.workers < 1 or any(not 1.0 < f <= 10.0 for f in args.factors):
         parser.error("--samples must be >= 10, --workers >= 1, each factor in (1, 10]")
-    cases = [fault_study.FaultCase(m - 1, f, o) for o in args.onsets for f in args.factors for m in args.motors]
+    cases = fault_study.cases([m - 1 for m in args.motors], args.factors, args.onsets)
     with multiprocessing.get_context("spawn").Pool(args.workers) as pool:
         results = pool.map(one, [(c, args.samples) for c in cases])
     args.out.parent.mkdir(parents=True, exist_ok=True)

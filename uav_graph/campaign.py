@@ -26,7 +26,6 @@ import numpy as np
 import yaml
 from scipy import stats
 
-from . import detector
 from .statistics import mean_interval, wilson
 
 FIELDS = ["mission_seed", "framework", "outcome", "collided", "crashed", "completed", "emergency_landed",
@@ -75,7 +74,7 @@ def fly(job: Flight) -> dict:
                    DirectConfig(cloud=job.framework == "on",
                                 assessor=AssessorConfig(samples=job.samples, threads=job.threads)))
     latency = [r["compute_s"] for r in s["replans"]]
-    first = s["first_assessment"] or dict.fromkeys(("time", "f_mfail", "fc_max", "frul_max"), "")
+    first = s["first_assessment"] or {}
     return {"mission_seed": job.mission_seed, "framework": job.framework, "outcome": s["outcome"],
             "collided": int(s["collided"]), "crashed": int(s["outcome"] == "crashed"),
             "completed": int(s["outcome"] == "completed"), "emergency_landed": int(s["outcome"] == "emergency_landed"),
@@ -85,8 +84,8 @@ def fly(job: Flight) -> dict:
                                 for r in s["replans"])),
             "replan_latency_s": round(float(np.mean(latency)), 3) if latency else "",
             "max_risk": "" if s["max_risk"] is None else s["max_risk"]["f_mfail"],
-            "alarms": s.get("alarms", 0), "first_time": first["time"], "first_fmfail": first["f_mfail"],
-            "first_fc": first["fc_max"], "first_frul": first["frul_max"],
+            "alarms": s["alarms"], "first_time": first.get("time", ""), "first_fmfail": first.get("f_mfail", ""),
+            "first_fc": first.get("fc_max", ""), "first_frul": first.get("frul_max", ""),
             "fault": int(bool(scenario.faults)), "initial_soc": scenario.initial_soc,
             "scenario_file": job.scenario_file, "wall_s": s["wall_time_s"]}
 
@@ -148,7 +147,9 @@ MEANS = [("min clearance [m]", "min_clearance_m"), ("final SoC", "final_soc"), (
 
 
 def summarise(rows: list[dict]) -> str:
-    """The campaign's markdown table: framework on against off."""
+    """The campaign's markdown table: framework on against off, and read as a detector."""
+    from . import detector  # the cloud's modules: not on the import of the campaign, which its workers spawn
+
     by = {fw: [r for r in rows if r["framework"] == fw] for fw in ("on", "off")}
     lines = [f"| per flight | framework on (n = {len(by['on'])}) | framework off (n = {len(by['off'])}) |",
              "|---|---|---|"]
@@ -188,6 +189,8 @@ def plot(rows: list[dict], path: Path) -> None:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
+    from . import detector
 
     fig, axes = plt.subplots(1, 4, figsize=(17, 3.8))
     for ax, (label, key) in zip(axes, [MEANS[0], MEANS[1], MEANS[2]]):

@@ -126,8 +126,8 @@ def fly_direct(scenario: Scenario, params: VehicleParams, seed: int, config: Dir
             if d.assessment is None:
                 continue
             a = d.assessment
-            risks.append(assessment_entry(d.belief_time, a.f_mfail, a.fc_max, a.frul_max)
-                         | {"plan_id": plan_id, "alarm": a.decision != CONTINUE})
+            risks.append((assessment_entry(d.belief_time, a.f_mfail, a.fc_max, a.frul_max), plan_id,
+                          a.decision != CONTINUE))
             e = d.assessment.end
             ends.append(predicted_end_entry(d.belief_time, plan_id, e.outcome.name, e.share, e.tier, e.spot,
                                             e.spot_share, e.time))
@@ -142,9 +142,9 @@ def fly_direct(scenario: Scenario, params: VehicleParams, seed: int, config: Dir
                                 "risk_after": round(d.replanned.assessment.f_mfail, 4), "accepted": False,
                                 "from_plan": plan_id, **replan_budget(d.replanned.seconds, d.assessment.t_avail)})
     o = flight.outcome
-    worst = max(risks, key=lambda r: r["f_mfail"], default=None)
+    worst = max((entry for entry, _, _ in risks), key=lambda e: e["f_mfail"], default=None)
     for r in replans:
-        r |= reassessed([a["f_mfail"] for a in risks if a["plan_id"] == r["plan_id"]])
+        r |= reassessed([entry["f_mfail"] for entry, plan_id, _ in risks if plan_id == r["plan_id"]])
     return {
         "scenario": scenario.name, "scenario_file": scenario.source, "seed": seed,
         "framework": "on" if config.cloud else "off",
@@ -154,8 +154,8 @@ def fly_direct(scenario: Scenario, params: VehicleParams, seed: int, config: Dir
         "sim_time_s": round(float(o.sim_time), 6),
         "landing_spot": o.landing_spot or None,
         "max_risk": None if worst is None else {"f_mfail": worst["f_mfail"], "time": worst["time"]},
-        "first_assessment": {k: risks[0][k] for k in ("time", "f_mfail", "fc_max", "frul_max")} if risks else None,
-        "risk_assessments": len(risks), "alarms": sum(r["alarm"] for r in risks), "replans": replans, "predicted_ends": ends,
+        "first_assessment": risks[0][0] if risks else None, "risk_assessments": len(risks),
+        "alarms": sum(alarm for _, _, alarm in risks), "replans": replans, "predicted_ends": ends,
         "link": {"sent": up.sent + down.sent, "lost": up.lost + down.lost, "plans_lost": down.lost,
                  "plans_presumed_lost": planner.lost_plans if planner else 0},
         "wall_time_s": round(time.perf_counter() - wall0, 3),

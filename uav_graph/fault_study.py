@@ -58,8 +58,9 @@ class FaultResult:
     outcome: str
 
 
-def cases() -> list[FaultCase]:
-    return [FaultCase(m, f, o) for o in ONSETS for f in FACTORS for m in MOTORS]
+def cases(motors=MOTORS, factors=FACTORS, onsets=tuple(ONSETS)) -> list[FaultCase]:
+    """The study's cases (0-based motors), by onset, then factor, then motor."""
+    return [FaultCase(m, f, o) for o in onsets for f in factors for m in motors]
 
 
 def run_case(case: FaultCase, params: VehicleParams, samples: int = 500, seed: int | None = None,
