@@ -20,13 +20,15 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from nav_msgs.msg import Odometry
+from nav_msgs.msg import Odometry, Path
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Header
+from visualization_msgs.msg import MarkerArray
 from uav_msgs.msg import (BatteryEstimate, HealthEstimate, MissionPlan, MissionStatus, RiskAssessment, SyncAck,
                           WindForecast)
 
+from uav_interfaces import viz
 from uav_interfaces.contract import CLOCK, SYNC_ACK, TOPICS, vehicle_id
 from uav_interfaces.lockstep import AckSchedule
 from uav_interfaces.odometry import state_from_odometry
@@ -116,6 +118,10 @@ class CloudPlannerNode(Node):
         self.work = WorkTimes()  # "assess": the decision loop's compute, replans included
         self.pub_risk = CountingPublisher(publisher(self, RiskAssessment, "risk", topic_qos(TOPICS["risk"])))
         self.pub_plan = CountingPublisher(publisher(self, MissionPlan, "plan", topic_qos(TOPICS["plan"])))
+        self.pub_path = CountingPublisher(publisher(self, Path, "viz/predicted_path",
+                                                    topic_qos(TOPICS["viz/predicted_path"])))
+        self.pub_band = CountingPublisher(publisher(self, MarkerArray, "viz/prediction_band",
+                                                    topic_qos(TOPICS["viz/prediction_band"])))
         self.pub_ack = publisher(self, SyncAck, SYNC_ACK.name, qos(SYNC_ACK.qos))
         self.acks = AckSchedule(p.ack_period)
         subscription(self, Odometry, "estimate/odometry", lambda m: _keep(self.odometry, m),
@@ -135,7 +141,7 @@ class CloudPlannerNode(Node):
 
     def published(self) -> dict[str, int]:
         """Messages published per topic."""
-        return published_counts([self.pub_risk, self.pub_plan])
+        return published_counts([self.pub_risk, self.pub_plan, self.pub_path, self.pub_band])
 
     # -- inputs ------------------------------------------------------------------------------------------
     def _on_health(self, msg: HealthEstimate) -> None:
@@ -202,7 +208,7 @@ class CloudPlannerNode(Node):
                 self.get_logger().warning(d.note)
             return
         r = d.assessment
-        self.pub_risk.publish(_risk_message(belief.t, plan_id, r, d.seconds))
+        self._publish_assessment(belief.t, plan_id, r, d.seconds)
         text = (f"t={belief.t:.2f} s plan {plan_id}: f_mfail {r.f_mfail:.3f} (F_c {r.fc_max:.3f} "
                 f"at {r.fc_max_time:.1f} s, F_rul {r.frul_max:.3f}), T_avail {r.t_avail:.1f} s, {d.seconds:.2f} s")
         if not r.decision:
@@ -219,4 +225,11 @@ class CloudPlannerNode(Node):
         msg = plan_to_msg(plan, now, now + self.planner.config.plan_delay)  # start_time: the assumed take-over
         msg.issuer, msg.vehicle_id, msg.flight_nonce = self.get_fully_qualified_name(), self.vehicle_id, self.flight_nonce
         self.pub_plan.publish(sign(msg, self.plan_key))
-        self.pub_risk.publish(_risk_message(t_belief, plan.plan_id, assessment, seconds_taken))
+        self._publish_assessment(t_belief, plan.plan_id, assessment, seconds_taken)
+
+    def _publish_assessment(self, t: float, plan_id: int, result: Assessment, seconds_taken: float) -> None:
+        """The assessment on ``risk``, and its predicted mean path and 95 % band for the viewers."""
+        self.pub_risk.publish(_risk_message(t, plan_id, result, seconds_taken))
+        flying = np.isfinite(result.path_mean[:, 0])
+        self.pub_path.publish(viz.path(t, result.path_mean[flying], result.times[flying]))
+        self.pub_band.publish(viz.band_markers(t, result.path_mean[flying], result.path_band[flying]))

@@ -21,7 +21,7 @@ link latency: the budget a replanner has before the risky segment.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.special import ndtr
@@ -62,6 +62,8 @@ class Assessment:
     t_avail: float           # eq 28 [s]; inf when no step exceeds tau_fail
     samples: int
     end: PredictedEnd | None = None  # how the samples end (prediction.predicted_end)
+    path_mean: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))  # (R, 3) mean position [m]
+    path_band: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))  # (R, 3) 95 % half-width [m]
 
 
 def collision_probability(prediction: Prediction, city: City, dsafe: float, vertex: bool = False,
@@ -80,6 +82,22 @@ def collision_probability(prediction: Prediction, city: City, dsafe: float, vert
     f = ndtr((dsafe - mean) / np.sqrt(np.maximum(var, 1e-12)))
     # unconditional: weighted by the share of samples still flying below the building's roof at step n
     return np.where(count > 0, f * count / active.shape[0], 0.0)
+
+
+BAND_SIGMAS = 1.959964  # the two-sided 95 % quantile of the normal
+
+
+def predicted_path(prediction: Prediction, plan: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """The mean position of the samples still flying at each record, (R, 3), and the half-width of its
+    95 % band per axis (``BAND_SIGMAS`` standard deviations), (R, 3); NaN where none flies. What the
+    live view and RViz draw of a prediction."""
+    keep = slice(None) if plan is None else prediction.plan_index == plan
+    pos, active = prediction.position[keep], prediction.active()[keep][:, :, None]
+    count = active.sum(axis=0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        mean = np.where(active, pos, 0.0).sum(axis=0) / count
+        var = np.where(active, (pos - mean) ** 2, 0.0).sum(axis=0) / np.maximum(count - 1, 1)
+    return np.where(count > 0, mean, np.nan), np.where(count > 0, BAND_SIGMAS * np.sqrt(var), np.nan)
 
 
 def end_of_life(prediction: Prediction, soc_floor: float, cutoff_voltage: float) -> np.ndarray:
@@ -118,5 +136,7 @@ def assess(prediction: Prediction, city: City, thresholds: Thresholds, cutoff_vo
     over = np.flatnonzero(np.maximum(fc, frul) > thresholds.tau_fail)
     t_avail = float(times[over[0]] - prediction.t0 - thresholds.link_latency) if over.size else np.inf
     samples = int(len(prediction.status) if plan is None else np.sum(prediction.plan_index == plan))
+    mean, band = predicted_path(prediction, plan)
     return Assessment(times, fc, building, frul, float(f.mean()) if f.size else 0.0, fc_max, float(times[n_max]),
-                      int(building[n_max]), frul_max, f_mfail, decision, t_avail, samples)
+                      int(building[n_max]), frul_max, f_mfail, decision, t_avail, samples, path_mean=mean,
+                      path_band=band)

@@ -1,9 +1,9 @@
 """estimator_node: the onboard filters on the ROS 2 graph (thin: conversion, buffering, publication).
 
 Subscribes to the vehicle's sensor topics, publishes ``estimate/odometry`` (50 Hz, pose and twist with
-covariance), ``estimate/battery`` (at the battery sensor's 10 Hz), ``estimate/health`` (1 Hz and at once
-when a motor fault is raised) and ``diagnostics`` (1 Hz: accepted and rejected readings per stream and
-reason). Readings are buffered and processed in stamp order ``processing_delay`` behind the latest
+covariance; odom -> base_link on /tf with each, under the identity map -> odom on /tf_static: REP-105),
+``estimate/battery`` (at the battery sensor's 10 Hz), ``estimate/health`` (1 Hz and at once when a motor
+fault is raised) and ``/diagnostics`` (1 Hz: accepted and rejected readings per stream and reason). Readings are buffered and processed in stamp order ``processing_delay`` behind the latest
 /clock, so the filters see the same sequence whatever order DDS delivered the topics in. That needs the
 clock to tick as often as the fastest sensor (the simulator's 100 Hz, the IMU's rate): rclpy's executor
 takes one message per subscription per wait, so with a slower clock the IMU's queue falls ever further
@@ -31,12 +31,14 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import BatteryState, Imu, MagneticField, NavSatFix, NavSatStatus
 from std_msgs.msg import Header
+from tf2_msgs.msg import TFMessage
 from uav_msgs.msg import BatteryEstimate, EscTelemetry, HealthEstimate, MissionStatus, SyncAck
 
-from uav_interfaces.contract import CLOCK, SYNC_ACK, TOPICS, vehicle_id
+from uav_interfaces.contract import BASE_FRAME, CLOCK, MAP_FRAME, ODOM_FRAME, SYNC_ACK, TOPICS, vehicle_id
 from uav_interfaces.odometry import POSE_STATES
 from uav_interfaces.ros import (CountingPublisher, declare_config, diagnostics, published_counts, publisher, qos,
-                                END_EVENTS, quaternion_from_euler, seconds, stamp, subscription, sync_ack, topic_qos)
+                                END_EVENTS, quaternion_from_euler, seconds, stamp, subscription, sync_ack, topic_qos,
+                                transform)
 from uav_interfaces.work import WorkTimes
 from uav_model.geo import geodetic_to_enu
 from uav_model.parameters import parameter, vehicle_params_parameter
@@ -116,7 +118,10 @@ class EstimatorNode(Node):
         self.pub_odom = counting(Odometry, "estimate/odometry")
         self.pub_battery = counting(BatteryEstimate, "estimate/battery")
         self.pub_health = counting(HealthEstimate, "estimate/health")
-        self.pub_diag = counting(DiagnosticArray, "diagnostics")
+        self.pub_diag = counting(DiagnosticArray, "/diagnostics")
+        self.pub_tf = counting(TFMessage, "/tf")
+        self.pub_tf_static = counting(TFMessage, "/tf_static")
+        self.pub_tf_static.publish(TFMessage(transforms=[transform(0.0, MAP_FRAME, ODOM_FRAME)]))
         self.pub_ack = publisher(self, SyncAck, SYNC_ACK.name, qos(SYNC_ACK.qos))
         sensor = {name: topic_qos(TOPICS[name], 1000) for name in ("imu", "mag", "gps/fix", "gps/vel", "battery", "esc")}
         subscription(self, Imu, "imu", self._on_imu, sensor["imu"])
@@ -232,15 +237,20 @@ class EstimatorNode(Node):
     # -- publication -------------------------------------------------------------------------------------
     def _publish(self, out: Output) -> None:
         if isinstance(out, NavigationEstimate):
-            self.pub_odom.publish(self._odometry(out))
+            odometry = self._odometry(out)
+            self.pub_odom.publish(odometry)
+            pose = odometry.pose.pose
+            self.pub_tf.publish(TFMessage(transforms=[transform(
+                out.t, ODOM_FRAME, BASE_FRAME, (pose.position.x, pose.position.y, pose.position.z),
+                (pose.orientation.x, pose.orientation.y, pose.orientation.z, pose.orientation.w))]))
         elif isinstance(out, BatteryEstimateOut):
             self.pub_battery.publish(BatteryEstimate(
-                header=Header(stamp=stamp(out.t), frame_id="base_link"), soc=out.soc, soc_variance=out.soc_variance,
+                header=Header(stamp=stamp(out.t), frame_id=BASE_FRAME), soc=out.soc, soc_variance=out.soc_variance,
                 diffusion_current=out.diffusion_current, diffusion_current_variance=out.diffusion_current_variance,
                 voltage=out.voltage, current=out.current, onboard_soc=out.onboard_soc))
         elif isinstance(out, HealthEstimateOut):
             self.pub_health.publish(HealthEstimate(
-                header=Header(stamp=stamp(out.t), frame_id="base_link"),
+                header=Header(stamp=stamp(out.t), frame_id=BASE_FRAME),
                 motor_resistance=out.motor_resistance.tolist(), motor_resistance_std=out.motor_resistance_std.tolist(),
                 motor_friction=out.motor_friction.tolist(), motor_friction_std=out.motor_friction_std.tolist(),
                 motor_fault=[bool(f) for f in out.motor_fault], battery_capacity=out.capacity,
@@ -252,7 +262,7 @@ class EstimatorNode(Node):
     def _odometry(self, out: NavigationEstimate) -> Odometry:
         """Pose in map with the covariance of (x, y, z, roll, pitch, yaw); twist in base_link (REP-105)."""
         x, p = out.x, out.P
-        msg = Odometry(header=Header(stamp=stamp(out.t), frame_id="map"), child_frame_id="base_link")
+        msg = Odometry(header=Header(stamp=stamp(out.t), frame_id=MAP_FRAME), child_frame_id=BASE_FRAME)
         pose = msg.pose.pose
         pose.position.x, pose.position.y, pose.position.z = map(float, x[:3])
         q = pose.orientation
@@ -275,13 +285,14 @@ class EstimatorNode(Node):
         values |= {f"rejected/{s}/{r}": v for (s, r), v in sorted(e.rejected.items())}
         values["imu_gaps"] = e.gaps
         rejected = sum(e.rejected.values())
-        self.pub_diag.publish(diagnostics(t, self.get_fully_qualified_name(), "estimator",
+        self.pub_diag.publish(diagnostics(t, self.get_fully_qualified_name(), self.vehicle_id,
                                           f"{rejected} readings rejected", values, warn=rejected > 0))
 
     # -- end ---------------------------------------------------------------------------------------------
     def published(self) -> dict[str, int]:
         """Messages published per topic."""
-        return published_counts([self.pub_odom, self.pub_battery, self.pub_health, self.pub_diag])
+        return published_counts([self.pub_odom, self.pub_battery, self.pub_health, self.pub_diag, self.pub_tf,
+                                 self.pub_tf_static])
 
     def finish(self) -> None:
         """Fold the mission into the health record and save it (once)."""

@@ -8,6 +8,7 @@ from pathlib import Path
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 
+from uav_graph.node_config import GRAPH_PARAMS
 from uav_graph.recorder import RecorderNode
 from uav_interfaces.contract import TOPICS
 
@@ -24,7 +25,7 @@ def main() -> int:
         parser.error(f"--topics: unknown {unknown}; the contract has {sorted(TOPICS)}")
     if args.out.exists():
         parser.error(f"--out {args.out} exists; choose a new folder")
-    rclpy.init(domain_id=args.domain_id)
+    rclpy.init(args=["record", "--ros-args", "--params-file", str(GRAPH_PARAMS)], domain_id=args.domain_id)
     executor = SingleThreadedExecutor()
     node = RecorderNode(str(args.out), args.namespace, [TOPICS[t] for t in args.topics])
     executor.add_node(node)

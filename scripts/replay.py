@@ -12,6 +12,7 @@ from pathlib import Path
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 
+from uav_graph.node_config import GRAPH_PARAMS
 from uav_graph.replay import ReplayNode, drive
 
 
@@ -29,7 +30,7 @@ def main() -> int:
         parser.error(f"bag {args.bag} does not exist")
     if args.estimator:
         return rerun(args)
-    rclpy.init(domain_id=args.domain_id)
+    rclpy.init(args=["replay", "--ros-args", "--params-file", str(GRAPH_PARAMS)], domain_id=args.domain_id)
     executor = SingleThreadedExecutor()
     node = ReplayNode(args.bag, args.namespace, tuple(args.peers), args.rate)
     executor.add_node(node)

@@ -22,22 +22,26 @@ grep -rlZ --include='*.cmake' '/opt/python/cp311-cp311' "$VENV/share" 2>/dev/nul
   -e "s#/opt/python/cp311-cp311/lib/python3.11/site-packages/numpy/_core/include#$np_inc#g" \
   -e "s#/opt/python/cp311-cp311/include/python3.11#$py_inc#g" || true
 
-# Build and install the interface package when its sources changed.
+# Build and install the interface packages (msgs/*: uav_msgs, and tf2_msgs, which no wheel ships) when
+# their sources changed.
 mkdir -p "$ROOT/ros_ws"
-BUILD="$ROOT/ros_ws/build/uav_msgs"
 INSTALL="$ROOT/ros_ws/install"
-msg_hash="$(cat "$ROOT"/msgs/CMakeLists.txt "$ROOT"/msgs/package.xml "$ROOT"/msgs/msg/*.msg | sha256sum | cut -d' ' -f1)"
+msg_hash="$(cat "$ROOT"/msgs/*/CMakeLists.txt "$ROOT"/msgs/*/package.xml "$ROOT"/msgs/*/msg/*.msg | sha256sum | cut -d' ' -f1)"
 if [ "$(cat "$INSTALL/.uav_msgs.sha256" 2>/dev/null)" != "$msg_hash" ]; then
-  rm -rf "$BUILD" "$INSTALL"
+  rm -rf "$ROOT/ros_ws/build" "$INSTALL"
   export AMENT_PREFIX_PATH="$VENV" CMAKE_PREFIX_PATH="$VENV"
   export PATH="$VENV/bin:$PATH"
-  cmake -S "$ROOT/msgs" -B "$BUILD" -DCMAKE_BUILD_TYPE=Release -DBUILD_TESTING=OFF \
-    -DCMAKE_INSTALL_PREFIX="$INSTALL" -DPython3_EXECUTABLE="$PY" -DPYTHON_EXECUTABLE="$PY" \
-    -DPython3_FIND_VIRTUALENV=ONLY > "$ROOT/ros_ws/cmake-configure.log" 2>&1 \
-    || { tail -40 "$ROOT/ros_ws/cmake-configure.log"; exit 1; }
-  cmake --build "$BUILD" -j2 > "$ROOT/ros_ws/cmake-build.log" 2>&1 \
-    || { tail -40 "$ROOT/ros_ws/cmake-build.log"; exit 1; }
-  cmake --install "$BUILD" > /dev/null
+  for pkg in "$ROOT"/msgs/*/; do
+    name="$(basename "$pkg")"
+    BUILD="$ROOT/ros_ws/build/$name"
+    cmake -S "$pkg" -B "$BUILD" -DCMAKE_BUILD_TYPE=Release -DBUILD_TESTING=OFF \
+      -DCMAKE_INSTALL_PREFIX="$INSTALL" -DPython3_EXECUTABLE="$PY" -DPYTHON_EXECUTABLE="$PY" \
+      -DPython3_FIND_VIRTUALENV=ONLY > "$ROOT/ros_ws/$name-configure.log" 2>&1 \
+      || { tail -40 "$ROOT/ros_ws/$name-configure.log"; exit 1; }
+    cmake --build "$BUILD" -j2 > "$ROOT/ros_ws/$name-build.log" 2>&1 \
+      || { tail -40 "$ROOT/ros_ws/$name-build.log"; exit 1; }
+    cmake --install "$BUILD" > /dev/null
+  done
   echo "$msg_hash" > "$INSTALL/.uav_msgs.sha256"
 fi
 

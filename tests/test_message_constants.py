@@ -11,7 +11,7 @@ from cloud_planner_node import risk
 from uav_model import flight_rules, plan
 
 pytestmark = pytest.mark.fast
-MSG = Path(__file__).resolve().parents[1] / "msgs" / "msg"
+MSG = Path(__file__).resolve().parents[1] / "msgs" / "uav_msgs" / "msg"
 
 
 def constants(name: str, prefix: str) -> dict[str, int]:

@@ -9,11 +9,11 @@ from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
 from uav_interfaces.contract import QOS_KINDS, qos_kind
 
-MSG_DIR = Path(__file__).resolve().parents[1] / "msgs" / "msg"
+MSG_DIR = Path(__file__).resolve().parents[1] / "msgs" / "uav_msgs" / "msg"
 
 
 def typestore():
-    """The Jazzy typestore plus the uav_msgs definitions from ``msgs/msg``."""
+    """The Jazzy typestore plus the uav_msgs definitions from ``msgs/uav_msgs/msg``."""
     store = get_typestore(Stores.ROS2_JAZZY)
     types = {}
     for path in sorted(MSG_DIR.glob("*.msg")):

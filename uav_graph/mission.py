@@ -30,7 +30,7 @@ from pathlib import Path
 
 import yaml
 
-from uav_interfaces.contract import CLOUD_LATENCY, vehicle_id
+from uav_interfaces.contract import CLOUD_LATENCY, qualified, vehicle_id
 from uav_interfaces.plan_auth import PlanKeyError, announced_by, authenticate, load_key
 from uav_interfaces.work import cpu_seconds
 from uav_model.scenario import Scenario, ScenarioError, load_scenario
@@ -39,7 +39,7 @@ from . import env
 from .hosts import HostPair
 from .hosts import available as hosts_available
 from .link import LinkConfig
-from .node_config import NODES, config_path
+from .node_config import shipped_ros_args
 from .process import PUBLISHED_DIR, collect_published, collect_work, published_by, work_by
 from .supervisor import Supervisor
 
@@ -157,10 +157,8 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
         shutil.copy(cfg.health_record, out / "health_start.json")  # what the estimator starts from, for reruns
     params_path = out / "params.yaml"
     params_path.write_text(yaml.safe_dump(node_parameters(cfg, scenario, seed), sort_keys=False))
-    ros_args = ["--ros-args"]
-    for node in NODES:  # the shipped parameters, then this run's, then the user's
-        ros_args += ["--params-file", str(config_path(node))]
-    ros_args += ["--params-file", str(params_path)]
+    # the shipped parameters, then this run's, then the user's
+    ros_args = ["--ros-args", *shipped_ros_args(), "--params-file", str(params_path)]
     for extra in cfg.params_files:
         ros_args += ["--params-file", extra]
     profiles = hosts.profile_paths(out) if hosts is not None else {}  # written by _on_two_hosts
@@ -310,9 +308,9 @@ def risk_summary(bag: Path, key: bytes) -> dict:
     from .bag import read_messages
     from .summary import assessment_entry, predicted_end_entry, reassessed, replan_budget
 
-    names = {k: f"{NAMESPACE}/{k}" for k in ("risk", "plan", "mission/active_plan", "diagnostics")}
+    names = {k: qualified(NAMESPACE, k) for k in ("risk", "plan", "mission/active_plan", "/diagnostics")}
     msgs = read_messages(bag, list(names.values()))
-    risk, plans, active, diagnostics = (msgs[names[k]] for k in ("risk", "plan", "mission/active_plan", "diagnostics"))
+    risk, plans, active, diagnostics = (msgs[names[k]] for k in ("risk", "plan", "mission/active_plan", "/diagnostics"))
 
     def t(m) -> float:
         return round(m.header.stamp.sec + m.header.stamp.nanosec * 1e-9, 3)
@@ -356,7 +354,7 @@ def risk_summary(bag: Path, key: bytes) -> dict:
 
 
 def _plan_counts(diagnostics: list) -> dict | None:
-    """The vehicle's last report of the plans it received (uav_sim_node.plan_intake), from ``diagnostics``."""
+    """The vehicle's last report of the plans it received (uav_sim_node.plan_intake), from ``/diagnostics``."""
     name = f"{NAMESPACE}/uav_sim: plans"
     last = next((s for m in reversed(diagnostics) for s in m.status if s.name == name), None)
     if last is None:

@@ -21,6 +21,7 @@ from . import env
 
 CONFIG_DIR = env.ROOT / "config"
 NODES = ("uav_sim", "estimator", "cloud_planner")  # their files, in the order the runner passes them
+GRAPH_PARAMS = CONFIG_DIR / "graph.yaml"  # of every node (use_sim_time), written by hand, passed first
 
 
 def node_groups() -> dict[str, tuple]:
@@ -57,6 +58,14 @@ def parameter_error(node: str, name: str, value) -> str:
 
 def config_path(node: str) -> Path:
     return CONFIG_DIR / f"{node}.yaml"
+
+
+def shipped_ros_args() -> list[str]:
+    """``--params-file`` of every shipped file, the graph's first: what a runner passes before its own."""
+    args = []
+    for path in (GRAPH_PARAMS, *map(config_path, NODES)):
+        args += ["--params-file", str(path)]
+    return args
 
 
 def render(node: str, groups) -> str:

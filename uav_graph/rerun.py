@@ -15,6 +15,7 @@ import yaml
 from uav_interfaces.contract import TOPICS, qualified
 
 from .mission import ESTIMATOR, NAMESPACE
+from .node_config import shipped_ros_args
 
 ESTIMATE_TOPICS = ("estimate/odometry", "estimate/battery", "estimate/health")
 
@@ -45,7 +46,7 @@ def rerun_estimator(run_dir: Path, out: Path, domain_id: int) -> dict[str, dict[
     (out / "params.yaml").write_text(yaml.safe_dump({key: {"ros__parameters": params}}))
 
     context = rclpy.Context()
-    rclpy.init(args=["rerun", "--ros-args", "--params-file", str(out / "params.yaml")], context=context,
+    rclpy.init(args=["rerun", "--ros-args", *shipped_ros_args(), "--params-file", str(out / "params.yaml")], context=context,
                domain_id=domain_id)
     try:
         executor = SingleThreadedExecutor(context=context)

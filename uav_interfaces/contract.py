@@ -32,6 +32,14 @@ QOS_KINDS: dict[str, tuple[str, str, int]] = {
 # overlaps the flight; the cloud plans the take-over this much after it sends.
 CLOUD_LATENCY = 1.0  # [s]
 
+# REP-105 frames. The estimate is map -> odom -> base_link: the filter fuses GPS, so its pose is continuous
+# and already global, and odom coincides with map (a static identity on /tf_static). The true pose is its
+# own frame under map, beside the estimate. The sensors sit at the centre of mass in the model
+# (uav_model.readings), so their frames are identities under base_link, named so that a tool can tell them apart.
+MAP_FRAME, ODOM_FRAME, BASE_FRAME = "map", "odom", "base_link"
+TRUTH_FRAME = "base_link_truth"
+IMU_FRAME, MAG_FRAME, GPS_FRAME = "imu_link", "mag_link", "gps_link"
+
 CLOCK = Topic("/clock", "rosgraph_msgs/msg/Clock", "reliable")
 SYNC_ACK = Topic("sync/ack", "uav_msgs/msg/SyncAck", "reliable")
 
@@ -54,7 +62,15 @@ TOPICS: dict[str, Topic] = {t.name: t for t in [
     Topic("truth/odometry", "nav_msgs/msg/Odometry", "sensor"),
     Topic("truth/state", "uav_msgs/msg/TruthState", "sensor"),
     Topic("truth/outcome", "uav_msgs/msg/MissionOutcome", "latched"),
-    Topic("diagnostics", "diagnostic_msgs/msg/DiagnosticArray", "reliable"),
+    # the pictures (uav_interfaces/viz.py), for RViz and Foxglove, live and in the bag
+    Topic("/viz/city", "visualization_msgs/msg/MarkerArray", "latched"),
+    Topic("viz/plan", "nav_msgs/msg/Path", "latched"),
+    Topic("viz/flown_path", "nav_msgs/msg/Path", "reliable"),
+    Topic("viz/predicted_path", "nav_msgs/msg/Path", "reliable"),
+    Topic("viz/prediction_band", "visualization_msgs/msg/MarkerArray", "reliable"),
+    Topic("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", "reliable"),  # where the aggregator looks
+    Topic("/tf", "tf2_msgs/msg/TFMessage", "reliable"),
+    Topic("/tf_static", "tf2_msgs/msg/TFMessage", "latched"),
 ]}
 
 
@@ -74,5 +90,5 @@ def qos_kind(full_name: str) -> str | None:
     """The QoS kind of a fully qualified contract topic (``/uav1/imu``, ``/clock``), or None for another."""
     if full_name == CLOCK.name:
         return CLOCK.qos
-    found = [t for name, t in TOPICS.items() if full_name.endswith("/" + name)]
+    found = [t for name, t in TOPICS.items() if full_name == name or full_name.endswith("/" + name)]
     return max(found, key=lambda t: len(t.name)).qos if found else None

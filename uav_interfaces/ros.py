@@ -7,6 +7,7 @@ import importlib
 import numpy as np
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import Quaternion, Transform, TransformStamped, Vector3
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.parameter import Parameter
@@ -113,6 +114,16 @@ def diagnostics(t: float, name: str, hardware_id: str, message: str, values: dic
                               hardware_id=hardware_id, message=message,
                               values=[KeyValue(key=k, value=str(v)) for k, v in values.items()])
     return DiagnosticArray(header=Header(stamp=stamp(t)), status=[status])
+
+
+def transform(t: float, parent: str, child: str, position=(0.0, 0.0, 0.0),
+              orientation=(0.0, 0.0, 0.0, 1.0)) -> TransformStamped:
+    """The pose of frame ``child`` in ``parent`` at sim time ``t`` (``orientation`` as x, y, z, w), for /tf."""
+    x, y, z = map(float, position)
+    qx, qy, qz, qw = map(float, orientation)
+    return TransformStamped(header=Header(stamp=stamp(t), frame_id=parent), child_frame_id=child,
+                            transform=Transform(translation=Vector3(x=x, y=y, z=z),
+                                                rotation=Quaternion(x=qx, y=qy, z=qz, w=qw)))
 
 
 END_EVENTS = frozenset({MissionStatus.LANDED, MissionStatus.CRASHED, MissionStatus.COLLIDED,

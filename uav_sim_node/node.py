@@ -1,6 +1,7 @@
 """uav_sim_node: the vehicle and its sensors on the ROS 2 graph, and the clock of the whole graph.
 
-Publishes the contract's sensor, truth, wind-forecast and status topics and /clock; flies the plans it
+Publishes the contract's sensor, truth, wind-forecast and status topics and /clock, the true pose as
+map -> base_link_truth on /tf and the sensors' frames under base_link on /tf_static; flies the plans it
 receives on ``plan``, on the onboard estimate it receives on ``estimate/odometry`` (``navigation_source``
 "estimate", uav_sim_node.navigation_solution; "truth" flies on the true state). In lock-step mode (``realtime_factor`` 0) sim time only advances as fast as the
 peers named in ``lockstep_peers`` acknowledge it; with ``realtime_factor`` > 0 it runs free at that
@@ -15,22 +16,24 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import TwistWithCovarianceStamped, Vector3
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import BatteryState, Imu, MagneticField, NavSatFix, NavSatStatus
 from std_msgs.msg import Header, String
+from tf2_msgs.msg import TFMessage
 from uav_msgs.msg import EscTelemetry, MissionOutcome, MissionPlan, MissionStatus, SyncAck, TruthState, WindForecast
 
-from uav_interfaces.contract import CLOCK, SYNC_ACK, TOPICS, vehicle_id
+from uav_interfaces import viz
+from uav_interfaces.contract import (BASE_FRAME, CLOCK, GPS_FRAME, IMU_FRAME, MAG_FRAME, MAP_FRAME, SYNC_ACK, TOPICS,
+                                     TRUTH_FRAME, vehicle_id)
 from uav_interfaces.lockstep import LockstepBarrier
 from uav_interfaces.odometry import state_from_odometry
 from uav_interfaces.plan_auth import authenticate, load_key, new_nonce, sign, stale
 from uav_interfaces.plan_codec import plan_from_msg, plan_to_msg
-from uav_interfaces.ros import (CountingPublisher, declare_config, diagnostics, published_counts, publisher, qos,
-                                quaternion_from_euler, seconds, stamp, subscription, topic_qos)
+from uav_interfaces.ros import (CountingPublisher, declare_config, diagnostics, message_class, published_counts, publisher,
+                                qos, quaternion_from_euler, seconds, stamp, subscription, topic_qos, transform)
 from uav_interfaces.work import WorkTimes
 from uav_model.geo import enu_to_geodetic
 from uav_model.parameters import parameter, plan_key_parameter, vehicle_params_parameter
@@ -54,6 +57,7 @@ TRUTH_RATE = 50.0       # truth/odometry [Hz]
 TRUTH_STATE_RATE = 10.0
 WIND_RATE = 1.0
 DIAGNOSTICS_RATE = 1.0
+FLOWN_PATH_RATE = 1.0   # viz/flown_path, which grows by a point at every publication [Hz]
 
 
 @dataclass(frozen=True)
@@ -105,7 +109,7 @@ class UavSimNode(Node):
         self.work = WorkTimes()  # "step": the vehicle and its sensors; "barrier": waiting for the peers
         self.clock_time = self.flight.time  # of the last /clock tick
 
-        self.pub = {name: CountingPublisher(publisher(self, _MSG_TYPES[t.type], name, topic_qos(t)))
+        self.pub = {name: CountingPublisher(publisher(self, message_class(t.type), name, topic_qos(t)))
                     for name, t in TOPICS.items() if name in _PUBLISHED}
         self.clock_pub = publisher(self, Clock, CLOCK.name, topic_qos(CLOCK))
         subscription(self, MissionPlan, "plan", self._on_plan, topic_qos(TOPICS["plan"], keep_all=True))
@@ -119,8 +123,13 @@ class UavSimNode(Node):
         self._publish_events(self.flight.events)
         # the scenario file itself, so that a bag alone is enough to draw the map (scripts/plot_mission.py)
         self.pub["mission/scenario"].publish(String(data=Path(scenario.source).read_text()))
+        self.pub["/viz/city"].publish(viz.city_markers(scenario.city, scenario.landing_spots))
+        self._flown: list[np.ndarray] = []  # the true position at each viz/flown_path publication
+        self._flown_times: list[float] = []
         self._announce(self.flight.plan, 0.0)
         self._publish_wind()
+        self.pub["/tf_static"].publish(TFMessage(transforms=[
+            transform(self.flight.time, BASE_FRAME, frame) for frame in (IMU_FRAME, MAG_FRAME, GPS_FRAME)]))
         self.get_logger().info(f"scenario '{scenario.name}' seed {self.flight.rng.bit_generator.seed_seq.entropy}"
                                f", lock-step peers {self.barrier.windows}")
 
@@ -166,6 +175,7 @@ class UavSimNode(Node):
         msg = plan_to_msg(plan, t, self.flight.plan_start)
         msg.vehicle_id, msg.flight_nonce = self.vehicle_id, list(self.nonce)
         self.pub["mission/active_plan"].publish(sign(msg, self.plan_key))
+        self.pub["viz/plan"].publish(viz.path(t, plan.waypoints))
 
     # -- stepping ------------------------------------------------------------------------------------
     def ready(self) -> bool:
@@ -227,7 +237,7 @@ class UavSimNode(Node):
         s = f.state
         for r in readings:
             if isinstance(r, ImuReading):
-                msg = Imu(header=self._header(t, "base_link"))
+                msg = Imu(header=self._header(t, IMU_FRAME))
                 msg.orientation_covariance[0] = -1.0  # orientation not provided
                 msg.angular_velocity = Vector3(x=r.gyro[0], y=r.gyro[1], z=r.gyro[2])
                 msg.linear_acceleration = Vector3(x=r.accel[0], y=r.accel[1], z=r.accel[2])
@@ -236,7 +246,7 @@ class UavSimNode(Node):
                 self.pub["imu"].publish(msg)
             elif isinstance(r, MagReading):
                 b = r.field
-                self.pub["mag"].publish(MagneticField(header=self._header(t, "base_link"),
+                self.pub["mag"].publish(MagneticField(header=self._header(t, MAG_FRAME),
                                                       magnetic_field=Vector3(x=b[0], y=b[1], z=b[2]),
                                                       magnetic_field_covariance=_diag3(sp.mag_noise**2)))
             elif isinstance(r, GpsReading):
@@ -244,37 +254,47 @@ class UavSimNode(Node):
             elif isinstance(r, BatteryReading):
                 b = self.params.battery
                 self.pub["battery"].publish(BatteryState(
-                    header=self._header(t, "base_link"), voltage=r.voltage, current=-r.current,
-                    charge=float("nan"), capacity=float("nan"), design_capacity=b.capacity_ah,
+                    header=self._header(t, BASE_FRAME), voltage=r.voltage, current=-r.current,
+                    temperature=float("nan"), charge=float("nan"), capacity=float("nan"),
+                    design_capacity=b.capacity_ah,
                     percentage=r.onboard_soc, present=True,
                     power_supply_status=BatteryState.POWER_SUPPLY_STATUS_DISCHARGING,
                     power_supply_technology=BatteryState.POWER_SUPPLY_TECHNOLOGY_LIPO))
             elif isinstance(r, EscReading):
-                self.pub["esc"].publish(EscTelemetry(header=self._header(t, "base_link"),
+                self.pub["esc"].publish(EscTelemetry(header=self._header(t, BASE_FRAME),
                                                      voltage_command=r.voltage.tolist(), current=r.current.tolist(),
                                                      speed=r.speed.tolist()))
         if f.due(TRUTH_RATE):
-            self.pub["truth/odometry"].publish(self._truth_odometry(t))
+            truth = self._truth_odometry(t)
+            self.pub["truth/odometry"].publish(truth)
+            pose = truth.pose.pose
+            self.pub["/tf"].publish(TFMessage(transforms=[transform(
+                t, MAP_FRAME, TRUTH_FRAME, (pose.position.x, pose.position.y, pose.position.z),
+                (pose.orientation.x, pose.orientation.y, pose.orientation.z, pose.orientation.w))]))
         if f.due(TRUTH_STATE_RATE):
             d = f.degradation
             self.pub["truth/state"].publish(TruthState(
-                header=self._header(t, "map"), soc=float(s.soc[0]), diffusion_current=float(s.diffusion_current[0]),
+                header=self._header(t, MAP_FRAME), soc=float(s.soc[0]), diffusion_current=float(s.diffusion_current[0]),
                 battery_capacity=float(d.capacity[0]), battery_r0=float(d.r0[0]),
                 motor_resistance=d.motor_resistance[0].tolist(), motor_friction=d.motor_viscous[0].tolist(),
                 motor_static_friction=d.motor_static[0].tolist(),
                 wind=Vector3(x=f.wind[0, 0], y=f.wind[0, 1], z=f.wind[0, 2]), charge_drawn=float(s.charge_drawn[0])))
         if f.due(WIND_RATE):
             self._publish_wind()
+        if f.due(FLOWN_PATH_RATE) or f.done:
+            self._flown.append(s.position[0].copy())
+            self._flown_times.append(t)
+            self.pub["viz/flown_path"].publish(viz.path(t, np.array(self._flown), np.array(self._flown_times)))
 
     def _publish_gps(self, t: float, r: GpsReading) -> None:
         sp = self.params.sensors
         lla = enu_to_geodetic(r.position, self.origin)
-        fix = NavSatFix(header=self._header(t, "map"), latitude=lla[0], longitude=lla[1], altitude=lla[2],
+        fix = NavSatFix(header=self._header(t, GPS_FRAME), latitude=lla[0], longitude=lla[1], altitude=lla[2],
                         position_covariance=_diag3(sp.gps_position_noise**2),
                         position_covariance_type=NavSatFix.COVARIANCE_TYPE_DIAGONAL_KNOWN)
         fix.status.status, fix.status.service = NavSatStatus.STATUS_FIX, NavSatStatus.SERVICE_GPS
         self.pub["gps/fix"].publish(fix)
-        tw = TwistWithCovarianceStamped(header=self._header(t, "map"))
+        tw = TwistWithCovarianceStamped(header=self._header(t, GPS_FRAME))  # ENU axes, as NMEA drivers give it
         tw.twist.twist.linear = Vector3(x=r.velocity[0], y=r.velocity[1], z=r.velocity[2])
         cov = np.zeros(36)
         cov[[0, 7, 14]] = sp.gps_velocity_noise**2
@@ -284,7 +304,7 @@ class UavSimNode(Node):
 
     def _truth_odometry(self, t: float) -> Odometry:
         s = self.flight.state
-        msg = Odometry(header=self._header(t, "map"), child_frame_id="base_link")
+        msg = Odometry(header=self._header(t, MAP_FRAME), child_frame_id=TRUTH_FRAME)
         p, e = s.position[0], s.euler[0]
         msg.pose.pose.position.x, msg.pose.pose.position.y, msg.pose.pose.position.z = map(float, p)
         q = msg.pose.pose.orientation
@@ -298,7 +318,7 @@ class UavSimNode(Node):
         f = self.flight
         w = f.wind_nominal
         self.pub["weather/wind"].publish(WindForecast(
-            header=self._header(f.time, "map"), nominal=Vector3(x=w[0], y=w[1], z=w[2]),
+            header=self._header(f.time, MAP_FRAME), nominal=Vector3(x=w[0], y=w[1], z=w[2]),
             w20=f.scenario.turbulence_w20, reference_airspeed=f.reference_airspeed))
 
     def _publish_events(self, events: list[Event]) -> None:
@@ -309,12 +329,12 @@ class UavSimNode(Node):
             else:
                 self.get_logger().info(text)
             self.pub["mission/status"].publish(MissionStatus(
-                header=self._header(e.time, "map"), event=STATUS_CODES[e.kind], plan_id=e.plan_id,
+                header=self._header(e.time, MAP_FRAME), event=STATUS_CODES[e.kind], plan_id=e.plan_id,
                 waypoint_index=e.waypoint_index, detail=e.detail))
 
     def _publish_diagnostics(self, t: float) -> None:
         p = self.plans
-        self.pub["diagnostics"].publish(diagnostics(
+        self.pub["/diagnostics"].publish(diagnostics(
             t, f"{self.get_fully_qualified_name()}: plans", self.vehicle_id,
             f"plans received {p.received}, flown {p.flown}, rejected {p.rejected_total}",
             p.counts() | {"estimates_rejected": self.rejected_estimates}, warn=p.rejected_total > 0))
@@ -323,7 +343,7 @@ class UavSimNode(Node):
         """Announce how the flight ended on truth/outcome (latched): the runner stops the graph on it."""
         o = self.flight.outcome
         self.pub["truth/outcome"].publish(MissionOutcome(
-            header=self._header(o.sim_time, "map"), outcome=o.outcome, collided=o.collided,
+            header=self._header(o.sim_time, MAP_FRAME), outcome=o.outcome, collided=o.collided,
             min_obstacle_distance=o.min_obstacle_distance, final_soc=o.final_soc, sim_time=o.sim_time,
             landing_spot=o.landing_spot, route_progress=o.route_progress))
         self.get_logger().info(f"outcome {o.outcome} at t={o.sim_time:.2f} s")
@@ -344,15 +364,8 @@ def _diag3(value: float) -> list[float]:
 
 
 _PUBLISHED = ("imu", "mag", "gps/fix", "gps/vel", "battery", "esc", "weather/wind", "mission/status", "mission/scenario",
-              "mission/active_plan", "truth/odometry", "truth/state", "truth/outcome", "diagnostics")
-_MSG_TYPES = {"sensor_msgs/msg/Imu": Imu, "sensor_msgs/msg/MagneticField": MagneticField,
-              "sensor_msgs/msg/NavSatFix": NavSatFix,
-              "geometry_msgs/msg/TwistWithCovarianceStamped": TwistWithCovarianceStamped,
-              "sensor_msgs/msg/BatteryState": BatteryState, "uav_msgs/msg/EscTelemetry": EscTelemetry,
-              "uav_msgs/msg/WindForecast": WindForecast, "uav_msgs/msg/MissionStatus": MissionStatus,
-              "uav_msgs/msg/MissionPlan": MissionPlan, "nav_msgs/msg/Odometry": Odometry,
-              "uav_msgs/msg/TruthState": TruthState, "uav_msgs/msg/MissionOutcome": MissionOutcome,
-              "std_msgs/msg/String": String, "diagnostic_msgs/msg/DiagnosticArray": DiagnosticArray}
+              "mission/active_plan", "truth/odometry", "truth/state", "truth/outcome", "/diagnostics", "/tf", "/tf_static",
+              "/viz/city", "viz/plan", "viz/flown_path")
 
 
 def drive(executor, sim: UavSimNode, poll: float = 0.002, announce: float = 0.1, stop=lambda: False) -> None:

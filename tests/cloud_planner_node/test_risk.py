@@ -7,7 +7,7 @@ from scipy.stats import norm
 
 from cloud_planner_node.prediction import Belief, Prediction
 from cloud_planner_node.risk import (CONTINUE, REPLAN_BATTERY, REPLAN_COLLISION, Thresholds, assess, battery_risk,
-                                     collision_probability, end_of_life)
+                                     collision_probability, end_of_life, predicted_path)
 from uav_model.city import City
 
 pytestmark = pytest.mark.fast
@@ -90,3 +90,18 @@ def test_decision_cause_and_time_available():
     b = assess(empty, WALL, th, 17.0)
     assert b.decision == REPLAN_BATTERY and b.frul_max == 1.0
     assert b.t_avail == pytest.approx(np.argmax(soc[0] < 0.1) - 0.5)
+
+
+def test_the_predicted_path_is_the_flying_samples_mean_with_their_95_percent_band():
+    prediction, offset = straight_pass(4000, 0.5, 1.5)
+    end = prediction.end_index.copy()
+    end[:2000] = 9  # half the samples stop at record 9, the rest fly on
+    prediction = Prediction(prediction.t0, prediction.dt_record, prediction.position, prediction.soc,
+                            prediction.voltage, prediction.status, end, prediction.plan_index, prediction.belief)
+    mean, band = predicted_path(prediction)
+    assert mean.shape == band.shape == (50, 3)
+    assert mean[0, 1] == pytest.approx(8.5 + offset.mean(), abs=1e-9)
+    assert mean[30, 1] == pytest.approx(8.5 + offset[2000:].mean(), abs=1e-9)  # of those still flying
+    assert band[0, 1] == pytest.approx(1.959964 * offset.std(ddof=1), rel=1e-9)
+    assert band[0, 0] == pytest.approx(0.0, abs=1e-9) and band[0, 1] == pytest.approx(0.98, abs=0.05)
+    assert np.allclose(assess(prediction, WALL, Thresholds(), 17.0).path_mean, mean, equal_nan=True)

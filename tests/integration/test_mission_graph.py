@@ -85,6 +85,54 @@ def test_imu_in_bag_matches_hover_gravity(in_process_run):
     assert np.mean(az) == pytest.approx(9.81, abs=0.1)
 
 
+
+def _stamp_ns(header) -> int:
+    return header.stamp.sec * 1_000_000_000 + header.stamp.nanosec
+
+
+def test_tf_in_the_bag_chains_map_odom_base_link_at_every_odometry_stamp(in_process_run):
+    """REP-105 on /tf and /tf_static: the estimate as map -> odom -> base_link, the truth as its own frame,
+    the sensors' frames under base_link, and every sensor stamped in its own frame."""
+    from uav_graph.bag import read_messages
+
+    out, _ = in_process_run
+    m = read_messages(out / "bag", ["/tf", "/tf_static", "/uav1/estimate/odometry", "/uav1/truth/odometry",
+                                    "/uav1/imu", "/uav1/gps/fix", "/uav1/mag", "/uav1/battery"])
+    static = {(tf.header.frame_id, tf.child_frame_id): tf for msg in m["/tf_static"] for tf in msg.transforms}
+    assert set(static) == {("map", "odom"), ("base_link", "imu_link"), ("base_link", "mag_link"),
+                           ("base_link", "gps_link")}
+    assert static["map", "odom"].transform.rotation.w == 1.0 and static["map", "odom"].transform.translation.x == 0.0
+    dynamic: dict[tuple[str, str], dict[int, object]] = {}
+    for msg in m["/tf"]:
+        for tf in msg.transforms:
+            dynamic.setdefault((tf.header.frame_id, tf.child_frame_id), {})[_stamp_ns(tf.header)] = tf.transform
+    assert set(dynamic) == {("odom", "base_link"), ("map", "base_link_truth")}
+    for frames, topic in ((("odom", "base_link"), "/uav1/estimate/odometry"),
+                          (("map", "base_link_truth"), "/uav1/truth/odometry")):
+        odometry = m[topic]
+        assert len(odometry) > 1000 and len(dynamic[frames]) == len(odometry)
+        for o in odometry:
+            tf = dynamic[frames][_stamp_ns(o.header)]
+            assert (tf.translation.x, tf.translation.y, tf.translation.z) == (
+                o.pose.pose.position.x, o.pose.pose.position.y, o.pose.pose.position.z)
+            assert tf.rotation.w == o.pose.pose.orientation.w
+        assert {(o.header.frame_id, o.child_frame_id) for o in odometry} == {("map", frames[1])}
+    assert {msg.header.frame_id for msg in m["/uav1/imu"]} == {"imu_link"}
+    assert {msg.header.frame_id for msg in m["/uav1/mag"]} == {"mag_link"}
+    assert {msg.header.frame_id for msg in m["/uav1/gps/fix"]} == {"gps_link"}
+    assert all(np.isnan(msg.temperature) for msg in m["/uav1/battery"])  # not measured
+
+
+def test_diagnostics_are_on_the_aggregators_topic_with_the_vehicle_as_hardware_id(in_process_run):
+    from uav_graph.bag import read_messages
+
+    out, summary = in_process_run
+    assert "/uav1/diagnostics" not in summary["recorded_messages"]
+    statuses = [s for msg in read_messages(out / "bag", ["/diagnostics"])["/diagnostics"] for s in msg.status]
+    assert {s.name.split(":")[0] for s in statuses} == {"/uav1/uav_sim", "/uav1/estimator"}
+    assert {s.hardware_id for s in statuses} == {"uav1"}
+    assert len(statuses) >= summary["sim_time_s"]  # 1 Hz from each node
+
 def _socket_addresses(pids: set[int]) -> set[str]:
     inodes = set()
     for pid in pids:
