@@ -5,10 +5,8 @@
 # this process (for -s, pdb).
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-if [ ! -x "$ROOT/.venv/bin/python" ] || [ ! -f "$ROOT/ros_ws/install/.uav_msgs.sha256" ]; then
-  echo "not set up: run scripts/setup.sh first" >&2
-  exit 2
-fi
+# set up first if needed (a fresh clone, changed requirements or interfaces): uav_graph/env.py, set_up
+python3 "$ROOT/uav_graph/env.py" --set-up || exit 2
 cd "$ROOT"
 exec "$ROOT/.venv/bin/python" -m uav_graph.env -- "$ROOT/.venv/bin/python" -m pytest \
   -n "${UAV_TEST_WORKERS:-2}" --dist loadfile "$@"

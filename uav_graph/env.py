@@ -1,15 +1,20 @@
-"""The process environment a ROS 2 process of this project needs, set without sourcing anything.
+"""The process environment a ROS 2 process of this project needs, set without sourcing anything, and the
+set-up it needs, run on first use.
 
 rclpy from wheels finds the interface package through AMENT_PREFIX_PATH, its Python modules through
 PYTHONPATH and its shared libraries through LD_LIBRARY_PATH; the loader reads the last one only at
 process start, so :func:`ensure` re-executes the interpreter once when it is missing. DDS stays on
-loopback through the shipped Fast DDS profile (DESIGN.md).
+loopback through the shipped Fast DDS profile (DESIGN.md). :func:`set_up` runs ``scripts/setup.sh`` when
+what it last set up (the requirements, the interface definitions, the set-up itself) has changed, so that
+the main command and the test command work on a fresh clone with no step before them.
 """
 from __future__ import annotations
 
 import argparse
 import glob
+import hashlib
 import os
+import subprocess
 import sys
 from pathlib import Path
 
@@ -18,6 +23,9 @@ INSTALL = ROOT / "ros_ws" / "install"
 VENV = ROOT / ".venv"
 FASTDDS_PROFILE = ROOT / "config" / "fastdds_loopback.xml"
 _MARK = "UAV_RISK_ENV"
+SETUP = ROOT / "scripts" / "setup.sh"
+SET_UP_MARK = VENV / ".set-up.sha256"  # the fingerprint of what scripts/setup.sh last set up
+_SETTING_UP = "UAV_RISK_SETTING_UP"
 MAX_DOMAIN_ID = 232  # Fast DDS refuses larger ROS domain ids (its port formula)
 
 
@@ -57,6 +65,33 @@ def ros_environment(base: dict[str, str] | None = None, domain_id: int | None = 
     return env
 
 
+def setup_fingerprint() -> str:
+    """A hash of every file whose change needs ``scripts/setup.sh`` again."""
+    files = [ROOT / "requirements.txt", ROOT / "pyproject.toml", ROOT / "scripts" / "setup.sh",
+             *sorted(ROOT.glob("msgs/*/CMakeLists.txt")), *sorted(ROOT.glob("msgs/*/package.xml")),
+             *sorted(ROOT.glob("msgs/*/msg/*.msg"))]
+    digest = hashlib.sha256()
+    for path in files:
+        digest.update(str(path.relative_to(ROOT)).encode() + b"\0" + path.read_bytes() + b"\0")
+    return digest.hexdigest()
+
+
+def set_up() -> None:
+    """Run ``scripts/setup.sh`` unless it has set up these very files; a failed set-up has said in one line
+    what failed, and this process exits with code 2."""
+    if os.environ.get(_SETTING_UP) == "1":  # called from within the set-up itself
+        return
+    try:
+        if SET_UP_MARK.read_text().strip() == setup_fingerprint():
+            return
+    except OSError:
+        pass
+    print("uav-risk: setting up (scripts/setup.sh; minutes the first time, seconds after)", file=sys.stderr,
+          flush=True)
+    if subprocess.run(["bash", str(SETUP)], stdout=sys.stderr, env={**os.environ, _SETTING_UP: "1"}).returncode:
+        sys.exit(2)
+
+
 def ensure() -> None:
     """Re-execute this process once, in the project's virtual environment with :func:`ros_environment`,
     unless it already runs there (so ``python3 scripts/run_mission.py`` just works)."""
@@ -71,9 +106,17 @@ def ensure() -> None:
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--check", action="store_true", help="import rclpy and uav_msgs, then exit")
+    parser.add_argument("--set-up", action="store_true", help="run scripts/setup.sh if what it sets up changed")
+    parser.add_argument("--mark-set-up", action="store_true", help="record that scripts/setup.sh has just run")
     parser.add_argument("command", nargs=argparse.REMAINDER, help="-- COMMAND ...: run it in the environment")
     args = parser.parse_args()
     command = args.command[1:] if args.command[:1] == ["--"] else args.command
+    if args.set_up:
+        set_up()
+        return 0
+    if args.mark_set_up:
+        SET_UP_MARK.write_text(setup_fingerprint() + "\n")
+        return 0
     if command:
         os.execvpe(command[0], command, ros_environment())
     ensure()

@@ -79,8 +79,12 @@ class MissionConfig:
     kill: tuple[tuple[str, float], ...] = ()  # fault injection: (process, sim time [s]) to SIGKILL it at
     link: LinkConfig | None = None     # a link relay between onboard and cloud (uav_graph.relay)
     two_host: bool = False             # vehicle and cloud on two hosts joined by a veth link (uav_graph.hosts)
+    view: int | None = None            # serve the live view on this port (0: any free one; uav_graph.live_view)
 
     def __post_init__(self) -> None:
+        if self.two_host and self.view is not None:
+            raise ValueError("--view serves on this host's loopback, and a two-host run's runner lives in the "
+                             "vehicle's host: not with two_host")
         if self.two_host and self.in_process:
             raise ValueError("two_host runs the cloud on another host: it cannot be in_process")
         if self.two_host and not self.cloud:
@@ -173,6 +177,7 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
     from estimator_node.node import EstimatorNode
     from uav_sim_node.node import UavSimNode, drive
 
+    from .progress import ProgressNode
     from .recorder import RecorderNode
     from .relay import LinkRelayNode, cloud_remaps
     from .shm import clean_stale_segments
@@ -186,9 +191,27 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
     interrupted = {"flag": False}
     restore_sigint = _take_sigint(lambda *_: interrupted.update(flag=True))
     executor = SingleThreadedExecutor(context=context)
+    view = None
+    if cfg.view is not None:
+        from .live_view import LiveViewNode, ViewError
+
+        try:
+            view = LiveViewNode(cfg.view, NAMESPACE, context=context)
+        except ViewError:
+            restore_sigint()
+            rclpy.try_shutdown(context=context)
+            raise
+        executor.add_node(view)
+        print(f"live view: ws://127.0.0.1:{view.port}", file=sys.stderr, flush=True)
     recorder = RecorderNode(str(out / "bag"), NAMESPACE, expect=ONBOARD_TOPICS, ack_period=RECORDER_ACK_PERIOD,
                             context=context)
     executor.add_node(recorder)
+    progress = ProgressNode(NAMESPACE, context=context)  # draws only on a terminal
+    executor.add_node(progress)
+
+    def stop() -> bool:  # asked between steps: the progress line, and whether Ctrl-C was pressed
+        progress.update(recorder.sim_time_ns * 1e-9)
+        return interrupted["flag"]
     link, cut = cfg.link, None
     if hosts is not None and link is not None:  # the cut is the real link's, latency and loss the relay's
         cut = LinkCut(hosts, link.cut_from, link.cut_until)
@@ -209,7 +232,7 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
                 nodes.append(CloudPlannerNode(namespace=NAMESPACE, context=context, cli_args=["--ros-args", *remaps]))
             for node in nodes:
                 executor.add_node(node)
-            drive(executor, sim, stop=lambda: interrupted["flag"])
+            drive(executor, sim, stop=stop)
         else:
             supervisor = Supervisor(env.ros_environment(domain_id=domain, profile=here)
                                     | {PUBLISHED_DIR: str(out / "published")})
@@ -223,7 +246,7 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
                                      env=env.ros_environment(supervisor.env, profile=profiles[hosts.cloud]))
                 else:
                     supervisor.start(name, argv, restarts, kill_at)
-        while context.ok() and recorder.outcome is None and not interrupted["flag"]:
+        while context.ok() and recorder.outcome is None and not stop():
             if supervisor is not None:
                 supervisor.check(recorder.sim_time_ns * 1e-9)
             if cut is not None:
@@ -232,6 +255,7 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
                 raise TimeoutError(f"no outcome after {cfg.wall_timeout:g} s of wall time")
             executor.spin_once(timeout_sec=0.05)
     finally:
+        progress.finish()
         restore_sigint()
         if supervisor is not None:
             supervisor.stop()
@@ -243,7 +267,7 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
         published = published_now()
         counts = recorder.close()
         link_counts = relay.counts() if relay is not None else None
-        for node in [recorder, *nodes, *([relay] if relay else [])]:
+        for node in [recorder, progress, *nodes, *([relay] if relay else []), *([view] if view else [])]:
             node.destroy_node()
         executor.shutdown()
         rclpy.try_shutdown(context=context)
@@ -452,6 +476,10 @@ def check_inputs(args) -> str:
         return f"--domain-id {args.domain_id}: must be in [0, {env.MAX_DOMAIN_ID}] (Fast DDS refuses larger ids)"
     if args.seed is not None and not 0 <= args.seed < 2**32:
         return f"--seed {args.seed}: must be in [0, 2^32)"
+    if getattr(args, "view", None) is not None:
+        reason = _port_error(args.view)
+        if reason:
+            return f"--view {args.view}: {reason}"
     for path in args.params_file:
         reason = _params_file_error(Path(path))
         if reason:
@@ -468,6 +496,20 @@ def check_inputs(args) -> str:
             HealthRecord.load(args.health_record, load_params())
         except ValueError as exc:
             return f"--health-record: {exc}"
+    return ""
+
+
+def _port_error(port: int) -> str:
+    """Why the live view cannot serve on 127.0.0.1:``port``, or ""."""
+    import socket
+
+    if not 0 <= port <= 65535:
+        return "a port must be in [0, 65535]"
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as sock:
+        try:
+            sock.bind(("127.0.0.1", port))
+        except OSError as exc:
+            return f"cannot serve on 127.0.0.1:{port} ({exc.strerror})"
     return ""
 
 
@@ -522,6 +564,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--cloud-latency", type=float, default=CLOUD_LATENCY, metavar="S",
                         help=f"a cloud plan takes over S after its stamp; the cloud may lag the vehicle as much "
                              f"(default {CLOUD_LATENCY:g})")
+    parser.add_argument("--view", type=int, nargs="?", const=8765, default=None, metavar="PORT",
+                        help="serve the flight live to Foxglove / Lichtblick on ws://127.0.0.1:PORT (default "
+                             "8765; 0: any free port); layout: config/foxglove_layout.json")
     parser.add_argument("--two-host", action="store_true",
                         help="vehicle and cloud in two network namespaces joined by a veth link (root); "
                              "--link-cut then takes that link down (needs --realtime)")
@@ -566,10 +611,19 @@ def main(argv: list[str] | None = None) -> int:
         cfg = MissionConfig(args.scenario, args.out, args.seed, args.realtime, args.in_process, args.domain_id,
                             tuple(args.params_file), health_record=args.health_record, replan=not args.no_replan,
                             cloud=not args.no_cloud, kill=tuple(kill), link=link, two_host=args.two_host,
-                            cloud_latency=args.cloud_latency)
+                            cloud_latency=args.cloud_latency, view=args.view)
     except ValueError as exc:
         parser.error(str(exc))
-    summary = run_mission(cfg)
+    view_errors: tuple[type[Exception], ...] = ()
+    if cfg.view is not None:
+        from .live_view import ViewError
+
+        view_errors = (ViewError,)
+    try:
+        summary = run_mission(cfg)
+    except view_errors as exc:  # the port was taken between the check and the start
+        print(f"{parser.prog}: error: {exc}", file=sys.stderr)
+        return 2
     print(json.dumps({k: summary[k] for k in ("scenario", "seed", "outcome", "collided", "min_obstacle_distance_m",
                                               "final_soc", "sim_time_s", "wall_time_s") if k in summary}, indent=2))
     if summary["outcome"] == "interrupted":

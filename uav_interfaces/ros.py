@@ -126,6 +126,10 @@ def transform(t: float, parent: str, child: str, position=(0.0, 0.0, 0.0),
                                                 rotation=Quaternion(x=qx, y=qy, z=qz, w=qw)))
 
 
+# mission/status event codes by the simulator's event names (uav_sim_node.flight.Event.kind), which are the
+# message's constants in lower case, and back
+STATUS_CODES = {k.lower(): v for k, v in vars(MissionStatus).items() if k.isupper() and isinstance(v, int)}
+STATUS_NAMES = {v: k for k, v in STATUS_CODES.items()}
 END_EVENTS = frozenset({MissionStatus.LANDED, MissionStatus.CRASHED, MissionStatus.COLLIDED,
                         MissionStatus.TIMEOUT})  # the mission/status events that end a flight
 

@@ -26,7 +26,9 @@ SOC_PER_SECOND = 5.6e-4       # charge a new pack spends per second at 1 m/s cru
 CLIMB_AND_LAND_S = 30.0       # take-off to 10 m, landing and arming [s]
 
 
-def random_scenario(seed: int, *, faults: bool = True) -> dict:
+def random_scenario(seed: int, *, faults: bool = True, healthy: bool = False) -> dict:
+    """The scenario mapping of ``seed``; ``faults`` false: no motor fault; ``healthy``: the same city and
+    route with a full new pack, no wear and no fault. Coordinates are rounded to centimetres."""
     rng = np.random.default_rng(seed)
     cols, rows = int(rng.integers(2, 5)), int(rng.integers(2, 5))
     block = float(rng.uniform(25.0, 40.0))
@@ -51,7 +53,7 @@ def random_scenario(seed: int, *, faults: bool = True) -> dict:
     a, b = rng.choice(len(corners), size=2, replace=False)
     start, goal = np.array(corners[a]), np.array(corners[b])
     turn = (goal[0], start[1]) if rng.random() < 0.5 else (start[0], goal[1])
-    route = [list(map(float, p)) for p in (turn, goal) if np.linalg.norm(np.subtract(p, start)) > 1e-6]
+    route = [[round(float(v), 2) for v in p] for p in (turn, goal) if np.linalg.norm(np.subtract(p, start)) > 1e-6]
     route = [p for k, p in enumerate(route) if k == 0 or p != route[k - 1]]
     for k in rng.choice(len(corners), size=2, replace=False):
         spots.append({"name": f"corner_{k}", "xy": [round(float(corners[k][0]), 2), round(float(corners[k][1]), 2)]})
@@ -69,14 +71,20 @@ def random_scenario(seed: int, *, faults: bool = True) -> dict:
                 "bounds": {"x": [-20.0, round(xs[-1] + 20.0, 2)], "y": [-20.0, round(ys[-1] + 20.0, 2)]},
                 "buildings": buildings},
         "landing_spots": spots,
-        "start": {"xy": [float(start[0]), float(start[1])], "yaw_deg": 0.0},
-        "mission": {"altitude": 10.0, "cruise_speed": 1.0, "waypoints": route or [list(map(float, goal))]},
+        "start": {"xy": [round(float(start[0]), 2), round(float(start[1]), 2)], "yaw_deg": 0.0},
+        "mission": {"altitude": 10.0, "cruise_speed": 1.0,
+                    "waypoints": route or [[round(float(v), 2) for v in goal]]},
         "wind": {"nominal": [round(float(v), 2) for v in (*rng.uniform(-1.5, 1.5, 2), 0.0)],
                  "turbulence": round(float(rng.uniform(0.0, 5.0)), 2)},
         "battery": {"initial_soc": initial_soc},
         "degradation": {"battery": {"capacity": capacity, "r0": round(float(rng.uniform(1.0, 1.5)), 3)}},
         "timeout": round(length / 1.0 * 2 + 120, 0),
     }
+    if healthy:
+        scenario["description"] += ", healthy"
+        scenario["battery"] = {"initial_soc": 1.0}
+        del scenario["degradation"]
+        return scenario
     if faults and rng.random() < 0.5:
         scenario["faults"] = [{"time": round(float(rng.uniform(10.0, 10.0 + length)), 1), "component": "motor",
                                "motor": int(rng.integers(1, 9)), "parameter": "resistance",

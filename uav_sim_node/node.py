@@ -32,8 +32,9 @@ from uav_interfaces.lockstep import LockstepBarrier
 from uav_interfaces.odometry import state_from_odometry
 from uav_interfaces.plan_auth import authenticate, load_key, new_nonce, sign, stale
 from uav_interfaces.plan_codec import plan_from_msg, plan_to_msg
-from uav_interfaces.ros import (CountingPublisher, declare_config, diagnostics, message_class, published_counts, publisher,
-                                qos, quaternion_from_euler, seconds, stamp, subscription, topic_qos, transform)
+from uav_interfaces.ros import (STATUS_CODES, CountingPublisher, declare_config, diagnostics, message_class,
+                                published_counts, publisher, qos, quaternion_from_euler, seconds, stamp, subscription,
+                                topic_qos, transform)
 from uav_interfaces.work import WorkTimes
 from uav_model.geo import enu_to_geodetic
 from uav_model.parameters import parameter, plan_key_parameter, vehicle_params_parameter
@@ -47,11 +48,6 @@ from uav_model.vehicle import rotation_matrix
 from .flight import Event, Flight
 from .plan_intake import PlanIntake
 
-STATUS_CODES = {"takeoff": MissionStatus.TAKEOFF, "waypoint_reached": MissionStatus.WAYPOINT_REACHED,
-                "plan_accepted": MissionStatus.PLAN_ACCEPTED, "plan_rejected": MissionStatus.PLAN_REJECTED,
-                "landed": MissionStatus.LANDED, "collided": MissionStatus.COLLIDED,
-                "crashed": MissionStatus.CRASHED, "timeout": MissionStatus.TIMEOUT,
-                "fault_injected": MissionStatus.FAULT_INJECTED, "failsafe": MissionStatus.FAILSAFE}
 CLOCK_RATE = 100.0      # /clock publication [Hz]: one tick per IMU reading (estimator_node/node.py)
 TRUTH_RATE = 50.0       # truth/odometry [Hz]
 TRUTH_STATE_RATE = 10.0

@@ -1,8 +1,13 @@
-"""End to end: the node graph flies ``nominal``, records every topic, and keeps DDS on loopback."""
+"""End to end: the node graph flies ``nominal``, records every topic, keeps DDS on loopback, and shows itself
+live to a Foxglove client."""
 from __future__ import annotations
 
+import asyncio
+import base64
 import json
 import os
+import re
+import struct
 import subprocess
 import sys
 import time
@@ -302,3 +307,109 @@ def test_motor_fault_without_replanning_shows_the_risk_before_the_collision(tmp_
     profile_t, profile_fc = np.array(first.profile_time), np.array(first.profile_fc)
     risky_from = profile_t[profile_fc > 0.8][0]  # the predicted risky segment begins where the truth collides
     assert risky_from == pytest.approx(summary["sim_time_s"], abs=10.0)
+
+
+# -- the live view: a client of the Foxglove WebSocket protocol watches the flight --------------------------
+SUBPROTOCOL = "foxglove.sdk.v1"
+MESSAGE_DATA = 0x01  # the opcode of a binary message frame
+
+
+def protobuf_class(schema_b64: str, name: str):
+    """The message class of ``name`` from an advertised FileDescriptorSet, as a Foxglove client builds it."""
+    from google.protobuf import descriptor_pb2, descriptor_pool, message_factory
+
+    files = descriptor_pb2.FileDescriptorSet.FromString(base64.b64decode(schema_b64))
+    pool = descriptor_pool.DescriptorPool()
+    for f in files.file:
+        pool.Add(f)
+    return message_factory.GetMessageClass(pool.FindMessageTypeByName(name))
+
+
+async def watch(port: int, wanted: dict[str, int]) -> tuple[dict[str, dict], dict[str, list[bytes]]]:
+    """Connect, list the channels, subscribe to ``wanted`` (topic -> messages to collect) and collect them."""
+    import websockets
+
+    async with websockets.connect(f"ws://127.0.0.1:{port}", subprotocols=[SUBPROTOCOL], max_size=None) as ws:
+        assert ws.subprotocol == SUBPROTOCOL
+        channels: dict[str, dict] = {}
+        got: dict[str, list[bytes]] = {t: [] for t in wanted}
+        subscribed: dict[int, str] = {}
+        deadline = time.monotonic() + 240.0
+        while time.monotonic() < deadline and any(len(got[t]) < n for t, n in wanted.items()):
+            frame = await asyncio.wait_for(ws.recv(), 60.0)
+            if isinstance(frame, str):
+                op = json.loads(frame)
+                if op["op"] == "advertise":
+                    for c in op["channels"]:
+                        channels[c["topic"]] = c
+                    new = [{"id": len(subscribed) + i + 1, "channelId": channels[t]["id"]}
+                           for i, t in enumerate(t for t in wanted if t in channels and t not in subscribed.values())]
+                    for s in new:
+                        subscribed[s["id"]] = next(t for t, c in channels.items() if c["id"] == s["channelId"])
+                    if new:
+                        await ws.send(json.dumps({"op": "subscribe", "subscriptions": new}))
+                continue
+            if frame[0] == MESSAGE_DATA:
+                sub, _log_time = struct.unpack_from("<IQ", frame, 1)
+                topic = subscribed.get(sub)
+                if topic is not None:
+                    got[topic].append(bytes(frame[13:]))
+        return channels, got
+
+
+def _announced_port(log: Path, runner: subprocess.Popen, timeout: float = 120.0) -> int:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline and runner.poll() is None:
+        found = re.search(r"live view: ws://127\.0\.0\.1:(\d+)", log.read_text())
+        if found:
+            return int(found.group(1))
+        time.sleep(0.2)
+    raise AssertionError(f"the runner did not announce the live view: {log.read_text()[-2000:]}")
+
+
+def test_a_foxglove_client_sees_the_scene_the_pose_and_the_risk_while_nominal_flies(in_process_run, tmp_path,
+                                                                                    domain_id):
+    from nav_msgs.msg import Odometry
+    from rclpy.serialization import deserialize_message
+    from uav_msgs.msg import RiskAssessment
+
+    out, log = tmp_path / "view", tmp_path / "runner.log"
+    with log.open("w") as stderr:
+        runner = subprocess.Popen([sys.executable, str(ROOT / "scripts" / "run_mission.py"), "--scenario", "nominal",
+                                   "--out", str(out), "--in-process", "--no-plots", "--view", "0",
+                                   "--domain-id", str(domain_id)], stdout=subprocess.DEVNULL, stderr=stderr)
+        try:
+            channels, got = asyncio.run(watch(_announced_port(log, runner), {
+                "/foxglove/scene": 2, "/uav1/estimate/odometry": 20, "/uav1/risk": 2, "/foxglove/transforms": 5}))
+        finally:
+            runner.wait(timeout=600)
+    assert runner.returncode == 0, log.read_text()[-2000:]
+
+    assert {"/foxglove/scene", "/foxglove/transforms", "/foxglove/predicted_poses", "/foxglove/events",
+            "/uav1/estimate/odometry", "/uav1/truth/odometry", "/uav1/risk"} <= set(channels)
+    scene = channels["/foxglove/scene"]
+    assert (scene["encoding"], scene["schemaName"]) == ("protobuf", "foxglove.SceneUpdate")
+    update = protobuf_class(scene["schema"], "foxglove.SceneUpdate")
+    entities = [e for raw in got["/foxglove/scene"] for e in update.FromString(raw).entities]
+    boxes = [e for e in entities if e.id.startswith("buildings/")]
+    assert boxes and all(e.frame_id == "map" and len(e.cubes) == 1 for e in boxes)
+    assert min(e.cubes[0].size.z for e in boxes) > 5.0  # buildings to their heights
+    odometry = channels["/uav1/estimate/odometry"]
+    assert (odometry["encoding"], odometry["schemaName"], odometry["schemaEncoding"]) == (
+        "cdr", "nav_msgs/msg/Odometry", "ros2msg")
+    poses = [deserialize_message(raw, Odometry) for raw in got["/uav1/estimate/odometry"]]
+    assert all(p.header.frame_id == "map" and p.child_frame_id == "base_link" for p in poses)
+    assert any(abs(p.pose.pose.position.x) + abs(p.pose.pose.position.y) > 0.0 for p in poses)
+    risk = [deserialize_message(raw, RiskAssessment) for raw in got["/uav1/risk"]]
+    assert all(0.0 <= r.fc_max <= 1.0 and r.samples == 500 for r in risk)
+    transforms = protobuf_class(channels["/foxglove/transforms"]["schema"], "foxglove.FrameTransforms")
+    frames = {(t.parent_frame_id, t.child_frame_id) for raw in got["/foxglove/transforms"]
+              for t in transforms.FromString(raw).transforms}
+    assert ("odom", "base_link") in frames or ("map", "base_link_truth") in frames
+
+    # the view only listens: the flight is the one without it
+    viewed = json.loads((out / "summary.json").read_text())
+    _, plain = in_process_run
+    keys = ("outcome", "collided", "min_obstacle_distance_m", "final_soc", "route_progress", "sim_time_s",
+            "max_risk", "first_assessment", "risk_assessments", "replans", "recorded_messages")
+    assert {k: viewed[k] for k in keys} == {k: plain[k] for k in keys}

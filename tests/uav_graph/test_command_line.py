@@ -130,3 +130,32 @@ def test_the_script_itself_prints_one_line_and_no_traceback(tmp_path, case):
     assert proc.returncode == 2 and len(lines) == 1 and expected in lines[0], proc.stderr
     assert "Traceback" not in proc.stderr + proc.stdout and not proc.stdout
     assert not (tmp_path / "run").exists()
+
+
+def test_the_progress_line_tells_sim_time_speed_eta_risk_and_the_last_event():
+    from uav_graph.progress import progress_line
+
+    line = progress_line(60.0, 20.0, 150.0, 0.123, "waypoint_reached at 58.2 s")
+    assert line == "t =   60.0 s   3.0x real time  ETA   30 s  f_mfail 0.123  waypoint_reached at 58.2 s"
+    assert "ETA    ?" in progress_line(1.0, 1.0, None, None, "") and "f_mfail   -" in progress_line(1.0, 1.0, None, None, "")
+
+
+def test_the_progress_line_is_quiet_off_a_terminal(domain_id):
+    import io
+
+    import rclpy
+    from rclpy.context import Context
+
+    from uav_graph.progress import ProgressNode
+
+    context = Context()
+    rclpy.init(context=context, domain_id=domain_id)
+    try:
+        quiet = io.StringIO()
+        node = ProgressNode(stream=quiet, context=context)
+        node.update(10.0)
+        node.finish()
+        assert quiet.getvalue() == "" and not node.enabled
+        node.destroy_node()
+    finally:
+        rclpy.try_shutdown(context=context)

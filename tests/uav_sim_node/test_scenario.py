@@ -91,6 +91,24 @@ def test_generated_missions_validate_keep_clearance_and_repeat(seed):
     assert s.initial_soc == 0.12 or citygen.ENDURANCE[0] - 0.01 <= endurance <= citygen.ENDURANCE[1] + 0.01
 
 
+@pytest.mark.parametrize("seed", range(10))
+def test_a_healthy_mission_has_the_same_city_and_route_a_full_new_pack_and_centimetre_coordinates(seed):
+    from uav_sim_node import citygen
+
+    data, healthy = citygen.random_scenario(seed), citygen.random_scenario(seed, healthy=True)
+    assert healthy["map"] == data["map"] and healthy["mission"] == data["mission"] and healthy["start"] == data["start"]
+    assert healthy["battery"] == {"initial_soc": 1.0} and "degradation" not in healthy and "faults" not in healthy
+    s = parse_scenario(copy.deepcopy(healthy), f"random_{seed}")
+    assert s.initial_soc == 1.0 and not s.faults and set(s.battery_factors.values()) <= {1.0} and not s.motor_factors
+
+    def coordinates(m):
+        yield from m["start"]["xy"]
+        yield from (v for p in m["mission"]["waypoints"] for v in p)
+        yield from (v for b in m["map"]["buildings"] for v in (*b["x"], *b["y"]))
+        yield from (v for spot in m["landing_spots"] for v in spot["xy"])
+    assert all(round(v, 2) == v for v in coordinates(data))
+
+
 def test_generated_missions_carry_the_hazards_at_their_rates():
     from uav_sim_node import citygen
 

@@ -1,0 +1,40 @@
+"""The shipped Foxglove layout: written from uav_graph.live_view.layout, naming only topics that exist."""
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from uav_graph import live_view
+from uav_interfaces.contract import TOPICS, qualified
+
+pytestmark = pytest.mark.fast
+
+
+def test_the_shipped_layout_is_the_one_the_code_writes(capsys):
+    assert live_view.main(["--check"]) == 0, capsys.readouterr().out
+
+
+def test_every_topic_of_the_layout_is_served_live_or_recorded_in_the_bag():
+    served = {live_view.SCENE, live_view.TRANSFORMS, live_view.PREDICTED_POSES, live_view.EVENTS}
+    known = served | {qualified("/uav1", name) for name in TOPICS}
+    data = json.loads(live_view.LAYOUT_PATH.read_text())
+    configs = data["configById"]
+    named = set()
+    for panel_id, config in configs.items():
+        kind = panel_id.split("!")[0]
+        if kind == "3D":
+            named |= set(config["topics"])
+        elif kind == "Plot":
+            named |= {p["value"].split(".")[0] for p in config["paths"]}
+        elif kind in ("RosOut", "DiagnosticSummary"):
+            named.add(config["topicToRender"])
+        elif kind == "RawMessages":
+            named.add(config["topicPath"])
+    assert named and named <= known, named - known
+    assert served - {live_view.TRANSFORMS} <= named  # shown; the 3D panel takes every transform on its own
+
+    def panels(node) -> set[str]:
+        return {node} if isinstance(node, str) else panels(node["first"]) | panels(node["second"])
+    placed = panels(data["layout"]) | {t["layout"] for c in configs.values() for t in c.get("tabs", [])}
+    assert placed == set(configs)  # every panel is placed once, in the mosaic or a tab

@@ -1,0 +1,348 @@
+"""The live view: a running mission served to Foxglove or Lichtblick over the Foxglove WebSocket protocol.
+
+``run_mission.py --view [PORT]`` adds a :class:`LiveViewNode` to the runner. It serves on 127.0.0.1
+through the Foxglove SDK (PyPI ``foxglove-sdk``), with two kinds of channel:
+
+- **Foxglove's own schemas**, built from the graph's pictures: ``/foxglove/scene`` (SceneUpdate: the
+  city's boxes and landing spots, the active plan, the flown path, the predicted mean path and its 95 %
+  band, each converted from the ROS picture that uav_interfaces.viz draws), ``/foxglove/transforms``
+  (FrameTransforms, from /tf and /tf_static), ``/foxglove/predicted_poses`` (PosesInFrame, the
+  predicted mean path) and ``/foxglove/events`` (Log: the mission's events and the cloud's assessments).
+  A recorded bag has the same pictures as ROS topics (``/viz/city``, ``viz/*``, /tf), which the shipped
+  layout lists beside these: live, one set is there; in a bag, the other.
+- **The graph's own topics, bridged as they are** (CDR with their ros2msg schemas, as foxglove_bridge
+  serves them): the estimated and true odometry (the vehicle's two poses), ``risk`` (F_c, F_rul and
+  f_mfail to plot), the battery estimate, ``mission/status`` and ``/diagnostics``. A bag holds the
+  same topics, so the same plots show a recorded flight.
+
+Every message is logged at its sim time, so Foxglove's timeline is the flight's. The node only listens:
+it is no lock-step peer and publishes nothing on the graph, so a flight with the view is the flight
+without it (tests/integration/test_live_view.py).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import foxglove
+from foxglove.websocket import Capability
+from foxglove.channels import FrameTransformsChannel, LogChannel, PosesInFrameChannel, SceneUpdateChannel
+from foxglove.messages import (Color, CubePrimitive, CylinderPrimitive, FrameTransform, FrameTransforms, LinePrimitive,
+                               LinePrimitiveLineType, Log, LogLevel, Point3, Pose, PosesInFrame, Quaternion,
+                               SceneEntity, SceneUpdate, TextPrimitive, Timestamp, Vector3)
+from nav_msgs.msg import Path as PathMsg
+from rclpy.node import Node
+from rclpy.serialization import deserialize_message
+from rosgraph_msgs.msg import Clock
+from tf2_msgs.msg import TFMessage
+from uav_msgs.msg import MissionStatus, RiskAssessment
+from visualization_msgs.msg import Marker, MarkerArray
+
+from uav_interfaces.contract import CLOCK, MAP_FRAME, TOPICS, qualified
+from uav_interfaces.ros import STATUS_NAMES, message_class, subscription, topic_qos
+
+from .bag import typestore
+
+DEFAULT_PORT = 8765  # Foxglove's own default
+HOST = "127.0.0.1"
+SCENE, TRANSFORMS, PREDICTED_POSES, EVENTS = ("/foxglove/scene", "/foxglove/transforms", "/foxglove/predicted_poses",
+                                              "/foxglove/events")  # the channels of Foxglove's own schemas
+BRIDGED = ("estimate/odometry", "truth/odometry", "risk", "estimate/battery", "mission/status", "/diagnostics")
+PATH_COLOURS = {"viz/plan": Color(r=0.15, g=0.45, b=0.95, a=1.0), "viz/flown_path": Color(r=0.1, g=0.1, b=0.1, a=1.0),
+                "viz/predicted_path": Color(r=0.95, g=0.45, b=0.1, a=1.0)}
+WARN_EVENTS = {MissionStatus.PLAN_REJECTED, MissionStatus.COLLIDED, MissionStatus.CRASHED, MissionStatus.TIMEOUT,
+               MissionStatus.FAILSAFE, MissionStatus.FAULT_INJECTED}
+
+
+TIME_PERIOD_NS = 100_000_000  # sim time between the server's time broadcasts [ns]
+
+
+class ViewError(RuntimeError):
+    """The live view cannot serve (its port is taken, say)."""
+
+
+def _time(stamp) -> Timestamp:
+    return Timestamp(stamp.sec, stamp.nanosec)
+
+
+def _ns(stamp) -> int:
+    return stamp.sec * 1_000_000_000 + stamp.nanosec
+
+
+def _pose(p) -> Pose:
+    return Pose(position=Vector3(x=p.position.x, y=p.position.y, z=p.position.z),
+                orientation=Quaternion(x=p.orientation.x, y=p.orientation.y, z=p.orientation.z, w=p.orientation.w))
+
+
+def _colour(c) -> Color:
+    return Color(r=c.r, g=c.g, b=c.b, a=c.a)
+
+
+def marker_entities(markers: MarkerArray) -> list[SceneEntity]:
+    """A SceneEntity per ROS marker (id ``ns/id``): cubes, cylinders (as discs), line lists; a marker's
+    text becomes a label above it."""
+    entities = []
+    for m in markers.markers:
+        pose, size = _pose(m.pose), Vector3(x=m.scale.x, y=m.scale.y, z=m.scale.z)
+        kwargs: dict = {}
+        if m.type == Marker.CUBE:
+            kwargs["cubes"] = [CubePrimitive(pose=pose, size=size, color=_colour(m.color))]
+        elif m.type == Marker.CYLINDER:
+            kwargs["cylinders"] = [CylinderPrimitive(pose=pose, size=size, bottom_scale=1.0, top_scale=1.0,
+                                                     color=_colour(m.color))]
+        elif m.type == Marker.LINE_LIST:
+            kwargs["lines"] = [LinePrimitive(type=LinePrimitiveLineType.LineList, pose=pose, thickness=m.scale.x,
+                                             points=[Point3(x=q.x, y=q.y, z=q.z) for q in m.points],
+                                             color=_colour(m.color))]
+        else:
+            continue
+        if m.text:
+            top = Pose(position=Vector3(x=m.pose.position.x, y=m.pose.position.y,
+                                        z=m.pose.position.z + m.scale.z / 2 + 2.0),
+                       orientation=Quaternion(x=0.0, y=0.0, z=0.0, w=1.0))
+            kwargs["texts"] = [TextPrimitive(pose=top, billboard=True, font_size=14.0, scale_invariant=True,
+                                             color=Color(r=1.0, g=1.0, b=1.0, a=1.0), text=m.text)]
+        entities.append(SceneEntity(timestamp=_time(m.header.stamp), frame_id=m.header.frame_id or MAP_FRAME,
+                                    id=f"{m.ns}/{m.id}", **kwargs))
+    return entities
+
+
+def path_entity(path: PathMsg, entity_id: str, colour: Color) -> SceneEntity:
+    """A ROS Path as one line strip."""
+    points = [Point3(x=p.pose.position.x, y=p.pose.position.y, z=p.pose.position.z) for p in path.poses]
+    line = LinePrimitive(type=LinePrimitiveLineType.LineStrip, thickness=3.0, scale_invariant=True, points=points,
+                         color=colour, pose=Pose(position=Vector3(x=0.0, y=0.0, z=0.0),
+                                                 orientation=Quaternion(x=0.0, y=0.0, z=0.0, w=1.0)))
+    return SceneEntity(timestamp=_time(path.header.stamp), frame_id=path.header.frame_id or MAP_FRAME, id=entity_id,
+                       lines=[line])
+
+
+class LiveViewNode(Node):
+    """Serves the mission of vehicle ``namespace`` on ws://127.0.0.1:``port`` (0: any free port, see
+    :attr:`port`)."""
+
+    def __init__(self, port: int = DEFAULT_PORT, namespace: str = "/uav1", **kwargs):
+        super().__init__("live_view", namespace=namespace, **kwargs)
+        self.fox = foxglove.Context()
+        self.latched: dict[str, tuple] = {}  # what a client that subscribes late is sent again: key -> (channel, message)
+        try:
+            self.server = foxglove.start_server(name=f"uav-risk {namespace}", host=HOST, port=port, context=self.fox,
+                                                capabilities=[Capability.Time], server_listener=_Resend(self))
+        except Exception as e:  # the SDK raises its own error types
+            raise ViewError(f"--view: cannot serve on {HOST}:{port}: {e}") from None
+        self.port = self.server.port
+        self.sim_time_ns = 0
+        self._time_sent = -TIME_PERIOD_NS
+        self.scene = SceneUpdateChannel(SCENE, context=self.fox)
+        self.transforms = FrameTransformsChannel(TRANSFORMS, context=self.fox)
+        self.predicted = PosesInFrameChannel(PREDICTED_POSES, context=self.fox)
+        self.events = LogChannel(EVENTS, context=self.fox)
+        store = typestore()
+        for name in BRIDGED:
+            topic = TOPICS[name]
+            full = qualified(namespace, name)
+            text, _ = store.generate_msgdef(topic.type, ros_version=2)
+            channel = foxglove.Channel(full, message_encoding="cdr", context=self.fox,
+                                       schema=foxglove.Schema(name=topic.type, encoding="ros2msg",
+                                                              data=text.encode()))
+            subscription(self, message_class(topic.type), full, self._bridge(channel, name),
+                         topic_qos(topic, 1000), raw=True)
+        subscription(self, TFMessage, "/tf", self._on_tf, topic_qos(TOPICS["/tf"], 1000))
+        subscription(self, TFMessage, "/tf_static", lambda m: self._on_tf(m, static=True),
+                     topic_qos(TOPICS["/tf_static"], 100))
+        subscription(self, MarkerArray, "/viz/city", lambda m: self._on_markers(m, "city"), topic_qos(TOPICS["/viz/city"]))
+        subscription(self, MarkerArray, "viz/prediction_band", self._on_markers,
+                     topic_qos(TOPICS["viz/prediction_band"], 100))
+        for name in PATH_COLOURS:
+            subscription(self, PathMsg, name, self._path_handler(name), topic_qos(TOPICS[name], 100))
+        subscription(self, Clock, CLOCK.name, self._on_clock, topic_qos(CLOCK, 1000))
+        self.get_logger().info(f"live view on ws://{HOST}:{self.port} (Foxglove: open connection, "
+                               "Foxglove WebSocket; layout: config/foxglove_layout.json)")
+
+    # -- bridged as they are --------------------------------------------------------------------------
+    def _bridge(self, channel: foxglove.Channel, name: str):
+        decode = {"risk": RiskAssessment, "mission/status": MissionStatus}.get(name)
+
+        def callback(data: bytes) -> None:
+            log_time = self.sim_time_ns
+            if decode is not None:  # stamped messages go out at their own sim time, and are also told as events
+                msg = deserialize_message(data, decode)
+                log_time = _ns(msg.header.stamp)
+                self._event(msg)
+            channel.log(bytes(data), log_time=log_time)
+        return callback
+
+    def _event(self, msg) -> None:
+        if isinstance(msg, RiskAssessment):
+            text = (f"plan {msg.plan_id}: f_mfail {msg.f_mfail:.3f} (F_c {msg.fc_max:.3f} at {msg.fc_max_time:.1f} s, "
+                    f"F_rul {msg.frul_max:.3f}), T_avail {msg.t_avail:.1f} s")
+            level, name = (LogLevel.Warning if msg.decision else LogLevel.Info), "cloud_planner"
+        else:
+            text = f"{STATUS_NAMES.get(msg.event, msg.event)} plan {msg.plan_id} {msg.detail}".rstrip()
+            level, name = (LogLevel.Warning if msg.event in WARN_EVENTS else LogLevel.Info), "uav_sim"
+        self.events.log(Log(timestamp=_time(msg.header.stamp), level=level, message=text, name=name),
+                        log_time=_ns(msg.header.stamp))
+
+    # -- Foxglove's own schemas -----------------------------------------------------------------------
+    def _on_clock(self, msg: Clock) -> None:
+        self.sim_time_ns = _ns(msg.clock)
+        if self.sim_time_ns - self._time_sent >= TIME_PERIOD_NS:  # the server's clock is the flight's
+            self.server.broadcast_time(self.sim_time_ns)
+            self._time_sent = self.sim_time_ns
+
+    def _log(self, channel, message, log_time: int, latch: str = "") -> None:
+        channel.log(message, log_time=log_time)
+        if latch:
+            self.latched[latch] = (channel, message, log_time)
+
+    def resend(self, topic: str) -> None:
+        """Log again what a late subscriber to ``topic`` would otherwise never see (the city, the plan)."""
+        for channel, message, log_time in list(self.latched.values()):
+            if channel.topic() == topic:
+                channel.log(message, log_time=log_time)
+
+    def _on_tf(self, msg: TFMessage, static: bool = False) -> None:
+        transforms = [FrameTransform(timestamp=_time(tf.header.stamp), parent_frame_id=tf.header.frame_id,
+                                     child_frame_id=tf.child_frame_id,
+                                     translation=Vector3(x=tf.transform.translation.x, y=tf.transform.translation.y,
+                                                         z=tf.transform.translation.z),
+                                     rotation=Quaternion(x=tf.transform.rotation.x, y=tf.transform.rotation.y,
+                                                         z=tf.transform.rotation.z, w=tf.transform.rotation.w))
+                      for tf in msg.transforms]
+        if transforms:
+            latch = "tf_static/" + ",".join(tf.child_frame_id for tf in msg.transforms) if static else ""
+            self._log(self.transforms, FrameTransforms(transforms=transforms), _ns(msg.transforms[0].header.stamp),
+                      latch)
+
+    def _on_markers(self, msg: MarkerArray, latch: str = "") -> None:
+        entities = marker_entities(msg)
+        if entities:
+            self._log(self.scene, SceneUpdate(entities=entities), _ns(msg.markers[0].header.stamp), latch)
+
+    def _path_handler(self, name: str):
+        def callback(msg: PathMsg) -> None:
+            t = _ns(msg.header.stamp)
+            self._log(self.scene, SceneUpdate(entities=[path_entity(msg, name, PATH_COLOURS[name])]), t,
+                      latch=name if name == "viz/plan" else "")
+            if name == "viz/predicted_path":
+                self.predicted.log(PosesInFrame(timestamp=_time(msg.header.stamp), frame_id=msg.header.frame_id,
+                                                poses=[_pose(p.pose) for p in msg.poses]), log_time=t)
+        return callback
+
+    def destroy_node(self) -> None:
+        self.server.stop()
+        super().destroy_node()
+
+
+class _Resend:
+    """The server's listener: a client that subscribes to a channel is sent its latched messages again."""
+
+    def __init__(self, view: LiveViewNode):
+        self.view = view
+
+    def on_subscribe(self, client, channel) -> None:
+        self.view.resend(channel.topic)
+
+
+LAYOUT_PATH = Path(__file__).resolve().parents[1] / "config" / "foxglove_layout.json"
+
+
+def layout(namespace: str = "/uav1") -> str:
+    """The shipped Foxglove layout (config/foxglove_layout.json): the 3D scene beside the risk, the charge,
+    the events and the diagnostics. The 3D panel lists the live view's own channels and the bag's ROS
+    topics both, so it shows a live flight and a recorded one alike."""
+    from foxglove import layouts as L
+
+    def ns(name: str) -> str:
+        return qualified(namespace, name)
+
+    scene = {SCENE: L.BaseRendererSceneUpdateTopicSettings(visible=True),
+             PREDICTED_POSES: L.BaseRendererPosesTopicSettings(visible=True, type="line", line_width=0.3,
+                                                                          gradient=("#f57c1a", "#f57c1a")),
+             "/viz/city": L.BaseRendererRosMarkerTopicSettings(visible=True),
+             ns("viz/prediction_band"): L.BaseRendererRosMarkerTopicSettings(visible=True),
+             ns("estimate/odometry"): L.BaseRendererPoseTopicSettings(visible=True, type="arrow", color="#1f6feb",
+                                                                      show_covariance=True),
+             ns("truth/odometry"): L.BaseRendererPoseTopicSettings(visible=True, type="arrow", color="#2da44e")}
+    for name, colour in (("viz/plan", "#2673f2"), ("viz/flown_path", "#1a1a1a"), ("viz/predicted_path", "#f57c1a")):
+        scene[ns(name)] = L.BaseRendererPosesTopicSettings(visible=True, type="line", line_width=0.3,
+                                                           gradient=(colour, colour))
+    three_d = L.ThreeDeePanel(title="city", config=L.ThreeDeeConfig(
+        topics=scene, fixed_frame=MAP_FRAME, follow_tf="base_link_truth", follow_mode="follow-position",
+        camera_state=L.ThreeDeeCameraState(distance=180.0, perspective=True, phi=50.0, target_offset=(0.0, 0.0, 0.0),
+                                           theta_offset=45.0)))
+    risk = L.PlotPanel(title="risk of the active plan", config=L.PlotConfig(paths=[
+        L.PlotSeries(value=f"{ns('risk')}.{field}", label=label, timestamp_method="headerStamp", enabled=True)
+        for field, label in (("f_mfail", "f_mfail (eq 16)"), ("fc_max", "F_c (eq 20)"), ("frul_max", "F_rul (eq 24)"))],
+        min_y_value=0.0, max_y_value=1.0, show_legend=True))
+    charge = L.PlotPanel(title="state of charge", config=L.PlotConfig(paths=[
+        L.PlotSeries(value=f"{ns('estimate/battery')}.soc", label="SoC (estimate)", timestamp_method="headerStamp",
+                     enabled=True)], show_legend=True))
+    events = L.LogPanel(title="events", config=L.LogConfig(topic_to_render=EVENTS))
+    status = L.RawMessagesPanel(title="last event (bag)", config=L.RawMessagesConfig(topic_path=ns("mission/status")))
+    diagnostics = L.DiagnosticsSummaryPanel(config=L.DiagnosticsSummaryConfig(topic_to_render="/diagnostics"))
+    right = L.SplitContainer(direction="column", items=[
+        L.SplitItem(content=risk), L.SplitItem(content=charge),
+        L.SplitItem(content=L.TabContainer(tabs=[L.TabItem(title="events", content=events),
+                                                 L.TabItem(title="status", content=status),
+                                                 L.TabItem(title="diagnostics", content=diagnostics)]))])
+    content = L.SplitContainer(direction="row", items=[L.SplitItem(proportion=2, content=three_d),
+                                                       L.SplitItem(proportion=1, content=right)])
+    return json.dumps(classic_layout(json.loads(L.Layout(content=content).to_json())), indent=1, sort_keys=True) + "\n"
+
+
+# the SDK's panel types under the names of the layout files that Foxglove exports and Lichtblick imports
+CLASSIC_PANELS = {"ThreeDee": "3D", "Plot": "Plot", "Log": "RosOut", "RawMessages": "RawMessages",
+                  "DiagnosticsSummary": "DiagnosticSummary"}
+
+
+def classic_layout(sdk: dict) -> dict:
+    """The SDK's layout (``foxglove.layouts``, a tree of splits, tabs and panels) in the format that
+    Foxglove exports and both Foxglove and Lichtblick import: ``configById`` and a binary mosaic tree."""
+    configs: dict[str, dict] = {}
+
+    def node(item: dict):
+        kind = item["type"]
+        if kind == "panel":
+            panel_id = f"{CLASSIC_PANELS[item['panelType']]}!{len(configs) + 1}"
+            configs[panel_id] = dict(item["config"], **({"foxglovePanelTitle": item["title"]} if item.get("title") else {}))
+            return panel_id
+        if kind == "tabs":
+            tab_id = f"Tab!{len(configs) + 1}"
+            configs[tab_id] = {}  # its id before its panels': ids count in reading order
+            configs[tab_id] = {"activeTabIdx": item["selectedTabIndex"],
+                               "tabs": [{"title": t["title"], "layout": node(t["content"])} for t in item["tabs"]]}
+            return tab_id
+        items = item["items"]
+        first, rest = items[0], items[1:]
+        if not rest:
+            return node(first["content"])
+        total = sum(i.get("proportion", 1) for i in items)
+        head = node(first["content"])
+        second = node({"type": "split", "direction": item["direction"], "items": rest})
+        return {"first": head, "second": second, "direction": item["direction"],
+                "splitPercentage": round(100 * first.get("proportion", 1) / total, 3)}
+
+    return {"configById": configs, "layout": node(sdk["content"]), "globalVariables": sdk.get("variables") or {},
+            "userNodes": {}, "playbackConfig": {"speed": 1.0}}
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description="Write the shipped Foxglove layout (config/foxglove_layout.json).")
+    parser.add_argument("--check", action="store_true", help="only report whether the shipped file differs; exit 1 if so")
+    args = parser.parse_args(argv)
+    text = layout()
+    if LAYOUT_PATH.exists() and LAYOUT_PATH.read_text() == text:
+        return 0
+    if args.check:
+        print(f"differs: {LAYOUT_PATH} (python3 -m uav_graph.live_view)")
+        return 1
+    LAYOUT_PATH.write_text(text)
+    print(f"wrote: {LAYOUT_PATH}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
