@@ -20,6 +20,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from diagnostic_msgs.msg import DiagnosticArray
 from nav_msgs.msg import Odometry, Path
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
@@ -34,8 +35,8 @@ from uav_interfaces.lockstep import AckSchedule
 from uav_interfaces.odometry import state_from_odometry
 from uav_interfaces.plan_auth import announced_by, load_key, sign
 from uav_interfaces.plan_codec import plan_from_msg, plan_to_msg
-from uav_interfaces.ros import (END_EVENTS, CountingPublisher, declare_config, published_counts, publisher, qos, seconds,
-                                stamp, subscription, sync_ack, topic_qos)
+from uav_interfaces.ros import (END_EVENTS, CountingPublisher, declare_config, diagnostics, published_counts, publisher,
+                                qos, seconds, stamp, subscription, sync_ack, topic_qos)
 from uav_interfaces.work import WorkTimes
 from uav_model.mission import load_mission
 from uav_model.parameters import parameter, plan_key_parameter, vehicle_params_parameter
@@ -46,6 +47,8 @@ from .planner import CloudPlanner, PlannerConfig, StampedHistory
 from .prediction import Belief, WindBelief
 from .prm import DEFAULT_CACHE, Roadmap, RoadmapConfig
 from .risk import Assessment
+
+DIAGNOSTICS_PERIOD = 1.0  # sim time between diagnostics reports [s]
 
 
 
@@ -122,6 +125,9 @@ class CloudPlannerNode(Node):
                                                     topic_qos(TOPICS["viz/predicted_path"])))
         self.pub_band = CountingPublisher(publisher(self, MarkerArray, "viz/prediction_band",
                                                     topic_qos(TOPICS["viz/prediction_band"])))
+        self.pub_diag = CountingPublisher(publisher(self, DiagnosticArray, "/diagnostics",
+                                                    topic_qos(TOPICS["/diagnostics"])))
+        self._next_diagnostics = math.inf  # from the first /clock tick on
         self.pub_ack = publisher(self, SyncAck, SYNC_ACK.name, qos(SYNC_ACK.qos))
         self.acks = AckSchedule(p.ack_period)
         subscription(self, Odometry, "estimate/odometry", lambda m: _keep(self.odometry, m),
@@ -141,7 +147,7 @@ class CloudPlannerNode(Node):
 
     def published(self) -> dict[str, int]:
         """Messages published per topic."""
-        return published_counts([self.pub_risk, self.pub_plan, self.pub_path, self.pub_band])
+        return published_counts([self.pub_risk, self.pub_plan, self.pub_path, self.pub_band, self.pub_diag])
 
     # -- inputs ------------------------------------------------------------------------------------------
     def _on_health(self, msg: HealthEstimate) -> None:
@@ -184,12 +190,26 @@ class CloudPlannerNode(Node):
         if not self.clocked:  # started (or restarted) mid-mission: the schedule begins now
             self.clocked = True
             self.planner.start_at(now)
+            self._next_diagnostics = now + DIAGNOSTICS_PERIOD  # the first report a period in, as the vehicle's
         assessed = False
         while now <= self.end_time and (due := self.planner.due(now)) is not None:
             self._assess(due, now)
             assessed = True
+        if now >= self._next_diagnostics:  # on the clock alone: the same reports in every run
+            self._next_diagnostics = now + DIAGNOSTICS_PERIOD
+            self._publish_diagnostics(now)
         if self.acks.due(now, assessed):
             self.pub_ack.publish(sync_ack(self, now, now))
+
+    def _publish_diagnostics(self, t: float) -> None:
+        """Assessments published, plans sent, and what was not assessed or was refused (1 Hz of sim time)."""
+        p = self.planner
+        values = {"assessments": self.pub_risk.count, "plans_sent": self.pub_plan.count, "failures": p.failures,
+                  "stale_estimates": p.stale, "forged_active_plans": self.forged_active_plans}
+        self.pub_diag.publish(diagnostics(
+            t, self.get_fully_qualified_name(), self.vehicle_id,
+            f"{self.pub_risk.count} assessments, {self.pub_plan.count} plans sent",
+            values, warn=bool(p.failures or self.forged_active_plans)))
 
     def _assess(self, due: float, now: float) -> None:
         odom, battery, health = self.odometry.at(due), self.battery.at(due), self.health.at(due)

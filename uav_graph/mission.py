@@ -56,6 +56,7 @@ RELAY = "link_relay"
 PROCESSES = ("onboard", "estimator", "cloud")  # the separate processes of a run (uav_graph/<name>.py)
 CHECKPOINT = "estimator_checkpoint.json"        # the estimator's warm-start state, in the run folder
 # Topics whose publishers must exist before the recorder acknowledges the first clock tick.
+CLOUD_TOPICS = ("risk", "viz/predicted_path")
 ONBOARD_TOPICS = ("imu", "mag", "gps/fix", "gps/vel", "battery", "esc", "truth/odometry", "truth/state",
                   "estimate/odometry", "estimate/battery", "estimate/health")
 
@@ -203,14 +204,18 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
             raise
         executor.add_node(view)
         print(f"live view: ws://127.0.0.1:{view.port}", file=sys.stderr, flush=True)
-    recorder = RecorderNode(str(out / "bag"), NAMESPACE, expect=ONBOARD_TOPICS, ack_period=RECORDER_ACK_PERIOD,
+    # the recorder holds the clock until it has found the publishers it must not miss, the cloud's among them
+    expect = ONBOARD_TOPICS + (CLOUD_TOPICS if cfg.cloud else ())
+    recorder = RecorderNode(str(out / "bag"), NAMESPACE, expect=expect, ack_period=RECORDER_ACK_PERIOD,
                             context=context)
     executor.add_node(recorder)
-    progress = ProgressNode(NAMESPACE, context=context)  # draws only on a terminal
-    executor.add_node(progress)
+    progress = ProgressNode(NAMESPACE, context=context) if sys.stderr.isatty() else None  # only on a terminal
+    if progress is not None:
+        executor.add_node(progress)
 
     def stop() -> bool:  # asked between steps: the progress line, and whether Ctrl-C was pressed
-        progress.update(recorder.sim_time_ns * 1e-9)
+        if progress is not None:
+            progress.update(recorder.sim_time_ns * 1e-9)
         return interrupted["flag"]
     link, cut = cfg.link, None
     if hosts is not None and link is not None:  # the cut is the real link's, latency and loss the relay's
@@ -255,7 +260,8 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
                 raise TimeoutError(f"no outcome after {cfg.wall_timeout:g} s of wall time")
             executor.spin_once(timeout_sec=0.05)
     finally:
-        progress.finish()
+        if progress is not None:
+            progress.finish()
         restore_sigint()
         if supervisor is not None:
             supervisor.stop()
@@ -267,7 +273,7 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
         published = published_now()
         counts = recorder.close()
         link_counts = relay.counts() if relay is not None else None
-        for node in [recorder, progress, *nodes, *([relay] if relay else []), *([view] if view else [])]:
+        for node in [recorder, *nodes, *(n for n in (progress, relay, view) if n is not None)]:
             node.destroy_node()
         executor.shutdown()
         rclpy.try_shutdown(context=context)

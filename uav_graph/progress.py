@@ -32,7 +32,8 @@ def progress_line(sim_time: float, wall: float, end_time: float | None, f_mfail:
 
 
 class ProgressNode(Node):
-    """Listens to ``risk`` and ``mission/status`` and draws the line on ``stream`` while it is a terminal."""
+    """Listens to ``risk`` and ``mission/status`` and draws the line on ``stream`` (the runner makes one only
+    when stderr is a terminal; off a terminal, nothing is drawn either)."""
 
     def __init__(self, namespace: str = "/uav1", stream: TextIO | None = None, **kwargs):
         super().__init__("progress", namespace=namespace, **kwargs)
@@ -43,9 +44,8 @@ class ProgressNode(Node):
         self.f_mfail: float | None = None
         self.event = ""
         self._drawn = 0.0
-        if self.enabled:
-            subscription(self, RiskAssessment, "risk", self._on_risk, topic_qos(TOPICS["risk"], 100))
-            subscription(self, MissionStatus, "mission/status", self._on_status, topic_qos(TOPICS["mission/status"]))
+        subscription(self, RiskAssessment, "risk", self._on_risk, topic_qos(TOPICS["risk"], 100))
+        subscription(self, MissionStatus, "mission/status", self._on_status, topic_qos(TOPICS["mission/status"]))
 
     def _on_risk(self, msg: RiskAssessment) -> None:
         self.f_mfail = msg.f_mfail

@@ -134,9 +134,12 @@ def test_diagnostics_are_on_the_aggregators_topic_with_the_vehicle_as_hardware_i
     out, summary = in_process_run
     assert "/uav1/diagnostics" not in summary["recorded_messages"]
     statuses = [s for msg in read_messages(out / "bag", ["/diagnostics"])["/diagnostics"] for s in msg.status]
-    assert {s.name.split(":")[0] for s in statuses} == {"/uav1/uav_sim", "/uav1/estimator"}
+    assert {s.name.split(":")[0] for s in statuses} == {"/uav1/uav_sim", "/uav1/estimator", "/uav1/cloud_planner"}
+    cloud = [s for s in statuses if s.name == "/uav1/cloud_planner"]
+    last = int({kv.key: kv.value for kv in cloud[-1].values}["assessments"])
+    assert summary["risk_assessments"] - 1 <= last <= summary["risk_assessments"]  # reported every second
     assert {s.hardware_id for s in statuses} == {"uav1"}
-    assert len(statuses) >= summary["sim_time_s"]  # 1 Hz from each node
+    assert len(cloud) >= summary["sim_time_s"] - 1  # 1 Hz from each node
 
 def _socket_addresses(pids: set[int]) -> set[str]:
     inodes = set()
