@@ -30,7 +30,7 @@ from uav_msgs.msg import (BatteryEstimate, HealthEstimate, MissionPlan, MissionS
                           WindForecast)
 
 from uav_interfaces import viz
-from uav_interfaces.contract import CLOCK, SYNC_ACK, TOPICS, vehicle_id
+from uav_interfaces.contract import CLOCK, DIAGNOSTICS_RATE, SYNC_ACK, TOPICS, vehicle_id
 from uav_interfaces.lockstep import AckSchedule
 from uav_interfaces.odometry import state_from_odometry
 from uav_interfaces.plan_auth import announced_by, load_key, sign
@@ -47,8 +47,6 @@ from .planner import CloudPlanner, PlannerConfig, StampedHistory
 from .prediction import Belief, WindBelief
 from .prm import DEFAULT_CACHE, Roadmap, RoadmapConfig
 from .risk import Assessment
-
-DIAGNOSTICS_PERIOD = 1.0  # sim time between diagnostics reports [s]
 
 
 
@@ -190,13 +188,13 @@ class CloudPlannerNode(Node):
         if not self.clocked:  # started (or restarted) mid-mission: the schedule begins now
             self.clocked = True
             self.planner.start_at(now)
-            self._next_diagnostics = now + DIAGNOSTICS_PERIOD  # the first report a period in, as the vehicle's
+            self._next_diagnostics = now + 1.0 / DIAGNOSTICS_RATE  # the first report a period in, as the vehicle's
         assessed = False
         while now <= self.end_time and (due := self.planner.due(now)) is not None:
             self._assess(due, now)
             assessed = True
         if now >= self._next_diagnostics:  # on the clock alone: the same reports in every run
-            self._next_diagnostics = now + DIAGNOSTICS_PERIOD
+            self._next_diagnostics = now + 1.0 / DIAGNOSTICS_RATE
             self._publish_diagnostics(now)
         if self.acks.due(now, assessed):
             self.pub_ack.publish(sync_ack(self, now, now))

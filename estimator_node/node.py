@@ -34,7 +34,7 @@ from std_msgs.msg import Header
 from tf2_msgs.msg import TFMessage
 from uav_msgs.msg import BatteryEstimate, EscTelemetry, HealthEstimate, MissionStatus, SyncAck
 
-from uav_interfaces.contract import BASE_FRAME, CLOCK, MAP_FRAME, ODOM_FRAME, SYNC_ACK, TOPICS, vehicle_id
+from uav_interfaces.contract import BASE_FRAME, CLOCK, DIAGNOSTICS_RATE, MAP_FRAME, ODOM_FRAME, SYNC_ACK, TOPICS, vehicle_id
 from uav_interfaces.odometry import POSE_STATES
 from uav_interfaces.ros import (CountingPublisher, declare_config, diagnostics, published_counts, publisher, qos,
                                 END_EVENTS, quaternion_from_euler, seconds, stamp, subscription, sync_ack, topic_qos,
@@ -67,7 +67,7 @@ class EstimatorNodeConfig:
                                                                    "fix outside is refused; all 0: no bounds")
     processing_delay: float = parameter(0.02, "the filters' latency: an estimate is published this long after "
                                               "its stamp", "s", low=0.0, high=1.0)
-    diagnostics_rate: float = parameter(1.0, "rate of the diagnostics report", "Hz", low=0.01, high=100.0)
+    diagnostics_rate: float = parameter(DIAGNOSTICS_RATE, "rate of the diagnostics report", "Hz", low=0.01, high=100.0)
     checkpoint: str = parameter("", "file the estimator checkpoints to and warm-starts from (JSON); empty: none")
     checkpoint_period: float = parameter(0.1, "sim time between checkpoints", "s", low=0.001, high=3600.0)
 

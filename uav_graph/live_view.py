@@ -40,7 +40,7 @@ from tf2_msgs.msg import TFMessage
 from uav_msgs.msg import MissionStatus, RiskAssessment
 from visualization_msgs.msg import Marker, MarkerArray
 
-from uav_interfaces.contract import CLOCK, MAP_FRAME, TOPICS, qualified
+from uav_interfaces.contract import CLOCK, MAP_FRAME, TOPICS, TRUTH_FRAME, qualified
 from uav_interfaces.ros import STATUS_NAMES, message_class, subscription, topic_qos
 
 from .bag import typestore
@@ -50,8 +50,7 @@ HOST = "127.0.0.1"
 SCENE, TRANSFORMS, PREDICTED_POSES, EVENTS = ("/foxglove/scene", "/foxglove/transforms", "/foxglove/predicted_poses",
                                               "/foxglove/events")  # the channels of Foxglove's own schemas
 BRIDGED = ("estimate/odometry", "truth/odometry", "risk", "estimate/battery", "mission/status", "/diagnostics")
-PATH_COLOURS = {"viz/plan": Color(r=0.15, g=0.45, b=0.95, a=1.0), "viz/flown_path": Color(r=0.1, g=0.1, b=0.1, a=1.0),
-                "viz/predicted_path": Color(r=0.95, g=0.45, b=0.1, a=1.0)}
+PATH_COLOURS = {"viz/plan": "#2673f2", "viz/flown_path": "#1a1a1a", "viz/predicted_path": "#f57c1a"}  # the scene's, the layout's
 WARN_EVENTS = {MissionStatus.PLAN_REJECTED, MissionStatus.COLLIDED, MissionStatus.CRASHED, MissionStatus.TIMEOUT,
                MissionStatus.FAILSAFE, MissionStatus.FAULT_INJECTED}
 
@@ -109,6 +108,12 @@ def marker_entities(markers: MarkerArray) -> list[SceneEntity]:
     return entities
 
 
+def _rgb(hex_colour: str) -> Color:
+    """``#rrggbb`` as an opaque Foxglove Color."""
+    r, g, b = (int(hex_colour[i:i + 2], 16) / 255 for i in (1, 3, 5))
+    return Color(r=r, g=g, b=b, a=1.0)
+
+
 def path_entity(path: PathMsg, entity_id: str, colour: Color) -> SceneEntity:
     """A ROS Path as one line strip."""
     points = [Point3(x=p.pose.position.x, y=p.pose.position.y, z=p.pose.position.z) for p in path.poses]
@@ -120,7 +125,7 @@ def path_entity(path: PathMsg, entity_id: str, colour: Color) -> SceneEntity:
 
 
 class LiveViewNode(Node):
-    """Serves the mission of vehicle ``namespace`` on ws://127.0.0.1:``port`` (0: any free port, see
+    """Serves the mission of vehicle ``namespace`` on ws://HOST:``port`` (0: any free port, see
     :attr:`port`)."""
 
     def __init__(self, port: int = DEFAULT_PORT, namespace: str = "/uav1", **kwargs):
@@ -224,7 +229,7 @@ class LiveViewNode(Node):
     def _path_handler(self, name: str):
         def callback(msg: PathMsg) -> None:
             t = _ns(msg.header.stamp)
-            self._log(self.scene, SceneUpdate(entities=[path_entity(msg, name, PATH_COLOURS[name])]), t,
+            self._log(self.scene, SceneUpdate(entities=[path_entity(msg, name, _rgb(PATH_COLOURS[name]))]), t,
                       latch=name if name == "viz/plan" else "")
             if name == "viz/predicted_path":
                 self.predicted.log(PosesInFrame(timestamp=_time(msg.header.stamp), frame_id=msg.header.frame_id,
@@ -258,19 +263,20 @@ def layout(namespace: str = "/uav1") -> str:
     def ns(name: str) -> str:
         return qualified(namespace, name)
 
+    predicted = PATH_COLOURS["viz/predicted_path"]
     scene = {SCENE: L.BaseRendererSceneUpdateTopicSettings(visible=True),
              PREDICTED_POSES: L.BaseRendererPosesTopicSettings(visible=True, type="line", line_width=0.3,
-                                                                          gradient=("#f57c1a", "#f57c1a")),
+                                                                          gradient=(predicted, predicted)),
              "/viz/city": L.BaseRendererRosMarkerTopicSettings(visible=True),
              ns("viz/prediction_band"): L.BaseRendererRosMarkerTopicSettings(visible=True),
              ns("estimate/odometry"): L.BaseRendererPoseTopicSettings(visible=True, type="arrow", color="#1f6feb",
                                                                       show_covariance=True),
              ns("truth/odometry"): L.BaseRendererPoseTopicSettings(visible=True, type="arrow", color="#2da44e")}
-    for name, colour in (("viz/plan", "#2673f2"), ("viz/flown_path", "#1a1a1a"), ("viz/predicted_path", "#f57c1a")):
+    for name, colour in PATH_COLOURS.items():
         scene[ns(name)] = L.BaseRendererPosesTopicSettings(visible=True, type="line", line_width=0.3,
                                                            gradient=(colour, colour))
     three_d = L.ThreeDeePanel(title="city", config=L.ThreeDeeConfig(
-        topics=scene, fixed_frame=MAP_FRAME, follow_tf="base_link_truth", follow_mode="follow-position",
+        topics=scene, fixed_frame=MAP_FRAME, follow_tf=TRUTH_FRAME, follow_mode="follow-position",
         camera_state=L.ThreeDeeCameraState(distance=180.0, perspective=True, phi=50.0, target_offset=(0.0, 0.0, 0.0),
                                            theta_offset=45.0)))
     risk = L.PlotPanel(title="risk of the active plan", config=L.PlotConfig(paths=[

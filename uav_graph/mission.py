@@ -194,16 +194,16 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
     executor = SingleThreadedExecutor(context=context)
     view = None
     if cfg.view is not None:
-        from .live_view import LiveViewNode, ViewError
+        from . import live_view
 
         try:
-            view = LiveViewNode(cfg.view, NAMESPACE, context=context)
-        except ViewError:
+            view = live_view.LiveViewNode(cfg.view, NAMESPACE, context=context)
+        except live_view.ViewError:
             restore_sigint()
             rclpy.try_shutdown(context=context)
             raise
         executor.add_node(view)
-        print(f"live view: ws://127.0.0.1:{view.port}", file=sys.stderr, flush=True)
+        print(f"live view: ws://{live_view.HOST}:{view.port}", file=sys.stderr, flush=True)
     # the recorder holds the clock until it has found the publishers it must not miss, the cloud's among them
     expect = ONBOARD_TOPICS + (CLOUD_TOPICS if cfg.cloud else ())
     recorder = RecorderNode(str(out / "bag"), NAMESPACE, expect=expect, ack_period=RECORDER_ACK_PERIOD,
@@ -506,16 +506,18 @@ def check_inputs(args) -> str:
 
 
 def _port_error(port: int) -> str:
-    """Why the live view cannot serve on 127.0.0.1:``port``, or ""."""
+    """Why the live view cannot serve on its host's ``port``, or ""."""
     import socket
+
+    from .live_view import HOST
 
     if not 0 <= port <= 65535:
         return "a port must be in [0, 65535]"
     with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as sock:
         try:
-            sock.bind(("127.0.0.1", port))
+            sock.bind((HOST, port))
         except OSError as exc:
-            return f"cannot serve on 127.0.0.1:{port} ({exc.strerror})"
+            return f"cannot serve on {HOST}:{port} ({exc.strerror})"
     return ""
 
 
@@ -544,6 +546,8 @@ def _params_file_error(path: Path) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
+    from .live_view import DEFAULT_PORT, HOST
+
     parser = _Parser(description="Fly a scenario through the node graph and record it.")
     parser.add_argument("--scenario", required=True, help="shipped scenario name or path to a YAML file")
     parser.add_argument("--out", required=True, type=Path, help="output folder (bag/, summary.json)")
@@ -570,9 +574,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--cloud-latency", type=float, default=CLOUD_LATENCY, metavar="S",
                         help=f"a cloud plan takes over S after its stamp; the cloud may lag the vehicle as much "
                              f"(default {CLOUD_LATENCY:g})")
-    parser.add_argument("--view", type=int, nargs="?", const=8765, default=None, metavar="PORT",
-                        help="serve the flight live to Foxglove / Lichtblick on ws://127.0.0.1:PORT (default "
-                             "8765; 0: any free port); layout: config/foxglove_layout.json")
+    parser.add_argument("--view", type=int, nargs="?", const=DEFAULT_PORT, default=None, metavar="PORT",
+                        help=f"serve the flight live to Foxglove / Lichtblick on ws://{HOST}:PORT (default "
+                             f"{DEFAULT_PORT}; 0: any free port); layout: config/foxglove_layout.json")
     parser.add_argument("--two-host", action="store_true",
                         help="vehicle and cloud in two network namespaces joined by a veth link (root); "
                              "--link-cut then takes that link down (needs --realtime)")

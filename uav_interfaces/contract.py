@@ -40,6 +40,8 @@ MAP_FRAME, ODOM_FRAME, BASE_FRAME = "map", "odom", "base_link"
 TRUTH_FRAME = "base_link_truth"
 IMU_FRAME, MAG_FRAME, GPS_FRAME = "imu_link", "mag_link", "gps_link"
 
+DIAGNOSTICS_RATE = 1.0  # [Hz] of every node's /diagnostics report (the estimator's: its diagnostics_rate parameter)
+
 CLOCK = Topic("/clock", "rosgraph_msgs/msg/Clock", "reliable")
 SYNC_ACK = Topic("sync/ack", "uav_msgs/msg/SyncAck", "reliable")
 

@@ -26,7 +26,7 @@ from tf2_msgs.msg import TFMessage
 from uav_msgs.msg import EscTelemetry, MissionOutcome, MissionPlan, MissionStatus, SyncAck, TruthState, WindForecast
 
 from uav_interfaces import viz
-from uav_interfaces.contract import (BASE_FRAME, CLOCK, GPS_FRAME, IMU_FRAME, MAG_FRAME, MAP_FRAME, SYNC_ACK, TOPICS,
+from uav_interfaces.contract import (BASE_FRAME, CLOCK, DIAGNOSTICS_RATE, GPS_FRAME, IMU_FRAME, MAG_FRAME, MAP_FRAME, SYNC_ACK, TOPICS,
                                      TRUTH_FRAME, vehicle_id)
 from uav_interfaces.lockstep import LockstepBarrier
 from uav_interfaces.odometry import state_from_odometry
@@ -52,7 +52,6 @@ CLOCK_RATE = 100.0      # /clock publication [Hz]: one tick per IMU reading (est
 TRUTH_RATE = 50.0       # truth/odometry [Hz]
 TRUTH_STATE_RATE = 10.0
 WIND_RATE = 1.0
-DIAGNOSTICS_RATE = 1.0
 FLOWN_PATH_RATE = 1.0   # viz/flown_path, which grows by a point at every publication [Hz]
 
 

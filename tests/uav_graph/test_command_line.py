@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+import socket
 import subprocess
 import sys
 from pathlib import Path
@@ -46,6 +47,9 @@ def _record(tmp: Path, **change) -> str:
     return _write(tmp, "health.json", json.dumps(record | change))
 
 
+_TAKEN = socket.socket()  # a port the live view cannot take
+_TAKEN.bind(("127.0.0.1", 0))
+_TAKEN.listen()
 RANDOM_KEY = "5f" * 8 + "a3c9e1" * 8 + "0b7d42" * 2  # 64 hex characters, many distinct bytes
 
 # (id, extra arguments given tmp, environment given tmp, what the message must name)
@@ -92,6 +96,10 @@ CASES = [
     ("unknown flag", lambda t: ["--fly-faster"], None, "unrecognized arguments: --fly-faster"),
     ("kill what", lambda t: ["--kill", "simulator", "3"], None, "--kill: process 'simulator'"),
     ("link drop", lambda t: ["--link-drop", "1.5"], None, "link drop must be a probability"),
+    ("view port", lambda t: ["--view", "70000"], None, "--view 70000: a port must be in [0, 65535]"),
+    ("view port taken", lambda t: ["--view", str(_TAKEN.getsockname()[1])], None,
+     f"--view {_TAKEN.getsockname()[1]}: cannot serve on 127.0.0.1:{_TAKEN.getsockname()[1]}"),
+    ("view on two hosts", lambda t: ["--view", "--two-host"], None, "--view serves on this host's loopback"),
 ]
 
 
