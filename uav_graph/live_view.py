@@ -5,7 +5,8 @@ through the Foxglove SDK (PyPI ``foxglove-sdk``), with two kinds of channel:
 
 - **Foxglove's own schemas**, built from the graph's pictures: ``/foxglove/scene`` (SceneUpdate: the
   city's boxes and landing spots, the active plan, the flown path, the predicted mean path and its 95 %
-  band, each converted from the ROS picture that uav_interfaces.viz draws), ``/foxglove/transforms``
+  band, each converted from the ROS picture that uav_interfaces.viz draws, and every replan the cloud
+  sent, labelled), ``/foxglove/transforms``
   (FrameTransforms, from /tf and /tf_static), ``/foxglove/predicted_poses`` (PosesInFrame, the
   predicted mean path) and ``/foxglove/events`` (Log: the mission's events and the cloud's assessments).
   A recorded bag has the same pictures as ROS topics (``/viz/city``, ``viz/*``, /tf), which the shipped
@@ -37,11 +38,16 @@ from rclpy.node import Node
 from rclpy.serialization import deserialize_message
 from rosgraph_msgs.msg import Clock
 from tf2_msgs.msg import TFMessage
-from uav_msgs.msg import MissionStatus, RiskAssessment
+from uav_msgs.msg import MissionPlan, MissionStatus, RiskAssessment
 from visualization_msgs.msg import Marker, MarkerArray
 
-from uav_interfaces.contract import CLOCK, MAP_FRAME, TOPICS, TRUTH_FRAME, qualified
+from uav_interfaces.contract import CLOCK, MAP_FRAME, TOPICS, TRUTH_FRAME, qualified, vehicle_id
+from uav_interfaces.plan_auth import announced_by, authenticate, load_key
+from uav_interfaces.plan_codec import plan_from_msg
 from uav_interfaces.ros import STATUS_NAMES, message_class, subscription, topic_qos
+
+from uav_model.plan import REASON_NAMES
+from uav_model.route_rules import MAX_WAYPOINTS
 
 from .bag import typestore
 
@@ -51,6 +57,7 @@ SCENE, TRANSFORMS, PREDICTED_POSES, EVENTS = ("/foxglove/scene", "/foxglove/tran
                                               "/foxglove/events")  # the channels of Foxglove's own schemas
 BRIDGED = ("estimate/odometry", "truth/odometry", "risk", "estimate/battery", "mission/status", "/diagnostics")
 PATH_COLOURS = {"viz/plan": "#2673f2", "viz/flown_path": "#1a1a1a", "viz/predicted_path": "#f57c1a"}  # the scene's, the layout's
+REPLAN_COLOUR = "#d62728"  # a replan the cloud sent, before and after the vehicle takes it over
 WARN_EVENTS = {MissionStatus.PLAN_REJECTED, MissionStatus.COLLIDED, MissionStatus.CRASHED, MissionStatus.TIMEOUT,
                MissionStatus.FAILSAFE, MissionStatus.FAULT_INJECTED}
 
@@ -114,6 +121,23 @@ def _rgb(hex_colour: str) -> Color:
     return Color(r=r, g=g, b=b, a=1.0)
 
 
+def replan_entity(msg: MissionPlan) -> SceneEntity:
+    """A replan the cloud sent (``plan``), id ``replan/<plan id>``: its waypoints as a line, labelled with its
+    id, planner and reason at its last waypoint. Each stays in the scene, so every replan of the flight shows."""
+    plan = plan_from_msg(msg)
+    upright = Quaternion(x=0.0, y=0.0, z=0.0, w=1.0)
+    origin = Pose(position=Vector3(x=0.0, y=0.0, z=0.0), orientation=upright)
+    line = LinePrimitive(type=LinePrimitiveLineType.LineStrip, thickness=2.0, scale_invariant=True, pose=origin,
+                         points=[Point3(x=float(x), y=float(y), z=float(z)) for x, y, z in plan.waypoints],
+                         color=_rgb(REPLAN_COLOUR))
+    x, y, z = (float(v) for v in plan.waypoints[-1])
+    label = TextPrimitive(pose=Pose(position=Vector3(x=x, y=y, z=z + 2.0), orientation=upright),
+                          billboard=True, font_size=14.0, scale_invariant=True, color=_rgb(REPLAN_COLOUR),
+                          text=f"plan {plan.plan_id}: {plan.planner}, {REASON_NAMES.get(plan.reason, plan.reason)}")
+    return SceneEntity(timestamp=_time(msg.header.stamp), frame_id=msg.header.frame_id or MAP_FRAME,
+                       id=f"replan/{plan.plan_id}", lines=[line], texts=[label])
+
+
 def path_entity(path: PathMsg, entity_id: str, colour: Color) -> SceneEntity:
     """A ROS Path as one line strip."""
     points = [Point3(x=p.pose.position.x, y=p.pose.position.y, z=p.pose.position.z) for p in path.poses]
@@ -128,8 +152,12 @@ class LiveViewNode(Node):
     """Serves the mission of vehicle ``namespace`` on ws://HOST:``port`` (0: any free port, see
     :attr:`port`)."""
 
-    def __init__(self, port: int = DEFAULT_PORT, namespace: str = "/uav1", **kwargs):
+    def __init__(self, port: int = DEFAULT_PORT, namespace: str = "/uav1", key: bytes | None = None, **kwargs):
         super().__init__("live_view", namespace=namespace, **kwargs)
+        self.vehicle = vehicle_id(namespace)
+        self.key = load_key(self.vehicle) if key is None else key  # a replan is drawn only if it is authentic
+        self.nonce = b""  # of this flight, from the vehicle's signed active plan
+        self.refused_plans = 0
         self.fox = foxglove.Context()
         self.latched: dict[str, tuple] = {}  # what a client that subscribes late is sent again: key -> (channel, message)
         try:
@@ -162,6 +190,9 @@ class LiveViewNode(Node):
                      topic_qos(TOPICS["viz/prediction_band"], 100))
         for name in PATH_COLOURS:
             subscription(self, PathMsg, name, self._path_handler(name), topic_qos(TOPICS[name], 100))
+        subscription(self, MissionPlan, "plan", self._on_replan, topic_qos(TOPICS["plan"], 100))
+        subscription(self, MissionPlan, "mission/active_plan", self._on_active_plan,
+                     topic_qos(TOPICS["mission/active_plan"], 100))
         subscription(self, Clock, CLOCK.name, self._on_clock, topic_qos(CLOCK, 1000))
         self.get_logger().info(f"live view on ws://{HOST}:{self.port} (Foxglove: open connection, "
                                "Foxglove WebSocket; layout: config/foxglove_layout.json)")
@@ -225,6 +256,22 @@ class LiveViewNode(Node):
         entities = marker_entities(msg)
         if entities:
             self._log(self.scene, SceneUpdate(entities=entities), _ns(msg.markers[0].header.stamp), latch)
+
+    def _on_active_plan(self, msg: MissionPlan) -> None:
+        if announced_by(msg, self.key, self.vehicle):
+            self.nonce = bytes(msg.flight_nonce)
+
+    def _on_replan(self, msg: MissionPlan) -> None:
+        """Draw a replan the vehicle would take as its own; refuse (and count) any other."""
+        refused = authenticate(msg, self.key, self.vehicle, self.nonce, MAX_WAYPOINTS)
+        if refused:
+            self.refused_plans += 1
+            if self.refused_plans % 100 == 1:
+                self.get_logger().warning(f"plan {msg.plan_id} not drawn: {refused.detail} "
+                                          f"({self.refused_plans} so far)")
+            return
+        t = _ns(msg.header.stamp)
+        self._log(self.scene, SceneUpdate(entities=[replan_entity(msg)]), t, latch=f"replan/{msg.plan_id}")
 
     def _path_handler(self, name: str):
         def callback(msg: PathMsg) -> None:

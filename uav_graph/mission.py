@@ -197,7 +197,7 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
         from . import live_view
 
         try:
-            view = live_view.LiveViewNode(cfg.view, NAMESPACE, context=context)
+            view = live_view.LiveViewNode(cfg.view, NAMESPACE, key=key, context=context)
         except live_view.ViewError:
             restore_sigint()
             rclpy.try_shutdown(context=context)
