@@ -115,6 +115,11 @@ def marker_entities(markers: MarkerArray) -> list[SceneEntity]:
     return entities
 
 
+def _origin() -> Pose:
+    """The identity pose: primitives whose points are already in the frame."""
+    return Pose(position=Vector3(x=0.0, y=0.0, z=0.0), orientation=Quaternion(x=0.0, y=0.0, z=0.0, w=1.0))
+
+
 def _rgb(hex_colour: str) -> Color:
     """``#rrggbb`` as an opaque Foxglove Color."""
     r, g, b = (int(hex_colour[i:i + 2], 16) / 255 for i in (1, 3, 5))
@@ -125,13 +130,12 @@ def replan_entity(msg: MissionPlan) -> SceneEntity:
     """A replan the cloud sent (``plan``), id ``replan/<plan id>``: its waypoints as a line, labelled with its
     id, planner and reason at its last waypoint. Each stays in the scene, so every replan of the flight shows."""
     plan = plan_from_msg(msg)
-    upright = Quaternion(x=0.0, y=0.0, z=0.0, w=1.0)
-    origin = Pose(position=Vector3(x=0.0, y=0.0, z=0.0), orientation=upright)
-    line = LinePrimitive(type=LinePrimitiveLineType.LineStrip, thickness=2.0, scale_invariant=True, pose=origin,
+    line = LinePrimitive(type=LinePrimitiveLineType.LineStrip, thickness=2.0, scale_invariant=True, pose=_origin(),
                          points=[Point3(x=float(x), y=float(y), z=float(z)) for x, y, z in plan.waypoints],
                          color=_rgb(REPLAN_COLOUR))
     x, y, z = (float(v) for v in plan.waypoints[-1])
-    label = TextPrimitive(pose=Pose(position=Vector3(x=x, y=y, z=z + 2.0), orientation=upright),
+    label = TextPrimitive(pose=Pose(position=Vector3(x=x, y=y, z=z + 2.0),
+                                    orientation=Quaternion(x=0.0, y=0.0, z=0.0, w=1.0)),
                           billboard=True, font_size=14.0, scale_invariant=True, color=_rgb(REPLAN_COLOUR),
                           text=f"plan {plan.plan_id}: {plan.planner}, {REASON_NAMES.get(plan.reason, plan.reason)}")
     return SceneEntity(timestamp=_time(msg.header.stamp), frame_id=msg.header.frame_id or MAP_FRAME,
@@ -142,8 +146,7 @@ def path_entity(path: PathMsg, entity_id: str, colour: Color) -> SceneEntity:
     """A ROS Path as one line strip."""
     points = [Point3(x=p.pose.position.x, y=p.pose.position.y, z=p.pose.position.z) for p in path.poses]
     line = LinePrimitive(type=LinePrimitiveLineType.LineStrip, thickness=3.0, scale_invariant=True, points=points,
-                         color=colour, pose=Pose(position=Vector3(x=0.0, y=0.0, z=0.0),
-                                                 orientation=Quaternion(x=0.0, y=0.0, z=0.0, w=1.0)))
+                         color=colour, pose=_origin())
     return SceneEntity(timestamp=_time(path.header.stamp), frame_id=path.header.frame_id or MAP_FRAME, id=entity_id,
                        lines=[line])
 
@@ -159,7 +162,7 @@ class LiveViewNode(Node):
         self.nonce = b""  # of this flight, from the vehicle's signed active plan
         self.refused_plans = 0
         self.fox = foxglove.Context()
-        self.latched: dict[str, tuple] = {}  # what a client that subscribes late is sent again: key -> (channel, message)
+        self.latched: dict[str, tuple] = {}  # sent again to a late subscriber: key -> (channel, message, log time)
         try:
             self.server = foxglove.start_server(name=f"uav-risk {namespace}", host=HOST, port=port, context=self.fox,
                                                 capabilities=[Capability.Time], server_listener=_Resend(self))
