@@ -49,11 +49,12 @@ def random_scenario(seed: int, *, faults: bool = True, healthy: bool = False) ->
                               "x": [round(float(x0 + inset[0]), 2), round(float(x0 + block - inset[1]), 2)],
                               "y": [round(float(y0 + inset[2]), 2), round(float(y0 + block - inset[3]), 2)],
                               "height": round(float(rng.uniform(20.0, 60.0)), 1)})
-    corners = [(x, y) for x in xs for y in ys]
+    # street corners to the centimetre, before anything is derived from them: the legs stay axis-aligned
+    corners = [(round(x, 2), round(y, 2)) for x in xs for y in ys]
     a, b = rng.choice(len(corners), size=2, replace=False)
     start, goal = np.array(corners[a]), np.array(corners[b])
     turn = (goal[0], start[1]) if rng.random() < 0.5 else (start[0], goal[1])
-    route = [[round(float(v), 2) for v in p] for p in (turn, goal) if np.linalg.norm(np.subtract(p, start)) > 1e-6]
+    route = [list(map(float, p)) for p in (turn, goal) if np.linalg.norm(np.subtract(p, start)) > 1e-6]
     route = [p for k, p in enumerate(route) if k == 0 or p != route[k - 1]]
     for k in rng.choice(len(corners), size=2, replace=False):
         spots.append({"name": f"corner_{k}", "xy": [round(float(corners[k][0]), 2), round(float(corners[k][1]), 2)]})
@@ -71,9 +72,8 @@ def random_scenario(seed: int, *, faults: bool = True, healthy: bool = False) ->
                 "bounds": {"x": [-20.0, round(xs[-1] + 20.0, 2)], "y": [-20.0, round(ys[-1] + 20.0, 2)]},
                 "buildings": buildings},
         "landing_spots": spots,
-        "start": {"xy": [round(float(start[0]), 2), round(float(start[1]), 2)], "yaw_deg": 0.0},
-        "mission": {"altitude": 10.0, "cruise_speed": 1.0,
-                    "waypoints": route or [[round(float(v), 2) for v in goal]]},
+        "start": {"xy": [float(start[0]), float(start[1])], "yaw_deg": 0.0},
+        "mission": {"altitude": 10.0, "cruise_speed": 1.0, "waypoints": route or [list(map(float, goal))]},
         "wind": {"nominal": [round(float(v), 2) for v in (*rng.uniform(-1.5, 1.5, 2), 0.0)],
                  "turbulence": round(float(rng.uniform(0.0, 5.0)), 2)},
         "battery": {"initial_soc": initial_soc},

@@ -78,6 +78,8 @@ def test_generated_missions_validate_keep_clearance_and_repeat(seed):
     assert citygen.random_scenario(seed) == data  # a seed determines the mission
     s = parse_scenario(copy.deepcopy(data), f"random_{seed}")
     route = s.mission_waypoints()
+    legs_xy = np.diff(route[:, :2], axis=0)
+    assert np.all((legs_xy == 0.0).any(axis=1))  # every leg runs exactly along x or y (the narrow pass needs it)
     legs = np.concatenate([np.linspace(a, b, 400) for a, b in zip(route[:-1], route[1:])]) if len(route) > 1 else route
     d = s.city.distance(legs[:, :2]).min(axis=0)
     narrow = np.array(["_narrow" in n for n in s.city.names])
@@ -115,7 +117,9 @@ def test_generated_missions_carry_the_hazards_at_their_rates():
     missions = [citygen.random_scenario(seed) for seed in range(200)]
     narrow = np.mean([any("_narrow" in b["name"] for b in m["map"]["buildings"]) for m in missions])
     faults = np.mean([bool(m.get("faults")) for m in missions])
-    assert 0.3 < narrow <= citygen.NARROW_PASS_P + 0.07 and 0.4 < faults < 0.6
+    # a draw finds no building beside its route in some 6 % of the missions; fewer narrow passes mean a leg was
+    # misread (as when the start was not rounded with the route)
+    assert 0.4 < narrow <= citygen.NARROW_PASS_P + 0.07 and 0.4 < faults < 0.6
 
 
 @pytest.mark.parametrize("change, reason", [
