@@ -36,9 +36,9 @@ from uav_msgs.msg import BatteryEstimate, EscTelemetry, HealthEstimate, MissionS
 
 from uav_interfaces.contract import BASE_FRAME, CLOCK, DIAGNOSTICS_RATE, MAP_FRAME, ODOM_FRAME, SYNC_ACK, TOPICS, vehicle_id
 from uav_interfaces.odometry import POSE_STATES
-from uav_interfaces.ros import (CountingPublisher, declare_config, diagnostics, published_counts, publisher, qos,
-                                END_EVENTS, quaternion_from_euler, seconds, stamp, subscription, sync_ack, topic_qos,
-                                transform)
+from uav_interfaces.ros import (END_EVENTS, CountingPublisher, declare_config, diagnostics, identity_transform,
+                                odometry_transform, published_counts, publisher, qos, quaternion_from_euler, seconds,
+                                stamp, subscription, sync_ack, topic_qos)
 from uav_interfaces.work import WorkTimes
 from uav_model.geo import geodetic_to_enu
 from uav_model.parameters import parameter, vehicle_params_parameter
@@ -121,7 +121,7 @@ class EstimatorNode(Node):
         self.pub_diag = counting(DiagnosticArray, "/diagnostics")
         self.pub_tf = counting(TFMessage, "/tf")
         self.pub_tf_static = counting(TFMessage, "/tf_static")
-        self.pub_tf_static.publish(TFMessage(transforms=[transform(0.0, MAP_FRAME, ODOM_FRAME)]))
+        self.pub_tf_static.publish(TFMessage(transforms=[identity_transform(0.0, MAP_FRAME, ODOM_FRAME)]))
         self.pub_ack = publisher(self, SyncAck, SYNC_ACK.name, qos(SYNC_ACK.qos))
         sensor = {name: topic_qos(TOPICS[name], 1000) for name in ("imu", "mag", "gps/fix", "gps/vel", "battery", "esc")}
         subscription(self, Imu, "imu", self._on_imu, sensor["imu"])
@@ -239,10 +239,7 @@ class EstimatorNode(Node):
         if isinstance(out, NavigationEstimate):
             odometry = self._odometry(out)
             self.pub_odom.publish(odometry)
-            pose = odometry.pose.pose
-            self.pub_tf.publish(TFMessage(transforms=[transform(
-                out.t, ODOM_FRAME, BASE_FRAME, (pose.position.x, pose.position.y, pose.position.z),
-                (pose.orientation.x, pose.orientation.y, pose.orientation.z, pose.orientation.w))]))
+            self.pub_tf.publish(TFMessage(transforms=[odometry_transform(odometry, ODOM_FRAME)]))
         elif isinstance(out, BatteryEstimateOut):
             self.pub_battery.publish(BatteryEstimate(
                 header=Header(stamp=stamp(out.t), frame_id=BASE_FRAME), soc=out.soc, soc_variance=out.soc_variance,

@@ -546,7 +546,7 @@ def _params_file_error(path: Path) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from .live_view import DEFAULT_PORT, HOST
+    from .live_view import DEFAULT_PORT, HOST, ViewError
 
     parser = _Parser(description="Fly a scenario through the node graph and record it.")
     parser.add_argument("--scenario", required=True, help="shipped scenario name or path to a YAML file")
@@ -624,14 +624,9 @@ def main(argv: list[str] | None = None) -> int:
                             cloud_latency=args.cloud_latency, view=args.view)
     except ValueError as exc:
         parser.error(str(exc))
-    view_errors: tuple[type[Exception], ...] = ()
-    if cfg.view is not None:
-        from .live_view import ViewError
-
-        view_errors = (ViewError,)
     try:
         summary = run_mission(cfg)
-    except view_errors as exc:  # the port was taken between the check and the start
+    except ViewError as exc:  # the port was taken between the check and the start
         print(f"{parser.prog}: error: {exc}", file=sys.stderr)
         return 2
     print(json.dumps({k: summary[k] for k in ("scenario", "seed", "outcome", "collided", "min_obstacle_distance_m",

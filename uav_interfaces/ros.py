@@ -116,14 +116,19 @@ def diagnostics(t: float, name: str, hardware_id: str, message: str, values: dic
     return DiagnosticArray(header=Header(stamp=stamp(t)), status=[status])
 
 
-def transform(t: float, parent: str, child: str, position=(0.0, 0.0, 0.0),
-              orientation=(0.0, 0.0, 0.0, 1.0)) -> TransformStamped:
-    """The pose of frame ``child`` in ``parent`` at sim time ``t`` (``orientation`` as x, y, z, w), for /tf."""
-    x, y, z = map(float, position)
-    qx, qy, qz, qw = map(float, orientation)
+def identity_transform(t: float, parent: str, child: str) -> TransformStamped:
+    """Frame ``child`` coincident with ``parent`` from sim time ``t`` on, for /tf_static."""
     return TransformStamped(header=Header(stamp=stamp(t), frame_id=parent), child_frame_id=child,
-                            transform=Transform(translation=Vector3(x=x, y=y, z=z),
-                                                rotation=Quaternion(x=qx, y=qy, z=qz, w=qw)))
+                            transform=Transform(rotation=Quaternion(w=1.0)))
+
+
+def odometry_transform(odometry, parent: str) -> TransformStamped:
+    """An Odometry's pose as the transform of its child frame in ``parent``, at its stamp, for /tf."""
+    p, q = odometry.pose.pose.position, odometry.pose.pose.orientation
+    return TransformStamped(header=Header(stamp=odometry.header.stamp, frame_id=parent),
+                            child_frame_id=odometry.child_frame_id,
+                            transform=Transform(translation=Vector3(x=p.x, y=p.y, z=p.z),
+                                                rotation=Quaternion(x=q.x, y=q.y, z=q.z, w=q.w)))
 
 
 # mission/status event codes by the simulator's event names (uav_sim_node.flight.Event.kind), which are the

@@ -54,15 +54,19 @@ def city_markers(city: City, spots: tuple[LandingSpot, ...], t: float = 0.0) -> 
     return MarkerArray(markers=markers)
 
 
+def pose_at(t: float, point) -> PoseStamped:
+    """An upright pose at ``point`` (3,) [m], stamped ``t``."""
+    pose = Pose()
+    pose.position.x, pose.position.y, pose.position.z = map(float, point)
+    pose.orientation.w = 1.0
+    return PoseStamped(header=_header(t), pose=pose)
+
+
 def path(t: float, points: np.ndarray, times: np.ndarray | None = None) -> Path:
     """A Path through ``points`` (N, 3) [m], each pose stamped with ``times`` (N,) or ``t``."""
-    poses = []
-    for i, p in enumerate(np.asarray(points, dtype=float)):
-        pose = Pose()
-        pose.position.x, pose.position.y, pose.position.z = map(float, p)
-        pose.orientation.w = 1.0
-        poses.append(PoseStamped(header=_header(t if times is None else float(times[i])), pose=pose))
-    return Path(header=_header(t), poses=poses)
+    points = np.asarray(points, dtype=float)
+    stamps = np.full(len(points), t) if times is None else np.asarray(times, dtype=float)
+    return Path(header=_header(t), poses=[pose_at(float(s), p) for s, p in zip(stamps, points)])
 
 
 def band_markers(t: float, mean: np.ndarray, half_width: np.ndarray, every: int = 5) -> MarkerArray:

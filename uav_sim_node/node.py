@@ -32,9 +32,9 @@ from uav_interfaces.lockstep import LockstepBarrier
 from uav_interfaces.odometry import state_from_odometry
 from uav_interfaces.plan_auth import authenticate, load_key, new_nonce, sign, stale
 from uav_interfaces.plan_codec import plan_from_msg, plan_to_msg
-from uav_interfaces.ros import (STATUS_CODES, CountingPublisher, declare_config, diagnostics, message_class,
-                                published_counts, publisher, qos, quaternion_from_euler, seconds, stamp, subscription,
-                                topic_qos, transform)
+from uav_interfaces.ros import (STATUS_CODES, CountingPublisher, declare_config, diagnostics, identity_transform,
+                                message_class, odometry_transform, published_counts, publisher, qos,
+                                quaternion_from_euler, seconds, stamp, subscription, topic_qos)
 from uav_interfaces.work import WorkTimes
 from uav_model.geo import enu_to_geodetic
 from uav_model.parameters import parameter, plan_key_parameter, vehicle_params_parameter
@@ -119,12 +119,11 @@ class UavSimNode(Node):
         # the scenario file itself, so that a bag alone is enough to draw the map (scripts/plot_mission.py)
         self.pub["mission/scenario"].publish(String(data=Path(scenario.source).read_text()))
         self.pub["/viz/city"].publish(viz.city_markers(scenario.city, scenario.landing_spots))
-        self._flown: list[np.ndarray] = []  # the true position at each viz/flown_path publication
-        self._flown_times: list[float] = []
+        self._flown = viz.path(self.flight.time, np.zeros((0, 3)))  # grows by the true position each publication
         self._announce(self.flight.plan, 0.0)
         self._publish_wind()
         self.pub["/tf_static"].publish(TFMessage(transforms=[
-            transform(self.flight.time, BASE_FRAME, frame) for frame in (IMU_FRAME, MAG_FRAME, GPS_FRAME)]))
+            identity_transform(self.flight.time, BASE_FRAME, frame) for frame in (IMU_FRAME, MAG_FRAME, GPS_FRAME)]))
         self.get_logger().info(f"scenario '{scenario.name}' seed {self.flight.rng.bit_generator.seed_seq.entropy}"
                                f", lock-step peers {self.barrier.windows}")
 
@@ -262,10 +261,7 @@ class UavSimNode(Node):
         if f.due(TRUTH_RATE):
             truth = self._truth_odometry(t)
             self.pub["truth/odometry"].publish(truth)
-            pose = truth.pose.pose
-            self.pub["/tf"].publish(TFMessage(transforms=[transform(
-                t, MAP_FRAME, TRUTH_FRAME, (pose.position.x, pose.position.y, pose.position.z),
-                (pose.orientation.x, pose.orientation.y, pose.orientation.z, pose.orientation.w))]))
+            self.pub["/tf"].publish(TFMessage(transforms=[odometry_transform(truth, MAP_FRAME)]))
         if f.due(TRUTH_STATE_RATE):
             d = f.degradation
             self.pub["truth/state"].publish(TruthState(
@@ -277,9 +273,9 @@ class UavSimNode(Node):
         if f.due(WIND_RATE):
             self._publish_wind()
         if f.due(FLOWN_PATH_RATE) or f.done:
-            self._flown.append(s.position[0].copy())
-            self._flown_times.append(t)
-            self.pub["viz/flown_path"].publish(viz.path(t, np.array(self._flown), np.array(self._flown_times)))
+            self._flown.poses.append(viz.pose_at(t, s.position[0]))
+            self._flown.header.stamp = stamp(t)
+            self.pub["viz/flown_path"].publish(self._flown)
 
     def _publish_gps(self, t: float, r: GpsReading) -> None:
         sp = self.params.sensors
