@@ -23,10 +23,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import numba
 import numpy as np
 from scipy.special import ndtr
 
-from uav_model.city import City
+from uav_model.city import City, rectangle_distance2, vertex_distance2
 from uav_model.mission import THRESHOLD_DEFAULTS
 
 from .prediction import PredictedEnd, Prediction
@@ -70,18 +71,42 @@ def collision_probability(prediction: Prediction, city: City, dsafe: float, vert
                           plan: int | None = None, radius: float = 0.0) -> np.ndarray:
     """f(n, k) of eq 19 for each record n and building k, (R, K), with D measured ``radius`` out from the
     centre (the hull); ``plan`` selects one plan's samples."""
-    keep = slice(None) if plan is None else prediction.plan_index == plan
-    xy = prediction.position[keep, :, :2]
-    d = (city.vertex_distance(xy) if vertex else city.distance(xy)) - radius  # (S, R, K)
-    tall = prediction.position[keep, :, 2:3] < city.heights          # the building reaches above the vehicle
-    active = prediction.active()[keep][:, :, None] & tall
-    count = active.sum(axis=0)
-    d = np.where(active, d, 0.0)
-    mean = d.sum(axis=0) / np.maximum(count, 1)
-    var = np.where(active, (d - mean) ** 2, 0.0).sum(axis=0) / np.maximum(count - 1, 1)
+    keep = np.ones(len(prediction.status), dtype=np.bool_) if plan is None else prediction.plan_index == plan
+    count, mean, var = distance_moments(prediction.position, prediction.end_index, keep,
+                                        np.ascontiguousarray(city.rectangles, dtype=float).reshape(-1, 4),
+                                        np.ascontiguousarray(city.heights, dtype=float), vertex, float(radius))
     f = ndtr((dsafe - mean) / np.sqrt(np.maximum(var, 1e-12)))
     # unconditional: weighted by the share of samples still flying below the building's roof at step n
-    return np.where(count > 0, f * count / active.shape[0], 0.0)
+    return np.where(count > 0, f * count / max(int(keep.sum()), 1), 0.0)
+
+
+@numba.njit(cache=True)
+def distance_moments(position, end_index, keep, rectangles, heights, vertex, radius):
+    """Count, mean and sample variance of D_k^n (eq 17) over the kept samples still flying below building
+    k's roof at record n, each (R, K); the mean 0 and the variance 0 where none is."""
+    records, buildings = position.shape[1], heights.shape[0]
+    count = np.zeros((records, buildings), dtype=np.int64)
+    mean, var = np.zeros((records, buildings)), np.zeros((records, buildings))
+    for second in range(2):  # the mean first, then the squared deviations from it
+        for s in range(position.shape[0]):
+            if not keep[s]:
+                continue
+            for r in range(min(end_index[s] + 1, records)):
+                x, y, z = position[s, r, 0], position[s, r, 1], position[s, r, 2]
+                for k in range(buildings):
+                    if z >= heights[k]:
+                        continue  # the building does not reach the sample
+                    d2 = vertex_distance2(x, y, rectangles, k) if vertex else rectangle_distance2(x, y, rectangles, k)
+                    d = np.sqrt(d2) - radius
+                    if second:
+                        var[r, k] += (d - mean[r, k]) ** 2
+                    else:
+                        count[r, k] += 1
+                        mean[r, k] += d
+        if not second:
+            mean /= np.maximum(count, 1)
+    var /= np.maximum(count - 1, 1)
+    return count, mean, var
 
 
 BAND_SIGMAS = 1.959964  # the two-sided 95 % quantile of the normal
@@ -91,13 +116,35 @@ def predicted_path(prediction: Prediction, plan: int | None = None) -> tuple[np.
     """The mean position of the samples still flying at each record, (R, 3), and the half-width of its
     95 % band per axis (``BAND_SIGMAS`` standard deviations), (R, 3); NaN where none flies. What the
     live view and RViz draw of a prediction."""
-    keep = slice(None) if plan is None else prediction.plan_index == plan
-    pos, active = prediction.position[keep], prediction.active()[keep][:, :, None]
-    count = active.sum(axis=0)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        mean = np.where(active, pos, 0.0).sum(axis=0) / count
-        var = np.where(active, (pos - mean) ** 2, 0.0).sum(axis=0) / np.maximum(count - 1, 1)
-    return np.where(count > 0, mean, np.nan), np.where(count > 0, BAND_SIGMAS * np.sqrt(var), np.nan)
+    keep = np.ones(len(prediction.status), dtype=np.bool_) if plan is None else prediction.plan_index == plan
+    count, mean, var = position_moments(prediction.position, prediction.end_index, keep)
+    flying = count[:, None] > 0
+    return np.where(flying, mean, np.nan), np.where(flying, BAND_SIGMAS * np.sqrt(var), np.nan)
+
+
+@numba.njit(cache=True)
+def position_moments(position, end_index, keep):
+    """Count (R,), mean and sample variance (R, 3) of the positions of the kept samples still flying."""
+    records = position.shape[1]
+    count, mean, var = np.zeros(records, dtype=np.int64), np.zeros((records, 3)), np.zeros((records, 3))
+    for second in range(2):  # the mean first, then the squared deviations from it
+        for s in range(position.shape[0]):
+            if not keep[s]:
+                continue
+            for r in range(min(end_index[s] + 1, records)):
+                if not second:
+                    count[r] += 1
+                for c in range(3):
+                    if second:
+                        var[r, c] += (position[s, r, c] - mean[r, c]) ** 2
+                    else:
+                        mean[r, c] += position[s, r, c]
+        if not second:
+            for r in range(records):
+                mean[r, :] /= max(count[r], 1)
+    for r in range(records):
+        var[r, :] /= max(count[r] - 1, 1)
+    return count, mean, var
 
 
 def end_of_life(prediction: Prediction, soc_floor: float, cutoff_voltage: float) -> np.ndarray:

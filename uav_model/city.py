@@ -3,7 +3,38 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numba
 import numpy as np
+
+
+@numba.njit(cache=True, inline="always")
+def rectangle_distance2(x, y, rectangles, k):
+    """Squared horizontal distance from (x, y) to rectangle k of ``rectangles`` (K, 4) [m^2]; 0 inside."""
+    dx = max(max(rectangles[k, 0] - x, x - rectangles[k, 1]), 0.0)
+    dy = max(max(rectangles[k, 2] - y, y - rectangles[k, 3]), 0.0)
+    return dx * dx + dy * dy
+
+
+@numba.njit(cache=True, inline="always")
+def vertex_distance2(x, y, rectangles, k):
+    """Squared distance from (x, y) to the closest vertex of rectangle k (the paper's d = |xi - nu_k|)."""
+    best = np.inf
+    for i in range(2):
+        for j in range(2, 4):
+            dx, dy = x - rectangles[k, i], y - rectangles[k, j]
+            best = min(best, dx * dx + dy * dy)
+    return best
+
+
+@numba.njit(cache=True)
+def _distances(xy, rectangles, vertex):
+    out = np.empty((xy.shape[0], rectangles.shape[0]))
+    for p in range(xy.shape[0]):
+        for k in range(rectangles.shape[0]):
+            d2 = vertex_distance2(xy[p, 0], xy[p, 1], rectangles, k) if vertex else \
+                rectangle_distance2(xy[p, 0], xy[p, 1], rectangles, k)
+            out[p, k] = np.sqrt(d2)
+    return out
 
 
 @dataclass(frozen=True)
@@ -17,19 +48,17 @@ class City:
 
     def distance(self, xy: np.ndarray) -> np.ndarray:
         """True horizontal point-to-rectangle distance, shape (..., K) [m]; 0 inside a building."""
-        x, y = xy[..., 0:1], xy[..., 1:2]
-        r = self.rectangles
-        dx = np.maximum(np.maximum(r[:, 0] - x, x - r[:, 1]), 0.0)
-        dy = np.maximum(np.maximum(r[:, 2] - y, y - r[:, 3]), 0.0)
-        return np.hypot(dx, dy)
+        return self._distances(xy, vertex=False)
 
     def vertex_distance(self, xy: np.ndarray) -> np.ndarray:
         """The paper's distance d = |xi - nu_k| to the closest vertex nu_k of each rectangle, (..., K)."""
-        r = self.rectangles
-        vx = np.stack([r[:, 0], r[:, 1], r[:, 1], r[:, 0]], axis=1)  # (K, 4)
-        vy = np.stack([r[:, 2], r[:, 2], r[:, 3], r[:, 3]], axis=1)
-        d = np.hypot(xy[..., 0:1, None] - vx, xy[..., 1:2, None] - vy)
-        return d.min(axis=-1)
+        return self._distances(xy, vertex=True)
+
+    def _distances(self, xy: np.ndarray, vertex: bool) -> np.ndarray:
+        xy = np.asarray(xy, dtype=float)
+        points = np.ascontiguousarray(xy.reshape(-1, 2))
+        rectangles = np.ascontiguousarray(self.rectangles, dtype=float).reshape(-1, 4)
+        return _distances(points, rectangles, vertex).reshape(xy.shape[:-1] + (len(rectangles),))
 
     def clearance(self, position: np.ndarray) -> np.ndarray:
         """Horizontal distance to the nearest building that reaches above the point's altitude, (...,)."""

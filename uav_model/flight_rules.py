@@ -19,7 +19,7 @@ from enum import IntEnum
 import numba
 import numpy as np
 
-from .city import City
+from .city import City, rectangle_distance2
 from .params import VehicleParams
 
 CRASH_TOUCHDOWN_SPEED = 2.0   # vertical speed at ground contact that breaks the vehicle [m/s]
@@ -122,12 +122,9 @@ def clearance(x, y, z, rectangles, heights):
     """Horizontal distance from (x, y) to the nearest building that reaches above ``z`` [m]."""
     best = np.inf
     for k in range(heights.shape[0]):
-        if z >= heights[k]:
-            continue
-        dx = max(max(rectangles[k, 0] - x, x - rectangles[k, 1]), 0.0)
-        dy = max(max(rectangles[k, 2] - y, y - rectangles[k, 3]), 0.0)
-        best = min(best, np.sqrt(dx * dx + dy * dy))
-    return best
+        if z < heights[k]:
+            best = min(best, rectangle_distance2(x, y, rectangles, k))
+    return np.sqrt(best)  # the square root is monotonic: one for the nearest
 
 
 @numba.njit(cache=True)
