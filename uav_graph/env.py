@@ -59,6 +59,10 @@ def ros_environment(base: dict[str, str] | None = None, domain_id: int | None = 
     env.pop("ROS_STATIC_PEERS", None)
     env.setdefault("RCUTILS_COLORIZED_OUTPUT", "0")
     env["NUMBA_CACHE_DIR"] = str(kernel_cache())
+    # The prediction's own threads use the cores (cloud_planner_node.prediction); OpenBLAS's pool has
+    # nothing to gain on the few-by-few matrices factorised here, and its spinning workers take a core
+    # from them (best of 5 assessments at M = 500 on 2 cores: 0.34 s, against 0.38-0.49 s with the pool).
+    env.setdefault("OPENBLAS_NUM_THREADS", "1")
     if domain_id is not None:
         env["ROS_DOMAIN_ID"] = str(domain_id)
     env[_MARK] = "1"

@@ -35,7 +35,7 @@ from .flight_rules import EVENT_TIER, LANDED_HEIGHT, TIER_RETURN, FlightRules, O
 from .noise import normal_pair
 from .params import VehicleParams
 from .trajectory import ReferenceBank, reference_at
-from .vehicle import FAST, Degradation, OctocopterModel, StepOutput, VehicleState, step_batch
+from .vehicle import FAST, Degradation, OctocopterModel, StepOutput, VehicleState, attitude_trig, step_batch
 from .wind import DrydenTurbulence, gust_one
 
 
@@ -61,7 +61,7 @@ def fly(k_stop, pause_on_tier, state, degradation, reference, turbulence, naviga
     ref = np.empty((n_vehicles, 9))
     p_ref, v_ref, a_ref = np.empty((n_vehicles, 3)), np.empty((n_vehicles, 3)), np.empty((n_vehicles, 3))
     nav_pos, nav_vel, xi = np.empty((n_vehicles, 3)), np.empty((n_vehicles, 3)), np.empty(4)
-    u = np.empty((n_vehicles, omega.shape[1]))
+    u, trig = np.empty((n_vehicles, omega.shape[1])), np.empty((n_vehicles, 6))
     z, x_next = np.empty(gust.shape[1] + gust.shape[1] % 2), np.empty(gust.shape[1])
     active, armed = np.zeros(n_vehicles, dtype=np.bool_), np.zeros(n_vehicles, dtype=np.bool_)
     at_end, paused = np.zeros(n_vehicles, dtype=np.bool_), np.zeros(n_vehicles, dtype=np.bool_)
@@ -107,7 +107,8 @@ def fly(k_stop, pause_on_tier, state, degradation, reference, turbulence, naviga
         if moving == 0:
             k = later
             continue
-        control_batch(nav_pos, nav_vel, eul, rates, integ, v_term, p_ref, v_ref, a_ref, yaw_ref, dt, u, active,
+        attitude_trig(eul, active, trig)
+        control_batch(nav_pos, nav_vel, eul, trig, rates, integ, v_term, p_ref, v_ref, a_ref, yaw_ref, dt, u, active,
                       *control_c)
         for n in range(n_vehicles):
             if not active[n]:
@@ -121,7 +122,7 @@ def fly(k_stop, pause_on_tier, state, degradation, reference, turbulence, naviga
             at_end[n] = lands[n] and t_start[n] + (k + 1) * dt >= duration[j]
             step[n] = k + 1
         step_batch(pos, vel, eul, rates, omega, soc, i_d, v_term, i_pack, q_drawn, r_eq, d_f, t_f, capacity, r0, u,
-                   wind, dt, f_spec, v_out, i_out, touchdown, active, *model_c)
+                   wind, trig, dt, f_spec, v_out, i_out, touchdown, active, *model_c)
         apply_rules(active, k + 1, armed, at_end, pos, vel, eul, v_term, i_pack, touchdown, below, powered, airborne,
                     onboard_soc, tier, min_clearance, collided_at, outcome, events, *rules)
         if pause_on_tier:

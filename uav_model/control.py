@@ -13,7 +13,7 @@ import numba
 import numpy as np
 
 from .params import RPM_PER_RAD_S, VehicleParams
-from .vehicle import FAST, VehicleState
+from .vehicle import FAST, VehicleState, attitude_trig, wrap_angle
 
 
 @numba.njit(cache=True, fastmath=FAST)
@@ -32,11 +32,11 @@ def _attitude_pid(e, rates, integ, n, k, dt, i_lim, kp, ki, kd, inertia) -> floa
 
 
 @numba.njit(cache=True, fastmath=FAST)
-def control_batch(pos, vel, eul, rates, integ, v_term, p_ref, v_ref, a_ref, yaw_ref, dt, out, active,
+def control_batch(pos, vel, eul, trig, rates, integ, v_term, p_ref, v_ref, a_ref, yaw_ref, dt, out, active,
                   kp, kd, ki, i_lim, max_acc_xy, max_acc_z, tan_tilt, att_kp, att_ki, att_kd,
                   inertia, mass, g, allocation, max_thrust, c_t, k_e, r_nom, d_f, t_f, lt_a, lt_b, rpm):
-    """Motor voltages of the vehicles whose ``active`` is set into ``out``; the constants are
-    ``CascadedController.constants``."""
+    """Motor voltages of the vehicles whose ``active`` is set into ``out``; ``trig`` holds their attitude's
+    cosines and sines (vehicle.attitude_trig); the constants are ``CascadedController.constants``."""
     n_motors = allocation.shape[0]
     for n in range(pos.shape[0]):
         if not active[n]:
@@ -45,24 +45,24 @@ def control_batch(pos, vel, eul, rates, integ, v_term, p_ref, v_ref, a_ref, yaw_
         ax = _pid(pos, vel, integ, p_ref, v_ref, a_ref, n, 0, dt, kp, kd, ki, i_lim)
         ay = _pid(pos, vel, integ, p_ref, v_ref, a_ref, n, 1, dt, kp, kd, ki, i_lim)
         az = _pid(pos, vel, integ, p_ref, v_ref, a_ref, n, 2, dt, kp, kd, ki, i_lim)
-        scale = min(1.0, max_acc_xy / max(np.hypot(ax, ay), 1e-9))
+        scale = min(1.0, max_acc_xy / max(np.sqrt(ax * ax + ay * ay), 1e-9))
         ax, ay = ax * scale, ay * scale
         az = min(max(az, -max_acc_z), max_acc_z)
 
         # Attitude references from the demand, rotated into the heading frame and saturated.
         roll, pitch, yaw = eul[n, 0], eul[n, 1], eul[n, 2]
-        cy, sy = np.cos(yaw), np.sin(yaw)
+        cy, sy = trig[n, 4], trig[n, 5]
         lift = g + az  # > 0: the climb demand is limited below g
         # pitch_ref = atan2(a_x,body, lift), roll_ref = atan2(-a_y,body cos(pitch_ref), lift), each within
         # max_tilt; saturating their tangents is the same and spares the trigonometry.
         tan_pitch = min(max((ax * cy + ay * sy) / lift, -tan_tilt), tan_tilt)
         tan_roll = min(max((ax * sy - ay * cy) / (lift * np.sqrt(1.0 + tan_pitch * tan_pitch)), -tan_tilt), tan_tilt)
         pitch_ref, roll_ref = np.arctan(tan_pitch), np.arctan(tan_roll)
-        e_att = (roll_ref - roll, pitch_ref - pitch, (yaw_ref[n] - yaw + np.pi) % (2.0 * np.pi) - np.pi)
+        e_att = (roll_ref - roll, pitch_ref - pitch, wrap_angle(yaw_ref[n] - yaw))
         tx = _attitude_pid(e_att[0], rates, integ, n, 0, dt, i_lim, att_kp, att_ki, att_kd, inertia)
         ty = _attitude_pid(e_att[1], rates, integ, n, 1, dt, i_lim, att_kp, att_ki, att_kd, inertia)
         tz = _attitude_pid(e_att[2], rates, integ, n, 2, dt, i_lim, att_kp, att_ki, att_kd, inertia)
-        collective = mass * lift / (np.cos(roll) * np.cos(pitch))
+        collective = mass * lift / (trig[n, 0] * trig[n, 2])
 
         # Allocation to rotor thrusts, then the nominal steady state of eq 5-6 to motor voltages:
         # K_e i = T_load(w) + D_f w + T_f,  v = R i + K_e w.
@@ -121,7 +121,9 @@ class CascadedController:
 
         out = np.empty((n, self.params.motors.count))
         position, velocity = (state.position, state.velocity) if navigation is None else navigation
-        control_batch(rows(position, 3), rows(velocity, 3), state.euler, state.rates, state.integrator,
+        active, trig = np.ones(n, dtype=np.bool_), np.empty((n, 6))
+        attitude_trig(state.euler, active, trig)
+        control_batch(rows(position, 3), rows(velocity, 3), state.euler, trig, state.rates, state.integrator,
                       state.terminal_voltage, rows(p_ref, 3), rows(v_ref, 3), rows(a_ref, 3), rows(yaw_ref, 0),
-                      float(dt), out, np.ones(n, dtype=np.bool_), *self.constants)
+                      float(dt), out, active, *self.constants)
         return out

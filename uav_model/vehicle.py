@@ -117,6 +117,22 @@ def _euler_rates(cr, sr, cp, sp, p, q, r):
 
 
 @numba.njit(cache=True, fastmath=FAST)
+def attitude_trig(eul, active, trig):
+    """cos and sin of roll, pitch and yaw of the ``active`` rows into ``trig`` (N, 6): the one evaluation
+    a step's controller and model share."""
+    for n in range(eul.shape[0]):
+        if active[n]:
+            for c in range(3):
+                trig[n, 2 * c], trig[n, 2 * c + 1] = np.cos(eul[n, c]), np.sin(eul[n, c])
+
+
+@numba.njit(cache=True, fastmath=FAST, inline="always")
+def wrap_angle(a):
+    """``a`` [rad] wrapped into [-pi, pi)."""
+    return a - 2.0 * np.pi * np.floor((a + np.pi) / (2.0 * np.pi))
+
+
+@numba.njit(cache=True, fastmath=FAST)
 def _rotation_batch(euler: np.ndarray) -> np.ndarray:
     out = np.empty((euler.shape[0], 3, 3))
     for n in range(euler.shape[0]):
@@ -159,12 +175,12 @@ def _ocv(coefficients: np.ndarray, cells: float, soc: float) -> float:
 @numba.njit(cache=True, fastmath=FAST)
 def step_batch(pos, vel, eul, rates, omega, soc, i_d, v_term, i_pack, q_drawn,       # state, updated
                r_eq, d_f, t_f, capacity, r0,                                           # degradation
-               u, wind, dt,                                                            # inputs
+               u, wind, trig, dt,                                                      # inputs
                f_spec, v_out, i_out, touchdown, active,                                # outputs, rows
                k_e, i_max, j_m, lt_a, lt_b, rpm, c_t, motor_xy, spin,                  # motors ...
                ocv_c, cells, rd, diffusion_time, inertia, drag, mass, g):              # pack, frame
-    """Advance the vehicles of the arrays whose ``active`` is set by ``dt``; the constants are
-    ``OctocopterModel.constants``."""
+    """Advance the vehicles of the arrays whose ``active`` is set by ``dt``; ``trig`` holds their attitude's
+    cosines and sines (:func:`attitude_trig`); the constants are ``OctocopterModel.constants``."""
     n_motors = omega.shape[1]
     diffusion_decay = -np.expm1(-dt / diffusion_time)
     for n in range(pos.shape[0]):
@@ -206,9 +222,8 @@ def step_batch(pos, vel, eul, rates, omega, soc, i_d, v_term, i_pack, q_drawn,  
         q_drawn[n] += current * dt
 
         # Form drag on the air-relative velocity in base_link (eq 3), thrust along body z.
-        cr, sr, cp, sp = np.cos(eul[n, 0]), np.sin(eul[n, 0]), np.cos(eul[n, 1]), np.sin(eul[n, 1])
-        r00, r01, r02, r10, r11, r12, r20, r21, r22 = _rotation(cr, sr, cp, sp, np.cos(eul[n, 2]),
-                                                                   np.sin(eul[n, 2]))
+        cr, sr, cp, sp = trig[n, 0], trig[n, 1], trig[n, 2], trig[n, 3]
+        r00, r01, r02, r10, r11, r12, r20, r21, r22 = _rotation(cr, sr, cp, sp, trig[n, 4], trig[n, 5])
         ax, ay, az = vel[n, 0] - wind[n, 0], vel[n, 1] - wind[n, 1], vel[n, 2] - wind[n, 2]
         bx = r00 * ax + r10 * ay + r20 * az
         by = r01 * ax + r11 * ay + r21 * az
@@ -230,7 +245,7 @@ def step_batch(pos, vel, eul, rates, omega, soc, i_d, v_term, i_pack, q_drawn,  
             vel[n, k] += acc[k] * dt
             pos[n, k] += vel[n, k] * dt
             eul[n, k] += de[k] * dt
-        eul[n, 2] = (eul[n, 2] + np.pi) % (2.0 * np.pi) - np.pi
+        eul[n, 2] = wrap_angle(eul[n, 2])
         rates[n, 0] = p + p_dot * dt
         rates[n, 1] = q + q_dot * dt
         rates[n, 2] = r + r_dot * dt
@@ -277,11 +292,13 @@ class OctocopterModel:
         s, d = state, degradation
         n, count = len(s), self.params.motors.count
         out = StepOutput(np.empty((n, 3)), np.empty((n, count)), np.empty((n, count)), np.empty(n))
+        active, trig = np.ones(n, dtype=np.bool_), np.empty((n, 6))
+        attitude_trig(s.euler, active, trig)
         step_batch(s.position, s.velocity, s.euler, s.rates, s.motor_speed, s.soc, s.diffusion_current,
                    s.terminal_voltage, s.pack_current, s.charge_drawn,
                    d.motor_resistance, d.motor_viscous, d.motor_static, d.capacity, d.r0,
                    np.ascontiguousarray(voltage_command, dtype=float),
-                   np.ascontiguousarray(np.broadcast_to(wind, (n, 3)), dtype=float), float(dt),
-                   out.specific_force, out.motor_voltage, out.motor_current, out.touchdown_speed, np.ones(n, dtype=np.bool_),
+                   np.ascontiguousarray(np.broadcast_to(wind, (n, 3)), dtype=float), trig, float(dt),
+                   out.specific_force, out.motor_voltage, out.motor_current, out.touchdown_speed, active,
                    *self.constants)
         return out
