@@ -82,9 +82,10 @@ class MissionAssessor:
         prediction = self.predictor.predict(belief, wind, [plan], samples or self.config.samples, seed)
         return self.judge(prediction, plan), prediction, time.perf_counter() - t0
 
-    def judge(self, prediction: Prediction, plan: PlanReference, index: int | None = None) -> Assessment:
+    def judge(self, prediction: Prediction, plan: PlanReference, index: int | None = None,
+              thresholds: Thresholds | None = None) -> Assessment:
         """Eq 16-24 and 28 on the samples of ``prediction`` that flew plan ``index`` (all: None), judged as
-        ``plan`` is (thresholds_for), with how they end (prediction.predicted_end)."""
-        result = assess(prediction, self.mission.city, self.thresholds_for(plan), self.params.battery.cutoff_voltage,
-                        self.config.vertex_distance, index)
+        ``plan`` is (thresholds_for) or by ``thresholds``, with how they end (prediction.predicted_end)."""
+        result = assess(prediction, self.mission.city, thresholds or self.thresholds_for(plan),
+                        self.params.battery.cutoff_voltage, self.config.vertex_distance, index)
         return dataclasses.replace(result, end=predicted_end(prediction, self.mission.landing_spots, index))

@@ -1,17 +1,27 @@
-"""Replanning against the risk of running out of battery (paper 5.4.2, 6.2): land at the nearest spot.
+"""Replanning against the risk of running out of battery (paper 5.4.2, 6.2): where to land, and how late.
 
-For every landing spot, and for the mission's own destination (the landing the plan was going to make
-anyway), the probabilistic roadmap (cloud_planner_node.prm) gives the shortest path from
-the point where the new plan takes over; the path is shortcut where a straight line keeps the preferred
-clearance (or, where the path runs closer, the clearance of what it replaces),
-and flown as the vehicle flies every plan, a cubic B-spline at the cruise speed
-(uav_model.trajectory), whose curve is checked to keep ``dsafe`` from every building. All candidates
-are predicted in one batched run; the shortest one whose F_c^max stays under tau_fail and whose battery
-lasts until touch-down (F_rul with the pack's cut-off as the constraint) is chosen.
+A diversion is the probabilistic roadmap's (cloud_planner_node.prm) shortest path from where it leaves
+to a landing spot, shortcut where a straight line keeps the preferred clearance (or, where the path runs
+closer, the clearance of what it replaces), and flown as the vehicle flies every plan, a cubic B-spline
+at the cruise speed (uav_model.trajectory), whose curve is checked to keep ``dsafe`` from every building.
 
-Fallback, never silence: when no candidate is acceptable the one with the lowest f_mfail is flown (the
-nearest reachable spot at the least risk); when no spot can be reached at all, the vehicle lands where
-it is.
+Two policies (``PlannerConfig.battery_policy``):
+
+* ``nearest``, the paper's: divert now, from the point where the new plan takes over, to every landing
+  spot and to the mission's own destination (the landing the plan was going to make anyway); the
+  shortest whose F_c^max stays under tau_fail and whose battery lasts until touch-down (F_rul with the
+  pack's cut-off as the constraint) is chosen.
+* ``route``: keep as much of the mission as the pack allows. Beside the diversions from the take-over
+  point, the vehicle may fly on along its route to any of its remaining waypoints (the last, the goal
+  itself, excepted) and divert from there to the landing spot nearest to it by the roadmap. Of these
+  the one that leaves the route last is chosen among those whose F_c^max stays under tau_fail and whose
+  F_rul^max against the mission's own SoC floor stays under tau_safe: the landing is then as likely to
+  keep the floor as a safe plan is to keep dsafe. Without such a candidate it diverts now, as
+  ``nearest`` does.
+
+All candidates are predicted in one batched run. Fallback, never silence: when no candidate is
+acceptable the one with the lowest f_mfail is flown (the nearest reachable spot at the least risk); when
+no spot can be reached at all, the vehicle lands where it is.
 """
 from __future__ import annotations
 
@@ -19,8 +29,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from uav_model.plan import REASON_BATTERY_RISK, Plan
 from uav_model.mission import LandingSpot
+from uav_model.plan import REASON_BATTERY_RISK, Plan
 from uav_model.trajectory import bspline_path
 
 from .assessor import MissionAssessor
@@ -29,6 +39,7 @@ from .prm import Roadmap, shortcut
 from .risk import Assessment
 
 GOAL = "mission goal"
+POLICIES = ("route", "nearest")
 
 
 @dataclass(frozen=True)
@@ -37,40 +48,76 @@ class BatteryReplan:
     reference: PlanReference
     assessment: Assessment
     spot: str
-    length: float            # path length [m]
-    candidates: int          # spots with a path
+    length: float            # length of the diversion [m]
+    candidates: int          # diversions with a path
     fallback: str            # "" | "least risk" | "land in place"
+    waypoints_kept: int = 0  # route waypoints flown before diverting (policy ``route``)
+
+
+@dataclass(frozen=True)
+class _Diversion:
+    length: float            # [m]
+    spot: str
+    waypoints: np.ndarray    # (W, 3) from the take-over point, the kept route waypoints included
+    kept: int                # route waypoints flown before it leaves the route
+
+
+def _diversion(assessor: MissionAssessor, roadmap: Roadmap, route: np.ndarray, spot: LandingSpot) -> _Diversion | None:
+    """Fly ``route`` (the take-over point, then the waypoints kept) and then the roadmap to ``spot``; None
+    when the roadmap has no way or the diversion's curve comes closer than dsafe to a building."""
+    sc, th = assessor.mission, assessor.thresholds
+    path = roadmap.shortest_path(route[-1, :2], spot.xy)
+    if path is None:
+        return None
+    path = shortcut(sc.city, path, roadmap.config.preferred_clearance, roadmap.config.check_step)
+    leg = np.vstack([route[-1:], np.column_stack([path[1:], np.full(len(path) - 1, sc.altitude)])])
+    curve = bspline_path(leg, assessor.params.trajectory.corner_radius)
+    if len(sc.city.rectangles) and sc.city.distance(curve[:, :2]).min() < th.radius + th.dsafe:
+        return None
+    length = float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
+    return _Diversion(length, spot.name, np.vstack([route[:-1], leg]), len(route) - 1)
 
 
 def replan_battery(assessor: MissionAssessor, roadmap: Roadmap, belief: Belief, wind: WindBelief,
-                   active: PlanReference, t_apply: float, plan_id: int, seed: int, samples: int = 200) -> BatteryReplan:
+                   active: PlanReference, t_apply: float, plan_id: int, seed: int, samples: int = 200,
+                   policy: str = "route", plan: Plan | None = None) -> BatteryReplan:
+    """The battery replan taking over from ``active`` at ``t_apply``; ``plan``: the active plan's waypoints
+    (its route, for policy ``route``)."""
+    if policy not in POLICIES:
+        raise ValueError(f"battery policy must be one of {list(POLICIES)}, got {policy!r}")
     sc, th = assessor.mission, assessor.thresholds
     p_apply, v_apply, _ = active.trajectory.sample(np.array([t_apply - active.t0]))
     start, speed = p_apply[0], float(np.linalg.norm(v_apply[0]))
-    found = []
-    goal = LandingSpot(GOAL, sc.waypoints[-1])
-    for spot in (*sc.landing_spots, goal):
-        path = roadmap.shortest_path(start[:2], spot.xy)
-        if path is None:
-            continue
-        path = shortcut(sc.city, path, roadmap.config.preferred_clearance, roadmap.config.check_step)
-        waypoints = np.vstack([start[None], np.column_stack([path[1:], np.full(len(path) - 1, sc.altitude)])])
-        curve = bspline_path(waypoints, assessor.params.trajectory.corner_radius)
-        if len(sc.city.rectangles) and sc.city.distance(curve[:, :2]).min() < th.radius + th.dsafe:
-            continue
-        length = float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
-        found.append((length, spot.name, waypoints))
-    found.sort(key=lambda item: item[0])
-    if not found:
-        plan = Plan(plan_id, REASON_BATTERY_RISK, "land-in-place", start[None], sc.cruise_speed, True)
-        reference = assessor.reference(plan, t_apply, speed)
+    now = [d for spot in (*sc.landing_spots, LandingSpot(GOAL, sc.waypoints[-1]))
+           if (d := _diversion(assessor, roadmap, start[None], spot)) is not None]
+    now.sort(key=lambda d: d.length)
+    later: list[_Diversion] = []
+    if policy == "route" and plan is not None and sc.landing_spots:
+        remaining = np.asarray(plan.waypoints)[active.trajectory.waypoint_times > t_apply - active.t0][:-1]
+        for kept in range(1, len(remaining) + 1):
+            route = np.vstack([start[None], remaining[:kept]])
+            found = [d for spot in sc.landing_spots if (d := _diversion(assessor, roadmap, route, spot)) is not None]
+            if found:
+                later.append(min(found, key=lambda d: d.length))
+    if not now and not later:
+        landing = Plan(plan_id, REASON_BATTERY_RISK, "land-in-place", start[None], sc.cruise_speed, True)
+        reference = assessor.reference(landing, t_apply, speed)
         result, _, _ = assessor.assess(belief, wind, reference, seed)
-        return BatteryReplan(plan, reference, result, "", 0.0, 0, "land in place")
-    plans = [Plan(plan_id, REASON_BATTERY_RISK, "prm", w, sc.cruise_speed, True) for _, _, w in found]
+        return BatteryReplan(landing, reference, result, "", 0.0, 0, "land in place")
+    found = now + later
+    plans = [Plan(plan_id, REASON_BATTERY_RISK, "prm", d.waypoints, sc.cruise_speed, True) for d in found]
     refs = [assessor.reference(p, t_apply, speed) for p in plans]
     prediction = assessor.predictor.predict(belief, wind, refs, samples, seed)
     results = [assessor.judge(prediction, ref, i) for i, ref in enumerate(refs)]
-    ok = [i for i, r in enumerate(results) if r.fc_max < th.tau_fail and r.frul_max < th.tau_fail]
-    choice, fallback = (ok[0], "") if ok else (int(np.argmin([r.f_mfail for r in results])), "least risk")
-    return BatteryReplan(plans[choice], refs[choice], results[choice], found[choice][1], found[choice][0], len(found),
-                         fallback)
+    keeps_floor = [i for i in range(len(now), len(found))
+                   if results[i].fc_max < th.tau_fail
+                   and assessor.judge(prediction, refs[i], i, th).frul_max < th.tau_safe]
+    ok = [i for i in range(len(now)) if results[i].fc_max < th.tau_fail and results[i].frul_max < th.tau_fail]
+    if keeps_floor:
+        choice, fallback = keeps_floor[-1], ""
+    elif ok:
+        choice, fallback = ok[0], ""
+    else:
+        choice, fallback = int(np.argmin([r.f_mfail for r in results])), "least risk"
+    d = found[choice]
+    return BatteryReplan(plans[choice], refs[choice], results[choice], d.spot, d.length, len(found), fallback, d.kept)

@@ -23,10 +23,10 @@ import numpy as np
 
 from uav_interfaces.contract import CLOUD_LATENCY
 from uav_model.parameters import parameter
-from uav_model.plan import REASON_BATTERY_RISK, Plan
+from uav_model.plan import REASON_BATTERY_RISK, Plan, emergency_landing
 
 from .assessor import MissionAssessor
-from .battery_replan import replan_battery
+from .battery_replan import POLICIES, replan_battery
 from .collision_replan import replan_collision
 from .prediction import Belief, PlanReference, WindBelief
 from .prm import Roadmap
@@ -70,6 +70,10 @@ class PlannerConfig:
                                     "s", low=0.1, high=600.0)
     stale_after: float = parameter(10.0, "an estimate older than this is not assessed: the link is down", "s",
                                    low=0.1, high=600.0)
+    battery_policy: str = parameter("route", "where a battery replan lands: route, fly on along the route as far "
+                                             "as the pack keeps the SoC floor, then divert; nearest, the paper's "
+                                             "nearest spot from where it takes over (battery_replan)",
+                                    choices=POLICIES)
 
 
 @dataclass(frozen=True)
@@ -188,9 +192,12 @@ class CloudPlanner:
             done = Replanned(replan.plan, a, s.seconds, summary)
         elif result.decision == REPLAN_BATTERY:
             t0 = time.perf_counter()
-            replan = replan_battery(self.assessor, self.roadmap, belief, wind, self.plan, t_apply, plan_id, seed)
+            route = None if emergency_landing(self.active_plan) else self.active_plan  # an emergency landing has none
+            replan = replan_battery(self.assessor, self.roadmap, belief, wind, self.plan, t_apply, plan_id, seed,
+                                    policy=self.config.battery_policy, plan=route)
             a = replan.assessment
-            summary = (f"PRM replan {plan_id}: land at {replan.spot or 'the take-over point'} ({replan.length:.0f} m, "
+            kept = f"after {replan.waypoints_kept} more route waypoints, " if replan.waypoints_kept else ""
+            summary = (f"PRM replan {plan_id}: land at {replan.spot or 'the take-over point'} ({kept}{replan.length:.0f} m, "
                        f"{replan.candidates} spots reachable{', fallback: ' + replan.fallback if replan.fallback else ''}"
                        f"), F_c^max {a.fc_max:.3f}, F_rul to cut-off {a.frul_max:.3f}")
             if self.active_plan.reason == REASON_BATTERY_RISK and a.f_mfail >= result.f_mfail:

@@ -48,6 +48,8 @@
     plan_timeout: 5.0
     # an estimate older than this is not assessed: the link is down ([s]; range 0.1 .. 600)
     stale_after: 10.0
+    # where a battery replan lands: route, fly on along the route as far as the pack keeps the SoC floor, then divert; nearest, the paper's nearest spot from where it takes over (battery_replan) (one of route, nearest)
+    battery_policy: route
     # -- RoadmapConfig (cloud_planner_node.prm)
     # roadmap nodes (paper 6.2) (range 10 .. 100000)
     prm_nodes: 1000

@@ -11,6 +11,8 @@ import sys
 from pathlib import Path
 
 from cloud_planner_node.assessor import AssessorConfig
+from cloud_planner_node.battery_replan import POLICIES
+from cloud_planner_node.planner import PlannerConfig
 from uav_graph import campaign
 
 
@@ -21,12 +23,14 @@ def main() -> int:
     parser.add_argument("--workers", type=int, default=1, help="parallel flights")
     parser.add_argument("--samples", type=int, default=AssessorConfig().samples,
                         help="the cloud's Monte Carlo samples per assessment (default: the node's)")
+    parser.add_argument("--battery-policy", choices=POLICIES, default=PlannerConfig().battery_policy,
+                        help="where a battery replan lands (cloud_planner_node/battery_replan.py; default: the node's)")
     parser.add_argument("--out", type=Path, required=True, help="output folder (flights.csv, table.md, missions/)")
     args = parser.parse_args()
     if args.missions < 1 or args.workers < 1 or args.samples < 2:
         parser.error("--missions and --workers must be >= 1, --samples >= 2")
     try:
-        rows = campaign.run(args.missions, args.seed, args.out, args.workers, args.samples)
+        rows = campaign.run(args.missions, args.seed, args.out, args.workers, args.samples, args.battery_policy)
     except campaign.CampaignError as e:
         print(f"campaign.py: error: {e}", file=sys.stderr)
         return 2
@@ -34,7 +38,7 @@ def main() -> int:
     rows = [r for r in rows if int(r["mission_seed"]) in seeds]
     table = campaign.summarise(rows)
     command = (f"scripts/campaign.py --missions {args.missions} --seed {args.seed} --workers {args.workers}"
-               f" --samples {args.samples} --out {args.out}")
+               f" --samples {args.samples} --battery-policy {args.battery_policy} --out {args.out}")
     (args.out / "table.md").write_text(f"`{command}`\n\n{table}")
     campaign.plot(rows, args.out / "distributions.png")
     print(table)

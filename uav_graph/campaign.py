@@ -45,6 +45,7 @@ class Flight:
     scenario_file: str
     samples: int
     threads: int = 1  # of each prediction: the cores a worker has to itself (the flight is the same on any)
+    battery_policy: str = "route"  # cloud_planner_node.battery_replan.POLICIES
 
 
 def mission_file(out: Path, seed: int) -> Path:
@@ -64,6 +65,7 @@ def mission_file(out: Path, seed: int) -> Path:
 def fly(job: Flight) -> dict:
     """One flight of the campaign as a CSV row."""
     from cloud_planner_node.assessor import AssessorConfig
+    from cloud_planner_node.planner import PlannerConfig
     from uav_graph.direct import DirectConfig, fly_direct
     from uav_model.params import load_params
     from uav_model.plan import REASON_BATTERY_RISK, REASON_NAMES
@@ -72,7 +74,8 @@ def fly(job: Flight) -> dict:
     scenario = load_scenario(job.scenario_file)
     s = fly_direct(scenario, load_params(), job.mission_seed,
                    DirectConfig(cloud=job.framework == "on",
-                                assessor=AssessorConfig(samples=job.samples, threads=job.threads)))
+                                assessor=AssessorConfig(samples=job.samples, threads=job.threads),
+                                planner=PlannerConfig(battery_policy=job.battery_policy)))
     latency = [r["compute_s"] for r in s["replans"]]
     first = s["first_assessment"] or {}
     return {"mission_seed": job.mission_seed, "framework": job.framework, "outcome": s["outcome"],
@@ -97,11 +100,15 @@ def read_rows(path: Path) -> list[dict]:
         return list(csv.DictReader(f))
 
 
-def run(missions: int, seed: int, out: Path, workers: int = 1, samples: int | None = None) -> list[dict]:
-    """Fly what the CSV does not hold yet (``samples`` per assessment; None: the cloud node's); returns every row."""
+def run(missions: int, seed: int, out: Path, workers: int = 1, samples: int | None = None,
+        battery_policy: str | None = None) -> list[dict]:
+    """Fly what the CSV does not hold yet (``samples`` per assessment, ``battery_policy``; None: the cloud
+    node's); returns every row."""
     from cloud_planner_node.assessor import AssessorConfig
+    from cloud_planner_node.planner import PlannerConfig
 
     samples = AssessorConfig().samples if samples is None else samples
+    battery_policy = PlannerConfig().battery_policy if battery_policy is None else battery_policy
     out.mkdir(parents=True, exist_ok=True)
     table = out / "flights.csv"
     if table.exists():
@@ -113,7 +120,7 @@ def run(missions: int, seed: int, out: Path, workers: int = 1, samples: int | No
                                 "give a new --out")
     done = {(int(r["mission_seed"]), r["framework"]) for r in read_rows(table)}
     threads = max((os.cpu_count() or 1) // max(workers, 1), 1)
-    jobs = [Flight(seed + k, fw, str(mission_file(out, seed + k)), samples, threads)
+    jobs = [Flight(seed + k, fw, str(mission_file(out, seed + k)), samples, threads, battery_policy)
             for k in range(missions) for fw in ("on", "off") if (seed + k, fw) not in done]
     total, finished = 2 * missions, len(done)
     if not table.exists():

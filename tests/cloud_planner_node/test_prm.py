@@ -52,8 +52,8 @@ def test_low_battery_replans_to_the_nearest_reachable_spot_and_lands_above_cutof
     risky, _, _ = assessor.assess(belief, wind, plan, 1)
     assert risky.decision == 2 and risky.frul_max > 0.8
     roadmap = Roadmap.build(assessor.mission.city, RoadmapConfig())
-    replan = replan_battery(assessor, roadmap, belief, wind, plan, flight.time + 0.05, 1, seed=3)
-    assert replan.spot == "west_plaza" and not replan.fallback and replan.candidates >= 2
+    replan = replan_battery(assessor, roadmap, belief, wind, plan, flight.time + 0.05, 1, seed=3, policy="nearest")
+    assert replan.spot == "west_plaza" and not replan.fallback and replan.candidates >= 2 and not replan.waypoints_kept
     assert replan.assessment.fc_max < 0.8 and replan.assessment.frul_max < 0.8
     flight.step()
     assert flight.accept(replan.plan).kind == "plan_accepted"
@@ -61,3 +61,22 @@ def test_low_battery_replans_to_the_nearest_reachable_spot_and_lands_above_cutof
     o = flight.outcome
     assert o.outcome == "emergency_landed" and o.landing_spot == "west_plaza" and not o.collided
     assert flight.state.terminal_voltage[0] > params.battery.cutoff_voltage and o.final_soc > 0.05
+
+
+def test_the_route_policy_flies_on_along_the_route_while_the_landing_keeps_the_soc_floor(params):
+    flight, estimator, belief, wind, assessor, plan = flown_to(params, "low_battery", 5.0)
+    roadmap = Roadmap.build(assessor.mission.city, RoadmapConfig())
+    t_apply = flight.time + 0.05
+    nearest = replan_battery(assessor, roadmap, belief, wind, plan, t_apply, 1, seed=3, policy="nearest")
+    route = replan_battery(assessor, roadmap, belief, wind, plan, t_apply, 1, seed=3, policy="route",
+                           plan=flight.plan)
+    kept = route.waypoints_kept
+    assert kept >= 1 and route.candidates > nearest.candidates and not route.fallback
+    ahead = flight.plan.waypoints[plan.trajectory.waypoint_times > t_apply - plan.t0]
+    assert np.array_equal(route.plan.waypoints[1:1 + kept], ahead[:kept])  # the route first, then the diversion
+    th = assessor.thresholds  # judged against the mission's own SoC floor, not only the pack's cut-off
+    prediction = assessor.predictor.predict(belief, wind, [route.reference], 200, 4)
+    assert assessor.judge(prediction, route.reference, 0, th).frul_max < th.tau_safe
+    assert route.assessment.fc_max < th.tau_fail
+    with pytest.raises(ValueError, match="battery policy must be one of"):
+        replan_battery(assessor, roadmap, belief, wind, plan, t_apply, 1, seed=3, policy="furthest")

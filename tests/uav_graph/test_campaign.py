@@ -9,6 +9,7 @@ import pytest
 from scipy import stats
 
 from cloud_planner_node.assessor import AssessorConfig
+from cloud_planner_node.planner import PlannerConfig
 from uav_graph import campaign
 from uav_graph.direct import DirectConfig, fly_direct
 from uav_model.scenario import load_scenario
@@ -23,16 +24,22 @@ def test_wilson_interval_matches_its_closed_form():
 
 
 def test_the_direct_loop_lands_the_low_battery_vehicle_early_and_without_the_cloud_late(params):
-    """As the node graph does (tests/integration): PRM to west_plaza at 10 % charge, or, the vehicle alone,
-    its onboard failsafe's return to mid_street with a few per cent left."""
+    """As the node graph does (tests/integration): PRM to west_plaza at 10 % charge (the paper's nearest
+    spot), or, the vehicle alone, its onboard failsafe's return to mid_street with a few per cent left. The
+    route policy flies on along the route before it diverts to the same spot, with charge left."""
     sc = load_scenario("low_battery")
-    on = fly_direct(sc, params, sc.seed, DirectConfig(assessor=AssessorConfig(samples=200)))
+    on = fly_direct(sc, params, sc.seed, DirectConfig(assessor=AssessorConfig(samples=200),
+                                                      planner=PlannerConfig(battery_policy="nearest")))
     off = fly_direct(sc, params, sc.seed, DirectConfig(cloud=False))
     assert on["outcome"] == "emergency_landed" and on["landing_spot"] == "west_plaza"
     (replan,) = on["replans"]
     assert replan["planner"] == "prm" and replan["accepted"] and replan["time"] < 10.0
     assert off["outcome"] == "emergency_landed" and off["landing_spot"] == "mid_street" and not off["replans"]
     assert off["final_soc"] < 0.05 < 0.1 < on["final_soc"] and off["sim_time_s"] > 2 * on["sim_time_s"]
+    route = fly_direct(sc, params, sc.seed, DirectConfig(assessor=AssessorConfig(samples=200),
+                                                         planner=PlannerConfig(battery_policy="route")))
+    assert route["outcome"] == "emergency_landed" and route["landing_spot"] == "west_plaza"
+    assert route["route_progress"] > on["route_progress"] and route["final_soc"] > 0.05
 
 
 def test_a_campaign_writes_a_row_per_flight_and_resumes(tmp_path):
