@@ -2,22 +2,30 @@
 """Benchmark the vehicle model: one vehicle's real-time factor, and the batched model's throughput.
 
 The batched model (model + cascaded controller + wind, one step for N vehicles at once) is compared, in
-the same run and on the same input, with a plain loop that steps the same vehicles one at a time.
-Prints a markdown table; the README quotes it.
+the same run and on the same input, with a plain loop that steps the same vehicles one at a time. The
+flight kernel (uav_model.batch_flight.fly: reference, navigation error, controller, wind, model and
+flight rules, the loop the simulator and the predictor run) is timed on one thread and with the
+vehicles split over the cores, as the predictor splits its samples. Prints markdown tables; the README
+quotes them.
 """
 from __future__ import annotations
 
 import _bootstrap  # noqa: F401  (re-executes this script in .venv with the ROS environment)
 import argparse
+import os
 import sys
 import time
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
 
+from uav_model.batch_flight import BatchFlight, NavigationError
 from uav_model.control import CascadedController
+from uav_model.flight_rules import FlightRules
 from uav_model.params import load_params
 from uav_model.scenario import load_scenario
+from uav_model.trajectory import ReferenceBank, Trajectory
 from uav_model.vehicle import Degradation, OctocopterModel, VehicleState
 from uav_model.wind import DrydenTurbulence, low_altitude_scales
 from uav_sim_node.flight import Flight
@@ -43,6 +51,34 @@ class Batch:
         dt = self.params.step
         u = self.ctrl(self.state, self.ref, self.zero, self.zero, 0.0, dt)
         self.model.step(self.state, self.deg, u, self.wind.advance(), dt)
+
+
+def flight_kernel(params, city, n: int, steps: int, seed: int = 0) -> BatchFlight:
+    """:class:`Batch`'s vehicles in a BatchFlight, each holding its position for ``steps`` steps of 50 ms
+    (the predictor's step) among the buildings of ``city``."""
+    b, dt = Batch(params, n, seed), 0.05
+    hold = np.zeros((2, 3))
+    reference = ReferenceBank([Trajectory(steps * dt, np.array([[0.0, 0.0, 10.0]] * 2), hold, hold, np.zeros(1))])
+    wind = DrydenTurbulence(low_altitude_scales(10.0, 5.0), 2.0, dt, n, np.random.default_rng(seed))
+    flight = BatchFlight(params, FlightRules.of(params, city, dt, collision_ends=False), b.state, b.deg, wind,
+                         np.zeros(3), NavigationError(np.zeros((n, 4))), np.arange(n), np.ones(n), np.ones(n, bool),
+                         np.inf)
+    flight.fly_references(reference, np.zeros(n, dtype=np.int64), np.zeros(n), np.zeros(n, bool), np.zeros(n))
+    return flight
+
+
+def kernel_rate(params, city, n: int, threads: int, steps: int = 400, repeat: int = 5) -> tuple[float, float]:
+    """Best and worst of ``repeat`` vehicle-steps per second of the flight kernel, the vehicles split over
+    ``threads`` threads."""
+    rates = []
+    for _ in range(repeat):
+        flight = flight_kernel(params, city, n, steps)
+        parts = [flight.take(i) for i in np.array_split(np.arange(n), threads)]
+        with ThreadPoolExecutor(threads) as pool:
+            t0 = time.perf_counter()
+            list(pool.map(lambda part: part.run(steps), parts))
+            rates.append(n * steps / (time.perf_counter() - t0))
+    return max(rates), min(rates)
 
 
 def rate(make, steps: int, vehicles: int, repeat: int = 7) -> float:
@@ -80,6 +116,17 @@ def main() -> int:
         steps = max(20, min(2000, 200000 // n))
         batched = rate(lambda: Batch(params, n).step, steps, n)
         print(f"| {n} | {batched:,.0f} | {loop:,.0f} | {batched / loop:.1f} |")
+
+    city = load_scenario("motor_fault").city
+    cores = os.cpu_count() or 1
+    kernel_rate(params, city, 64, 1, steps=2)  # compile outside the timing
+    print(f"\nflight kernel (uav_model.batch_flight.fly), 50 ms steps among motor_fault's {len(city.heights)} buildings;"
+          " vehicle-steps/s, best (worst) of 5\n")
+    print(f"| N | 1 thread | {cores} threads | speed-up |")
+    print("|---:|---:|---:|---:|")
+    for n in args.sizes:
+        one, many = kernel_rate(params, city, n, 1), kernel_rate(params, city, n, cores)
+        print(f"| {n} | {one[0]:,.0f} ({one[1]:,.0f}) | {many[0]:,.0f} ({many[1]:,.0f}) | {many[0] / one[0]:.2f} |")
     return 0
 
 

@@ -25,12 +25,18 @@ def main() -> int:
                         help="the cloud's Monte Carlo samples per assessment (default: the node's)")
     parser.add_argument("--battery-policy", choices=POLICIES, default=PlannerConfig().battery_policy,
                         help="where a battery replan lands (cloud_planner_node/battery_replan.py; default: the node's)")
+    parser.add_argument("--tau-fail", type=float, default=None,
+                        help="judge every mission at this tau_fail, tau_safe at the paper's ratio 0.75 to it "
+                             "(default: each mission's own)")
     parser.add_argument("--out", type=Path, required=True, help="output folder (flights.csv, table.md, missions/)")
     args = parser.parse_args()
     if args.missions < 1 or args.workers < 1 or args.samples < 2:
         parser.error("--missions and --workers must be >= 1, --samples >= 2")
+    if args.tau_fail is not None and not 0.0 < args.tau_fail < 1.0:
+        parser.error(f"--tau-fail must lie in (0, 1), got {args.tau_fail}")
     try:
-        rows = campaign.run(args.missions, args.seed, args.out, args.workers, args.samples, args.battery_policy)
+        rows = campaign.run(args.missions, args.seed, args.out, args.workers, args.samples, args.battery_policy,
+                            args.tau_fail)
     except campaign.CampaignError as e:
         print(f"campaign.py: error: {e}", file=sys.stderr)
         return 2
@@ -38,7 +44,8 @@ def main() -> int:
     rows = [r for r in rows if int(r["mission_seed"]) in seeds]
     table = campaign.summarise(rows)
     command = (f"scripts/campaign.py --missions {args.missions} --seed {args.seed} --workers {args.workers}"
-               f" --samples {args.samples} --battery-policy {args.battery_policy} --out {args.out}")
+               f" --samples {args.samples} --battery-policy {args.battery_policy}"
+               + (f" --tau-fail {args.tau_fail}" if args.tau_fail is not None else "") + f" --out {args.out}")
     (args.out / "table.md").write_text(f"`{command}`\n\n{table}")
     campaign.plot(rows, args.out / "distributions.png")
     print(table)

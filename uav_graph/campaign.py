@@ -16,6 +16,7 @@ missions lost with one setting only, with McNemar's exact test.
 from __future__ import annotations
 
 import csv
+import dataclasses
 import multiprocessing
 import os
 import sys
@@ -46,6 +47,18 @@ class Flight:
     samples: int
     threads: int = 1  # of each prediction: the cores a worker has to itself (the flight is the same on any)
     battery_policy: str = "route"  # cloud_planner_node.battery_replan.POLICIES
+    tau_fail: float | None = None  # None: the mission's; else tau_safe keeps the paper's ratio to it (TAU_SAFE_RATIO)
+
+
+TAU_SAFE_RATIO = 0.6 / 0.8  # the paper's tau_safe / tau_fail, kept when a campaign sweeps tau_fail
+
+
+def with_tau_fail(scenario, tau_fail: float | None):
+    """``scenario`` judged at ``tau_fail`` (and tau_safe at the paper's ratio to it); None: unchanged."""
+    if tau_fail is None:
+        return scenario
+    th = scenario.thresholds | {"tau_fail": tau_fail, "tau_safe": TAU_SAFE_RATIO * tau_fail}
+    return dataclasses.replace(scenario, thresholds=th)
 
 
 def mission_file(out: Path, seed: int) -> Path:
@@ -71,7 +84,7 @@ def fly(job: Flight) -> dict:
     from uav_model.plan import REASON_BATTERY_RISK, REASON_NAMES
     from uav_model.scenario import load_scenario
 
-    scenario = load_scenario(job.scenario_file)
+    scenario = with_tau_fail(load_scenario(job.scenario_file), job.tau_fail)
     s = fly_direct(scenario, load_params(), job.mission_seed,
                    DirectConfig(cloud=job.framework == "on",
                                 assessor=AssessorConfig(samples=job.samples, threads=job.threads),
@@ -101,9 +114,9 @@ def read_rows(path: Path) -> list[dict]:
 
 
 def run(missions: int, seed: int, out: Path, workers: int = 1, samples: int | None = None,
-        battery_policy: str | None = None) -> list[dict]:
+        battery_policy: str | None = None, tau_fail: float | None = None) -> list[dict]:
     """Fly what the CSV does not hold yet (``samples`` per assessment, ``battery_policy``; None: the cloud
-    node's); returns every row."""
+    node's; ``tau_fail``: None, the missions'); returns every row."""
     from cloud_planner_node.assessor import AssessorConfig
     from cloud_planner_node.planner import PlannerConfig
 
@@ -120,7 +133,7 @@ def run(missions: int, seed: int, out: Path, workers: int = 1, samples: int | No
                                 "give a new --out")
     done = {(int(r["mission_seed"]), r["framework"]) for r in read_rows(table)}
     threads = max((os.cpu_count() or 1) // max(workers, 1), 1)
-    jobs = [Flight(seed + k, fw, str(mission_file(out, seed + k)), samples, threads, battery_policy)
+    jobs = [Flight(seed + k, fw, str(mission_file(out, seed + k)), samples, threads, battery_policy, tau_fail)
             for k in range(missions) for fw in ("on", "off") if (seed + k, fw) not in done]
     total, finished = 2 * missions, len(done)
     if not table.exists():

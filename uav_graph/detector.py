@@ -29,6 +29,7 @@ from cloud_planner_node.risk import Thresholds
 from uav_model.mission import THRESHOLD_DEFAULTS
 from uav_model.params import load_params
 
+from .campaign import TAU_SAFE_RATIO
 from .statistics import wilson
 
 BINS = (0.0, 0.01, 0.1, 0.3, 0.5, 0.7, 0.9, 0.99, 1.0)  # of the forecast probability
@@ -149,6 +150,30 @@ def table(rows: list[dict]) -> str:
     curve = tradeoff(rows)
     lines.append("| misses | " + " | ".join(f"{m}/{n}" for _, m, n, _, _ in curve) + " |")
     lines.append("| false alarms | " + " | ".join(f"{f}/{k}" for _, _, _, f, k in curve) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def closed_loop(runs: dict[float, list[dict]]) -> str:
+    """The closed loop's trade-off as tau_fail moves: per campaign flown at each tau (the same missions, the
+    off-flights shared), the detector's outcomes and the on-flights' losses, completions and route
+    progress, as markdown."""
+    lines = ["| tau_fail (tau_safe) | misses | saves | false alarms | needless losses | collision or crash (on) "
+             "| completed (on) | emergency landed (on) | route progress (on) |", "|---|---|---|---|---|---|---|---|---|"]
+    for tau in sorted(runs):
+        rows = runs[tau]
+        counts = outcome_counts(rows)
+        on = [on for on, _ in pairs(rows)]
+        n = len(on)
+
+        def share(key: str) -> str:
+            k = sum(int(r[key]) for r in on)
+            lo, hi = wilson(k, n)
+            return f"{k / max(n, 1):.1%} [{lo:.1%}, {hi:.1%}]"
+
+        cells = [f"{k}/{m}" for k, m in counts.values()]
+        progress = np.mean([float(r["route_progress"]) for r in on]) if on else np.nan
+        lines.append(f"| {tau:g} ({TAU_SAFE_RATIO * tau:.3g}) | " + " | ".join(cells) + f" | {share('crashed')} | "
+                     f"{share('completed')} | {share('emergency_landed')} | {progress:.2f} |")
     return "\n".join(lines) + "\n"
 
 

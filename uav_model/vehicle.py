@@ -116,6 +116,29 @@ def _euler_rates(cr, sr, cp, sp, p, q, r):
     return p + (q * sr + r * cr) * sp / cp, q * cr - r * sr, (q * sr + r * cr) / cp
 
 
+_LN2_HI, _LN2_LO = 6.93147180369123816490e-01, 1.90821492927058770002e-10  # ln 2 split (fdlibm)
+_TWO_TO_MINUS = 2.0 ** -np.arange(64.0)  # 2^-k, exact
+_EXPM1_TAYLOR = 1.0 / np.cumprod(np.arange(2.0, 14.0))[::-1]  # 1/13! .. 1/2!, Horner's order
+
+
+@numba.njit(cache=True, fastmath=FAST, inline="always")
+def one_minus_exp(x):
+    """1 - e^-x for x >= 0 (``-np.expm1(-x)``, within a few ulp), in arithmetic the compiler inlines.
+
+    Cody-Waite: e^-x = 2^-k e^r with k = round(x / ln 2) and |r| <= ln(2) / 2, so that
+    1 - e^-x = (1 - 2^-k) - 2^-k expm1(r), expm1(r) by its Taylor series to r^13 (truncation < 1e-17)
+    and 1 - 2^-k exact. Beyond x = 40, e^-x is below half an ulp of 1.
+    """
+    x = min(x, 40.0)
+    k = np.floor(x / _LN2_HI + 0.5)
+    r = (k * _LN2_HI - x) + k * _LN2_LO
+    p = _EXPM1_TAYLOR[0]
+    for c in _EXPM1_TAYLOR[1:]:
+        p = p * r + c
+    scale = _TWO_TO_MINUS[int(k)]
+    return (1.0 - scale) - scale * ((p * r + 1.0) * r)
+
+
 @numba.njit(cache=True, fastmath=FAST)
 def attitude_trig(eul, active, trig):
     """cos and sin of roll, pitch and yaw of the ``active`` rows into ``trig`` (N, 6): the one evaluation
@@ -202,7 +225,7 @@ def step_batch(pos, vel, eul, rates, omega, soc, i_d, v_term, i_pack, q_drawn,  
             if 0.0 < i_free < i_max:
                 decay += k_e * k_e * conductance
             decay /= j_m
-            phi = -np.expm1(-decay * dt) / decay if decay * dt > 1e-12 else dt  # -> dt as decay -> 0
+            phi = one_minus_exp(decay * dt) / decay if decay * dt > 1e-12 else dt  # -> dt as decay -> 0
             omega[n, i] = max(w + accel * phi, 0.0)
             power += (k_e * w + r_eq[n, i] * current) * current
             thrust = c_t * w * w  # eq 2

@@ -46,3 +46,25 @@ def test_a_higher_threshold_misses_more_failures_and_raises_fewer_false_alarms()
             for r in (row(k, "on", frul=p), row(k, "off", soc=0.05 if failed else 0.3))]
     curve = {tau: (m, n, f, k) for tau, m, n, f, k in detector.tradeoff(rows, (0.3, 0.8, 0.99))}
     assert curve == {0.3: (0, 3, 2, 3), 0.8: (1, 3, 1, 3), 0.99: (3, 3, 0, 3)}
+
+
+def test_the_closed_loop_table_has_a_row_per_tau_with_its_own_on_flights_against_the_shared_off_flights():
+    off = [row(1, "off", crashed=1, collided=1), row(2, "off")]
+    loose = off + [dict(row(1, "on", alarms=1), route_progress=0.5, emergency_landed=0),
+                   dict(row(2, "on", completed=0, alarms=1, diverted=1), route_progress=0.2, emergency_landed=1)]
+    strict = off + [dict(row(1, "on", crashed=1, collided=1, completed=0), route_progress=0.4, emergency_landed=0),
+                    dict(row(2, "on"), route_progress=1.0, emergency_landed=0)]
+    lines = detector.closed_loop({0.9: strict, 0.5: loose}).splitlines()
+    assert lines[2].startswith("| 0.5 (0.375) | 0/2 | 1/2 | 1/2 | 0/2 | 0.0% ") and lines[2].endswith(" | 0.35 |")
+    assert lines[3].startswith("| 0.9 (0.675) | 1/2 | 0/2 | 0/2 | 0/2 | 50.0% ") and lines[3].endswith(" | 0.70 |")
+
+
+def test_a_swept_tau_fail_keeps_the_papers_ratio_to_tau_safe():
+    from uav_graph.campaign import with_tau_fail
+    from uav_model.scenario import load_scenario
+
+    s = load_scenario("nominal")
+    assert with_tau_fail(s, None) is s
+    swept = with_tau_fail(s, 0.5)
+    assert swept.thresholds["tau_fail"] == 0.5 and swept.thresholds["tau_safe"] == pytest.approx(0.375)
+    assert swept.thresholds["dsafe"] == s.thresholds["dsafe"] and np.array_equal(swept.waypoints, s.waypoints)

@@ -3,12 +3,13 @@ from __future__ import annotations
 
 import dataclasses
 
+import numba
 import numpy as np
 import pytest
 
 from uav_model.control import CascadedController
 from uav_model.scenario import load_scenario
-from uav_model.vehicle import Degradation, OctocopterModel, VehicleState
+from uav_model.vehicle import Degradation, OctocopterModel, VehicleState, one_minus_exp
 from uav_model.wind import DrydenTurbulence, low_altitude_scales
 from uav_sim_node.flight import Flight
 
@@ -171,3 +172,21 @@ def test_batched_equals_single(params):
     for i, s in enumerate(singles):
         for f in dataclasses.fields(s):
             np.testing.assert_allclose(getattr(batch, f.name)[i], getattr(s, f.name)[0], rtol=1e-12, atol=1e-12)
+
+
+def test_the_motors_exponential_euler_factor_is_expm1_to_an_ulp():
+    """vehicle.one_minus_exp, which the model's motor step inlines, against numpy's expm1 from 1e-12 to
+    past the point where e^-x vanishes."""
+    x = np.concatenate([np.geomspace(1e-12, 60.0, 20001), np.linspace(0.0, 50.0, 5001)])
+    got = _one_minus_exp_all(x)
+    ref = -np.expm1(-x)
+    assert np.all(np.abs(got - ref) <= np.spacing(ref))
+    assert got[0] > 0.0 and np.all(got[x > 40.0] == 1.0)
+
+
+@numba.njit
+def _one_minus_exp_all(x):
+    out = np.empty_like(x)
+    for i in range(x.shape[0]):
+        out[i] = one_minus_exp(x[i])
+    return out
