@@ -13,7 +13,9 @@ Two policies (``PlannerConfig.battery_policy``):
   pack's cut-off as the constraint) is chosen.
 * ``route``: keep as much of the mission as the pack allows. Beside the diversions from the take-over
   point, the vehicle may fly on along its route to any of its remaining waypoints (the last, the goal
-  itself, excepted) and divert from there to the landing spot nearest to it by the roadmap. Of these
+  itself, excepted) that lies beyond the route corridor (uav_model.route_progress, where the route counts
+  as flown) from the take-over point, and divert from there to the landing spot nearest to it by the
+  roadmap (a waypoint within the corridor, such as the top of the take-off climb, gains no route). Of these
   the one that leaves the route last is chosen among those whose F_c^max stays under tau_fail and whose
   F_rul^max against the mission's own SoC floor stays under tau_safe: the landing is then as likely to
   keep the floor as a safe plan is to keep dsafe. Without such a candidate it diverts now, as
@@ -31,6 +33,7 @@ import numpy as np
 
 from uav_model.mission import LandingSpot
 from uav_model.plan import REASON_BATTERY_RISK, Plan
+from uav_model.route_progress import ROUTE_CORRIDOR
 from uav_model.trajectory import bspline_path
 
 from .assessor import MissionAssessor
@@ -52,6 +55,7 @@ class BatteryReplan:
     candidates: int          # diversions with a path
     fallback: str            # "" | "least risk" | "land in place"
     waypoints_kept: int = 0  # route waypoints flown before diverting (policy ``route``)
+    floor_risk: float = float("nan")  # F_rul^max against the mission's SoC floor of a plan that flies on
 
 
 @dataclass(frozen=True)
@@ -95,6 +99,8 @@ def replan_battery(assessor: MissionAssessor, roadmap: Roadmap, belief: Belief, 
     if policy == "route" and plan is not None and sc.landing_spots:
         remaining = np.asarray(plan.waypoints)[active.trajectory.waypoint_times > t_apply - active.t0][:-1]
         for kept in range(1, len(remaining) + 1):
+            if np.linalg.norm(remaining[kept - 1, :2] - start[:2]) <= ROUTE_CORRIDOR:
+                continue  # no route gained by flying there first
             route = np.vstack([start[None], remaining[:kept]])
             found = [d for spot in sc.landing_spots if (d := _diversion(assessor, roadmap, route, spot)) is not None]
             if found:
@@ -109,9 +115,8 @@ def replan_battery(assessor: MissionAssessor, roadmap: Roadmap, belief: Belief, 
     refs = [assessor.reference(p, t_apply, speed) for p in plans]
     prediction = assessor.predictor.predict(belief, wind, refs, samples, seed)
     results = [assessor.judge(prediction, ref, i) for i, ref in enumerate(refs)]
-    keeps_floor = [i for i in range(len(now), len(found))
-                   if results[i].fc_max < th.tau_fail
-                   and assessor.judge(prediction, refs[i], i, th).frul_max < th.tau_safe]
+    floor_risk = {i: assessor.judge(prediction, refs[i], i, th).frul_max for i in range(len(now), len(found))}
+    keeps_floor = [i for i, risk in floor_risk.items() if results[i].fc_max < th.tau_fail and risk < th.tau_safe]
     ok = [i for i in range(len(now)) if results[i].fc_max < th.tau_fail and results[i].frul_max < th.tau_fail]
     if keeps_floor:
         choice, fallback = keeps_floor[-1], ""
@@ -120,4 +125,5 @@ def replan_battery(assessor: MissionAssessor, roadmap: Roadmap, belief: Belief, 
     else:
         choice, fallback = int(np.argmin([r.f_mfail for r in results])), "least risk"
     d = found[choice]
-    return BatteryReplan(plans[choice], refs[choice], results[choice], d.spot, d.length, len(found), fallback, d.kept)
+    return BatteryReplan(plans[choice], refs[choice], results[choice], d.spot, d.length, len(found), fallback, d.kept,
+                         floor_risk.get(choice, float("nan")))

@@ -196,7 +196,8 @@ class CloudPlanner:
             replan = replan_battery(self.assessor, self.roadmap, belief, wind, self.plan, t_apply, plan_id, seed,
                                     policy=self.config.battery_policy, plan=route)
             a = replan.assessment
-            kept = f"after {replan.waypoints_kept} more route waypoints, " if replan.waypoints_kept else ""
+            kept = (f"after {replan.waypoints_kept} more route waypoints (F_rul to the SoC floor "
+                    f"{replan.floor_risk:.3f}), " if replan.waypoints_kept else "")
             summary = (f"PRM replan {plan_id}: land at {replan.spot or 'the take-over point'} ({kept}{replan.length:.0f} m, "
                        f"{replan.candidates} spots reachable{', fallback: ' + replan.fallback if replan.fallback else ''}"
                        f"), F_c^max {a.fc_max:.3f}, F_rul to cut-off {a.frul_max:.3f}")

@@ -3,12 +3,15 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import yaml
 from uav_graph.evaluation import flown_to
 
 from cloud_planner_node.battery_replan import replan_battery
 from cloud_planner_node.prm import Roadmap, RoadmapConfig, segment_clear, shortcut
 from uav_graph.evaluation import fly
 from uav_model.city import City
+from uav_model.route_progress import ROUTE_CORRIDOR
+from uav_sim_node.citygen import random_scenario
 from uav_model.trajectory import bspline_path
 
 BOUNDS = np.array([0.0, 100.0, 0.0, 100.0])
@@ -63,20 +66,26 @@ def test_low_battery_replans_to_the_nearest_reachable_spot_and_lands_above_cutof
     assert flight.state.terminal_voltage[0] > params.battery.cutoff_voltage and o.final_soc > 0.05
 
 
-def test_the_route_policy_flies_on_along_the_route_while_the_landing_keeps_the_soc_floor(params):
-    flight, estimator, belief, wind, assessor, plan = flown_to(params, "low_battery", 5.0)
+def test_the_route_policy_flies_on_along_the_route_while_the_landing_keeps_the_soc_floor(params, tmp_path):
+    """Campaign mission 1002: its pack cannot finish the route above the floor. The paper's policy lands at
+    once; the route policy flies on through the route's first street before it diverts."""
+    path = tmp_path / "random_1002.yaml"
+    path.write_text(yaml.safe_dump(random_scenario(1002), sort_keys=False))
+    flight, estimator, belief, wind, assessor, plan = flown_to(params, str(path), 5.0)
     roadmap = Roadmap.build(assessor.mission.city, RoadmapConfig())
     t_apply = flight.time + 0.05
     nearest = replan_battery(assessor, roadmap, belief, wind, plan, t_apply, 1, seed=3, policy="nearest")
     route = replan_battery(assessor, roadmap, belief, wind, plan, t_apply, 1, seed=3, policy="route",
                            plan=flight.plan)
     kept = route.waypoints_kept
-    assert kept >= 1 and route.candidates > nearest.candidates and not route.fallback
+    assert not nearest.waypoints_kept and kept >= 1 and route.candidates > nearest.candidates and not route.fallback
     ahead = flight.plan.waypoints[plan.trajectory.waypoint_times > t_apply - plan.t0]
     assert np.array_equal(route.plan.waypoints[1:1 + kept], ahead[:kept])  # the route first, then the diversion
+    assert np.linalg.norm(ahead[kept - 1, :2] - flight.state.position[0, :2]) > ROUTE_CORRIDOR
     th = assessor.thresholds  # judged against the mission's own SoC floor, not only the pack's cut-off
-    prediction = assessor.predictor.predict(belief, wind, [route.reference], 200, 4)
-    assert assessor.judge(prediction, route.reference, 0, th).frul_max < th.tau_safe
-    assert route.assessment.fc_max < th.tau_fail
+    assert route.floor_risk < th.tau_safe and route.assessment.fc_max < th.tau_fail
+    prediction = assessor.predictor.predict(belief, wind, [route.reference], 200, 4)  # other samples agree
+    again = assessor.judge(prediction, route.reference, 0, th).frul_max
+    assert abs(again - route.floor_risk) < 3 * np.sqrt(th.tau_safe * (1 - th.tau_safe) / 200)
     with pytest.raises(ValueError, match="battery policy must be one of"):
         replan_battery(assessor, roadmap, belief, wind, plan, t_apply, 1, seed=3, policy="furthest")

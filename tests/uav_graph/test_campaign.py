@@ -26,7 +26,7 @@ def test_wilson_interval_matches_its_closed_form():
 def test_the_direct_loop_lands_the_low_battery_vehicle_early_and_without_the_cloud_late(params):
     """As the node graph does (tests/integration): PRM to west_plaza at 10 % charge (the paper's nearest
     spot), or, the vehicle alone, its onboard failsafe's return to mid_street with a few per cent left. The
-    route policy flies on along the route before it diverts to the same spot, with charge left."""
+    route policy flies the same: no waypoint beyond the climb is in reach above the floor."""
     sc = load_scenario("low_battery")
     on = fly_direct(sc, params, sc.seed, DirectConfig(assessor=AssessorConfig(samples=200),
                                                       planner=PlannerConfig(battery_policy="nearest")))
@@ -38,8 +38,8 @@ def test_the_direct_loop_lands_the_low_battery_vehicle_early_and_without_the_clo
     assert off["final_soc"] < 0.05 < 0.1 < on["final_soc"] and off["sim_time_s"] > 2 * on["sim_time_s"]
     route = fly_direct(sc, params, sc.seed, DirectConfig(assessor=AssessorConfig(samples=200),
                                                          planner=PlannerConfig(battery_policy="route")))
-    assert route["outcome"] == "emergency_landed" and route["landing_spot"] == "west_plaza"
-    assert route["route_progress"] > on["route_progress"] and route["final_soc"] > 0.05
+    for key in ("outcome", "landing_spot", "final_soc", "route_progress", "min_obstacle_distance_m", "sim_time_s"):
+        assert route[key] == on[key]
 
 
 def test_a_campaign_writes_a_row_per_flight_and_resumes(tmp_path):
