@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The closed loop's trade-off as tau_fail moves: a campaign's missions flown again at each tau (issue 17).
 
-    .venv/bin/python scripts/tau_sweep.py --base out/campaign --taus 0.5 0.65 0.9 --workers 2 --out out/tau_sweep
+    .venv/bin/python scripts/tau_sweep.py --base out/campaign --taus 0.5 0.65 0.9 [--missions N] --workers 2 --out out/tau_sweep
 
 ``--base`` is a finished campaign (scripts/campaign.py) at the missions' own tau_fail. The off-flights do
 not depend on tau (no cloud), so each tau's campaign (``OUT/tau_<tau>/``) starts from the base's
@@ -30,6 +30,8 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--base", type=Path, required=True, help="a finished campaign folder (flights.csv, table.md)")
     parser.add_argument("--taus", type=float, nargs="+", required=True, help="tau_fail values to fly, each in (0, 1)")
+    parser.add_argument("--missions", type=int, default=None,
+                        help="the base's first N missions only (default: all of them)")
     parser.add_argument("--workers", type=int, default=1, help="parallel flights")
     parser.add_argument("--out", type=Path, required=True, help="output folder")
     args = parser.parse_args()
@@ -39,8 +41,13 @@ def main() -> int:
     if not all(0.0 < t < 1.0 for t in args.taus) or args.workers < 1:
         parser.error(f"--taus must lie in (0, 1) and --workers be >= 1, got {args.taus} and {args.workers}")
     missions, seed, samples = int(options["missions"]), int(options["seed"]), int(options["samples"])
+    if args.missions is not None:
+        if not 1 <= args.missions <= missions:
+            parser.error(f"--missions must lie in [1, {missions}] (the base's), got {args.missions}")
+        missions = args.missions
     policy = options.get("battery-policy", "nearest")  # a campaign from before the policy flew the nearest spot
-    base_rows = campaign.read_rows(args.base / "flights.csv")
+    base_rows = [r for r in campaign.read_rows(args.base / "flights.csv")
+                 if seed <= int(r["mission_seed"]) < seed + missions]
     runs = {float(options.get("tau-fail", THRESHOLD_DEFAULTS["tau_fail"])): base_rows}
     for tau in args.taus:
         out = args.out / f"tau_{tau:g}"
@@ -58,7 +65,8 @@ def main() -> int:
             return 2
     text = detector.closed_loop(runs)
     command = (f"scripts/tau_sweep.py --base {args.base} --taus {' '.join(f'{t:g}' for t in args.taus)} "
-               f"--workers {args.workers} --out {args.out}")
+               + (f"--missions {args.missions} " if args.missions is not None else "")
+               + f"--workers {args.workers} --out {args.out}")
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "table.md").write_text(f"`{command}` ({missions} missions from seed {seed}, M = {samples}, battery "
                                        f"policy {policy})\n\n{text}")
