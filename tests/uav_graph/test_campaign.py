@@ -3,6 +3,9 @@ a row per flight that reruns it, resumes where it stopped, and reports intervals
 from __future__ import annotations
 
 import csv
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -13,6 +16,8 @@ from cloud_planner_node.planner import PlannerConfig
 from uav_graph import campaign
 from uav_graph.direct import DirectConfig, fly_direct
 from uav_model.scenario import load_scenario
+
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_wilson_interval_matches_its_closed_form():
@@ -66,3 +71,24 @@ def test_paired_losses_count_the_discordant_missions_and_test_them_exactly():
     only_on, only_off, p = campaign.paired_losses(rows)
     assert (only_on, only_off) == (1, 6)
     assert p == pytest.approx(2 * sum(stats.binom.pmf(k, 7, 0.5) for k in range(2)))  # two-sided, 1 of 7
+
+
+def test_a_tau_sweep_flies_only_the_on_flights_again_and_tabulates_each_tau(tmp_path):
+    """scripts/tau_sweep.py on a one-mission campaign: the off-flight is the base's, the on-flight is flown
+    at the new tau_fail, and the table has the base's row and the new one."""
+    base = tmp_path / "base"
+    done = subprocess.run([sys.executable, str(ROOT / "scripts" / "campaign.py"), "--missions", "1", "--seed", "7",
+                           "--samples", "30", "--out", str(base)], capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr[-2000:]
+    sweep = subprocess.run([sys.executable, str(ROOT / "scripts" / "tau_sweep.py"), "--base", str(base), "--taus",
+                            "0.5", "--out", str(tmp_path / "sweep")], capture_output=True, text=True, timeout=600)
+    assert sweep.returncode == 0, sweep.stderr[-2000:]
+    rows = campaign.read_rows(tmp_path / "sweep" / "tau_0.5" / "flights.csv")
+    off = [r for r in campaign.read_rows(base / "flights.csv") if r["framework"] == "off"]
+    assert sorted(r["framework"] for r in rows) == ["off", "on"] and [r for r in rows if r["framework"] == "off"] == off
+    lines = (tmp_path / "sweep" / "table.md").read_text().splitlines()
+    assert lines[0].startswith("`scripts/tau_sweep.py --base") and "battery policy route" in lines[0]
+    assert [line.split(" |")[0] for line in lines[4:6]] == ["| 0.5 (0.375)", "| 0.8 (0.6)"]
+    bad = subprocess.run([sys.executable, str(ROOT / "scripts" / "tau_sweep.py"), "--base", str(base), "--taus",
+                          "1.5", "--out", str(tmp_path / "bad")], capture_output=True, text=True, timeout=600)
+    assert bad.returncode == 2 and "--taus must lie in (0, 1)" in bad.stderr
