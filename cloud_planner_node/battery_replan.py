@@ -83,10 +83,10 @@ def _diversion(assessor: MissionAssessor, roadmap: Roadmap, route: np.ndarray, s
 
 
 def replan_battery(assessor: MissionAssessor, roadmap: Roadmap, belief: Belief, wind: WindBelief,
-                   active: PlanReference, t_apply: float, plan_id: int, seed: int, samples: int = 200,
-                   policy: str = "route", plan: Plan | None = None) -> BatteryReplan:
-    """The battery replan taking over from ``active`` at ``t_apply``; ``plan``: the active plan's waypoints
-    (its route, for policy ``route``)."""
+                   active: PlanReference, t_apply: float, plan_id: int, seed: int, samples: int = 200, *,
+                   policy: str, plan: Plan | None = None) -> BatteryReplan:
+    """The battery replan taking over from ``active`` at ``t_apply`` by ``policy`` (one of POLICIES);
+    ``plan``: the active plan's waypoints (its route, for policy ``route``)."""
     if policy not in POLICIES:
         raise ValueError(f"battery policy must be one of {list(POLICIES)}, got {policy!r}")
     sc, th = assessor.mission, assessor.thresholds

@@ -45,8 +45,8 @@ class Flight:
     framework: str   # on | off
     scenario_file: str
     samples: int
+    battery_policy: str  # cloud_planner_node.battery_replan.POLICIES
     threads: int = 1  # of each prediction: the cores a worker has to itself (the flight is the same on any)
-    battery_policy: str = "route"  # cloud_planner_node.battery_replan.POLICIES
     tau_fail: float | None = None  # None: the mission's; else tau_safe keeps the paper's ratio to it (TAU_SAFE_RATIO)
 
 
@@ -133,7 +133,7 @@ def run(missions: int, seed: int, out: Path, workers: int = 1, samples: int | No
                                 "give a new --out")
     done = {(int(r["mission_seed"]), r["framework"]) for r in read_rows(table)}
     threads = max((os.cpu_count() or 1) // max(workers, 1), 1)
-    jobs = [Flight(seed + k, fw, str(mission_file(out, seed + k)), samples, threads, battery_policy, tau_fail)
+    jobs = [Flight(seed + k, fw, str(mission_file(out, seed + k)), samples, battery_policy, threads, tau_fail)
             for k in range(missions) for fw in ("on", "off") if (seed + k, fw) not in done]
     total, finished = 2 * missions, len(done)
     if not table.exists():
