@@ -123,13 +123,14 @@ _EXPM1_TAYLOR = 1.0 / np.cumprod(np.arange(2.0, 14.0))[::-1]  # 1/13! .. 1/2!, H
 
 @numba.njit(cache=True, fastmath=FAST, inline="always")
 def one_minus_exp(x):
-    """1 - e^-x for x >= 0 (``-np.expm1(-x)``, within a few ulp), in arithmetic the compiler inlines.
+    """1 - e^-x for x >= 0 (``-np.expm1(-x)``, within an ulp), in arithmetic the compiler inlines.
 
     Cody-Waite: e^-x = 2^-k e^r with k = round(x / ln 2) and |r| <= ln(2) / 2, so that
     1 - e^-x = (1 - 2^-k) - 2^-k expm1(r), expm1(r) by its Taylor series to r^13 (truncation < 1e-17)
-    and 1 - 2^-k exact. Beyond x = 40, e^-x is below half an ulp of 1.
+    and 1 - 2^-k exact. From x = 40 on, e^-x is below half an ulp of 1; a NaN stays NaN.
     """
-    x = min(x, 40.0)
+    if not x < 40.0:
+        return 1.0 if x >= 40.0 else x
     k = np.floor(x / _LN2_HI + 0.5)
     r = (k * _LN2_HI - x) + k * _LN2_LO
     p = _EXPM1_TAYLOR[0]

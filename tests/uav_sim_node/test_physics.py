@@ -182,6 +182,7 @@ def test_the_motors_exponential_euler_factor_is_expm1_to_an_ulp():
     ref = -np.expm1(-x)
     assert np.all(np.abs(got - ref) <= np.spacing(ref))
     assert got[0] > 0.0 and np.all(got[x > 40.0] == 1.0)
+    assert np.isnan(_one_minus_exp_all(np.array([np.nan]))[0])  # a diverged sample stays visible
 
 
 @numba.njit
