@@ -113,6 +113,10 @@ class Prediction:
     def times(self) -> np.ndarray:
         return self.t0 + self.dt_record * np.arange(self.position.shape[1])
 
+    def kept(self, plan: int | None = None) -> np.ndarray:
+        """(S,): the samples that flew plan ``plan`` of the call (all: None)."""
+        return np.ones(len(self.status), dtype=np.bool_) if plan is None else self.plan_index == plan
+
     def active(self) -> np.ndarray:
         """(S, R): the sample is still flying at that record."""
         return np.arange(self.position.shape[1])[None, :] <= self.end_index[:, None]
@@ -133,7 +137,7 @@ class PredictedEnd:
 def predicted_end(prediction: Prediction, landing_spots: tuple[LandingSpot, ...],
                   plan: int | None = None) -> PredictedEnd:
     """The :class:`PredictedEnd` of the samples of ``prediction`` that flew plan ``plan`` (all: None)."""
-    keep = np.arange(len(prediction.status)) if plan is None else np.flatnonzero(prediction.plan_index == plan)
+    keep = np.flatnonzero(prediction.kept(plan))
     s = len(keep)
     status, end_time = prediction.status[keep], prediction.end_time[keep]
     outcomes, counts = np.unique(status, return_counts=True)

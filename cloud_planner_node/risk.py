@@ -71,10 +71,9 @@ def collision_probability(prediction: Prediction, city: City, dsafe: float, vert
                           plan: int | None = None, radius: float = 0.0) -> np.ndarray:
     """f(n, k) of eq 19 for each record n and building k, (R, K), with D measured ``radius`` out from the
     centre (the hull); ``plan`` selects one plan's samples."""
-    keep = np.ones(len(prediction.status), dtype=np.bool_) if plan is None else prediction.plan_index == plan
-    count, mean, var = distance_moments(prediction.position, prediction.end_index, keep,
-                                        np.ascontiguousarray(city.rectangles, dtype=float).reshape(-1, 4),
-                                        np.ascontiguousarray(city.heights, dtype=float), vertex, float(radius))
+    keep = prediction.kept(plan)
+    count, mean, var = distance_moments(prediction.position, prediction.end_index, keep, city.rectangles,
+                                        city.heights, vertex, float(radius))
     f = ndtr((dsafe - mean) / np.sqrt(np.maximum(var, 1e-12)))
     # unconditional: weighted by the share of samples still flying below the building's roof at step n
     return np.where(count > 0, f * count / max(int(keep.sum()), 1), 0.0)
@@ -116,8 +115,7 @@ def predicted_path(prediction: Prediction, plan: int | None = None) -> tuple[np.
     """The mean position of the samples still flying at each record, (R, 3), and the half-width of its
     95 % band per axis (``BAND_SIGMAS`` standard deviations), (R, 3); NaN where none flies. What the
     live view and RViz draw of a prediction."""
-    keep = np.ones(len(prediction.status), dtype=np.bool_) if plan is None else prediction.plan_index == plan
-    count, mean, var = position_moments(prediction.position, prediction.end_index, keep)
+    count, mean, var = position_moments(prediction.position, prediction.end_index, prediction.kept(plan))
     flying = count[:, None] > 0
     return np.where(flying, mean, np.nan), np.where(flying, BAND_SIGMAS * np.sqrt(var), np.nan)
 
@@ -158,8 +156,7 @@ def end_of_life(prediction: Prediction, soc_floor: float, cutoff_voltage: float)
 def battery_risk(prediction: Prediction, soc_floor: float, cutoff_voltage: float,
                  plan: int | None = None) -> np.ndarray:
     """The F_rul profile (R,) of eq 24."""
-    keep = slice(None) if plan is None else prediction.plan_index == plan
-    eol = end_of_life(prediction, soc_floor, cutoff_voltage)[keep]
+    eol = end_of_life(prediction, soc_floor, cutoff_voltage)[prediction.kept(plan)]
     records = np.arange(prediction.soc.shape[1])
     return (eol[:, None] <= records[None, :]).mean(axis=0)
 
@@ -182,7 +179,7 @@ def assess(prediction: Prediction, city: City, thresholds: Thresholds, cutoff_vo
         decision = REPLAN_COLLISION if fc_max >= frul_max else REPLAN_BATTERY
     over = np.flatnonzero(np.maximum(fc, frul) > thresholds.tau_fail)
     t_avail = float(times[over[0]] - prediction.t0 - thresholds.link_latency) if over.size else np.inf
-    samples = int(len(prediction.status) if plan is None else np.sum(prediction.plan_index == plan))
+    samples = int(prediction.kept(plan).sum())
     mean, band = predicted_path(prediction, plan)
     return Assessment(times, fc, building, frul, float(f.mean()) if f.size else 0.0, fc_max, float(times[n_max]),
                       int(building[n_max]), frul_max, f_mfail, decision, t_avail, samples, path_mean=mean,

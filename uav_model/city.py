@@ -46,6 +46,11 @@ class City:
     names: tuple[str, ...]
     bounds: np.ndarray      # [x_min, x_max, y_min, y_max] [m]
 
+    def __post_init__(self) -> None:
+        # contiguous floats once, as the compiled distances and flight rules take them
+        object.__setattr__(self, "rectangles", np.ascontiguousarray(self.rectangles, dtype=float).reshape(-1, 4))
+        object.__setattr__(self, "heights", np.ascontiguousarray(self.heights, dtype=float))
+
     def distance(self, xy: np.ndarray) -> np.ndarray:
         """True horizontal point-to-rectangle distance, shape (..., K) [m]; 0 inside a building."""
         return self._distances(xy, vertex=False)
@@ -57,8 +62,7 @@ class City:
     def _distances(self, xy: np.ndarray, vertex: bool) -> np.ndarray:
         xy = np.asarray(xy, dtype=float)
         points = np.ascontiguousarray(xy.reshape(-1, 2))
-        rectangles = np.ascontiguousarray(self.rectangles, dtype=float).reshape(-1, 4)
-        return _distances(points, rectangles, vertex).reshape(xy.shape[:-1] + (len(rectangles),))
+        return _distances(points, self.rectangles, vertex).reshape(xy.shape[:-1] + (len(self.rectangles),))
 
     def clearance(self, position: np.ndarray) -> np.ndarray:
         """Horizontal distance to the nearest building that reaches above the point's altitude, (...,)."""

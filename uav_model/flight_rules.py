@@ -93,8 +93,7 @@ class FlightRules:
         return cls(float(dt), float(params.battery.cutoff_voltage), float(params.frame.radius),
                    float(params.battery.capacity), collision_ends, float(f.warn_soc), float(f.return_soc),
                    float(f.land_soc),
-                   np.ascontiguousarray(city.rectangles, dtype=float).reshape(-1, 4),
-                   np.ascontiguousarray(city.heights, dtype=float))
+                   city.rectangles, city.heights)
 
     def constants(self, timeout: float) -> tuple:
         """The trailing arguments of :func:`apply_rules`, with the time limit ``timeout`` in kernel time."""
