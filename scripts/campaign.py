@@ -26,8 +26,8 @@ def main() -> int:
     parser.add_argument("--battery-policy", choices=POLICIES, default=PlannerConfig().battery_policy,
                         help="where a battery replan lands (cloud_planner_node/battery_replan.py; default: the node's)")
     parser.add_argument("--tau-fail", type=float, default=None,
-                        help="judge every mission at this tau_fail, tau_safe at the paper's ratio 0.75 to it "
-                             "(default: each mission's own)")
+                        help=f"judge every mission at this tau_fail, tau_safe at the paper's ratio "
+                             f"{campaign.TAU_SAFE_RATIO:g} to it (default: each mission's own)")
     parser.add_argument("--out", type=Path, required=True, help="output folder (flights.csv, table.md, missions/)")
     args = parser.parse_args()
     if args.missions < 1 or args.workers < 1 or args.samples < 2:

@@ -27,6 +27,8 @@ import numpy as np
 import yaml
 from scipy import stats
 
+from uav_model.mission import THRESHOLD_DEFAULTS
+
 from .statistics import mean_interval, wilson
 
 FIELDS = ["mission_seed", "framework", "outcome", "collided", "crashed", "completed", "emergency_landed",
@@ -50,7 +52,8 @@ class Flight:
     tau_fail: float | None = None  # None: the mission's; else tau_safe keeps the paper's ratio to it (TAU_SAFE_RATIO)
 
 
-TAU_SAFE_RATIO = 0.6 / 0.8  # the paper's tau_safe / tau_fail, kept when a campaign sweeps tau_fail
+# the paper's tau_safe / tau_fail (0.6 / 0.8), kept when a campaign sweeps tau_fail
+TAU_SAFE_RATIO = THRESHOLD_DEFAULTS["tau_safe"] / THRESHOLD_DEFAULTS["tau_fail"]
 
 
 def with_tau_fail(scenario, tau_fail: float | None):

@@ -105,9 +105,7 @@ def marker_entities(markers: MarkerArray) -> list[SceneEntity]:
         else:
             continue
         if m.text:
-            top = Pose(position=Vector3(x=m.pose.position.x, y=m.pose.position.y,
-                                        z=m.pose.position.z + m.scale.z / 2 + 2.0),
-                       orientation=Quaternion(x=0.0, y=0.0, z=0.0, w=1.0))
+            top = _upright(m.pose.position.x, m.pose.position.y, m.pose.position.z + m.scale.z / 2 + 2.0)
             kwargs["texts"] = [TextPrimitive(pose=top, billboard=True, font_size=14.0, scale_invariant=True,
                                              color=Color(r=1.0, g=1.0, b=1.0, a=1.0), text=m.text)]
         entities.append(SceneEntity(timestamp=_time(m.header.stamp), frame_id=m.header.frame_id or MAP_FRAME,
@@ -115,9 +113,9 @@ def marker_entities(markers: MarkerArray) -> list[SceneEntity]:
     return entities
 
 
-def _origin() -> Pose:
-    """The identity pose: primitives whose points are already in the frame."""
-    return Pose(position=Vector3(x=0.0, y=0.0, z=0.0), orientation=Quaternion(x=0.0, y=0.0, z=0.0, w=1.0))
+def _upright(x: float = 0.0, y: float = 0.0, z: float = 0.0) -> Pose:
+    """An unrotated pose at (x, y, z); at the origin, for primitives whose points are already in the frame."""
+    return Pose(position=Vector3(x=x, y=y, z=z), orientation=Quaternion(x=0.0, y=0.0, z=0.0, w=1.0))
 
 
 def _rgb(hex_colour: str) -> Color:
@@ -130,12 +128,11 @@ def replan_entity(msg: MissionPlan) -> SceneEntity:
     """A replan the cloud sent (``plan``), id ``replan/<plan id>``: its waypoints as a line, labelled with its
     id, planner and reason at its last waypoint. Each stays in the scene, so every replan of the flight shows."""
     plan = plan_from_msg(msg)
-    line = LinePrimitive(type=LinePrimitiveLineType.LineStrip, thickness=2.0, scale_invariant=True, pose=_origin(),
+    line = LinePrimitive(type=LinePrimitiveLineType.LineStrip, thickness=2.0, scale_invariant=True, pose=_upright(),
                          points=[Point3(x=float(x), y=float(y), z=float(z)) for x, y, z in plan.waypoints],
                          color=_rgb(REPLAN_COLOUR))
     x, y, z = (float(v) for v in plan.waypoints[-1])
-    label = TextPrimitive(pose=Pose(position=Vector3(x=x, y=y, z=z + 2.0),
-                                    orientation=Quaternion(x=0.0, y=0.0, z=0.0, w=1.0)),
+    label = TextPrimitive(pose=_upright(x, y, z + 2.0),
                           billboard=True, font_size=14.0, scale_invariant=True, color=_rgb(REPLAN_COLOUR),
                           text=f"plan {plan.plan_id}: {plan.planner}, {REASON_NAMES.get(plan.reason, plan.reason)}")
     return SceneEntity(timestamp=_time(msg.header.stamp), frame_id=msg.header.frame_id or MAP_FRAME,
@@ -146,7 +143,7 @@ def path_entity(path: PathMsg, entity_id: str, colour: Color) -> SceneEntity:
     """A ROS Path as one line strip."""
     points = [Point3(x=p.pose.position.x, y=p.pose.position.y, z=p.pose.position.z) for p in path.poses]
     line = LinePrimitive(type=LinePrimitiveLineType.LineStrip, thickness=3.0, scale_invariant=True, points=points,
-                         color=colour, pose=_origin())
+                         color=colour, pose=_upright())
     return SceneEntity(timestamp=_time(path.header.stamp), frame_id=path.header.frame_id or MAP_FRAME, id=entity_id,
                        lines=[line])
 
