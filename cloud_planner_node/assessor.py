@@ -23,6 +23,7 @@ from uav_model.trajectory import plan_trajectory
 
 from .prediction import Belief, PlanReference, Prediction, Predictor, WindBelief, predicted_end
 from .risk import Assessment, Thresholds, assess
+from .traffic import Traffic
 
 
 @dataclass(frozen=True)
@@ -76,16 +77,19 @@ class MissionAssessor:
         return dataclasses.replace(self.thresholds, soc_floor=0.0) if plan.emergency else self.thresholds
 
     def assess(self, belief: Belief, wind: WindBelief, plan: PlanReference, seed: int,
-               samples: int | None = None) -> tuple[Assessment, Prediction, float]:
-        """Predict ``samples`` flights of ``plan`` and assess them; returns (assessment, prediction, seconds)."""
+               samples: int | None = None, traffic: Traffic | None = None) -> tuple[Assessment, Prediction, float]:
+        """Predict ``samples`` flights of ``plan`` and assess them, among ``traffic`` in a fleet; returns
+        (assessment, prediction, seconds)."""
         t0 = time.perf_counter()
         prediction = self.predictor.predict(belief, wind, [plan], samples or self.config.samples, seed)
-        return self.judge(prediction, plan), prediction, time.perf_counter() - t0
+        return self.judge(prediction, plan, traffic=traffic), prediction, time.perf_counter() - t0
 
     def judge(self, prediction: Prediction, plan: PlanReference, index: int | None = None,
-              thresholds: Thresholds | None = None) -> Assessment:
+              thresholds: Thresholds | None = None, traffic: Traffic | None = None) -> Assessment:
         """Eq 16-24 and 28 on the samples of ``prediction`` that flew plan ``index`` (all: None), judged as
-        ``plan`` is (thresholds_for) or by ``thresholds``, with how they end (prediction.predicted_end)."""
+        ``plan`` is (thresholds_for) or by ``thresholds``, with the other vehicles of ``traffic`` as moving
+        obstacles, and how the samples end (prediction.predicted_end)."""
+        f_traffic = traffic.probability(prediction, index) if traffic else None
         result = assess(prediction, self.mission.city, thresholds or self.thresholds_for(plan),
-                        self.params.battery.cutoff_voltage, self.config.vertex_distance, index)
+                        self.params.battery.cutoff_voltage, self.config.vertex_distance, index, f_traffic)
         return dataclasses.replace(result, end=predicted_end(prediction, self.mission.landing_spots, index))

@@ -40,6 +40,7 @@ from .assessor import MissionAssessor
 from .prediction import Belief, PlanReference, WindBelief
 from .prm import Roadmap, shortcut
 from .risk import Assessment
+from .traffic import Traffic
 
 GOAL = "mission goal"
 POLICIES = ("route", "nearest")
@@ -84,9 +85,10 @@ def _diversion(assessor: MissionAssessor, roadmap: Roadmap, route: np.ndarray, s
 
 def replan_battery(assessor: MissionAssessor, roadmap: Roadmap, belief: Belief, wind: WindBelief,
                    active: PlanReference, t_apply: float, plan_id: int, seed: int, samples: int = 200, *,
-                   policy: str, plan: Plan | None = None) -> BatteryReplan:
+                   policy: str, plan: Plan | None = None, traffic: Traffic | None = None) -> BatteryReplan:
     """The battery replan taking over from ``active`` at ``t_apply`` by ``policy`` (one of POLICIES);
-    ``plan``: the active plan's waypoints (its route, for policy ``route``)."""
+    ``plan``: the active plan's waypoints (its route, for policy ``route``); ``traffic``: the other
+    vehicles of a fleet, obstacles in every candidate's F_c."""
     if policy not in POLICIES:
         raise ValueError(f"battery policy must be one of {list(POLICIES)}, got {policy!r}")
     sc, th = assessor.mission, assessor.thresholds
@@ -108,13 +110,13 @@ def replan_battery(assessor: MissionAssessor, roadmap: Roadmap, belief: Belief, 
     if not now and not later:
         landing = Plan(plan_id, REASON_BATTERY_RISK, "land-in-place", start[None], sc.cruise_speed, True)
         reference = assessor.reference(landing, t_apply, speed)
-        result, _, _ = assessor.assess(belief, wind, reference, seed)
+        result, _, _ = assessor.assess(belief, wind, reference, seed, traffic=traffic)
         return BatteryReplan(landing, reference, result, "", 0.0, 0, "land in place")
     found = now + later
     plans = [Plan(plan_id, REASON_BATTERY_RISK, "prm", d.waypoints, sc.cruise_speed, True) for d in found]
     refs = [assessor.reference(p, t_apply, speed) for p in plans]
     prediction = assessor.predictor.predict(belief, wind, refs, samples, seed)
-    results = [assessor.judge(prediction, ref, i) for i, ref in enumerate(refs)]
+    results = [assessor.judge(prediction, ref, i, traffic=traffic) for i, ref in enumerate(refs)]
     floor_risk = {i: assessor.judge(prediction, refs[i], i, th).frul_max for i in range(len(now), len(found))}
     keeps_floor = [i for i, risk in floor_risk.items() if results[i].fc_max < th.tau_fail and risk < th.tau_safe]
     ok = [i for i in range(len(now)) if results[i].fc_max < th.tau_fail and results[i].frul_max < th.tau_fail]

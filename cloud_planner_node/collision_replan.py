@@ -11,7 +11,11 @@ its F_c^max from the batched predictor (all candidates x ``samples`` in one run)
 push F_rul^max over tau_fail (a new plan must not trade one failure for another), plus one when its
 predicted mean path passes a building closer than the scenario's ``min_clearance`` (the paper keeps the
 trajectory that "does not violate the minimum separation distance", 5.3.1; 2 m, its introduction). The
-mean path, not the reference: it holds the drift of a degraded vehicle.
+mean path, not the reference: it holds the drift of a degraded vehicle. In a fleet the other vehicles'
+predicted flights count as obstacles in F_c (cloud_planner_node.traffic), so a vehicle that yields plans
+around the plans the others fly; and since two vehicles may meet anywhere along a leg, not only near a
+waypoint, a replan against a vehicle (``at_risk_point``) adds the reference's point at the risky time to
+the decision variables: the closest approach itself moves aside.
 """
 from __future__ import annotations
 
@@ -26,6 +30,7 @@ from .assessor import MissionAssessor
 from .de import DEConfig, DEResult, differential_evolution
 from .prediction import Belief, PlanReference, WindBelief
 from .risk import Assessment
+from .traffic import Traffic
 
 
 @dataclass(frozen=True)
@@ -34,6 +39,7 @@ class CollisionReplanConfig:
     samples: int = 40             # per candidate during the search
     budget_fraction: float = 0.5  # of T_avail
     de: DEConfig = DEConfig()
+    at_risk_point: bool = False   # the reference's point at the risky time joins the decision variables
 
 
 @dataclass(frozen=True)
@@ -50,8 +56,10 @@ def candidate_waypoints(start: np.ndarray, points: np.ndarray, rest: np.ndarray)
 
 def replan_collision(assessor: MissionAssessor, belief: Belief, wind: WindBelief, active: PlanReference,
                      plan: Plan, risky: Assessment, t_apply: float, plan_id: int, seed: int,
-                     config: CollisionReplanConfig = CollisionReplanConfig(), deterministic: bool = True) -> Replan:
-    """The DE replan of the leg where ``risky`` peaks, taking over from the active plan at ``t_apply``."""
+                     config: CollisionReplanConfig = CollisionReplanConfig(), deterministic: bool = True,
+                     traffic: Traffic | None = None) -> Replan:
+    """The DE replan of the leg where ``risky`` peaks, taking over from the active plan at ``t_apply``; in a
+    fleet, the other vehicles' plans (``traffic``) are moving obstacles for every candidate."""
     rng = np.random.default_rng(seed)
     tr = active.trajectory
     p_apply, v_apply, _ = tr.sample(np.array([t_apply - active.t0]))
@@ -64,6 +72,9 @@ def replan_collision(assessor: MissionAssessor, belief: Belief, wind: WindBelief
     safe = min(int(np.searchsorted(times, t_risky - active.t0)), len(remaining) - 1)
     rest = remaining[safe:]
     place = remaining[:safe, :2] if safe else 0.5 * (start[None, :2] + rest[:1, :2])  # (C, 2)
+    if config.at_risk_point:  # where the risk is, on the leg into the safe waypoint, after the points before it
+        at_risk = tr.sample(np.array([max(t_risky, t_apply) - active.t0]))[0][0, :2]
+        place = np.vstack([remaining[:safe, :2], at_risk[None]])
     c = len(place)
     box = assessor.mission.city.bounds
     low, high = np.tile([box[0], box[2]], c), np.tile([box[1], box[3]], c)
@@ -88,7 +99,7 @@ def replan_collision(assessor: MissionAssessor, belief: Belief, wind: WindBelief
         th = assessor.thresholds
         cost = np.empty(len(refs))
         for i, ref in enumerate(refs):
-            r = assessor.judge(pred, ref, i)
+            r = assessor.judge(pred, ref, i, traffic=traffic)
             mean_path = pred.position[pred.plan_index == i].mean(axis=0)
             cost[i] = r.fc_max + (r.frul_max > th.tau_fail) + (city.clearance(mean_path).min() < min_clearance)
         return cost
@@ -99,5 +110,5 @@ def replan_collision(assessor: MissionAssessor, belief: Belief, wind: WindBelief
     chosen = Plan(plan_id, REASON_COLLISION_RISK, "de", candidate_waypoints(start, pts, rest),
                   plan.cruise_speed, plan.ends_with_landing)
     reference = assessor.reference(chosen, t_apply, speed)
-    final, _, _ = assessor.assess(belief, wind, reference, seed + 1)
+    final, _, _ = assessor.assess(belief, wind, reference, seed + 1, traffic=traffic)
     return Replan(chosen, reference, final, search)

@@ -13,6 +13,8 @@ from typing import Callable
 
 import numpy as np
 
+from uav_model.mission import THRESHOLD_DEFAULTS
+
 Objective = Callable[[np.ndarray], np.ndarray]  # (P, D) -> (P,)
 
 
@@ -21,7 +23,7 @@ class DEConfig:
     population: int = 20
     mutation: float = 0.6      # F
     crossover: float = 0.9     # CR
-    target: float = 0.6        # stop once the best value is below (tau_safe)
+    target: float = THRESHOLD_DEFAULTS["tau_safe"]  # stop once the best value is below (the planner: the mission's)
     max_generations: int = 30
 
 

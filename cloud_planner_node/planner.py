@@ -27,10 +27,12 @@ from uav_model.plan import REASON_BATTERY_RISK, Plan, emergency_landing
 
 from .assessor import MissionAssessor
 from .battery_replan import POLICIES, replan_battery
-from .collision_replan import replan_collision
-from .prediction import Belief, PlanReference, WindBelief
+from .collision_replan import CollisionReplanConfig, replan_collision
+from .de import DEConfig
+from .prediction import Belief, PlanReference, Prediction, WindBelief
 from .prm import Roadmap
 from .risk import REPLAN_BATTERY, REPLAN_COLLISION, Assessment
+from .traffic import Traffic
 
 
 class StampedHistory:
@@ -74,11 +76,15 @@ class PlannerConfig:
                                              "as the pack keeps the SoC floor, then divert; nearest, the paper's "
                                              "nearest spot from where it takes over (battery_replan)",
                                     choices=POLICIES)
+    yield_target: float = parameter(0.05, "the F_c^max down to which a DE replan that gives way to another vehicle "
+                                          "searches (its DE target; tau_safe against buildings alone)", low=0.0,
+                                    high=1.0)
 
 
 @dataclass(frozen=True)
 class Replanned:
     plan: Plan
+    reference: PlanReference          # the plan as the vehicle will fly it
     assessment: Assessment            # of the new plan
     seconds: float                    # compute time of the replan
     summary: str                      # one line for the log
@@ -106,6 +112,7 @@ class CloudPlanner:
         self.lost_plans = 0
         self.active_plan: Plan | None = None
         self.plan: PlanReference | None = None
+        self.sent: PlanReference | None = None  # the plan sent and not yet reported active, as it will be flown
         self.assessments = 0
         self.failures = 0
         self.stale = 0
@@ -121,7 +128,7 @@ class CloudPlanner:
         self.active_plan = plan
         self.plan = self.assessor.reference(plan, start, v_start)
         if self.pending_plan is not None and plan.plan_id >= self.pending_plan:
-            self.pending_plan = None
+            self.pending_plan = self.sent = None
         return self.due_now(stamp)
 
     def health_reported(self, t: float, motor_fault) -> bool:
@@ -136,7 +143,7 @@ class CloudPlanner:
         """The vehicle rejected ``plan_id``; True when it was the plan this planner is waiting for."""
         if plan_id != self.pending_plan:
             return False
-        self.pending_plan = None
+        self.pending_plan = self.sent = None
         return True
 
     def start_at(self, t: float) -> None:
@@ -153,7 +160,7 @@ class CloudPlanner:
     def due(self, now: float) -> float | None:
         """The due time of an assessment that may run at ``now`` (and the next one scheduled), or None."""
         if self.pending_plan is not None and now >= self.pending_since + self.config.plan_timeout:
-            self.pending_plan = None
+            self.pending_plan = self.sent = None
             self.lost_plans += 1
         if now < self.next_due + self.config.input_delay or self.pending_plan is not None:
             return None
@@ -162,39 +169,69 @@ class CloudPlanner:
         return due
 
     # -- assessment and replanning -----------------------------------------------------------------------
-    def decide(self, belief: Belief, wind: WindBelief, now: float) -> Decision:
-        """Assess the active plan from ``belief`` and, above tau_fail, replan (``now``: the sim time)."""
+    @property
+    def intended(self) -> PlanReference | None:
+        """The plan the vehicle is about to fly: the one sent, until it is reported active, else the active one."""
+        return self.sent or self.plan
+
+    def predict(self, belief: Belief, wind: WindBelief) -> Prediction:
+        """The prediction the next assessment from ``belief`` makes of the intended plan (its seed and samples):
+        what the other vehicles of a fleet see of this one (cloud_planner_node.fleet_planner)."""
+        return self.assessor.predictor.predict(belief, wind, [self.intended], self.assessor.config.samples,
+                                               self.config.seed + self.assessments)
+
+    def decide(self, belief: Belief, wind: WindBelief, now: float, traffic: Traffic | None = None,
+               prediction: Prediction | None = None, gives_way: tuple[bool, ...] = ()) -> Decision:
+        """Assess the active plan from ``belief`` and, above tau_fail, replan (``now``: the sim time).
+
+        In a fleet, ``traffic`` holds the other vehicles' predicted flights, ``prediction`` this one's
+        (:meth:`predict`, so that it is not flown twice) and ``gives_way`` whether this vehicle yields to
+        each of them: a collision risk with a vehicle it does not yield to is left to that one to resolve.
+        """
         if now - belief.t > self.config.stale_after:
             self.stale += 1
             return Decision(belief.t, None, 0.0, note=f"newest estimate {now - belief.t:.1f} s old (link down?): "
                                                       f"not assessed ({self.stale} so far)")
         try:
-            result, _, seconds = self.assessor.assess(belief, wind, self.plan, self.config.seed + self.assessments)
+            if prediction is None:
+                result, _, seconds = self.assessor.assess(belief, wind, self.plan, self.config.seed + self.assessments,
+                                                          traffic=traffic)
+            else:
+                t0 = time.perf_counter()
+                result = self.assessor.judge(prediction, self.plan, traffic=traffic)
+                seconds = time.perf_counter() - t0
         except (ValueError, ArithmeticError, np.linalg.LinAlgError) as exc:  # a bad belief must not stop the cloud
             self.failures += 1
             return Decision(belief.t, None, 0.0, error=repr(exc))
         self.assessments += 1
         if not (self.config.replan and result.decision):
             return Decision(belief.t, result, seconds)
+        other = result.fc_max_vehicle
+        if result.decision == REPLAN_COLLISION and other >= 0 and not gives_way[other]:
+            return Decision(belief.t, result, seconds, note=f"F_c^max {result.fc_max:.3f} against "
+                                                            f"{traffic.names[other]}, which gives way: course held")
         plan_id = max(self.plan.plan_id, self.last_sent) + 1
         seed = self.config.seed + 1000 * plan_id
         t_apply = now + self.config.plan_delay
         if result.decision == REPLAN_COLLISION:
+            target = self.config.yield_target if other >= 0 else self.assessor.thresholds.tau_safe
+            config = CollisionReplanConfig(de=DEConfig(target=target), at_risk_point=other >= 0)
             replan = replan_collision(self.assessor, belief, wind, self.plan, self.active_plan, result, t_apply,
-                                      plan_id, seed, deterministic=self.config.deterministic_budget)
+                                      plan_id, seed, config, deterministic=self.config.deterministic_budget,
+                                      traffic=traffic)
             s, a = replan.search, replan.assessment
             summary = (f"DE replan {plan_id}: F_c^max {result.fc_max:.3f} -> {a.fc_max:.3f} (search {s.value:.3f}), "
                        f"{s.generations} generations, {s.seconds:.2f} s, "
-                       f"{'reached' if s.reached_target else 'missed'} tau_safe")
+                       f"{'reached' if s.reached_target else 'missed'} {target:g}")
             if a.f_mfail >= result.f_mfail:
                 return Decision(belief.t, result, seconds, note=f"{summary}; nothing better than plan "
                                                                 f"{self.plan.plan_id}, kept")
-            done = Replanned(replan.plan, a, s.seconds, summary)
+            done = Replanned(replan.plan, replan.reference, a, s.seconds, summary)
         elif result.decision == REPLAN_BATTERY:
             t0 = time.perf_counter()
             route = None if emergency_landing(self.active_plan) else self.active_plan  # an emergency landing has none
             replan = replan_battery(self.assessor, self.roadmap, belief, wind, self.plan, t_apply, plan_id, seed,
-                                    policy=self.config.battery_policy, plan=route)
+                                    policy=self.config.battery_policy, plan=route, traffic=traffic)
             a = replan.assessment
             kept = (f"after {replan.waypoints_kept} more route waypoints (F_rul to the SoC floor "
                     f"{replan.floor_risk:.3f}), " if replan.waypoints_kept else "")
@@ -204,8 +241,8 @@ class CloudPlanner:
             if self.active_plan.reason == REASON_BATTERY_RISK and a.f_mfail >= result.f_mfail:
                 return Decision(belief.t, result, seconds, note=f"{summary}; no better than the emergency "
                                                                 f"landing {self.plan.plan_id} under way, kept")
-            done = Replanned(replan.plan, a, time.perf_counter() - t0, summary)
+            done = Replanned(replan.plan, replan.reference, a, time.perf_counter() - t0, summary)
         else:
             return Decision(belief.t, result, seconds)
-        self.pending_plan, self.pending_since, self.last_sent = plan_id, now, plan_id
+        self.pending_plan, self.pending_since, self.last_sent, self.sent = plan_id, now, plan_id, done.reference
         return Decision(belief.t, result, seconds, done)

@@ -8,7 +8,8 @@ samples still flying. The samples carry the SPKF's position uncertainty along th
 deviation "inferred from the position variance estimated through the SPKF", 5.3.1): each flies with a
 navigation error drawn from it (cloud_planner_node.prediction). Then f(n, k) = p(D_k^n < dsafe) = Phi((dsafe - mu) / sigma) (eq 19), Risk_tot is their
 mean over steps and buildings (eq 18) and F_c^max = Risk_max their maximum (eq 20). Buildings that do not
-reach the flight altitude of the sample are not obstacles.
+reach the flight altitude of the sample are not obstacles. In a fleet the other vehicles are objects too
+(cloud_planner_node.traffic): F_c at step n is the maximum over buildings and vehicles.
 
 Battery (5.3.2). A sample reaches its end of life EOL at the first step where the performance constraint
 fails (eq 22-23: SoC below ``soc_floor``, or the pack's cut-off); RUL_n = (EOL - n) dt (eq 21). The mission
@@ -51,7 +52,7 @@ class Thresholds:
 class Assessment:
     times: np.ndarray        # (R,) sim time of each record [s]
     fc: np.ndarray           # (R,) max over buildings of f (eq 19)
-    fc_building: np.ndarray  # (R,) the building of that maximum, -1 where none is near
+    fc_building: np.ndarray  # (R,) the building of that maximum, -1 where none is near or a vehicle is it
     frul: np.ndarray         # (R,) F_rul profile
     risk_tot: float          # eq 18
     fc_max: float            # eq 20
@@ -65,6 +66,9 @@ class Assessment:
     end: PredictedEnd | None = None  # how the samples end (prediction.predicted_end)
     path_mean: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))  # (R, 3) mean position [m]
     path_band: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))  # (R, 3) 95 % half-width [m]
+    fc_vehicle: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))  # (R,) the other vehicle of
+    #                        fc where one is its maximum (cloud_planner_node.traffic), -1 where a building is
+    fc_max_vehicle: int = -1  # the other vehicle of fc_max, -1: a building (or nothing)
 
 
 def collision_probability(prediction: Prediction, city: City, dsafe: float, vertex: bool = False,
@@ -162,14 +166,20 @@ def battery_risk(prediction: Prediction, soc_floor: float, cutoff_voltage: float
 
 
 def assess(prediction: Prediction, city: City, thresholds: Thresholds, cutoff_voltage: float,
-           vertex: bool = False, plan: int | None = None) -> Assessment:
-    """Eq 16-24 and 28 for the predicted flights of one plan (``plan``) or all of them."""
+           vertex: bool = False, plan: int | None = None, traffic: np.ndarray | None = None) -> Assessment:
+    """Eq 16-24 and 28 for the predicted flights of one plan (``plan``) or all of them; ``traffic`` (R, V)
+    the probabilities f against V other vehicles (cloud_planner_node.traffic), objects beside the buildings."""
     f = collision_probability(prediction, city, thresholds.dsafe, vertex, plan, thresholds.radius)
     times = prediction.times
     if f.shape[1]:
         fc, building = f.max(axis=1), np.where(f.max(axis=1) > 0, f.argmax(axis=1), -1)
     else:
         fc, building = np.zeros(len(times)), np.full(len(times), -1)
+    vehicle = np.full(len(times), -1)
+    if traffic is not None and traffic.shape[1]:
+        ft = traffic.max(axis=1)
+        vehicle = np.where((ft > fc) & (ft > 0), traffic.argmax(axis=1), -1)
+        fc, building = np.maximum(fc, ft), np.where(vehicle >= 0, -1, building)
     frul = battery_risk(prediction, thresholds.soc_floor, cutoff_voltage, plan)
     n_max = int(fc.argmax())
     fc_max, frul_max = float(fc[n_max]), float(frul[-1])
@@ -183,4 +193,4 @@ def assess(prediction: Prediction, city: City, thresholds: Thresholds, cutoff_vo
     mean, band = predicted_path(prediction, plan)
     return Assessment(times, fc, building, frul, float(f.mean()) if f.size else 0.0, fc_max, float(times[n_max]),
                       int(building[n_max]), frul_max, f_mfail, decision, t_avail, samples, path_mean=mean,
-                      path_band=band)
+                      path_band=band, fc_vehicle=vehicle, fc_max_vehicle=int(vehicle[n_max]))

@@ -50,6 +50,8 @@
     stale_after: 10.0
     # where a battery replan lands: route, fly on along the route as far as the pack keeps the SoC floor, then divert; nearest, the paper's nearest spot from where it takes over (battery_replan) (one of route, nearest)
     battery_policy: route
+    # the F_c^max down to which a DE replan that gives way to another vehicle searches (its DE target; tau_safe against buildings alone) (range 0 .. 1)
+    yield_target: 0.05
     # -- RoadmapConfig (cloud_planner_node.prm)
     # roadmap nodes (paper 6.2) (range 10 .. 100000)
     prm_nodes: 1000

@@ -19,18 +19,23 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from cloud_planner_node.assessor import AssessorConfig, MissionAssessor
-from cloud_planner_node.planner import CloudPlanner, PlannerConfig, StampedHistory
+from cloud_planner_node.fleet_planner import FleetPlanner
+from cloud_planner_node.planner import CloudPlanner, Decision, PlannerConfig, StampedHistory
 from cloud_planner_node.prediction import Belief, WindBelief
 from cloud_planner_node.risk import CONTINUE
 from cloud_planner_node.prm import Roadmap, RoadmapConfig
+from cloud_planner_node.traffic import SafetyBound
 from estimator_node.estimator import (BatteryEstimateOut, Estimator, EstimatorConfig, HealthEstimateOut,
                                       NavigationEstimate)
 from estimator_node.health_record import HealthRecord
 from uav_interfaces.work import WorkTimes
+from uav_model.fleet import DEFAULT_NAME, Fleet
 from uav_model.params import VehicleParams
 from uav_model.plan import REASON_NAMES, Plan
 from uav_model.scenario import Scenario
+from uav_model.wind import low_altitude_scales
 from uav_sim_node.flight import Flight
+from uav_sim_node.world import World
 
 from .link import Link, LinkConfig
 from .summary import assessment_entry, predicted_end_entry, reassessed, replan_budget
@@ -41,6 +46,7 @@ class DirectConfig:
     assessor: AssessorConfig = AssessorConfig()  # the cloud node's own configs (config/cloud_planner.yaml)
     planner: PlannerConfig = PlannerConfig()     # its seed is the flight's
     link: LinkConfig = LinkConfig()
+    dynamic_bound: bool = False                  # between vehicles: the dynamic safety bound (traffic.SafetyBound)
 
 
 def belief_from_estimates(nav: NavigationEstimate, battery: BatteryEstimateOut, health: HealthEstimateOut) -> Belief:
@@ -52,112 +58,184 @@ def belief_from_estimates(nav: NavigationEstimate, battery: BatteryEstimateOut, 
                   battery.onboard_soc)
 
 
-def fly_direct(scenario: Scenario, params: VehicleParams, seed: int, config: DirectConfig = DirectConfig(),
-               roadmap: Roadmap | None = None) -> dict:
-    """Fly ``scenario`` with the onboard estimator and (``config.cloud``) the cloud; the run's summary."""
-    wall0 = time.perf_counter()
-    flight = Flight(scenario, params, seed)
-    estimator = Estimator(params, HealthRecord.new_vehicle(params), EstimatorConfig(map_bounds=tuple(scenario.city.bounds)))
-    planner = None
-    if config.cloud:
-        assessor = MissionAssessor(scenario.mission, params, config.assessor)
-        roadmap = roadmap or Roadmap.build(scenario.city, RoadmapConfig(clearance=scenario.thresholds["min_clearance"]))
-        planner = CloudPlanner(assessor, roadmap, replace(config.planner, seed=seed))
-        planner.activate(flight.plan, flight.plan_start, 0.0)
-    wind = WindBelief(np.asarray(scenario.wind_nominal, dtype=float), scenario.turbulence_w20, flight.reference_airspeed)
-    nav, battery, health = StampedHistory(), StampedHistory(), StampedHistory()
-    up, down = Link(config.link, "up"), Link(config.link, "down")
-    pending: list[tuple[float, Plan]] = []
-    replans, risks, ends = [], [], []
-    reported = flight.plan
-    work = WorkTimes()
+class Vehicle:
+    """One vehicle of the direct loop: its flight in the world, its onboard estimator, its two links and
+    what its cloud planner has of it (the estimates by stamp, the plans it sent, the risks it found)."""
 
-    def report_plan() -> None:
+    def __init__(self, flight: Flight, seed: int, params: VehicleParams, link: LinkConfig):
+        self.flight, self.seed = flight, seed
+        self.estimator = Estimator(params, HealthRecord.new_vehicle(params),
+                                   EstimatorConfig(map_bounds=tuple(flight.scenario.city.bounds)))
+        self.nav, self.battery, self.health = StampedHistory(), StampedHistory(), StampedHistory()
+        self.up, self.down = Link(link, "up"), Link(link, "down")
+        self.pending: list[tuple[float, Plan]] = []
+        self.replans: list[dict] = []
+        self.risks: list[tuple[dict, int, bool]] = []
+        self.ends: list[dict] = []
+        self.reported = flight.plan
+        self.work = WorkTimes()
+
+    def report_plan(self) -> None:
         """Tell the cloud about a plan the vehicle took over (the cloud's, or its failsafe's)."""
-        nonlocal reported
-        if flight.plan is not reported:
-            reported = flight.plan
-            up.send(flight.time, ("active", reported, flight.plan_start, flight.time))
+        if self.flight.plan is not self.reported:
+            self.reported = self.flight.plan
+            self.up.send(self.flight.time, ("active", self.reported, self.flight.plan_start, self.flight.time))
 
-    while not flight.done:
-        for plan in down.deliver(flight.time):  # takes over at its start time, or on arrival if later
-            pending.append((max(plan.start_time, flight.time), plan))
-        while pending and pending[0][0] <= flight.time + 1e-9:
-            _, plan = pending.pop(0)
+    def step(self) -> None:
+        """Take over the plans due, step the flight and feed its readings to the estimator and the link."""
+        flight = self.flight
+        for plan in self.down.deliver(flight.time):  # takes over at its start time, or on arrival if later
+            self.pending.append((max(plan.start_time, flight.time), plan))
+        while self.pending and self.pending[0][0] <= flight.time + 1e-9:
+            _, plan = self.pending.pop(0)
             event = flight.accept(plan)
-            next(r for r in replans if r["plan_id"] == plan.plan_id)["accepted"] = event.kind == "plan_accepted"
+            next(r for r in self.replans if r["plan_id"] == plan.plan_id)["accepted"] = event.kind == "plan_accepted"
             if event.kind == "plan_accepted":
-                report_plan()
+                self.report_plan()
             else:
-                up.send(flight.time, ("rejected", plan.plan_id))
-        with work.timed("step"):
+                self.up.send(flight.time, ("rejected", plan.plan_id))
+        with self.work.timed("step"):
             flight.step()
             readings = flight.readings()
-        report_plan()
+        self.report_plan()
         for reading in readings:
-            with work.timed("estimate"):
-                outputs = estimator.ingest(reading)
+            with self.work.timed("estimate"):
+                outputs = self.estimator.ingest(reading)
             for out in outputs:
                 if isinstance(out, NavigationEstimate):
                     flight.navigation.push(out.t, out.x[:3], out.x[3:6])
-                up.send(out.t, out)
-        if planner is None or flight.done:
-            continue
-        now = flight.time
-        for message in up.deliver(now):
+                self.up.send(out.t, out)
+
+    def receive(self, planner: CloudPlanner, now: float) -> None:
+        """What reached the cloud by ``now``: estimates into their histories, plan reports to the planner."""
+        for message in self.up.deliver(now):
             if isinstance(message, NavigationEstimate):
-                nav.add(message.t, message)
+                self.nav.add(message.t, message)
             elif isinstance(message, BatteryEstimateOut):
-                battery.add(message.t, message)
+                self.battery.add(message.t, message)
             elif isinstance(message, HealthEstimateOut):
-                health.add(message.t, message)
+                self.health.add(message.t, message)
                 planner.health_reported(message.t, message.motor_fault)
             elif message[0] == "active":
                 planner.activate(*message[1:])
             else:
                 planner.rejected(message[1])
-        while (due := planner.due(now)) is not None:
-            estimates = nav.at(due), battery.at(due), health.at(due)
-            if any(e is None for e in estimates):
-                continue
-            plan_id = planner.plan.plan_id
-            with work.timed("assess"):
-                d = planner.decide(belief_from_estimates(*estimates), wind, now)
-            if d.assessment is None:
-                continue
-            a = d.assessment
-            risks.append((assessment_entry(d.belief_time, a.f_mfail, a.fc_max, a.frul_max), plan_id,
-                          a.decision != CONTINUE))
-            e = d.assessment.end
-            ends.append(predicted_end_entry(d.belief_time, plan_id, e.outcome.name, e.share, e.tier, e.spot,
-                                            e.spot_share, e.time))
-            if d.replanned is not None:
-                p = d.replanned.plan
-                plan = Plan(p.plan_id, p.reason, p.planner, p.waypoints, p.cruise_speed, p.ends_with_landing,
-                            now + planner.config.plan_delay, "cloud")
-                down.send(now, plan)
-                replans.append({"time": round(now, 3), "plan_id": plan.plan_id, "reason": REASON_NAMES[plan.reason],
-                                "planner": plan.planner, "compute_s": round(d.replanned.seconds, 3),
-                                "risk_before": round(d.assessment.f_mfail, 4),
-                                "risk_after": round(d.replanned.assessment.f_mfail, 4), "accepted": False,
-                                "from_plan": plan_id, **replan_budget(d.replanned.seconds, d.assessment.t_avail)})
-    o = flight.outcome
-    worst = max((entry for entry, _, _ in risks), key=lambda e: e["f_mfail"], default=None)
-    for r in replans:
-        r |= reassessed([entry["f_mfail"] for entry, plan_id, _ in risks if plan_id == r["plan_id"]])
-    return {
-        "scenario": scenario.name, "scenario_file": scenario.source, "seed": seed,
-        "framework": "on" if config.cloud else "off",
-        "outcome": o.outcome, "collided": bool(o.collided),
-        "min_obstacle_distance_m": round(float(o.min_obstacle_distance), 6),
-        "final_soc": round(float(o.final_soc), 6), "route_progress": round(float(o.route_progress), 4),
-        "sim_time_s": round(float(o.sim_time), 6),
-        "landing_spot": o.landing_spot or None,
-        "max_risk": None if worst is None else {"f_mfail": worst["f_mfail"], "time": worst["time"]},
-        "first_assessment": risks[0][0] if risks else None, "risk_assessments": len(risks),
-        "alarms": sum(alarm for _, _, alarm in risks), "replans": replans, "predicted_ends": ends,
-        "link": {"sent": up.sent + down.sent, "lost": up.lost + down.lost, "plans_lost": down.lost,
-                 "plans_presumed_lost": planner.lost_plans if planner else 0},
-        "wall_time_s": round(time.perf_counter() - wall0, 3),
-        "work_s": {"direct": {kind: round(s, 3) for kind, s in work.seconds.items()}},
-    }
+
+    def belief(self, due: float) -> Belief | None:
+        """The belief from the newest estimates stamped at or before ``due``, or None before all three exist."""
+        estimates = self.nav.at(due), self.battery.at(due), self.health.at(due)
+        return None if any(e is None for e in estimates) else belief_from_estimates(*estimates)
+
+    def record(self, d: Decision, plan_id: int, planner: CloudPlanner, now: float) -> None:
+        """Keep the cloud's decision on the active plan ``plan_id``, and send its new plan down the link."""
+        a = d.assessment
+        self.risks.append((assessment_entry(d.belief_time, a.f_mfail, a.fc_max, a.frul_max), plan_id,
+                           a.decision != CONTINUE))
+        e = a.end
+        self.ends.append(predicted_end_entry(d.belief_time, plan_id, e.outcome.name, e.share, e.tier, e.spot,
+                                             e.spot_share, e.time))
+        if d.replanned is None:
+            return
+        p = d.replanned.plan
+        plan = Plan(p.plan_id, p.reason, p.planner, p.waypoints, p.cruise_speed, p.ends_with_landing,
+                    now + planner.config.plan_delay, "cloud")
+        self.down.send(now, plan)
+        self.replans.append({"time": round(now, 3), "plan_id": plan.plan_id, "reason": REASON_NAMES[plan.reason],
+                             "planner": plan.planner, "compute_s": round(d.replanned.seconds, 3),
+                             "risk_before": round(a.f_mfail, 4),
+                             "risk_after": round(d.replanned.assessment.f_mfail, 4), "accepted": False,
+                             "from_plan": plan_id, **replan_budget(d.replanned.seconds, a.t_avail)})
+
+    def summary(self, config: DirectConfig, planner: CloudPlanner | None, wall_s: float, cloud: WorkTimes) -> dict:
+        """The vehicle's summary; ``cloud``: the cloud's work, for the whole fleet."""
+        scenario, o = self.flight.scenario, self.flight.outcome
+        worst = max((entry for entry, _, _ in self.risks), key=lambda e: e["f_mfail"], default=None)
+        for r in self.replans:
+            r |= reassessed([entry["f_mfail"] for entry, plan_id, _ in self.risks if plan_id == r["plan_id"]])
+        up, down = self.up, self.down
+        return {
+            "scenario": scenario.name, "scenario_file": scenario.source, "seed": self.seed,
+            "framework": "on" if config.cloud else "off",
+            "outcome": o.outcome, "collided": bool(o.collided),
+            "min_obstacle_distance_m": round(float(o.min_obstacle_distance), 6),
+            "final_soc": round(float(o.final_soc), 6), "route_progress": round(float(o.route_progress), 4),
+            "sim_time_s": round(float(o.sim_time), 6),
+            "landing_spot": o.landing_spot or None,
+            "max_risk": None if worst is None else {"f_mfail": worst["f_mfail"], "time": worst["time"]},
+            "first_assessment": self.risks[0][0] if self.risks else None, "risk_assessments": len(self.risks),
+            "alarms": sum(alarm for _, _, alarm in self.risks), "replans": self.replans, "predicted_ends": self.ends,
+            "link": {"sent": up.sent + down.sent, "lost": up.lost + down.lost, "plans_lost": down.lost,
+                     "plans_presumed_lost": planner.lost_plans if planner else 0},
+            "wall_time_s": round(wall_s, 3),
+            "work_s": {"direct": {kind: round(s, 3) for kind, s in (self.work.seconds | cloud.seconds).items()}},
+        }
+
+
+def fly_direct(scenario: Scenario, params: VehicleParams, seed: int, config: DirectConfig = DirectConfig(),
+               roadmap: Roadmap | None = None) -> dict:
+    """Fly ``scenario`` with the onboard estimator and (``config.cloud``) the cloud; the run's summary."""
+    fleet = Fleet(scenario.name, scenario.description, (DEFAULT_NAME,), (scenario,), scenario.source)
+    return fly_fleet(fleet, params, (seed,), config, roadmap)["vehicles"][DEFAULT_NAME]
+
+
+def fly_fleet(fleet: Fleet, params: VehicleParams, seeds: tuple[int, ...], config: DirectConfig = DirectConfig(),
+              roadmap: Roadmap | None = None) -> dict:
+    """Fly every vehicle of ``fleet`` in one world (uav_sim_node.world), each with its onboard estimator and
+    (``config.cloud``) one cloud for all (cloud_planner_node.fleet_planner); the fleet's summary, with each
+    vehicle's summary (as :func:`fly_direct` writes it) under ``vehicles``."""
+    wall0 = time.perf_counter()
+    world = World(fleet, params, seeds)
+    vehicles = [Vehicle(flight, seed, params, config.link) for flight, seed in zip(world.flights, seeds)]
+    first = fleet.scenarios[0]
+    fleet_planner = None
+    if config.cloud:
+        roadmap = roadmap or Roadmap.build(first.city, RoadmapConfig(clearance=first.thresholds["min_clearance"]))
+        planners = []
+        for k, (flight, scenario) in enumerate(zip(world.flights, fleet.scenarios)):
+            assessor = MissionAssessor(scenario.mission, params, config.assessor)
+            planner = CloudPlanner(assessor, roadmap, replace(config.planner, seed=seeds[k]))
+            planner.activate(flight.plan, flight.plan_start, 0.0)
+            planners.append(planner)
+        bound = SafetyBound(first.thresholds["dsafe"], config.dynamic_bound,
+                            config.assessor.link_latency + config.planner.plan_delay,
+                            float(low_altitude_scales(first.altitude, first.turbulence_w20).sigma[0]))
+        fleet_planner = FleetPlanner(fleet.names, planners, params.frame.radius, bound)
+    winds = [WindBelief(np.asarray(s.wind_nominal, dtype=float), s.turbulence_w20, f.reference_airspeed)
+             for s, f in zip(fleet.scenarios, world.flights)]
+    cloud_work = WorkTimes()
+    while not world.done:
+        for vehicle in vehicles:
+            if not vehicle.flight.done:
+                vehicle.step()
+        world.separate()
+        if fleet_planner is None:
+            continue
+        flying = [not v.flight.done for v in vehicles]
+        if not any(flying):
+            break
+        now = max(v.flight.time for v in vehicles)
+        for vehicle, planner, fly in zip(vehicles, fleet_planner.planners, flying):
+            if fly:
+                vehicle.receive(planner, now)
+        active = [p.plan.plan_id for p in fleet_planner.planners]
+        with cloud_work.timed("assess"):
+            decisions = fleet_planner.decide(now, lambda i, t: vehicles[i].belief(t), winds, flying)
+        for fd in decisions:
+            if fd.decision.assessment is not None:
+                k = fd.vehicle
+                vehicles[k].record(fd.decision, active[k], fleet_planner.planners[k], now)
+    wall = time.perf_counter() - wall0
+    planners = fleet_planner.planners if fleet_planner else [None] * len(vehicles)
+    per_vehicle = {name: v.summary(config, p, wall, cloud_work) for name, v, p in zip(fleet.names, vehicles, planners)}
+    return {"fleet": fleet.name, "scenario_file": fleet.source, "framework": "on" if config.cloud else "off",
+            "vehicles": per_vehicle, **separation_summary(fleet.names, world.min_separation),
+            "wall_time_s": round(wall, 3)}
+
+
+def separation_summary(names: tuple[str, ...], min_separation: np.ndarray) -> dict:
+    """The closest each pair of vehicles came (hull to hull) and which pairs collided."""
+    pairs = [(names[i], names[j], float(min_separation[i, j])) for i in range(len(names))
+             for j in range(i + 1, len(names))]
+    return {"pairs": [{"a": a, "b": b, "min_separation_m": round(d, 4)} for a, b, d in pairs],
+            "vehicle_collisions": sum(d < 0.0 for _, _, d in pairs),
+            "min_separation_m": round(min((d for _, _, d in pairs), default=float("inf")), 4)}

@@ -33,9 +33,10 @@ import yaml
 from uav_interfaces.contract import CLOUD_LATENCY, qualified, vehicle_id
 from uav_interfaces.plan_auth import PlanKeyError, announced_by, authenticate, load_key
 from uav_interfaces.work import cpu_seconds
+from uav_model.fleet import load_fleet
 from uav_model.scenario import Scenario, ScenarioError, load_scenario
 
-from . import env
+from . import env, fleet_run
 from .hosts import HostPair
 from .hosts import available as hosts_available
 from .link import LinkConfig
@@ -549,7 +550,8 @@ def main(argv: list[str] | None = None) -> int:
     from .live_view import DEFAULT_PORT, HOST, ViewError
 
     parser = _Parser(description="Fly a scenario through the node graph and record it.")
-    parser.add_argument("--scenario", required=True, help="shipped scenario name or path to a YAML file")
+    parser.add_argument("--scenario", required=True,
+                        help="shipped scenario name or path to a YAML file (a fleet file: every vehicle, see README)")
     parser.add_argument("--out", required=True, type=Path, help="output folder (bag/, summary.json)")
     parser.add_argument("--seed", type=int, default=None, help="random seed (default: the scenario's)")
     parser.add_argument("--realtime", type=float, default=0.0, metavar="RATE",
@@ -580,6 +582,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--two-host", action="store_true",
                         help="vehicle and cloud in two network namespaces joined by a veth link (root); "
                              "--link-cut then takes that link down (needs --realtime)")
+    parser.add_argument("--dynamic-bound", action="store_true",
+                        help="a fleet: dsafe between vehicles grows with their closing speed, the gusts and the "
+                             "link latency (cloud_planner_node/traffic.py) instead of the static dsafe")
     argv = sys.argv[1:] if argv is None else argv
     if argv[:1] == ["--inside-vehicle-host"]:  # the second half of a two-host run (_on_two_hosts)
         cfg = MissionConfig.from_json(Path(argv[1]).read_text())
@@ -591,9 +596,13 @@ def main(argv: list[str] | None = None) -> int:
     if not 0.01 <= args.cloud_latency <= 10.0:
         parser.error(f"--cloud-latency must be within [0.01, 10] s, got {args.cloud_latency}")
     try:
-        load_scenario(args.scenario)
+        fleet = load_fleet(args.scenario)
     except ScenarioError as exc:
         parser.error(str(exc))
+    if not fleet.single and (flag := fleet_run.unsupported(args)):
+        parser.error(f"{flag}: a fleet ({len(fleet)} vehicles) flies in the direct loop, where {flag} does not apply")
+    if fleet.single and args.dynamic_bound:
+        parser.error(f"--dynamic-bound: {fleet.name} has one vehicle; the bound is between vehicles")
     problem = check_inputs(args)
     if problem:
         parser.error(problem)
@@ -604,6 +613,11 @@ def main(argv: list[str] | None = None) -> int:
             link = LinkConfig(args.link_latency or 0.0, args.link_drop, *cut, seed=args.seed or 0)
         except ValueError as exc:
             parser.error(str(exc))
+    if not fleet.single:
+        summary = fleet_run.run_fleet(fleet, args.out, args.seed, cloud=not args.no_cloud, replan=not args.no_replan,
+                                      link=link, dynamic_bound=args.dynamic_bound)
+        print(json.dumps(fleet_run.headline(summary), indent=2))
+        return 0
     kill = []
     for name, t in args.kill:
         if name not in PROCESSES[1:]:

@@ -216,7 +216,7 @@ def parse_mission(data, source: str = "<scenario>", radius: float | None = None)
         waypoints.append(point)
     mi.finish()
     route = np.column_stack([np.vstack([start, waypoints]), np.full(len(waypoints) + 1, altitude)])
-    broken = route_error(route, cruise, city, _default_radius() if radius is None else radius)
+    broken = route_error(route, cruise, city, default_radius() if radius is None else radius)
     if broken:
         raise ScenarioError(f"{source}: {_route_field(*broken)}")
 
@@ -298,7 +298,8 @@ class _UniqueKeyLoader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):  # type: 
 
 
 @lru_cache(maxsize=1)
-def _default_radius() -> float:
+def default_radius() -> float:
+    """The shipped vehicle's frame radius [m], what a scenario's routes are checked for by default."""
     from .params import load_params
 
     return load_params().frame.radius

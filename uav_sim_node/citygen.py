@@ -30,32 +30,10 @@ def random_scenario(seed: int, *, faults: bool = True, healthy: bool = False) ->
     """The scenario mapping of ``seed``; ``faults`` false: no motor fault; ``healthy``: the same city and
     route with a full new pack, no wear and no fault. Coordinates are rounded to centimetres."""
     rng = np.random.default_rng(seed)
-    cols, rows = int(rng.integers(2, 5)), int(rng.integers(2, 5))
-    block = float(rng.uniform(25.0, 40.0))
-    street = float(rng.uniform(6.0, 14.0))  # the route runs on its centre line: 3-7 m from the walls
-    pitch = block + street
-    # street centre lines run between and around the blocks
-    xs = [street / 2 + i * pitch for i in range(cols + 1)]
-    ys = [street / 2 + j * pitch for j in range(rows + 1)]
-    buildings, spots = [], []
-    for i in range(cols):
-        for j in range(rows):
-            x0, y0 = street + i * pitch, street + j * pitch
-            if rng.random() < 0.15:
-                spots.append({"name": f"plaza_{i}_{j}", "xy": [round(x0 + block / 2, 2), round(y0 + block / 2, 2)]})
-                continue
-            inset = rng.uniform(0.0, 2.0, 4)
-            buildings.append({"name": f"b{i}_{j}",
-                              "x": [round(float(x0 + inset[0]), 2), round(float(x0 + block - inset[1]), 2)],
-                              "y": [round(float(y0 + inset[2]), 2), round(float(y0 + block - inset[3]), 2)],
-                              "height": round(float(rng.uniform(20.0, 60.0)), 1)})
-    # street corners to the centimetre, before anything is derived from them: the legs stay axis-aligned
-    corners = [(round(x, 2), round(y, 2)) for x in xs for y in ys]
+    buildings, spots, corners, xs, ys, street = _grid_city(rng, (2, 5), (6.0, 14.0))
     a, b = rng.choice(len(corners), size=2, replace=False)
     start, goal = np.array(corners[a]), np.array(corners[b])
-    turn = (goal[0], start[1]) if rng.random() < 0.5 else (start[0], goal[1])
-    route = [list(map(float, p)) for p in (turn, goal) if np.linalg.norm(np.subtract(p, start)) > 1e-6]
-    route = [p for k, p in enumerate(route) if k == 0 or p != route[k - 1]]
+    route = _street_route(start, goal, rng)
     for k in rng.choice(len(corners), size=2, replace=False):
         spots.append({"name": f"corner_{k}", "xy": [round(float(corners[k][0]), 2), round(float(corners[k][1]), 2)]})
     length = float(np.abs(goal - start).sum())
@@ -66,14 +44,12 @@ def random_scenario(seed: int, *, faults: bool = True, healthy: bool = False) ->
     initial_soc = round(float(np.clip(SOC_FLOOR + need * rng.uniform(*ENDURANCE), 0.12, 1.0)), 3)
     scenario = {
         "name": f"random_{seed}",
-        "description": f"generated city {cols}x{rows} blocks, {len(buildings)} buildings, route {length:.0f} m",
+        "description": f"generated city {len(xs) - 1}x{len(ys) - 1} blocks, {len(buildings)} buildings, route {length:.0f} m",
         "seed": int(seed),
-        "map": {"origin": dict(ORIGIN),
-                "bounds": {"x": [-20.0, round(xs[-1] + 20.0, 2)], "y": [-20.0, round(ys[-1] + 20.0, 2)]},
-                "buildings": buildings},
+        "map": _map(buildings, xs, ys),
         "landing_spots": spots,
         "start": {"xy": [float(start[0]), float(start[1])], "yaw_deg": 0.0},
-        "mission": {"altitude": 10.0, "cruise_speed": 1.0, "waypoints": route or [list(map(float, goal))]},
+        "mission": {"altitude": 10.0, "cruise_speed": 1.0, "waypoints": route},
         "wind": {"nominal": [round(float(v), 2) for v in (*rng.uniform(-1.5, 1.5, 2), 0.0)],
                  "turbulence": round(float(rng.uniform(0.0, 5.0)), 2)},
         "battery": {"initial_soc": initial_soc},
@@ -86,10 +62,84 @@ def random_scenario(seed: int, *, faults: bool = True, healthy: bool = False) ->
         del scenario["degradation"]
         return scenario
     if faults and rng.random() < 0.5:
-        scenario["faults"] = [{"time": round(float(rng.uniform(10.0, 10.0 + length)), 1), "component": "motor",
-                               "motor": int(rng.integers(1, 9)), "parameter": "resistance",
-                               "factor": round(float(rng.uniform(1.5, 3.5)), 2), "kind": "step"}]
+        scenario["faults"] = [_motor_fault(rng, length)]
     return scenario
+
+
+def random_fleet(seed: int, vehicles: int) -> dict:
+    """A fleet mapping (uav_model.fleet) of ``vehicles`` on random street routes in one generated city:
+    distinct take-off corners and distinct goals, all at 10 m and 1 m/s, so that routes cross and share
+    streets; new full packs, and in half of the vehicles a motor fault as :func:`random_scenario` draws
+    them. The streets are 12-18 m wide, room for one vehicle to pass another."""
+    rng = np.random.default_rng(seed)
+    cols = 3 + int(np.ceil(np.sqrt(vehicles) / 2))
+    buildings, spots, corners, xs, ys, _ = _grid_city(rng, (cols, cols + 1), (12.0, 18.0))
+    if len(corners) < 2 * vehicles:
+        raise ValueError(f"{vehicles} vehicles need {2 * vehicles} street corners, the city has {len(corners)}")
+    chosen = rng.choice(len(corners), size=2 * vehicles, replace=False)
+    entries, longest = [], 0.0
+    for k in range(vehicles):
+        start, goal = np.array(corners[chosen[2 * k]]), np.array(corners[chosen[2 * k + 1]])
+        length = float(np.abs(goal - start).sum())
+        longest = max(longest, length)
+        entry = {"name": f"uav{k + 1}", "seed": int(seed * 100 + k),
+                 "start": {"xy": [float(start[0]), float(start[1])], "yaw_deg": 0.0},
+                 "mission": {"altitude": 10.0, "cruise_speed": 1.0, "waypoints": _street_route(start, goal, rng)}}
+        if rng.random() < 0.5:
+            entry["faults"] = [_motor_fault(rng, length)]
+        entries.append(entry)
+    return {"name": f"fleet{vehicles}_random_{seed}",
+            "description": f"{vehicles} vehicles on random routes in a generated city of {len(buildings)} buildings",
+            "map": _map(buildings, xs, ys), "landing_spots": spots,
+            "wind": {"nominal": [round(float(v), 2) for v in (*rng.uniform(-1.0, 1.0, 2), 0.0)],
+                     "turbulence": round(float(rng.uniform(0.0, 3.0)), 2)},
+            "timeout": round(longest * 2 + 120, 0), "vehicles": entries}
+
+
+def _grid_city(rng: np.random.Generator, cols: tuple[int, int], street_width: tuple[float, float]):
+    """A grid of blocks with one building each (15 % left open as plazas, which are landing spots) and the
+    streets' corners: (buildings, spots, corners, street centre xs, ys, street width)."""
+    ncols, rows = int(rng.integers(*cols)), int(rng.integers(*cols))
+    block = float(rng.uniform(25.0, 40.0))
+    street = float(rng.uniform(*street_width))  # the route runs on its centre line
+    pitch = block + street
+    # street centre lines run between and around the blocks
+    xs = [street / 2 + i * pitch for i in range(ncols + 1)]
+    ys = [street / 2 + j * pitch for j in range(rows + 1)]
+    buildings, spots = [], []
+    for i in range(ncols):
+        for j in range(rows):
+            x0, y0 = street + i * pitch, street + j * pitch
+            if rng.random() < 0.15:
+                spots.append({"name": f"plaza_{i}_{j}", "xy": [round(x0 + block / 2, 2), round(y0 + block / 2, 2)]})
+                continue
+            inset = rng.uniform(0.0, 2.0, 4)
+            buildings.append({"name": f"b{i}_{j}",
+                              "x": [round(float(x0 + inset[0]), 2), round(float(x0 + block - inset[1]), 2)],
+                              "y": [round(float(y0 + inset[2]), 2), round(float(y0 + block - inset[3]), 2)],
+                              "height": round(float(rng.uniform(20.0, 60.0)), 1)})
+    # street corners to the centimetre, before anything is derived from them: the legs stay axis-aligned
+    corners = [(round(x, 2), round(y, 2)) for x in xs for y in ys]
+    return buildings, spots, corners, xs, ys, street
+
+
+def _street_route(start: np.ndarray, goal: np.ndarray, rng: np.random.Generator) -> list[list[float]]:
+    """An L along the street centre lines from ``start`` to ``goal``, turning first along x or y."""
+    turn = (goal[0], start[1]) if rng.random() < 0.5 else (start[0], goal[1])
+    route = [list(map(float, p)) for p in (turn, goal) if np.linalg.norm(np.subtract(p, start)) > 1e-6]
+    return [p for k, p in enumerate(route) if k == 0 or p != route[k - 1]] or [list(map(float, goal))]
+
+
+def _motor_fault(rng: np.random.Generator, length: float) -> dict:
+    """A step in one motor's winding resistance at a random time of a route of ``length`` metres."""
+    return {"time": round(float(rng.uniform(10.0, 10.0 + length)), 1), "component": "motor",
+            "motor": int(rng.integers(1, 9)), "parameter": "resistance",
+            "factor": round(float(rng.uniform(1.5, 3.5)), 2), "kind": "step"}
+
+
+def _map(buildings: list[dict], xs: list[float], ys: list[float]) -> dict:
+    return {"origin": dict(ORIGIN), "bounds": {"x": [-20.0, round(xs[-1] + 20.0, 2)], "y": [-20.0, round(ys[-1] + 20.0, 2)]},
+            "buildings": buildings}
 
 
 def _narrow_pass(buildings: list[dict], route: list[np.ndarray], street: float, clearance: float,

@@ -305,6 +305,15 @@ the faults, the sensors, the estimates the navigation solution takes and the pla
             self._event("timeout", plan_id, detail=f"{self.scenario.timeout:g} s")
         self._finish("timeout" if ended == Outcome.TIMEOUT else "crashed", "")
 
+    def collide_with(self, other: str, gap: float) -> None:
+        """Another vehicle's hull touched this one's (uav_model.fleet.hull_separation < 0, uav_sim_node.world):
+        the flight ends, collided and crashed, as it does on a building."""
+        if self.done:
+            return
+        self.collided = True
+        self._event("collided", self.plan.plan_id, detail=f"with {other}: hulls {gap:.2f} m apart")
+        self._finish("crashed", "")
+
     def _closest_spot(self, xy: np.ndarray):
         """The landing spot closest to ``xy``, or None if the scenario has none."""
         return min(self.scenario.landing_spots, key=lambda s: np.linalg.norm(s.xy - xy), default=None)

@@ -1,0 +1,75 @@
+"""One cloud for a fleet (DESIGN.md "Fleet"): each vehicle's decision loop, among the others' predicted flights.
+
+Every vehicle keeps its own :class:`~cloud_planner_node.planner.CloudPlanner` (its schedule, its events,
+its plans). The assessments due at one time are made together: each flying vehicle's intended plan is
+predicted once from its estimate at that time, and each due vehicle is judged with the others' predicted
+samples as moving obstacles (cloud_planner_node.traffic). Right of way is the fleet's order: a vehicle
+gives way to every vehicle listed before it. Above tau_fail against a vehicle it does not give way to, a
+vehicle holds its course and the other is assessed at once (it yields); a vehicle that gives way
+replans by DE around the plans the others fly. Its replan is judged against them before it is sent (the
+pair's risk is symmetric, so that re-assesses both), and the plan it sends is what the vehicles after it
+in the same round plan around: two replans never chase each other. A fleet of one is the single-vehicle
+loop, unchanged.
+"""
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from .planner import CloudPlanner, Decision
+from .prediction import Belief, Prediction, WindBelief
+from .risk import REPLAN_COLLISION
+from .traffic import SafetyBound, Traffic
+
+
+@dataclass(frozen=True)
+class FleetDecision:
+    vehicle: int
+    decision: Decision
+
+
+class FleetPlanner:
+    def __init__(self, names: tuple[str, ...], planners: list[CloudPlanner], radius: float, bound: SafetyBound):
+        if len(names) != len(planners):
+            raise ValueError(f"{len(names)} names for {len(planners)} planners")
+        self.names, self.planners, self.radius, self.bound = names, planners, radius, bound
+
+    def decide(self, now: float, belief_at: Callable[[int, float], Belief | None], winds: list[WindBelief],
+               flying: list[bool]) -> list[FleetDecision]:
+        """Every assessment due by ``now``, in rounds of one due time each; ``belief_at(i, t)`` the newest
+        estimate of vehicle i stamped at or before t (None: none yet), ``winds[i]`` its forecast (the
+        Dryden airspeed is its own), ``flying[i]`` whether it still flies."""
+        out: list[FleetDecision] = []
+        while True:
+            rounds: dict[float, list[int]] = {}
+            for i, planner in enumerate(self.planners):
+                if flying[i] and (due := planner.due(now)) is not None:
+                    rounds.setdefault(due, []).append(i)
+            if not rounds:
+                return out
+            for due in sorted(rounds):
+                out += self._round(due, rounds[due], now, belief_at, winds, flying)
+
+    def _round(self, due: float, vehicles: list[int], now: float, belief_at, winds: list[WindBelief],
+               flying: list[bool]) -> list[FleetDecision]:
+        beliefs = {i: b for i in range(len(self.planners)) if flying[i] and (b := belief_at(i, due)) is not None}
+        if len(self.planners) == 1:
+            return [FleetDecision(0, self.planners[0].decide(beliefs[0], winds[0], now))] if 0 in beliefs else []
+        predictions: dict[int, Prediction] = {i: self.planners[i].predict(b, winds[i]) for i, b in beliefs.items()}
+        out = []
+        for i in vehicles:
+            if i not in beliefs:
+                continue
+            others = [j for j in predictions if j != i]
+            traffic = Traffic(tuple(self.names[j] for j in others), tuple(predictions[j] for j in others),
+                              self.radius, self.bound)
+            d = self.planners[i].decide(beliefs[i], winds[i], now, traffic, predictions[i], tuple(j < i for j in others))
+            out.append(FleetDecision(i, d))
+            a = d.assessment
+            if d.replanned is not None:
+                predictions[i] = self.planners[i].predict(beliefs[i], winds[i])  # its new plan, for those after it
+            elif a is not None and a.decision == REPLAN_COLLISION and a.fc_max_vehicle >= 0:
+                yielder = others[a.fc_max_vehicle]
+                if yielder > i and yielder not in vehicles:
+                    self.planners[yielder].due_now(due)  # assessed in the next round of this call
+        return out

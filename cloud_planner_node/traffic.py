@@ -1,0 +1,141 @@
+"""Other vehicles as moving obstacles: eq 17-20 with D the distance between two uncertain positions.
+
+At each recorded time n, the hull distance between vehicles a and b is D_ab^n = |p_a - p_b| - r_a - r_b
+(uav_model.fleet.hull_separation: the world's collision rule, D < 0). Both positions are uncertain, and
+both uncertainties count: the mean and variance of D come from pairs of the two vehicles' predicted
+samples, and since the vehicles' samples are drawn independently, sample s of a paired with sample
+(s + k m / K) mod m of b, for K shifts, are draws from the joint law (K m pairs, each sample of either in K
+of them). As for a building (cloud_planner_node.risk), D is taken normal, f_ab(n) = p(D_ab^n < dsafe) =
+Phi((dsafe - mu) / sigma) (eq 19), weighted by the share of pairs in which both samples still fly. A
+vehicle's F_c is the maximum over buildings and the other vehicles (eq 20).
+
+``dynamic`` widens dsafe to the dynamic operational safety bound of section 5.3.1 (after D'Souza et al.
+2016, Zhu and Wei 2016: from the velocity, the wind and the communication time): dsafe + (v_close +
+sigma_w) t_react, with v_close the pair's mean closing speed at n (from the mean paths), sigma_w the
+forecast turbulence's standard deviation and t_react the time a new plan needs to take effect (the link
+latency plus the plan delay): the distance the pair can close before either can act on a warning.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+from scipy.special import ndtr
+
+from .prediction import Prediction
+
+PAIR_SHIFTS = 4  # K: each sample of either vehicle meets K samples of the other
+
+
+@dataclass(frozen=True)
+class SafetyBound:
+    """dsafe between two vehicles: static (the mission's dsafe) or the dynamic bound above."""
+
+    dsafe: float                 # static part [m]
+    dynamic: bool = False
+    reaction_time: float = 0.0   # t_react [s]
+    gust_sigma: float = 0.0      # sigma_w [m/s]
+
+    def at(self, closing_speed: np.ndarray) -> np.ndarray:
+        """dsafe at each record, (R,) [m], for the pair's closing speed (R,) [m/s]."""
+        if not self.dynamic:
+            return np.full(closing_speed.shape, self.dsafe)
+        return self.dsafe + (np.maximum(closing_speed, 0.0) + self.gust_sigma) * self.reaction_time
+
+
+@dataclass(frozen=True)
+class Traffic:
+    """The other vehicles of a fleet, each as the prediction of the plan it flies (all of its samples)."""
+
+    names: tuple[str, ...]
+    predictions: tuple[Prediction, ...]
+    radius: float                # every vehicle's frame radius [m]
+    bound: SafetyBound
+
+    def __len__(self) -> int:
+        return len(self.names)
+
+    def without(self, name: str) -> Traffic:
+        keep = [i for i, n in enumerate(self.names) if n != name]
+        return Traffic(tuple(self.names[i] for i in keep), tuple(self.predictions[i] for i in keep), self.radius,
+                       self.bound)
+
+    def probability(self, prediction: Prediction, plan: int | None = None) -> np.ndarray:
+        """f against each other vehicle at each record of ``prediction`` (its plan ``plan``'s samples), (R, V)."""
+        records = prediction.position.shape[1]
+        f = np.zeros((records, len(self)))
+        for v, other in enumerate(self.predictions):
+            f[:, v] = pair_probability(prediction, other, self.radius + self.radius, self.bound, plan)
+        return f
+
+
+def pair_probability(a: Prediction, b: Prediction, radii: float, bound: SafetyBound,
+                     plan: int | None = None) -> np.ndarray:
+    """f_ab(n) of eq 19 for vehicle a (its plan ``plan``'s samples) against vehicle b (all of its samples),
+    (R_a,), 0 outside b's records; ``radii`` r_a + r_b [m]. Predictions from different times are paired at
+    the nearest record."""
+    if abs(a.dt_record - b.dt_record) > 1e-9:
+        raise ValueError(f"predictions recorded every {a.dt_record} s and {b.dt_record} s cannot be paired")
+    shift = int(round((a.t0 - b.t0) / a.dt_record))  # b's record r + shift is at a's record r (to half a record)
+    first = max(-shift, 0)                           # a's first record that b reaches
+    pos_a, end_a = a.position[:, first:], a.end_index - first
+    pos_b, end_b = b.position[:, max(shift, 0):], b.end_index - max(shift, 0)
+    ka, kb = np.flatnonzero(a.kept(plan)), np.flatnonzero(b.kept())
+    records = max(min(pos_a.shape[1], pos_b.shape[1]), 0)
+    count, mean, var, closing = pair_moments(np.ascontiguousarray(pos_a), end_a, ka, np.ascontiguousarray(pos_b),
+                                             end_b, kb, records, float(radii), PAIR_SHIFTS, a.dt_record)
+    f = ndtr((bound.at(closing) - mean) / np.sqrt(np.maximum(var, 1e-12)))
+    out = np.zeros(a.position.shape[1])
+    out[first:first + records] = np.where(count > 0, f * count / max(len(ka) * PAIR_SHIFTS, 1), 0.0)
+    return out
+
+
+@numba.njit(cache=True)
+def pair_moments(pos_a, end_a, ka, pos_b, end_b, kb, records, radii, shifts, dt):
+    """Count, mean and sample variance of D_ab^n over the sample pairs in which both still fly, and the
+    mean paths' closing speed (the rate at which their distance falls), each (records,)."""
+    count = np.zeros(records, dtype=np.int64)
+    mean, var = np.zeros(records), np.zeros(records)
+    ma, mb = ka.shape[0], kb.shape[0]
+    for second in range(2):  # the mean first, then the squared deviations from it
+        for i in range(ma):
+            sa = ka[i]
+            for k in range(shifts):
+                sb = kb[(i + (k * mb) // shifts) % mb]
+                for r in range(min(end_a[sa] + 1, end_b[sb] + 1, records)):
+                    dx = pos_a[sa, r, 0] - pos_b[sb, r, 0]
+                    dy = pos_a[sa, r, 1] - pos_b[sb, r, 1]
+                    dz = pos_a[sa, r, 2] - pos_b[sb, r, 2]
+                    d = np.sqrt(dx * dx + dy * dy + dz * dz) - radii
+                    if second:
+                        var[r] += (d - mean[r]) ** 2
+                    else:
+                        count[r] += 1
+                        mean[r] += d
+        if not second:
+            mean /= np.maximum(count, 1)
+    var /= np.maximum(count - 1, 1)
+    centre = _mean_path(pos_a, ka, end_a, records) - _mean_path(pos_b, kb, end_b, records)
+    closing = np.zeros(records)
+    for r in range(1, records):
+        d0 = np.sqrt(centre[r - 1, 0] ** 2 + centre[r - 1, 1] ** 2 + centre[r - 1, 2] ** 2)
+        d1 = np.sqrt(centre[r, 0] ** 2 + centre[r, 1] ** 2 + centre[r, 2] ** 2)
+        closing[r] = (d0 - d1) / dt
+    if records > 1:
+        closing[0] = closing[1]
+    return count, mean, var, closing
+
+
+@numba.njit(cache=True)
+def _mean_path(position, keep, end, records):
+    """The mean position of the kept samples still flying at each record, (records, 3)."""
+    total, flying = np.zeros((records, 3)), np.zeros(records)
+    for i in range(keep.shape[0]):
+        for r in range(min(end[keep[i]] + 1, records)):
+            flying[r] += 1.0
+            for c in range(3):
+                total[r, c] += position[keep[i], r, c]
+    for r in range(records):
+        total[r, :] /= max(flying[r], 1.0)
+    return total

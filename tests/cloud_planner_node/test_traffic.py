@@ -1,0 +1,88 @@
+"""Other vehicles as moving obstacles (cloud_planner_node.traffic): eq 19 between two uncertain positions
+against its closed form, both uncertainties counted, records paired in time, the dynamic bound, and F_c as
+the maximum over buildings and vehicles."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.special import ndtr
+
+from cloud_planner_node.prediction import NO_CITY, Prediction
+from cloud_planner_node.risk import Thresholds, assess
+from cloud_planner_node.traffic import SafetyBound, Traffic, pair_probability
+
+pytestmark = pytest.mark.fast
+RADII = 1.8
+
+
+def _prediction(x: np.ndarray, t0: float = 0.0, dt: float = 0.2, end: np.ndarray | None = None) -> Prediction:
+    """Samples (S, R) of x positions on the line y = 0 at 10 m."""
+    s, r = x.shape
+    position = np.stack([x, np.zeros_like(x), np.full_like(x, 10.0)], axis=2)
+    end_index = np.full(s, r - 1) if end is None else end
+    return Prediction(t0, dt, position, np.ones((s, r)), np.full((s, r), 24.0), np.zeros(s, dtype=int), end_index,
+                      np.zeros(s, dtype=int), None, np.zeros(s), np.zeros(s, dtype=int), np.zeros(s, dtype=bool))
+
+
+def _pair(m: int, gap: float, sd_a: float, sd_b: float, records: int = 5, seed: int = 1):
+    rng = np.random.default_rng(seed)
+    a = rng.normal(0.0, sd_a, (m, 1)) + np.zeros((1, records))
+    b = gap + rng.normal(0.0, sd_b, (m, 1)) + np.zeros((1, records))
+    return _prediction(a), _prediction(b)
+
+
+def test_the_risk_between_two_vehicles_is_the_normal_law_of_their_hull_distance():
+    a, b = _pair(4000, 5.0, 1.0, 1.0)
+    f = pair_probability(a, b, RADII, SafetyBound(1.0))
+    expected = ndtr((1.0 - (5.0 - RADII)) / np.sqrt(2.0))  # D = x_b - x_a - 1.8, sd sqrt(1 + 1)
+    assert f == pytest.approx(np.full(5, expected), abs=0.006)
+    assert pair_probability(b, a, RADII, SafetyBound(1.0)) == pytest.approx(f, abs=1e-12)  # symmetric
+
+
+def test_both_vehicles_uncertainties_count():
+    one = pair_probability(*_pair(4000, 4.0, 1.0, 0.0), RADII, SafetyBound(1.0))[0]
+    both = pair_probability(*_pair(4000, 4.0, 1.0, 1.0), RADII, SafetyBound(1.0))[0]
+    assert one == pytest.approx(ndtr((1.0 - 2.2) / 1.0), abs=0.01)
+    assert both == pytest.approx(ndtr((1.0 - 2.2) / np.sqrt(2.0)), abs=0.01) and both > one + 0.05
+
+
+def test_a_vehicle_whose_samples_have_ended_is_no_obstacle_and_records_pair_by_time():
+    a, b = _pair(400, 2.5, 0.3, 0.3, records=10)
+    ended = _prediction(b.position[:, :, 0], end=np.full(400, 4))
+    f = pair_probability(a, ended, RADII, SafetyBound(1.0))
+    assert (f[:5] > 0.5).all() and (f[5:] == 0.0).all()
+    x = np.concatenate([np.full((400, 3), 100.0), b.position[:, :, 0]], axis=1)  # b from 3 records earlier
+    early = _prediction(x, t0=-0.6)
+    assert pair_probability(a, early, RADII, SafetyBound(1.0)) == pytest.approx(
+        pair_probability(a, b, RADII, SafetyBound(1.0)), abs=1e-12)
+    late = _prediction(b.position[:, 2:, 0], t0=0.4)  # b from 2 records later: a's first two meet nothing
+    f_late = pair_probability(a, late, RADII, SafetyBound(1.0))
+    full = pair_probability(a, b, RADII, SafetyBound(1.0))
+    assert (f_late[:2] == 0.0).all() and f_late[2:] == pytest.approx(full[2:], abs=1e-12)
+    with pytest.raises(ValueError, match="recorded every"):
+        pair_probability(a, _prediction(b.position[:, :, 0], dt=0.1), RADII, SafetyBound(1.0))
+
+
+def test_the_dynamic_bound_widens_dsafe_by_what_the_pair_closes_before_it_can_act():
+    t = 0.2 * np.arange(20)
+    a = np.tile(1.0 * t, (2000, 1)) + np.random.default_rng(2).normal(0.0, 0.5, (2000, 1))
+    b = np.tile(30.0 - 1.0 * t, (2000, 1)) + np.random.default_rng(3).normal(0.0, 0.5, (2000, 1))
+    pa, pb = _prediction(a), _prediction(b)
+    bound = SafetyBound(1.0, True, reaction_time=1.5, gust_sigma=0.4)
+    dynamic, static = pair_probability(pa, pb, RADII, bound), pair_probability(pa, pb, RADII, SafetyBound(1.0))
+    mu = 30.0 - 2.0 * t - RADII
+    widened = 1.0 + (2.0 + 0.4) * 1.5  # closing at 2 m/s
+    assert dynamic == pytest.approx(ndtr((widened - mu) / np.sqrt(0.5)), abs=0.02)
+    assert static == pytest.approx(ndtr((1.0 - mu) / np.sqrt(0.5)), abs=0.02)
+    assert (dynamic >= static - 1e-12).all()
+
+
+def test_f_c_is_the_maximum_over_buildings_and_vehicles():
+    a, b = _pair(1000, 3.0, 0.5, 0.5)
+    traffic = Traffic(("uav2",), (b,), 0.9, SafetyBound(1.0))
+    alone = assess(a, NO_CITY, Thresholds(), 17.0)
+    among = assess(a, NO_CITY, Thresholds(), 17.0, traffic=traffic.probability(a))
+    assert alone.fc_max == 0.0 and alone.fc_max_vehicle == -1
+    assert among.fc_max == pytest.approx(pair_probability(a, b, RADII, SafetyBound(1.0)).max())
+    assert among.fc_max_vehicle == 0 and (among.fc_building == -1).all() and among.f_mfail == among.fc_max
+    assert len(traffic.without("uav2")) == 0

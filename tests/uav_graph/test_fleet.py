@@ -1,0 +1,48 @@
+"""A fleet in one city (uav_graph.direct.fly_fleet): without the cloud the crossing and the head-on flights
+collide; with it the vehicle that gives way replans around the other, and no two come closer than dsafe."""
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from uav_graph.direct import DirectConfig, fly_fleet
+from uav_model.fleet import load_fleet
+from uav_sim_node.world import fleet_seeds
+
+ROOT = Path(__file__).resolve().parents[2]
+pytestmark = pytest.mark.slow
+
+
+@pytest.mark.parametrize("name", ["fleet_crossing", "fleet_head_on"])
+def test_two_vehicles_collide_alone_and_keep_dsafe_with_the_cloud(name, params):
+    fleet = load_fleet(name)
+    dsafe = fleet.scenarios[0].thresholds["dsafe"]
+    off = fly_fleet(fleet, params, fleet_seeds(fleet, None), DirectConfig(cloud=False))
+    assert off["vehicle_collisions"] == 1 and off["min_separation_m"] < 0.0
+    assert all(v["collided"] and v["outcome"] == "crashed" for v in off["vehicles"].values())
+    on = fly_fleet(fleet, params, fleet_seeds(fleet, None))
+    assert on["vehicle_collisions"] == 0 and on["min_separation_m"] > dsafe
+    first, second = on["vehicles"]["uav1"], on["vehicles"]["uav2"]
+    assert not first["replans"]  # uav1 has the right of way and holds its course
+    (replan,) = second["replans"]
+    assert replan["planner"] == "de" and replan["accepted"] and replan["risk_before"] > 0.8 > 0.05 > replan["risk_after"]
+    assert first["outcome"] == second["outcome"] == "completed"
+
+
+def test_run_mission_flies_a_fleet_and_writes_a_summary_per_vehicle(tmp_path):
+    out = tmp_path / "run"
+    done = subprocess.run([sys.executable, str(ROOT / "scripts" / "run_mission.py"), "--scenario", "fleet_head_on",
+                           "--out", str(out), "--no-cloud"], capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    fleet = json.loads((out / "summary.json").read_text())
+    assert fleet["vehicle_collisions"] == 1 and set(fleet["vehicles"]) == {"uav1", "uav2"}
+    for name in ("uav1", "uav2"):
+        assert json.loads((out / name / "summary.json").read_text()) == fleet["vehicles"][name]
+    assert json.loads(done.stdout)["vehicles"]["uav2"]["outcome"] == "crashed"
+    refused = subprocess.run([sys.executable, str(ROOT / "scripts" / "run_mission.py"), "--scenario", "fleet_head_on",
+                              "--out", str(out), "--in-process"], capture_output=True, text=True, timeout=600)
+    assert refused.returncode == 2 and refused.stderr.count("\n") == 1 and "--in-process" in refused.stderr

@@ -1,0 +1,55 @@
+"""``run_mission.py --scenario FLEET``: a fleet flown in the direct loop (uav_graph.direct.fly_fleet).
+
+The fleet's summary (each pair's closest approach, the collisions between vehicles, and every vehicle's
+own summary) goes to OUT/summary.json, and each vehicle's summary, as a single flight writes it, to
+OUT/<name>/summary.json. The fleet flies the cores wired directly (no DDS, so no bag): the namespaced
+node graph of DESIGN.md "Fleet" is not built yet.
+"""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from cloud_planner_node.planner import PlannerConfig
+from uav_model.fleet import Fleet
+from uav_model.params import load_params
+from uav_sim_node.world import fleet_seeds
+
+from .direct import DirectConfig, fly_fleet
+from .link import LinkConfig
+
+# the options of a single flight through the graph that a fleet in the direct loop has no use for
+GRAPH_ONLY = ("realtime", "in_process", "domain_id", "params_file", "kill", "health_record", "view", "two_host")
+
+
+def unsupported(args) -> str:
+    """The first graph-only option set on the command line, as its flag, or ""."""
+    for name in GRAPH_ONLY:
+        value = getattr(args, name, None)
+        if value not in (None, False, 0, 0.0, [], ()):
+            return "--" + name.replace("_", "-")
+    return ""
+
+
+def run_fleet(fleet: Fleet, out: Path, seed: int | None, *, cloud: bool = True, replan: bool = True,
+              link: LinkConfig | None = None, dynamic_bound: bool = False) -> dict:
+    """Fly ``fleet`` and write its summaries under ``out``; returns the fleet's summary."""
+    config = DirectConfig(cloud=cloud, planner=PlannerConfig(replan=replan), link=link or LinkConfig(),
+                          dynamic_bound=dynamic_bound)
+    summary = fly_fleet(fleet, load_params(), fleet_seeds(fleet, seed), config)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "summary.json").write_text(json.dumps(summary, indent=2))
+    for name, vehicle in summary["vehicles"].items():
+        (out / name).mkdir(exist_ok=True)
+        (out / name / "summary.json").write_text(json.dumps(vehicle, indent=2))
+    return summary
+
+
+def headline(summary: dict) -> dict:
+    """What the command prints: the fleet's separation and each vehicle's outcome."""
+    return {"fleet": summary["fleet"], "framework": summary["framework"],
+            "min_separation_m": summary["min_separation_m"], "vehicle_collisions": summary["vehicle_collisions"],
+            "vehicles": {name: {k: v[k] for k in ("outcome", "collided", "min_obstacle_distance_m", "final_soc",
+                                                  "sim_time_s")} | {"replans": len(v["replans"])}
+                         for name, v in summary["vehicles"].items()},
+            "wall_time_s": summary["wall_time_s"]}

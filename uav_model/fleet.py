@@ -1,0 +1,109 @@
+"""A fleet: many vehicles in one city (DESIGN.md "Fleet"), read from one scenario file.
+
+A fleet file holds the city, the landing spots, the forecast, the thresholds and the timeout once, and a
+``vehicles`` list; each entry holds what a single-vehicle scenario holds of one vehicle (``start``,
+``mission``, ``seed``, ``battery``, ``degradation``, ``faults``) under a ``name`` that becomes its ROS
+namespace (``/uav1``). Every vehicle is read through the single-vehicle validation
+(uav_model.scenario.parse_scenario) with the shared fields merged in, so each rule is written once; an
+error names the vehicle (``vehicles[1]``) and then the field. A file without ``vehicles`` is a fleet of
+one named ``uav1``: every single-vehicle scenario stays valid.
+
+Two airborne vehicles collide when their hulls touch (:func:`hull_separation` < 0), the rule the world
+(uav_sim_node.world) applies to the truth and the cloud's traffic risk (cloud_planner_node.traffic) to
+the predicted samples.
+"""
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .mission import (MISSION_FIELDS, WORLD_FIELDS, FieldReader, Mission, ScenarioError, default_radius,
+                      read_scenario_file)
+from .scenario import Scenario, parse_scenario
+
+SHARED_FIELDS = tuple(f for f in MISSION_FIELDS if f not in ("start", "mission"))
+VEHICLE_FIELDS = ("name", "start", "mission", *WORLD_FIELDS)
+MAX_VEHICLES = 64
+NAMESPACE = re.compile(r"[a-z][a-z0-9_]{0,31}$")  # one ROS name token
+DEFAULT_NAME = "uav1"
+
+
+def hull_separation(a: np.ndarray, b: np.ndarray, radius_a: float, radius_b: float) -> np.ndarray:
+    """Distance between two vehicles' hulls, the centres' distance less both radii [m] (< 0: they touch);
+    positions (..., 3) broadcast against each other."""
+    return np.linalg.norm(np.asarray(a) - np.asarray(b), axis=-1) - (radius_a + radius_b)
+
+
+@dataclass(frozen=True)
+class Fleet:
+    """The vehicles of one city, in the file's order (which is also their right of way, cloud_planner_node.
+    fleet_planner)."""
+
+    name: str
+    description: str
+    names: tuple[str, ...]            # namespaces, unique
+    scenarios: tuple[Scenario, ...]   # what the world flies, one per vehicle
+    source: str = ""
+
+    def __len__(self) -> int:
+        return len(self.names)
+
+    @property
+    def missions(self) -> tuple[Mission, ...]:
+        """What the cloud may know of each vehicle (Scenario.mission)."""
+        return tuple(s.mission for s in self.scenarios)
+
+    @property
+    def single(self) -> bool:
+        return len(self.names) == 1
+
+
+def parse_fleet(data, source: str = "<scenario>", radius: float | None = None) -> Fleet:
+    """Validate a fleet mapping (or a single-vehicle scenario, a fleet of one) for vehicles of ``radius``."""
+    root = FieldReader(data, "", source)
+    if not root.has("vehicles"):
+        scenario = parse_scenario(data, source, radius)
+        return Fleet(scenario.name, scenario.description, (DEFAULT_NAME,), (scenario,), source)
+    name, description = root.text("name"), root.text("description", "")
+    entries = root.items("vehicles")
+    if not 0 < len(entries) <= MAX_VEHICLES:
+        raise root.fail("vehicles", f"must list 1 to {MAX_VEHICLES} vehicles", f"{len(entries)} vehicles")
+    for key in ("start", "mission", *WORLD_FIELDS):
+        if root.has(key):
+            raise root.fail(key, "belongs to each vehicle in a fleet file (vehicles[i]." + key + ")", root.raw(key))
+    shared = {k: data[k] for k in SHARED_FIELDS if k in data}
+    names, scenarios = [], []
+    for i, entry in enumerate(entries):
+        vr = FieldReader(entry, f"vehicles[{i}]", source)
+        vname = vr.text("name", f"uav{i + 1}")
+        if not NAMESPACE.match(vname):
+            raise vr.fail("name", "must be a ROS name token (a lower-case letter, then letters, digits or _)", vname)
+        if vname in names:
+            raise vr.fail("name", "must be unique in the fleet", vname)
+        vr.finish(ignore=VEHICLE_FIELDS)
+        merged = {**shared, **{k: v for k, v in entry.items() if k != "name"}, "name": f"{name}/{vname}"}
+        scenarios.append(parse_scenario(merged, f"{source}: vehicles[{i}] ({vname})", radius))
+        names.append(vname)
+    root.finish(ignore=("vehicles",) + SHARED_FIELDS)
+    _check_pads(scenarios, names, source, radius)
+    return Fleet(name, description, tuple(names), tuple(scenarios), source)
+
+
+def _check_pads(scenarios: list[Scenario], names: list[str], source: str, radius: float | None) -> None:
+    """No two vehicles take off touching each other."""
+    r = default_radius() if radius is None else radius
+    for i in range(len(scenarios)):
+        for j in range(i):
+            gap = float(hull_separation(np.append(scenarios[i].start, 0.0), np.append(scenarios[j].start, 0.0), r, r))
+            if gap < 0.0:
+                raise ScenarioError(f"{source}: field 'vehicles[{i}].start.xy' {scenarios[i].start.tolist()}: the "
+                                    f"pad overlaps {names[j]}'s by {-gap:.2f} m (vehicle radius {r} m)")
+
+
+def load_fleet(name_or_path: str | Path, radius: float | None = None) -> Fleet:
+    """Load a shipped scenario or fleet by name or any scenario file by path (see :func:`parse_fleet`)."""
+    data, source = read_scenario_file(name_or_path)
+    return parse_fleet(data, source, radius)

@@ -1,0 +1,53 @@
+"""The world of a fleet: every vehicle's :class:`~uav_sim_node.flight.Flight` in one city, and the rule
+between them.
+
+Each vehicle is a Flight of its own (its faults, sensors, navigation solution and plans), stepped in
+turn at the same physics step; after each step the world applies the collision rule between vehicles
+(uav_model.fleet.hull_separation: two hulls that touch end both flights, collided), which no single
+Flight can see. A fleet of one is a single Flight: nothing is checked.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from uav_model.fleet import Fleet, hull_separation
+from uav_model.params import VehicleParams
+
+from .flight import Flight
+
+
+def fleet_seeds(fleet: Fleet, seed: int | None) -> tuple[int, ...]:
+    """Each vehicle's noise seed: its scenario's own, or ``seed`` + its index when the run sets one."""
+    return tuple(s.seed if seed is None else seed + i for i, s in enumerate(fleet.scenarios))
+
+
+class World:
+    def __init__(self, fleet: Fleet, params: VehicleParams, seeds: tuple[int, ...]):
+        self.names = fleet.names
+        self.flights = [Flight(s, params, seed) for s, seed in zip(fleet.scenarios, seeds)]
+        self.radius = params.frame.radius
+        n = len(self.flights)
+        self.min_separation = np.full((n, n), np.inf)  # the closest two hulls came, [i, j] for i < j [m]
+        self._pairs = np.triu_indices(n, 1)
+
+    @property
+    def done(self) -> bool:
+        return all(f.done for f in self.flights)
+
+    def separate(self) -> list[tuple[int, int]]:
+        """Apply the collision rule between vehicles after a step; returns the pairs that touched."""
+        if len(self.flights) < 2:
+            return []
+        i, j = self._pairs
+        moving = ~np.array([f.done for f in self.flights])
+        check = moving[i] | moving[j]  # two vehicles at rest cannot come closer
+        i, j = i[check], j[check]
+        position = np.array([f.state.position[0] for f in self.flights])
+        gap = hull_separation(position[i], position[j], self.radius, self.radius)
+        self.min_separation[i, j] = np.minimum(self.min_separation[i, j], gap)
+        touched = [(int(a), int(b)) for a, b, g in zip(i, j, gap) if g < 0.0]
+        for a, b in touched:
+            g = float(hull_separation(position[a], position[b], self.radius, self.radius))
+            self.flights[a].collide_with(self.names[b], g)
+            self.flights[b].collide_with(self.names[a], g)
+        return touched
