@@ -56,18 +56,20 @@ class FleetPlanner:
         if len(self.planners) == 1:
             return [FleetDecision(0, self.planners[0].decide(beliefs[0], winds[0], now))] if 0 in beliefs else []
         predictions: dict[int, Prediction] = {i: self.planners[i].predict(b, winds[i]) for i, b in beliefs.items()}
+        flying_now = sorted(predictions)
+        fleet = Traffic(tuple(self.names[j] for j in flying_now), tuple(predictions[j] for j in flying_now),
+                        self.radius, self.bound)
         out = []
         for i in vehicles:
             if i not in beliefs:
                 continue
-            others = [j for j in predictions if j != i]
-            traffic = Traffic(tuple(self.names[j] for j in others), tuple(predictions[j] for j in others),
-                              self.radius, self.bound)
-            d = self.planners[i].decide(beliefs[i], winds[i], now, traffic, predictions[i], tuple(j < i for j in others))
+            others = [j for j in flying_now if j != i]
+            d = self.planners[i].decide(beliefs[i], winds[i], now, fleet.without(self.names[i]), predictions[i],
+                                        tuple(j < i for j in others))
             out.append(FleetDecision(i, d))
             a = d.assessment
-            if d.replanned is not None:
-                predictions[i] = self.planners[i].predict(beliefs[i], winds[i])  # its new plan, for those after it
+            if d.replanned is not None:  # its new plan, for those after it
+                fleet = fleet.replaced(self.names[i], self.planners[i].predict(beliefs[i], winds[i]))
             elif a is not None and a.decision == REPLAN_COLLISION and a.fc_max_vehicle >= 0:
                 yielder = others[a.fc_max_vehicle]
                 if yielder > i and yielder not in vehicles:

@@ -17,7 +17,7 @@ latency plus the plan delay): the distance the pair can close before either can 
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numba
 import numpy as np
@@ -46,12 +46,18 @@ class SafetyBound:
 
 @dataclass(frozen=True)
 class Traffic:
-    """The other vehicles of a fleet, each as the prediction of the plan it flies (all of its samples)."""
+    """The other vehicles of a fleet, each as the prediction of the plan it flies (all of its samples).
+
+    ``pairs`` holds the pair risks already found between whole predictions (one round of the fleet's
+    assessments shares it): f_ab and f_ba are one quantity, found once, so the pair's risk is the same
+    number for both vehicles.
+    """
 
     names: tuple[str, ...]
     predictions: tuple[Prediction, ...]
     radius: float                # every vehicle's frame radius [m]
     bound: SafetyBound
+    pairs: dict = field(default_factory=dict, compare=False, repr=False)  # (id a, id b) -> (a, b, f_ab on a's records)
 
     def __len__(self) -> int:
         return len(self.names)
@@ -59,14 +65,29 @@ class Traffic:
     def without(self, name: str) -> Traffic:
         keep = [i for i, n in enumerate(self.names) if n != name]
         return Traffic(tuple(self.names[i] for i in keep), tuple(self.predictions[i] for i in keep), self.radius,
-                       self.bound)
+                       self.bound, self.pairs)
+
+    def replaced(self, name: str, prediction: Prediction) -> Traffic:
+        """The same traffic with vehicle ``name`` flying ``prediction`` (the plan it was just sent)."""
+        i = self.names.index(name)
+        return Traffic(self.names, self.predictions[:i] + (prediction,) + self.predictions[i + 1:], self.radius,
+                       self.bound, self.pairs)
 
     def probability(self, prediction: Prediction, plan: int | None = None) -> np.ndarray:
         """f against each other vehicle at each record of ``prediction`` (its plan ``plan``'s samples), (R, V)."""
         records = prediction.position.shape[1]
         f = np.zeros((records, len(self)))
         for v, other in enumerate(self.predictions):
-            f[:, v] = pair_probability(prediction, other, self.radius + self.radius, self.bound, plan)
+            if plan is not None:  # some samples of a batch (a replan's candidates): never shared
+                f[:, v] = pair_probability(prediction, other, 2 * self.radius, self.bound, plan)
+                continue
+            b, a, f_ba = self.pairs.get((id(other), id(prediction)), (None, None, None))
+            if b is other and a is prediction and abs(other.t0 - prediction.t0) < 1e-9:
+                n = min(records, len(f_ba))
+                f[:n, v] = f_ba[:n]  # zero beyond: one of the two has ended
+            else:
+                f[:, v] = pair_probability(prediction, other, 2 * self.radius, self.bound)
+                self.pairs[id(prediction), id(other)] = (prediction, other, f[:, v])
         return f
 
 

@@ -13,14 +13,16 @@ from pathlib import Path
 from cloud_planner_node.assessor import AssessorConfig
 from cloud_planner_node.battery_replan import POLICIES
 from cloud_planner_node.planner import PlannerConfig
-from uav_graph import campaign
+from uav_graph import campaign, cluster
 
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--missions", type=int, required=True, help="number of random missions (each flown twice)")
     parser.add_argument("--seed", type=int, default=1, help="seed of the first mission; mission k has seed + k")
-    parser.add_argument("--workers", type=int, default=1, help="parallel flights")
+    parser.add_argument("--workers", type=int, default=1, help="parallel flights: the LocalCluster's worker processes")
+    parser.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                        help="run on the Dask cluster at ADDRESS (tcp://HOST:8786) instead of a LocalCluster")
     parser.add_argument("--samples", type=int, default=AssessorConfig().samples,
                         help="the cloud's Monte Carlo samples per assessment (default: the node's)")
     parser.add_argument("--battery-policy", choices=POLICIES, default=PlannerConfig().battery_policy,
@@ -36,8 +38,8 @@ def main() -> int:
         parser.error(f"--tau-fail must lie in (0, 1), got {args.tau_fail}")
     try:
         rows = campaign.run(args.missions, args.seed, args.out, args.workers, args.samples, args.battery_policy,
-                            args.tau_fail)
-    except campaign.CampaignError as e:
+                            args.tau_fail, args.scheduler)
+    except (campaign.CampaignError, cluster.ClusterError) as e:
         print(f"campaign.py: error: {e}", file=sys.stderr)
         return 2
     seeds = set(range(args.seed, args.seed + args.missions))

@@ -17,9 +17,9 @@ from __future__ import annotations
 
 import csv
 import dataclasses
-import multiprocessing
 import os
 import sys
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -29,6 +29,8 @@ from scipy import stats
 
 from uav_model.mission import THRESHOLD_DEFAULTS
 
+from . import cluster
+from .cluster import J
 from .statistics import mean_interval, wilson
 
 FIELDS = ["mission_seed", "framework", "outcome", "collided", "crashed", "completed", "emergency_landed",
@@ -117,42 +119,62 @@ def read_rows(path: Path) -> list[dict]:
 
 
 def run(missions: int, seed: int, out: Path, workers: int = 1, samples: int | None = None,
-        battery_policy: str | None = None, tau_fail: float | None = None) -> list[dict]:
+        battery_policy: str | None = None, tau_fail: float | None = None, scheduler: str | None = None) -> list[dict]:
     """Fly what the CSV does not hold yet (``samples`` per assessment, ``battery_policy``; None: the cloud
-    node's; ``tau_fail``: None, the missions'); returns every row."""
+    node's; ``tau_fail``: None, the missions') on Dask (uav_graph.cluster: a LocalCluster of ``workers``, or
+    the cluster at ``scheduler``); returns every row."""
     from cloud_planner_node.assessor import AssessorConfig
     from cloud_planner_node.planner import PlannerConfig
 
     samples = AssessorConfig().samples if samples is None else samples
     battery_policy = PlannerConfig().battery_policy if battery_policy is None else battery_policy
+    table = flights_table(out, FIELDS)
+    done = {(int(r["mission_seed"]), r["framework"]) for r in read_rows(table)}
+    threads = 1 if scheduler else max((os.cpu_count() or 1) // max(workers, 1), 1)
+    jobs = [Flight(seed + k, fw, str(mission_file(out, seed + k)), samples, battery_policy, threads, tau_fail)
+            for k in range(missions) for fw in ("on", "off") if (seed + k, fw) not in done]
+    finished = len(done)
+
+    def report(job: Flight, rows: list[dict]) -> None:
+        nonlocal finished
+        finished += 1
+        _progress(finished, 2 * missions, rows[0])
+
+    append_as_flown(table, FIELDS, ((job, [row]) for job, row in cluster.map_unordered(fly, jobs, workers, scheduler)),
+                    report)
+    return read_rows(table)
+
+
+def flights_table(out: Path, fields: list[str]) -> Path:
+    """``out``/flights.csv, begun with its header, or refused if it holds another campaign's columns."""
     out.mkdir(parents=True, exist_ok=True)
     table = out / "flights.csv"
     if table.exists():
         with table.open() as f:
             header = next(csv.reader(f), [])
-        if header != FIELDS:
-            missing = next((c for c in FIELDS if c not in header), None)
+        if header != fields:
+            missing = next((c for c in fields if c not in header), None)
             raise CampaignError(f"{table} is another campaign's table (column {missing or header!r} differs): "
                                 "give a new --out")
-    done = {(int(r["mission_seed"]), r["framework"]) for r in read_rows(table)}
-    threads = max((os.cpu_count() or 1) // max(workers, 1), 1)
-    jobs = [Flight(seed + k, fw, str(mission_file(out, seed + k)), samples, battery_policy, threads, tau_fail)
-            for k in range(missions) for fw in ("on", "off") if (seed + k, fw) not in done]
-    total, finished = 2 * missions, len(done)
-    if not table.exists():
+    else:
         with table.open("w", newline="") as f:
-            csv.DictWriter(f, FIELDS).writeheader()
-    context = multiprocessing.get_context("spawn")  # numba and fork do not mix
-    with context.Pool(max(workers, 1)) as pool, table.open("a", newline="") as f:
-        writer = csv.DictWriter(f, FIELDS)
-        for row in pool.imap_unordered(fly, jobs):
-            writer.writerow(row)
+            csv.DictWriter(f, fields).writeheader()
+    return table
+
+
+def append_as_flown(table: Path, fields: list[str], results: Iterable[tuple[J, list[dict]]],
+                    report: Callable[[J, list[dict]], None]) -> None:
+    """Append each flight's rows to ``table`` as it lands, flushed, so that an interrupted campaign resumes."""
+    landed = False
+    with table.open("a", newline="") as f:
+        writer = csv.DictWriter(f, fields)
+        for job, rows in results:
+            writer.writerows(rows)
             f.flush()
-            finished += 1
-            _progress(finished, total, row)
-    if jobs:
+            report(job, rows)
+            landed = True
+    if landed:
         sys.stderr.write("\n")
-    return read_rows(table)
 
 
 def _progress(done: int, total: int, row: dict) -> None:

@@ -19,7 +19,7 @@ from estimator_node.health_record import HealthRecord
 from estimator_node.navigation import NAV_STATES
 from estimator_node.spkf import wrap
 from uav_interfaces.odometry import state_from_odometry
-from uav_model.scenario import load_scenario
+from uav_model.scenario import Scenario, load_scenario
 from uav_sim_node.flight import Flight
 
 
@@ -145,10 +145,10 @@ def belief_of(estimator: Estimator, t: float, onboard_soc: float = float("nan"))
                   h.capacity_std, h.r0, h.r0_std, onboard_soc)
 
 
-def flown_to(params, scenario: str, t: float, seed: int | None = None):
-    """A scenario flown with its onboard estimator to sim time ``t``, for the cloud's tests and benchmarks:
-    (flight, estimator, belief, wind, assessor, plan reference) at sim time ``t`` of ``scenario``."""
-    sc = load_scenario(scenario)
+def flown_to(params, scenario: str | Scenario, t: float, seed: int | None = None):
+    """A scenario (shipped name or one vehicle's of a fleet) flown with its onboard estimator to sim time
+    ``t``, for the cloud's tests and benchmarks: (flight, estimator, belief, wind, assessor, plan reference)."""
+    sc = load_scenario(scenario) if isinstance(scenario, str) else scenario
     flight = Flight(sc, params, sc.seed if seed is None else seed)
     estimator = Estimator(params, HealthRecord.new_vehicle(params), EstimatorConfig(map_bounds=tuple(sc.city.bounds)))
     fly(flight, estimator, until=t)

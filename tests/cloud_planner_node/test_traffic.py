@@ -86,3 +86,15 @@ def test_f_c_is_the_maximum_over_buildings_and_vehicles():
     assert among.fc_max == pytest.approx(pair_probability(a, b, RADII, SafetyBound(1.0)).max())
     assert among.fc_max_vehicle == 0 and (among.fc_building == -1).all() and among.f_mfail == among.fc_max
     assert len(traffic.without("uav2")) == 0
+
+
+def test_a_pair_risk_is_found_once_for_both_vehicles_of_a_round():
+    a, b = _pair(1000, 3.0, 0.5, 0.5)
+    everyone = Traffic(("uav1", "uav2"), (a, b), 0.9, SafetyBound(1.0))
+    f_ab = everyone.without("uav1").probability(a)[:, 0]
+    f_ba = everyone.without("uav2").probability(b)[:, 0]
+    assert np.array_equal(f_ab, f_ba) and np.array_equal(f_ab, pair_probability(a, b, RADII, SafetyBound(1.0)))
+    alone = Traffic(("uav1",), (a,), 0.9, SafetyBound(1.0)).probability(b)[:, 0]  # not shared: found anew
+    assert not np.array_equal(alone, f_ab) and alone == pytest.approx(f_ab, abs=0.02)
+    moved = everyone.replaced("uav2", a)
+    assert moved.names == everyone.names and moved.predictions[1] is a and moved.pairs is everyone.pairs
