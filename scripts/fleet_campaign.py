@@ -26,6 +26,8 @@ def main() -> int:
                         help="run on the Dask cluster at ADDRESS (tcp://HOST:8786) instead of a LocalCluster")
     parser.add_argument("--samples", type=int, default=AssessorConfig().samples,
                         help="the cloud's Monte Carlo samples per vehicle and assessment (default: the node's)")
+    parser.add_argument("--dynamic-bound", action="store_true",
+                        help="dsafe between vehicles grows with closing speed, gusts and latency (traffic.py)")
     parser.add_argument("--out", type=Path, required=True, help="output folder (flights.csv, table.md, missions/)")
     args = parser.parse_args()
     if args.missions < 1 or args.workers < 1 or args.samples < 2:
@@ -35,14 +37,15 @@ def main() -> int:
         parser.error(f"--vehicles must be 2 <= MIN <= MAX <= {MAX_VEHICLES}, got {low} {high}")
     try:
         rows = fleet_campaign.run(args.missions, args.seed, args.out, args.workers, args.samples, (low, high),
-                                  args.scheduler)
+                                  args.scheduler, args.dynamic_bound)
     except (campaign.CampaignError, cluster.ClusterError, ValueError) as e:
         print(f"fleet_campaign.py: error: {e}", file=sys.stderr)
         return 2
     seeds = set(range(args.seed, args.seed + args.missions))
     table = fleet_campaign.summarise([r for r in rows if int(r["mission_seed"]) in seeds])
     command = (f"scripts/fleet_campaign.py --missions {args.missions} --seed {args.seed} --vehicles {low} {high} "
-               f"--workers {args.workers} --samples {args.samples} --out {args.out}")
+               f"--workers {args.workers} --samples {args.samples}" + (" --dynamic-bound" if args.dynamic_bound else "")
+               + f" --out {args.out}")
     (args.out / "table.md").write_text(f"`{command}`\n\n{table}\n")
     print(table)
     print(f"{args.out / 'flights.csv'}, {args.out / 'table.md'}")

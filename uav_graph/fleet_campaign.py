@@ -21,7 +21,7 @@ import yaml
 from . import cluster
 from .statistics import mean_interval, wilson
 
-FIELDS = ["mission_seed", "framework", "vehicles", "kind", "name", "outcome", "collided", "vehicle_collision",
+FIELDS = ["mission_seed", "framework", "bound", "vehicles", "kind", "name", "outcome", "collided", "vehicle_collision",
           "crashed", "completed", "closer_than_dsafe", "min_distance_m", "final_soc", "route_progress", "replans",
           "scenario_file", "wall_s"]
 SIZES = (2, 10)  # vehicles per fleet, the issue's range
@@ -34,6 +34,7 @@ class FleetFlight:
     scenario_file: str
     samples: int
     threads: int = 1
+    dynamic_bound: bool = False  # dsafe between vehicles: the dynamic bound (cloud_planner_node.traffic)
 
 
 def fleet_size(k: int, sizes: tuple[int, int]) -> int:
@@ -66,10 +67,11 @@ def fly(job: FleetFlight) -> list[dict]:
 
     fleet = load_fleet(job.scenario_file)
     s = fly_fleet(fleet, load_params(), fleet_seeds(fleet, None),
-                  DirectConfig(cloud=job.framework == "on",
+                  DirectConfig(cloud=job.framework == "on", dynamic_bound=job.dynamic_bound,
                                assessor=AssessorConfig(samples=job.samples, threads=job.threads)))
     dsafe = fleet.scenarios[0].thresholds["dsafe"]
-    common = {"mission_seed": job.mission_seed, "framework": job.framework, "vehicles": len(fleet),
+    common = {"mission_seed": job.mission_seed, "framework": job.framework, "bound": bound_name(job.dynamic_bound),
+              "vehicles": len(fleet),
               "scenario_file": job.scenario_file, "wall_s": s["wall_time_s"]}
     touched = {p[k] for p in s["pairs"] if p["min_separation_m"] < 0.0 for k in ("a", "b")}
     rows = []
@@ -89,18 +91,28 @@ def fly(job: FleetFlight) -> list[dict]:
     return rows
 
 
+def bound_name(dynamic: bool) -> str:
+    return "dynamic" if dynamic else "static"
+
+
 def run(missions: int, seed: int, out: Path, workers: int = 1, samples: int | None = None,
-        sizes: tuple[int, int] = SIZES, scheduler: str | None = None) -> list[dict]:
-    """Fly what the CSV does not hold yet on Dask (a LocalCluster of ``workers``, or ``scheduler``)."""
+        sizes: tuple[int, int] = SIZES, scheduler: str | None = None, dynamic_bound: bool = False) -> list[dict]:
+    """Fly what the CSV does not hold yet on Dask (a LocalCluster of ``workers``, or ``scheduler``), with
+    the static or the ``dynamic_bound`` between vehicles (one per campaign folder)."""
     from cloud_planner_node.assessor import AssessorConfig
 
-    from .campaign import append_as_flown, flights_table, read_rows
+    from .campaign import CampaignError, append_as_flown, flights_table, read_rows
 
     samples = AssessorConfig().samples if samples is None else samples
     table = flights_table(out, FIELDS)
-    done = {(int(r["mission_seed"]), r["framework"]) for r in read_rows(table)}
+    rows = read_rows(table)
+    if rows and (other := rows[0]["bound"]) != bound_name(dynamic_bound):
+        raise CampaignError(f"{table} was flown with the {other} bound: give a new --out for the "
+                            f"{bound_name(dynamic_bound)} one")
+    done = {(int(r["mission_seed"]), r["framework"]) for r in rows}
     threads = 1 if scheduler else max((os.cpu_count() or 1) // max(workers, 1), 1)
-    jobs = [FleetFlight(seed + k, fw, str(mission_file(out, seed + k, fleet_size(k, sizes))), samples, threads)
+    jobs = [FleetFlight(seed + k, fw, str(mission_file(out, seed + k, fleet_size(k, sizes))), samples, threads,
+                        dynamic_bound)
             for k in range(missions) for fw in ("on", "off") if (seed + k, fw) not in done]
     finished = len(done)
 
