@@ -52,6 +52,7 @@ class Flight:
     battery_policy: str  # cloud_planner_node.battery_replan.POLICIES
     threads: int = 1  # of each prediction: the cores a worker has to itself (the flight is the same on any)
     tau_fail: float | None = None  # None: the mission's; else tau_safe keeps the paper's ratio to it (TAU_SAFE_RATIO)
+    scenario_text: str = ""  # the file's text, for a worker that does not share the disk ("": read the file)
 
 
 # the paper's tau_safe / tau_fail (0.6 / 0.8), kept when a campaign sweeps tau_fail
@@ -85,11 +86,11 @@ def fly(job: Flight) -> dict:
     from cloud_planner_node.assessor import AssessorConfig
     from cloud_planner_node.planner import PlannerConfig
     from uav_graph.direct import DirectConfig, fly_direct
+    from uav_model.fleet import load_fleet
     from uav_model.params import load_params
     from uav_model.plan import REASON_BATTERY_RISK, REASON_NAMES
-    from uav_model.scenario import load_scenario
-
-    scenario = with_tau_fail(load_scenario(job.scenario_file), job.tau_fail)
+    (scenario,) = load_fleet(job.scenario_file, text=job.scenario_text).scenarios  # a fleet of one
+    scenario = with_tau_fail(scenario, job.tau_fail)
     s = fly_direct(scenario, load_params(), job.mission_seed,
                    DirectConfig(cloud=job.framework == "on",
                                 assessor=AssessorConfig(samples=job.samples, threads=job.threads),
@@ -131,7 +132,8 @@ def run(missions: int, seed: int, out: Path, workers: int = 1, samples: int | No
     table = flights_table(out, FIELDS)
     done = {(int(r["mission_seed"]), r["framework"]) for r in read_rows(table)}
     threads = 1 if scheduler else max((os.cpu_count() or 1) // max(workers, 1), 1)
-    jobs = [Flight(seed + k, fw, str(mission_file(out, seed + k)), samples, battery_policy, threads, tau_fail)
+    files = {k: mission_file(out, seed + k) for k in range(missions)}
+    jobs = [Flight(seed + k, fw, str(files[k]), samples, battery_policy, threads, tau_fail, files[k].read_text())
             for k in range(missions) for fw in ("on", "off") if (seed + k, fw) not in done]
     finished = len(done)
 

@@ -35,6 +35,7 @@ class FleetFlight:
     samples: int
     threads: int = 1
     dynamic_bound: bool = False  # dsafe between vehicles: the dynamic bound (cloud_planner_node.traffic)
+    scenario_text: str = ""      # the file's text, for a worker that does not share the disk ("": read the file)
 
 
 def fleet_size(k: int, sizes: tuple[int, int]) -> int:
@@ -65,7 +66,7 @@ def fly(job: FleetFlight) -> list[dict]:
 
     from .direct import DirectConfig, fly_fleet
 
-    fleet = load_fleet(job.scenario_file)
+    fleet = load_fleet(job.scenario_file, text=job.scenario_text)
     s = fly_fleet(fleet, load_params(), fleet_seeds(fleet, None),
                   DirectConfig(cloud=job.framework == "on", dynamic_bound=job.dynamic_bound,
                                assessor=AssessorConfig(samples=job.samples, threads=job.threads)))
@@ -111,8 +112,8 @@ def run(missions: int, seed: int, out: Path, workers: int = 1, samples: int | No
                             f"{bound_name(dynamic_bound)} one")
     done = {(int(r["mission_seed"]), r["framework"]) for r in rows}
     threads = 1 if scheduler else max((os.cpu_count() or 1) // max(workers, 1), 1)
-    jobs = [FleetFlight(seed + k, fw, str(mission_file(out, seed + k, fleet_size(k, sizes))), samples, threads,
-                        dynamic_bound)
+    files = {k: mission_file(out, seed + k, fleet_size(k, sizes)) for k in range(missions)}
+    jobs = [FleetFlight(seed + k, fw, str(files[k]), samples, threads, dynamic_bound, files[k].read_text())
             for k in range(missions) for fw in ("on", "off") if (seed + k, fw) not in done]
     finished = len(done)
 

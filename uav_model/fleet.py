@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from .mission import (MISSION_FIELDS, WORLD_FIELDS, FieldReader, Mission, ScenarioError, default_radius,
-                      read_scenario_file)
+                      parse_yaml, read_scenario_file)
 from .scenario import Scenario, parse_scenario
 
 SHARED_FIELDS = tuple(f for f in MISSION_FIELDS if f not in ("start", "mission"))
@@ -103,7 +103,10 @@ def _check_pads(scenarios: list[Scenario], names: list[str], source: str, radius
                                     f"pad overlaps {names[j]}'s by {-gap:.2f} m (vehicle radius {r} m)")
 
 
-def load_fleet(name_or_path: str | Path, radius: float | None = None) -> Fleet:
-    """Load a shipped scenario or fleet by name or any scenario file by path (see :func:`parse_fleet`)."""
+def load_fleet(name_or_path: str | Path, radius: float | None = None, text: str = "") -> Fleet:
+    """Load a shipped scenario or fleet by name or any scenario file by path (see :func:`parse_fleet`); with
+    ``text``, the file's contents, as a campaign's job carries them to a worker without the submitter's disk."""
+    if text:
+        return parse_fleet(parse_yaml(text, str(name_or_path)), str(name_or_path), radius)
     data, source = read_scenario_file(name_or_path)
     return parse_fleet(data, source, radius)

@@ -267,14 +267,23 @@ def read_scenario_file(name_or_path: str | Path):
         size = path.stat().st_size
         if size > MAX_FILE_BYTES:
             raise ScenarioError(f"{path}: {size} bytes, more than a scenario's {MAX_FILE_BYTES} bytes")
-        data = yaml.load(path.read_text(encoding="utf-8"), Loader=_UniqueKeyLoader)
+        text = path.read_text(encoding="utf-8")
     except UnicodeDecodeError as exc:
         raise ScenarioError(f"{path}: not a text file (byte {exc.start} is not UTF-8)") from None
     except OSError as exc:
         raise ScenarioError(f"{path}: unreadable ({exc.strerror})") from None
+    return parse_yaml(text, str(path)), str(path)
+
+
+def parse_yaml(text: str, source: str):
+    """The mapping a scenario file's ``text`` holds (a duplicate key is an error), as read from ``source``:
+    what a campaign's job carries to a worker that may not share the submitter's disk."""
+    if len(text.encode("utf-8")) > MAX_FILE_BYTES:
+        raise ScenarioError(f"{source}: more than a scenario's {MAX_FILE_BYTES} bytes")
+    try:
+        return yaml.load(text, Loader=_UniqueKeyLoader)
     except yaml.YAMLError as exc:
-        raise ScenarioError(f"{path}: not valid YAML: {' '.join(str(exc).split())}") from None
-    return data, str(path)
+        raise ScenarioError(f"{source}: not valid YAML: {' '.join(str(exc).split())}") from None
 
 
 def load_mission(name_or_path: str | Path, radius: float | None = None) -> Mission:

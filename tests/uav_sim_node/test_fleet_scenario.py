@@ -101,3 +101,13 @@ def test_the_world_ends_both_flights_when_two_hulls_touch(params):
         assert f.done and f.outcome.outcome == "crashed" and f.collided
         assert f.events[-1].kind == "collided" and "hulls -0.80 m apart" in f.events[-1].detail
     assert world.min_separation[0, 1] == pytest.approx(-0.8)
+
+
+def test_a_fleet_read_from_the_text_a_job_carries_is_the_one_its_file_holds(tmp_path):
+    text = (SHIPPED / "fleet_overtaking.yaml").read_text()
+    carried = load_fleet("/elsewhere/fleet_overtaking.yaml", text=text)  # the path only names it
+    read = load_fleet("fleet_overtaking")
+    assert carried.names == read.names and carried.source == "/elsewhere/fleet_overtaking.yaml"
+    assert [s.faults for s in carried.scenarios] == [s.faults for s in read.scenarios]
+    with pytest.raises(ScenarioError, match="not valid YAML"):
+        load_fleet("bad.yaml", text="name: [unclosed")
