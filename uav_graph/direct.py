@@ -14,6 +14,7 @@ graph (uav_graph.mission) stays the reference implementation, with bags and sign
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -179,10 +180,11 @@ def fly_direct(scenario: Scenario, params: VehicleParams, seed: int, config: Dir
 
 
 def fly_fleet(fleet: Fleet, params: VehicleParams, seeds: tuple[int, ...], config: DirectConfig = DirectConfig(),
-              roadmap: Roadmap | None = None) -> dict:
+              roadmap: Roadmap | None = None, progress: Callable[[float, World], None] | None = None) -> dict:
     """Fly every vehicle of ``fleet`` in one world (uav_sim_node.world), each with its onboard estimator and
     (``config.cloud``) one cloud for all (cloud_planner_node.fleet_planner); the fleet's summary, with each
-    vehicle's summary (as :func:`fly_direct` writes it) under ``vehicles``."""
+    vehicle's summary (as :func:`fly_direct` writes it) under ``vehicles``. ``progress(t, world)`` is called
+    once per second of sim time."""
     wall0 = time.perf_counter()
     world = World(fleet, params, seeds)
     vehicles = [Vehicle(flight, seed, params, config.link) for flight, seed in zip(world.flights, seeds)]
@@ -203,11 +205,15 @@ def fly_fleet(fleet: Fleet, params: VehicleParams, seeds: tuple[int, ...], confi
     winds = [WindBelief(np.asarray(s.wind_nominal, dtype=float), s.turbulence_w20, f.reference_airspeed)
              for s, f in zip(fleet.scenarios, world.flights)]
     cloud_work = WorkTimes()
+    second = 0
     while not world.done:
         for vehicle in vehicles:
             if not vehicle.flight.done:
                 vehicle.step()
         world.separate()
+        if progress is not None and (t := max(v.flight.time for v in vehicles)) >= second + 1:
+            second = int(t)
+            progress(t, world)
         if fleet_planner is None:
             continue
         flying = [not v.flight.done for v in vehicles]

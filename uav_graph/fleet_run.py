@@ -8,12 +8,16 @@ node graph of DESIGN.md "Fleet" is not built yet.
 from __future__ import annotations
 
 import json
+import sys
+import time
 from pathlib import Path
+
+import numpy as np
 
 from cloud_planner_node.planner import PlannerConfig
 from uav_model.fleet import Fleet
 from uav_model.params import load_params
-from uav_sim_node.world import fleet_seeds
+from uav_sim_node.world import World, fleet_seeds
 
 from .direct import DirectConfig, fly_fleet
 from .link import LinkConfig
@@ -36,13 +40,32 @@ def run_fleet(fleet: Fleet, out: Path, seed: int | None, *, cloud: bool = True, 
     """Fly ``fleet`` and write its summaries under ``out``; returns the fleet's summary."""
     config = DirectConfig(cloud=cloud, planner=PlannerConfig(replan=replan), link=link or LinkConfig(),
                           dynamic_bound=dynamic_bound)
-    summary = fly_fleet(fleet, load_params(), fleet_seeds(fleet, seed), config)
+    line = ProgressLine() if sys.stderr.isatty() else None
+    summary = fly_fleet(fleet, load_params(), fleet_seeds(fleet, seed), config, progress=line)
+    if line is not None:
+        sys.stderr.write("\n")
     out.mkdir(parents=True, exist_ok=True)
     (out / "summary.json").write_text(json.dumps(summary, indent=2))
     for name, vehicle in summary["vehicles"].items():
         (out / name).mkdir(exist_ok=True)
         (out / name / "summary.json").write_text(json.dumps(vehicle, indent=2))
     return summary
+
+
+class ProgressLine:
+    """The fleet's progress on the terminal: sim time, speed against real time, vehicles flying, the
+    closest two hulls have come so far."""
+
+    def __init__(self):
+        self.wall0 = time.monotonic()
+
+    def __call__(self, t: float, world: World) -> None:
+        wall = time.monotonic() - self.wall0
+        flying = sum(not f.done for f in world.flights)
+        closest = float(np.min(world.min_separation)) if len(world.flights) > 1 else float("inf")
+        sys.stderr.write(f"\rt = {t:6.1f} s  {t / max(wall, 1e-9):4.1f}x real time  {flying}/{len(world.flights)} "
+                         f"flying  closest {closest:6.2f} m ")
+        sys.stderr.flush()
 
 
 def headline(summary: dict) -> dict:
