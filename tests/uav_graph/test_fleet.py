@@ -9,6 +9,7 @@ from pathlib import Path
 
 import pytest
 
+from cloud_planner_node.assessor import AssessorConfig
 from uav_graph.direct import DirectConfig, fly_fleet
 from uav_model.fleet import load_fleet
 from uav_sim_node.world import fleet_seeds
@@ -24,7 +25,7 @@ def test_two_vehicles_collide_alone_and_keep_dsafe_with_the_cloud(name, params):
     off = fly_fleet(fleet, params, fleet_seeds(fleet, None), DirectConfig(cloud=False))
     assert off["vehicle_collisions"] == 1 and off["min_separation_m"] < 0.0
     assert all(v["collided"] and v["outcome"] == "crashed" for v in off["vehicles"].values())
-    on = fly_fleet(fleet, params, fleet_seeds(fleet, None))
+    on = fly_fleet(fleet, params, fleet_seeds(fleet, None), DirectConfig(assessor=AssessorConfig(samples=250)))
     assert on["vehicle_collisions"] == 0 and on["min_separation_m"] > dsafe
     first, second = on["vehicles"]["uav1"], on["vehicles"]["uav2"]
     assert not first["replans"]  # uav1 has the right of way and holds its course
