@@ -6,7 +6,7 @@ loop (uav_graph.direct.fly_fleet) with the cloud on (one cloud for the fleet: tr
 deconfliction) and off (each vehicle alone), on Dask (uav_graph.cluster). Every flight appends its rows to
 ``flights.csv`` at once, one per vehicle and one per pair of vehicles, so an interrupted campaign resumes
 where it stopped. The table gives, on against off, the per-vehicle and per-pair rates with Wilson 95 %
-intervals, and the pairs' closest approach with its t interval.
+intervals, and the smallest and the median of the pairs' closest approaches.
 """
 from __future__ import annotations
 
@@ -19,7 +19,7 @@ import numpy as np
 import yaml
 
 from . import cluster
-from .statistics import mean_interval, wilson
+from .statistics import wilson
 
 FIELDS = ["mission_seed", "framework", "bound", "vehicles", "kind", "name", "outcome", "collided", "vehicle_collision",
           "crashed", "completed", "closer_than_dsafe", "min_distance_m", "final_soc", "route_progress", "replans",
@@ -152,7 +152,6 @@ def summarise(rows: list[dict]) -> str:
     cells = []
     for fw in ("on", "off"):
         values = np.array([float(r["min_distance_m"]) for r in by["pair", fw]])
-        m, lo, hi = mean_interval(values)
-        cells.append("-" if not len(values) else f"{m:.3g} [{lo:.3g}, {hi:.3g}] (n = {len(values)})")
-    lines.append(f"| per pair: closest approach, hull to hull [m] | {cells[0]} | {cells[1]} |")
+        cells.append("-" if not len(values) else f"{values.min():.2f} (median {np.median(values):.1f}, n = {len(values)})")
+    lines.append(f"| per pair: closest approach, hull to hull [m]: the smallest | {cells[0]} | {cells[1]} |")
     return "\n".join(lines)
