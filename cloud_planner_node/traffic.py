@@ -24,6 +24,7 @@ import numpy as np
 from scipy.special import ndtr
 
 from .prediction import Prediction
+from .risk import position_moments
 
 PAIR_SHIFTS = 4  # K: each sample of either vehicle meets K samples of the other
 
@@ -104,18 +105,32 @@ def pair_probability(a: Prediction, b: Prediction, radii: float, bound: SafetyBo
     pos_b, end_b = b.position[:, max(shift, 0):], b.end_index - max(shift, 0)
     ka, kb = np.flatnonzero(a.kept(plan)), np.flatnonzero(b.kept())
     records = max(min(pos_a.shape[1], pos_b.shape[1]), 0)
-    count, mean, var, closing = pair_moments(np.ascontiguousarray(pos_a), end_a, ka, np.ascontiguousarray(pos_b),
-                                             end_b, kb, records, float(radii), PAIR_SHIFTS, a.dt_record)
-    f = ndtr((bound.at(closing) - mean) / np.sqrt(np.maximum(var, 1e-12)))
+    pos_a, pos_b = np.ascontiguousarray(pos_a), np.ascontiguousarray(pos_b)
+    count, mean, var = pair_moments(pos_a, end_a, ka, pos_b, end_b, kb, records, float(radii), PAIR_SHIFTS)
+    f = ndtr((bound.at(_closing_speed(a, pos_a, end_a, b, pos_b, end_b, records, plan)) - mean)
+             / np.sqrt(np.maximum(var, 1e-12)))
     out = np.zeros(a.position.shape[1])
     out[first:first + records] = np.where(count > 0, f * count / max(len(ka) * PAIR_SHIFTS, 1), 0.0)
     return out
 
 
+def _closing_speed(a: Prediction, pos_a: np.ndarray, end_a: np.ndarray, b: Prediction, pos_b: np.ndarray,
+                   end_b: np.ndarray, records: int, plan: int | None) -> np.ndarray:
+    """The rate at which the two mean paths' distance falls, (records,) [m/s] (the mean paths of the samples
+    still flying, risk.position_moments)."""
+    mean_a = position_moments(pos_a, end_a, a.kept(plan))[1][:records]
+    mean_b = position_moments(pos_b, end_b, b.kept())[1][:records]
+    distance = np.linalg.norm(mean_a - mean_b, axis=1)
+    closing = np.zeros(records)
+    closing[1:] = (distance[:-1] - distance[1:]) / a.dt_record
+    if records > 1:
+        closing[0] = closing[1]
+    return closing
+
+
 @numba.njit(cache=True)
-def pair_moments(pos_a, end_a, ka, pos_b, end_b, kb, records, radii, shifts, dt):
-    """Count, mean and sample variance of D_ab^n over the sample pairs in which both still fly, and the
-    mean paths' closing speed (the rate at which their distance falls), each (records,)."""
+def pair_moments(pos_a, end_a, ka, pos_b, end_b, kb, records, radii, shifts):
+    """Count, mean and sample variance of D_ab^n over the sample pairs in which both still fly, each (records,)."""
     count = np.zeros(records, dtype=np.int64)
     mean, var = np.zeros(records), np.zeros(records)
     ma, mb = ka.shape[0], kb.shape[0]
@@ -137,26 +152,5 @@ def pair_moments(pos_a, end_a, ka, pos_b, end_b, kb, records, radii, shifts, dt)
         if not second:
             mean /= np.maximum(count, 1)
     var /= np.maximum(count - 1, 1)
-    centre = _mean_path(pos_a, ka, end_a, records) - _mean_path(pos_b, kb, end_b, records)
-    closing = np.zeros(records)
-    for r in range(1, records):
-        d0 = np.sqrt(centre[r - 1, 0] ** 2 + centre[r - 1, 1] ** 2 + centre[r - 1, 2] ** 2)
-        d1 = np.sqrt(centre[r, 0] ** 2 + centre[r, 1] ** 2 + centre[r, 2] ** 2)
-        closing[r] = (d0 - d1) / dt
-    if records > 1:
-        closing[0] = closing[1]
-    return count, mean, var, closing
+    return count, mean, var
 
-
-@numba.njit(cache=True)
-def _mean_path(position, keep, end, records):
-    """The mean position of the kept samples still flying at each record, (records, 3)."""
-    total, flying = np.zeros((records, 3)), np.zeros(records)
-    for i in range(keep.shape[0]):
-        for r in range(min(end[keep[i]] + 1, records)):
-            flying[r] += 1.0
-            for c in range(3):
-                total[r, c] += position[keep[i], r, c]
-    for r in range(records):
-        total[r, :] /= max(flying[r], 1.0)
-    return total

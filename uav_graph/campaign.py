@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import csv
 import dataclasses
-import os
 import sys
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
@@ -131,7 +130,7 @@ def run(missions: int, seed: int, out: Path, workers: int = 1, samples: int | No
     battery_policy = PlannerConfig().battery_policy if battery_policy is None else battery_policy
     table = flights_table(out, FIELDS)
     done = {(int(r["mission_seed"]), r["framework"]) for r in read_rows(table)}
-    threads = 1 if scheduler else max((os.cpu_count() or 1) // max(workers, 1), 1)
+    threads = cluster.flight_threads(workers, scheduler)
     files = {k: mission_file(out, seed + k) for k in range(missions)}
     jobs = [Flight(seed + k, fw, str(files[k]), samples, battery_policy, threads, tau_fail, files[k].read_text())
             for k in range(missions) for fw in ("on", "off") if (seed + k, fw) not in done]

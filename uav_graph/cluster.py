@@ -11,6 +11,7 @@ written before it stays.
 from __future__ import annotations
 
 import contextlib
+import os
 from collections.abc import Callable, Iterable, Iterator
 from typing import TypeVar
 
@@ -20,6 +21,12 @@ R = TypeVar("R")
 
 class ClusterError(RuntimeError):
     """No cluster at the scheduler's address, or a job failed on a worker; the message says which."""
+
+
+def flight_threads(workers: int, scheduler: str | None) -> int:
+    """The prediction threads each flight may use: its share of this machine's cores on a LocalCluster of
+    ``workers``; one on a cluster, whose workers' cores this machine does not know."""
+    return 1 if scheduler else max((os.cpu_count() or 1) // max(workers, 1), 1)
 
 
 @contextlib.contextmanager

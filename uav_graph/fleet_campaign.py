@@ -10,7 +10,6 @@ intervals, and the smallest and the median of the pairs' closest approaches.
 """
 from __future__ import annotations
 
-import os
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -111,7 +110,7 @@ def run(missions: int, seed: int, out: Path, workers: int = 1, samples: int | No
         raise CampaignError(f"{table} was flown with the {other} bound: give a new --out for the "
                             f"{bound_name(dynamic_bound)} one")
     done = {(int(r["mission_seed"]), r["framework"]) for r in rows}
-    threads = 1 if scheduler else max((os.cpu_count() or 1) // max(workers, 1), 1)
+    threads = cluster.flight_threads(workers, scheduler)
     files = {k: mission_file(out, seed + k, fleet_size(k, sizes)) for k in range(missions)}
     jobs = [FleetFlight(seed + k, fw, str(files[k]), samples, threads, dynamic_bound, files[k].read_text())
             for k in range(missions) for fw in ("on", "off") if (seed + k, fw) not in done]

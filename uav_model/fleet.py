@@ -8,7 +8,7 @@ namespace (``/uav1``). Every vehicle is read through the single-vehicle validati
 error names the vehicle (``vehicles[1]``) and then the field. A file without ``vehicles`` is a fleet of
 one named ``uav1``: every single-vehicle scenario stays valid.
 
-Two airborne vehicles collide when their hulls touch (:func:`hull_separation` < 0), the rule the world
+Two vehicles collide when their hulls touch (:func:`hull_separation` < 0), the rule the world
 (uav_sim_node.world) applies to the truth and the cloud's traffic risk (cloud_planner_node.traffic) to
 the predicted samples.
 """
@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .mission import (MISSION_FIELDS, WORLD_FIELDS, FieldReader, Mission, ScenarioError, default_radius,
+from .mission import (MISSION_FIELDS, WORLD_FIELDS, FieldReader, ScenarioError, default_radius,
                       parse_yaml, read_scenario_file)
 from .scenario import Scenario, parse_scenario
 
@@ -50,11 +50,6 @@ class Fleet:
 
     def __len__(self) -> int:
         return len(self.names)
-
-    @property
-    def missions(self) -> tuple[Mission, ...]:
-        """What the cloud may know of each vehicle (Scenario.mission)."""
-        return tuple(s.mission for s in self.scenarios)
 
     @property
     def single(self) -> bool:

@@ -46,8 +46,8 @@ class World:
         gap = hull_separation(position[i], position[j], self.radius, self.radius)
         self.min_separation[i, j] = np.minimum(self.min_separation[i, j], gap)
         touched = [(int(a), int(b)) for a, b, g in zip(i, j, gap) if g < 0.0]
-        for a, b in touched:
-            g = float(hull_separation(position[a], position[b], self.radius, self.radius))
-            self.flights[a].collide_with(self.names[b], g)
-            self.flights[b].collide_with(self.names[a], g)
+        for a, b, g in zip(i, j, gap):
+            if g < 0.0:
+                self.flights[a].collide_with(self.names[b], float(g))
+                self.flights[b].collide_with(self.names[a], float(g))
         return touched
