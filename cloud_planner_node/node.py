@@ -30,7 +30,7 @@ from uav_msgs.msg import (BatteryEstimate, HealthEstimate, MissionPlan, MissionS
                           WindForecast)
 
 from uav_interfaces import viz
-from uav_interfaces.contract import CLOCK, DIAGNOSTICS_RATE, SYNC_ACK, TOPICS, vehicle_id
+from uav_interfaces.contract import CLOCK, DIAGNOSTICS_RATE, SYNC_ACK, TOPICS, qualified, vehicle_id
 from uav_interfaces.lockstep import AckSchedule
 from uav_interfaces.odometry import state_from_odometry
 from uav_interfaces.plan_auth import announced_by, load_key, sign
@@ -38,15 +38,17 @@ from uav_interfaces.plan_codec import plan_from_msg, plan_to_msg
 from uav_interfaces.ros import (END_EVENTS, CountingPublisher, declare_config, diagnostics, published_counts, publisher,
                                 qos, seconds, stamp, subscription, sync_ack, topic_qos)
 from uav_interfaces.work import WorkTimes
-from uav_model.mission import load_mission
+from uav_model.mission import load_fleet_missions
 from uav_model.parameters import parameter, plan_key_parameter, vehicle_params_parameter
 from uav_model.params import DEFAULT_PARAMS, load_params
 
 from .assessor import AssessorConfig, MissionAssessor
-from .planner import CloudPlanner, PlannerConfig, StampedHistory
+from .fleet_planner import FleetPlanner
+from .planner import CloudPlanner, Decision, PlannerConfig, StampedHistory
 from .prediction import Belief, WindBelief
 from .prm import DEFAULT_CACHE, Roadmap, RoadmapConfig
 from .risk import Assessment
+from .traffic import SafetyBound
 
 
 
@@ -84,79 +86,145 @@ def _keep(history: StampedHistory, msg) -> float:
 class CloudNodeConfig:
     """The cloud node's parameters beside its assessor's, planner's and roadmap's (config/cloud_planner.yaml)."""
 
-    scenario: str = parameter("nominal", "the scenario, of which the cloud reads the mission only: a shipped "
-                                         "name or a file")
+    scenario: str = parameter("nominal", "the scenario or fleet, of which the cloud reads the missions only: a "
+                                         "shipped name or a file")
     vehicle_params: str = vehicle_params_parameter()
     prm_cache: str = parameter("", "folder of built roadmaps; empty: ~/.cache/uav_risk/prm")
     plan_key_file: str = plan_key_parameter()
     ack_period: float = parameter(0.1, "sim time between lock-step acknowledgements (at once after an "
                                        "assessment); well inside the vehicle's window of the cloud", "s",
                                   low=0.001, high=10.0)
+    dynamic_bound: bool = parameter(False, "a fleet: dsafe between vehicles grows with their closing speed, the "
+                                           "gusts and the reaction time (cloud_planner_node/traffic.SafetyBound)")
 
 
 PARAMETER_GROUPS = (("", CloudNodeConfig), ("", AssessorConfig), ("", PlannerConfig), ("prm_", RoadmapConfig))
 
 
 class CloudPlannerNode(Node):
+    """One cloud for one vehicle or a fleet (cloud_planner_node.fleet_planner).
+
+    A single-vehicle scenario's vehicle is the one of the node's namespace (``/uav1``); a fleet file's
+    vehicles are in theirs under the node's (``/uav1`` ... ``/uavN`` for a node in ``/``), each with its
+    own key, its own decision loop and its own topics, all assessed in the rounds of one fleet planner.
+    Vehicle k's planner seed is ``seed`` + k.
+    """
+
     def __init__(self, **kwargs):
         super().__init__("cloud_planner", **kwargs)
         p = declare_config(self, CloudNodeConfig)
-        self.mission = load_mission(p.scenario)
-        assessor = MissionAssessor(self.mission, load_params(p.vehicle_params or DEFAULT_PARAMS),
-                                   declare_config(self, AssessorConfig))
+        names, missions = load_fleet_missions(p.scenario)
+        if len(names) > 1 and p.plan_key_file:
+            raise ValueError(f"plan_key_file {p.plan_key_file!r}: a fleet's vehicles each keep their own key "
+                             f"(uav_interfaces/plan_auth.key_path); leave it empty")
+        self.mission = missions[0]
+        params = load_params(p.vehicle_params or DEFAULT_PARAMS)
+        assessor_config, planner_config = declare_config(self, AssessorConfig), declare_config(self, PlannerConfig)
         roadmap_config = dataclasses.replace(declare_config(self, RoadmapConfig, "prm_"),
                                              clearance=self.mission.thresholds["min_clearance"])
         roadmap = Roadmap.cached(self.mission.city, roadmap_config, p.prm_cache or DEFAULT_CACHE)
-        self.planner = CloudPlanner(assessor, roadmap, declare_config(self, PlannerConfig))
-        self.vehicle_id = vehicle_id(self.get_namespace())
-        self.plan_key = load_key(self.vehicle_id, p.plan_key_file or None)
-        self.flight_nonce: list[int] = []  # from the vehicle's signed active plan (uav_interfaces/plan_auth.py)
-        self.forged_active_plans = 0
-        self.odometry, self.battery, self.health = StampedHistory(), StampedHistory(), StampedHistory()
-        self.wind: WindBelief | None = None
-        self.end_time = math.inf  # of the flight: no tick after it is assessed
+        own = self.get_namespace()
+        places = [own if own != "/" else "/" + names[0]] if len(names) == 1 else [qualified(own, n) for n in names]
+        self.vehicles = [
+            CloudVehicle(self, namespace, CloudPlanner(MissionAssessor(mission, params, assessor_config), roadmap,
+                                                       dataclasses.replace(planner_config, seed=planner_config.seed + k)),
+                         p.plan_key_file, tag=len(names) > 1)
+            for k, (namespace, mission) in enumerate(zip(places, missions))]
+        bound = SafetyBound.for_mission(self.mission, p.dynamic_bound,
+                                        assessor_config.link_latency + planner_config.plan_delay)
+        self.fleet = FleetPlanner(tuple(names), [v.planner for v in self.vehicles], params.frame.radius, bound)
         self.clocked = False
         self.work = WorkTimes()  # "assess": the decision loop's compute, replans included
-        self.pub_risk = CountingPublisher(publisher(self, RiskAssessment, "risk", topic_qos(TOPICS["risk"])))
-        self.pub_plan = CountingPublisher(publisher(self, MissionPlan, "plan", topic_qos(TOPICS["plan"])))
-        self.pub_path = CountingPublisher(publisher(self, Path, "viz/predicted_path",
-                                                    topic_qos(TOPICS["viz/predicted_path"])))
-        self.pub_band = CountingPublisher(publisher(self, MarkerArray, "viz/prediction_band",
-                                                    topic_qos(TOPICS["viz/prediction_band"])))
         self.pub_diag = CountingPublisher(publisher(self, DiagnosticArray, "/diagnostics",
                                                     topic_qos(TOPICS["/diagnostics"])))
         self._next_diagnostics = math.inf  # from the first /clock tick on
         self.pub_ack = publisher(self, SyncAck, SYNC_ACK.name, qos(SYNC_ACK.qos))
         self.acks = AckSchedule(p.ack_period)
-        subscription(self, Odometry, "estimate/odometry", lambda m: _keep(self.odometry, m),
-                     topic_qos(TOPICS["estimate/odometry"], 1000))
-        subscription(self, BatteryEstimate, "estimate/battery", lambda m: _keep(self.battery, m),
-                     topic_qos(TOPICS["estimate/battery"], 1000))
-        subscription(self, HealthEstimate, "estimate/health", self._on_health,
-                     topic_qos(TOPICS["estimate/health"], 100))
-        subscription(self, WindForecast, "weather/wind", self._on_wind, topic_qos(TOPICS["weather/wind"]))
-        subscription(self, MissionPlan, "mission/active_plan", self._on_plan,
-                     topic_qos(TOPICS["mission/active_plan"], 100))
-        subscription(self, MissionStatus, "mission/status", self._on_status, topic_qos(TOPICS["mission/status"]))
         subscription(self, Clock, CLOCK.name, self._on_clock, topic_qos(CLOCK, 1000))
-        self.get_logger().info(f"scenario '{self.mission.name}', {assessor.config.samples} samples, "
-                               f"every {self.planner.config.period:g} s, "
-                               f"replanning {'on' if self.planner.config.replan else 'off'}")
+        self.get_logger().info(f"scenario '{p.scenario}', vehicles {places}, {assessor_config.samples} samples, "
+                               f"every {planner_config.period:g} s, "
+                               f"replanning {'on' if planner_config.replan else 'off'}")
 
     def published(self) -> dict[str, int]:
         """Messages published per topic."""
-        return published_counts([self.pub_risk, self.pub_plan, self.pub_path, self.pub_band, self.pub_diag])
+        return published_counts([self.pub_diag, *(pub for v in self.vehicles for pub in v.publishers)])
+
+    # -- assessment ----------------------------------------------------------------------------------------
+    def _on_clock(self, msg: Clock) -> None:
+        now = seconds(msg.clock)
+        if not self.clocked:  # started (or restarted) mid-mission: the schedule begins now
+            self.clocked = True
+            for v in self.vehicles:
+                v.planner.start_at(now)
+            self._next_diagnostics = now + 1.0 / DIAGNOSTICS_RATE  # the first report a period in, as the vehicle's
+        flying = [now <= v.end_time for v in self.vehicles]
+        active = [v.planner.plan.plan_id if v.planner.plan is not None else -1 for v in self.vehicles]
+        with self.work.timed("assess"):
+            decisions = self.fleet.decide(now, lambda i, t: self.vehicles[i].belief(t),
+                                          [v.wind for v in self.vehicles], flying)
+        for fd in decisions:
+            self.vehicles[fd.vehicle].decided(fd.decision, active[fd.vehicle], now)
+        if now >= self._next_diagnostics:  # on the clock alone: the same reports in every run
+            self._next_diagnostics = now + 1.0 / DIAGNOSTICS_RATE
+            for v in self.vehicles:
+                self.pub_diag.publish(v.diagnostics(now))
+        if self.acks.due(now, bool(decisions)):
+            self.pub_ack.publish(sync_ack(self, now, now))
+
+
+class CloudVehicle:
+    """One vehicle as the cloud knows it: its estimates by stamp, its forecast, its active plan and flight
+    nonce (from its signed mission/active_plan), its planner, and its topics (risk, plan, the pictures)."""
+
+    def __init__(self, node: CloudPlannerNode, namespace: str, planner: CloudPlanner, key_file: str, tag: bool):
+        self.node, self.namespace, self.planner = node, namespace, planner
+        self.vehicle_id = vehicle_id(namespace)
+        self.tag = f"{self.vehicle_id}: " if tag else ""  # a fleet's log lines name the vehicle
+        self.plan_key = load_key(self.vehicle_id, key_file or None)
+        self.flight_nonce: list[int] = []  # from the vehicle's signed active plan (uav_interfaces/plan_auth.py)
+        self.forged_active_plans = 0
+        self.odometry, self.battery, self.health = StampedHistory(), StampedHistory(), StampedHistory()
+        self.wind: WindBelief | None = None
+        self.end_time = math.inf  # of the flight: no tick after it is assessed
+
+        def pub(kind, name: str) -> CountingPublisher:
+            return CountingPublisher(publisher(node, kind, qualified(namespace, name), topic_qos(TOPICS[name])))
+
+        self.pub_risk, self.pub_plan = pub(RiskAssessment, "risk"), pub(MissionPlan, "plan")
+        self.pub_path, self.pub_band = pub(Path, "viz/predicted_path"), pub(MarkerArray, "viz/prediction_band")
+        self.publishers = [self.pub_risk, self.pub_plan, self.pub_path, self.pub_band]
+
+        def sub(kind, name: str, callback, depth: int | None = None) -> None:
+            subscription(node, kind, qualified(namespace, name), callback, topic_qos(TOPICS[name], depth))
+
+        sub(Odometry, "estimate/odometry", lambda m: _keep(self.odometry, m), 1000)
+        sub(BatteryEstimate, "estimate/battery", lambda m: _keep(self.battery, m), 1000)
+        sub(HealthEstimate, "estimate/health", self._on_health, 100)
+        sub(WindForecast, "weather/wind", self._on_wind)
+        sub(MissionPlan, "mission/active_plan", self._on_plan, 100)
+        sub(MissionStatus, "mission/status", self._on_status)
+
+    def log(self, text: str, level: str = "info") -> None:
+        logger = self.node.get_logger()
+        if level == "error":  # rclpy: one severity per call site
+            logger.error(self.tag + text)
+        elif level == "warning":
+            logger.warning(self.tag + text)
+        else:
+            logger.info(self.tag + text)
 
     # -- inputs ------------------------------------------------------------------------------------------
     def _on_health(self, msg: HealthEstimate) -> None:
         t = _keep(self.health, msg)
         if self.planner.health_reported(t, msg.motor_fault):
-            self.get_logger().info(f"assessment at t={t:.2f} s: motor fault reported")
+            self.log(f"assessment at t={t:.2f} s: motor fault reported")
 
     def _on_wind(self, msg: WindForecast) -> None:
         wind = WindBelief(np.array([msg.nominal.x, msg.nominal.y, msg.nominal.z]), msg.w20, msg.reference_airspeed)
         if self.wind is not None and (not np.allclose(wind.nominal, self.wind.nominal) or wind.w20 != self.wind.w20):
-            self._due_now(seconds(msg.header.stamp), "wind forecast changed")
+            t = seconds(msg.header.stamp)
+            if self.planner.due_now(t):
+                self.log(f"assessment at t={t:.2f} s: wind forecast changed")
         self.wind = wind
 
     def _on_plan(self, msg: MissionPlan) -> None:
@@ -164,84 +232,57 @@ class CloudPlannerNode(Node):
         if not announced_by(msg, self.plan_key, self.vehicle_id):
             self.forged_active_plans += 1
             if self.forged_active_plans % 100 == 1:
-                self.get_logger().warning(f"mission/active_plan {msg.plan_id} ignored: not signed by vehicle "
-                                          f"{self.vehicle_id} ({self.forged_active_plans} so far)")
+                self.log(f"mission/active_plan {msg.plan_id} ignored: not signed by vehicle {self.vehicle_id} "
+                         f"({self.forged_active_plans} so far)", "warning")
             return
         self.flight_nonce = list(msg.flight_nonce)
         t = seconds(msg.header.stamp)
         if self.planner.activate(plan_from_msg(msg), seconds(msg.start_time), t):
-            self.get_logger().info(f"assessment at t={t:.2f} s: plan {msg.plan_id} active")
+            self.log(f"assessment at t={t:.2f} s: plan {msg.plan_id} active")
 
     def _on_status(self, msg: MissionStatus) -> None:
         if msg.event in END_EVENTS:
             self.end_time = min(self.end_time, seconds(msg.header.stamp))
         if msg.event == MissionStatus.PLAN_REJECTED and self.planner.rejected(msg.plan_id):
-            self.get_logger().error(f"plan {msg.plan_id} rejected by the vehicle: {msg.detail}")
+            self.log(f"plan {msg.plan_id} rejected by the vehicle: {msg.detail}", "error")
 
-    def _due_now(self, t: float, why: str) -> None:
-        if self.planner.due_now(t):
-            self.get_logger().info(f"assessment at t={t:.2f} s: {why}")
-
-    # -- assessment ----------------------------------------------------------------------------------------
-    def _on_clock(self, msg: Clock) -> None:
-        now = seconds(msg.clock)
-        if not self.clocked:  # started (or restarted) mid-mission: the schedule begins now
-            self.clocked = True
-            self.planner.start_at(now)
-            self._next_diagnostics = now + 1.0 / DIAGNOSTICS_RATE  # the first report a period in, as the vehicle's
-        assessed = False
-        while now <= self.end_time and (due := self.planner.due(now)) is not None:
-            self._assess(due, now)
-            assessed = True
-        if now >= self._next_diagnostics:  # on the clock alone: the same reports in every run
-            self._next_diagnostics = now + 1.0 / DIAGNOSTICS_RATE
-            self._publish_diagnostics(now)
-        if self.acks.due(now, assessed):
-            self.pub_ack.publish(sync_ack(self, now, now))
-
-    def _publish_diagnostics(self, t: float) -> None:
-        """Assessments published, plans sent, and what was not assessed or was refused (1 Hz of sim time)."""
-        p = self.planner
-        values = {"assessments": self.pub_risk.count, "plans_sent": self.pub_plan.count, "failures": p.failures,
-                  "stale_estimates": p.stale, "forged_active_plans": self.forged_active_plans}
-        self.pub_diag.publish(diagnostics(
-            t, self.get_fully_qualified_name(), self.vehicle_id,
-            f"{self.pub_risk.count} assessments, {self.pub_plan.count} plans sent",
-            values, warn=bool(p.failures or self.forged_active_plans)))
-
-    def _assess(self, due: float, now: float) -> None:
+    def belief(self, due: float) -> Belief | None:
+        """The belief from the newest estimates stamped at or before ``due``; None until the estimates, the
+        forecast and the active plan are all in."""
         odom, battery, health = self.odometry.at(due), self.battery.at(due), self.health.at(due)
         if odom is None or battery is None or health is None or self.wind is None or self.planner.plan is None:
-            return
-        belief = belief_from_messages(odom, battery, health)
-        plan_id = self.planner.plan.plan_id
-        with self.work.timed("assess"):
-            d = self.planner.decide(belief, self.wind, now)
+            return None
+        return belief_from_messages(odom, battery, health)
+
+    # -- outputs -----------------------------------------------------------------------------------------
+    def decided(self, d: Decision, plan_id: int, now: float) -> None:
+        """Publish the decision on the active plan ``plan_id``, and send its replan."""
         if d.error:
-            self.get_logger().error(f"assessment at t={belief.t:.2f} s failed ({self.planner.failures} so far): "
-                                    f"{d.error}")
+            self.log(f"assessment at t={d.belief_time:.2f} s failed ({self.planner.failures} so far): {d.error}",
+                     "error")
             return
         if d.assessment is None:
             if self.planner.stale % 10 == 1:
-                self.get_logger().warning(d.note)
+                self.log(d.note, "warning")
             return
         r = d.assessment
-        self._publish_assessment(belief.t, plan_id, r, d.seconds)
-        text = (f"t={belief.t:.2f} s plan {plan_id}: f_mfail {r.f_mfail:.3f} (F_c {r.fc_max:.3f} "
+        self._publish_assessment(d.belief_time, plan_id, r, d.seconds)
+        text = (f"t={d.belief_time:.2f} s plan {plan_id}: f_mfail {r.f_mfail:.3f} (F_c {r.fc_max:.3f} "
                 f"at {r.fc_max_time:.1f} s, F_rul {r.frul_max:.3f}), T_avail {r.t_avail:.1f} s, {d.seconds:.2f} s")
         if not r.decision:
-            self.get_logger().info(text)
+            self.log(text)
             return
-        self.get_logger().warning(text + (" -> replan" if self.planner.config.replan else " (replanning off)"))
+        self.log(text + (" -> replan" if self.planner.config.replan else " (replanning off)"), "warning")
         if d.note:
-            self.get_logger().error(d.note)
+            self.log(d.note, "error")
         if d.replanned is not None:
-            self.get_logger().warning(d.replanned.summary)
-            self._send(d.replanned.plan, now, belief.t, d.replanned.assessment, d.replanned.seconds)
+            self.log(d.replanned.summary, "warning")
+            self._send(d.replanned.plan, now, d.belief_time, d.replanned.assessment, d.replanned.seconds)
 
     def _send(self, plan, now: float, t_belief: float, assessment: Assessment, seconds_taken: float) -> None:
         msg = plan_to_msg(plan, now, now + self.planner.config.plan_delay)  # start_time: the assumed take-over
-        msg.issuer, msg.vehicle_id, msg.flight_nonce = self.get_fully_qualified_name(), self.vehicle_id, self.flight_nonce
+        msg.issuer, msg.vehicle_id, msg.flight_nonce = (self.node.get_fully_qualified_name(), self.vehicle_id,
+                                                        self.flight_nonce)
         self.pub_plan.publish(sign(msg, self.plan_key))
         self._publish_assessment(t_belief, plan.plan_id, assessment, seconds_taken)
 
@@ -251,3 +292,13 @@ class CloudPlannerNode(Node):
         flying = np.isfinite(result.path_mean[:, 0])
         self.pub_path.publish(viz.path(t, result.path_mean[flying], result.times[flying]))
         self.pub_band.publish(viz.band_markers(t, result.path_mean[flying], result.path_band[flying]))
+
+    def diagnostics(self, t: float) -> DiagnosticArray:
+        """Assessments published, plans sent, and what was not assessed or was refused (1 Hz of sim time)."""
+        p = self.planner
+        values = {"assessments": self.pub_risk.count, "plans_sent": self.pub_plan.count, "failures": p.failures,
+                  "stale_estimates": p.stale, "forged_active_plans": self.forged_active_plans}
+        name = self.node.get_fully_qualified_name()
+        return diagnostics(t, name if not self.tag else f"{name}: {self.vehicle_id}", self.vehicle_id,
+                           f"{self.pub_risk.count} assessments, {self.pub_plan.count} plans sent",
+                           values, warn=bool(p.failures or self.forged_active_plans))

@@ -23,6 +23,9 @@ import numba
 import numpy as np
 from scipy.special import ndtr
 
+from uav_model.mission import Mission
+from uav_model.wind import low_altitude_scales
+
 from .prediction import Prediction
 from .risk import position_moments
 
@@ -37,6 +40,12 @@ class SafetyBound:
     dynamic: bool = False
     reaction_time: float = 0.0   # t_react [s]
     gust_sigma: float = 0.0      # sigma_w [m/s]
+
+    @classmethod
+    def for_mission(cls, mission: Mission, dynamic: bool, reaction_time: float) -> SafetyBound:
+        """The bound of ``mission`` (its dsafe; its forecast's horizontal gust intensity at its altitude)."""
+        sigma = float(low_altitude_scales(mission.altitude, mission.turbulence_w20).sigma[0])
+        return cls(mission.thresholds["dsafe"], dynamic, reaction_time, sigma)
 
     def at(self, closing_speed: np.ndarray) -> np.ndarray:
         """dsafe at each record, (R,) [m], for the pair's closing speed (R,) [m/s]."""

@@ -4,7 +4,7 @@
 /**/cloud_planner:
   ros__parameters:
     # -- CloudNodeConfig (cloud_planner_node.node)
-    # the scenario, of which the cloud reads the mission only: a shipped name or a file
+    # the scenario or fleet, of which the cloud reads the missions only: a shipped name or a file
     scenario: nominal
     # vehicle parameter file; empty: the shipped Tarot T18 (uav_model/params/tarot_t18.yaml)
     vehicle_params: ''
@@ -14,6 +14,8 @@
     plan_key_file: ''
     # sim time between lock-step acknowledgements (at once after an assessment); well inside the vehicle's window of the cloud ([s]; range 0.001 .. 10)
     ack_period: 0.1
+    # a fleet: dsafe between vehicles grows with their closing speed, the gusts and the reaction time (cloud_planner_node/traffic.SafetyBound)
+    dynamic_bound: false
     # -- AssessorConfig (cloud_planner_node.assessor)
     # Monte Carlo samples M of each assessment (paper 5.2) (range 1 .. 100000)
     samples: 500

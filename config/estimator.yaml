@@ -20,6 +20,8 @@
     checkpoint: ''
     # sim time between checkpoints ([s]; range 0.001 .. 3600)
     checkpoint_period: 0.1
+    # prefix of this vehicle's frames but map (a fleet's vehicle: its name and a slash, 'uav2/')
+    frame_prefix: ''
     # -- EstimatorConfig (estimator_node.estimator)
     # rate of the navigation estimates ([Hz]; range 0.1 .. 1000)
     odometry_rate: 50.0

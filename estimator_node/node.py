@@ -34,7 +34,7 @@ from std_msgs.msg import Header
 from tf2_msgs.msg import TFMessage
 from uav_msgs.msg import BatteryEstimate, EscTelemetry, HealthEstimate, MissionStatus, SyncAck
 
-from uav_interfaces.contract import BASE_FRAME, CLOCK, DIAGNOSTICS_RATE, MAP_FRAME, ODOM_FRAME, SYNC_ACK, TOPICS, vehicle_id
+from uav_interfaces.contract import BASE_FRAME, CLOCK, DIAGNOSTICS_RATE, MAP_FRAME, ODOM_FRAME, SYNC_ACK, TOPICS, vehicle_frame, vehicle_id
 from uav_interfaces.odometry import POSE_STATES
 from uav_interfaces.ros import (END_EVENTS, CountingPublisher, declare_config, diagnostics, identity_transform,
                                 odometry_transform, published_counts, publisher, qos, quaternion_from_euler, seconds,
@@ -70,6 +70,8 @@ class EstimatorNodeConfig:
     diagnostics_rate: float = parameter(DIAGNOSTICS_RATE, "rate of the diagnostics report", "Hz", low=0.01, high=100.0)
     checkpoint: str = parameter("", "file the estimator checkpoints to and warm-starts from (JSON); empty: none")
     checkpoint_period: float = parameter(0.1, "sim time between checkpoints", "s", low=0.001, high=3600.0)
+    frame_prefix: str = parameter("", "prefix of this vehicle's frames but map (a fleet's vehicle: its name and "
+                                      "a slash, 'uav2/')")
 
 
 PARAMETER_GROUPS = (("", EstimatorNodeConfig), ("", EstimatorConfig))
@@ -95,6 +97,7 @@ class EstimatorNode(Node):
         self.diagnostics_period = 1.0 / p.diagnostics_rate
         self.checkpoint_path = Path(p.checkpoint) if p.checkpoint else None
         self.vehicle_id = vehicle_id(self.get_namespace())
+        self.frame_prefix = p.frame_prefix
         self.checkpoint_period = p.checkpoint_period
         if self.checkpoint_period <= 0:
             raise ValueError(f"checkpoint_period must be > 0 s, got {self.checkpoint_period}")
@@ -121,7 +124,7 @@ class EstimatorNode(Node):
         self.pub_diag = counting(DiagnosticArray, "/diagnostics")
         self.pub_tf = counting(TFMessage, "/tf")
         self.pub_tf_static = counting(TFMessage, "/tf_static")
-        self.pub_tf_static.publish(TFMessage(transforms=[identity_transform(0.0, MAP_FRAME, ODOM_FRAME)]))
+        self.pub_tf_static.publish(TFMessage(transforms=[identity_transform(0.0, MAP_FRAME, self.frame(ODOM_FRAME))]))
         self.pub_ack = publisher(self, SyncAck, SYNC_ACK.name, qos(SYNC_ACK.qos))
         sensor = {name: topic_qos(TOPICS[name], 1000) for name in ("imu", "mag", "gps/fix", "gps/vel", "battery", "esc")}
         subscription(self, Imu, "imu", self._on_imu, sensor["imu"])
@@ -137,6 +140,10 @@ class EstimatorNode(Node):
         if self.warm_start is None:
             self.get_logger().info(f"health record {self.record_path or '(none: new vehicle)'}, "
                                    f"{record.missions} missions before this one")
+
+    def frame(self, name: str) -> str:
+        """This vehicle's frame ``name`` (contract.vehicle_frame)."""
+        return vehicle_frame(self.frame_prefix, name)
 
     def _resume(self, saved: checkpoint.Checkpoint) -> None:
         """Warm start: continue from the estimator a crashed predecessor checkpointed."""
@@ -239,15 +246,15 @@ class EstimatorNode(Node):
         if isinstance(out, NavigationEstimate):
             odometry = self._odometry(out)
             self.pub_odom.publish(odometry)
-            self.pub_tf.publish(TFMessage(transforms=[odometry_transform(odometry, ODOM_FRAME)]))
+            self.pub_tf.publish(TFMessage(transforms=[odometry_transform(odometry, self.frame(ODOM_FRAME))]))
         elif isinstance(out, BatteryEstimateOut):
             self.pub_battery.publish(BatteryEstimate(
-                header=Header(stamp=stamp(out.t), frame_id=BASE_FRAME), soc=out.soc, soc_variance=out.soc_variance,
+                header=Header(stamp=stamp(out.t), frame_id=self.frame(BASE_FRAME)), soc=out.soc, soc_variance=out.soc_variance,
                 diffusion_current=out.diffusion_current, diffusion_current_variance=out.diffusion_current_variance,
                 voltage=out.voltage, current=out.current, onboard_soc=out.onboard_soc))
         elif isinstance(out, HealthEstimateOut):
             self.pub_health.publish(HealthEstimate(
-                header=Header(stamp=stamp(out.t), frame_id=BASE_FRAME),
+                header=Header(stamp=stamp(out.t), frame_id=self.frame(BASE_FRAME)),
                 motor_resistance=out.motor_resistance.tolist(), motor_resistance_std=out.motor_resistance_std.tolist(),
                 motor_friction=out.motor_friction.tolist(), motor_friction_std=out.motor_friction_std.tolist(),
                 motor_fault=[bool(f) for f in out.motor_fault], battery_capacity=out.capacity,
@@ -259,7 +266,7 @@ class EstimatorNode(Node):
     def _odometry(self, out: NavigationEstimate) -> Odometry:
         """Pose in map with the covariance of (x, y, z, roll, pitch, yaw); twist in base_link (REP-105)."""
         x, p = out.x, out.P
-        msg = Odometry(header=Header(stamp=stamp(out.t), frame_id=MAP_FRAME), child_frame_id=BASE_FRAME)
+        msg = Odometry(header=Header(stamp=stamp(out.t), frame_id=MAP_FRAME), child_frame_id=self.frame(BASE_FRAME))
         pose = msg.pose.pose
         pose.position.x, pose.position.y, pose.position.z = map(float, x[:3])
         q = pose.orientation

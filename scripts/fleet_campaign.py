@@ -12,7 +12,7 @@ from pathlib import Path
 
 from cloud_planner_node.assessor import AssessorConfig
 from uav_graph import campaign, cluster, fleet_campaign
-from uav_model.fleet import MAX_VEHICLES
+from uav_model.mission import MAX_VEHICLES
 
 
 def main() -> int:

@@ -8,7 +8,8 @@ from pathlib import Path
 
 import yaml
 
-from uav_model.fleet import MAX_VEHICLES, parse_fleet
+from uav_model.fleet import parse_fleet
+from uav_model.mission import MAX_VEHICLES
 from uav_sim_node.citygen import random_fleet, random_scenario
 
 

@@ -34,7 +34,6 @@ from uav_model.fleet import DEFAULT_NAME, Fleet
 from uav_model.params import VehicleParams
 from uav_model.plan import REASON_NAMES, Plan
 from uav_model.scenario import Scenario
-from uav_model.wind import low_altitude_scales
 from uav_sim_node.flight import Flight
 from uav_sim_node.world import World
 
@@ -198,9 +197,8 @@ def fly_fleet(fleet: Fleet, params: VehicleParams, seeds: tuple[int, ...], confi
             planner = CloudPlanner(assessor, roadmap, replace(config.planner, seed=seeds[k]))
             planner.activate(flight.plan, flight.plan_start, 0.0)
             planners.append(planner)
-        bound = SafetyBound(first.thresholds["dsafe"], config.dynamic_bound,
-                            config.assessor.link_latency + config.planner.plan_delay,
-                            float(low_altitude_scales(first.altitude, first.turbulence_w20).sigma[0]))
+        bound = SafetyBound.for_mission(first.mission, config.dynamic_bound,
+                                        config.assessor.link_latency + config.planner.plan_delay)
         fleet_planner = FleetPlanner(fleet.names, planners, params.frame.radius, bound)
     winds = [WindBelief(np.asarray(s.wind_nominal, dtype=float), s.turbulence_w20, f.reference_airspeed)
              for s, f in zip(fleet.scenarios, world.flights)]

@@ -1,9 +1,9 @@
-"""``run_mission.py --scenario FLEET``: a fleet flown in the direct loop (uav_graph.direct.fly_fleet).
+"""``run_mission.py --direct``: a scenario or a fleet flown in the direct loop (uav_graph.direct.fly_fleet).
 
-The fleet's summary (each pair's closest approach, the collisions between vehicles, and every vehicle's
-own summary) goes to OUT/summary.json, and each vehicle's summary, as a single flight writes it, to
-OUT/<name>/summary.json. The fleet flies the cores wired directly (no DDS, so no bag): the namespaced
-node graph of DESIGN.md "Fleet" is not built yet.
+The nodes' cores wired directly (no DDS, so no bag), as the campaigns fly. A fleet's summary (each pair's
+closest approach, the collisions between vehicles, and every vehicle's own summary) goes to
+OUT/summary.json, and each vehicle's summary to OUT/<name>/summary.json, as the graph writes them
+(uav_graph.mission); a single vehicle's summary goes to OUT/summary.json.
 """
 from __future__ import annotations
 
@@ -22,7 +22,7 @@ from uav_sim_node.world import World, fleet_seeds
 from .direct import DirectConfig, fly_fleet
 from .link import LinkConfig
 
-# the options of a single flight through the graph that a fleet in the direct loop has no use for
+# the options of a flight through the graph that the direct loop has no use for
 GRAPH_ONLY = ("realtime", "in_process", "domain_id", "params_file", "kill", "health_record", "view", "two_host")
 
 
@@ -45,6 +45,9 @@ def run_fleet(fleet: Fleet, out: Path, seed: int | None, *, cloud: bool = True, 
     if line is not None:
         sys.stderr.write("\n")
     out.mkdir(parents=True, exist_ok=True)
+    if fleet.single:
+        (out / "summary.json").write_text(json.dumps(summary["vehicles"][fleet.names[0]], indent=2))
+        return summary
     (out / "summary.json").write_text(json.dumps(summary, indent=2))
     for name, vehicle in summary["vehicles"].items():
         (out / name).mkdir(exist_ok=True)

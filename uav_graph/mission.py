@@ -28,15 +28,19 @@ import time
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
+import numpy as np
 import yaml
 
 from uav_interfaces.contract import CLOUD_LATENCY, qualified, vehicle_id
-from uav_interfaces.plan_auth import PlanKeyError, announced_by, authenticate, load_key
+from uav_interfaces.plan_auth import PlanKeyError, announced_by, authenticate, load_key, make_key
 from uav_interfaces.work import cpu_seconds
-from uav_model.fleet import load_fleet
-from uav_model.scenario import Scenario, ScenarioError, load_scenario
+from uav_model.fleet import Fleet, load_fleet
+from uav_model.mission import ScenarioError
+
+from uav_sim_node.world import fleet_seeds
 
 from . import env, fleet_run
+from .direct import separation_summary
 from .hosts import HostPair
 from .hosts import available as hosts_available
 from .link import LinkConfig
@@ -82,6 +86,7 @@ class MissionConfig:
     link: LinkConfig | None = None     # a link relay between onboard and cloud (uav_graph.relay)
     two_host: bool = False             # vehicle and cloud on two hosts joined by a veth link (uav_graph.hosts)
     view: int | None = None            # serve the live view on this port (0: any free one; uav_graph.live_view)
+    dynamic_bound: bool = False        # a fleet: the dynamic safety bound between vehicles (cloud_planner_node.traffic)
 
     def __post_init__(self) -> None:
         if self.two_host and self.view is not None:
@@ -109,30 +114,69 @@ class MissionConfig:
                           "link": d["link"] and LinkConfig(**d["link"])})
 
 
-def node_parameters(cfg: MissionConfig, scenario: Scenario, seed: int) -> dict:
-    """The ROS parameters of every node of the run, keyed as a ``--params-file`` expects."""
-    windows = {f"{NAMESPACE}/{RECORDER}": RECORDER_WINDOW, f"{NAMESPACE}/{ESTIMATOR}": cfg.lockstep_window}
+@dataclass(frozen=True)
+class Layout:
+    """Where a run's vehicles and nodes sit on the graph (DESIGN.md "Fleet"). Alone, the vehicle and every
+    node are in ``/uav1``, with the contract's frames. A fleet's vehicles are in ``/<name>`` each, with its
+    estimator and its frames prefixed by its name; the simulator, the cloud and the recorder, one for all,
+    are in ``/``."""
+
+    names: tuple[str, ...]
+    namespaces: tuple[str, ...]
+    node_namespace: str
+
+    @classmethod
+    def of(cls, fleet: Fleet) -> Layout:
+        if fleet.single:
+            return cls(fleet.names, (NAMESPACE,), NAMESPACE)
+        return cls(fleet.names, tuple(f"/{name}" for name in fleet.names), "/")
+
+    @property
+    def single(self) -> bool:
+        return len(self.names) == 1
+
+    def node(self, name: str) -> str:
+        """The fully qualified name of the run's node ``name`` (simulator, cloud, recorder, relay)."""
+        return qualified(self.node_namespace, name)
+
+    def frame_prefix(self, i: int) -> str:
+        return "" if self.single else f"{self.names[i]}/"
+
+    def folder(self, out: Path, i: int) -> Path:
+        """Vehicle i's own files (its checkpoint, its summary): the run's folder alone, a subfolder in a fleet."""
+        return Path(out) if self.single else Path(out) / self.names[i]
+
+
+def node_parameters(cfg: MissionConfig, fleet: Fleet, seed: int | None, layout: Layout | None = None) -> dict:
+    """The ROS parameters of every node of the run, keyed as a ``--params-file`` expects; ``seed`` None: each
+    vehicle's scenario's own."""
+    layout = layout or Layout.of(fleet)
+    estimators = [qualified(ns, ESTIMATOR) for ns in layout.namespaces]
+    windows = {layout.node(RECORDER): RECORDER_WINDOW, **{e: cfg.lockstep_window for e in estimators}}
     if cfg.cloud:  # the cloud's plans take over cloud_latency after their stamp: it may lag the vehicle as much
-        windows[f"{NAMESPACE}/{CLOUD}"] = cfg.cloud_latency
+        windows[layout.node(CLOUD)] = cfg.cloud_latency
     if cfg.link is not None:
-        windows[f"{NAMESPACE}/{RELAY}"] = cfg.lockstep_window
+        windows[layout.node(RELAY)] = cfg.lockstep_window
     # in lock-step the DE runs its fixed generations (reproducible); in real time it stops at its budget
-    cloud = {"scenario": scenario.source, "seed": seed, "replan": cfg.replan, "plan_delay": cfg.cloud_latency,
-             "deterministic_budget": cfg.realtime == 0}
+    cloud = {"scenario": fleet.source, "seed": fleet.scenarios[0].seed if seed is None else seed,
+             "replan": cfg.replan, "plan_delay": cfg.cloud_latency, "deterministic_budget": cfg.realtime == 0}
+    if cfg.dynamic_bound:
+        cloud["dynamic_bound"] = True
     if cfg.link is not None:  # the cloud waits out the uplink and counts it in T_avail
         cloud.update(input_delay=cfg.link.latency + 0.5, link_latency=max(cfg.link.latency, 0.5))
-    return {
-        f"{NAMESPACE}/uav_sim": {"ros__parameters": {
-            "scenario": scenario.source, "seed": seed, "realtime_factor": float(cfg.realtime),
-            "lockstep_peers": list(windows), "lockstep_windows": list(windows.values()),
-            "lockstep_window": cfg.lockstep_window}},
-        f"{NAMESPACE}/{ESTIMATOR}": {"ros__parameters": {
+    params = {layout.node("uav_sim"): {"ros__parameters": {
+        "scenario": fleet.source, "seed": -1 if seed is None else seed, "realtime_factor": float(cfg.realtime),
+        "lockstep_peers": list(windows), "lockstep_windows": list(windows.values()),
+        "lockstep_window": cfg.lockstep_window}}}
+    for i, (estimator, scenario) in enumerate(zip(estimators, fleet.scenarios)):
+        params[estimator] = {"ros__parameters": {
             "map_origin": [float(v) for v in scenario.origin],
             "map_bounds": [float(v) for v in scenario.city.bounds],
             "health_record": str(cfg.health_record or ""),
-            "checkpoint": str(Path(cfg.out).resolve() / CHECKPOINT)}},
-        f"{NAMESPACE}/{CLOUD}": {"ros__parameters": cloud},
-    }
+            "checkpoint": str(layout.folder(Path(cfg.out).resolve(), i) / CHECKPOINT),
+            **({"frame_prefix": layout.frame_prefix(i)} if not layout.single else {})}}
+    params[layout.node(CLOUD)] = {"ros__parameters": cloud}
+    return params
 
 
 def default_domain_id() -> int:
@@ -147,9 +191,16 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
 
     ``hosts``: this process already runs in the vehicle's host of a two-host run (see :func:`_on_two_hosts`).
     """
-    scenario = load_scenario(cfg.scenario)  # a malformed file or key stops here, before anything starts
-    key = load_key(VEHICLE)
-    seed = scenario.seed if cfg.seed is None else cfg.seed
+    fleet = load_fleet(cfg.scenario)  # a malformed file or key stops here, before anything starts
+    layout = Layout.of(fleet)
+    if not layout.single and (option := fleet_unsupported(cfg)):
+        raise ValueError(f"{option}: not for a fleet ({len(fleet)} vehicles)")
+    seeds = fleet_seeds(fleet, cfg.seed)
+    keys = {}
+    for ns in layout.namespaces:  # a fleet's vehicle without a key gets a new one, as scripts/setup.sh made uav1's
+        if not layout.single:
+            make_key(vehicle_id(ns))
+        keys[ns] = load_key(vehicle_id(ns))
     out = Path(cfg.out)
     out.mkdir(parents=True, exist_ok=True)
     domain = cfg.domain_id if cfg.domain_id is not None else default_domain_id()
@@ -158,11 +209,13 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
     for stale in (out / "bag", out / "published"):  # what a previous run in this folder left
         if stale.exists():
             shutil.rmtree(stale)
-    (out / CHECKPOINT).unlink(missing_ok=True)
+    for i in range(len(fleet)):
+        layout.folder(out, i).mkdir(exist_ok=True)
+        (layout.folder(out, i) / CHECKPOINT).unlink(missing_ok=True)
     if cfg.health_record is not None and Path(cfg.health_record).exists():
         shutil.copy(cfg.health_record, out / "health_start.json")  # what the estimator starts from, for reruns
     params_path = out / "params.yaml"
-    params_path.write_text(yaml.safe_dump(node_parameters(cfg, scenario, seed), sort_keys=False))
+    params_path.write_text(yaml.safe_dump(node_parameters(cfg, fleet, cfg.seed, layout), sort_keys=False))
     # the shipped parameters, then this run's, then the user's
     ros_args = ["--ros-args", *shipped_ros_args(), "--params-file", str(params_path)]
     for extra in cfg.params_files:
@@ -198,7 +251,7 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
         from . import live_view
 
         try:
-            view = live_view.LiveViewNode(cfg.view, NAMESPACE, key=key, context=context)
+            view = live_view.LiveViewNode(cfg.view, NAMESPACE, key=keys[NAMESPACE], context=context)
         except live_view.ViewError:
             restore_sigint()
             rclpy.try_shutdown(context=context)
@@ -207,10 +260,10 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
         print(f"live view: ws://{live_view.HOST}:{view.port}", file=sys.stderr, flush=True)
     # the recorder holds the clock until it has found the publishers it must not miss, the cloud's among them
     expect = ONBOARD_TOPICS + (CLOUD_TOPICS if cfg.cloud else ())
-    recorder = RecorderNode(str(out / "bag"), NAMESPACE, expect=expect, ack_period=RECORDER_ACK_PERIOD,
-                            context=context)
+    recorder = RecorderNode(str(out / "bag"), layout.node_namespace, expect=expect, ack_period=RECORDER_ACK_PERIOD,
+                            vehicles=layout.namespaces, context=context)
     executor.add_node(recorder)
-    progress = ProgressNode(NAMESPACE, context=context) if sys.stderr.isatty() else None  # only on a terminal
+    progress = ProgressNode(layout.namespaces[0], context=context) if sys.stderr.isatty() else None  # only on a terminal
     if progress is not None:
         executor.add_node(progress)
 
@@ -232,10 +285,11 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
     nodes = []
     try:
         if cfg.in_process:
-            sim = UavSimNode(namespace=NAMESPACE, context=context)
-            nodes += [sim, EstimatorNode(namespace=NAMESPACE, context=context)]
+            sim = UavSimNode(namespace=layout.node_namespace, context=context)
+            nodes += [sim, *(EstimatorNode(namespace=ns, context=context) for ns in layout.namespaces)]
             if cfg.cloud:
-                nodes.append(CloudPlannerNode(namespace=NAMESPACE, context=context, cli_args=["--ros-args", *remaps]))
+                nodes.append(CloudPlannerNode(namespace=layout.node_namespace, context=context,
+                                              cli_args=["--ros-args", *remaps]))
             for node in nodes:
                 executor.add_node(node)
             drive(executor, sim, stop=stop)
@@ -243,16 +297,16 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
             supervisor = Supervisor(env.ros_environment(domain_id=domain, profile=here)
                                     | {PUBLISHED_DIR: str(out / "published")})
             kills = dict(cfg.kill)
-            for name in PROCESSES if cfg.cloud else PROCESSES[:2]:
-                argv = [sys.executable, "-m", f"uav_graph.{name}", *ros_args, "-r", f"__ns:={NAMESPACE}",
-                        *(remaps if name == "cloud" else [])]
-                restarts, kill_at = 0 if name == "onboard" else cfg.restarts, kills.get(name)
-                if hosts is not None and name == "cloud":  # on the other host, with that host's profile
+            for name, module, namespace in _processes(layout, cfg.cloud):
+                argv = [sys.executable, "-m", f"uav_graph.{module}", *ros_args, "-r", f"__ns:={namespace}",
+                        *(remaps if module == "cloud" else [])]
+                restarts, kill_at = 0 if module == "onboard" else cfg.restarts, kills.get(name)
+                if hosts is not None and module == "cloud":  # on the other host, with that host's profile
                     supervisor.start(name, hosts.command(hosts.cloud, argv), restarts, kill_at,
                                      env=env.ros_environment(supervisor.env, profile=profiles[hosts.cloud]))
                 else:
                     supervisor.start(name, argv, restarts, kill_at)
-        while context.ok() and recorder.outcome is None and not stop():
+        while context.ok() and not recorder.done and not stop():
             if supervisor is not None:
                 supervisor.check(recorder.sim_time_ns * 1e-9)
             if cut is not None:
@@ -286,45 +340,87 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
     else:
         work = {"in_process": here_work}
     wall = time.monotonic() - wall0
-    o = recorder.outcome
-    summary = {"scenario": scenario.name, "scenario_file": scenario.source, "seed": seed}
     messages = {"published_messages": dict(sorted(published.items())) or None,
                 "recorded_messages": dict(sorted(counts.items())), "unreported_processes": unreported,
                 "work_s": {name: {k: round(v, 3) for k, v in w.items()} for name, w in work.items()}}
-    risk = risk_summary(out / "bag", key)
-    cloud_work = {"max_risk": risk["max_risk"], "first_assessment": risk["first"], "risk_assessments": risk["count"],
-                  "replan_decisions": risk["decisions"], "replans": risk["replans"], "plans": risk["plans"],
-                  "predicted_ends": risk["predicted_ends"]}
-    if o is None:  # interrupted (Ctrl-C) before the flight ended: what had happened until then
-        summary.update(outcome="interrupted", sim_time_s=round(recorder.sim_time_ns * 1e-9, 6),
-                       wall_time_s=round(wall, 3), **cloud_work, **messages)
-        (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
-        return summary
-    summary |= {
-        "outcome": o.outcome,
-        "collided": bool(o.collided),
-        "min_obstacle_distance_m": round(float(o.min_obstacle_distance), 6),
-        "final_soc": round(float(o.final_soc), 6),
-        "route_progress": round(float(o.route_progress), 4),
-        "sim_time_s": round(float(o.sim_time), 6),
-        "wall_time_s": round(wall, 3),
-        **cloud_work,
-        "replanning": cfg.replan if cfg.cloud else None,
-        "landing_spot": o.landing_spot or None,
-        "processes": processes,
-        "link": link_counts,
-        "two_host": None if hosts is None else {
-            "cut": cut and [cut.cut_at, cut.restored_at],
-            **{h.name: {"address": h.address, **hosts.counters(h)} for h in hosts.hosts}},
-        "mode": "realtime" if cfg.realtime else "deterministic",
-        "realtime_factor": cfg.realtime or None,
-        **messages,
-    }
+    run = {"wall_time_s": round(wall, 3), "replanning": cfg.replan if cfg.cloud else None, "processes": processes,
+           "link": link_counts,
+           "two_host": None if hosts is None else {
+               "cut": cut and [cut.cut_at, cut.restored_at],
+               **{h.name: {"address": h.address, **hosts.counters(h)} for h in hosts.hosts}},
+           "mode": "realtime" if cfg.realtime else "deterministic", "realtime_factor": cfg.realtime or None}
+    vehicles = {}
+    for i, (name, ns, scenario) in enumerate(zip(layout.names, layout.namespaces, fleet.scenarios)):
+        vehicles[name] = {"scenario": scenario.name, "scenario_file": scenario.source, "seed": seeds[i],
+                          **vehicle_outcome(recorder.outcomes.get(ns), recorder.sim_time_ns * 1e-9),
+                          **cloud_summary(out / "bag", keys[ns], ns)}
+    if layout.single:
+        summary = vehicles[layout.names[0]] | run | messages
+    else:
+        for i, (name, entry) in enumerate(vehicles.items()):
+            (layout.folder(out, i) / "summary.json").write_text(json.dumps(entry, indent=2) + "\n")
+        summary = {"fleet": fleet.name, "scenario_file": fleet.source, "framework": "on" if cfg.cloud else "off",
+                   "outcome": _fleet_outcome(recorder), "vehicles": vehicles,
+                   **fleet_separation(layout.names, recorder.outcomes, layout.namespaces), **run, **messages}
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     return summary
 
 
-def risk_summary(bag: Path, key: bytes) -> dict:
+def fleet_unsupported(cfg: MissionConfig) -> str:
+    """The first option of ``cfg`` a fleet does not fly with yet, as its command-line flag, or ""."""
+    for flag, used in (("--link-latency/--link-drop/--link-cut", cfg.link is not None), ("--kill", bool(cfg.kill)),
+                       ("--health-record", cfg.health_record is not None), ("--view", cfg.view is not None),
+                       ("--two-host", cfg.two_host)):
+        if used:
+            return flag
+    return ""
+
+
+def _processes(layout: Layout, cloud: bool) -> list[tuple[str, str, str]]:
+    """The separate processes of a run: (name, module uav_graph.<module>, namespace); one estimator per
+    vehicle, named for it in a fleet."""
+    estimators = [("estimator" if layout.single else f"estimator_{name}", "estimator", ns)
+                  for name, ns in zip(layout.names, layout.namespaces)]
+    return [("onboard", "onboard", layout.node_namespace), *estimators,
+            *([("cloud", "cloud", layout.node_namespace)] if cloud else [])]
+
+
+def vehicle_outcome(o, sim_time: float) -> dict:
+    """A vehicle's outcome (its truth/outcome), or ``interrupted`` at ``sim_time`` if it never came."""
+    if o is None:  # interrupted (Ctrl-C) before the flight ended
+        return {"outcome": "interrupted", "sim_time_s": round(sim_time, 6)}
+    return {"outcome": o.outcome, "collided": bool(o.collided),
+            "min_obstacle_distance_m": round(float(o.min_obstacle_distance), 6),
+            "final_soc": round(float(o.final_soc), 6), "route_progress": round(float(o.route_progress), 4),
+            "sim_time_s": round(float(o.sim_time), 6), "landing_spot": o.landing_spot or None}
+
+
+def _fleet_outcome(recorder) -> str:
+    """"interrupted" unless every vehicle's flight ended, else "ended"."""
+    return "ended" if recorder.done else "interrupted"
+
+
+def fleet_separation(names: tuple[str, ...], outcomes: dict, namespaces: tuple[str, ...]) -> dict:
+    """Each pair's closest approach, from the vehicles' outcomes (the same table as the direct loop's)."""
+    n = len(names)
+    closest = np.full((n, n), np.inf)
+    for i, ns in enumerate(namespaces):
+        o = outcomes.get(ns)
+        if o is not None:
+            for other, d in zip(o.vehicles, o.vehicle_separation):
+                closest[i, names.index(other)] = d
+    return separation_summary(names, np.minimum(closest, closest.T))
+
+
+def cloud_summary(bag: Path, key: bytes, namespace: str = NAMESPACE) -> dict:
+    """The cloud's work for the vehicle of ``namespace``, as a summary reports it (see :func:`risk_summary`)."""
+    risk = risk_summary(bag, key, namespace)
+    return {"max_risk": risk["max_risk"], "first_assessment": risk["first"], "risk_assessments": risk["count"],
+            "replan_decisions": risk["decisions"], "replans": risk["replans"], "plans": risk["plans"],
+            "predicted_ends": risk["predicted_ends"]}
+
+
+def risk_summary(bag: Path, key: bytes, namespace: str = NAMESPACE) -> dict:
     """The cloud's work in a run's bag: its assessments (count, the largest f_mfail, each decision to replan),
     the replans (time, reason, planner, compute time, risk before and after, whether the vehicle flew it),
     and the vehicle's account of every plan it received (``plans``: received, flown, rejected by reason).
@@ -339,7 +435,8 @@ def risk_summary(bag: Path, key: bytes) -> dict:
     from .bag import read_messages
     from .summary import assessment_entry, predicted_end_entry, reassessed, replan_budget
 
-    names = {k: qualified(NAMESPACE, k) for k in ("risk", "plan", "mission/active_plan", "/diagnostics")}
+    vehicle = vehicle_id(namespace)
+    names = {k: qualified(namespace, k) for k in ("risk", "plan", "mission/active_plan", "/diagnostics")}
     msgs = read_messages(bag, list(names.values()))
     risk, plans, active, diagnostics = (msgs[names[k]] for k in ("risk", "plan", "mission/active_plan", "/diagnostics"))
 
@@ -347,12 +444,12 @@ def risk_summary(bag: Path, key: bytes) -> dict:
         return round(m.header.stamp.sec + m.header.stamp.nanosec * 1e-9, 3)
 
     causes = {1: "collision", 2: "battery"}
-    own = [m for m in active if announced_by(m, key, VEHICLE)]
+    own = [m for m in active if announced_by(m, key, vehicle)]
     nonce = bytes(own[0].flight_nonce) if own else b""
     flown = {(m.plan_id, m.planner) for m in own}
     replans, seen = [], set()
     for p in plans:
-        if p.plan_id in seen or authenticate(p, key, VEHICLE, nonce, MAX_WAYPOINTS):
+        if p.plan_id in seen or authenticate(p, key, vehicle, nonce, MAX_WAYPOINTS):
             continue
         seen.add(p.plan_id)
         before = [m for m in risk if m.plan_id < p.plan_id and t(m) <= t(p)]
@@ -367,7 +464,7 @@ def risk_summary(bag: Path, key: bytes) -> dict:
                         **replan_budget(after.compute_time if after else None,
                                         before[-1].t_avail if before else None)})
     summary = {"count": len(risk), "max_risk": None, "first": None, "decisions": [], "replans": replans,
-               "plans": _plan_counts(diagnostics),
+               "plans": _plan_counts(diagnostics, namespace),
                "predicted_ends": [predicted_end_entry(t(m), m.plan_id, m.end_outcome, m.end_outcome_share,
                                                       m.end_failsafe_tier, m.end_landing_spot, m.end_landing_share,
                                                       m.end_time) for m in risk]}
@@ -384,9 +481,9 @@ def risk_summary(bag: Path, key: bytes) -> dict:
     return summary
 
 
-def _plan_counts(diagnostics: list) -> dict | None:
+def _plan_counts(diagnostics: list, namespace: str) -> dict | None:
     """The vehicle's last report of the plans it received (uav_sim_node.plan_intake), from ``/diagnostics``."""
-    name = f"{NAMESPACE}/uav_sim: plans"
+    name = f"{qualified(namespace, 'uav_sim')}: plans"
     last = next((s for m in reversed(diagnostics) for s in m.status if s.name == name), None)
     if last is None:
         return None
@@ -582,6 +679,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--two-host", action="store_true",
                         help="vehicle and cloud in two network namespaces joined by a veth link (root); "
                              "--link-cut then takes that link down (needs --realtime)")
+    parser.add_argument("--direct", action="store_true",
+                        help="fly the nodes' cores wired directly, without DDS or a bag (uav_graph/direct.py): "
+                             "the campaigns' loop, for one vehicle or a fleet")
     parser.add_argument("--dynamic-bound", action="store_true",
                         help="a fleet: dsafe between vehicles grows with their closing speed, the gusts and the "
                              "link latency (cloud_planner_node/traffic.py) instead of the static dsafe")
@@ -599,8 +699,8 @@ def main(argv: list[str] | None = None) -> int:
         fleet = load_fleet(args.scenario)
     except ScenarioError as exc:
         parser.error(str(exc))
-    if not fleet.single and (flag := fleet_run.unsupported(args)):
-        parser.error(f"{flag}: a fleet ({len(fleet)} vehicles) flies in the direct loop, where {flag} does not apply")
+    if args.direct and (flag := fleet_run.unsupported(args)):
+        parser.error(f"{flag}: the direct loop has no use for it")
     if fleet.single and args.dynamic_bound:
         parser.error(f"--dynamic-bound: {fleet.name} has one vehicle; the bound is between vehicles")
     problem = check_inputs(args)
@@ -613,7 +713,7 @@ def main(argv: list[str] | None = None) -> int:
             link = LinkConfig(args.link_latency or 0.0, args.link_drop, *cut, seed=args.seed or 0)
         except ValueError as exc:
             parser.error(str(exc))
-    if not fleet.single:
+    if args.direct:
         summary = fleet_run.run_fleet(fleet, args.out, args.seed, cloud=not args.no_cloud, replan=not args.no_replan,
                                       link=link, dynamic_bound=args.dynamic_bound)
         print(json.dumps(fleet_run.headline(summary), indent=2))
@@ -635,19 +735,24 @@ def main(argv: list[str] | None = None) -> int:
         cfg = MissionConfig(args.scenario, args.out, args.seed, args.realtime, args.in_process, args.domain_id,
                             tuple(args.params_file), health_record=args.health_record, replan=not args.no_replan,
                             cloud=not args.no_cloud, kill=tuple(kill), link=link, two_host=args.two_host,
-                            cloud_latency=args.cloud_latency, view=args.view)
+                            cloud_latency=args.cloud_latency, view=args.view, dynamic_bound=args.dynamic_bound)
     except ValueError as exc:
         parser.error(str(exc))
+    if not fleet.single and (flag := fleet_unsupported(cfg)):
+        parser.error(f"{flag}: not for a fleet ({len(fleet)} vehicles) yet")
     try:
         summary = run_mission(cfg)
     except ViewError as exc:  # the port was taken between the check and the start
         print(f"{parser.prog}: error: {exc}", file=sys.stderr)
         return 2
-    print(json.dumps({k: summary[k] for k in ("scenario", "seed", "outcome", "collided", "min_obstacle_distance_m",
-                                              "final_soc", "sim_time_s", "wall_time_s") if k in summary}, indent=2))
+    if not fleet.single:
+        print(json.dumps(fleet_run.headline(summary), indent=2))
+    else:
+        print(json.dumps({k: summary[k] for k in ("scenario", "seed", "outcome", "collided", "min_obstacle_distance_m",
+                                                  "final_soc", "sim_time_s", "wall_time_s") if k in summary}, indent=2))
     if summary["outcome"] == "interrupted":
         return 130
-    if not args.no_plots:
+    if not args.no_plots and fleet.single:  # scripts/plot_mission.py draws one vehicle
         plots = Path(__file__).resolve().parents[1] / "scripts" / "plot_mission.py"
         subprocess.run([sys.executable, str(plots), str(args.out)], check=False)
     return 0

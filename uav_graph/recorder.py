@@ -24,33 +24,41 @@ FLUSH_PERIOD = 1.0  # sim time between chunks written out [s]: a SIGKILL loses a
 
 
 class RecorderNode(Node):
+    """Records the contract's topics of each vehicle namespace in ``vehicles`` (default: the node's own
+    ``namespace``; a fleet's recorder sits in ``/``), the shared ones (``/tf``, ``/clock``) once."""
+
     def __init__(self, bag_path: str, namespace: str = "/uav1", topics: list[Topic] | None = None,
-                 expect: tuple[str, ...] = (), name: str = "recorder", ack_period: float = 0.0, **kwargs):
+                 expect: tuple[str, ...] = (), name: str = "recorder", ack_period: float = 0.0,
+                 vehicles: tuple[str, ...] = (), **kwargs):
         super().__init__(name, namespace=namespace, **kwargs)
-        self.vehicle_ns = namespace
+        self.vehicles = vehicles or (namespace,)
         self.bag = BagWriter(bag_path)
         self.sim_time_ns = 0
         self.work = WorkTimes()  # "record": writing the bag
         self._next_flush = int(FLUSH_PERIOD * 1e9)
-        self.outcome: MissionOutcome | None = None
-        self.expect = [qualified(namespace, t) for t in expect]
+        self.outcomes: dict[str, MissionOutcome] = {}  # by vehicle namespace
+        self.expect = sorted({qualified(ns, t) for ns in self.vehicles for t in expect})
         self._ready = not self.expect
         self._acks = AckSchedule(ack_period)
         self._ack_pub = publisher(self, SyncAck, SYNC_ACK.name, qos(SYNC_ACK.qos))
         topics = list(TOPICS.values()) if topics is None else topics
-        self.topics = {qualified(namespace, t.name) for t in topics}
-        for topic in topics:
-            full = qualified(namespace, topic.name)
+        self.topics = {qualified(ns, t.name): t for ns in self.vehicles for t in topics}
+        for full, topic in self.topics.items():
             subscription(self, message_class(topic.type), full, self._writer(full, topic),
                          topic_qos(topic, RECORD_DEPTH), raw=True)
         subscription(self, Clock, CLOCK.name, self._on_clock, topic_qos(CLOCK, RECORD_DEPTH), raw=True)
+
+    @property
+    def done(self) -> bool:
+        """Whether every vehicle has announced its outcome."""
+        return len(self.outcomes) == len(self.vehicles)
 
     def _writer(self, full: str, topic: Topic):
         def callback(data: bytes) -> None:
             with self.work.timed("record"):
                 self.bag.write(full, topic.type, data, self.sim_time_ns)
             if topic.name == "truth/outcome":
-                self.outcome = deserialize_message(data, MissionOutcome)
+                self.outcomes[full.removesuffix("/" + topic.name)] = deserialize_message(data, MissionOutcome)
         return callback
 
     def _on_clock(self, data: bytes) -> None:

@@ -40,6 +40,12 @@ MAP_FRAME, ODOM_FRAME, BASE_FRAME = "map", "odom", "base_link"
 TRUTH_FRAME = "base_link_truth"
 IMU_FRAME, MAG_FRAME, GPS_FRAME = "imu_link", "mag_link", "gps_link"
 
+
+def vehicle_frame(prefix: str, name: str) -> str:
+    """A vehicle's frame ``name``: in a fleet, every vehicle's frames but the shared map carry its name as a
+    prefix (``uav2/base_link``), as robot_state_publisher's ``frame_prefix`` does; alone, ``prefix`` is ""."""
+    return name if name == MAP_FRAME else prefix + name
+
 DIAGNOSTICS_RATE = 1.0  # [Hz] of every node's /diagnostics report (the estimator's: its diagnostics_rate parameter)
 
 CLOCK = Topic("/clock", "rosgraph_msgs/msg/Clock", "reliable")

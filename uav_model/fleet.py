@@ -14,21 +14,15 @@ the predicted samples.
 """
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from .mission import (MISSION_FIELDS, WORLD_FIELDS, FieldReader, ScenarioError, default_radius,
-                      parse_yaml, read_scenario_file)
+from .mission import DEFAULT_NAME, ScenarioError, default_radius, parse_yaml, read_scenario_file, split_fleet
 from .scenario import Scenario, parse_scenario
 
-SHARED_FIELDS = tuple(f for f in MISSION_FIELDS if f not in ("start", "mission"))
-VEHICLE_FIELDS = ("name", "start", "mission", *WORLD_FIELDS)
-MAX_VEHICLES = 64
-NAMESPACE = re.compile(r"[a-z][a-z0-9_]{0,31}$")  # one ROS name token
-DEFAULT_NAME = "uav1"
+__all__ = ["DEFAULT_NAME", "Fleet", "hull_separation", "load_fleet", "parse_fleet"]
 
 
 def hull_separation(a: np.ndarray, b: np.ndarray, radius_a: float, radius_b: float) -> np.ndarray:
@@ -58,31 +52,13 @@ class Fleet:
 
 def parse_fleet(data, source: str = "<scenario>", radius: float | None = None) -> Fleet:
     """Validate a fleet mapping (or a single-vehicle scenario, a fleet of one) for vehicles of ``radius``."""
-    root = FieldReader(data, "", source)
-    if not root.has("vehicles"):
+    split = split_fleet(data, source)
+    if split is None:
         scenario = parse_scenario(data, source, radius)
         return Fleet(scenario.name, scenario.description, (DEFAULT_NAME,), (scenario,), source)
-    name, description = root.text("name"), root.text("description", "")
-    entries = root.items("vehicles")
-    if not 0 < len(entries) <= MAX_VEHICLES:
-        raise root.fail("vehicles", f"must list 1 to {MAX_VEHICLES} vehicles", f"{len(entries)} vehicles")
-    for key in ("start", "mission", *WORLD_FIELDS):
-        if root.has(key):
-            raise root.fail(key, "belongs to each vehicle in a fleet file (vehicles[i]." + key + ")", root.raw(key))
-    shared = {k: data[k] for k in SHARED_FIELDS if k in data}
-    names, scenarios = [], []
-    for i, entry in enumerate(entries):
-        vr = FieldReader(entry, f"vehicles[{i}]", source)
-        vname = vr.text("name", f"uav{i + 1}")
-        if not NAMESPACE.match(vname):
-            raise vr.fail("name", "must be a ROS name token (a lower-case letter, then letters, digits or _)", vname)
-        if vname in names:
-            raise vr.fail("name", "must be unique in the fleet", vname)
-        vr.finish(ignore=VEHICLE_FIELDS)
-        merged = {**shared, **{k: v for k, v in entry.items() if k != "name"}, "name": f"{name}/{vname}"}
-        scenarios.append(parse_scenario(merged, f"{source}: vehicles[{i}] ({vname})", radius))
-        names.append(vname)
-    root.finish(ignore=("vehicles",) + SHARED_FIELDS)
+    name, description, entries = split
+    names = [vname for vname, _, _ in entries]
+    scenarios = [parse_scenario(merged, where, radius) for _, merged, where in entries]
     _check_pads(scenarios, names, source, radius)
     return Fleet(name, description, tuple(names), tuple(scenarios), source)
 

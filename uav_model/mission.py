@@ -10,6 +10,7 @@ bad file.
 """
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
@@ -27,6 +28,12 @@ MAX_BUILDINGS = 2000
 THRESHOLD_DEFAULTS = {"dsafe": 1.0, "tau_fail": 0.8, "tau_safe": 0.6, "min_clearance": 2.0, "soc_floor": 0.1}
 MISSION_FIELDS = ("name", "description", "map", "landing_spots", "start", "mission", "wind", "thresholds", "timeout")
 WORLD_FIELDS = ("seed", "battery", "degradation", "faults")  # read by uav_model/scenario.py only
+# a fleet file (uav_model/fleet.py): the fields every vehicle shares, and what each vehicle's entry holds
+SHARED_FIELDS = tuple(f for f in MISSION_FIELDS if f not in ("start", "mission"))
+VEHICLE_FIELDS = ("name", "start", "mission", *WORLD_FIELDS)
+MAX_VEHICLES = 64
+VEHICLE_NAME = re.compile(r"[a-z][a-z0-9_]{0,31}$")  # one ROS name token: the vehicle's namespace
+DEFAULT_NAME = "uav1"  # the one vehicle of a single-vehicle scenario
 
 
 class ScenarioError(ValueError):
@@ -284,6 +291,50 @@ def parse_yaml(text: str, source: str):
         return yaml.load(text, Loader=_UniqueKeyLoader)
     except yaml.YAMLError as exc:
         raise ScenarioError(f"{source}: not valid YAML: {' '.join(str(exc).split())}") from None
+
+
+def split_fleet(data, source: str) -> tuple[str, str, list[tuple[str, dict, str]]] | None:
+    """A fleet mapping's name, description and, per vehicle, its name, the single-vehicle scenario mapping
+    it stands for (the shared fields merged into its entry) and where that is in the file; None for a
+    single-vehicle scenario. Checks the names and where each field sits; the rest is each vehicle's
+    scenario's to validate (uav_model.scenario, or :func:`parse_mission` for the cloud)."""
+    root = FieldReader(data, "", source)
+    if not root.has("vehicles"):
+        return None
+    name, description = root.text("name"), root.text("description", "")
+    items = root.items("vehicles")
+    if not 0 < len(items) <= MAX_VEHICLES:
+        raise root.fail("vehicles", f"must list 1 to {MAX_VEHICLES} vehicles", f"{len(items)} vehicles")
+    for key in ("start", "mission", *WORLD_FIELDS):
+        if root.has(key):
+            raise root.fail(key, "belongs to each vehicle in a fleet file (vehicles[i]." + key + ")", root.raw(key))
+    shared = {k: data[k] for k in SHARED_FIELDS if k in data}
+    entries: list[tuple[str, dict, str]] = []
+    for i, entry in enumerate(items):
+        vr = FieldReader(entry, f"vehicles[{i}]", source)
+        vname = vr.text("name", f"uav{i + 1}")
+        if not VEHICLE_NAME.match(vname):
+            raise vr.fail("name", "must be a ROS name token (a lower-case letter, then letters, digits or _)", vname)
+        if any(vname == other for other, _, _ in entries):
+            raise vr.fail("name", "must be unique in the fleet", vname)
+        vr.finish(ignore=VEHICLE_FIELDS)
+        merged = {**shared, **{k: v for k, v in entry.items() if k != "name"}, "name": f"{name}/{vname}"}
+        entries.append((vname, merged, f"{source}: vehicles[{i}] ({vname})"))
+    root.finish(ignore=("vehicles",) + SHARED_FIELDS)
+    return name, description, entries
+
+
+def load_fleet_missions(name_or_path: str | Path, radius: float | None = None
+                        ) -> tuple[tuple[str, ...], tuple[Mission, ...]]:
+    """The vehicles' names and missions of a fleet file, or of a single-vehicle scenario (a fleet of one
+    named DEFAULT_NAME): what the cloud may know of a fleet (uav_model.fleet reads the rest)."""
+    data, source = read_scenario_file(name_or_path)
+    split = split_fleet(data, source)
+    if split is None:
+        return (DEFAULT_NAME,), (parse_mission(data, source, radius),)
+    _, _, entries = split
+    return (tuple(vname for vname, _, _ in entries),
+            tuple(parse_mission(merged, where, radius) for _, merged, where in entries))
 
 
 def load_mission(name_or_path: str | Path, radius: float | None = None) -> Mission:

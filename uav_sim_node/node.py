@@ -23,11 +23,12 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import BatteryState, Imu, MagneticField, NavSatFix, NavSatStatus
 from std_msgs.msg import Header, String
 from tf2_msgs.msg import TFMessage
+from visualization_msgs.msg import MarkerArray
 from uav_msgs.msg import EscTelemetry, MissionOutcome, MissionPlan, MissionStatus, SyncAck, TruthState, WindForecast
 
 from uav_interfaces import viz
 from uav_interfaces.contract import (BASE_FRAME, CLOCK, DIAGNOSTICS_RATE, GPS_FRAME, IMU_FRAME, MAG_FRAME, MAP_FRAME, SYNC_ACK, TOPICS,
-                                     TRUTH_FRAME, vehicle_id)
+                                     TRUTH_FRAME, qualified, vehicle_frame, vehicle_id)
 from uav_interfaces.lockstep import LockstepBarrier
 from uav_interfaces.odometry import state_from_odometry
 from uav_interfaces.plan_auth import authenticate, load_key, new_nonce, sign, stale
@@ -42,10 +43,11 @@ from uav_model.params import DEFAULT_PARAMS, load_params
 from uav_model.plan import Plan
 from uav_model.readings import BatteryReading, EscReading, GpsReading, ImuReading, MagReading
 from uav_model.route_rules import MAX_WAYPOINTS
-from uav_model.scenario import load_scenario
+from uav_model.fleet import load_fleet
 from uav_model.vehicle import rotation_matrix
 
 from .flight import Event, Flight
+from .world import World, fleet_seeds
 from .plan_intake import PlanIntake
 
 CLOCK_RATE = 100.0      # /clock publication [Hz]: one tick per IMU reading (estimator_node/node.py)
@@ -84,75 +86,177 @@ PARAMETER_GROUPS = (("", SimNodeConfig),)
 
 
 class UavSimNode(Node):
+    """The world of one vehicle, or of a fleet (uav_sim_node.world), on the graph; the graph's clock.
+
+    A single-vehicle scenario's vehicle lives in the node's own namespace (``/uav1``, with the contract's
+    frames); a fleet file's vehicles each in theirs under the node's (``/uav1`` ... ``/uavN`` for a node
+    in ``/``), with their frames prefixed by their name (``uav2/base_link``), and the node steps them all.
+    """
+
     def __init__(self, **kwargs):
         super().__init__("uav_sim", **kwargs)
         cfg = declare_config(self, SimNodeConfig)
-        scenario = load_scenario(cfg.scenario)
+        fleet = load_fleet(cfg.scenario)
         self.params = load_params(cfg.vehicle_params or DEFAULT_PARAMS)
-        self.flight = Flight(scenario, self.params, scenario.seed if cfg.seed < 0 else cfg.seed)
+        self.world = World(fleet, self.params, fleet_seeds(fleet, None if cfg.seed < 0 else cfg.seed))
+        if not fleet.single and cfg.plan_key_file:
+            raise ValueError(f"plan_key_file {cfg.plan_key_file!r}: a fleet's vehicles each keep their own key "
+                             f"(uav_interfaces/plan_auth.key_path); leave it empty")
         self.window = cfg.lockstep_window
         self.realtime_factor = cfg.realtime_factor
         self.barrier = LockstepBarrier(_peer_windows(cfg))
-        self.origin = scenario.origin
-        self.vehicle_id = vehicle_id(self.get_namespace())
+        self.flies_on_estimate = cfg.navigation_source == "estimate"
+        self.work = WorkTimes()  # "step": the vehicles and their sensors; "barrier": waiting for the peers
+        self.clock_time = self.world.time  # of the last /clock tick
+        self._wall_start: float | None = None  # real time: the wall time of sim time 0
+        own = self.get_namespace()
+        if fleet.single:
+            places = [(own if own != "/" else "/" + fleet.names[0], "")]
+        else:
+            places = [(qualified(own, name), f"{name}/") for name in fleet.names]
+        scenario_text = Path(fleet.source).read_text()
+        self.vehicles = [VehiclePort(self, flight, namespace, prefix, cfg, scenario_text)
+                         for flight, (namespace, prefix) in zip(self.world.flights, places)]
+        self.clock_pub = publisher(self, Clock, CLOCK.name, topic_qos(CLOCK))
+        self.pub_city = CountingPublisher(publisher(self, MarkerArray, "/viz/city", topic_qos(TOPICS["/viz/city"])))
+        self.pub_tf_static = CountingPublisher(publisher(self, TFMessage, "/tf_static", topic_qos(TOPICS["/tf_static"])))
+        for namespace in {own, *(v.namespace for v in self.vehicles)}:  # each peer acknowledges in its namespace
+            subscription(self, SyncAck, qualified(namespace, SYNC_ACK.name), self._on_ack, qos(SYNC_ACK.qos))
+        first = fleet.scenarios[0]
+        self.pub_city.publish(viz.city_markers(first.city, first.landing_spots))
+        self.pub_tf_static.publish(TFMessage(transforms=[
+            identity_transform(self.world.time, v.frame(BASE_FRAME), v.frame(frame))
+            for v in self.vehicles for frame in (IMU_FRAME, MAG_FRAME, GPS_FRAME)]))
+        self.get_logger().info(f"scenario '{fleet.name}', {len(fleet)} vehicle(s) "
+                               f"{[v.namespace for v in self.vehicles]}, seeds {list(self.world.seeds)}, "
+                               f"lock-step peers {self.barrier.windows}")
+
+    @property
+    def done(self) -> bool:
+        return self.world.done
+
+    def _on_ack(self, msg: SyncAck) -> None:
+        self.barrier.ack(msg.node, seconds(msg.stamp), seconds(msg.clock))
+
+    def take_over_at(self, issued: float, issuer: str, now: float) -> float:
+        """When a plan stamped ``issued`` by ``issuer`` takes over: at once in real time, else after the
+        issuer's lock-step window (a time the clock cannot have passed)."""
+        if self.realtime_factor > 0:
+            return now
+        return max(issued + self.barrier.windows.get(issuer, self.window), now)
+
+    # -- stepping ------------------------------------------------------------------------------------
+    def ready(self) -> bool:
+        """Whether the next step may run now (lock-step barrier, or the real-time schedule)."""
+        flight = next(f for f in self.world.flights if not f.done)
+        next_time = flight.time + flight.dt
+        if self.realtime_factor > 0:
+            if self._wall_start is None:  # the start gate: every peer has heard the clock (and found its topics)
+                if not self.barrier.may_advance_to(next_time):
+                    return False
+                self._wall_start = wallclock.monotonic() - flight.time / self.realtime_factor
+            return wallclock.monotonic() - self._wall_start >= next_time / self.realtime_factor
+        armed = next_time >= self.params.trajectory.arming_delay
+        needs_estimate = self.flies_on_estimate and armed and self.barrier.acked
+        return self.barrier.may_advance_to(next_time) and not (needs_estimate and not all(
+            f.navigation.current_for(next_time) for f in self.world.flights if not f.done))
+
+    def advance(self) -> None:
+        """Run one physics step of the world and publish what is due."""
+        for v in self.vehicles:
+            v.take_over_plans()
+        flown = [f.plan for f in self.world.flights]
+        with self.work.timed("step"):
+            events = self.world.step()
+            readings = [f.readings() if e or not f.done else [] for f, e in zip(self.world.flights, events)]
+        lead = max(self.world.flights, key=lambda f: f.time)
+        t = lead.time
+        if lead.due(CLOCK_RATE):
+            self.clock_time = t
+            self.clock_pub.publish(Clock(clock=stamp(t)))
+        for v, was, found, raised in zip(self.vehicles, flown, readings, events):
+            if raised or not v.flight.done:
+                v.publish_step(was, found, raised)
+
+    def published(self) -> dict[str, int]:
+        """Messages published per topic (/clock aside: its re-announcements are not recorded)."""
+        return published_counts([self.pub_city, self.pub_tf_static, *(p for v in self.vehicles for p in v.pub.values())])
+
+    def publish_clock(self) -> None:
+        """Re-announce the last clock tick (while waiting for peers, so that they can acknowledge it): the
+        same time again, never a new one, so the ticks a peer sees do not depend on how long it took."""
+        self.clock_pub.publish(Clock(clock=stamp(self.clock_time)))
+
+    def publish_outcome(self) -> None:
+        """Announce how each flight ended on its truth/outcome (latched): the runner stops the graph on them."""
+        for i, v in enumerate(self.vehicles):
+            others = [w.vehicle_id for w in self.vehicles if w is not v]
+            v.publish_outcome(others, self.world.separations(i).tolist())
+
+
+class VehiclePort:
+    """One vehicle of the simulator node: its topics in its namespace, its frames, its plan key and flight
+    nonce, the plans it receives and the estimates it flies on."""
+
+    def __init__(self, node: UavSimNode, flight: Flight, namespace: str, frame_prefix: str, cfg: SimNodeConfig,
+                 scenario_text: str):
+        self.node, self.flight, self.namespace, self.frame_prefix = node, flight, namespace, frame_prefix
+        self.vehicle_id = vehicle_id(namespace)
+        self.tag = f"{self.vehicle_id}: " if frame_prefix else ""  # a fleet's log lines name the vehicle
         self.plan_key = load_key(self.vehicle_id, cfg.plan_key_file or None)
         self.nonce = new_nonce()
         self.plans = PlanIntake(cfg.plan_report_rate)
         self.plan_max_age = cfg.plan_max_age
-        self.flies_on_estimate = cfg.navigation_source == "estimate"
         self.rejected_estimates = 0
-        self.work = WorkTimes()  # "step": the vehicle and its sensors; "barrier": waiting for the peers
-        self.clock_time = self.flight.time  # of the last /clock tick
-
-        self.pub = {name: CountingPublisher(publisher(self, message_class(t.type), name, topic_qos(t)))
+        self.pub = {name: CountingPublisher(publisher(node, message_class(t.type), qualified(namespace, name),
+                                                      topic_qos(t)))
                     for name, t in TOPICS.items() if name in _PUBLISHED}
-        self.clock_pub = publisher(self, Clock, CLOCK.name, topic_qos(CLOCK))
-        subscription(self, MissionPlan, "plan", self._on_plan, topic_qos(TOPICS["plan"], keep_all=True))
-        subscription(self, SyncAck, SYNC_ACK.name, self._on_ack, qos(SYNC_ACK.qos))
-        if self.flies_on_estimate:
-            subscription(self, Odometry, "estimate/odometry", self._on_estimate,
+        subscription(node, MissionPlan, qualified(namespace, "plan"), self._on_plan,
+                     topic_qos(TOPICS["plan"], keep_all=True))
+        if node.flies_on_estimate:
+            subscription(node, Odometry, qualified(namespace, "estimate/odometry"), self._on_estimate,
                          topic_qos(TOPICS["estimate/odometry"], 1000))
         self._pending: list[tuple[float, Plan]] = []
-        self._wall_start: float | None = None
         self._unreported_logged = 0
-        self._publish_events(self.flight.events)
+        self._publish_events(flight.events)
         # the scenario file itself, so that a bag alone is enough to draw the map (scripts/plot_mission.py)
-        self.pub["mission/scenario"].publish(String(data=Path(scenario.source).read_text()))
-        self.pub["/viz/city"].publish(viz.city_markers(scenario.city, scenario.landing_spots))
-        self._flown = viz.path(self.flight.time, np.zeros((0, 3)))  # grows by the true position each publication
-        self._announce(self.flight.plan, 0.0)
+        self.pub["mission/scenario"].publish(String(data=scenario_text))
+        self._flown = viz.path(flight.time, np.zeros((0, 3)))  # grows by the true position each publication
+        self._announce(flight.plan, 0.0)
         self._publish_wind()
-        self.pub["/tf_static"].publish(TFMessage(transforms=[
-            identity_transform(self.flight.time, BASE_FRAME, frame) for frame in (IMU_FRAME, MAG_FRAME, GPS_FRAME)]))
-        self.get_logger().info(f"scenario '{scenario.name}' seed {self.flight.rng.bit_generator.seed_seq.entropy}"
-                               f", lock-step peers {self.barrier.windows}")
+
+    def frame(self, name: str) -> str:
+        """This vehicle's frame ``name`` (REP-105 names; a fleet's prefixed by the vehicle, ``uav2/base_link``)."""
+        return vehicle_frame(self.frame_prefix, name)
+
+    def log(self, text: str, warn: bool = False) -> None:
+        logger = self.node.get_logger()
+        if warn:  # rclpy: one severity per call site
+            logger.warning(self.tag + text)
+        else:
+            logger.info(self.tag + text)
 
     # -- inputs --------------------------------------------------------------------------------------
-    def _on_ack(self, msg: SyncAck) -> None:
-        self.barrier.ack(msg.node, seconds(msg.stamp), seconds(msg.clock))
-
     def _on_estimate(self, msg: Odometry) -> None:
         x, _ = state_from_odometry(msg)
         reason = self.flight.navigation.push(seconds(msg.header.stamp), x[:3], x[3:6])
         if reason:
             self.rejected_estimates += 1
             if self.rejected_estimates % 100 == 1:
-                self.get_logger().warning(f"estimate/odometry rejected: {reason} ({self.rejected_estimates} so far)")
+                self.log(f"estimate/odometry rejected: {reason} ({self.rejected_estimates} so far)", warn=True)
 
     def _on_plan(self, msg: MissionPlan) -> None:
-        """Count every plan (the subscription keeps all: a flood waits, it pushes no plan out unseen); queue an authentic one (plan_auth.authenticate: this vehicle's key, id and flight
-        nonce, fresh), reject anything else at once (Flight validates the rest when it takes the plan over)."""
+        """Count every plan (the subscription keeps all: a flood waits, it pushes no plan out unseen); queue an
+        authentic one (plan_auth.authenticate: this vehicle's key, id and flight nonce, fresh), reject anything
+        else at once (Flight validates the rest when it takes the plan over)."""
         self.plans.receive()
         now = self.flight.time
         refused = (authenticate(msg, self.plan_key, self.vehicle_id, self.nonce, MAX_WAYPOINTS)
-                   or stale(msg, now, self.plan_max_age, self.window))
+                   or stale(msg, now, self.plan_max_age, self.node.window))
         if refused:
             self._reject(Event(now, "plan_rejected", int(msg.plan_id), detail=refused.detail, reason=refused.reason))
             return
-        plan = plan_from_msg(msg)
-        issued = seconds(msg.header.stamp)
-        due = now if self.realtime_factor > 0 else max(issued + self.barrier.windows.get(msg.issuer, self.window), now)
-        self._pending.append((due, plan))
+        self._pending.append((self.node.take_over_at(seconds(msg.header.stamp), msg.issuer, now), plan_from_msg(msg)))
         self._pending.sort(key=lambda item: (item[0], item[1].plan_id))
 
     def _reject(self, event: Event) -> None:
@@ -161,8 +265,8 @@ class UavSimNode(Node):
             self._publish_events([event])
         elif self.plans.unreported >= 2 * max(self._unreported_logged, 50):  # logged in aggregate, ever rarer
             self._unreported_logged = self.plans.unreported
-            self.get_logger().warning(f"plan flood: {self.plans.unreported} rejections counted but not reported "
-                                      f"one by one (at most {self.plans.report_rate:g}/s); {self.plans.counts()}")
+            self.log(f"plan flood: {self.plans.unreported} rejections counted but not reported one by one "
+                     f"(at most {self.plans.report_rate:g}/s); {self.plans.counts()}", warn=True)
 
     def _announce(self, plan: Plan, t: float) -> None:
         """Publish the plan being flown on mission/active_plan, with this flight's nonce, signed."""
@@ -172,22 +276,8 @@ class UavSimNode(Node):
         self.pub["viz/plan"].publish(viz.path(t, plan.waypoints))
 
     # -- stepping ------------------------------------------------------------------------------------
-    def ready(self) -> bool:
-        """Whether the next step may run now (lock-step barrier, or the real-time schedule)."""
-        next_time = self.flight.time + self.flight.dt
-        if self.realtime_factor > 0:
-            if self._wall_start is None:  # the start gate: every peer has heard the clock (and found its topics)
-                if not self.barrier.may_advance_to(next_time):
-                    return False
-                self._wall_start = wallclock.monotonic() - self.flight.time / self.realtime_factor
-            return wallclock.monotonic() - self._wall_start >= next_time / self.realtime_factor
-        armed = next_time >= self.params.trajectory.arming_delay
-        needs_estimate = self.flies_on_estimate and armed and self.barrier.acked
-        return self.barrier.may_advance_to(next_time) and not (
-            needs_estimate and not self.flight.navigation.current_for(next_time))
-
-    def advance(self) -> None:
-        """Run one physics step and publish what is due."""
+    def take_over_plans(self) -> None:
+        """Before a step: take over the plans due (the flight validates each)."""
         f = self.flight
         while self._pending and self._pending[0][0] <= f.time + 1e-9:
             _, plan = self._pending.pop(0)
@@ -198,40 +288,27 @@ class UavSimNode(Node):
                 self._announce(plan, f.time)
             else:
                 self._reject(event)
-        flown = f.plan
-        with self.work.timed("step"):
-            events = f.step()
-            readings = f.readings()
+
+    def publish_step(self, flown: Plan, readings: list, events: list[Event]) -> None:
+        """After a step: the plan the onboard failsafe took over, the readings, the events, the reports due."""
+        f = self.flight
         if f.plan is not flown:  # the onboard failsafe took over
             self._announce(f.plan, f.time)
-        t = f.time
-        if f.due(CLOCK_RATE):
-            self.clock_time = t
-            self.clock_pub.publish(Clock(clock=stamp(t)))
-        self._publish_sensors(t, readings)
+        self._publish_sensors(f.time, readings)
         self._publish_events(events)
         if f.due(DIAGNOSTICS_RATE) or f.done:
-            self._publish_diagnostics(t)
-
-    def published(self) -> dict[str, int]:
-        """Messages published per topic (/clock aside: its re-announcements are not recorded)."""
-        return published_counts(self.pub.values())
-
-    def publish_clock(self) -> None:
-        """Re-announce the last clock tick (while waiting for peers, so that they can acknowledge it): the
-        same time again, never a new one, so the ticks a peer sees do not depend on how long it took."""
-        self.clock_pub.publish(Clock(clock=stamp(self.clock_time)))
+            self._publish_diagnostics(f.time)
 
     # -- outputs -------------------------------------------------------------------------------------
     def _header(self, t: float, frame: str) -> Header:
         return Header(stamp=stamp(t), frame_id=frame)
 
     def _publish_sensors(self, t: float, readings: list) -> None:
-        f, sp = self.flight, self.params.sensors
+        f, sp = self.flight, self.node.params.sensors
         s = f.state
         for r in readings:
             if isinstance(r, ImuReading):
-                msg = Imu(header=self._header(t, IMU_FRAME))
+                msg = Imu(header=self._header(t, self.frame(IMU_FRAME)))
                 msg.orientation_covariance[0] = -1.0  # orientation not provided
                 msg.angular_velocity = Vector3(x=r.gyro[0], y=r.gyro[1], z=r.gyro[2])
                 msg.linear_acceleration = Vector3(x=r.accel[0], y=r.accel[1], z=r.accel[2])
@@ -240,22 +317,22 @@ class UavSimNode(Node):
                 self.pub["imu"].publish(msg)
             elif isinstance(r, MagReading):
                 b = r.field
-                self.pub["mag"].publish(MagneticField(header=self._header(t, MAG_FRAME),
+                self.pub["mag"].publish(MagneticField(header=self._header(t, self.frame(MAG_FRAME)),
                                                       magnetic_field=Vector3(x=b[0], y=b[1], z=b[2]),
                                                       magnetic_field_covariance=_diag3(sp.mag_noise**2)))
             elif isinstance(r, GpsReading):
                 self._publish_gps(t, r)
             elif isinstance(r, BatteryReading):
-                b = self.params.battery
+                b = self.node.params.battery
                 self.pub["battery"].publish(BatteryState(
-                    header=self._header(t, BASE_FRAME), voltage=r.voltage, current=-r.current,
+                    header=self._header(t, self.frame(BASE_FRAME)), voltage=r.voltage, current=-r.current,
                     temperature=float("nan"), charge=float("nan"), capacity=float("nan"),
                     design_capacity=b.capacity_ah,
                     percentage=r.onboard_soc, present=True,
                     power_supply_status=BatteryState.POWER_SUPPLY_STATUS_DISCHARGING,
                     power_supply_technology=BatteryState.POWER_SUPPLY_TECHNOLOGY_LIPO))
             elif isinstance(r, EscReading):
-                self.pub["esc"].publish(EscTelemetry(header=self._header(t, BASE_FRAME),
+                self.pub["esc"].publish(EscTelemetry(header=self._header(t, self.frame(BASE_FRAME)),
                                                      voltage_command=r.voltage.tolist(), current=r.current.tolist(),
                                                      speed=r.speed.tolist()))
         if f.due(TRUTH_RATE):
@@ -265,7 +342,7 @@ class UavSimNode(Node):
         if f.due(TRUTH_STATE_RATE):
             d = f.degradation
             self.pub["truth/state"].publish(TruthState(
-                header=self._header(t, MAP_FRAME), soc=float(s.soc[0]), diffusion_current=float(s.diffusion_current[0]),
+                header=self._header(t, self.frame(MAP_FRAME)), soc=float(s.soc[0]), diffusion_current=float(s.diffusion_current[0]),
                 battery_capacity=float(d.capacity[0]), battery_r0=float(d.r0[0]),
                 motor_resistance=d.motor_resistance[0].tolist(), motor_friction=d.motor_viscous[0].tolist(),
                 motor_static_friction=d.motor_static[0].tolist(),
@@ -278,14 +355,14 @@ class UavSimNode(Node):
             self.pub["viz/flown_path"].publish(self._flown)
 
     def _publish_gps(self, t: float, r: GpsReading) -> None:
-        sp = self.params.sensors
-        lla = enu_to_geodetic(r.position, self.origin)
-        fix = NavSatFix(header=self._header(t, GPS_FRAME), latitude=lla[0], longitude=lla[1], altitude=lla[2],
+        sp = self.node.params.sensors
+        lla = enu_to_geodetic(r.position, self.flight.scenario.origin)
+        fix = NavSatFix(header=self._header(t, self.frame(GPS_FRAME)), latitude=lla[0], longitude=lla[1], altitude=lla[2],
                         position_covariance=_diag3(sp.gps_position_noise**2),
                         position_covariance_type=NavSatFix.COVARIANCE_TYPE_DIAGONAL_KNOWN)
         fix.status.status, fix.status.service = NavSatStatus.STATUS_FIX, NavSatStatus.SERVICE_GPS
         self.pub["gps/fix"].publish(fix)
-        tw = TwistWithCovarianceStamped(header=self._header(t, GPS_FRAME))  # ENU axes, as NMEA drivers give it
+        tw = TwistWithCovarianceStamped(header=self._header(t, self.frame(GPS_FRAME)))  # ENU axes, as NMEA drivers give it
         tw.twist.twist.linear = Vector3(x=r.velocity[0], y=r.velocity[1], z=r.velocity[2])
         cov = np.zeros(36)
         cov[[0, 7, 14]] = sp.gps_velocity_noise**2
@@ -295,7 +372,7 @@ class UavSimNode(Node):
 
     def _truth_odometry(self, t: float) -> Odometry:
         s = self.flight.state
-        msg = Odometry(header=self._header(t, MAP_FRAME), child_frame_id=TRUTH_FRAME)
+        msg = Odometry(header=self._header(t, self.frame(MAP_FRAME)), child_frame_id=self.frame(TRUTH_FRAME))
         p, e = s.position[0], s.euler[0]
         msg.pose.pose.position.x, msg.pose.pose.position.y, msg.pose.pose.position.z = map(float, p)
         q = msg.pose.pose.orientation
@@ -315,10 +392,7 @@ class UavSimNode(Node):
     def _publish_events(self, events: list[Event]) -> None:
         for e in events:
             text = f"t={e.time:.2f} s {e.kind} plan {e.plan_id} {e.detail}".rstrip()
-            if e.kind in ("plan_rejected", "collided", "crashed", "timeout", "failsafe"):  # rclpy: one severity per call site
-                self.get_logger().warning(text)
-            else:
-                self.get_logger().info(text)
+            self.log(text, warn=e.kind in ("plan_rejected", "collided", "crashed", "timeout", "failsafe"))
             self.pub["mission/status"].publish(MissionStatus(
                 header=self._header(e.time, MAP_FRAME), event=STATUS_CODES[e.kind], plan_id=e.plan_id,
                 waypoint_index=e.waypoint_index, detail=e.detail))
@@ -326,18 +400,20 @@ class UavSimNode(Node):
     def _publish_diagnostics(self, t: float) -> None:
         p = self.plans
         self.pub["/diagnostics"].publish(diagnostics(
-            t, f"{self.get_fully_qualified_name()}: plans", self.vehicle_id,
+            t, f"{qualified(self.namespace, self.node.get_name())}: plans", self.vehicle_id,
             f"plans received {p.received}, flown {p.flown}, rejected {p.rejected_total}",
             p.counts() | {"estimates_rejected": self.rejected_estimates}, warn=p.rejected_total > 0))
 
-    def publish_outcome(self) -> None:
-        """Announce how the flight ended on truth/outcome (latched): the runner stops the graph on it."""
+    def publish_outcome(self, others: list[str], separations: list[float]) -> None:
+        """Announce how the flight ended on truth/outcome (latched), with the closest the hull came to each
+        of the ``others`` of a fleet."""
         o = self.flight.outcome
         self.pub["truth/outcome"].publish(MissionOutcome(
             header=self._header(o.sim_time, MAP_FRAME), outcome=o.outcome, collided=o.collided,
             min_obstacle_distance=o.min_obstacle_distance, final_soc=o.final_soc, sim_time=o.sim_time,
-            landing_spot=o.landing_spot, route_progress=o.route_progress))
-        self.get_logger().info(f"outcome {o.outcome} at t={o.sim_time:.2f} s")
+            landing_spot=o.landing_spot, route_progress=o.route_progress, vehicles=others,
+            vehicle_separation=separations))
+        self.log(f"outcome {o.outcome} at t={o.sim_time:.2f} s")
 
 
 def _peer_windows(cfg: SimNodeConfig) -> dict[str, float]:
@@ -354,9 +430,10 @@ def _diag3(value: float) -> list[float]:
     return [value, 0.0, 0.0, 0.0, value, 0.0, 0.0, 0.0, value]
 
 
+# each vehicle's (the node itself publishes /clock, /viz/city and /tf_static once for all)
 _PUBLISHED = ("imu", "mag", "gps/fix", "gps/vel", "battery", "esc", "weather/wind", "mission/status", "mission/scenario",
-              "mission/active_plan", "truth/odometry", "truth/state", "truth/outcome", "/diagnostics", "/tf", "/tf_static",
-              "/viz/city", "viz/plan", "viz/flown_path")
+              "mission/active_plan", "truth/odometry", "truth/state", "truth/outcome", "/diagnostics", "/tf",
+              "viz/plan", "viz/flown_path")
 
 
 def drive(executor, sim: UavSimNode, poll: float = 0.002, announce: float = 0.1, stop=lambda: False) -> None:
@@ -378,14 +455,14 @@ def drive(executor, sim: UavSimNode, poll: float = 0.002, announce: float = 0.1,
         executor.spin_once(timeout_sec=poll)
         sim.work.add("barrier", wallclock.monotonic() - now)
 
-    while sim.context.ok() and not sim.flight.done and not stop():
+    while sim.context.ok() and not sim.done and not stop():
         if sim.ready():
             sim.advance()
             executor.spin_once(timeout_sec=0.0)
             last = wallclock.monotonic()
         else:
             wait()
-    if not sim.flight.done:
+    if not sim.done:
         return
     while sim.realtime_factor == 0 and sim.context.ok() and not stop() and not sim.barrier.heard(sim.clock_time):
         wait()

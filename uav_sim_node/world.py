@@ -13,7 +13,7 @@ import numpy as np
 from uav_model.fleet import Fleet, hull_separation
 from uav_model.params import VehicleParams
 
-from .flight import Flight
+from .flight import Event, Flight
 
 
 def fleet_seeds(fleet: Fleet, seed: int | None) -> tuple[int, ...]:
@@ -23,7 +23,7 @@ def fleet_seeds(fleet: Fleet, seed: int | None) -> tuple[int, ...]:
 
 class World:
     def __init__(self, fleet: Fleet, params: VehicleParams, seeds: tuple[int, ...]):
-        self.names = fleet.names
+        self.names, self.seeds = fleet.names, seeds
         self.flights = [Flight(s, params, seed) for s, seed in zip(fleet.scenarios, seeds)]
         self.radius = params.frame.radius
         n = len(self.flights)
@@ -33,6 +33,26 @@ class World:
     @property
     def done(self) -> bool:
         return all(f.done for f in self.flights)
+
+    @property
+    def time(self) -> float:
+        """The world's sim time: that of the vehicles still flying (a flight that ended stops its clock) [s]."""
+        return max(f.time for f in self.flights)
+
+    def step(self) -> list[list[Event]]:
+        """Step every vehicle still flying and apply the rule between them; each vehicle's events of the
+        step (a collision between two of them among them)."""
+        stepped = [not f.done for f in self.flights]
+        for f, go in zip(self.flights, stepped):
+            if go:
+                f.step()
+        self.separate()
+        return [list(f.events) if go else [] for f, go in zip(self.flights, stepped)]
+
+    def separations(self, i: int) -> np.ndarray:
+        """The closest vehicle ``i``'s hull came to every other vehicle's, in the fleet's order [m]."""
+        both = np.minimum(self.min_separation, self.min_separation.T)
+        return np.delete(both[i], i)
 
     def separate(self) -> list[tuple[int, int]]:
         """Apply the collision rule between vehicles after a step; returns the pairs that touched."""

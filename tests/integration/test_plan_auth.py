@@ -32,15 +32,16 @@ def test_each_kind_of_hostile_plan_is_rejected_with_its_reason_and_a_genuine_one
         rogue.create_subscription(MissionStatus, "mission/status", events.append, topic_qos(TOPICS["mission/status"]))
         for node in (sim, rogue):
             executor.add_node(node)
-        while sim.flight.time < 5.0:
+        vehicle = sim.vehicles[0]
+        while vehicle.flight.time < 5.0:
             sim.advance()
             executor.spin_once(timeout_sec=0.0)
-        key, now = load_key("uav1"), sim.flight.time
+        key, now = load_key("uav1"), vehicle.flight.time
         other_key = load_key("uav2", make_key("uav2", tmp_path / "uav2.key"))
-        w = sim.flight.plan.waypoints.copy()
+        w = vehicle.flight.plan.waypoints.copy()
         w[1:-1, 0] += 1.0  # a slightly different route
 
-        def plan(plan_id: int, stamp: float, vehicle: str = "uav1", nonce: bytes = sim.nonce) -> MissionPlan:
+        def plan(plan_id: int, stamp: float, vehicle: str = "uav1", nonce: bytes = vehicle.nonce) -> MissionPlan:
             msg = plan_to_msg(Plan(plan_id, REASON_COLLISION_RISK, "rogue", w, 1.0, True), stamp)
             msg.vehicle_id, msg.flight_nonce = vehicle, list(nonce)
             return msg
@@ -65,6 +66,6 @@ def test_each_kind_of_hostile_plan_is_rejected_with_its_reason_and_a_genuine_one
     assert all("signature" in verdicts[i][1] for i in (1, 2, 4))
     assert "header.stamp" in verdicts[3][1] and "vehicle_id 'uav2'" in verdicts[5][1]
     assert "flight_nonce" in verdicts[6][1]
-    assert sim.plans.counts() == {"received": 7, "flown": 1, "queued": 0, "unreported": 0, "rejected/nonce": 1,
+    assert vehicle.plans.counts() == {"received": 7, "flown": 1, "queued": 0, "unreported": 0, "rejected/nonce": 1,
                                   "rejected/signature": 3, "rejected/stale": 1, "rejected/vehicle": 1}
-    assert sim.flight.plan.plan_id == 7 and np.allclose(sim.flight.plan.waypoints, w)
+    assert vehicle.flight.plan.plan_id == 7 and np.allclose(vehicle.flight.plan.waypoints, w)

@@ -34,10 +34,10 @@ def test_two_vehicles_collide_alone_and_keep_dsafe_with_the_cloud(name, params):
     assert first["outcome"] == second["outcome"] == "completed"
 
 
-def test_run_mission_flies_a_fleet_and_writes_a_summary_per_vehicle(tmp_path):
+def test_run_mission_direct_flies_a_fleet_and_writes_a_summary_per_vehicle(tmp_path):
     out = tmp_path / "run"
     done = subprocess.run([sys.executable, str(ROOT / "scripts" / "run_mission.py"), "--scenario", "fleet_head_on",
-                           "--out", str(out), "--no-cloud"], capture_output=True, text=True, timeout=600)
+                           "--out", str(out), "--no-cloud", "--direct"], capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr
     fleet = json.loads((out / "summary.json").read_text())
     assert fleet["vehicle_collisions"] == 1 and set(fleet["vehicles"]) == {"uav1", "uav2"}
@@ -45,5 +45,6 @@ def test_run_mission_flies_a_fleet_and_writes_a_summary_per_vehicle(tmp_path):
         assert json.loads((out / name / "summary.json").read_text()) == fleet["vehicles"][name]
     assert json.loads(done.stdout)["vehicles"]["uav2"]["outcome"] == "crashed"
     refused = subprocess.run([sys.executable, str(ROOT / "scripts" / "run_mission.py"), "--scenario", "fleet_head_on",
-                              "--out", str(out), "--in-process"], capture_output=True, text=True, timeout=600)
+                              "--out", str(out), "--direct", "--in-process"], capture_output=True, text=True,
+                             timeout=600)
     assert refused.returncode == 2 and refused.stderr.count("\n") == 1 and "--in-process" in refused.stderr

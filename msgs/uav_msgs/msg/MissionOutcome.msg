@@ -7,3 +7,5 @@ float64 final_soc               # [0, 1]
 float64 sim_time                # [s]
 string landing_spot             # name of the spot landed on, empty if none
 float64 route_progress          # share of the mission route's length flown, [0, 1] (uav_model/route_progress.py)
+string[] vehicles               # in a fleet: every other vehicle, in the fleet's order (empty: flown alone)
+float64[] vehicle_separation    # the closest this vehicle's hull came to each of them [m] (< 0: they touched)

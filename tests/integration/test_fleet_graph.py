@@ -1,0 +1,70 @@
+"""A fleet through the node graph: one simulator for both vehicles, an estimator per vehicle, one cloud for
+both, one bag with each vehicle's topics under its namespace and its frames under its name."""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+import yaml
+
+from uav_graph.mission import MissionConfig, run_mission
+
+pytestmark = [pytest.mark.ros, pytest.mark.mission, pytest.mark.slow]
+
+
+@pytest.fixture(scope="module")
+def crossing(tmp_path_factory, new_domain_id):
+    """fleet_crossing with the cloud (250 samples) in separate processes, and alone in one process."""
+    root = tmp_path_factory.mktemp("fleet_crossing")
+    params = root / "params.yaml"
+    params.write_text(yaml.safe_dump({"/**/cloud_planner": {"ros__parameters": {"samples": 250}}}))
+    on = run_mission(MissionConfig("fleet_crossing", root / "on", params_files=(str(params),),
+                                   domain_id=new_domain_id()))
+    off = run_mission(MissionConfig("fleet_crossing", root / "off", cloud=False, in_process=True,
+                                    domain_id=new_domain_id()))
+    return root, on, off
+
+
+def test_alone_the_crossing_collides_and_with_the_cloud_uav2_gives_way(crossing):
+    root, on, off = crossing
+    assert off["vehicle_collisions"] == 1 and off["min_separation_m"] < 0.0
+    assert all(v["collided"] and v["outcome"] == "crashed" for v in off["vehicles"].values())
+    assert on["vehicle_collisions"] == 0 and on["min_separation_m"] > 1.0  # the static dsafe
+    first, second = on["vehicles"]["uav1"], on["vehicles"]["uav2"]
+    assert first["replans"] == []  # the right of way: uav1 holds its course
+    (replan,) = second["replans"]
+    assert replan["planner"] == "de" and replan["accepted"] and replan["risk_before"] > 0.8 > replan["risk_after"]
+    assert first["outcome"] == second["outcome"] == "completed"
+    for name in ("uav1", "uav2"):  # each vehicle's summary, as a single flight writes it, beside the fleet's
+        assert json.loads((root / "on" / name / "summary.json").read_text()) == on["vehicles"][name]
+        assert on["vehicles"][name]["plans"]["rejected_total"] == 0
+    assert set(on["processes"]) == {"onboard", "estimator_uav1", "estimator_uav2", "cloud"}
+
+
+def test_one_bag_holds_each_vehicle_under_its_namespace_and_its_frames_under_its_name(crossing):
+    from rosbags.highlevel import AnyReader
+
+    root, on, _ = crossing
+    published, recorded = on["published_messages"], on["recorded_messages"]
+    assert {t: recorded.get(t, 0) for t in published} == published
+    with AnyReader([root / "on" / "bag"]) as reader:
+        topics = {c.topic for c in reader.connections}
+        for name in ("uav1", "uav2"):
+            assert {f"/{name}/imu", f"/{name}/estimate/odometry", f"/{name}/risk", f"/{name}/truth/outcome"} <= topics
+        frames, outcomes = set(), {}
+        wanted = [c for c in reader.connections if c.topic in ("/tf", "/tf_static") or c.topic.endswith("/outcome")]
+        for conn, _, raw in reader.messages(connections=wanted):
+            msg = reader.deserialize(raw, conn.msgtype)
+            if conn.topic.endswith("/outcome"):
+                outcomes[conn.topic] = msg
+            else:
+                frames |= {(t.header.frame_id, t.child_frame_id) for t in msg.transforms}
+    for name in ("uav1", "uav2"):
+        assert {("map", f"{name}/base_link_truth"), (f"{name}/odom", f"{name}/base_link"),
+                ("map", f"{name}/odom"), (f"{name}/base_link", f"{name}/imu_link")} <= frames
+    # each outcome holds the closest its hull came to the other, the pair's figure in the fleet's summary
+    a, b = outcomes["/uav1/truth/outcome"], outcomes["/uav2/truth/outcome"]
+    assert list(a.vehicles) == ["uav2"] and list(b.vehicles) == ["uav1"]
+    assert np.isclose(a.vehicle_separation[0], b.vehicle_separation[0])
+    assert on["pairs"] == [{"a": "uav1", "b": "uav2", "min_separation_m": round(float(a.vehicle_separation[0]), 4)}]
