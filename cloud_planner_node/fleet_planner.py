@@ -28,11 +28,25 @@ class FleetDecision:
     decision: Decision
 
 
+# a round's predictions: each planner's of the intended plan from its belief and forecast, in order
+PredictRound = Callable[[list[CloudPlanner], list[tuple[Belief, WindBelief]]], list[Prediction]]
+
+
+def predict_here(planners: list[CloudPlanner], requests: list[tuple[Belief, WindBelief]]) -> list[Prediction]:
+    """A round's predictions, one after the other in this process."""
+    return [planner.predict(belief, wind) for planner, (belief, wind) in zip(planners, requests)]
+
+
 class FleetPlanner:
-    def __init__(self, names: tuple[str, ...], planners: list[CloudPlanner], radius: float, bound: SafetyBound):
+    """``predict_round`` makes each round's predictions (:func:`predict_here`, or on a Dask cluster:
+    cloud_planner_node.distributed); they are seeded, so where they run changes no figure."""
+
+    def __init__(self, names: tuple[str, ...], planners: list[CloudPlanner], radius: float, bound: SafetyBound,
+                 predict_round: PredictRound = predict_here):
         if len(names) != len(planners):
             raise ValueError(f"{len(names)} names for {len(planners)} planners")
         self.names, self.planners, self.radius, self.bound = names, planners, radius, bound
+        self.predict_round = predict_round
 
     def decide(self, now: float, belief_at: Callable[[int, float], Belief | None], winds: list[WindBelief],
                flying: list[bool]) -> list[FleetDecision]:
@@ -55,7 +69,9 @@ class FleetPlanner:
         beliefs = {i: b for i in range(len(self.planners)) if flying[i] and (b := belief_at(i, due)) is not None}
         if len(self.planners) == 1:
             return [FleetDecision(0, self.planners[0].decide(beliefs[0], winds[0], now))] if 0 in beliefs else []
-        predictions: dict[int, Prediction] = {i: self.planners[i].predict(b, winds[i]) for i, b in beliefs.items()}
+        ids = sorted(beliefs)
+        predictions = dict(zip(ids, self.predict_round([self.planners[i] for i in ids],
+                                                        [(beliefs[i], winds[i]) for i in ids])))
         flying_now = sorted(predictions)
         fleet = Traffic(tuple(self.names[j] for j in flying_now), tuple(predictions[j] for j in flying_now),
                         self.radius, self.bound)

@@ -43,7 +43,8 @@ from uav_model.parameters import parameter, plan_key_parameter, vehicle_params_p
 from uav_model.params import DEFAULT_PARAMS, load_params
 
 from .assessor import AssessorConfig, MissionAssessor
-from .fleet_planner import FleetPlanner
+from .distributed import ClusterUnavailable, DaskPredictions
+from .fleet_planner import FleetPlanner, predict_here
 from .planner import CloudPlanner, Decision, PlannerConfig, StampedHistory
 from .prediction import Belief, WindBelief
 from .prm import DEFAULT_CACHE, Roadmap, RoadmapConfig
@@ -96,6 +97,9 @@ class CloudNodeConfig:
                                   low=0.001, high=10.0)
     dynamic_bound: bool = parameter(False, "a fleet: dsafe between vehicles grows with their closing speed, the "
                                            "gusts and the reaction time (cloud_planner_node/traffic.SafetyBound)")
+    prediction_scheduler: str = parameter("", "a fleet: the Dask scheduler (tcp://HOST:8786) whose workers predict "
+                                              "each round's flights (cloud_planner_node/distributed.py); empty: "
+                                              "this process")
 
 
 PARAMETER_GROUPS = (("", CloudNodeConfig), ("", AssessorConfig), ("", PlannerConfig), ("prm_", RoadmapConfig))
@@ -132,7 +136,14 @@ class CloudPlannerNode(Node):
             for k, (namespace, mission) in enumerate(zip(places, missions))]
         bound = SafetyBound.for_mission(self.mission, p.dynamic_bound,
                                         assessor_config.link_latency + planner_config.plan_delay)
-        self.fleet = FleetPlanner(tuple(names), [v.planner for v in self.vehicles], params.frame.radius, bound)
+        self.cluster = None
+        if p.prediction_scheduler and len(names) > 1:
+            try:
+                self.cluster = DaskPredictions(p.prediction_scheduler)
+            except ClusterUnavailable as exc:
+                raise ValueError(f"parameter 'prediction_scheduler': {exc}") from None
+        self.fleet = FleetPlanner(tuple(names), [v.planner for v in self.vehicles], params.frame.radius, bound,
+                                  self.cluster or predict_here)
         self.clocked = False
         self.work = WorkTimes()  # "assess": the decision loop's compute, replans included
         self.pub_diag = CountingPublisher(publisher(self, DiagnosticArray, "/diagnostics",
@@ -148,6 +159,11 @@ class CloudPlannerNode(Node):
     def published(self) -> dict[str, int]:
         """Messages published per topic."""
         return published_counts([self.pub_diag, *(pub for v in self.vehicles for pub in v.publishers)])
+
+    def destroy_node(self) -> None:
+        if self.cluster is not None:
+            self.cluster.close()
+        super().destroy_node()
 
     # -- assessment ----------------------------------------------------------------------------------------
     def _on_clock(self, msg: Clock) -> None:

@@ -174,11 +174,16 @@ class CloudPlanner:
         """The plan the vehicle is about to fly: the one sent, until it is reported active, else the active one."""
         return self.sent or self.plan
 
+    def prediction_request(self, belief: Belief, wind: WindBelief) -> tuple:
+        """The arguments of ``Predictor.predict`` for the prediction the next assessment from ``belief`` makes
+        of the intended plan (its seed and samples): what :meth:`predict` runs here, and a fleet's round may
+        run elsewhere (cloud_planner_node.distributed)."""
+        return belief, wind, [self.intended], self.assessor.config.samples, self.config.seed + self.assessments
+
     def predict(self, belief: Belief, wind: WindBelief) -> Prediction:
-        """The prediction the next assessment from ``belief`` makes of the intended plan (its seed and samples):
-        what the other vehicles of a fleet see of this one (cloud_planner_node.fleet_planner)."""
-        return self.assessor.predictor.predict(belief, wind, [self.intended], self.assessor.config.samples,
-                                               self.config.seed + self.assessments)
+        """That prediction, here: what the other vehicles of a fleet see of this one
+        (cloud_planner_node.fleet_planner)."""
+        return self.assessor.predictor.predict(*self.prediction_request(belief, wind))
 
     def decide(self, belief: Belief, wind: WindBelief, now: float, traffic: Traffic | None = None,
                prediction: Prediction | None = None, gives_way: tuple[bool, ...] = ()) -> Decision:

@@ -16,6 +16,8 @@
     ack_period: 0.1
     # a fleet: dsafe between vehicles grows with their closing speed, the gusts and the reaction time (cloud_planner_node/traffic.SafetyBound)
     dynamic_bound: false
+    # a fleet: the Dask scheduler (tcp://HOST:8786) whose workers predict each round's flights (cloud_planner_node/distributed.py); empty: this process
+    prediction_scheduler: ''
     # -- AssessorConfig (cloud_planner_node.assessor)
     # Monte Carlo samples M of each assessment (paper 5.2) (range 1 .. 100000)
     samples: 500

@@ -20,7 +20,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from cloud_planner_node.assessor import AssessorConfig, MissionAssessor
-from cloud_planner_node.fleet_planner import FleetPlanner
+from cloud_planner_node.fleet_planner import FleetPlanner, PredictRound, predict_here
 from cloud_planner_node.planner import CloudPlanner, Decision, PlannerConfig, StampedHistory
 from cloud_planner_node.prediction import Belief, WindBelief
 from cloud_planner_node.risk import CONTINUE
@@ -179,11 +179,13 @@ def fly_direct(scenario: Scenario, params: VehicleParams, seed: int, config: Dir
 
 
 def fly_fleet(fleet: Fleet, params: VehicleParams, seeds: tuple[int, ...], config: DirectConfig = DirectConfig(),
-              roadmap: Roadmap | None = None, progress: Callable[[float, World], None] | None = None) -> dict:
+              roadmap: Roadmap | None = None, progress: Callable[[float, World], None] | None = None,
+              predict_round: PredictRound = predict_here) -> dict:
     """Fly every vehicle of ``fleet`` in one world (uav_sim_node.world), each with its onboard estimator and
     (``config.cloud``) one cloud for all (cloud_planner_node.fleet_planner); the fleet's summary, with each
     vehicle's summary (as :func:`fly_direct` writes it) under ``vehicles``. ``progress(t, world)`` is called
-    once per second of sim time."""
+    once per second of sim time; ``predict_round`` makes the cloud's predictions of each round
+    (cloud_planner_node.fleet_planner)."""
     wall0 = time.perf_counter()
     world = World(fleet, params, seeds)
     vehicles = [Vehicle(flight, seed, params, config.link) for flight, seed in zip(world.flights, seeds)]
@@ -199,7 +201,7 @@ def fly_fleet(fleet: Fleet, params: VehicleParams, seeds: tuple[int, ...], confi
             planners.append(planner)
         bound = SafetyBound.for_mission(first.mission, config.dynamic_bound,
                                         config.assessor.link_latency + config.planner.plan_delay)
-        fleet_planner = FleetPlanner(fleet.names, planners, params.frame.radius, bound)
+        fleet_planner = FleetPlanner(fleet.names, planners, params.frame.radius, bound, predict_round)
     winds = [WindBelief(np.asarray(s.wind_nominal, dtype=float), s.turbulence_w20, f.reference_airspeed)
              for s, f in zip(fleet.scenarios, world.flights)]
     cloud_work = WorkTimes()

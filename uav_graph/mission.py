@@ -87,6 +87,7 @@ class MissionConfig:
     two_host: bool = False             # vehicle and cloud on two hosts joined by a veth link (uav_graph.hosts)
     view: int | None = None            # serve the live view on this port (0: any free one; uav_graph.live_view)
     dynamic_bound: bool = False        # a fleet: the dynamic safety bound between vehicles (cloud_planner_node.traffic)
+    scheduler: str = ""                # a fleet: the Dask scheduler the cloud's predictions run on (distributed.py)
 
     def __post_init__(self) -> None:
         if self.two_host and self.view is not None:
@@ -162,6 +163,8 @@ def node_parameters(cfg: MissionConfig, fleet: Fleet, seed: int | None, layout: 
              "replan": cfg.replan, "plan_delay": cfg.cloud_latency, "deterministic_budget": cfg.realtime == 0}
     if cfg.dynamic_bound:
         cloud["dynamic_bound"] = True
+    if cfg.scheduler:
+        cloud["prediction_scheduler"] = cfg.scheduler
     if cfg.link is not None:  # the cloud waits out the uplink and counts it in T_avail
         cloud.update(input_delay=cfg.link.latency + 0.5, link_latency=max(cfg.link.latency, 0.5))
     params = {layout.node("uav_sim"): {"ros__parameters": {
@@ -682,6 +685,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--direct", action="store_true",
                         help="fly the nodes' cores wired directly, without DDS or a bag (uav_graph/direct.py): "
                              "the campaigns' loop, for one vehicle or a fleet")
+    parser.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                        help="a fleet: the Dask scheduler (tcp://HOST:8786) whose workers predict the cloud's "
+                             "rounds (default: in the cloud's process)")
     parser.add_argument("--dynamic-bound", action="store_true",
                         help="a fleet: dsafe between vehicles grows with their closing speed, the gusts and the "
                              "link latency (cloud_planner_node/traffic.py) instead of the static dsafe")
@@ -703,6 +709,16 @@ def main(argv: list[str] | None = None) -> int:
         parser.error(f"{flag}: the direct loop has no use for it")
     if fleet.single and args.dynamic_bound:
         parser.error(f"--dynamic-bound: {fleet.name} has one vehicle; the bound is between vehicles")
+    if args.scheduler and (fleet.single or args.direct or args.no_cloud):
+        parser.error(f"--scheduler: the cloud's predictions of a fleet's rounds run there; not with "
+                     f"{'one vehicle' if fleet.single else '--direct' if args.direct else '--no-cloud'}")
+    if args.scheduler:
+        from cloud_planner_node.distributed import ClusterUnavailable, DaskPredictions
+
+        try:
+            DaskPredictions(args.scheduler).close()
+        except ClusterUnavailable as exc:
+            parser.error(f"--scheduler: {exc}")
     problem = check_inputs(args)
     if problem:
         parser.error(problem)
@@ -735,7 +751,8 @@ def main(argv: list[str] | None = None) -> int:
         cfg = MissionConfig(args.scenario, args.out, args.seed, args.realtime, args.in_process, args.domain_id,
                             tuple(args.params_file), health_record=args.health_record, replan=not args.no_replan,
                             cloud=not args.no_cloud, kill=tuple(kill), link=link, two_host=args.two_host,
-                            cloud_latency=args.cloud_latency, view=args.view, dynamic_bound=args.dynamic_bound)
+                            cloud_latency=args.cloud_latency, view=args.view, dynamic_bound=args.dynamic_bound,
+                            scheduler=args.scheduler or "")
     except ValueError as exc:
         parser.error(str(exc))
     if not fleet.single and (flag := fleet_unsupported(cfg)):

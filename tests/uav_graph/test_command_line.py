@@ -127,6 +127,33 @@ def test_a_bad_command_line_stops_with_one_line_and_exit_2(tmp_path, monkeypatch
     assert not err.out and not (tmp_path / "run").exists()  # nothing half-written
 
 
+FLEET_CASES = [
+    ("fleet kill", ["--kill", "cloud", "3"], "--kill: not for a fleet (2 vehicles) yet"),
+    ("fleet view", ["--view", "0"], "--view: not for a fleet (2 vehicles) yet"),
+    ("fleet direct in-process", ["--direct", "--in-process"], "--in-process: the direct loop has no use for it"),
+    ("fleet no scheduler", ["--scheduler", "tcp://127.0.0.1:9"], "--scheduler: no Dask scheduler at 'tcp://127.0.0.1:9'"),
+    ("scheduler alone", None, "--scheduler: the cloud's predictions of a fleet's rounds run there; not with one vehicle"),
+]
+
+
+@pytest.mark.parametrize("case, args, expected", FLEET_CASES, ids=[c[0] for c in FLEET_CASES])
+def test_a_fleet_refuses_what_it_does_not_fly_with_in_one_line(tmp_path, monkeypatch, capsys, case, args, expected):
+    from uav_graph import fleet_run, mission
+
+    def fly(*_, **__):
+        raise AssertionError(f"{case}: the run started")
+
+    monkeypatch.setattr(mission, "run_mission", fly)
+    monkeypatch.setattr(fleet_run, "run_fleet", fly)
+    argv = (["--scenario", "fleet_crossing", *args] if args is not None
+            else ["--scenario", "nominal", "--scheduler", "tcp://127.0.0.1:9"])
+    with pytest.raises(SystemExit) as stop:
+        mission.main([*argv, "--out", str(tmp_path / "run")])
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert stop.value.code == 2 and len(lines) == 1 and expected in lines[0], lines
+    assert not (tmp_path / "run").exists()
+
+
 @pytest.mark.parametrize("case", ["binary scenario", "zero key", "domain id"])
 def test_the_script_itself_prints_one_line_and_no_traceback(tmp_path, case):
     """The same through ``scripts/run_mission.py`` (its re-execution in the environment included)."""
