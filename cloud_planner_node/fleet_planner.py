@@ -8,8 +8,9 @@ gives way to every vehicle listed before it. Above tau_fail against a vehicle it
 vehicle holds its course and the other is assessed at once (it yields); a vehicle that gives way
 replans by DE around the plans the others fly. Its replan is judged against them before it is sent (the
 pair's risk is symmetric, so that re-assesses both), and the plan it sends is what the vehicles after it
-in the same round plan around: two replans never chase each other. A fleet of one is the single-vehicle
-loop, unchanged.
+in the same round plan around: two replans never chase each other. A vehicle whose flight has ended
+(landed, or down) stays an obstacle where its last estimate has it (``Predictor.at_rest``): every vehicle
+still flying gives way to it. A fleet of one is the single-vehicle loop, unchanged.
 """
 from __future__ import annotations
 
@@ -47,6 +48,7 @@ class FleetPlanner:
             raise ValueError(f"{len(names)} names for {len(planners)} planners")
         self.names, self.planners, self.radius, self.bound = names, planners, radius, bound
         self.predict_round = predict_round
+        self.resting: dict[int, Prediction] = {}  # the vehicles whose flights have ended, at rest where they are
 
     def decide(self, now: float, belief_at: Callable[[int, float], Belief | None], winds: list[WindBelief],
                flying: list[bool]) -> list[FleetDecision]:
@@ -72,22 +74,26 @@ class FleetPlanner:
         ids = sorted(beliefs)
         predictions = dict(zip(ids, self.predict_round([self.planners[i] for i in ids],
                                                         [(beliefs[i], winds[i]) for i in ids])))
-        flying_now = sorted(predictions)
-        fleet = Traffic(tuple(self.names[j] for j in flying_now), tuple(predictions[j] for j in flying_now),
+        for i in range(len(self.planners)):  # a vehicle whose flight has ended stays where it is, an obstacle
+            if not flying[i] and i not in self.resting and (b := belief_at(i, due)) is not None:
+                self.resting[i] = self.planners[i].at_rest(b)
+        predictions |= self.resting
+        present = sorted(predictions)
+        fleet = Traffic(tuple(self.names[j] for j in present), tuple(predictions[j] for j in present),
                         self.radius, self.bound)
         out = []
         for i in vehicles:
             if i not in beliefs:
                 continue
-            others = [j for j in flying_now if j != i]
+            others = [j for j in present if j != i]
             d = self.planners[i].decide(beliefs[i], winds[i], now, fleet.without(self.names[i]), predictions[i],
-                                        tuple(j < i for j in others))
+                                        tuple(j < i or j in self.resting for j in others))
             out.append(FleetDecision(i, d))
             a = d.assessment
             if d.replanned is not None:  # its new plan, for those after it
                 fleet = fleet.replaced(self.names[i], self.planners[i].predict(beliefs[i], winds[i]))
             elif a is not None and a.decision == REPLAN_COLLISION and a.fc_max_vehicle >= 0:
                 yielder = others[a.fc_max_vehicle]
-                if yielder > i and yielder not in vehicles:
+                if yielder > i and yielder not in vehicles and yielder not in self.resting:
                     self.planners[yielder].due_now(due)  # assessed in the next round of this call
         return out

@@ -180,6 +180,10 @@ class CloudPlanner:
         run elsewhere (cloud_planner_node.distributed)."""
         return belief, wind, [self.intended], self.assessor.config.samples, self.config.seed + self.assessments
 
+    def at_rest(self, belief: Belief) -> Prediction:
+        """The vehicle at rest where ``belief`` has it (its flight has ended), as the others see it."""
+        return self.assessor.predictor.at_rest(belief, self.assessor.config.samples, self.config.seed)
+
     def predict(self, belief: Belief, wind: WindBelief) -> Prediction:
         """That prediction, here: what the other vehicles of a fleet see of this one
         (cloud_planner_node.fleet_planner)."""

@@ -241,6 +241,18 @@ class Predictor:
             flown = list(pool.map(lambda idx: self.fly(batch.take(idx), plans, plan_index[idx], b.t, b), parts))
         return joined(flown)
 
+    def at_rest(self, belief: Belief, samples: int, seed: int) -> Prediction:
+        """``samples`` draws of a vehicle at rest where ``belief`` has it (landed, or down): one record, each
+        sample ended there. Never flown: what a fleet's landed vehicle is to the others' risk
+        (cloud_planner_node.traffic), an obstacle that stays."""
+        rng = np.random.default_rng(seed)
+        position = rng.multivariate_normal(belief.position, belief.position_cov, samples)
+        position[:, 2] = np.maximum(position[:, 2], 0.0)
+        zero = np.zeros(samples, dtype=int)
+        return Prediction(belief.t, self.dt * self.stride, position[:, None, :], np.full((samples, 1), belief.soc),
+                          np.zeros((samples, 1)), np.full(samples, Outcome.LANDED), zero, zero, belief,
+                          np.full(samples, belief.t), zero.copy(), np.zeros(samples, dtype=bool))
+
     def fly(self, batch: BatchFlight, plans: list[PlanReference], plan_index: np.ndarray, t0: float,
             belief: Belief | None = None) -> Prediction:
         """Fly ``batch`` (kernel step 0 at sim time ``t0``) on from its step, sample n on ``plans[plan_index[n]]``.

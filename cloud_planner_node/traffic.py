@@ -6,8 +6,10 @@ both uncertainties count: the mean and variance of D come from pairs of the two 
 samples, and since the vehicles' samples are drawn independently, sample s of a paired with sample
 (s + k m / K) mod m of b, for K shifts, are draws from the joint law (K m pairs, each sample of either in K
 of them). As for a building (cloud_planner_node.risk), D is taken normal, f_ab(n) = p(D_ab^n < dsafe) =
-Phi((dsafe - mu) / sigma) (eq 19), weighted by the share of pairs in which both samples still fly. A
-vehicle's F_c is the maximum over buildings and the other vehicles (eq 20).
+Phi((dsafe - mu) / sigma) (eq 19), weighted by the share of pairs in which either sample still flies: a
+sample that has ended (landed, crashed) stays where it ended, an obstacle at rest, as a landed vehicle is
+to the world. A vehicle's F_c is the maximum over buildings and the other vehicles (eq 20), the landed
+ones among them (cloud_planner_node.fleet_planner keeps them as predictions at rest).
 
 ``dynamic`` widens dsafe to the dynamic operational safety bound of section 5.3.1 (after D'Souza et al.
 2016, Zhu and Wei 2016: from the velocity, the wind and the communication time): dsafe + (v_close +
@@ -27,7 +29,6 @@ from uav_model.mission import Mission
 from uav_model.wind import low_altitude_scales
 
 from .prediction import Prediction
-from .risk import position_moments
 
 PAIR_SHIFTS = 4  # K: each sample of either vehicle meets K samples of the other
 
@@ -92,9 +93,8 @@ class Traffic:
                 f[:, v] = pair_probability(prediction, other, 2 * self.radius, self.bound, plan)
                 continue
             b, a, f_ba = self.pairs.get((id(other), id(prediction)), (None, None, None))
-            if b is other and a is prediction and abs(other.t0 - prediction.t0) < 1e-9:
-                n = min(records, len(f_ba))
-                f[:n, v] = f_ba[:n]  # zero beyond: one of the two has ended
+            if b is other and a is prediction and abs(other.t0 - prediction.t0) < 1e-9 and len(f_ba) == records:
+                f[:, v] = f_ba
             else:
                 f[:, v] = pair_probability(prediction, other, 2 * self.radius, self.bound)
                 self.pairs[id(prediction), id(other)] = (prediction, other, f[:, v])
@@ -104,31 +104,32 @@ class Traffic:
 def pair_probability(a: Prediction, b: Prediction, radii: float, bound: SafetyBound,
                      plan: int | None = None) -> np.ndarray:
     """f_ab(n) of eq 19 for vehicle a (its plan ``plan``'s samples) against vehicle b (all of its samples),
-    (R_a,), 0 outside b's records; ``radii`` r_a + r_b [m]. Predictions from different times are paired at
-    the nearest record."""
+    (R_a,), 0 before b's first record; ``radii`` r_a + r_b [m]. Predictions from different times are paired
+    at the nearest record. A sample that has ended (landed, crashed) stays where it ended, and so does one
+    past its prediction's last record: a vehicle at rest is an obstacle, and a pair counts while either of
+    the two still flies (the world's rule, uav_sim_node.world), so f_ab and f_ba are one quantity."""
     if abs(a.dt_record - b.dt_record) > 1e-9:
         raise ValueError(f"predictions recorded every {a.dt_record} s and {b.dt_record} s cannot be paired")
     shift = int(round((a.t0 - b.t0) / a.dt_record))  # b's record r + shift is at a's record r (to half a record)
     first = max(-shift, 0)                           # a's first record that b reaches
-    pos_a, end_a = a.position[:, first:], a.end_index - first
-    pos_b, end_b = b.position[:, max(shift, 0):], b.end_index - max(shift, 0)
+    pos_a, end_a = a.position[:, first:], np.minimum(a.end_index, a.position.shape[1] - 1) - first
+    pos_b = b.position[:, min(max(shift, 0), b.position.shape[1] - 1):]
+    end_b = np.maximum(np.minimum(b.end_index, b.position.shape[1] - 1) - max(shift, 0), 0)  # past its end: held
     ka, kb = np.flatnonzero(a.kept(plan)), np.flatnonzero(b.kept())
-    records = max(min(pos_a.shape[1], pos_b.shape[1]), 0)
+    records = pos_a.shape[1]
     pos_a, pos_b = np.ascontiguousarray(pos_a), np.ascontiguousarray(pos_b)
     count, mean, var = pair_moments(pos_a, end_a, ka, pos_b, end_b, kb, records, float(radii), PAIR_SHIFTS)
-    f = ndtr((bound.at(_closing_speed(a, pos_a, end_a, b, pos_b, end_b, records, plan)) - mean)
-             / np.sqrt(np.maximum(var, 1e-12)))
+    dsafe = bound.at(_closing_speed(a, pos_a, end_a, pos_b, end_b, kb, records, plan)) if bound.dynamic else bound.dsafe
+    f = ndtr((dsafe - mean) / np.sqrt(np.maximum(var, 1e-12)))
     out = np.zeros(a.position.shape[1])
-    out[first:first + records] = np.where(count > 0, f * count / max(len(ka) * PAIR_SHIFTS, 1), 0.0)
+    out[first:] = np.where(count > 0, f * count / max(len(ka) * PAIR_SHIFTS, 1), 0.0)
     return out
 
 
-def _closing_speed(a: Prediction, pos_a: np.ndarray, end_a: np.ndarray, b: Prediction, pos_b: np.ndarray,
-                   end_b: np.ndarray, records: int, plan: int | None) -> np.ndarray:
-    """The rate at which the two mean paths' distance falls, (records,) [m/s] (the mean paths of the samples
-    still flying, risk.position_moments)."""
-    mean_a = position_moments(pos_a, end_a, a.kept(plan))[1][:records]
-    mean_b = position_moments(pos_b, end_b, b.kept())[1][:records]
+def _closing_speed(a: Prediction, pos_a: np.ndarray, end_a: np.ndarray, pos_b: np.ndarray, end_b: np.ndarray,
+                   kb: np.ndarray, records: int, plan: int | None) -> np.ndarray:
+    """The rate at which the two mean paths' distance falls, (records,) [m/s], each sample held where it ended."""
+    mean_a, mean_b = _held_mean(pos_a, end_a, np.flatnonzero(a.kept(plan)), records), _held_mean(pos_b, end_b, kb, records)
     distance = np.linalg.norm(mean_a - mean_b, axis=1)
     closing = np.zeros(records)
     closing[1:] = (distance[:-1] - distance[1:]) / a.dt_record
@@ -137,9 +138,15 @@ def _closing_speed(a: Prediction, pos_a: np.ndarray, end_a: np.ndarray, b: Predi
     return closing
 
 
+def _held_mean(position: np.ndarray, end: np.ndarray, keep: np.ndarray, records: int) -> np.ndarray:
+    """The mean path of the samples ``keep``, each held at its end record past it, (records, 3)."""
+    return position[keep[:, None], np.minimum(np.arange(records)[None, :], end[keep][:, None])].mean(axis=0)
+
+
 @numba.njit(cache=True)
 def pair_moments(pos_a, end_a, ka, pos_b, end_b, kb, records, radii, shifts):
-    """Count, mean and sample variance of D_ab^n over the sample pairs in which both still fly, each (records,)."""
+    """Count, mean and sample variance of D_ab^n over the sample pairs in which either still flies, each
+    (records,); a sample that has ended at its end record (at rest where it ended)."""
     count = np.zeros(records, dtype=np.int64)
     mean, var = np.zeros(records), np.zeros(records)
     ma, mb = ka.shape[0], kb.shape[0]
@@ -148,10 +155,11 @@ def pair_moments(pos_a, end_a, ka, pos_b, end_b, kb, records, radii, shifts):
             sa = ka[i]
             for k in range(shifts):
                 sb = kb[(i + (k * mb) // shifts) % mb]
-                for r in range(min(end_a[sa] + 1, end_b[sb] + 1, records)):
-                    dx = pos_a[sa, r, 0] - pos_b[sb, r, 0]
-                    dy = pos_a[sa, r, 1] - pos_b[sb, r, 1]
-                    dz = pos_a[sa, r, 2] - pos_b[sb, r, 2]
+                for r in range(min(max(end_a[sa], end_b[sb]) + 1, records)):
+                    ra, rb = min(r, end_a[sa]), min(r, end_b[sb])
+                    dx = pos_a[sa, ra, 0] - pos_b[sb, rb, 0]
+                    dy = pos_a[sa, ra, 1] - pos_b[sb, rb, 1]
+                    dz = pos_a[sa, ra, 2] - pos_b[sb, rb, 2]
                     d = np.sqrt(dx * dx + dy * dy + dz * dz) - radii
                     if second:
                         var[r] += (d - mean[r]) ** 2

@@ -1,6 +1,6 @@
 """Other vehicles as moving obstacles (cloud_planner_node.traffic): eq 19 between two uncertain positions
-against its closed form, both uncertainties counted, records paired in time, the dynamic bound, and F_c as
-the maximum over buildings and vehicles."""
+against its closed form, both uncertainties counted, a vehicle at rest an obstacle where it ended, records
+paired in time, the dynamic bound, and F_c as the maximum over buildings and vehicles."""
 from __future__ import annotations
 
 import numpy as np
@@ -46,11 +46,18 @@ def test_both_vehicles_uncertainties_count():
     assert both == pytest.approx(ndtr((1.0 - 2.2) / np.sqrt(2.0)), abs=0.01) and both > one + 0.05
 
 
-def test_a_vehicle_whose_samples_have_ended_is_no_obstacle_and_records_pair_by_time():
+def test_a_vehicle_at_rest_stays_an_obstacle_where_it_ended_and_records_pair_by_time():
     a, b = _pair(400, 2.5, 0.3, 0.3, records=10)
-    ended = _prediction(b.position[:, :, 0], end=np.full(400, 4))
-    f = pair_probability(a, ended, RADII, SafetyBound(1.0))
-    assert (f[:5] > 0.5).all() and (f[5:] == 0.0).all()
+    x = b.position[:, :, 0].copy()
+    x[:, 5:] = 500.0  # after its end the record says nothing: the sample stays at its end
+    landed = _prediction(x, end=np.full(400, 4))
+    f = pair_probability(a, landed, RADII, SafetyBound(1.0))
+    assert (f > 0.5).all() and f == pytest.approx(np.full(10, f[0]), abs=1e-12)
+    assert pair_probability(landed, a, RADII, SafetyBound(1.0)) == pytest.approx(f, abs=1e-12)  # one quantity
+    short = _prediction(b.position[:, :3, 0])  # a prediction of 3 records: held past its last
+    assert pair_probability(a, short, RADII, SafetyBound(1.0)) == pytest.approx(f, abs=1e-12)
+    both = pair_probability(_prediction(a.position[:, :, 0], end=np.full(400, 4)), landed, RADII, SafetyBound(1.0))
+    assert (both[:5] > 0.5).all() and (both[5:] == 0.0).all()  # two vehicles at rest cannot come closer
     x = np.concatenate([np.full((400, 3), 100.0), b.position[:, :, 0]], axis=1)  # b from 3 records earlier
     early = _prediction(x, t0=-0.6)
     assert pair_probability(a, early, RADII, SafetyBound(1.0)) == pytest.approx(
@@ -98,3 +105,20 @@ def test_a_pair_risk_is_found_once_for_both_vehicles_of_a_round():
     assert not np.array_equal(alone, f_ab) and alone == pytest.approx(f_ab, abs=0.02)
     moved = everyone.replaced("uav2", a)
     assert moved.names == everyone.names and moved.predictions[1] is a and moved.pairs is everyone.pairs
+
+
+def test_a_landed_vehicle_is_its_belief_at_rest_and_an_obstacle_to_one_landing_on_it(params):
+    import dataclasses
+
+    from cloud_planner_node.prediction import Predictor
+    from tests.cloud_planner_node.test_risk import belief
+
+    landed = dataclasses.replace(belief(position_var=0.04), position=np.array([3.0, 0.0, 0.0]))
+    rest = Predictor(params, 10.0).at_rest(landed, 400, seed=1)
+    assert rest.position.shape == (400, 1, 3) and (rest.end_index == 0).all() and (rest.position[:, 0, 2] >= 0).all()
+    assert np.allclose(rest.position[:, 0, :2].mean(axis=0), [3.0, 0.0], atol=0.05)  # on the ground, z >= 0
+    x = np.full((400, 10), 3.0)
+    descending = _prediction(x)  # overhead at 10 m, then down onto it
+    descending.position[:, :, 2] = np.linspace(10.0, 0.0, 10)
+    f = pair_probability(descending, rest, RADII, SafetyBound(1.0))
+    assert f[0] < 0.01 and f[-1] > 0.99  # far above it nothing; on it, certain
