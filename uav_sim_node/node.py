@@ -1,13 +1,14 @@
-"""uav_sim_node: the vehicle and its sensors on the ROS 2 graph, and the clock of the whole graph.
+"""uav_sim_node: the vehicle (or a fleet's vehicles) and its sensors on the ROS 2 graph, and the graph's clock.
 
-Publishes the contract's sensor, truth, wind-forecast and status topics and /clock, the true pose as
-map -> base_link_truth on /tf and the sensors' frames under base_link on /tf_static; flies the plans it
-receives on ``plan``, on the onboard estimate it receives on ``estimate/odometry`` (``navigation_source``
-"estimate", uav_sim_node.navigation_solution; "truth" flies on the true state). In lock-step mode (``realtime_factor`` 0) sim time only advances as fast as the
-peers named in ``lockstep_peers`` acknowledge it; with ``realtime_factor`` > 0 it runs free at that
-multiple of wall time, once every peer has acknowledged the first tick, and the peers' compute time
-becomes latency. From arming on, a lock-step step
-also waits until the estimate it flies on (``control.navigation_delay`` old) has arrived.
+For each vehicle it publishes the contract's sensor, truth, wind-forecast and status topics, the true
+pose as map -> base_link_truth on /tf and the sensors' frames under base_link on /tf_static; it flies the
+plans the vehicle receives on ``plan``, on the onboard estimate it receives on ``estimate/odometry``
+(``navigation_source`` "estimate", uav_sim_node.navigation_solution; "truth" flies on the true state).
+A fleet's vehicles step together in one world (uav_sim_node.world). In lock-step mode
+(``realtime_factor`` 0) sim time only advances as fast as the peers named in ``lockstep_peers``
+acknowledge it; with ``realtime_factor`` > 0 it runs free at that multiple of wall time, once every peer
+has acknowledged the first tick, and the peers' compute time becomes latency. From arming on, a lock-step
+step also waits until the estimate each vehicle flies on (``control.navigation_delay`` old) has arrived.
 """
 from __future__ import annotations
 

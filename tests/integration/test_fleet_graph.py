@@ -15,21 +15,18 @@ pytestmark = [pytest.mark.ros, pytest.mark.mission, pytest.mark.slow]
 
 @pytest.fixture(scope="module")
 def crossing(tmp_path_factory, new_domain_id):
-    """fleet_crossing with the cloud (250 samples) in separate processes, and alone in one process."""
+    """fleet_crossing with the cloud (250 samples) in separate processes (alone it collides:
+    tests/uav_graph/test_fleet.py, in the direct loop, which steps the same world)."""
     root = tmp_path_factory.mktemp("fleet_crossing")
     params = root / "params.yaml"
     params.write_text(yaml.safe_dump({"/**/cloud_planner": {"ros__parameters": {"samples": 250}}}))
     on = run_mission(MissionConfig("fleet_crossing", root / "on", params_files=(str(params),),
                                    domain_id=new_domain_id()))
-    off = run_mission(MissionConfig("fleet_crossing", root / "off", cloud=False, in_process=True,
-                                    domain_id=new_domain_id()))
-    return root, on, off
+    return root, on
 
 
-def test_alone_the_crossing_collides_and_with_the_cloud_uav2_gives_way(crossing):
-    root, on, off = crossing
-    assert off["vehicle_collisions"] == 1 and off["min_separation_m"] < 0.0
-    assert all(v["collided"] and v["outcome"] == "crashed" for v in off["vehicles"].values())
+def test_with_the_cloud_uav2_gives_way_at_the_crossing(crossing):
+    root, on = crossing
     assert on["vehicle_collisions"] == 0 and on["min_separation_m"] > 1.0  # the static dsafe
     first, second = on["vehicles"]["uav1"], on["vehicles"]["uav2"]
     assert first["replans"] == []  # the right of way: uav1 holds its course
@@ -45,7 +42,7 @@ def test_alone_the_crossing_collides_and_with_the_cloud_uav2_gives_way(crossing)
 def test_one_bag_holds_each_vehicle_under_its_namespace_and_its_frames_under_its_name(crossing):
     from rosbags.highlevel import AnyReader
 
-    root, on, _ = crossing
+    root, on = crossing
     published, recorded = on["published_messages"], on["recorded_messages"]
     assert {t: recorded.get(t, 0) for t in published} == published
     with AnyReader([root / "on" / "bag"]) as reader:

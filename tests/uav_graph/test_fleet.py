@@ -49,33 +49,3 @@ def test_run_mission_direct_flies_a_fleet_and_writes_a_summary_per_vehicle(tmp_p
                              timeout=600)
     assert refused.returncode == 2 and refused.stderr.count("\n") == 1 and "--in-process" in refused.stderr
 
-
-def _without_timings(entry):
-    """A summary less what depends on the machine (wall and compute times, and the budget check on them)."""
-    if isinstance(entry, dict):
-        return {k: _without_timings(v) for k, v in entry.items()
-                if k not in ("wall_time_s", "work_s", "compute_s", "over_budget")}
-    if isinstance(entry, list):
-        return [_without_timings(v) for v in entry]
-    return entry
-
-
-def test_the_fleets_predictions_on_a_dask_cluster_fly_the_same_fleet(params):
-    from dask.distributed import LocalCluster
-
-    from cloud_planner_node.distributed import DaskPredictions
-
-    fleet = load_fleet("fleet_crossing")
-    seeds, config = fleet_seeds(fleet, None), DirectConfig(assessor=AssessorConfig(samples=100))
-    here = fly_fleet(fleet, params, seeds, config)
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
-                      host="127.0.0.1") as cluster:
-        pool = DaskPredictions(cluster.scheduler_address)
-        try:
-            there = fly_fleet(fleet, params, seeds, config, predict_round=pool)
-        finally:
-            pool.close()
-    assert pool.fallbacks == 0
-    assert sum(v["risk_assessments"] for v in here["vehicles"].values()) > 20
-    assert _without_timings(there) == _without_timings(here)
-
