@@ -143,6 +143,13 @@ class Layout:
     def frame_prefix(self, i: int) -> str:
         return "" if self.single else f"{self.names[i]}/"
 
+    def health_record(self, record: Path | None, i: int) -> Path | None:
+        """Vehicle i's health record: ``record`` itself alone; in a fleet, ``record`` is a folder of records,
+        one per vehicle (``record/<name>.json``)."""
+        if record is None:
+            return None
+        return Path(record) if self.single else Path(record) / f"{self.names[i]}.json"
+
     def folder(self, out: Path, i: int) -> Path:
         """Vehicle i's own files (its checkpoint, its summary): the run's folder alone, a subfolder in a fleet."""
         return Path(out) if self.single else Path(out) / self.names[i]
@@ -175,7 +182,7 @@ def node_parameters(cfg: MissionConfig, fleet: Fleet, seed: int | None, layout: 
         params[estimator] = {"ros__parameters": {
             "map_origin": [float(v) for v in scenario.origin],
             "map_bounds": [float(v) for v in scenario.city.bounds],
-            "health_record": str(cfg.health_record or ""),
+            "health_record": str(layout.health_record(cfg.health_record, i) or ""),
             "checkpoint": str(layout.folder(Path(cfg.out).resolve(), i) / CHECKPOINT),
             **({"frame_prefix": layout.frame_prefix(i)} if not layout.single else {})}}
     params[layout.node(CLOUD)] = {"ros__parameters": cloud}
@@ -215,8 +222,12 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
     for i in range(len(fleet)):
         layout.folder(out, i).mkdir(exist_ok=True)
         (layout.folder(out, i) / CHECKPOINT).unlink(missing_ok=True)
-    if cfg.health_record is not None and Path(cfg.health_record).exists():
-        shutil.copy(cfg.health_record, out / "health_start.json")  # what the estimator starts from, for reruns
+    for i in range(len(fleet)):  # what each estimator starts from, for reruns
+        record = layout.health_record(cfg.health_record, i)
+        if record is not None and record.exists():
+            shutil.copy(record, layout.folder(out, i) / "health_start.json")
+    if cfg.health_record is not None and not layout.single:
+        Path(cfg.health_record).mkdir(parents=True, exist_ok=True)
     params_path = out / "params.yaml"
     params_path.write_text(yaml.safe_dump(node_parameters(cfg, fleet, cfg.seed, layout), sort_keys=False))
     # the shipped parameters, then this run's, then the user's
@@ -372,7 +383,7 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
 def fleet_unsupported(cfg: MissionConfig) -> str:
     """The first option of ``cfg`` a fleet does not fly with yet, as its command-line flag, or ""."""
     for flag, used in (("--link-latency/--link-drop/--link-cut", cfg.link is not None), ("--kill", bool(cfg.kill)),
-                       ("--health-record", cfg.health_record is not None), ("--view", cfg.view is not None),
+                       ("--view", cfg.view is not None),
                        ("--two-host", cfg.two_host)):
         if used:
             return flag
@@ -571,7 +582,7 @@ class _Parser(argparse.ArgumentParser):
         sys.exit(2)
 
 
-def check_inputs(args) -> str:
+def check_inputs(args, fleet: Fleet) -> str:
     """What is wrong with the files and folders a run would use, as one line, or ""; nothing is created."""
     out = Path(args.out)
     if out.exists() and not out.is_dir():
@@ -595,14 +606,21 @@ def check_inputs(args) -> str:
         load_key(VEHICLE)
     except PlanKeyError as exc:
         return str(exc)
-    if args.health_record is not None and args.health_record.exists():
+    if args.health_record is not None:
         from estimator_node.health_record import HealthRecord
         from uav_model.params import load_params
 
-        try:
-            HealthRecord.load(args.health_record, load_params())
-        except ValueError as exc:
-            return f"--health-record: {exc}"
+        layout = Layout.of(fleet)
+        if not layout.single and args.health_record.exists() and not args.health_record.is_dir():
+            return (f"--health-record {args.health_record}: a fleet keeps a folder of records, one per vehicle "
+                    f"(<name>.json); this is a file")
+        for i in range(len(layout.names)):
+            record = layout.health_record(args.health_record, i)
+            if record.exists():
+                try:
+                    HealthRecord.load(record, load_params())
+                except ValueError as exc:
+                    return f"--health-record: {exc}"
     return ""
 
 
@@ -719,7 +737,7 @@ def main(argv: list[str] | None = None) -> int:
             DaskPredictions(args.scheduler).close()
         except ClusterUnavailable as exc:
             parser.error(f"--scheduler: {exc}")
-    problem = check_inputs(args)
+    problem = check_inputs(args, fleet)
     if problem:
         parser.error(problem)
     link = None

@@ -21,7 +21,7 @@ def crossing(tmp_path_factory, new_domain_id):
     params = root / "params.yaml"
     params.write_text(yaml.safe_dump({"/**/cloud_planner": {"ros__parameters": {"samples": 250}}}))
     on = run_mission(MissionConfig("fleet_crossing", root / "on", params_files=(str(params),),
-                                   domain_id=new_domain_id()))
+                                   health_record=root / "records", domain_id=new_domain_id()))
     return root, on
 
 
@@ -37,6 +37,9 @@ def test_with_the_cloud_uav2_gives_way_at_the_crossing(crossing):
         assert json.loads((root / "on" / name / "summary.json").read_text()) == on["vehicles"][name]
         assert on["vehicles"][name]["plans"]["rejected_total"] == 0
     assert set(on["processes"]) == {"onboard", "estimator_uav1", "estimator_uav2", "cloud"}
+    for name in ("uav1", "uav2"):  # each estimator wrote its own vehicle's health record back
+        record = json.loads((root / "records" / f"{name}.json").read_text())
+        assert record["missions"] == 1 and len(record["motor_resistance"]) == 8
 
 
 def test_one_bag_holds_each_vehicle_under_its_namespace_and_its_frames_under_its_name(crossing):

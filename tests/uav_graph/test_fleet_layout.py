@@ -24,6 +24,10 @@ def test_a_fleet_puts_each_vehicle_in_its_namespace_and_one_simulator_and_cloud_
         estimator = params[f"/{name}/estimator"]["ros__parameters"]
         assert estimator["frame_prefix"] == f"{name}/"
         assert Path(estimator["checkpoint"]) == tmp_path.resolve() / name / "estimator_checkpoint.json"
+        assert estimator["health_record"] == ""  # a new vehicle
+    records = node_parameters(MissionConfig("fleet_crossing", tmp_path, health_record=tmp_path / "fleet"), fleet, None)
+    assert [records[f"/{n}/estimator"]["ros__parameters"]["health_record"] for n in ("uav1", "uav2")] == [
+        str(tmp_path / "fleet" / "uav1.json"), str(tmp_path / "fleet" / "uav2.json")]  # one record per vehicle
 
 
 def test_a_single_vehicle_keeps_its_namespace_and_the_contract_frames(tmp_path):
@@ -44,7 +48,6 @@ def test_the_cloud_reads_each_vehicles_mission_of_a_fleet_and_a_single_scenario_
 
 
 @pytest.mark.parametrize("change, flag", [({"kill": (("cloud", 3.0),)}, "--kill"),
-                                          ({"health_record": Path("h.json")}, "--health-record"),
                                           ({"view": 0}, "--view"), ({}, "")])
 def test_the_options_a_fleet_does_not_fly_with_are_named(tmp_path, change, flag):
     assert fleet_unsupported(MissionConfig("fleet_crossing", tmp_path, **change)) == flag
