@@ -92,8 +92,8 @@ class FleetPlanner:
             a = d.assessment
             if d.replanned is not None:  # its new plan, for those after it
                 fleet = fleet.replaced(self.names[i], self.planners[i].predict(beliefs[i], winds[i]))
-            elif a is not None and a.decision == REPLAN_COLLISION and a.fc_max_vehicle >= 0:
+            elif a is not None and a.decision == REPLAN_COLLISION and d.held:
                 yielder = others[a.fc_max_vehicle]
-                if yielder > i and yielder not in vehicles and yielder not in self.resting:
+                if yielder not in vehicles and yielder not in self.resting:
                     self.planners[yielder].due_now(due)  # assessed in the next round of this call
         return out

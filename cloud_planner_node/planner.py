@@ -32,7 +32,7 @@ from .de import DEConfig
 from .prediction import Belief, PlanReference, Prediction, WindBelief
 from .prm import Roadmap
 from .risk import REPLAN_BATTERY, REPLAN_COLLISION, Assessment
-from .traffic import Traffic
+from .traffic import Traffic, at_rest_by
 
 
 class StampedHistory:
@@ -98,6 +98,7 @@ class Decision:
     replanned: Replanned | None = None
     note: str = ""                    # why a replan was not sent
     error: str = ""
+    held: bool = False                # a collision risk left to the other vehicle, which gives way (a fleet)
 
 
 class CloudPlanner:
@@ -215,14 +216,21 @@ class CloudPlanner:
         self.assessments += 1
         if not (self.config.replan and result.decision):
             return Decision(belief.t, result, seconds)
-        other = result.fc_max_vehicle
-        if result.decision == REPLAN_COLLISION and other >= 0 and not gives_way[other]:
-            return Decision(belief.t, result, seconds, note=f"F_c^max {result.fc_max:.3f} against "
-                                                            f"{traffic.names[other]}, which gives way: course held")
+        other, blocked = result.fc_max_vehicle, False
+        if result.decision == REPLAN_COLLISION and other >= 0:
+            # a vehicle predicted at rest where the risk is cannot move: the one still flying gives way, and
+            # no waypoint the DE moves clears a vehicle on the goal, so it lands at a spot clear of it instead
+            theirs = at_rest_by(traffic.predictions[other], result.fc_max_time)
+            mine = prediction is not None and at_rest_by(prediction, result.fc_max_time)
+            blocked = theirs and not mine
+            if mine and not theirs or not blocked and not gives_way[other]:
+                return Decision(belief.t, result, seconds, note=f"F_c^max {result.fc_max:.3f} against "
+                                                                f"{traffic.names[other]}, which gives way: course held",
+                                held=True)
         plan_id = max(self.plan.plan_id, self.last_sent) + 1
         seed = self.config.seed + 1000 * plan_id
         t_apply = now + self.config.plan_delay
-        if result.decision == REPLAN_COLLISION:
+        if result.decision == REPLAN_COLLISION and not blocked:
             target = self.config.yield_target if other >= 0 else self.assessor.thresholds.tau_safe
             config = CollisionReplanConfig(de=DEConfig(target=target), at_risk_point=other >= 0)
             replan = replan_collision(self.assessor, belief, wind, self.plan, self.active_plan, result, t_apply,
@@ -236,7 +244,7 @@ class CloudPlanner:
                 return Decision(belief.t, result, seconds, note=f"{summary}; nothing better than plan "
                                                                 f"{self.plan.plan_id}, kept")
             done = Replanned(replan.plan, replan.reference, a, s.seconds, summary)
-        elif result.decision == REPLAN_BATTERY:
+        elif result.decision == REPLAN_BATTERY or blocked:
             t0 = time.perf_counter()
             route = None if emergency_landing(self.active_plan) else self.active_plan  # an emergency landing has none
             replan = replan_battery(self.assessor, self.roadmap, belief, wind, self.plan, t_apply, plan_id, seed,
@@ -244,7 +252,8 @@ class CloudPlanner:
             a = replan.assessment
             kept = (f"after {replan.waypoints_kept} more route waypoints (F_rul to the SoC floor "
                     f"{replan.floor_risk:.3f}), " if replan.waypoints_kept else "")
-            summary = (f"PRM replan {plan_id}: land at {replan.spot or 'the take-over point'} ({kept}{replan.length:.0f} m, "
+            clear = f"clear of {traffic.names[other]}, at rest at {result.fc_max_time:.0f} s, " if blocked else ""
+            summary = (f"PRM replan {plan_id}: land at {replan.spot or 'the take-over point'} ({clear}{kept}{replan.length:.0f} m, "
                        f"{replan.candidates} spots reachable{', fallback: ' + replan.fallback if replan.fallback else ''}"
                        f"), F_c^max {a.fc_max:.3f}, F_rul to cut-off {a.frul_max:.3f}")
             if self.active_plan.reason == REASON_BATTERY_RISK and a.f_mfail >= result.f_mfail:

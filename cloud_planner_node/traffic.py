@@ -25,6 +25,7 @@ import numba
 import numpy as np
 from scipy.special import ndtr
 
+from uav_model.flight_rules import Outcome
 from uav_model.mission import Mission
 from uav_model.wind import low_altitude_scales
 
@@ -101,13 +102,22 @@ class Traffic:
         return f
 
 
+def at_rest_by(prediction: Prediction, t: float) -> bool:
+    """Whether most samples of ``prediction`` have ended (landed, or down) by sim time ``t``: the vehicle is
+    then predicted at rest there, an obstacle that cannot give way."""
+    ended = (prediction.status != Outcome.HORIZON) & (prediction.end_time <= t + 1e-9)
+    return bool(ended.mean() > 0.5)
+
+
 def pair_probability(a: Prediction, b: Prediction, radii: float, bound: SafetyBound,
                      plan: int | None = None) -> np.ndarray:
     """f_ab(n) of eq 19 for vehicle a (its plan ``plan``'s samples) against vehicle b (all of its samples),
     (R_a,), 0 before b's first record; ``radii`` r_a + r_b [m]. Predictions from different times are paired
     at the nearest record. A sample that has ended (landed, crashed) stays where it ended, and so does one
     past its prediction's last record: a vehicle at rest is an obstacle, and a pair counts while either of
-    the two still flies (the world's rule, uav_sim_node.world), so f_ab and f_ba are one quantity."""
+    the two still flies (the world's rule, uav_sim_node.world). On the records of both predictions f_ab and
+    f_ba are one quantity; f_ab ends with a's prediction, so a vehicle at rest whose prediction has ended
+    does not see a later arrival, which sees it (and gives way, CloudPlanner.decide)."""
     if abs(a.dt_record - b.dt_record) > 1e-9:
         raise ValueError(f"predictions recorded every {a.dt_record} s and {b.dt_record} s cannot be paired")
     shift = int(round((a.t0 - b.t0) / a.dt_record))  # b's record r + shift is at a's record r (to half a record)

@@ -49,3 +49,16 @@ def test_run_mission_direct_flies_a_fleet_and_writes_a_summary_per_vehicle(tmp_p
                              timeout=600)
     assert refused.returncode == 2 and refused.stderr.count("\n") == 1 and "--in-process" in refused.stderr
 
+
+
+def test_a_vehicle_at_rest_on_the_goal_sends_the_one_still_flying_to_a_landing_spot(params):
+    fleet = load_fleet("fleet_goal_taken")
+    off = fly_fleet(fleet, params, fleet_seeds(fleet, None), DirectConfig(cloud=False))
+    assert off["vehicles"]["uav1"]["outcome"] == "completed" and off["vehicles"]["uav2"]["collided"]
+    on = fly_fleet(fleet, params, fleet_seeds(fleet, None), DirectConfig(assessor=AssessorConfig(samples=250)))
+    first, second = on["vehicles"]["uav1"], on["vehicles"]["uav2"]
+    assert on["vehicle_collisions"] == 0 and on["min_separation_m"] > 10.0
+    assert first["outcome"] == "completed" and not first["replans"]  # at rest on its goal, it holds
+    (replan,) = second["replans"]  # no DE: no waypoint moves the vehicle at rest off the goal
+    assert replan["planner"] == "prm" and replan["accepted"] and replan["risk_before"] > 0.8 > 0.05 > replan["risk_after"]
+    assert second["outcome"] == "emergency_landed" and second["landing_spot"] is not None
