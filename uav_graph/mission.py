@@ -374,7 +374,7 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
         for i, (name, entry) in enumerate(vehicles.items()):
             (layout.folder(out, i) / "summary.json").write_text(json.dumps(entry, indent=2) + "\n")
         summary = {"fleet": fleet.name, "scenario_file": fleet.source, "framework": "on" if cfg.cloud else "off",
-                   "outcome": _fleet_outcome(recorder), "vehicles": vehicles,
+                   "outcome": "ended" if recorder.done else "interrupted", "vehicles": vehicles,
                    **fleet_separation(layout.names, recorder.outcomes, layout.namespaces), **run, **messages}
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     return summary
@@ -407,11 +407,6 @@ def vehicle_outcome(o, sim_time: float) -> dict:
             "min_obstacle_distance_m": round(float(o.min_obstacle_distance), 6),
             "final_soc": round(float(o.final_soc), 6), "route_progress": round(float(o.route_progress), 4),
             "sim_time_s": round(float(o.sim_time), 6), "landing_spot": o.landing_spot or None}
-
-
-def _fleet_outcome(recorder) -> str:
-    """"interrupted" unless every vehicle's flight ended, else "ended"."""
-    return "ended" if recorder.done else "interrupted"
 
 
 def fleet_separation(names: tuple[str, ...], outcomes: dict, namespaces: tuple[str, ...]) -> dict:
