@@ -76,6 +76,6 @@ def headline(summary: dict) -> dict:
     return {"fleet": summary["fleet"], "framework": summary["framework"],
             "min_separation_m": summary["min_separation_m"], "vehicle_collisions": summary["vehicle_collisions"],
             "vehicles": {name: {k: v[k] for k in ("outcome", "collided", "min_obstacle_distance_m", "final_soc",
-                                                  "sim_time_s")} | {"replans": len(v["replans"])}
+                                                  "sim_time_s") if k in v} | {"replans": len(v["replans"])}
                          for name, v in summary["vehicles"].items()},
             "wall_time_s": summary["wall_time_s"]}

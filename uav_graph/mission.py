@@ -51,6 +51,7 @@ from .supervisor import Supervisor
 NAMESPACE = "/uav1"
 VEHICLE = vehicle_id(NAMESPACE)
 RECORDER = "recorder"
+WALL_TIMEOUT_PER_VEHICLE = 1800.0  # [s] run_mission.py's default wall-time limit, per vehicle of the fleet
 # How far the clock may run ahead of the recorder [s]: its queues hold 10000 messages a topic (100 s of the
 # fastest), so it may take them in batches (uav_graph/recorder.py); it acknowledges every RECORDER_ACK_PERIOD.
 RECORDER_WINDOW = 1.0
@@ -77,7 +78,7 @@ class MissionConfig:
     params_files: tuple[str, ...] = ()
     lockstep_window: float = 0.05     # the estimator's and the relay's window [s] (uav_interfaces/lockstep.py)
     cloud_latency: float = CLOUD_LATENCY  # a cloud plan takes over this long after its stamp [s]
-    wall_timeout: float = 1800.0
+    wall_timeout: float = 1800.0      # [s] of wall time without every outcome: the run stops, the summary says so
     health_record: Path | None = None  # the vehicle's health record (default: none, a new vehicle)
     replan: bool = True                # False: the cloud assesses but never acts (--no-replan)
     cloud: bool = True                 # False: no cloud at all (the vehicle alone)
@@ -257,7 +258,7 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
     rclpy.init(args=["run_mission", *ros_args], context=context, domain_id=domain,
                signal_handler_options=SignalHandlerOptions.NO)
     # Ctrl-C stops the stepping, not the graph: what is in flight is still recorded before the bag closes
-    interrupted = {"flag": False}
+    interrupted = {"flag": False, "stopped": None}
     restore_sigint = _take_sigint(lambda *_: interrupted.update(flag=True))
     executor = SingleThreadedExecutor(context=context)
     view = None
@@ -281,10 +282,12 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
     if progress is not None:
         executor.add_node(progress)
 
-    def stop() -> bool:  # asked between steps: the progress line, and whether Ctrl-C was pressed
+    def stop() -> bool:  # asked between steps: the progress line, and whether Ctrl-C or the wall timeout stops it
         if progress is not None:
             progress.update(recorder.sim_time_ns * 1e-9)
-        return interrupted["flag"]
+        if time.monotonic() - wall0 > cfg.wall_timeout:
+            interrupted.update(stopped=f"no outcome after {cfg.wall_timeout:g} s of wall time")
+        return interrupted["flag"] or interrupted["stopped"] is not None
     link, cut = cfg.link, None
     if hosts is not None and link is not None:  # the cut is the real link's, latency and loss the relay's
         cut = LinkCut(hosts, link.cut_from, link.cut_until)
@@ -325,8 +328,6 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
                 supervisor.check(recorder.sim_time_ns * 1e-9)
             if cut is not None:
                 cut.update(recorder.sim_time_ns * 1e-9)
-            if time.monotonic() - wall0 > cfg.wall_timeout:
-                raise TimeoutError(f"no outcome after {cfg.wall_timeout:g} s of wall time")
             executor.spin_once(timeout_sec=0.05)
     finally:
         if progress is not None:
@@ -354,6 +355,8 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
     else:
         work = {"in_process": here_work}
     wall = time.monotonic() - wall0
+    # why the run stopped before every flight ended (Ctrl-C aside); None if every outcome came in meanwhile
+    stopped = None if recorder.done else interrupted["stopped"]
     messages = {"published_messages": dict(sorted(published.items())) or None,
                 "recorded_messages": dict(sorted(counts.items())), "unreported_processes": unreported,
                 "work_s": {name: {k: round(v, 3) for k, v in w.items()} for name, w in work.items()}}
@@ -362,7 +365,8 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
            "two_host": None if hosts is None else {
                "cut": cut and [cut.cut_at, cut.restored_at],
                **{h.name: {"address": h.address, **hosts.counters(h)} for h in hosts.hosts}},
-           "mode": "realtime" if cfg.realtime else "deterministic", "realtime_factor": cfg.realtime or None}
+           "mode": "realtime" if cfg.realtime else "deterministic", "realtime_factor": cfg.realtime or None,
+           "stopped": stopped}
     vehicles = {}
     for i, (name, ns, scenario) in enumerate(zip(layout.names, layout.namespaces, fleet.scenarios)):
         vehicles[name] = {"scenario": scenario.name, "scenario_file": scenario.source, "seed": seeds[i],
@@ -695,6 +699,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--two-host", action="store_true",
                         help="vehicle and cloud in two network namespaces joined by a veth link (root); "
                              "--link-cut then takes that link down (needs --realtime)")
+    parser.add_argument("--wall-timeout", type=float, default=None, metavar="S",
+                        help=f"stop a run that has not ended after S of wall time (default "
+                             f"{WALL_TIMEOUT_PER_VEHICLE:g} s per vehicle)")
     parser.add_argument("--direct", action="store_true",
                         help="fly the nodes' cores wired directly, without DDS or a bag (uav_graph/direct.py): "
                              "the campaigns' loop, for one vehicle or a fleet")
@@ -712,6 +719,8 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if not math.isfinite(args.realtime) or args.realtime < 0:
         parser.error(f"--realtime must be >= 0, got {args.realtime}")
+    if args.wall_timeout is not None and not args.wall_timeout > 0:
+        parser.error(f"--wall-timeout must be > 0 s, got {args.wall_timeout}")
     if not 0.01 <= args.cloud_latency <= 10.0:
         parser.error(f"--cloud-latency must be within [0.01, 10] s, got {args.cloud_latency}")
     try:
@@ -765,7 +774,8 @@ def main(argv: list[str] | None = None) -> int:
                             tuple(args.params_file), health_record=args.health_record, replan=not args.no_replan,
                             cloud=not args.no_cloud, kill=tuple(kill), link=link, two_host=args.two_host,
                             cloud_latency=args.cloud_latency, view=args.view, dynamic_bound=args.dynamic_bound,
-                            scheduler=args.scheduler or "")
+                            scheduler=args.scheduler or "",
+                            wall_timeout=args.wall_timeout or WALL_TIMEOUT_PER_VEHICLE * len(fleet))
     except ValueError as exc:
         parser.error(str(exc))
     if not fleet.single and (flag := fleet_unsupported(cfg)):
@@ -775,6 +785,10 @@ def main(argv: list[str] | None = None) -> int:
     except ViewError as exc:  # the port was taken between the check and the start
         print(f"{parser.prog}: error: {exc}", file=sys.stderr)
         return 2
+    if summary["stopped"]:
+        print(f"{parser.prog}: stopped: {summary['stopped']} (--wall-timeout); {args.out}/summary.json holds what "
+              f"was flown", file=sys.stderr)
+        return 1
     if not fleet.single:
         print(json.dumps(fleet_run.headline(summary), indent=2))
     else:

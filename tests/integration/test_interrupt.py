@@ -34,3 +34,16 @@ def test_ctrl_c_mid_flight_records_every_published_message(tmp_path, domain_id):
     published, recorded = summary["published_messages"], summary["recorded_messages"]
     assert published["/uav1/imu"] > 300 and published["/uav1/estimate/odometry"] > 100
     assert {t: recorded.get(t, 0) for t in published} == published
+
+
+def test_a_run_past_its_wall_timeout_stops_with_one_line_and_keeps_what_was_flown(tmp_path, domain_id):
+    out = tmp_path / "run"
+    proc = subprocess.run([sys.executable, str(ROOT / "scripts" / "run_mission.py"), "--scenario", "fleet_crossing",
+                           "--out", str(out), "--in-process", "--no-cloud", "--domain-id", str(domain_id),
+                           "--wall-timeout", "10"], cwd=ROOT, capture_output=True, text=True, timeout=300)
+    lines = [line for line in proc.stderr.splitlines() if "run_mission" in line and "stopped" in line]
+    assert proc.returncode == 1 and len(lines) == 1 and "no outcome after 10 s of wall time" in lines[0], proc.stderr
+    assert "Traceback" not in proc.stderr
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["stopped"] == "no outcome after 10 s of wall time" and summary["outcome"] == "interrupted"
+    assert all(v["outcome"] == "interrupted" and v["sim_time_s"] > 0.1 for v in summary["vehicles"].values())
