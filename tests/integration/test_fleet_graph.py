@@ -15,11 +15,11 @@ pytestmark = [pytest.mark.ros, pytest.mark.mission, pytest.mark.slow]
 
 @pytest.fixture(scope="module")
 def crossing(tmp_path_factory, new_domain_id):
-    """fleet_crossing with the cloud (250 samples) in separate processes (alone it collides:
+    """fleet_crossing with the cloud (100 samples) in separate processes (alone it collides:
     tests/uav_graph/test_fleet.py, in the direct loop, which steps the same world)."""
     root = tmp_path_factory.mktemp("fleet_crossing")
     params = root / "params.yaml"
-    params.write_text(yaml.safe_dump({"/**/cloud_planner": {"ros__parameters": {"samples": 250}}}))
+    params.write_text(yaml.safe_dump({"/**/cloud_planner": {"ros__parameters": {"samples": 100}}}))
     on = run_mission(MissionConfig("fleet_crossing", root / "on", params_files=(str(params),),
                                    health_record=root / "records", domain_id=new_domain_id()))
     return root, on

@@ -55,7 +55,7 @@ def test_a_vehicle_at_rest_on_the_goal_sends_the_one_still_flying_to_a_landing_s
     fleet = load_fleet("fleet_goal_taken")
     off = fly_fleet(fleet, params, fleet_seeds(fleet, None), DirectConfig(cloud=False))
     assert off["vehicles"]["uav1"]["outcome"] == "completed" and off["vehicles"]["uav2"]["collided"]
-    on = fly_fleet(fleet, params, fleet_seeds(fleet, None), DirectConfig(assessor=AssessorConfig(samples=250)))
+    on = fly_fleet(fleet, params, fleet_seeds(fleet, None), DirectConfig(assessor=AssessorConfig(samples=100)))
     first, second = on["vehicles"]["uav1"], on["vehicles"]["uav2"]
     assert on["vehicle_collisions"] == 0 and on["min_separation_m"] > 10.0
     assert first["outcome"] == "completed" and not first["replans"]  # at rest on its goal, it holds
