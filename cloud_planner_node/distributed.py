@@ -22,15 +22,19 @@ def _predict(predictor: Predictor, *request) -> Prediction:
     return predictor.predict(*request)
 
 
+def connect(address: str, timeout: float = 20.0):
+    """A Dask client of the scheduler at ``address`` (``tcp://HOST:8786``); ClusterUnavailable if none answers."""
+    from dask.distributed import Client
+
+    try:
+        return Client(address, timeout=f"{timeout}s")
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise ClusterUnavailable(f"no Dask scheduler at {address!r} ({type(exc).__name__}: {exc})") from None
+
+
 class DaskPredictions:
     def __init__(self, address: str, timeout: float = 20.0):
-        from dask.distributed import Client
-
-        try:
-            self.client = Client(address, timeout=f"{timeout}s")
-        except (OSError, TimeoutError, ValueError) as exc:
-            raise ClusterUnavailable(f"no Dask scheduler at {address!r} ({type(exc).__name__}: {exc})") from None
-        self.address = address
+        self.client = connect(address, timeout)
         self.fallbacks = 0
         self._predictors: dict[int, object] = {}  # by planner: its predictor's future on the cluster
 

@@ -30,7 +30,7 @@ from uav_msgs.msg import (BatteryEstimate, HealthEstimate, MissionPlan, MissionS
                           WindForecast)
 
 from uav_interfaces import viz
-from uav_interfaces.contract import CLOCK, DIAGNOSTICS_RATE, SYNC_ACK, TOPICS, qualified, vehicle_id
+from uav_interfaces.contract import CLOCK, DIAGNOSTICS_RATE, SYNC_ACK, TOPICS, qualified, vehicle_id, vehicle_places
 from uav_interfaces.lockstep import AckSchedule
 from uav_interfaces.odometry import state_from_odometry
 from uav_interfaces.plan_auth import announced_by, load_key, sign
@@ -128,7 +128,7 @@ class CloudPlannerNode(Node):
                                              clearance=self.mission.thresholds["min_clearance"])
         roadmap = Roadmap.cached(self.mission.city, roadmap_config, p.prm_cache or DEFAULT_CACHE)
         own = self.get_namespace()
-        places = [own if own != "/" else "/" + names[0]] if len(names) == 1 else [qualified(own, n) for n in names]
+        places = [namespace for namespace, _ in vehicle_places(own, names)]
         self.vehicles = [
             CloudVehicle(self, namespace, CloudPlanner(MissionAssessor(mission, params, assessor_config), roadmap,
                                                        dataclasses.replace(planner_config, seed=planner_config.seed + k)),

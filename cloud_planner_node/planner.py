@@ -223,7 +223,8 @@ class CloudPlanner:
             theirs = at_rest_by(traffic.predictions[other], result.fc_max_time)
             mine = prediction is not None and at_rest_by(prediction, result.fc_max_time)
             blocked = theirs and not mine
-            if mine and not theirs or not blocked and not gives_way[other]:
+            holds = mine and not theirs or not blocked and not gives_way[other]  # the other vehicle acts
+            if holds:
                 return Decision(belief.t, result, seconds, note=f"F_c^max {result.fc_max:.3f} against "
                                                                 f"{traffic.names[other]}, which gives way: course held",
                                 held=True)

@@ -35,10 +35,12 @@ def client(workers: int, scheduler: str | None = None):
     from dask.distributed import Client, LocalCluster
 
     if scheduler:
+        from cloud_planner_node.distributed import ClusterUnavailable, connect
+
         try:
-            c = Client(scheduler, timeout="20s")
-        except (OSError, TimeoutError, ValueError) as exc:
-            raise ClusterError(f"--scheduler {scheduler}: no Dask scheduler there ({type(exc).__name__}: {exc})") from None
+            c = connect(scheduler)
+        except ClusterUnavailable as exc:
+            raise ClusterError(f"--scheduler {scheduler}: {exc}") from None
         with c:
             yield c
         return

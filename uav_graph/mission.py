@@ -31,7 +31,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from uav_interfaces.contract import CLOUD_LATENCY, qualified, vehicle_id
+from uav_interfaces.contract import CLOUD_LATENCY, qualified, vehicle_id, vehicle_places
 from uav_interfaces.plan_auth import PlanKeyError, announced_by, authenticate, load_key, make_key
 from uav_interfaces.work import cpu_seconds
 from uav_model.fleet import Fleet, load_fleet
@@ -124,14 +124,16 @@ class Layout:
     are in ``/``."""
 
     names: tuple[str, ...]
-    namespaces: tuple[str, ...]
     node_namespace: str
 
     @classmethod
     def of(cls, fleet: Fleet) -> Layout:
-        if fleet.single:
-            return cls(fleet.names, (NAMESPACE,), NAMESPACE)
-        return cls(fleet.names, tuple(f"/{name}" for name in fleet.names), "/")
+        return cls(fleet.names, NAMESPACE if fleet.single else "/")
+
+    @property
+    def namespaces(self) -> tuple[str, ...]:
+        """Each vehicle's namespace, as the simulator and the cloud place them (contract.vehicle_places)."""
+        return tuple(namespace for namespace, _ in vehicle_places(self.node_namespace, self.names))
 
     @property
     def single(self) -> bool:
@@ -142,7 +144,7 @@ class Layout:
         return qualified(self.node_namespace, name)
 
     def frame_prefix(self, i: int) -> str:
-        return "" if self.single else f"{self.names[i]}/"
+        return vehicle_places(self.node_namespace, self.names)[i][1]
 
     def health_record(self, record: Path | None, i: int) -> Path | None:
         """Vehicle i's health record: ``record`` itself alone; in a fleet, ``record`` is a folder of records,

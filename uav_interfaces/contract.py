@@ -94,6 +94,16 @@ def qualified(namespace: str, name: str) -> str:
     return f"{namespace.rstrip('/')}/{name}"
 
 
+def vehicle_places(node_namespace: str, names: tuple[str, ...]) -> list[tuple[str, str]]:
+    """Where the vehicles ``names`` of a node in ``node_namespace`` live: each one's namespace and frame prefix
+    (:func:`vehicle_frame`). One vehicle lives in the node's own namespace (``/uav1``; in ``/``, ``/`` +
+    its name), with the contract's frames; a fleet's vehicles each in theirs under the node's (``/uav2``
+    for a node in ``/``), their frames prefixed by their names (``uav2/``)."""
+    if len(names) == 1:
+        return [(node_namespace if node_namespace != "/" else "/" + names[0], "")]
+    return [(qualified(node_namespace, name), f"{name}/") for name in names]
+
+
 def qos_kind(full_name: str) -> str | None:
     """The QoS kind of a fully qualified contract topic (``/uav1/imu``, ``/clock``), or None for another."""
     if full_name == CLOCK.name:

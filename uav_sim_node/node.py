@@ -29,7 +29,8 @@ from uav_msgs.msg import EscTelemetry, MissionOutcome, MissionPlan, MissionStatu
 
 from uav_interfaces import viz
 from uav_interfaces.contract import (BASE_FRAME, CLOCK, DIAGNOSTICS_RATE, GPS_FRAME, IMU_FRAME, MAG_FRAME, MAP_FRAME, SYNC_ACK, TOPICS,
-                                     TRUTH_FRAME, qualified, vehicle_frame, vehicle_id)
+                                     TRUTH_FRAME, qualified, vehicle_frame, vehicle_id,
+                                     vehicle_places)
 from uav_interfaces.lockstep import LockstepBarrier
 from uav_interfaces.odometry import state_from_odometry
 from uav_interfaces.plan_auth import authenticate, load_key, new_nonce, sign, stale
@@ -111,13 +112,9 @@ class UavSimNode(Node):
         self.clock_time = self.world.time  # of the last /clock tick
         self._wall_start: float | None = None  # real time: the wall time of sim time 0
         own = self.get_namespace()
-        if fleet.single:
-            places = [(own if own != "/" else "/" + fleet.names[0], "")]
-        else:
-            places = [(qualified(own, name), f"{name}/") for name in fleet.names]
         scenario_text = Path(fleet.source).read_text()
         self.vehicles = [VehiclePort(self, flight, namespace, prefix, cfg, scenario_text)
-                         for flight, (namespace, prefix) in zip(self.world.flights, places)]
+                         for flight, (namespace, prefix) in zip(self.world.flights, vehicle_places(own, fleet.names))]
         self.clock_pub = publisher(self, Clock, CLOCK.name, topic_qos(CLOCK))
         self.pub_city = CountingPublisher(publisher(self, MarkerArray, "/viz/city", topic_qos(TOPICS["/viz/city"])))
         self.pub_tf_static = CountingPublisher(publisher(self, TFMessage, "/tf_static", topic_qos(TOPICS["/tf_static"])))
@@ -167,16 +164,17 @@ class UavSimNode(Node):
         for v in self.vehicles:
             v.take_over_plans()
         flown = [f.plan for f in self.world.flights]
+        stepping = [not f.done for f in self.world.flights]
         with self.work.timed("step"):
             events = self.world.step()
-            readings = [f.readings() if e or not f.done else [] for f, e in zip(self.world.flights, events)]
+            readings = [f.readings() if go else [] for f, go in zip(self.world.flights, stepping)]
         lead = max(self.world.flights, key=lambda f: f.time)
         t = lead.time
         if lead.due(CLOCK_RATE):
             self.clock_time = t
             self.clock_pub.publish(Clock(clock=stamp(t)))
-        for v, was, found, raised in zip(self.vehicles, flown, readings, events):
-            if raised or not v.flight.done:
+        for v, go, was, found, raised in zip(self.vehicles, stepping, flown, readings, events):
+            if go:
                 v.publish_step(was, found, raised)
 
     def published(self) -> dict[str, int]:
@@ -343,7 +341,7 @@ class VehiclePort:
         if f.due(TRUTH_STATE_RATE):
             d = f.degradation
             self.pub["truth/state"].publish(TruthState(
-                header=self._header(t, self.frame(MAP_FRAME)), soc=float(s.soc[0]), diffusion_current=float(s.diffusion_current[0]),
+                header=self._header(t, MAP_FRAME), soc=float(s.soc[0]), diffusion_current=float(s.diffusion_current[0]),
                 battery_capacity=float(d.capacity[0]), battery_r0=float(d.r0[0]),
                 motor_resistance=d.motor_resistance[0].tolist(), motor_friction=d.motor_viscous[0].tolist(),
                 motor_static_friction=d.motor_static[0].tolist(),
@@ -373,7 +371,7 @@ class VehiclePort:
 
     def _truth_odometry(self, t: float) -> Odometry:
         s = self.flight.state
-        msg = Odometry(header=self._header(t, self.frame(MAP_FRAME)), child_frame_id=self.frame(TRUTH_FRAME))
+        msg = Odometry(header=self._header(t, MAP_FRAME), child_frame_id=self.frame(TRUTH_FRAME))
         p, e = s.position[0], s.euler[0]
         msg.pose.pose.position.x, msg.pose.pose.position.y, msg.pose.pose.position.z = map(float, p)
         q = msg.pose.pose.orientation

@@ -65,9 +65,10 @@ class World:
         position = np.array([f.state.position[0] for f in self.flights])
         gap = hull_separation(position[i], position[j], self.radius, self.radius)
         self.min_separation[i, j] = np.minimum(self.min_separation[i, j], gap)
-        touched = [(int(a), int(b)) for a, b, g in zip(i, j, gap) if g < 0.0]
+        touched = []
         for a, b, g in zip(i, j, gap):
             if g < 0.0:
                 self.flights[a].collide_with(self.names[b], float(g))
                 self.flights[b].collide_with(self.names[a], float(g))
+                touched.append((int(a), int(b)))
         return touched
