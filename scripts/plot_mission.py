@@ -29,11 +29,11 @@ from plot_estimator import battery_figure, position_figure
 
 from uav_graph.bag import read_messages
 from uav_graph.evaluation import trace_from_bag
+from uav_interfaces.contract import NAMESPACE
 from uav_model.params import load_params
 from uav_model.scenario import parse_scenario
 from uav_model.trajectory import bspline_path
 
-NS = "/uav1"
 # uav_msgs/MissionStatus events drawn on the map
 FAULT, COLLIDED, LANDED, CRASHED = 8, 5, 4, 6
 
@@ -137,8 +137,8 @@ def plot_run(run: Path) -> list[Path]:
     """Every figure of the run at ``run`` (its bag/); returns the files written."""
     names = ["mission/scenario", "truth/odometry", "estimate/odometry", "mission/active_plan", "mission/status", "risk",
              "plan"]
-    raw = read_messages(run / "bag", [f"{NS}/{n}" for n in names])
-    msgs = {n: raw[f"{NS}/{n}"] for n in names}
+    raw = read_messages(run / "bag", [f"{NAMESPACE}/{n}" for n in names])
+    msgs = {n: raw[f"{NAMESPACE}/{n}"] for n in names}
     if not msgs["mission/scenario"] or not msgs["truth/odometry"]:
         raise ValueError(f"{run / 'bag'} holds no mission/scenario or truth/odometry")
     sc = parse_scenario(yaml.safe_load(msgs["mission/scenario"][-1].data), "bag")

@@ -10,14 +10,14 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 
 from uav_graph.node_config import GRAPH_PARAMS
 from uav_graph.recorder import RecorderNode
-from uav_interfaces.contract import TOPICS
+from uav_interfaces.contract import NAMESPACE, TOPICS
 
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--out", type=Path, required=True, help="bag folder to create")
     parser.add_argument("--topics", nargs="*", default=sorted(TOPICS), help="contract topics (default all)")
-    parser.add_argument("--namespace", default="/uav1")
+    parser.add_argument("--namespace", default=NAMESPACE)
     parser.add_argument("--domain-id", type=int, default=None)
     args = parser.parse_args()
     unknown = sorted(set(args.topics) - set(TOPICS))

@@ -14,6 +14,7 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 
 from uav_graph.node_config import GRAPH_PARAMS
 from uav_graph.replay import ReplayNode, drive
+from uav_interfaces.contract import NAMESPACE
 
 
 def main() -> int:
@@ -21,7 +22,7 @@ def main() -> int:
     parser.add_argument("bag", type=Path, help="bag folder (e.g. OUT/bag)")
     parser.add_argument("--rate", type=float, default=1.0, help="x real time; 0 = lock-step with --peers")
     parser.add_argument("--peers", nargs="*", default=[], help="fully qualified lock-step peer node names")
-    parser.add_argument("--namespace", default="/uav1")
+    parser.add_argument("--namespace", default=NAMESPACE)
     parser.add_argument("--domain-id", type=int, default=None)
     parser.add_argument("--estimator", type=Path, metavar="OUT",
                         help="rerun the estimator on the flight and compare with its recorded outputs")

@@ -18,6 +18,7 @@ from estimator_node.estimator import BatteryEstimateOut, Estimator, EstimatorCon
 from estimator_node.health_record import HealthRecord
 from estimator_node.navigation import NAV_STATES
 from estimator_node.spkf import wrap
+from uav_interfaces.contract import NAMESPACE
 from uav_interfaces.odometry import state_from_odometry
 from uav_model.scenario import Scenario, load_scenario
 from uav_sim_node.flight import Flight
@@ -84,7 +85,7 @@ def _t(header) -> float:
     return header.stamp.sec + header.stamp.nanosec * 1e-9
 
 
-def trace_from_bag(path, namespace: str = "/uav1") -> Trace:
+def trace_from_bag(path, namespace: str = NAMESPACE) -> Trace:
     """The estimates of a recorded run against its recorded truth (stamps matched exactly)."""
     from uav_graph.bag import read_messages
 

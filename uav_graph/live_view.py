@@ -16,15 +16,22 @@ through the Foxglove SDK (PyPI ``foxglove-sdk``), with two kinds of channel:
   f_mfail to plot), the battery estimate, ``mission/status`` and ``/diagnostics``. A bag holds the
   same topics, so the same plots show a recorded flight.
 
+A fleet's vehicles are shown together, each under its name: its pictures' entity ids begin with it
+(``uav2/viz/plan``, ``uav2/replan/3``), its predicted poses have a channel of their own
+(``/foxglove/uav2/predicted_poses``), its events are told as ``uav2/cloud_planner``, and its topics are
+bridged under its namespace. :func:`layout` writes the panels for any set of vehicles; a fleet's run writes
+its own beside the bag (``DIR/foxglove_layout.json``).
+
 Every message is logged at its sim time, so Foxglove's timeline is the flight's. The node only listens:
 it is no lock-step peer and publishes nothing on the graph, so a flight with the view is the flight
-without it (tests/integration/test_live_view.py).
+without it (tests/integration/test_mission_graph.py).
 """
 from __future__ import annotations
 
 import argparse
 import json
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 
 import foxglove
@@ -41,7 +48,7 @@ from tf2_msgs.msg import TFMessage
 from uav_msgs.msg import MissionPlan, MissionStatus, RiskAssessment
 from visualization_msgs.msg import Marker, MarkerArray
 
-from uav_interfaces.contract import CLOCK, MAP_FRAME, TOPICS, TRUTH_FRAME, qualified, vehicle_id
+from uav_interfaces.contract import CLOCK, MAP_FRAME, NAMESPACE, TOPICS, TRUTH_FRAME, qualified, vehicle_id
 from uav_interfaces.plan_auth import announced_by, authenticate, load_key
 from uav_interfaces.plan_codec import plan_from_msg
 from uav_interfaces.ros import STATUS_NAMES, message_class, subscription, topic_qos
@@ -53,8 +60,7 @@ from .bag import typestore
 
 DEFAULT_PORT = 8765  # Foxglove's own default
 HOST = "127.0.0.1"
-SCENE, TRANSFORMS, PREDICTED_POSES, EVENTS = ("/foxglove/scene", "/foxglove/transforms", "/foxglove/predicted_poses",
-                                              "/foxglove/events")  # the channels of Foxglove's own schemas
+SCENE, TRANSFORMS, EVENTS = "/foxglove/scene", "/foxglove/transforms", "/foxglove/events"  # Foxglove's own schemas
 BRIDGED = ("estimate/odometry", "truth/odometry", "risk", "estimate/battery", "mission/status", "/diagnostics")
 PATH_COLOURS = {"viz/plan": "#2673f2", "viz/flown_path": "#1a1a1a", "viz/predicted_path": "#f57c1a"}  # the scene's, the layout's
 REPLAN_COLOUR = "#d62728"  # a replan the cloud sent, before and after the vehicle takes it over
@@ -86,8 +92,8 @@ def _colour(c) -> Color:
     return Color(r=c.r, g=c.g, b=c.b, a=c.a)
 
 
-def marker_entities(markers: MarkerArray) -> list[SceneEntity]:
-    """A SceneEntity per ROS marker (id ``ns/id``): cubes, cylinders (as discs), line lists; a marker's
+def marker_entities(markers: MarkerArray, tag: str = "") -> list[SceneEntity]:
+    """A SceneEntity per ROS marker (id ``<tag>ns/id``): cubes, cylinders (as discs), line lists; a marker's
     text becomes a label above it."""
     entities = []
     for m in markers.markers:
@@ -109,7 +115,7 @@ def marker_entities(markers: MarkerArray) -> list[SceneEntity]:
             kwargs["texts"] = [TextPrimitive(pose=top, billboard=True, font_size=14.0, scale_invariant=True,
                                              color=Color(r=1.0, g=1.0, b=1.0, a=1.0), text=m.text)]
         entities.append(SceneEntity(timestamp=_time(m.header.stamp), frame_id=m.header.frame_id or MAP_FRAME,
-                                    id=f"{m.ns}/{m.id}", **kwargs))
+                                    id=f"{tag}{m.ns}/{m.id}", **kwargs))
     return entities
 
 
@@ -124,9 +130,15 @@ def _rgb(hex_colour: str) -> Color:
     return Color(r=r, g=g, b=b, a=1.0)
 
 
-def replan_entity(msg: MissionPlan) -> SceneEntity:
-    """A replan the cloud sent (``plan``), id ``replan/<plan id>``: its waypoints as a line, labelled with its
-    id, planner and reason at its last waypoint. Each stays in the scene, so every replan of the flight shows."""
+def replan_id(plan_id: int, tag: str = "") -> str:
+    """The scene entity id of a replan: ``replan/3``, or ``uav2/replan/3`` in a fleet."""
+    return f"{tag}replan/{plan_id}"
+
+
+def replan_entity(msg: MissionPlan, tag: str = "") -> SceneEntity:
+    """A replan the cloud sent (``plan``), id ``<tag>replan/<plan id>``: its waypoints as a line, labelled with
+    its vehicle (in a fleet), id, planner and reason at its last waypoint. Each stays in the scene, so every
+    replan of the flight shows."""
     plan = plan_from_msg(msg)
     line = LinePrimitive(type=LinePrimitiveLineType.LineStrip, thickness=2.0, scale_invariant=True, pose=_upright(),
                          points=[Point3(x=float(x), y=float(y), z=float(z)) for x, y, z in plan.waypoints],
@@ -134,9 +146,10 @@ def replan_entity(msg: MissionPlan) -> SceneEntity:
     x, y, z = (float(v) for v in plan.waypoints[-1])
     label = TextPrimitive(pose=_upright(x, y, z + 2.0),
                           billboard=True, font_size=14.0, scale_invariant=True, color=_rgb(REPLAN_COLOUR),
-                          text=f"plan {plan.plan_id}: {plan.planner}, {REASON_NAMES.get(plan.reason, plan.reason)}")
+                          text=f"{tag.replace('/', ': ')}plan {plan.plan_id}: {plan.planner}, "
+                               f"{REASON_NAMES.get(plan.reason, plan.reason)}")
     return SceneEntity(timestamp=_time(msg.header.stamp), frame_id=msg.header.frame_id or MAP_FRAME,
-                       id=f"replan/{plan.plan_id}", lines=[line], texts=[label])
+                       id=replan_id(plan.plan_id, tag), lines=[line], texts=[label])
 
 
 def path_entity(path: PathMsg, entity_id: str, colour: Color) -> SceneEntity:
@@ -148,21 +161,53 @@ def path_entity(path: PathMsg, entity_id: str, colour: Color) -> SceneEntity:
                        lines=[line])
 
 
-class LiveViewNode(Node):
-    """Serves the mission of vehicle ``namespace`` on ws://HOST:``port`` (0: any free port, see
-    :attr:`port`)."""
+def tag(namespace: str, fleet: bool) -> str:
+    """What a vehicle's entity ids, channels and event names begin with: nothing alone, ``uav2/`` in a fleet."""
+    return f"{vehicle_id(namespace)}/" if fleet else ""
 
-    def __init__(self, port: int = DEFAULT_PORT, namespace: str = "/uav1", key: bytes | None = None, **kwargs):
+
+def predicted_poses_channel(tag: str) -> str:
+    """The channel of a vehicle's predicted poses: ``/foxglove/predicted_poses`` alone, one per vehicle in a
+    fleet (``/foxglove/uav2/predicted_poses``)."""
+    return f"/foxglove/{tag}predicted_poses"
+
+
+PREDICTED_POSES = predicted_poses_channel("")  # a single vehicle's
+
+
+@dataclass
+class ViewedVehicle:
+    """One vehicle on the view: its namespace, its key (a replan is drawn only if it is authentic), the nonce
+    of its flight (from its signed active plan) and the prefix of its pictures (:func:`tag`)."""
+
+    namespace: str
+    key: bytes
+    tag: str
+    predicted: PosesInFrameChannel
+    nonce: bytes = b""
+
+    @property
+    def name(self) -> str:
+        return vehicle_id(self.namespace)
+
+
+class LiveViewNode(Node):
+    """Serves the mission of ``vehicles`` (their namespaces; default the node's own, one vehicle) on
+    ws://HOST:``port`` (0: any free port, see :attr:`port`). ``keys``: each vehicle's plan key by namespace
+    (default: each vehicle's key file)."""
+
+    def __init__(self, port: int = DEFAULT_PORT, namespace: str = NAMESPACE, vehicles: tuple[str, ...] | None = None,
+                 keys: dict[str, bytes] | None = None, **kwargs):
         super().__init__("live_view", namespace=namespace, **kwargs)
-        self.vehicle = vehicle_id(namespace)
-        self.key = load_key(self.vehicle) if key is None else key  # a replan is drawn only if it is authentic
-        self.nonce = b""  # of this flight, from the vehicle's signed active plan
+        vehicles = vehicles or (namespace,)
+        keys = keys or {}
         self.refused_plans = 0
         self.fox = foxglove.Context()
         self.latched: dict[str, tuple] = {}  # sent again to a late subscriber: key -> (channel, message, log time)
         try:
-            self.server = foxglove.start_server(name=f"uav-risk {namespace}", host=HOST, port=port, context=self.fox,
-                                                capabilities=[Capability.Time], server_listener=_Resend(self))
+            self.server = foxglove.start_server(name=f"uav-risk {' '.join(vehicles)}", host=HOST, port=port,
+                                                context=self.fox, capabilities=[Capability.Time],
+                                                server_listener=_Resend(self))
         except Exception as e:  # the SDK raises its own error types
             raise ViewError(f"--view: cannot serve on {HOST}:{port}: {e}") from None
         self.port = self.server.port
@@ -170,35 +215,45 @@ class LiveViewNode(Node):
         self._time_sent = -TIME_PERIOD_NS
         self.scene = SceneUpdateChannel(SCENE, context=self.fox)
         self.transforms = FrameTransformsChannel(TRANSFORMS, context=self.fox)
-        self.predicted = PosesInFrameChannel(PREDICTED_POSES, context=self.fox)
         self.events = LogChannel(EVENTS, context=self.fox)
         store = typestore()
-        for name in BRIDGED:
-            topic = TOPICS[name]
-            full = qualified(namespace, name)
-            text, _ = store.generate_msgdef(topic.type, ros_version=2)
-            channel = foxglove.Channel(full, message_encoding="cdr", context=self.fox,
-                                       schema=foxglove.Schema(name=topic.type, encoding="ros2msg",
-                                                              data=text.encode()))
-            subscription(self, message_class(topic.type), full, self._bridge(channel, name),
-                         topic_qos(topic, 1000), raw=True)
+        fleet = len(vehicles) > 1
+        self.vehicles = []
+        for ns in vehicles:
+            t = tag(ns, fleet)
+            v = ViewedVehicle(ns, keys[ns] if ns in keys else load_key(vehicle_id(ns)), t,
+                              PosesInFrameChannel(predicted_poses_channel(t), context=self.fox))
+            self.vehicles.append(v)
+            for name in BRIDGED:
+                topic = TOPICS[name]
+                full = qualified(ns, name)
+                if name.startswith("/") and v is not self.vehicles[0]:
+                    continue  # a graph-wide topic, bridged once
+                text, _ = store.generate_msgdef(topic.type, ros_version=2)
+                channel = foxglove.Channel(full, message_encoding="cdr", context=self.fox,
+                                           schema=foxglove.Schema(name=topic.type, encoding="ros2msg",
+                                                                  data=text.encode()))
+                subscription(self, message_class(topic.type), full, self._bridge(channel, name, v),
+                             topic_qos(topic, 1000), raw=True)
+            subscription(self, MarkerArray, qualified(ns, "viz/prediction_band"),
+                         lambda m, v=v: self._on_markers(m, tag=v.tag), topic_qos(TOPICS["viz/prediction_band"], 100))
+            for name in PATH_COLOURS:
+                subscription(self, PathMsg, qualified(ns, name), self._path_handler(name, v),
+                             topic_qos(TOPICS[name], 100))
+            subscription(self, MissionPlan, qualified(ns, "plan"), lambda m, v=v: self._on_replan(m, v),
+                         topic_qos(TOPICS["plan"], 100))
+            subscription(self, MissionPlan, qualified(ns, "mission/active_plan"),
+                         lambda m, v=v: self._on_active_plan(m, v), topic_qos(TOPICS["mission/active_plan"], 100))
         subscription(self, TFMessage, "/tf", self._on_tf, topic_qos(TOPICS["/tf"], 1000))
         subscription(self, TFMessage, "/tf_static", lambda m: self._on_tf(m, static=True),
                      topic_qos(TOPICS["/tf_static"], 100))
         subscription(self, MarkerArray, "/viz/city", lambda m: self._on_markers(m, "city"), topic_qos(TOPICS["/viz/city"]))
-        subscription(self, MarkerArray, "viz/prediction_band", self._on_markers,
-                     topic_qos(TOPICS["viz/prediction_band"], 100))
-        for name in PATH_COLOURS:
-            subscription(self, PathMsg, name, self._path_handler(name), topic_qos(TOPICS[name], 100))
-        subscription(self, MissionPlan, "plan", self._on_replan, topic_qos(TOPICS["plan"], 100))
-        subscription(self, MissionPlan, "mission/active_plan", self._on_active_plan,
-                     topic_qos(TOPICS["mission/active_plan"], 100))
         subscription(self, Clock, CLOCK.name, self._on_clock, topic_qos(CLOCK, 1000))
         self.get_logger().info(f"live view on ws://{HOST}:{self.port} (Foxglove: open connection, "
                                "Foxglove WebSocket; layout: config/foxglove_layout.json)")
 
     # -- bridged as they are --------------------------------------------------------------------------
-    def _bridge(self, channel: foxglove.Channel, name: str):
+    def _bridge(self, channel: foxglove.Channel, name: str, vehicle: ViewedVehicle):
         decode = {"risk": RiskAssessment, "mission/status": MissionStatus}.get(name)
 
         def callback(data: bytes) -> None:
@@ -206,11 +261,11 @@ class LiveViewNode(Node):
             if decode is not None:  # stamped messages go out at their own sim time, and are also told as events
                 msg = deserialize_message(data, decode)
                 log_time = _ns(msg.header.stamp)
-                self._event(msg)
+                self._event(msg, vehicle.tag)
             channel.log(bytes(data), log_time=log_time)
         return callback
 
-    def _event(self, msg) -> None:
+    def _event(self, msg, tag: str = "") -> None:
         if isinstance(msg, RiskAssessment):
             text = (f"plan {msg.plan_id}: f_mfail {msg.f_mfail:.3f} (F_c {msg.fc_max:.3f} at {msg.fc_max_time:.1f} s, "
                     f"F_rul {msg.frul_max:.3f}), T_avail {msg.t_avail:.1f} s")
@@ -218,7 +273,7 @@ class LiveViewNode(Node):
         else:
             text = f"{STATUS_NAMES.get(msg.event, msg.event)} plan {msg.plan_id} {msg.detail}".rstrip()
             level, name = (LogLevel.Warning if msg.event in WARN_EVENTS else LogLevel.Info), "uav_sim"
-        self.events.log(Log(timestamp=_time(msg.header.stamp), level=level, message=text, name=name),
+        self.events.log(Log(timestamp=_time(msg.header.stamp), level=level, message=text, name=tag + name),
                         log_time=_ns(msg.header.stamp))
 
     # -- Foxglove's own schemas -----------------------------------------------------------------------
@@ -252,35 +307,38 @@ class LiveViewNode(Node):
             self._log(self.transforms, FrameTransforms(transforms=transforms), _ns(msg.transforms[0].header.stamp),
                       latch)
 
-    def _on_markers(self, msg: MarkerArray, latch: str = "") -> None:
-        entities = marker_entities(msg)
+    def _on_markers(self, msg: MarkerArray, latch: str = "", tag: str = "") -> None:
+        entities = marker_entities(msg, tag)
         if entities:
             self._log(self.scene, SceneUpdate(entities=entities), _ns(msg.markers[0].header.stamp), latch)
 
-    def _on_active_plan(self, msg: MissionPlan) -> None:
-        if announced_by(msg, self.key, self.vehicle):
-            self.nonce = bytes(msg.flight_nonce)
+    def _on_active_plan(self, msg: MissionPlan, vehicle: ViewedVehicle) -> None:
+        if announced_by(msg, vehicle.key, vehicle.name):
+            vehicle.nonce = bytes(msg.flight_nonce)
 
-    def _on_replan(self, msg: MissionPlan) -> None:
+    def _on_replan(self, msg: MissionPlan, vehicle: ViewedVehicle) -> None:
         """Draw a replan the vehicle would take as its own; refuse (and count) any other."""
-        refused = authenticate(msg, self.key, self.vehicle, self.nonce, MAX_WAYPOINTS)
+        refused = authenticate(msg, vehicle.key, vehicle.name, vehicle.nonce, MAX_WAYPOINTS)
         if refused:
             self.refused_plans += 1
             if self.refused_plans % 100 == 1:
-                self.get_logger().warning(f"plan {msg.plan_id} not drawn: {refused.detail} "
+                self.get_logger().warning(f"{vehicle.name}: plan {msg.plan_id} not drawn: {refused.detail} "
                                           f"({self.refused_plans} so far)")
             return
         t = _ns(msg.header.stamp)
-        self._log(self.scene, SceneUpdate(entities=[replan_entity(msg)]), t, latch=f"replan/{msg.plan_id}")
+        self._log(self.scene, SceneUpdate(entities=[replan_entity(msg, vehicle.tag)]), t,
+                  latch=replan_id(msg.plan_id, vehicle.tag))
 
-    def _path_handler(self, name: str):
+    def _path_handler(self, name: str, vehicle: ViewedVehicle):
+        entity_id = vehicle.tag + name
+
         def callback(msg: PathMsg) -> None:
             t = _ns(msg.header.stamp)
-            self._log(self.scene, SceneUpdate(entities=[path_entity(msg, name, _rgb(PATH_COLOURS[name]))]), t,
-                      latch=name if name == "viz/plan" else "")
+            self._log(self.scene, SceneUpdate(entities=[path_entity(msg, entity_id, _rgb(PATH_COLOURS[name]))]), t,
+                      latch=entity_id if name == "viz/plan" else "")
             if name == "viz/predicted_path":
-                self.predicted.log(PosesInFrame(timestamp=_time(msg.header.stamp), frame_id=msg.header.frame_id,
-                                                poses=[_pose(p.pose) for p in msg.poses]), log_time=t)
+                vehicle.predicted.log(PosesInFrame(timestamp=_time(msg.header.stamp), frame_id=msg.header.frame_id,
+                                                   poses=[_pose(p.pose) for p in msg.poses]), log_time=t)
         return callback
 
     def destroy_node(self) -> None:
@@ -301,40 +359,54 @@ class _Resend:
 LAYOUT_PATH = Path(__file__).resolve().parents[1] / "config" / "foxglove_layout.json"
 
 
-def layout(namespace: str = "/uav1") -> str:
-    """The shipped Foxglove layout (config/foxglove_layout.json): the 3D scene beside the risk, the charge,
-    the events and the diagnostics. The 3D panel lists the live view's own channels and the bag's ROS
-    topics both, so it shows a live flight and a recorded one alike."""
+def layout(vehicles: tuple[str, ...] = (NAMESPACE,)) -> str:
+    """The Foxglove layout of ``vehicles`` (their namespaces; the shipped config/foxglove_layout.json is the
+    single vehicle's): the 3D scene beside the risk, the charge, the events and the diagnostics. The 3D
+    panel lists the live view's own channels and the bag's ROS topics both, so it shows a live flight and a
+    recorded one alike. Alone, it follows the vehicle and plots its F_c, F_rul and f_mfail; a fleet's shows
+    the whole city and plots each vehicle's f_mfail and charge."""
     from foxglove import layouts as L
 
-    def ns(name: str) -> str:
-        return qualified(namespace, name)
-
+    fleet = len(vehicles) > 1
     predicted = PATH_COLOURS["viz/predicted_path"]
     scene = {SCENE: L.BaseRendererSceneUpdateTopicSettings(visible=True),
-             PREDICTED_POSES: L.BaseRendererPosesTopicSettings(visible=True, type="line", line_width=0.3,
-                                                                          gradient=(predicted, predicted)),
-             "/viz/city": L.BaseRendererRosMarkerTopicSettings(visible=True),
-             ns("viz/prediction_band"): L.BaseRendererRosMarkerTopicSettings(visible=True),
-             ns("estimate/odometry"): L.BaseRendererPoseTopicSettings(visible=True, type="arrow", color="#1f6feb",
-                                                                      show_covariance=True),
-             ns("truth/odometry"): L.BaseRendererPoseTopicSettings(visible=True, type="arrow", color="#2da44e")}
-    for name, colour in PATH_COLOURS.items():
-        scene[ns(name)] = L.BaseRendererPosesTopicSettings(visible=True, type="line", line_width=0.3,
-                                                           gradient=(colour, colour))
+             "/viz/city": L.BaseRendererRosMarkerTopicSettings(visible=True)}
+    for vehicle in vehicles:
+        def ns(name: str) -> str:
+            return qualified(vehicle, name)
+        scene |= {predicted_poses_channel(tag(vehicle, fleet)): L.BaseRendererPosesTopicSettings(
+                      visible=True, type="line", line_width=0.3, gradient=(predicted, predicted)),
+                  ns("viz/prediction_band"): L.BaseRendererRosMarkerTopicSettings(visible=True),
+                  ns("estimate/odometry"): L.BaseRendererPoseTopicSettings(visible=True, type="arrow",
+                                                                           color="#1f6feb", show_covariance=True),
+                  ns("truth/odometry"): L.BaseRendererPoseTopicSettings(visible=True, type="arrow", color="#2da44e")}
+        for name, colour in PATH_COLOURS.items():
+            scene[ns(name)] = L.BaseRendererPosesTopicSettings(visible=True, type="line", line_width=0.3,
+                                                               gradient=(colour, colour))
+    follow = ({} if fleet else
+              {"follow_tf": TRUTH_FRAME, "follow_mode": "follow-position"})  # a fleet's view holds the city still
     three_d = L.ThreeDeePanel(title="city", config=L.ThreeDeeConfig(
-        topics=scene, fixed_frame=MAP_FRAME, follow_tf=TRUTH_FRAME, follow_mode="follow-position",
-        camera_state=L.ThreeDeeCameraState(distance=180.0, perspective=True, phi=50.0, target_offset=(0.0, 0.0, 0.0),
-                                           theta_offset=45.0)))
-    risk = L.PlotPanel(title="risk of the active plan", config=L.PlotConfig(paths=[
-        L.PlotSeries(value=f"{ns('risk')}.{field}", label=label, timestamp_method="headerStamp", enabled=True)
-        for field, label in (("f_mfail", "f_mfail (eq 16)"), ("fc_max", "F_c (eq 20)"), ("frul_max", "F_rul (eq 24)"))],
-        min_y_value=0.0, max_y_value=1.0, show_legend=True))
+        topics=scene, fixed_frame=MAP_FRAME, **follow,
+        camera_state=L.ThreeDeeCameraState(distance=180.0 * (1.5 if fleet else 1.0), perspective=True, phi=50.0,
+                                           target_offset=(0.0, 0.0, 0.0), theta_offset=45.0)))
+    first = qualified(vehicles[0], "")
+    if fleet:
+        fields = [(qualified(v, "risk"), "f_mfail", f"{vehicle_id(v)} f_mfail (eq 16)") for v in vehicles]
+        socs = [(qualified(v, "estimate/battery"), f"{vehicle_id(v)} SoC (estimate)") for v in vehicles]
+    else:
+        fields = [(qualified(first, "risk"), field, label)
+                  for field, label in (("f_mfail", "f_mfail (eq 16)"), ("fc_max", "F_c (eq 20)"),
+                                       ("frul_max", "F_rul (eq 24)"))]
+        socs = [(qualified(first, "estimate/battery"), "SoC (estimate)")]
+    risk = L.PlotPanel(title="risk of the active plan" + ("s" if fleet else ""), config=L.PlotConfig(paths=[
+        L.PlotSeries(value=f"{topic}.{field}", label=label, timestamp_method="headerStamp", enabled=True)
+        for topic, field, label in fields], min_y_value=0.0, max_y_value=1.0, show_legend=True))
     charge = L.PlotPanel(title="state of charge", config=L.PlotConfig(paths=[
-        L.PlotSeries(value=f"{ns('estimate/battery')}.soc", label="SoC (estimate)", timestamp_method="headerStamp",
-                     enabled=True)], show_legend=True))
+        L.PlotSeries(value=f"{topic}.soc", label=label, timestamp_method="headerStamp", enabled=True)
+        for topic, label in socs], show_legend=True))
     events = L.LogPanel(title="events", config=L.LogConfig(topic_to_render=EVENTS))
-    status = L.RawMessagesPanel(title="last event (bag)", config=L.RawMessagesConfig(topic_path=ns("mission/status")))
+    status = L.RawMessagesPanel(title="last event (bag)", config=L.RawMessagesConfig(
+        topic_path=qualified(first, "mission/status")))
     diagnostics = L.DiagnosticsSummaryPanel(config=L.DiagnosticsSummaryConfig(topic_to_render="/diagnostics"))
     right = L.SplitContainer(direction="column", items=[
         L.SplitItem(content=risk), L.SplitItem(content=charge),

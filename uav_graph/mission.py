@@ -31,7 +31,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from uav_interfaces.contract import CLOUD_LATENCY, qualified, vehicle_id, vehicle_places
+from uav_interfaces.contract import CLOUD_LATENCY, NAMESPACE, qualified, vehicle_id, vehicle_places
 from uav_interfaces.plan_auth import PlanKeyError, announced_by, authenticate, load_key, make_key
 from uav_interfaces.work import cpu_seconds
 from uav_model.fleet import Fleet, load_fleet
@@ -48,7 +48,6 @@ from .node_config import shipped_ros_args
 from .process import PUBLISHED_DIR, collect_published, collect_work, published_by, work_by
 from .supervisor import Supervisor
 
-NAMESPACE = "/uav1"
 VEHICLE = vehicle_id(NAMESPACE)
 RECORDER = "recorder"
 WALL_TIMEOUT_PER_VEHICLE = 1800.0  # [s] run_mission.py's default wall-time limit, per vehicle of the fleet
@@ -268,13 +267,17 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
         from . import live_view
 
         try:
-            view = live_view.LiveViewNode(cfg.view, NAMESPACE, key=keys[NAMESPACE], context=context)
+            view = live_view.LiveViewNode(cfg.view, layout.node_namespace, layout.namespaces, keys, context=context)
         except live_view.ViewError:
             restore_sigint()
             rclpy.try_shutdown(context=context)
             raise
         executor.add_node(view)
-        print(f"live view: ws://{live_view.HOST}:{view.port}", file=sys.stderr, flush=True)
+        panels = live_view.LAYOUT_PATH
+        if not layout.single:  # the fleet's own panels: each vehicle's topics
+            panels = out / live_view.LAYOUT_PATH.name
+            panels.write_text(live_view.layout(layout.namespaces))
+        print(f"live view: ws://{live_view.HOST}:{view.port} (layout: {panels})", file=sys.stderr, flush=True)
     # the recorder holds the clock until it has found the publishers it must not miss, the cloud's among them
     expect = ONBOARD_TOPICS + (CLOUD_TOPICS if cfg.cloud else ())
     recorder = RecorderNode(str(out / "bag"), layout.node_namespace, expect=expect, ack_period=RECORDER_ACK_PERIOD,
@@ -389,7 +392,6 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
 def fleet_unsupported(cfg: MissionConfig) -> str:
     """The first option of ``cfg`` a fleet does not fly with yet, as its command-line flag, or ""."""
     for flag, used in (("--link-latency/--link-drop/--link-cut", cfg.link is not None), ("--kill", bool(cfg.kill)),
-                       ("--view", cfg.view is not None),
                        ("--two-host", cfg.two_host)):
         if used:
             return flag
@@ -697,7 +699,8 @@ def main(argv: list[str] | None = None) -> int:
                              f"(default {CLOUD_LATENCY:g})")
     parser.add_argument("--view", type=int, nargs="?", const=DEFAULT_PORT, default=None, metavar="PORT",
                         help=f"serve the flight live to Foxglove / Lichtblick on ws://{HOST}:PORT (default "
-                             f"{DEFAULT_PORT}; 0: any free port); layout: config/foxglove_layout.json")
+                             f"{DEFAULT_PORT}; 0: any free port); layout: config/foxglove_layout.json, a fleet's "
+                             f"OUT/foxglove_layout.json")
     parser.add_argument("--two-host", action="store_true",
                         help="vehicle and cloud in two network namespaces joined by a veth link (root); "
                              "--link-cut then takes that link down (needs --realtime)")

@@ -13,7 +13,7 @@ from typing import TextIO
 from rclpy.node import Node
 from uav_msgs.msg import MissionStatus, RiskAssessment
 
-from uav_interfaces.contract import TOPICS
+from uav_interfaces.contract import NAMESPACE, TOPICS
 from uav_interfaces.ros import STATUS_NAMES, seconds, subscription, topic_qos
 
 REDRAW_PERIOD = 0.25  # [s] of wall time
@@ -35,7 +35,7 @@ class ProgressNode(Node):
     """Listens to ``risk`` and ``mission/status`` and draws the line on ``stream`` (the runner makes one only
     when stderr is a terminal; off a terminal, nothing is drawn either)."""
 
-    def __init__(self, namespace: str = "/uav1", stream: TextIO | None = None, **kwargs):
+    def __init__(self, namespace: str = NAMESPACE, stream: TextIO | None = None, **kwargs):
         super().__init__("progress", namespace=namespace, **kwargs)
         self.stream = stream or sys.stderr
         self.enabled = self.stream.isatty()

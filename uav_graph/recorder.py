@@ -12,7 +12,7 @@ from rclpy.serialization import deserialize_message
 from rosgraph_msgs.msg import Clock
 from uav_msgs.msg import MissionOutcome, SyncAck
 
-from uav_interfaces.contract import CLOCK, SYNC_ACK, TOPICS, Topic, qualified
+from uav_interfaces.contract import CLOCK, NAMESPACE, SYNC_ACK, TOPICS, Topic, qualified
 from uav_interfaces.lockstep import AckSchedule
 from uav_interfaces.ros import message_class, publisher, qos, subscription, sync_ack, topic_qos
 from uav_interfaces.work import WorkTimes
@@ -27,7 +27,7 @@ class RecorderNode(Node):
     """Records the contract's topics of each vehicle namespace in ``vehicles`` (default: the node's own
     ``namespace``; a fleet's recorder sits in ``/``), the shared ones (``/tf``, ``/clock``) once."""
 
-    def __init__(self, bag_path: str, namespace: str = "/uav1", topics: list[Topic] | None = None,
+    def __init__(self, bag_path: str, namespace: str = NAMESPACE, topics: list[Topic] | None = None,
                  expect: tuple[str, ...] = (), name: str = "recorder", ack_period: float = 0.0,
                  vehicles: tuple[str, ...] = (), **kwargs):
         super().__init__(name, namespace=namespace, **kwargs)

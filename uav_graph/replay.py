@@ -16,7 +16,7 @@ from rclpy.node import Node
 from rosbags.highlevel import AnyReader
 from uav_msgs.msg import SyncAck
 
-from uav_interfaces.contract import CLOCK, SYNC_ACK, TOPICS, qualified
+from uav_interfaces.contract import CLOCK, NAMESPACE, SYNC_ACK, TOPICS, qualified
 from uav_interfaces.lockstep import LockstepBarrier
 from uav_interfaces.ros import message_class, publisher, qos, seconds, subscription, topic_qos
 
@@ -32,7 +32,7 @@ def header_stamp_ns(raw: bytes) -> int:
 
 
 class ReplayNode(Node):
-    def __init__(self, bag: str | Path, namespace: str = "/uav1", peers: tuple[str, ...] = (),
+    def __init__(self, bag: str | Path, namespace: str = NAMESPACE, peers: tuple[str, ...] = (),
                  rate: float = 0.0, window: float = 0.05, **kwargs):
         super().__init__("replay", namespace=namespace, **kwargs)
         self.rate = rate

@@ -12,9 +12,9 @@ from pathlib import Path
 
 import yaml
 
-from uav_interfaces.contract import TOPICS, qualified
+from uav_interfaces.contract import NAMESPACE, TOPICS, qualified
 
-from .mission import ESTIMATOR, NAMESPACE
+from .mission import ESTIMATOR
 from .node_config import shipped_ros_args
 
 ESTIMATE_TOPICS = ("estimate/odometry", "estimate/battery", "estimate/health")

@@ -9,6 +9,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from uav_model.mission import DEFAULT_NAME
+
 
 @dataclass(frozen=True)
 class Topic:
@@ -82,9 +84,12 @@ TOPICS: dict[str, Topic] = {t.name: t for t in [
 ]}
 
 
+NAMESPACE = f"/{DEFAULT_NAME}"  # a single vehicle's, with all its nodes (DESIGN.md)
+
+
 def vehicle_id(namespace: str) -> str:
     """The id of the vehicle of ``namespace`` (``/uav1`` -> ``uav1``): its plan key and its plans name it."""
-    return namespace.strip("/").replace("/", "_") or "uav1"
+    return namespace.strip("/").replace("/", "_") or DEFAULT_NAME
 
 
 def qualified(namespace: str, name: str) -> str:

@@ -1,8 +1,12 @@
 """A fleet through the node graph: one simulator for both vehicles, an estimator per vehicle, one cloud for
-both, one bag with each vehicle's topics under its namespace and its frames under its name."""
+both, one bag with each vehicle's topics under its namespace and its frames under its name, and a live view
+that shows each vehicle under its name."""
 from __future__ import annotations
 
+import asyncio
 import json
+import socket
+import threading
 
 import numpy as np
 import pytest
@@ -10,23 +14,46 @@ import yaml
 
 from uav_graph.mission import MissionConfig, run_mission
 
+from .foxglove_client import protobuf_class, watch
+
 pytestmark = [pytest.mark.ros, pytest.mark.mission, pytest.mark.slow]
+
+
+WATCHED = ("/foxglove/scene", "/foxglove/events", "/uav1/risk", "/uav2/risk", "/uav2/estimate/odometry")
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
 
 
 @pytest.fixture(scope="module")
 def crossing(tmp_path_factory, new_domain_id):
-    """fleet_crossing with the cloud (100 samples) in separate processes (alone it collides:
-    tests/uav_graph/test_fleet.py, in the direct loop, which steps the same world)."""
+    """fleet_crossing with the cloud (100 samples) in separate processes, watched from start to end by a
+    Foxglove client (alone it collides: tests/uav_graph/test_fleet.py, in the direct loop, which steps the
+    same world)."""
     root = tmp_path_factory.mktemp("fleet_crossing")
     params = root / "params.yaml"
     params.write_text(yaml.safe_dump({"/**/cloud_planner": {"ros__parameters": {"samples": 100}}}))
+    port, watched = _free_port(), {}
+
+    def client() -> None:
+        try:
+            watched["channels"], watched["got"] = asyncio.run(watch(port, dict.fromkeys(WATCHED, 0), to_the_end=True,
+                                                                    timeout=1200.0))
+        except Exception as e:  # told by the test, not lost in the thread
+            watched["error"] = repr(e)
+    viewer = threading.Thread(target=client, daemon=True)
+    viewer.start()
     on = run_mission(MissionConfig("fleet_crossing", root / "on", params_files=(str(params),),
-                                   health_record=root / "records", domain_id=new_domain_id()))
-    return root, on
+                                   health_record=root / "records", domain_id=new_domain_id(), view=port))
+    viewer.join(timeout=120.0)
+    return root, on, watched
 
 
 def test_with_the_cloud_uav2_gives_way_at_the_crossing(crossing):
-    root, on = crossing
+    root, on, _ = crossing
     assert on["vehicle_collisions"] == 0 and on["min_separation_m"] > 1.0  # the static dsafe
     first, second = on["vehicles"]["uav1"], on["vehicles"]["uav2"]
     assert first["replans"] == []  # the right of way: uav1 holds its course
@@ -45,7 +72,7 @@ def test_with_the_cloud_uav2_gives_way_at_the_crossing(crossing):
 def test_one_bag_holds_each_vehicle_under_its_namespace_and_its_frames_under_its_name(crossing):
     from rosbags.highlevel import AnyReader
 
-    root, on = crossing
+    root, on, _ = crossing
     published, recorded = on["published_messages"], on["recorded_messages"]
     assert {t: recorded.get(t, 0) for t in published} == published
     with AnyReader([root / "on" / "bag"]) as reader:
@@ -68,3 +95,29 @@ def test_one_bag_holds_each_vehicle_under_its_namespace_and_its_frames_under_its
     assert list(a.vehicles) == ["uav2"] and list(b.vehicles) == ["uav1"]
     assert np.isclose(a.vehicle_separation[0], b.vehicle_separation[0])
     assert on["pairs"] == [{"a": "uav1", "b": "uav2", "min_separation_m": round(float(a.vehicle_separation[0]), 4)}]
+
+
+def test_a_foxglove_client_sees_each_vehicle_under_its_name_and_uav2s_replan(crossing):
+    from rclpy.serialization import deserialize_message
+    from uav_msgs.msg import RiskAssessment
+
+    root, on, watched = crossing
+    assert "error" not in watched, watched.get("error")
+    channels, got = watched["channels"], watched["got"]
+    assert {"/foxglove/uav1/predicted_poses", "/foxglove/uav2/predicted_poses", "/uav1/truth/odometry",
+            "/uav2/truth/odometry", *WATCHED} <= set(channels)
+    scene = protobuf_class(channels["/foxglove/scene"]["schema"], "foxglove.SceneUpdate")
+    entities = {e.id: e for raw in got["/foxglove/scene"] for e in scene.FromString(raw).entities}
+    assert {"uav1/viz/plan", "uav2/viz/plan", "uav1/viz/flown_path", "uav2/viz/flown_path"} <= set(entities)
+    assert any(i.startswith("buildings/") for i in entities)  # the city, once for both
+    (replan,) = [i for i in entities if "replan/" in i]
+    assert replan == "uav2/replan/1" and entities[replan].texts[0].text.startswith("uav2: plan 1: de")
+    risk = {name: [deserialize_message(raw, RiskAssessment) for raw in got[f"/{name}/risk"]] for name in ("uav1", "uav2")}
+    assert all(r.samples == 100 for rs in risk.values() for r in rs)
+    assert max(r.fc_max for r in risk["uav2"]) > 0.8  # the crossing the cloud saw coming
+    log = protobuf_class(channels["/foxglove/events"]["schema"], "foxglove.Log")
+    assert {"uav1/cloud_planner", "uav2/cloud_planner", "uav2/uav_sim"} <= {log.FromString(raw).name
+                                                                          for raw in got["/foxglove/events"]}
+    panels = json.loads((root / "on" / "foxglove_layout.json").read_text())["configById"]
+    plotted = {p["value"].split(".")[0] for c in panels.values() for p in c.get("paths", [])}
+    assert {"/uav1/risk", "/uav2/risk", "/uav1/estimate/battery", "/uav2/estimate/battery"} <= plotted

@@ -3,11 +3,9 @@ live to a Foxglove client."""
 from __future__ import annotations
 
 import asyncio
-import base64
 import json
 import os
 import re
-import struct
 import subprocess
 import sys
 import time
@@ -18,6 +16,8 @@ import pytest
 
 from uav_graph.mission import MissionConfig, run_mission
 from uav_interfaces.contract import TOPICS
+
+from .foxglove_client import protobuf_class, watch
 
 pytestmark = [pytest.mark.ros, pytest.mark.mission]
 ROOT = Path(__file__).resolve().parents[2]
@@ -313,53 +313,6 @@ def test_motor_fault_without_replanning_shows_the_risk_before_the_collision(tmp_
 
 
 # -- the live view: a client of the Foxglove WebSocket protocol watches the flight --------------------------
-SUBPROTOCOL = "foxglove.sdk.v1"
-MESSAGE_DATA = 0x01  # the opcode of a binary message frame
-
-
-def protobuf_class(schema_b64: str, name: str):
-    """The message class of ``name`` from an advertised FileDescriptorSet, as a Foxglove client builds it."""
-    from google.protobuf import descriptor_pb2, descriptor_pool, message_factory
-
-    files = descriptor_pb2.FileDescriptorSet.FromString(base64.b64decode(schema_b64))
-    pool = descriptor_pool.DescriptorPool()
-    for f in files.file:
-        pool.Add(f)
-    return message_factory.GetMessageClass(pool.FindMessageTypeByName(name))
-
-
-async def watch(port: int, wanted: dict[str, int]) -> tuple[dict[str, dict], dict[str, list[bytes]]]:
-    """Connect, list the channels, subscribe to ``wanted`` (topic -> messages to collect) and collect them."""
-    import websockets
-
-    async with websockets.connect(f"ws://127.0.0.1:{port}", subprotocols=[SUBPROTOCOL], max_size=None) as ws:
-        assert ws.subprotocol == SUBPROTOCOL
-        channels: dict[str, dict] = {}
-        got: dict[str, list[bytes]] = {t: [] for t in wanted}
-        subscribed: dict[int, str] = {}
-        deadline = time.monotonic() + 240.0
-        while time.monotonic() < deadline and any(len(got[t]) < n for t, n in wanted.items()):
-            frame = await asyncio.wait_for(ws.recv(), 60.0)
-            if isinstance(frame, str):
-                op = json.loads(frame)
-                if op["op"] == "advertise":
-                    for c in op["channels"]:
-                        channels[c["topic"]] = c
-                    new = [{"id": len(subscribed) + i + 1, "channelId": channels[t]["id"]}
-                           for i, t in enumerate(t for t in wanted if t in channels and t not in subscribed.values())]
-                    for s in new:
-                        subscribed[s["id"]] = next(t for t, c in channels.items() if c["id"] == s["channelId"])
-                    if new:
-                        await ws.send(json.dumps({"op": "subscribe", "subscriptions": new}))
-                continue
-            if frame[0] == MESSAGE_DATA:
-                sub, _log_time = struct.unpack_from("<IQ", frame, 1)
-                topic = subscribed.get(sub)
-                if topic is not None:
-                    got[topic].append(bytes(frame[13:]))
-        return channels, got
-
-
 def _announced_port(log: Path, runner: subprocess.Popen, timeout: float = 120.0) -> int:
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline and runner.poll() is None:

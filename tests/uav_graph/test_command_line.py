@@ -129,7 +129,6 @@ def test_a_bad_command_line_stops_with_one_line_and_exit_2(tmp_path, monkeypatch
 
 FLEET_CASES = [
     ("fleet kill", ["--kill", "cloud", "3"], "--kill: not for a fleet (2 vehicles) yet"),
-    ("fleet view", ["--view", "0"], "--view: not for a fleet (2 vehicles) yet"),
     ("fleet record file", ["--health-record", str(Path(__file__))], "a fleet keeps a folder of records"),
     ("fleet direct in-process", ["--direct", "--in-process"], "--in-process: the direct loop has no use for it"),
     ("fleet no scheduler", ["--scheduler", "tcp://127.0.0.1:9"], "--scheduler: no Dask scheduler at 'tcp://127.0.0.1:9'"),

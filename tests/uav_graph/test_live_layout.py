@@ -15,10 +15,13 @@ def test_the_shipped_layout_is_the_one_the_code_writes(capsys):
     assert live_view.main(["--check"]) == 0, capsys.readouterr().out
 
 
-def test_every_topic_of_the_layout_is_served_live_or_recorded_in_the_bag():
-    served = {live_view.SCENE, live_view.TRANSFORMS, live_view.PREDICTED_POSES, live_view.EVENTS}
-    known = served | {qualified("/uav1", name) for name in TOPICS}
-    data = json.loads(live_view.LAYOUT_PATH.read_text())
+@pytest.mark.parametrize("vehicles", [("/uav1",), ("/uav1", "/uav2", "/uav3")], ids=["alone", "fleet"])
+def test_every_topic_of_the_layout_is_served_live_or_recorded_in_the_bag(vehicles):
+    fleet = len(vehicles) > 1
+    poses = {live_view.predicted_poses_channel(live_view.tag(v, fleet)) for v in vehicles}
+    served = {live_view.SCENE, live_view.TRANSFORMS, live_view.EVENTS} | poses
+    known = served | {qualified(v, name) for v in vehicles for name in TOPICS}
+    data = json.loads(live_view.LAYOUT_PATH.read_text() if not fleet else live_view.layout(vehicles))
     configs = data["configById"]
     named = set()
     for panel_id, config in configs.items():
@@ -33,6 +36,7 @@ def test_every_topic_of_the_layout_is_served_live_or_recorded_in_the_bag():
             named.add(config["topicPath"])
     assert named and named <= known, named - known
     assert served - {live_view.TRANSFORMS} <= named  # shown; the 3D panel takes every transform on its own
+    assert {qualified(v, "risk") for v in vehicles} <= named  # every vehicle's risk is plotted
 
     def panels(node) -> set[str]:
         return {node} if isinstance(node, str) else panels(node["first"]) | panels(node["second"])

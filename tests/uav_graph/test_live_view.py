@@ -55,14 +55,49 @@ def test_only_an_authentic_replan_of_this_flight_is_drawn(domain_id):
     context = Context()
     rclpy.init(context=context, domain_id=domain_id)
     try:
-        view = LiveViewNode(0, "/uav1", key=KEY, context=context)
+        view = LiveViewNode(0, "/uav1", keys={"/uav1": KEY}, context=context)
+        (vehicle,) = view.vehicles
         active = _replan(0, nonce)
-        view._on_active_plan(sign(active, KEY))  # the vehicle announces its flight's nonce
-        view._on_replan(_replan(1, nonce))
-        view._on_replan(_replan(2, nonce, key=bytes(32)))  # another key
-        view._on_replan(_replan(4, b"\x09" * 16))  # another flight
+        view._on_active_plan(sign(active, KEY), vehicle)  # the vehicle announces its flight's nonce
+        view._on_replan(_replan(1, nonce), vehicle)
+        view._on_replan(_replan(2, nonce, key=bytes(32)), vehicle)  # another key
+        view._on_replan(_replan(4, b"\x09" * 16), vehicle)  # another flight
         assert "replan/1" in view.latched and "replan/2" not in view.latched and "replan/4" not in view.latched
         assert view.refused_plans == 2
         view.destroy_node()
     finally:
         rclpy.try_shutdown(context=context)
+
+
+def test_a_fleet_shows_each_vehicle_under_its_name_and_draws_its_replans_with_its_own_key(domain_id):
+    import rclpy
+    from foxglove.messages import SceneUpdate
+    from rclpy.context import Context
+
+    from uav_graph.live_view import LiveViewNode, replan_entity
+    from uav_interfaces.plan_auth import sign
+
+    other = bytes(range(1, 33))
+    nonce = b"\x07" * 16
+    context = Context()
+    rclpy.init(context=context, domain_id=domain_id)
+    try:
+        view = LiveViewNode(0, "/", ("/uav1", "/uav2"), {"/uav1": KEY, "/uav2": other}, context=context)
+        first, second = view.vehicles
+        assert (first.tag, second.tag) == ("uav1/", "uav2/")
+        assert second.predicted.topic() == "/foxglove/uav2/predicted_poses"
+
+        def theirs(plan_id: int, key: bytes):
+            msg = _replan(plan_id, nonce, key)
+            msg.vehicle_id, msg.issuer = "uav2", "/cloud_planner"
+            return sign(msg, key)
+        view._on_active_plan(theirs(0, other), second)
+        view._on_replan(theirs(1, other), second)
+        view._on_replan(theirs(2, KEY), second)  # uav1's key does not sign uav2's plans
+        assert "uav2/replan/1" in view.latched and "uav2/replan/2" not in view.latched
+        assert view.refused_plans == 1
+        view.destroy_node()
+    finally:
+        rclpy.try_shutdown(context=context)
+    entity = decoded(SceneUpdate(entities=[replan_entity(theirs(3, other), "uav2/")])).entities[0]
+    assert entity.id == "uav2/replan/3" and entity.texts[0].text == "uav2: plan 3: DE, collision_risk"
