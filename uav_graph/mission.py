@@ -58,7 +58,6 @@ RECORDER_ACK_PERIOD = 0.1
 ESTIMATOR = "estimator"
 CLOUD = "cloud_planner"
 RELAY = "link_relay"
-PROCESSES = ("onboard", "estimator", "cloud")  # the separate processes of a run (uav_graph/<name>.py)
 CHECKPOINT = "estimator_checkpoint.json"        # the estimator's warm-start state, in the run folder
 # Topics whose publishers must exist before the recorder acknowledges the first clock tick.
 CLOUD_TOPICS = ("risk", "viz/predicted_path")
@@ -391,7 +390,7 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
 
 def fleet_unsupported(cfg: MissionConfig) -> str:
     """The first option of ``cfg`` a fleet does not fly with yet, as its command-line flag, or ""."""
-    for flag, used in (("--link-latency/--link-drop/--link-cut", cfg.link is not None), ("--kill", bool(cfg.kill)),
+    for flag, used in (("--link-latency/--link-drop/--link-cut", cfg.link is not None),
                        ("--two-host", cfg.two_host)):
         if used:
             return flag
@@ -690,8 +689,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--link-cut", type=float, nargs=2, default=None, metavar=("FROM", "UNTIL"),
                         help="the relay carries nothing from sim time FROM until UNTIL (inf: for good)")
     parser.add_argument("--kill", nargs=2, action="append", default=[], metavar=("PROCESS", "T"),
-                        help=f"SIGKILL PROCESS ({', '.join(PROCESSES[1:])}) at sim time T; the supervisor "
-                             "restarts it (repeatable)")
+                        help="SIGKILL PROCESS (estimator or cloud; a fleet's estimators are estimator_uav1 ...) "
+                             "at sim time T; the supervisor restarts it (repeatable)")
     parser.add_argument("--health-record", type=Path, default=None,
                         help="the vehicle's health record (JSON), read at start and updated at the end")
     parser.add_argument("--cloud-latency", type=float, default=CLOUD_LATENCY, metavar="S",
@@ -762,9 +761,10 @@ def main(argv: list[str] | None = None) -> int:
         print(json.dumps(fleet_run.headline(summary), indent=2))
         return 0
     kill = []
+    killable = [name for name, module, _ in _processes(Layout.of(fleet), not args.no_cloud) if module != "onboard"]
     for name, t in args.kill:
-        if name not in PROCESSES[1:]:
-            parser.error(f"--kill: process {name!r} is not one of {list(PROCESSES[1:])}")
+        if name not in killable:
+            parser.error(f"--kill: process {name!r} is not one of {killable}")
         try:
             kill.append((name, float(t)))
         except ValueError:

@@ -12,7 +12,6 @@ import pytest
 from uav_graph import hosts
 from uav_graph.bag import read_messages
 from uav_graph.hosts import HostPair
-from uav_graph.mission import MissionConfig, run_mission
 from uav_model.scenario import load_scenario
 
 pytestmark = [pytest.mark.ros, pytest.mark.mission]
@@ -43,9 +42,9 @@ def test_motor_fault_is_replanned_by_de_and_completes_as_separate_processes(tmp_
     assert len(after) > 10 and max(after) < 0.8
 
 
-def test_low_battery_lands_at_the_nearest_reachable_spot_above_cutoff(tmp_path, domain_id):
+def test_low_battery_lands_at_the_nearest_reachable_spot_above_cutoff(low_battery_in_process, tmp_path, domain_id):
     """Fig. 14: F_rul above tau_fail right after take-off; the PRM plan to west_plaza lands with charge left."""
-    summary = run_mission(MissionConfig("low_battery", tmp_path, in_process=True, domain_id=domain_id))
+    flown, summary = low_battery_in_process
     assert summary["outcome"] == "emergency_landed" and summary["landing_spot"] == "west_plaza"
     assert not summary["collided"] and summary["final_soc"] > 0.05
     first = summary["replan_decisions"][0]  # the first assessment already sees the battery fail
@@ -56,9 +55,9 @@ def test_low_battery_lands_at_the_nearest_reachable_spot_above_cutoff(tmp_path, 
     (replan,) = summary["replans"]
     assert replan["accepted"] and replan["reason"] == "battery_risk" and replan["planner"] == "prm"
     assert replan["time"] < 15.0 and replan["risk_before"] > 0.8 and replan["risk_after"] < 0.8
-    truth = read_messages(tmp_path / "bag", ["/uav1/truth/state"])["/uav1/truth/state"]
+    truth = read_messages(flown / "bag", ["/uav1/truth/state"])["/uav1/truth/state"]
     assert min(m.soc for m in truth) > 0.05
-    volts = read_messages(tmp_path / "bag", ["/uav1/battery"])["/uav1/battery"]
+    volts = read_messages(flown / "bag", ["/uav1/battery"])["/uav1/battery"]
     assert np.min([m.voltage for m in volts]) > 17.01
     # the same closed loop with the vehicle and the cloud on two hosts joined by a link gives the same flight
     two_host = not hosts.available()  # (needs root; else as separate processes on one host)

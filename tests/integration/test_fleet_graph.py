@@ -31,8 +31,8 @@ def _free_port() -> int:
 @pytest.fixture(scope="module")
 def crossing(tmp_path_factory, new_domain_id):
     """fleet_crossing with the cloud (100 samples) in separate processes, watched from start to end by a
-    Foxglove client (alone it collides: tests/uav_graph/test_fleet.py, in the direct loop, which steps the
-    same world)."""
+    Foxglove client, the cloud killed after uav2 gave way and uav1's estimator after it (alone it collides:
+    tests/uav_graph/test_fleet.py, in the direct loop, which steps the same world)."""
     root = tmp_path_factory.mktemp("fleet_crossing")
     params = root / "params.yaml"
     params.write_text(yaml.safe_dump({"/**/cloud_planner": {"ros__parameters": {"samples": 100}}}))
@@ -47,7 +47,8 @@ def crossing(tmp_path_factory, new_domain_id):
     viewer = threading.Thread(target=client, daemon=True)
     viewer.start()
     on = run_mission(MissionConfig("fleet_crossing", root / "on", params_files=(str(params),),
-                                   health_record=root / "records", domain_id=new_domain_id(), view=port))
+                                   health_record=root / "records", domain_id=new_domain_id(), view=port,
+                                   kill=(("cloud", 20.0), ("estimator_uav1", 25.0))))
     viewer.join(timeout=120.0)
     return root, on, watched
 
@@ -63,7 +64,17 @@ def test_with_the_cloud_uav2_gives_way_at_the_crossing(crossing):
     for name in ("uav1", "uav2"):  # each vehicle's summary, as a single flight writes it, beside the fleet's
         assert json.loads((root / "on" / name / "summary.json").read_text()) == on["vehicles"][name]
         assert on["vehicles"][name]["plans"]["rejected_total"] == 0
-    assert set(on["processes"]) == {"onboard", "estimator_uav1", "estimator_uav2", "cloud"}
+    processes = on["processes"]
+    assert set(processes) == {"onboard", "estimator_uav1", "estimator_uav2", "cloud"}
+    # the supervisor restarted the cloud for both vehicles, and uav1's estimator from its own checkpoint
+    assert 20.0 <= processes["cloud"]["killed_at"] < 20.5 and processes["cloud"]["restarts"] == 1
+    assert 25.0 <= processes["estimator_uav1"]["killed_at"] < 25.5 and processes["estimator_uav1"]["restarts"] == 1
+    assert processes["estimator_uav2"]["restarts"] == 0
+    from uav_graph.bag import read_messages
+
+    risk = read_messages(root / "on" / "bag", ["/uav1/risk", "/uav2/risk"])
+    for topic, msgs in risk.items():  # the cloud went on assessing each vehicle after its restart
+        assert any(m.header.stamp.sec > processes["cloud"]["killed_at"] + 1.0 for m in msgs), topic
     for name in ("uav1", "uav2"):  # each estimator wrote its own vehicle's health record back
         record = json.loads((root / "records" / f"{name}.json").read_text())
         assert record["missions"] == 1 and len(record["motor_resistance"]) == 8
@@ -74,7 +85,13 @@ def test_one_bag_holds_each_vehicle_under_its_namespace_and_its_frames_under_its
 
     root, on, _ = crossing
     published, recorded = on["published_messages"], on["recorded_messages"]
-    assert {t: recorded.get(t, 0) for t in published} == published
+    # every process that stopped cleanly reported what it published, and all of it is in the bag; the two
+    # killed instances (the cloud, uav1's estimator) could not
+    assert on["unreported_processes"] == 2
+    assert all(recorded.get(t, 0) >= n for t, n in published.items())
+    kept = [t for t in published if t.startswith("/uav2/estimate/") or t.endswith(("/imu", "/truth/odometry"))]
+    assert len(kept) == 7 and {t: recorded[t] for t in kept} == {t: published[t] for t in kept}
+    assert 0 < published["/uav1/estimate/odometry"] < recorded["/uav1/estimate/odometry"]
     with AnyReader([root / "on" / "bag"]) as reader:
         topics = {c.topic for c in reader.connections}
         for name in ("uav1", "uav2"):

@@ -8,6 +8,7 @@ import os
 import re
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -179,20 +180,42 @@ def _descendants(root: int) -> set[int]:
     return family
 
 
-def test_separate_processes_give_the_same_summary_and_bind_only_loopback(in_process_run, tmp_path, domain_id):
-    out = tmp_path / "nominal_processes"
-    proc = subprocess.Popen([sys.executable, str(ROOT / "scripts" / "run_mission.py"), "--scenario", "nominal",
-                             "--out", str(out), "--domain-id", str(domain_id)],
-                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    addresses, watched = set(), set()
-    while proc.poll() is None:
-        family = _descendants(proc.pid)
-        watched |= family
-        addresses |= _socket_addresses(family)
-        time.sleep(0.5)
-    output = proc.stdout.read()
-    assert proc.returncode == 0, output
-    assert len(watched) >= 4  # the runner, the simulator, the estimator and the cloud were all inspected
+VIEWED = {"/foxglove/scene": 2, "/uav1/estimate/odometry": 20, "/uav1/risk": 2, "/foxglove/transforms": 5}
+
+
+@pytest.fixture(scope="module")
+def processes_run(tmp_path_factory, new_domain_id):
+    """nominal as a user runs it (scripts/run_mission.py: separate processes), served live (``--view 0``) to
+    a Foxglove client in a thread while the test samples the sockets of every process of the run."""
+    root = tmp_path_factory.mktemp("nominal_processes")
+    out, log = root / "run", root / "runner.log"
+    with log.open("w") as output:
+        proc = subprocess.Popen([sys.executable, str(ROOT / "scripts" / "run_mission.py"), "--scenario", "nominal",
+                                 "--out", str(out), "--domain-id", str(new_domain_id()), "--no-plots", "--view", "0"],
+                                stdout=output, stderr=subprocess.STDOUT)
+        viewed: dict = {}
+
+        def client() -> None:
+            try:
+                viewed["channels"], viewed["got"] = asyncio.run(watch(_announced_port(log, proc), VIEWED))
+            except Exception as e:  # told by the test, not lost in the thread
+                viewed["error"] = repr(e)
+        viewer = threading.Thread(target=client, daemon=True)
+        viewer.start()
+        addresses, inspected = set(), set()
+        while proc.poll() is None:
+            family = _descendants(proc.pid)
+            inspected |= family
+            addresses |= _socket_addresses(family)
+            time.sleep(0.5)
+        viewer.join(timeout=60.0)
+    return out, proc.returncode, log.read_text(), addresses, inspected, viewed
+
+
+def test_separate_processes_give_the_same_summary_and_bind_only_loopback(in_process_run, processes_run):
+    out, returncode, output, addresses, inspected, _ = processes_run
+    assert returncode == 0, output[-3000:]
+    assert len(inspected) >= 4  # the runner, the simulator, the estimator and the cloud were all inspected
     assert addresses and addresses <= LOOPBACK, addresses
     _, first = in_process_run
     second = json.loads((out / "summary.json").read_text())
@@ -323,24 +346,16 @@ def _announced_port(log: Path, runner: subprocess.Popen, timeout: float = 120.0)
     raise AssertionError(f"the runner did not announce the live view: {log.read_text()[-2000:]}")
 
 
-def test_a_foxglove_client_sees_the_scene_the_pose_and_the_risk_while_nominal_flies(in_process_run, tmp_path,
-                                                                                    domain_id):
+def test_a_foxglove_client_sees_the_scene_the_pose_and_the_risk_while_nominal_flies(processes_run):
+    """The client watched the run above, whose summary is the in-process one without the view: the view only
+    listens."""
     from nav_msgs.msg import Odometry
     from rclpy.serialization import deserialize_message
     from uav_msgs.msg import RiskAssessment
 
-    out, log = tmp_path / "view", tmp_path / "runner.log"
-    with log.open("w") as stderr:
-        runner = subprocess.Popen([sys.executable, str(ROOT / "scripts" / "run_mission.py"), "--scenario", "nominal",
-                                   "--out", str(out), "--in-process", "--no-plots", "--view", "0",
-                                   "--domain-id", str(domain_id)], stdout=subprocess.DEVNULL, stderr=stderr)
-        try:
-            channels, got = asyncio.run(watch(_announced_port(log, runner), {
-                "/foxglove/scene": 2, "/uav1/estimate/odometry": 20, "/uav1/risk": 2, "/foxglove/transforms": 5}))
-        finally:
-            runner.wait(timeout=600)
-    assert runner.returncode == 0, log.read_text()[-2000:]
-
+    *_, viewed = processes_run
+    assert "error" not in viewed, viewed.get("error")
+    channels, got = viewed["channels"], viewed["got"]
     assert {"/foxglove/scene", "/foxglove/transforms", "/foxglove/predicted_poses", "/foxglove/events",
             "/uav1/estimate/odometry", "/uav1/truth/odometry", "/uav1/risk"} <= set(channels)
     scene = channels["/foxglove/scene"]
@@ -362,10 +377,3 @@ def test_a_foxglove_client_sees_the_scene_the_pose_and_the_risk_while_nominal_fl
     frames = {(t.parent_frame_id, t.child_frame_id) for raw in got["/foxglove/transforms"]
               for t in transforms.FromString(raw).transforms}
     assert ("odom", "base_link") in frames or ("map", "base_link_truth") in frames
-
-    # the view only listens: the flight is the one without it
-    viewed = json.loads((out / "summary.json").read_text())
-    _, plain = in_process_run
-    keys = ("outcome", "collided", "min_obstacle_distance_m", "final_soc", "route_progress", "sim_time_s",
-            "max_risk", "first_assessment", "risk_assessments", "replans", "recorded_messages")
-    assert {k: viewed[k] for k in keys} == {k: plain[k] for k in keys}

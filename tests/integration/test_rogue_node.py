@@ -12,6 +12,7 @@ the cloud's replan (the same as in flight A) flies, and the flight ends as the u
 """
 from __future__ import annotations
 
+import copy
 import threading
 import time
 from collections import Counter
@@ -128,20 +129,22 @@ class Rogue(threading.Thread):
 
 
 @pytest.fixture(scope="module")
-def flights(tmp_path_factory, new_domain_id):
-    """Flight A undisturbed, flight B under attack: (summary A, summary B, what the rogue sent, out B)."""
+def flights(_low_battery_flight, tmp_path_factory, new_domain_id):
+    """Flight A undisturbed (conftest.py), flight B under attack: (summary A, summary B, what the rogue
+    sent, out B)."""
     from uav_graph.bag import read_raw
     from uav_graph.mission import MissionConfig, run_mission
 
     root = tmp_path_factory.mktemp("rogue")
     # the whole mission: the cloud predicts the flight to its end, the time limit included, so a flight
     # cut short by an earlier time limit would be assessed, and replanned, differently
-    a = run_mission(MissionConfig("low_battery", root / "a", in_process=True, domain_id=new_domain_id()))
+    flown, a = _low_battery_flight
+    a = copy.deepcopy(a)
     assert a["outcome"] == "emergency_landed"
     from rclpy.serialization import deserialize_message
     from uav_msgs.msg import MissionPlan
 
-    earlier = [deserialize_message(raw, MissionPlan) for raw in read_raw(root / "a" / "bag", ["/uav1/plan"])["/uav1/plan"]]
+    earlier = [deserialize_message(raw, MissionPlan) for raw in read_raw(flown / "bag", ["/uav1/plan"])["/uav1/plan"]]
     assert len(earlier) == 1
     domain = new_domain_id()
     rogue = Rogue(domain, earlier[0])

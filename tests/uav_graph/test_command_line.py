@@ -95,6 +95,8 @@ CASES = [
      "rec.json"),
     ("unknown flag", lambda t: ["--fly-faster"], None, "unrecognized arguments: --fly-faster"),
     ("kill what", lambda t: ["--kill", "simulator", "3"], None, "--kill: process 'simulator'"),
+    ("kill a cloud not flown", lambda t: ["--no-cloud", "--kill", "cloud", "3"], None,
+     "--kill: process 'cloud' is not one of ['estimator']"),
     ("link drop", lambda t: ["--link-drop", "1.5"], None, "link drop must be a probability"),
     ("view port", lambda t: ["--view", "70000"], None, "--view 70000: a port must be in [0, 65535]"),
     ("view port taken", lambda t: ["--view", str(_TAKEN.getsockname()[1])], None,
@@ -128,7 +130,8 @@ def test_a_bad_command_line_stops_with_one_line_and_exit_2(tmp_path, monkeypatch
 
 
 FLEET_CASES = [
-    ("fleet kill", ["--kill", "cloud", "3"], "--kill: not for a fleet (2 vehicles) yet"),
+    ("fleet kill", ["--kill", "estimator", "3"],
+     "--kill: process 'estimator' is not one of ['estimator_uav1', 'estimator_uav2', 'cloud']"),
     ("fleet record file", ["--health-record", str(Path(__file__))], "a fleet keeps a folder of records"),
     ("fleet direct in-process", ["--direct", "--in-process"], "--in-process: the direct loop has no use for it"),
     ("fleet no scheduler", ["--scheduler", "tcp://127.0.0.1:9"], "--scheduler: no Dask scheduler at 'tcp://127.0.0.1:9'"),
