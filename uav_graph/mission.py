@@ -164,8 +164,8 @@ def node_parameters(cfg: MissionConfig, fleet: Fleet, seed: int | None, layout: 
     windows = {layout.node(RECORDER): RECORDER_WINDOW, **{e: cfg.lockstep_window for e in estimators}}
     if cfg.cloud:  # the cloud's plans take over cloud_latency after their stamp: it may lag the vehicle as much
         windows[layout.node(CLOUD)] = cfg.cloud_latency
-    if cfg.link is not None:
-        windows[layout.node(RELAY)] = cfg.lockstep_window
+    if cfg.link is not None:  # each vehicle's relay, in its namespace
+        windows |= {qualified(ns, RELAY): cfg.lockstep_window for ns in layout.namespaces}
     # in lock-step the DE runs its fixed generations (reproducible); in real time it stops at its budget
     cloud = {"scenario": fleet.source, "seed": fleet.scenarios[0].seed if seed is None else seed,
              "replan": cfg.replan, "plan_delay": cfg.cloud_latency, "deterministic_budget": cfg.realtime == 0}
@@ -297,11 +297,13 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
         cut = LinkCut(hosts, link.cut_from, link.cut_until)
         link = replace(link, cut_from=math.inf, cut_until=math.inf)
         link = None if link.perfect else link
-    relay = None
+    relays = []  # each vehicle's link (seeded seed + k), relayed in its namespace
     if link is not None:
-        relay = LinkRelayNode(link, namespace=NAMESPACE, context=context)
-        executor.add_node(relay)
-    remaps = cloud_remaps() if link is not None else []
+        relays = [LinkRelayNode(replace(link, seed=link.seed + k), namespace=ns, context=context)
+                  for k, ns in enumerate(layout.namespaces)]
+        for relay in relays:
+            executor.add_node(relay)
+    remaps = cloud_remaps(layout.namespaces) if link is not None else []
     supervisor = None
     nodes = []
     try:
@@ -346,8 +348,8 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
         _drain(executor, recorder, published_now)
         published = published_now()
         counts = recorder.close()
-        link_counts = relay.counts() if relay is not None else None
-        for node in [recorder, *nodes, *(n for n in (progress, relay, view) if n is not None)]:
+        link_counts = [relay.counts() for relay in relays]
+        for node in [recorder, *nodes, *relays, *(n for n in (progress, view) if n is not None)]:
             node.destroy_node()
         executor.shutdown()
         rclpy.try_shutdown(context=context)
@@ -365,7 +367,7 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
                 "recorded_messages": dict(sorted(counts.items())), "unreported_processes": unreported,
                 "work_s": {name: {k: round(v, 3) for k, v in w.items()} for name, w in work.items()}}
     run = {"wall_time_s": round(wall, 3), "replanning": cfg.replan if cfg.cloud else None, "processes": processes,
-           "link": link_counts,
+           "link": (link_counts[0] if layout.single else dict(zip(layout.names, link_counts))) if relays else None,
            "two_host": None if hosts is None else {
                "cut": cut and [cut.cut_at, cut.restored_at],
                **{h.name: {"address": h.address, **hosts.counters(h)} for h in hosts.hosts}},
@@ -389,12 +391,8 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
 
 
 def fleet_unsupported(cfg: MissionConfig) -> str:
-    """The first option of ``cfg`` a fleet does not fly with yet, as its command-line flag, or ""."""
-    for flag, used in (("--link-latency/--link-drop/--link-cut", cfg.link is not None),
-                       ("--two-host", cfg.two_host)):
-        if used:
-            return flag
-    return ""
+    """The option of ``cfg`` a fleet does not fly with yet, as its command-line flag, or ""."""
+    return "--two-host" if cfg.two_host else ""
 
 
 def _processes(layout: Layout, cloud: bool) -> list[tuple[str, str, str]]:

@@ -1,8 +1,8 @@
 """The link relay node: the onboard-cloud radio link on the ROS graph, with latency, loss and outage.
 
 With a relay in the run (``run_mission.py --link-latency S --link-drop P [--link-cut FROM UNTIL]``) the cloud
-talks to ``link/<topic>`` instead of ``<topic>`` (remapped at its start), and this node carries each
-message across: up (onboard to cloud) the estimates, the active plan and the mission status; down the
+talks to ``link/<topic>`` instead of ``<topic>`` (remapped at its start), and this node, in the vehicle's
+namespace (one per vehicle of a fleet, each its own link), carries each message across: up (onboard to cloud) the estimates, the active plan and the mission status; down the
 plans. Every message goes through a :class:`uav_graph.link.Link` on sim time: it is republished, bytes
 unchanged (signatures hold), ``latency`` after it was received, unless the link loses it. The relay is
 a lock-step peer, so the vehicle cannot outrun it; the take-over of a relayed plan still depends on when
@@ -14,7 +14,7 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from uav_msgs.msg import SyncAck
 
-from uav_interfaces.contract import CLOCK, SYNC_ACK, TOPICS
+from uav_interfaces.contract import CLOCK, SYNC_ACK, TOPICS, qualified
 from uav_interfaces.ros import message_class, publisher, qos, seconds, subscription, sync_ack, topic_qos
 
 from .link import Link, LinkConfig
@@ -24,11 +24,13 @@ DOWNLINK = ("plan",)
 PREFIX = "link/"
 
 
-def cloud_remaps() -> list[str]:
-    """The cloud node's remapping rules (``-r from:=to``) onto the relay's side of the link."""
+def cloud_remaps(vehicles: tuple[str, ...]) -> list[str]:
+    """The cloud node's remapping rules (``-r from:=to``) onto the relays' side of each vehicle's link
+    (``vehicles``: their namespaces; a fleet's vehicle has a relay, and a link, of its own)."""
     rules = []
-    for name in (*UPLINK, *DOWNLINK):
-        rules += ["-r", f"{name}:={PREFIX}{name}"]
+    for namespace in vehicles:
+        for name in (*UPLINK, *DOWNLINK):
+            rules += ["-r", f"{qualified(namespace, name)}:={qualified(namespace, PREFIX + name)}"]
     return rules
 
 

@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 import yaml
 
+from uav_graph.link import LinkConfig
 from uav_graph.mission import MissionConfig, run_mission
 
 from .foxglove_client import protobuf_class, watch
@@ -30,9 +31,10 @@ def _free_port() -> int:
 
 @pytest.fixture(scope="module")
 def crossing(tmp_path_factory, new_domain_id):
-    """fleet_crossing with the cloud (100 samples) in separate processes, watched from start to end by a
-    Foxglove client, the cloud killed after uav2 gave way and uav1's estimator after it (alone it collides:
-    tests/uav_graph/test_fleet.py, in the direct loop, which steps the same world)."""
+    """fleet_crossing with the cloud (100 samples) in separate processes, each vehicle's link to the cloud
+    slow and lossy (a relay each), watched from start to end by a Foxglove client, the cloud killed after
+    uav2 gave way and uav1's estimator after it (alone it collides: tests/uav_graph/test_fleet.py, in the
+    direct loop, which steps the same world)."""
     root = tmp_path_factory.mktemp("fleet_crossing")
     params = root / "params.yaml"
     params.write_text(yaml.safe_dump({"/**/cloud_planner": {"ros__parameters": {"samples": 100}}}))
@@ -48,7 +50,8 @@ def crossing(tmp_path_factory, new_domain_id):
     viewer.start()
     on = run_mission(MissionConfig("fleet_crossing", root / "on", params_files=(str(params),),
                                    health_record=root / "records", domain_id=new_domain_id(), view=port,
-                                   kill=(("cloud", 20.0), ("estimator_uav1", 25.0))))
+                                   kill=(("cloud", 20.0), ("estimator_uav1", 25.0)),
+                                   link=LinkConfig(latency=0.3, drop=0.05, seed=3)))
     viewer.join(timeout=120.0)
     return root, on, watched
 
@@ -64,6 +67,11 @@ def test_with_the_cloud_uav2_gives_way_at_the_crossing(crossing):
     for name in ("uav1", "uav2"):  # each vehicle's summary, as a single flight writes it, beside the fleet's
         assert json.loads((root / "on" / name / "summary.json").read_text()) == on["vehicles"][name]
         assert on["vehicles"][name]["plans"]["rejected_total"] == 0
+    for name in ("uav1", "uav2"):  # each vehicle's own link, its counts adding up each way
+        up, down = on["link"][name]["up"], on["link"][name]["down"]
+        assert up["sent"] > 1000 and 0.03 < up["lost"] / up["sent"] < 0.07, (name, up)
+        assert down["delivered"] + down["lost"] <= down["sent"], (name, down)
+    assert on["link"]["uav2"]["down"]["delivered"] >= 1  # uav2's replan came down its link
     processes = on["processes"]
     assert set(processes) == {"onboard", "estimator_uav1", "estimator_uav2", "cloud"}
     # the supervisor restarted the cloud for both vehicles, and uav1's estimator from its own checkpoint
