@@ -204,8 +204,6 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
     """
     fleet = load_fleet(cfg.scenario)  # a malformed file or key stops here, before anything starts
     layout = Layout.of(fleet)
-    if not layout.single and (option := fleet_unsupported(cfg)):
-        raise ValueError(f"{option}: not for a fleet ({len(fleet)} vehicles)")
     seeds = fleet_seeds(fleet, cfg.seed)
     keys = {}
     for ns in layout.namespaces:  # a fleet's vehicle without a key gets a new one, as scripts/setup.sh made uav1's
@@ -388,11 +386,6 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
                    **fleet_separation(layout.names, recorder.outcomes, layout.namespaces), **run, **messages}
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     return summary
-
-
-def fleet_unsupported(cfg: MissionConfig) -> str:
-    """The option of ``cfg`` a fleet does not fly with yet, as its command-line flag, or ""."""
-    return "--two-host" if cfg.two_host else ""
 
 
 def _processes(layout: Layout, cloud: bool) -> list[tuple[str, str, str]]:
@@ -781,8 +774,6 @@ def main(argv: list[str] | None = None) -> int:
                             wall_timeout=args.wall_timeout or WALL_TIMEOUT_PER_VEHICLE * len(fleet))
     except ValueError as exc:
         parser.error(str(exc))
-    if not fleet.single and (flag := fleet_unsupported(cfg)):
-        parser.error(f"{flag}: not for a fleet ({len(fleet)} vehicles) yet")
     try:
         summary = run_mission(cfg)
     except ViewError as exc:  # the port was taken between the check and the start

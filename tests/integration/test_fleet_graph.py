@@ -146,3 +146,25 @@ def test_a_foxglove_client_sees_each_vehicle_under_its_name_and_uav2s_replan(cro
     panels = json.loads((root / "on" / "foxglove_layout.json").read_text())["configById"]
     plotted = {p["value"].split(".")[0] for c in panels.values() for p in c.get("paths", [])}
     assert {"/uav1/risk", "/uav2/risk", "/uav1/estimate/battery", "/uav2/estimate/battery"} <= plotted
+
+
+def test_on_two_hosts_the_one_cloud_serves_both_vehicles_across_the_link(tmp_path, domain_id):
+    """The vehicles' host (the simulator, both estimators) and the cloud's, joined by a veth link
+    (uav_graph/hosts.py): uav2 gives way as it does on one host, and every byte between them crossed the link."""
+    from uav_graph import hosts
+    from uav_graph.hosts import HostPair
+
+    reason = hosts.available()
+    if reason:
+        pytest.skip(reason)
+    params = tmp_path / "params.yaml"
+    params.write_text(yaml.safe_dump({"/**/cloud_planner": {"ros__parameters": {"samples": 100}}}))
+    on = run_mission(MissionConfig("fleet_crossing", tmp_path / "on", params_files=(str(params),),
+                                   domain_id=domain_id, two_host=True))
+    assert on["vehicle_collisions"] == 0 and on["min_separation_m"] > 1.0
+    first, second = on["vehicles"]["uav1"], on["vehicles"]["uav2"]
+    assert first["replans"] == [] and first["outcome"] == second["outcome"] == "completed"
+    (replan,) = second["replans"]
+    assert replan["planner"] == "de" and replan["accepted"] and replan["risk_before"] > 0.8 > replan["risk_after"]
+    vehicles, cloud = (on["two_host"][h.name] for h in HostPair.for_domain(domain_id).hosts)
+    assert vehicles["tx_bytes"] == cloud["rx_bytes"] > 1e6 and cloud["tx_bytes"] > 1e5

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from uav_graph.mission import MissionConfig, fleet_unsupported, node_parameters
+from uav_graph.mission import MissionConfig, node_parameters
 from uav_model.fleet import load_fleet
 from uav_model.mission import load_fleet_missions, load_mission
 
@@ -45,9 +45,3 @@ def test_the_cloud_reads_each_vehicles_mission_of_a_fleet_and_a_single_scenario_
         s.mission.waypoints.tolist() for s in fleet.scenarios]
     (name,), (mission,) = load_fleet_missions("motor_fault")
     assert name == "uav1" and mission.waypoints.tolist() == load_mission("motor_fault").waypoints.tolist()
-
-
-@pytest.mark.parametrize("change, flag", [({"kill": (("cloud", 3.0),)}, "--kill"),
-                                          ({"view": 0}, "--view"), ({}, "")])
-def test_the_options_a_fleet_does_not_fly_with_are_named(tmp_path, change, flag):
-    assert fleet_unsupported(MissionConfig("fleet_crossing", tmp_path, **change)) == flag
