@@ -10,10 +10,12 @@ replans by DE around the plans the others fly. Its replan is judged against them
 pair's risk is symmetric, so that re-assesses both), and the plan it sends is what the vehicles after it
 in the same round plan around: two replans never chase each other. A vehicle whose flight has ended
 (landed, or down) stays an obstacle where its last estimate has it (``Predictor.at_rest``): every vehicle
-still flying gives way to it. A fleet of one is the single-vehicle loop, unchanged.
+still flying gives way to it. A fleet of one is a single vehicle: its round predicts it alone, and it is
+judged among no traffic.
 """
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -69,11 +71,11 @@ class FleetPlanner:
     def _round(self, due: float, vehicles: list[int], now: float, belief_at, winds: list[WindBelief],
                flying: list[bool]) -> list[FleetDecision]:
         beliefs = {i: b for i in range(len(self.planners)) if flying[i] and (b := belief_at(i, due)) is not None}
-        if len(self.planners) == 1:
-            return [FleetDecision(0, self.planners[0].decide(beliefs[0], winds[0], now))] if 0 in beliefs else []
         ids = sorted(beliefs)
+        t0 = time.perf_counter()
         predictions = dict(zip(ids, self.predict_round([self.planners[i] for i in ids],
                                                         [(beliefs[i], winds[i]) for i in ids])))
+        predicted_in = time.perf_counter() - t0  # what every decision of the round waited for
         for i in range(len(self.planners)):  # a vehicle whose flight has ended stays where it is, an obstacle
             if not flying[i] and i not in self.resting and (b := belief_at(i, due)) is not None:
                 self.resting[i] = self.planners[i].at_rest(b)
@@ -87,7 +89,7 @@ class FleetPlanner:
                 continue
             others = [j for j in present if j != i]
             d = self.planners[i].decide(beliefs[i], winds[i], now, fleet.without(self.names[i]), predictions[i],
-                                        tuple(j < i or j in self.resting for j in others))
+                                        tuple(j < i or j in self.resting for j in others), predicted_in)
             out.append(FleetDecision(i, d))
             a = d.assessment
             if d.replanned is not None:  # its new plan, for those after it

@@ -191,12 +191,14 @@ class CloudPlanner:
         return self.assessor.predictor.predict(*self.prediction_request(belief, wind))
 
     def decide(self, belief: Belief, wind: WindBelief, now: float, traffic: Traffic | None = None,
-               prediction: Prediction | None = None, gives_way: tuple[bool, ...] = ()) -> Decision:
+               prediction: Prediction | None = None, gives_way: tuple[bool, ...] = (),
+               predicted_in: float = 0.0) -> Decision:
         """Assess the active plan from ``belief`` and, above tau_fail, replan (``now``: the sim time).
 
         In a fleet, ``traffic`` holds the other vehicles' predicted flights, ``prediction`` this one's
-        (:meth:`predict`, so that it is not flown twice) and ``gives_way`` whether this vehicle yields to
-        each of them: a collision risk with a vehicle it does not yield to is left to that one to resolve.
+        (:meth:`predict`, so that it is not flown twice; made in ``predicted_in`` seconds, which the
+        decision's compute time counts) and ``gives_way`` whether this vehicle yields to each of them: a
+        collision risk with a vehicle it does not yield to is left to that one to resolve.
         """
         if now - belief.t > self.config.stale_after:
             self.stale += 1
@@ -209,7 +211,7 @@ class CloudPlanner:
             else:
                 t0 = time.perf_counter()
                 result = self.assessor.judge(prediction, self.plan, traffic=traffic)
-                seconds = time.perf_counter() - t0
+                seconds = predicted_in + time.perf_counter() - t0
         except (ValueError, ArithmeticError, np.linalg.LinAlgError) as exc:  # a bad belief must not stop the cloud
             self.failures += 1
             return Decision(belief.t, None, 0.0, error=repr(exc))
