@@ -66,6 +66,8 @@ def belief_from_messages(odom: Odometry, battery: BatteryEstimate, health: Healt
 
 def _risk_message(t: float, plan_id: int, result: Assessment, compute_time: float) -> RiskAssessment:
     e = result.end
+    if e is None:
+        raise ValueError("an assessment without the predicted end of its samples (MissionAssessor.judge adds it)")
     return RiskAssessment(header=Header(stamp=stamp(t), frame_id="map"), plan_id=plan_id, samples=result.samples,
                           f_mfail=result.f_mfail, fc_max=result.fc_max, fc_max_time=result.fc_max_time,
                           fc_max_building=result.fc_max_building, frul_max=result.frul_max,

@@ -200,17 +200,20 @@ class CloudPlanner:
         decision's compute time counts) and ``gives_way`` whether this vehicle yields to each of them: a
         collision risk with a vehicle it does not yield to is left to that one to resolve.
         """
+        plan, active = self.plan, self.active_plan
+        if plan is None or active is None:  # the node and the direct loop ask only once a plan is active
+            return Decision(belief.t, None, 0.0, error="no active plan to assess")
         if now - belief.t > self.config.stale_after:
             self.stale += 1
             return Decision(belief.t, None, 0.0, note=f"newest estimate {now - belief.t:.1f} s old (link down?): "
                                                       f"not assessed ({self.stale} so far)")
         try:
             if prediction is None:
-                result, _, seconds = self.assessor.assess(belief, wind, self.plan, self.config.seed + self.assessments,
+                result, _, seconds = self.assessor.assess(belief, wind, plan, self.config.seed + self.assessments,
                                                           traffic=traffic)
             else:
                 t0 = time.perf_counter()
-                result = self.assessor.judge(prediction, self.plan, traffic=traffic)
+                result = self.assessor.judge(prediction, plan, traffic=traffic)
                 seconds = predicted_in + time.perf_counter() - t0
         except (ValueError, ArithmeticError, np.linalg.LinAlgError) as exc:  # a bad belief must not stop the cloud
             self.failures += 1
@@ -219,7 +222,8 @@ class CloudPlanner:
         if not (self.config.replan and result.decision):
             return Decision(belief.t, result, seconds)
         other, blocked = result.fc_max_vehicle, False
-        if result.decision == REPLAN_COLLISION and other >= 0:
+        against = traffic.names[other] if traffic is not None and other >= 0 else ""
+        if result.decision == REPLAN_COLLISION and traffic is not None and other >= 0:
             # a vehicle predicted at rest where the risk is cannot move: the one still flying gives way, and
             # no waypoint the DE moves clears a vehicle on the goal, so it lands at a spot clear of it instead
             theirs = at_rest_by(traffic.predictions[other], result.fc_max_time)
@@ -228,15 +232,15 @@ class CloudPlanner:
             holds = mine and not theirs or not blocked and not gives_way[other]  # the other vehicle acts
             if holds:
                 return Decision(belief.t, result, seconds, note=f"F_c^max {result.fc_max:.3f} against "
-                                                                f"{traffic.names[other]}, which gives way: course held",
+                                                                f"{against}, which gives way: course held",
                                 held=True)
-        plan_id = max(self.plan.plan_id, self.last_sent) + 1
+        plan_id = max(plan.plan_id, self.last_sent) + 1
         seed = self.config.seed + 1000 * plan_id
         t_apply = now + self.config.plan_delay
         if result.decision == REPLAN_COLLISION and not blocked:
             target = self.config.yield_target if other >= 0 else self.assessor.thresholds.tau_safe
             config = CollisionReplanConfig(de=DEConfig(target=target), at_risk_point=other >= 0)
-            replan = replan_collision(self.assessor, belief, wind, self.plan, self.active_plan, result, t_apply,
+            replan = replan_collision(self.assessor, belief, wind, plan, active, result, t_apply,
                                       plan_id, seed, config, deterministic=self.config.deterministic_budget,
                                       traffic=traffic)
             s, a = replan.search, replan.assessment
@@ -245,24 +249,24 @@ class CloudPlanner:
                        f"{'reached' if s.reached_target else 'missed'} {target:g}")
             if a.f_mfail >= result.f_mfail:
                 return Decision(belief.t, result, seconds, note=f"{summary}; nothing better than plan "
-                                                                f"{self.plan.plan_id}, kept")
+                                                                f"{plan.plan_id}, kept")
             done = Replanned(replan.plan, replan.reference, a, s.seconds, summary)
         elif result.decision == REPLAN_BATTERY or blocked:
             t0 = time.perf_counter()
-            route = None if emergency_landing(self.active_plan) else self.active_plan  # an emergency landing has none
-            replan = replan_battery(self.assessor, self.roadmap, belief, wind, self.plan, t_apply, plan_id, seed,
+            route = None if emergency_landing(active) else active  # an emergency landing has none
+            landing = replan_battery(self.assessor, self.roadmap, belief, wind, plan, t_apply, plan_id, seed,
                                     policy=self.config.battery_policy, plan=route, traffic=traffic)
-            a = replan.assessment
-            kept = (f"after {replan.waypoints_kept} more route waypoints (F_rul to the SoC floor "
-                    f"{replan.floor_risk:.3f}), " if replan.waypoints_kept else "")
-            clear = f"clear of {traffic.names[other]}, at rest at {result.fc_max_time:.0f} s, " if blocked else ""
-            summary = (f"PRM replan {plan_id}: land at {replan.spot or 'the take-over point'} ({clear}{kept}{replan.length:.0f} m, "
-                       f"{replan.candidates} spots reachable{', fallback: ' + replan.fallback if replan.fallback else ''}"
+            a = landing.assessment
+            kept = (f"after {landing.waypoints_kept} more route waypoints (F_rul to the SoC floor "
+                    f"{landing.floor_risk:.3f}), " if landing.waypoints_kept else "")
+            clear = f"clear of {against}, at rest at {result.fc_max_time:.0f} s, " if blocked else ""
+            summary = (f"PRM replan {plan_id}: land at {landing.spot or 'the take-over point'} ({clear}{kept}{landing.length:.0f} m, "
+                       f"{landing.candidates} spots reachable{', fallback: ' + landing.fallback if landing.fallback else ''}"
                        f"), F_c^max {a.fc_max:.3f}, F_rul to cut-off {a.frul_max:.3f}")
-            if self.active_plan.reason == REASON_BATTERY_RISK and a.f_mfail >= result.f_mfail:
+            if active.reason == REASON_BATTERY_RISK and a.f_mfail >= result.f_mfail:
                 return Decision(belief.t, result, seconds, note=f"{summary}; no better than the emergency "
-                                                                f"landing {self.plan.plan_id} under way, kept")
-            done = Replanned(replan.plan, replan.reference, a, time.perf_counter() - t0, summary)
+                                                                f"landing {plan.plan_id} under way, kept")
+            done = Replanned(landing.plan, landing.reference, a, time.perf_counter() - t0, summary)
         else:
             return Decision(belief.t, result, seconds)
         self.pending_plan, self.pending_since, self.last_sent, self.sent = plan_id, now, plan_id, done.reference

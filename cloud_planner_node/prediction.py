@@ -23,7 +23,6 @@ discretised exactly; tests/cloud_planner_node shows what the coarser step costs 
 """
 from __future__ import annotations
 
-import dataclasses
 import os
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
@@ -104,10 +103,9 @@ class Prediction:
     end_index: np.ndarray     # (S,) record index of the end of each sample's path (R - 1 at the horizon);
     #                           a sample that hit a building flies on through it to there (FlightRules.of)
     plan_index: np.ndarray    # (S,) which plan of the call each sample flew
-    belief: Belief
-    end_time: np.ndarray = None   # (S,) sim time of each sample's end, or of its hitting a building [s]
-    tier: np.ndarray = None       # (S,) the failsafe tier each sample reached (flight_rules.TIER_*)
-    failsafe: np.ndarray = None   # (S,) whether the failsafe's plan took over the sample
+    end_time: np.ndarray      # (S,) sim time of each sample's end, or of its hitting a building [s]
+    tier: np.ndarray          # (S,) the failsafe tier each sample reached (flight_rules.TIER_*)
+    failsafe: np.ndarray      # (S,) whether the failsafe's plan took over the sample
 
     @property
     def times(self) -> np.ndarray:
@@ -163,12 +161,12 @@ MIN_SAMPLES_PER_THREAD = 64  # fewer are not worth a thread's start
 def joined(parts: list[Prediction]) -> Prediction:
     """Predictions of consecutive sample ranges as one; a shorter recording holds each sample's last record."""
     records = max(p.position.shape[1] for p in parts)
-    return dataclasses.replace(
-        parts[0], position=np.concatenate([held(p.position, records) for p in parts]),
-        soc=np.concatenate([held(p.soc, records) for p in parts]),
-        voltage=np.concatenate([held(p.voltage, records) for p in parts]),
-        **{name: np.concatenate([getattr(p, name) for p in parts])
-           for name in ("status", "end_index", "plan_index", "end_time", "tier", "failsafe")})
+    def each(name: str) -> np.ndarray:
+        return np.concatenate([getattr(p, name) for p in parts])
+    return Prediction(parts[0].t0, parts[0].dt_record, np.concatenate([held(p.position, records) for p in parts]),
+                      np.concatenate([held(p.soc, records) for p in parts]),
+                      np.concatenate([held(p.voltage, records) for p in parts]),
+                      *(each(name) for name in ("status", "end_index", "plan_index", "end_time", "tier", "failsafe")))
 
 
 class Predictor:
@@ -235,10 +233,10 @@ class Predictor:
         plan_index = np.repeat(np.arange(len(plans)), samples)
         parts = np.array_split(np.arange(n), min(self.threads, max(n // MIN_SAMPLES_PER_THREAD, 1)))
         if len(parts) == 1:
-            return self.fly(batch, plans, plan_index, b.t, b)
+            return self.fly(batch, plans, plan_index, b.t)
         # the samples' noise is keyed by their sample id, so the split does not change any sample's flight
         with ThreadPoolExecutor(len(parts)) as pool:
-            flown = list(pool.map(lambda idx: self.fly(batch.take(idx), plans, plan_index[idx], b.t, b), parts))
+            flown = list(pool.map(lambda idx: self.fly(batch.take(idx), plans, plan_index[idx], b.t), parts))
         return joined(flown)
 
     def at_rest(self, belief: Belief, samples: int, seed: int) -> Prediction:
@@ -250,11 +248,10 @@ class Predictor:
         position[:, 2] = np.maximum(position[:, 2], 0.0)
         zero = np.zeros(samples, dtype=int)
         return Prediction(belief.t, self.dt * self.stride, position[:, None, :], np.full((samples, 1), belief.soc),
-                          np.zeros((samples, 1)), np.full(samples, Outcome.LANDED), zero, zero, belief,
+                          np.zeros((samples, 1)), np.full(samples, Outcome.LANDED), zero, zero,
                           np.full(samples, belief.t), zero.copy(), np.zeros(samples, dtype=bool))
 
-    def fly(self, batch: BatchFlight, plans: list[PlanReference], plan_index: np.ndarray, t0: float,
-            belief: Belief | None = None) -> Prediction:
+    def fly(self, batch: BatchFlight, plans: list[PlanReference], plan_index: np.ndarray, t0: float) -> Prediction:
         """Fly ``batch`` (kernel step 0 at sim time ``t0``) on from its step, sample n on ``plans[plan_index[n]]``.
 
         :meth:`predict` flies the samples it draws; a batch copied from the simulator's flight (N = 1)
@@ -273,7 +270,7 @@ class Predictor:
         end_index = np.minimum((batch.step - k0) // self.stride, recording.soc.shape[1] - 1)
         end_time = t0 + np.where(hit, batch.collided_at, batch.step) * self.dt
         return Prediction(t_now, self.dt * self.stride, recording.position, recording.soc, recording.voltage, status,
-                          end_index, plan_index, belief, end_time, batch.tier.copy(), failsafe)
+                          end_index, plan_index, end_time, batch.tier.copy(), failsafe)
 
     def _fly(self, batch: BatchFlight, plans: list[PlanReference], plan_index: np.ndarray, t0: float, k0: int,
              steps: int, recording: Recording) -> tuple[np.ndarray, Recording]:

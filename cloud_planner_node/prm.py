@@ -131,6 +131,7 @@ class Roadmap:
         """The shortest roadmap path from ``start`` to ``goal`` (x-y), as points (P, 2), or None."""
         start, goal = np.asarray(start, float)[:2], np.asarray(goal, float)[:2]
         direct = self._edge(start, goal)
+        route: list[int] | None
         best, route = (np.inf, None) if direct is None else (direct, [])
         (from_start, w_start), (to_goal, w_goal) = self._visible(start), self._visible(goal)
         if len(from_start) and len(to_goal):

@@ -1,7 +1,7 @@
 """The checks the code is held to: the layers of DESIGN.md (every import points down, node packages do not import
 each other, the model layer is free of ROS: the import-linter contracts in pyproject.toml), every module
 imports, ruff finds nothing ([tool.ruff] in pyproject.toml) and mypy nothing in the model and interface layers
-and the estimator ([tool.mypy])."""
+the estimator and the cloud ([tool.mypy])."""
 from __future__ import annotations
 
 import subprocess
@@ -43,6 +43,6 @@ def test_ruff_finds_nothing():
 
 
 @pytest.mark.fast
-def test_mypy_finds_nothing_in_the_model_and_interface_layers_and_the_estimator():
+def test_mypy_finds_nothing_in_the_model_and_interface_layers_the_estimator_and_the_cloud():
     run = subprocess.run([sys.executable, "-m", "mypy"], cwd=ROOT, capture_output=True, text=True, timeout=600)
     assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-2000:]

@@ -1,6 +1,8 @@
 """Risk of paper 5.3 on predictions whose answer is known in closed form, and the decision logic."""
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 from scipy.stats import norm
@@ -15,13 +17,19 @@ WALL = City(np.array([[0.0, 100.0, 10.0, 20.0]]), np.array([30.0]), ("b",), np.a
 
 
 def belief(position_var: float = 0.0, soc: float = 0.9) -> Belief:
+    """A belief at the origin, at rest, with position variance ``position_var`` [m^2] on each axis."""
     eye = np.eye(3)
     return Belief(0.0, np.zeros(3), eye * position_var, np.zeros(3), eye * 0.01, np.zeros(3), eye * 1e-4, soc, 1e-4,
                   0.0, 1.0, np.full(8, 0.27), np.full(8, 0.01), np.full(8, 2e-5), np.full(8, 1e-6), 79200.0, 100.0,
                   0.015, 0.001)
 
 
-def straight_pass(samples: int, lateral_sd: float, gap: float, position_var: float = 0.0, records: int = 50):
+def ends(samples: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Every sample's end time, failsafe tier and failsafe flag, for predictions whose statistics ignore them."""
+    return np.zeros(samples), np.zeros(samples, dtype=int), np.zeros(samples, dtype=bool)
+
+
+def straight_pass(samples: int, lateral_sd: float, gap: float, records: int = 50):
     """Samples flying along x at y = 10 - gap (the wall is y = 10), each at its own lateral offset."""
     rng = np.random.default_rng(0)
     offset = rng.normal(0.0, lateral_sd, samples)
@@ -31,13 +39,13 @@ def straight_pass(samples: int, lateral_sd: float, gap: float, position_var: flo
     pos[:, :, 2] = 10.0
     soc = np.full((samples, records), 0.9)
     return Prediction(0.0, 1.0, pos, soc, np.full((samples, records), 24.0), np.ones(samples, dtype=int),
-                      np.full(samples, records - 1), np.zeros(samples, dtype=int), belief(position_var)), offset
+                      np.full(samples, records - 1), np.zeros(samples, dtype=int), *ends(samples)), offset
 
 
 @pytest.mark.parametrize("gap, lateral_sd", [(1.5, 0.5), (1.2, 0.6), (0.8, 0.4)])
 def test_a_straight_pass_by_one_building_gives_the_closed_form_probability(gap, lateral_sd):
     """The samples' spread is the position uncertainty (they carry the SPKF's error): f = Phi((dsafe - mu) / sd)."""
-    prediction, offset = straight_pass(4000, lateral_sd, gap, position_var=0.3)  # the belief's P is not added again
+    prediction, offset = straight_pass(4000, lateral_sd, gap)
     f = collision_probability(prediction, WALL, dsafe=1.0)[:, 0]
     d = np.maximum(gap - offset, 0.0)  # the distance of each sample to the wall (0 inside it)
     exact = norm.cdf((1.0 - d.mean()) / d.std(ddof=1))
@@ -65,14 +73,13 @@ def test_constant_current_discharge_gives_the_known_rul():
     t = np.arange(records) * dt
     soc = np.tile(0.3 - current * t / capacity, (5, 1))
     pred = Prediction(0.0, dt, np.zeros((5, records, 3)), soc, np.full((5, records), 22.0), np.ones(5, dtype=int),
-                      np.full(5, records - 1), np.zeros(5, dtype=int), belief())
+                      np.full(5, records - 1), np.zeros(5, dtype=int), *ends(5))
     eol = end_of_life(pred, soc_floor=0.1, cutoff_voltage=17.0)
     assert eol * dt == pytest.approx(np.full(5, 0.2 * capacity / current), abs=dt)
     profile = battery_risk(pred, 0.1, 17.0)
     assert profile[int(0.2 * capacity / current) - 2] == 0.0 and profile[-1] == 1.0
     # a mission that ends before the floor is reached does not fail on the battery
-    early = Prediction(0.0, dt, pred.position, soc, pred.voltage, pred.status, np.full(5, 200), pred.plan_index,
-                       pred.belief)
+    early = dataclasses.replace(pred, end_index=np.full(5, 200))
     assert battery_risk(early, 0.1, 17.0)[-1] == 0.0
 
 
@@ -85,8 +92,7 @@ def test_decision_cause_and_time_available():
     safe, _ = straight_pass(500, 0.1, 5.0)
     assert assess(safe, WALL, th, 17.0).decision == CONTINUE
     soc = np.tile(np.linspace(0.3, 0.0, 50), (500, 1))
-    empty = Prediction(0.0, 1.0, safe.position, soc, safe.voltage, safe.status, safe.end_index, safe.plan_index,
-                       safe.belief)
+    empty = dataclasses.replace(safe, soc=soc)
     b = assess(empty, WALL, th, 17.0)
     assert b.decision == REPLAN_BATTERY and b.frul_max == 1.0
     assert b.t_avail == pytest.approx(np.argmax(soc[0] < 0.1) - 0.5)
@@ -96,8 +102,7 @@ def test_the_predicted_path_is_the_flying_samples_mean_with_their_95_percent_ban
     prediction, offset = straight_pass(4000, 0.5, 1.5)
     end = prediction.end_index.copy()
     end[:2000] = 9  # half the samples stop at record 9, the rest fly on
-    prediction = Prediction(prediction.t0, prediction.dt_record, prediction.position, prediction.soc,
-                            prediction.voltage, prediction.status, end, prediction.plan_index, prediction.belief)
+    prediction = dataclasses.replace(prediction, end_index=end)
     mean, band = predicted_path(prediction)
     assert mean.shape == band.shape == (50, 3)
     assert mean[0, 1] == pytest.approx(8.5 + offset.mean(), abs=1e-9)
