@@ -1,6 +1,6 @@
 """The checks the code is held to: the layers of DESIGN.md (every import points down, node packages do not import
 each other, the model layer is free of ROS: the import-linter contracts in pyproject.toml), every module
-imports, ruff finds nothing ([tool.ruff] in pyproject.toml) and mypy nothing in the model and interface layers
+imports, ruff finds nothing ([tool.ruff] in pyproject.toml) and mypy nothing in the model and interface layers,
 the estimator and the cloud ([tool.mypy])."""
 from __future__ import annotations
 
