@@ -48,11 +48,13 @@ from tf2_msgs.msg import TFMessage
 from uav_msgs.msg import MissionPlan, MissionStatus, RiskAssessment
 from visualization_msgs.msg import Marker, MarkerArray
 
-from uav_interfaces.contract import CLOCK, MAP_FRAME, NAMESPACE, TOPICS, TRUTH_FRAME, qualified, vehicle_id
+from uav_interfaces.contract import (CLOCK, MAP_FRAME, NAMESPACE, TOPICS, TRUTH_FRAME, qualified, vehicle_id,
+                                     vehicle_places)
 from uav_interfaces.plan_auth import announced_by, authenticate, load_key
 from uav_interfaces.plan_codec import plan_from_msg
 from uav_interfaces.ros import STATUS_NAMES, message_class, subscription, topic_qos
 
+from uav_model.mission import DEFAULT_NAME
 from uav_model.plan import REASON_NAMES
 from uav_model.route_rules import MAX_WAYPOINTS
 
@@ -92,8 +94,8 @@ def _colour(c) -> Color:
     return Color(r=c.r, g=c.g, b=c.b, a=c.a)
 
 
-def marker_entities(markers: MarkerArray, tag: str = "") -> list[SceneEntity]:
-    """A SceneEntity per ROS marker (id ``<tag>ns/id``): cubes, cylinders (as discs), line lists; a marker's
+def marker_entities(markers: MarkerArray, prefix: str = "") -> list[SceneEntity]:
+    """A SceneEntity per ROS marker (id ``<prefix>ns/id``): cubes, cylinders (as discs), line lists; a marker's
     text becomes a label above it."""
     entities = []
     for m in markers.markers:
@@ -115,7 +117,7 @@ def marker_entities(markers: MarkerArray, tag: str = "") -> list[SceneEntity]:
             kwargs["texts"] = [TextPrimitive(pose=top, billboard=True, font_size=14.0, scale_invariant=True,
                                              color=Color(r=1.0, g=1.0, b=1.0, a=1.0), text=m.text)]
         entities.append(SceneEntity(timestamp=_time(m.header.stamp), frame_id=m.header.frame_id or MAP_FRAME,
-                                    id=f"{tag}{m.ns}/{m.id}", **kwargs))
+                                    id=f"{prefix}{m.ns}/{m.id}", **kwargs))
     return entities
 
 
@@ -130,13 +132,13 @@ def _rgb(hex_colour: str) -> Color:
     return Color(r=r, g=g, b=b, a=1.0)
 
 
-def replan_id(plan_id: int, tag: str = "") -> str:
+def replan_id(plan_id: int, prefix: str = "") -> str:
     """The scene entity id of a replan: ``replan/3``, or ``uav2/replan/3`` in a fleet."""
-    return f"{tag}replan/{plan_id}"
+    return f"{prefix}replan/{plan_id}"
 
 
-def replan_entity(msg: MissionPlan, tag: str = "") -> SceneEntity:
-    """A replan the cloud sent (``plan``), id ``<tag>replan/<plan id>``: its waypoints as a line, labelled with
+def replan_entity(msg: MissionPlan, prefix: str = "") -> SceneEntity:
+    """A replan the cloud sent (``plan``), id ``<prefix>replan/<plan id>``: its waypoints as a line, labelled with
     its vehicle (in a fleet), id, planner and reason at its last waypoint. Each stays in the scene, so every
     replan of the flight shows."""
     plan = plan_from_msg(msg)
@@ -146,10 +148,10 @@ def replan_entity(msg: MissionPlan, tag: str = "") -> SceneEntity:
     x, y, z = (float(v) for v in plan.waypoints[-1])
     label = TextPrimitive(pose=_upright(x, y, z + 2.0),
                           billboard=True, font_size=14.0, scale_invariant=True, color=_rgb(REPLAN_COLOUR),
-                          text=f"{tag.replace('/', ': ')}plan {plan.plan_id}: {plan.planner}, "
+                          text=f"{prefix.replace('/', ': ')}plan {plan.plan_id}: {plan.planner}, "
                                f"{REASON_NAMES.get(plan.reason, plan.reason)}")
     return SceneEntity(timestamp=_time(msg.header.stamp), frame_id=msg.header.frame_id or MAP_FRAME,
-                       id=replan_id(plan.plan_id, tag), lines=[line], texts=[label])
+                       id=replan_id(plan.plan_id, prefix), lines=[line], texts=[label])
 
 
 def path_entity(path: PathMsg, entity_id: str, colour: Color) -> SceneEntity:
@@ -161,15 +163,10 @@ def path_entity(path: PathMsg, entity_id: str, colour: Color) -> SceneEntity:
                        lines=[line])
 
 
-def tag(namespace: str, fleet: bool) -> str:
-    """What a vehicle's entity ids, channels and event names begin with: nothing alone, ``uav2/`` in a fleet."""
-    return f"{vehicle_id(namespace)}/" if fleet else ""
-
-
-def predicted_poses_channel(tag: str) -> str:
+def predicted_poses_channel(prefix: str) -> str:
     """The channel of a vehicle's predicted poses: ``/foxglove/predicted_poses`` alone, one per vehicle in a
     fleet (``/foxglove/uav2/predicted_poses``)."""
-    return f"/foxglove/{tag}predicted_poses"
+    return f"/foxglove/{prefix}predicted_poses"
 
 
 PREDICTED_POSES = predicted_poses_channel("")  # a single vehicle's
@@ -178,11 +175,12 @@ PREDICTED_POSES = predicted_poses_channel("")  # a single vehicle's
 @dataclass
 class ViewedVehicle:
     """One vehicle on the view: its namespace, its key (a replan is drawn only if it is authentic), the nonce
-    of its flight (from its signed active plan) and the prefix of its pictures (:func:`tag`)."""
+    of its flight (from its signed active plan) and what its pictures' ids, channels and events begin with
+    (its frame prefix, contract.vehicle_places: nothing alone, ``uav2/`` in a fleet)."""
 
     namespace: str
     key: bytes
-    tag: str
+    prefix: str
     predicted: PosesInFrameChannel
     nonce: bytes = b""
 
@@ -192,20 +190,20 @@ class ViewedVehicle:
 
 
 class LiveViewNode(Node):
-    """Serves the mission of ``vehicles`` (their namespaces; default the node's own, one vehicle) on
-    ws://HOST:``port`` (0: any free port, see :attr:`port`). ``keys``: each vehicle's plan key by namespace
-    (default: each vehicle's key file)."""
+    """Serves the mission of the vehicles ``names`` (placed as the simulator and the cloud place them from the
+    node's namespace: contract.vehicle_places) on ws://HOST:``port`` (0: any free port, see :attr:`port`).
+    ``keys``: each vehicle's plan key by namespace (default: each vehicle's key file)."""
 
-    def __init__(self, port: int = DEFAULT_PORT, namespace: str = NAMESPACE, vehicles: tuple[str, ...] | None = None,
+    def __init__(self, port: int = DEFAULT_PORT, namespace: str = NAMESPACE, names: tuple[str, ...] = (DEFAULT_NAME,),
                  keys: dict[str, bytes] | None = None, **kwargs):
         super().__init__("live_view", namespace=namespace, **kwargs)
-        vehicles = vehicles or (namespace,)
+        places = vehicle_places(namespace, names)
         keys = keys or {}
         self.refused_plans = 0
         self.fox = foxglove.Context()
         self.latched: dict[str, tuple] = {}  # sent again to a late subscriber: key -> (channel, message, log time)
         try:
-            self.server = foxglove.start_server(name=f"uav-risk {' '.join(vehicles)}", host=HOST, port=port,
+            self.server = foxglove.start_server(name=f"uav-risk {' '.join(names)}", host=HOST, port=port,
                                                 context=self.fox, capabilities=[Capability.Time],
                                                 server_listener=_Resend(self))
         except Exception as e:  # the SDK raises its own error types
@@ -217,10 +215,8 @@ class LiveViewNode(Node):
         self.transforms = FrameTransformsChannel(TRANSFORMS, context=self.fox)
         self.events = LogChannel(EVENTS, context=self.fox)
         store = typestore()
-        fleet = len(vehicles) > 1
         self.vehicles = []
-        for ns in vehicles:
-            t = tag(ns, fleet)
+        for ns, t in places:
             v = ViewedVehicle(ns, keys[ns] if ns in keys else load_key(vehicle_id(ns)), t,
                               PosesInFrameChannel(predicted_poses_channel(t), context=self.fox))
             self.vehicles.append(v)
@@ -236,7 +232,7 @@ class LiveViewNode(Node):
                 subscription(self, message_class(topic.type), full, self._bridge(channel, name, v),
                              topic_qos(topic, 1000), raw=True)
             subscription(self, MarkerArray, qualified(ns, "viz/prediction_band"),
-                         lambda m, v=v: self._on_markers(m, tag=v.tag), topic_qos(TOPICS["viz/prediction_band"], 100))
+                         lambda m, v=v: self._on_markers(m, prefix=v.prefix), topic_qos(TOPICS["viz/prediction_band"], 100))
             for name in PATH_COLOURS:
                 subscription(self, PathMsg, qualified(ns, name), self._path_handler(name, v),
                              topic_qos(TOPICS[name], 100))
@@ -261,11 +257,11 @@ class LiveViewNode(Node):
             if decode is not None:  # stamped messages go out at their own sim time, and are also told as events
                 msg = deserialize_message(data, decode)
                 log_time = _ns(msg.header.stamp)
-                self._event(msg, vehicle.tag)
+                self._event(msg, vehicle.prefix)
             channel.log(bytes(data), log_time=log_time)
         return callback
 
-    def _event(self, msg, tag: str = "") -> None:
+    def _event(self, msg, prefix: str = "") -> None:
         if isinstance(msg, RiskAssessment):
             text = (f"plan {msg.plan_id}: f_mfail {msg.f_mfail:.3f} (F_c {msg.fc_max:.3f} at {msg.fc_max_time:.1f} s, "
                     f"F_rul {msg.frul_max:.3f}), T_avail {msg.t_avail:.1f} s")
@@ -273,7 +269,7 @@ class LiveViewNode(Node):
         else:
             text = f"{STATUS_NAMES.get(msg.event, msg.event)} plan {msg.plan_id} {msg.detail}".rstrip()
             level, name = (LogLevel.Warning if msg.event in WARN_EVENTS else LogLevel.Info), "uav_sim"
-        self.events.log(Log(timestamp=_time(msg.header.stamp), level=level, message=text, name=tag + name),
+        self.events.log(Log(timestamp=_time(msg.header.stamp), level=level, message=text, name=prefix + name),
                         log_time=_ns(msg.header.stamp))
 
     # -- Foxglove's own schemas -----------------------------------------------------------------------
@@ -307,8 +303,8 @@ class LiveViewNode(Node):
             self._log(self.transforms, FrameTransforms(transforms=transforms), _ns(msg.transforms[0].header.stamp),
                       latch)
 
-    def _on_markers(self, msg: MarkerArray, latch: str = "", tag: str = "") -> None:
-        entities = marker_entities(msg, tag)
+    def _on_markers(self, msg: MarkerArray, latch: str = "", prefix: str = "") -> None:
+        entities = marker_entities(msg, prefix)
         if entities:
             self._log(self.scene, SceneUpdate(entities=entities), _ns(msg.markers[0].header.stamp), latch)
 
@@ -326,11 +322,11 @@ class LiveViewNode(Node):
                                           f"({self.refused_plans} so far)")
             return
         t = _ns(msg.header.stamp)
-        self._log(self.scene, SceneUpdate(entities=[replan_entity(msg, vehicle.tag)]), t,
-                  latch=replan_id(msg.plan_id, vehicle.tag))
+        self._log(self.scene, SceneUpdate(entities=[replan_entity(msg, vehicle.prefix)]), t,
+                  latch=replan_id(msg.plan_id, vehicle.prefix))
 
     def _path_handler(self, name: str, vehicle: ViewedVehicle):
-        entity_id = vehicle.tag + name
+        entity_id = vehicle.prefix + name
 
         def callback(msg: PathMsg) -> None:
             t = _ns(msg.header.stamp)
@@ -359,22 +355,24 @@ class _Resend:
 LAYOUT_PATH = Path(__file__).resolve().parents[1] / "config" / "foxglove_layout.json"
 
 
-def layout(vehicles: tuple[str, ...] = (NAMESPACE,)) -> str:
-    """The Foxglove layout of ``vehicles`` (their namespaces; the shipped config/foxglove_layout.json is the
-    single vehicle's): the 3D scene beside the risk, the charge, the events and the diagnostics. The 3D
+def layout(names: tuple[str, ...] = (DEFAULT_NAME,), namespace: str = NAMESPACE) -> str:
+    """The Foxglove layout of the vehicles ``names`` of a run whose nodes are in ``namespace``
+    (contract.vehicle_places; the shipped config/foxglove_layout.json is the single vehicle's): the 3D scene beside the risk, the charge, the events and the diagnostics. The 3D
     panel lists the live view's own channels and the bag's ROS topics both, so it shows a live flight and a
     recorded one alike. Alone, it follows the vehicle and plots its F_c, F_rul and f_mfail; a fleet's shows
     the whole city and plots each vehicle's f_mfail and charge."""
     from foxglove import layouts as L
 
+    places = vehicle_places(namespace, names)
+    vehicles = [ns for ns, _ in places]
     fleet = len(vehicles) > 1
     predicted = PATH_COLOURS["viz/predicted_path"]
     scene = {SCENE: L.BaseRendererSceneUpdateTopicSettings(visible=True),
              "/viz/city": L.BaseRendererRosMarkerTopicSettings(visible=True)}
-    for vehicle in vehicles:
+    for vehicle, prefix in places:
         def ns(name: str) -> str:
             return qualified(vehicle, name)
-        scene |= {predicted_poses_channel(tag(vehicle, fleet)): L.BaseRendererPosesTopicSettings(
+        scene |= {predicted_poses_channel(prefix): L.BaseRendererPosesTopicSettings(
                       visible=True, type="line", line_width=0.3, gradient=(predicted, predicted)),
                   ns("viz/prediction_band"): L.BaseRendererRosMarkerTopicSettings(visible=True),
                   ns("estimate/odometry"): L.BaseRendererPoseTopicSettings(visible=True, type="arrow",

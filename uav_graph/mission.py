@@ -264,7 +264,7 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
         from . import live_view
 
         try:
-            view = live_view.LiveViewNode(cfg.view, layout.node_namespace, layout.namespaces, keys, context=context)
+            view = live_view.LiveViewNode(cfg.view, layout.node_namespace, layout.names, keys, context=context)
         except live_view.ViewError:
             restore_sigint()
             rclpy.try_shutdown(context=context)
@@ -273,7 +273,7 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
         panels = live_view.LAYOUT_PATH
         if not layout.single:  # the fleet's own panels: each vehicle's topics
             panels = out / live_view.LAYOUT_PATH.name
-            panels.write_text(live_view.layout(layout.namespaces))
+            panels.write_text(live_view.layout(layout.names, layout.node_namespace))
         print(f"live view: ws://{live_view.HOST}:{view.port} (layout: {panels})", file=sys.stderr, flush=True)
     # the recorder holds the clock until it has found the publishers it must not miss, the cloud's among them
     expect = ONBOARD_TOPICS + (CLOUD_TOPICS if cfg.cloud else ())

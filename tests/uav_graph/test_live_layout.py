@@ -6,7 +6,7 @@ import json
 import pytest
 
 from uav_graph import live_view
-from uav_interfaces.contract import TOPICS, qualified
+from uav_interfaces.contract import TOPICS, qualified, vehicle_places
 
 pytestmark = pytest.mark.fast
 
@@ -15,13 +15,15 @@ def test_the_shipped_layout_is_the_one_the_code_writes(capsys):
     assert live_view.main(["--check"]) == 0, capsys.readouterr().out
 
 
-@pytest.mark.parametrize("vehicles", [("/uav1",), ("/uav1", "/uav2", "/uav3")], ids=["alone", "fleet"])
-def test_every_topic_of_the_layout_is_served_live_or_recorded_in_the_bag(vehicles):
-    fleet = len(vehicles) > 1
-    poses = {live_view.predicted_poses_channel(live_view.tag(v, fleet)) for v in vehicles}
-    served = {live_view.SCENE, live_view.TRANSFORMS, live_view.EVENTS} | poses
+@pytest.mark.parametrize("names", [("uav1",), ("uav1", "uav2", "uav3")], ids=["alone", "fleet"])
+def test_every_topic_of_the_layout_is_served_live_or_recorded_in_the_bag(names):
+    fleet = len(names) > 1
+    places = vehicle_places("/" if fleet else "/uav1", names)
+    vehicles = [ns for ns, _ in places]
+    served = {live_view.SCENE, live_view.TRANSFORMS, live_view.EVENTS,
+              *(live_view.predicted_poses_channel(prefix) for _, prefix in places)}
     known = served | {qualified(v, name) for v in vehicles for name in TOPICS}
-    data = json.loads(live_view.LAYOUT_PATH.read_text() if not fleet else live_view.layout(vehicles))
+    data = json.loads(live_view.layout(names, "/") if fleet else live_view.LAYOUT_PATH.read_text())
     configs = data["configById"]
     named = set()
     for panel_id, config in configs.items():

@@ -82,9 +82,9 @@ def test_a_fleet_shows_each_vehicle_under_its_name_and_draws_its_replans_with_it
     context = Context()
     rclpy.init(context=context, domain_id=domain_id)
     try:
-        view = LiveViewNode(0, "/", ("/uav1", "/uav2"), {"/uav1": KEY, "/uav2": other}, context=context)
+        view = LiveViewNode(0, "/", ("uav1", "uav2"), {"/uav1": KEY, "/uav2": other}, context=context)
         first, second = view.vehicles
-        assert (first.tag, second.tag) == ("uav1/", "uav2/")
+        assert (first.prefix, second.prefix) == ("uav1/", "uav2/")
         assert second.predicted.topic() == "/foxglove/uav2/predicted_poses"
 
         def theirs(plan_id: int, key: bytes):
