@@ -232,7 +232,8 @@ class LiveViewNode(Node):
                 subscription(self, message_class(topic.type), full, self._bridge(channel, name, v),
                              topic_qos(topic, 1000), raw=True)
             subscription(self, MarkerArray, qualified(ns, "viz/prediction_band"),
-                         lambda m, v=v: self._on_markers(m, prefix=v.prefix), topic_qos(TOPICS["viz/prediction_band"], 100))
+                         lambda m, v=v: self._on_markers(m, prefix=v.prefix),
+                         topic_qos(TOPICS["viz/prediction_band"], 100))
             for name in PATH_COLOURS:
                 subscription(self, PathMsg, qualified(ns, name), self._path_handler(name, v),
                              topic_qos(TOPICS[name], 100))
