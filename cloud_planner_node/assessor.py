@@ -39,6 +39,10 @@ class AssessorConfig:
                                              "true point-to-rectangle distance (5.3.1)")
     navigation_time_constant: float = parameter(30.0, "correlation time of the estimator's error (prediction.py)",
                                                 "s", low=0.01, high=1e4)
+    navigation_floor: float = parameter(0.0, "horizontal position sd the estimator converges to in steady flight: "
+                                             "the predicted error's variance follows the filter's convergence "
+                                             "to it (prediction.py); 0: the variance of the moment, held", "m",
+                                        low=0.0, high=100.0)
     threads: int = parameter(0, "threads the samples are flown on (the same prediction for any number); 0: one "
                                 "per core", low=0, high=256)
 
@@ -59,7 +63,8 @@ class MissionAssessor:
         self.config = config
         self.thresholds = thresholds_of(mission.thresholds, params, config)
         self.predictor = Predictor(params, mission.altitude, config.dt, config.record_every,
-                                   navigation_time_constant=config.navigation_time_constant, city=mission.city,
+                                   navigation_time_constant=config.navigation_time_constant,
+                                   navigation_floor=config.navigation_floor, city=mission.city,
                                    landing_spots=mission.landing_spots, timeout=mission.timeout,
                                    heading=mission.start_yaw, threads=config.threads)
 

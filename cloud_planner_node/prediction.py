@@ -17,6 +17,15 @@ horizontal position and velocity covariance and whose time constant ``navigation
 estimator's error correlation time (measured in tests/cloud_planner_node). The samples' spread then is the
 position uncertainty of 5.3.1: the SPKF's variance, carried along the horizon, plus the flight's own.
 
+That holds the SPKF's variance of the moment for the whole horizon. A filter that has not converged yet
+(on the pad, a few GPS fixes in) holds 1.5 m where, a minute later, it holds 0.6 m, and the flight's
+error shrinks with it. With ``navigation_floor`` > 0 the error's variance follows the filter's
+convergence instead: each GPS fix adds its information, 1/v <- 1/v + rate dt / sigma_gps^2 (the fixes'
+rate and noise, VehicleParams.sensors), until v meets the floor, the variance the filter holds in steady
+flight (``navigation_floor`` squared; never above the variance of the moment). The error is flown as
+the process scaled by sqrt(v(t) / v(t0)) (uav_model.batch_flight.NavigationError.scale). 0: the variance of
+the moment, held.
+
 The predictor steps at ``dt`` (default 0.05 s, ten times the simulator's 5 ms; the motors are integrated
 by exponential Euler, exact for their 13 ms time constant at any step, and the Dryden filters are
 discretised exactly; tests/cloud_planner_node shows what the coarser step costs in accuracy).
@@ -177,7 +186,8 @@ class Predictor:
     """
 
     def __init__(self, params: VehicleParams, altitude: float, dt: float = 0.05, record_every: float = 0.2,
-                 horizon: float = 900.0, settle: float = 30.0, navigation_time_constant: float = 30.0, *,
+                 horizon: float = 900.0, settle: float = 30.0, navigation_time_constant: float = 30.0,
+                 navigation_floor: float = 0.0, *,
                  city: City = NO_CITY, landing_spots: tuple[LandingSpot, ...] = (), timeout: float = np.inf,
                  heading: float | None = None, threads: int = 0):
         self.params = params
@@ -190,6 +200,9 @@ class Predictor:
         if not navigation_time_constant > 0.0:
             raise ValueError(f"navigation_time_constant must be > 0 s, got {navigation_time_constant}")
         self.navigation_time_constant = navigation_time_constant
+        if not navigation_floor >= 0.0:
+            raise ValueError(f"navigation_floor must be >= 0 m, got {navigation_floor}")
+        self.navigation_floor = navigation_floor
         self.city, self.landing_spots, self.timeout = city, tuple(landing_spots), timeout
         self.heading = heading  # the yaw every plan holds (the mission's start yaw); None: the belief's
         self.rules = FlightRules.of(params, city, dt, collision_ends=False)
@@ -222,10 +235,10 @@ class Predictor:
             np.maximum(rng.normal(b.capacity, b.capacity_std, n), 0.2 * p.battery.capacity),
             np.maximum(rng.normal(b.r0, b.r0_std, n), 0.2 * p.battery.r0))
         nav_err = np.concatenate([b.position[:2] - pos[:, :2], b.velocity[:2] - vel[:, :2]], axis=1)
-        decay, drive = self._navigation_process(b)
+        decay, drive, scale = self._navigation_process(b)
         turbulence = DrydenTurbulence(low_altitude_scales(self.altitude, wind.w20), wind.airspeed, self.dt, n, rng,
                                       float(np.arctan2(wind.nominal[1], wind.nominal[0])))
-        navigation = NavigationError(nav_err, decay, drive, draw_seed(rng), self.stride)
+        navigation = NavigationError(nav_err, decay, drive, draw_seed(rng), self.stride, scale)
         batch = BatchFlight(p, self.rules, state, degradation, turbulence, wind.nominal, navigation, np.arange(n),
                             np.full(n, b.onboard_soc), np.full(n, not on_ground), self.timeout - b.t,
                             self.model, self.controller)
@@ -315,10 +328,25 @@ class Predictor:
                 bank = bank.extended(added)
                 recording = recording.extended((steps - k0) // self.stride + 1)
 
-    def _navigation_process(self, b: Belief) -> tuple[float, np.ndarray]:
-        """Decay a and drive L sqrt(1 - a^2) of the error's Gauss-Markov step (one record interval)."""
-        decay = float(np.exp(-self.dt * self.stride / self.navigation_time_constant))
+    def _navigation_process(self, b: Belief) -> tuple[float, np.ndarray, np.ndarray]:
+        """Decay a and drive L sqrt(1 - a^2) of the error's Gauss-Markov step (one record interval), and its
+        scale per step (:meth:`navigation_scale`)."""
+        step = self.dt * self.stride
+        decay = float(np.exp(-step / self.navigation_time_constant))
         stationary = np.zeros((4, 4))
         stationary[:2, :2], stationary[2:, 2:] = b.position_cov[:2, :2], b.velocity_cov[:2, :2]
         lower = np.linalg.cholesky(stationary + 1e-12 * np.eye(4))
-        return decay, np.ascontiguousarray(lower * np.sqrt(1.0 - decay**2))
+        return decay, np.ascontiguousarray(lower * np.sqrt(1.0 - decay**2)), self.navigation_scale(b, step)
+
+    def navigation_scale(self, b: Belief, step: float) -> np.ndarray:
+        """sqrt(v(t) / v(t0)) at each step of the error's process over the horizon: the filter's horizontal
+        position variance v converging from the belief's by the GPS fixes' information to the floor (module
+        docstring); ones(1), the variance held, when ``navigation_floor`` is 0."""
+        v0 = float(np.trace(b.position_cov[:2, :2])) / 2.0
+        if self.navigation_floor == 0.0 or v0 <= self.navigation_floor**2:
+            return np.ones(1)
+        gps = self.params.sensors
+        information = gps.gps_rate / gps.gps_position_noise**2  # [1/m^2 per s]
+        tau = step * np.arange(int(np.ceil(self.horizon / step)) + 1)
+        v = np.maximum(1.0 / (1.0 / v0 + information * tau), self.navigation_floor**2)
+        return np.sqrt(v / v0)

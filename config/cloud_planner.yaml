@@ -33,6 +33,8 @@
     vertex_distance: false
     # correlation time of the estimator's error (prediction.py) ([s]; range 0.01 .. 10000)
     navigation_time_constant: 30.0
+    # horizontal position sd the estimator converges to in steady flight: the predicted error's variance follows the filter's convergence to it (prediction.py); 0: the variance of the moment, held ([m]; range 0 .. 100)
+    navigation_floor: 0.0
     # threads the samples are flown on (the same prediction for any number); 0: one per core (range 0 .. 256)
     threads: 0
     # -- PlannerConfig (cloud_planner_node.planner)

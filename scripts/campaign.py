@@ -30,15 +30,19 @@ def main() -> int:
     parser.add_argument("--tau-fail", type=float, default=None,
                         help=f"judge every mission at this tau_fail, tau_safe at the paper's ratio "
                              f"{campaign.TAU_SAFE_RATIO:g} to it (default: each mission's own)")
+    parser.add_argument("--navigation-floor", type=float, default=None, metavar="M",
+                        help="the cloud's navigation_floor [m] (cloud_planner_node/prediction.py; default: the node's)")
     parser.add_argument("--out", type=Path, required=True, help="output folder (flights.csv, table.md, missions/)")
     args = parser.parse_args()
     if args.missions < 1 or args.workers < 1 or args.samples < 2:
         parser.error("--missions and --workers must be >= 1, --samples >= 2")
     if args.tau_fail is not None and not 0.0 < args.tau_fail < 1.0:
         parser.error(f"--tau-fail must lie in (0, 1), got {args.tau_fail}")
+    if args.navigation_floor is not None and not 0.0 <= args.navigation_floor <= 100.0:
+        parser.error(f"--navigation-floor must lie in [0, 100] m, got {args.navigation_floor}")
     try:
         rows = campaign.run(args.missions, args.seed, args.out, args.workers, args.samples, args.battery_policy,
-                            args.tau_fail, args.scheduler)
+                            args.tau_fail, args.scheduler, args.navigation_floor)
     except (campaign.CampaignError, cluster.ClusterError) as e:
         print(f"campaign.py: error: {e}", file=sys.stderr)
         return 2
@@ -47,7 +51,9 @@ def main() -> int:
     table = campaign.summarise(rows)
     command = (f"scripts/campaign.py --missions {args.missions} --seed {args.seed} --workers {args.workers}"
                f" --samples {args.samples} --battery-policy {args.battery_policy}"
-               + (f" --tau-fail {args.tau_fail}" if args.tau_fail is not None else "") + f" --out {args.out}")
+               + (f" --tau-fail {args.tau_fail}" if args.tau_fail is not None else "")
+               + (f" --navigation-floor {args.navigation_floor:g}" if args.navigation_floor is not None else "")
+               + f" --out {args.out}")
     (args.out / "table.md").write_text(f"`{command}`\n\n{table}")
     campaign.plot(rows, args.out / "distributions.png")
     print(table)

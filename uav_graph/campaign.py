@@ -52,6 +52,7 @@ class Flight:
     threads: int = 1  # of each prediction: the cores a worker has to itself (the flight is the same on any)
     tau_fail: float | None = None  # None: the mission's; else tau_safe keeps the paper's ratio to it (TAU_SAFE_RATIO)
     scenario_text: str = ""  # the file's text, for a worker that does not share the disk ("": read the file)
+    navigation_floor: float | None = None  # None: the cloud node's (AssessorConfig.navigation_floor)
 
 
 # the paper's tau_safe / tau_fail (0.6 / 0.8), kept when a campaign sweeps tau_fail
@@ -90,9 +91,11 @@ def fly(job: Flight) -> dict:
     from uav_model.plan import REASON_BATTERY_RISK, REASON_NAMES
     (scenario,) = load_fleet(job.scenario_file, text=job.scenario_text).scenarios  # a fleet of one
     scenario = with_tau_fail(scenario, job.tau_fail)
+    assessor = AssessorConfig(samples=job.samples, threads=job.threads)
+    if job.navigation_floor is not None:
+        assessor = dataclasses.replace(assessor, navigation_floor=job.navigation_floor)
     s = fly_direct(scenario, load_params(), job.mission_seed,
-                   DirectConfig(cloud=job.framework == "on",
-                                assessor=AssessorConfig(samples=job.samples, threads=job.threads),
+                   DirectConfig(cloud=job.framework == "on", assessor=assessor,
                                 planner=PlannerConfig(battery_policy=job.battery_policy)))
     latency = [r["compute_s"] for r in s["replans"]]
     first = s["first_assessment"] or {}
@@ -119,9 +122,10 @@ def read_rows(path: Path) -> list[dict]:
 
 
 def run(missions: int, seed: int, out: Path, workers: int = 1, samples: int | None = None,
-        battery_policy: str | None = None, tau_fail: float | None = None, scheduler: str | None = None) -> list[dict]:
-    """Fly what the CSV does not hold yet (``samples`` per assessment, ``battery_policy``; None: the cloud
-    node's; ``tau_fail``: None, the missions') on Dask (uav_graph.cluster: a LocalCluster of ``workers``, or
+        battery_policy: str | None = None, tau_fail: float | None = None, scheduler: str | None = None,
+        navigation_floor: float | None = None) -> list[dict]:
+    """Fly what the CSV does not hold yet (``samples`` per assessment, ``battery_policy``,
+    ``navigation_floor``; None: the cloud node's; ``tau_fail``: None, the missions') on Dask (uav_graph.cluster: a LocalCluster of ``workers``, or
     the cluster at ``scheduler``); returns every row."""
     from cloud_planner_node.assessor import AssessorConfig
     from cloud_planner_node.planner import PlannerConfig
@@ -132,7 +136,8 @@ def run(missions: int, seed: int, out: Path, workers: int = 1, samples: int | No
     done = {(int(r["mission_seed"]), r["framework"]) for r in read_rows(table)}
     threads = cluster.flight_threads(workers, scheduler)
     files = {k: mission_file(out, seed + k) for k in range(missions)}
-    jobs = [Flight(seed + k, fw, str(files[k]), samples, battery_policy, threads, tau_fail, files[k].read_text())
+    jobs = [Flight(seed + k, fw, str(files[k]), samples, battery_policy, threads, tau_fail, files[k].read_text(),
+                   navigation_floor)
             for k in range(missions) for fw in ("on", "off") if (seed + k, fw) not in done]
     finished = len(done)
 

@@ -51,7 +51,7 @@ def fly(k_stop, pause_on_tier, state, degradation, reference, turbulence, naviga
     r_eq, d_f, t_f, capacity, r0 = degradation
     table, table_dt, offset, length, duration, traj_index, t_start, yaw_ref, lands = reference
     gust, gust_ad, gust_noise, gust_out, wind_nominal, gust_seed, sample = turbulence
-    nav_err, nav_decay, nav_drive, nav_seed, nav_stride = navigation
+    nav_err, nav_decay, nav_drive, nav_seed, nav_stride, nav_scale = navigation
     step, below, powered, airborne, onboard_soc, tier, outcome, events, min_clearance, collided_at = progress
     f_spec, v_out, i_out, touchdown, wind = outputs
     rec_origin, rec_stride, rec_pos, rec_soc, rec_voltage = recording
@@ -99,11 +99,12 @@ def fly(k_stop, pause_on_tier, state, degradation, reference, turbulence, naviga
                     for m in range(i + 1):
                         acc += nav_drive[i, m] * xi[m]
                     nav_err[n, i] = acc
+            scale = nav_scale[min(k // nav_stride, nav_scale.shape[0] - 1)] if nav_stride > 0 else 1.0
             for c in range(3):
                 nav_pos[n, c], nav_vel[n, c] = pos[n, c], vel[n, c]
             for c in range(2):
-                nav_pos[n, c] += nav_err[n, c]
-                nav_vel[n, c] += nav_err[n, 2 + c]
+                nav_pos[n, c] += scale * nav_err[n, c]
+                nav_vel[n, c] += scale * nav_err[n, 2 + c]
         if moving == 0:
             k = later
             continue
@@ -142,7 +143,9 @@ class NavigationError:
     """The horizontal error of the navigation solution, (N, 4): x, y [m], vx, vy [m/s], estimate - truth.
 
     ``stride`` 0: set from outside before every step (the simulator's estimates). Otherwise a first-order
-    Gauss-Markov process e <- decay e + drive xi, stepped every ``stride`` steps (the prediction's).
+    Gauss-Markov process e <- decay e + drive xi, stepped every ``stride`` steps (the prediction's), and
+    flown as ``scale[q] e`` over its q-th step (the last entry beyond the array): the error of a filter
+    whose covariance shrinks as it converges, at the process's own correlation.
     """
 
     error: np.ndarray
@@ -150,12 +153,14 @@ class NavigationError:
     drive: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros((4, 4)))
     seed: int = 0
     stride: int = 0
+    scale: np.ndarray = dataclasses.field(default_factory=lambda: np.ones(1))
 
     def __post_init__(self) -> None:
         self.drive = np.ascontiguousarray(self.drive, dtype=float)
+        self.scale = np.ascontiguousarray(self.scale, dtype=float)
 
     def arrays(self) -> tuple:
-        return self.error, float(self.decay), self.drive, int(self.seed), int(self.stride)
+        return self.error, float(self.decay), self.drive, int(self.seed), int(self.stride), self.scale
 
 
 @dataclass
