@@ -30,7 +30,7 @@ def main() -> int:
     parser.add_argument("--tau-fail", type=float, default=None,
                         help=f"judge every mission at this tau_fail, tau_safe at the paper's ratio "
                              f"{campaign.TAU_SAFE_RATIO:g} to it (default: each mission's own)")
-    parser.add_argument("--navigation-floor", type=float, default=None, metavar="M",
+    parser.add_argument("--navigation-floor", type=float, default=None, metavar="F",
                         help="the cloud's navigation_floor [m] (cloud_planner_node/prediction.py; default: the node's)")
     parser.add_argument("--out", type=Path, required=True, help="output folder (flights.csv, table.md, missions/)")
     args = parser.parse_args()
