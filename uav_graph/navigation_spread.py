@@ -3,7 +3,7 @@ spread, with the SPKF's variance of the moment held over the horizon and converg
 (cloud_planner_node.prediction, ``navigation_floor``).
 
 For each of K flight seeds of one mission: fly to ``t0`` with the onboard estimator, predict the rest
-(M samples) by each law, and fly on to the end. Per time of the horizon:
+(M samples) by each law, and fly on past the last of ``times``. Per time:
 
 - the SPKF's horizontal position sd, averaged over the seeds, against the spread (sd over the seeds) of its
   actual error: a filter consistent with its errors has the two equal;
@@ -49,7 +49,7 @@ def spread(scenario: Scenario, params: VehicleParams, seeds: list[int], t0: floa
         flight, estimator, belief, wind, assessor, plan = flown_to(params, scenario, t0, seed=seed)
         converging = MissionAssessor(assessor.mission, params, AssessorConfig(navigation_floor=floor))
         preds = [a.predictor.predict(belief, wind, [plan], samples, seed) for a in (assessor, converging)]
-        trace = fly(flight, estimator)
+        trace = fly(flight, estimator, until=float(times.max()) + 1.0)
         t, x = np.asarray(trace.nav_t), np.asarray(trace.truth_x)
         k = np.searchsorted(t, times - 1e-6)
         ended = k >= len(t)
