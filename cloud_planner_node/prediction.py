@@ -22,9 +22,9 @@ That holds the SPKF's variance of the moment for the whole horizon. A filter tha
 error shrinks with it. With ``navigation_floor`` > 0 the error's variance follows the filter's
 convergence instead: each GPS fix adds its information, 1/v <- 1/v + rate dt / sigma_gps^2 (the fixes'
 rate and noise, VehicleParams.sensors), until v meets the floor, the variance the filter holds in steady
-flight (``navigation_floor`` squared; never above the variance of the moment). The error is flown as
-the process scaled by sqrt(v(t) / v(t0)) (uav_model.batch_flight.NavigationError.scale). 0: the variance of
-the moment, held.
+flight (``navigation_floor`` squared, measured as MEASURED_NAVIGATION_FLOOR; never above the variance of the
+moment). The error, position and velocity, is flown as the process scaled by sqrt(v(t) / v(t0))
+(uav_model.batch_flight.NavigationError.scale). 0: the variance of the moment, held.
 
 The predictor steps at ``dt`` (default 0.05 s, ten times the simulator's 5 ms; the motors are integrated
 by exponential Euler, exact for their 13 ms time constant at any step, and the Dryden filters are
@@ -51,6 +51,7 @@ from uav_model.trajectory import ReferenceBank, Trajectory, plan_trajectory
 from uav_model.vehicle import Degradation, OctocopterModel, VehicleState
 from uav_model.wind import DrydenTurbulence, low_altitude_scales
 
+MEASURED_NAVIGATION_FLOOR = 0.6  # [m] the SPKF's horizontal sd in steady flight (tests/cloud_planner_node)
 NO_CITY = City(np.zeros((0, 4)), np.zeros(0), (), np.array([-np.inf, np.inf, -np.inf, np.inf]))
 
 

@@ -14,6 +14,7 @@ from cloud_planner_node.assessor import AssessorConfig
 from cloud_planner_node.battery_replan import POLICIES
 from cloud_planner_node.planner import PlannerConfig
 from uav_graph import campaign, cluster
+from uav_model.parameters import spec_of
 
 
 def main() -> int:
@@ -38,8 +39,10 @@ def main() -> int:
         parser.error("--missions and --workers must be >= 1, --samples >= 2")
     if args.tau_fail is not None and not 0.0 < args.tau_fail < 1.0:
         parser.error(f"--tau-fail must lie in (0, 1), got {args.tau_fail}")
-    if args.navigation_floor is not None and not 0.0 <= args.navigation_floor <= 100.0:
-        parser.error(f"--navigation-floor must lie in [0, 100] m, got {args.navigation_floor}")
+    floor_error = "" if args.navigation_floor is None else spec_of(AssessorConfig, "navigation_floor").error(
+        "navigation_floor", args.navigation_floor)
+    if floor_error:
+        parser.error(f"--navigation-floor: {floor_error}")
     try:
         rows = campaign.run(args.missions, args.seed, args.out, args.workers, args.samples, args.battery_policy,
                             args.tau_fail, args.scheduler, args.navigation_floor)

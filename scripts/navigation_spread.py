@@ -2,7 +2,7 @@
 """How wide the cloud's prediction is against the flights it predicts (uav_graph/navigation_spread.py).
 
     python3 scripts/navigation_spread.py (--scenario NAME|PATH | --mission SEED) [--seeds 20] [--t0 5]
-                                         [--times 10 20 30 40 60] [--samples 500] [--floor 0.6]
+                                         [--times 10 20 30 40 60] [--samples 500] [--floor M]
 
 ``--mission SEED`` is campaign mission SEED (uav_sim_node/citygen.py). Prints a markdown table.
 """
@@ -14,6 +14,7 @@ import sys
 
 import numpy as np
 
+from cloud_planner_node.prediction import MEASURED_NAVIGATION_FLOOR
 from uav_graph import navigation_spread
 from uav_model.params import load_params
 from uav_model.scenario import ScenarioError, load_scenario, parse_scenario
@@ -29,7 +30,8 @@ def main() -> int:
     parser.add_argument("--t0", type=float, default=5.0, help="the assessment's time [s] (5: the first, on the pad)")
     parser.add_argument("--times", type=float, nargs="+", default=[10.0, 20.0, 30.0, 40.0, 60.0])
     parser.add_argument("--samples", type=int, default=500)
-    parser.add_argument("--floor", type=float, default=0.6, help="navigation_floor of the converging law [m]")
+    parser.add_argument("--floor", type=float, default=MEASURED_NAVIGATION_FLOOR,
+                        help="navigation_floor of the converging law [m] (default: the SPKF's in steady flight)")
     args = parser.parse_args()
     if args.seeds < 3 or args.samples < 2 or args.t0 < 0.0 or args.floor <= 0.0:
         parser.error(f"--seeds must be >= 3, --samples >= 2, --t0 >= 0 and --floor > 0, got {args.seeds}, "

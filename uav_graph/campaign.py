@@ -125,8 +125,8 @@ def run(missions: int, seed: int, out: Path, workers: int = 1, samples: int | No
         battery_policy: str | None = None, tau_fail: float | None = None, scheduler: str | None = None,
         navigation_floor: float | None = None) -> list[dict]:
     """Fly what the CSV does not hold yet (``samples`` per assessment, ``battery_policy``,
-    ``navigation_floor``; None: the cloud node's; ``tau_fail``: None, the missions') on Dask (uav_graph.cluster: a LocalCluster of ``workers``, or
-    the cluster at ``scheduler``); returns every row."""
+    ``navigation_floor``; None: the cloud node's; ``tau_fail``: None, the missions') on Dask
+    (uav_graph.cluster: a LocalCluster of ``workers``, or the cluster at ``scheduler``); returns every row."""
     from cloud_planner_node.assessor import AssessorConfig
     from cloud_planner_node.planner import PlannerConfig
 

@@ -45,9 +45,9 @@ def spread(scenario: Scenario, params: VehicleParams, seeds: list[int], t0: floa
            samples: int, floor: float) -> list[SpreadRow]:
     """The table of the module docstring at ``times`` (after ``t0``), the floor law at ``floor`` [m]."""
     truth, filter_sd, error, held, floored = [], [], [], [], []
+    converging = MissionAssessor(scenario.mission, params, AssessorConfig(navigation_floor=floor))
     for seed in seeds:
         flight, estimator, belief, wind, assessor, plan = flown_to(params, scenario, t0, seed=seed)
-        converging = MissionAssessor(assessor.mission, params, AssessorConfig(navigation_floor=floor))
         preds = [a.predictor.predict(belief, wind, [plan], samples, seed) for a in (assessor, converging)]
         trace = fly(flight, estimator, until=float(times.max()) + 1.0)
         t, x = np.asarray(trace.nav_t), np.asarray(trace.truth_x)

@@ -66,6 +66,11 @@ def parameter_fields(cls) -> list[tuple[Field, ParameterSpec]]:
     return [(f, f.metadata["parameter"]) for f in fields(cls) if "parameter" in f.metadata]
 
 
+def spec_of(cls, name: str) -> ParameterSpec:
+    """The spec of parameter field ``name`` of config class ``cls``."""
+    return next(spec for f, spec in parameter_fields(cls) if f.name == name)
+
+
 def default_of(f: Field):
     """The default value of field ``f``, from its factory if it has one."""
     return f.default_factory() if f.default_factory is not MISSING else f.default

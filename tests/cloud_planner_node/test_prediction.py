@@ -9,9 +9,10 @@ import pytest
 from uav_graph.evaluation import flown_to
 
 from cloud_planner_node.assessor import AssessorConfig, MissionAssessor
-from cloud_planner_node.prediction import Predictor
+from cloud_planner_node.prediction import MEASURED_NAVIGATION_FLOOR, Predictor
 from cloud_planner_node.risk import assess, end_of_life
 from uav_graph.evaluation import fly, navigation_errors
+from uav_model.scenario import load_scenario
 
 
 def fly_on(flight, estimator, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -88,9 +89,6 @@ def test_the_predicted_distribution_covers_the_true_position(params):
     assert 0.5 < tau / assessor.predictor.navigation_time_constant < 2.0
 
 
-NAVIGATION_FLOOR = 0.6  # [m] the floor the campaigns fly with --navigation-floor (README, "The risk as a detector")
-
-
 def test_from_the_pad_the_error_follows_the_filters_convergence(params):
     """On the pad, five GPS fixes in, the SPKF holds 1.5 m of horizontal sd; in steady flight it holds 0.6 m,
     and its error shrinks with it. Held for the whole horizon, the variance of the moment puts the truth
@@ -98,9 +96,10 @@ def test_from_the_pad_the_error_follows_the_filters_convergence(params):
     over-forecast); converging to the floor (``navigation_floor``) it covers the truth as a 95 % band
     should. The floor is the estimator's own sd in steady flight, measured on the same flights."""
     held, converging, steady = [], [], []
+    floor = MissionAssessor(load_scenario("nominal").mission, params,
+                            AssessorConfig(navigation_floor=MEASURED_NAVIGATION_FLOOR))
     for seed in range(1, 9):
         flight, estimator, belief, wind, assessor, plan = flown_to(params, "nominal", 5.0, seed=seed)
-        floor = MissionAssessor(assessor.mission, params, AssessorConfig(navigation_floor=NAVIGATION_FLOOR))
         preds = [a.predictor.predict(belief, wind, [plan], 200, seed) for a in (assessor, floor)]
         trace = fly(flight, estimator)
         t, truth = np.asarray(trace.nav_t), np.asarray(trace.truth_x)[:, :3]
@@ -113,22 +112,23 @@ def test_from_the_pad_the_error_follows_the_filters_convergence(params):
         steady.append(np.sqrt(p[:, [0, 1], [0, 1]].mean()))
     cover_held, cover_converging = np.concatenate(held).mean(), np.concatenate(converging).mean()
     print(f"from 5 s: truth inside the 95 % band {cover_held:.1%} with the variance held, {cover_converging:.1%} "
-          f"converging to {NAVIGATION_FLOOR} m; the SPKF's sd after 60 s {np.mean(steady):.2f} m")
+          f"converging to {MEASURED_NAVIGATION_FLOOR} m; the SPKF's sd after 60 s {np.mean(steady):.2f} m")
     assert cover_held > 0.99
     assert 0.88 <= cover_converging <= 0.99
-    assert np.mean(steady) == pytest.approx(NAVIGATION_FLOOR, rel=0.15)
+    assert np.mean(steady) == pytest.approx(MEASURED_NAVIGATION_FLOOR, rel=0.15)
 
 
 def test_the_convergence_scale_is_the_gps_information_down_to_the_floor(params):
     """sqrt(v / v0) with 1/v growing by rate / sigma^2 per second (1 Hz, 3 m: 1/9 m^-2 a second) until the
     floor; 1 everywhere when the belief is already under the floor or the floor is 0."""
     _, _, belief, _, assessor, _ = flown_to(params, "nominal", 5.0)
-    predictor = MissionAssessor(assessor.mission, params, AssessorConfig(navigation_floor=0.6)).predictor
+    predictor = MissionAssessor(assessor.mission, params,
+                                AssessorConfig(navigation_floor=MEASURED_NAVIGATION_FLOOR)).predictor
     v0 = float(np.trace(belief.position_cov[:2, :2])) / 2
     scale = predictor.navigation_scale(belief, 1.0)
     assert scale[0] == 1.0
     assert scale[10] ** 2 * v0 == pytest.approx(1.0 / (1.0 / v0 + 10.0 / 9.0))
-    assert scale[-1] ** 2 * v0 == pytest.approx(0.36)
+    assert scale[-1] ** 2 * v0 == pytest.approx(MEASURED_NAVIGATION_FLOOR**2)
     assert np.all(np.diff(scale) <= 0.0)
     assert np.array_equal(assessor.predictor.navigation_scale(belief, 1.0), [1.0])
     converged = dataclasses.replace(belief, position_cov=0.1 * np.eye(3))
