@@ -1,11 +1,17 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Keep every DDS socket of the graph on loopback: UDPv4 restricted to 127.0.0.1 plus shared memory,
-     builtin transports off, discovery through the initial peer 127.0.0.1 (DESIGN.md). -->
+     builtin transports off, discovery through the initial peer 127.0.0.1 (DESIGN.md).
+     The UDP sockets' buffers hold several seconds of a fleet's sensor streams (best effort), which the
+     simulator may send up to the recorder's lock-step window ahead of a process the machine has not yet
+     scheduled: the kernel's default (about 208 kB) overflowed on a loaded machine and lost some. The
+     kernel caps them at net.core.rmem_max / wmem_max. A two-host run's profiles take them from here. -->
 <profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <transport_descriptors>
     <transport_descriptor>
       <transport_id>loopback_udp</transport_id>
       <type>UDPv4</type>
+      <sendBufferSize>4194304</sendBufferSize>
+      <receiveBufferSize>4194304</receiveBufferSize>
       <interfaceWhiteList>
         <address>127.0.0.1</address>
       </interfaceWhiteList>

@@ -17,6 +17,7 @@ import os
 import subprocess
 import sys
 from pathlib import Path
+from xml.etree import ElementTree
 
 ROOT = Path(__file__).resolve().parents[1]
 INSTALL = ROOT / "ros_ws" / "install"
@@ -27,6 +28,15 @@ SETUP = ROOT / "scripts" / "setup.sh"
 SET_UP_MARK = VENV / ".set-up.sha256"  # the fingerprint of what scripts/setup.sh last set up
 _SETTING_UP = "UAV_RISK_SETTING_UP"
 MAX_DOMAIN_ID = 232  # Fast DDS refuses larger ROS domain ids (its port formula)
+
+
+def socket_buffers(profile: Path = FASTDDS_PROFILE) -> dict[str, int]:
+    """The UDP transport's socket buffer sizes [bytes] the Fast DDS ``profile`` sets, by element name
+    (``sendBufferSize``, ``receiveBufferSize``)."""
+    ns = {"f": "http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles"}
+    udp = next(d for d in ElementTree.parse(profile).iterfind(".//f:transport_descriptor", ns)
+               if d.findtext("f:type", namespaces=ns) == "UDPv4")
+    return {name: int(udp.findtext(f"f:{name}", namespaces=ns)) for name in ("sendBufferSize", "receiveBufferSize")}
 
 
 def kernel_cache() -> Path:

@@ -22,7 +22,7 @@ import subprocess
 from dataclasses import dataclass
 from pathlib import Path
 
-from .env import MAX_DOMAIN_ID
+from .env import MAX_DOMAIN_ID, socket_buffers
 
 SUBNET = "10.203"  # 10.203.<domain>.0/30 per pair
 
@@ -103,15 +103,17 @@ class HostPair:
 
         def locator(address: str) -> str:
             return f"<locator><udpv4><address>{address}</address></udpv4></locator>"
+        buffers = "".join(f"<{name}>{size}</{name}>" for name, size in socket_buffers().items())
         return f"""<?xml version="1.0" encoding="UTF-8"?>
 <!-- {host.name}: DDS only over its end of the veth link to {self.peer(host).name} (uav_graph/hosts.py).
-     UDPv4 bound to {own}; no shared memory, which would bypass the link. -->
+     UDPv4 bound to {own}, its socket buffers as on loopback; no shared memory, which would bypass the link. -->
 <profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <transport_descriptors>
     <transport_descriptor>
       <transport_id>link_udp</transport_id>
       <type>UDPv4</type>
       <maxInitialPeersRange>16</maxInitialPeersRange>
+      {buffers}
       <interfaceWhiteList><address>{own}</address></interfaceWhiteList>
     </transport_descriptor>
   </transport_descriptors>

@@ -52,6 +52,8 @@ def test_each_host_gets_its_own_addresses_and_a_profile_without_shared_memory():
     peers = [a.text for a in root.iterfind(".//f:initialPeersList//f:address", ns)]
     assert sorted(peers) == ["10.203.42.1", "10.203.42.2"]
     assert root.find(".//f:useBuiltinTransports", ns).text == "false"
+    udp = root.find(".//f:transport_descriptor", ns)  # the socket buffers of the loopback profile
+    assert {n: int(udp.findtext(f"f:{n}", namespaces=ns)) for n in env.socket_buffers()} == env.socket_buffers()
     with pytest.raises(ValueError, match="domain id 300"):
         HostPair.for_domain(300)
 

@@ -1,0 +1,39 @@
+"""The shipped Fast DDS profile as the kernel applies it: a participant's UDP sockets get the receive
+buffer the profile asks for (so that a loaded machine does not drop a fleet's best-effort sensor streams
+the lock-step lets the simulator send ahead), capped as the kernel caps it."""
+from __future__ import annotations
+
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from uav_graph import env
+
+pytestmark = [pytest.mark.ros, pytest.mark.fast]
+
+PROBE = """
+import os, subprocess, time
+import rclpy
+print(os.getpid())
+rclpy.init()
+node = rclpy.create_node("probe")
+time.sleep(0.5)
+print(subprocess.run(["ss", "-uamnp"], capture_output=True, text=True).stdout)
+"""
+
+
+def test_the_graphs_udp_sockets_get_the_profiles_receive_buffer(domain_id):
+    probe = subprocess.run([sys.executable, "-c", PROBE], env=env.ros_environment(domain_id=domain_id),
+                           capture_output=True, text=True, timeout=60)
+    assert probe.returncode == 0, probe.stderr[-2000:]
+    pid, *lines = probe.stdout.splitlines()
+    own = [lines[i + 1] for i, line in enumerate(lines[:-1]) if f"pid={pid}," in line]  # ss: socket, then its memory
+    buffers = [int(m.group(1)) for line in own if (m := re.search(r"\brb(\d+)", line))]
+    assert len(buffers) >= 3, probe.stdout  # discovery's and user data's unicast sockets
+    asked = env.socket_buffers()["receiveBufferSize"]
+    cap = int(Path("/proc/sys/net/core/rmem_max").read_text())
+    # Linux doubles SO_RCVBUF for its bookkeeping; a request above rmem_max is cut to it
+    assert max(buffers) == 2 * min(asked, cap), buffers
