@@ -35,6 +35,9 @@ class AssessorConfig:
     link_latency: float = parameter(0.5, "link latency, taken off T_avail (eq 28)", "s", low=0.0, high=60.0)
     dsafe_from_hull: bool = parameter(False, "measure D of eq 19 from the vehicle's hull (the centre distance less "
                                              "the frame radius, as a collision is); false: from its centre")
+    path_risk: bool = parameter(False, "F_c is also the share of the samples whose path comes within dsafe of a "
+                                       "building anywhere, where that exceeds the worst step's eq 19-20 "
+                                       "probability (risk.py); false: the paper's per-step F_c^max")
     vertex_distance: bool = parameter(False, "the paper's closest-vertex distance to a building instead of the "
                                              "true point-to-rectangle distance (5.3.1)")
     navigation_time_constant: float = parameter(30.0, "correlation time of the estimator's error (prediction.py)",
@@ -48,10 +51,11 @@ class AssessorConfig:
 
 
 def thresholds_of(mission_thresholds: dict, params: VehicleParams, config: AssessorConfig) -> Thresholds:
-    """The thresholds a mission is judged by: its scenario's (uav_model.mission), D from the hull or not."""
+    """The thresholds a mission is judged by: its scenario's (uav_model.mission), D from the hull or not, the
+    path's risk or not."""
     th = mission_thresholds
     return Thresholds(th["dsafe"], th["tau_fail"], th["tau_safe"], th["soc_floor"], config.link_latency,
-                      params.frame.radius if config.dsafe_from_hull else 0.0)
+                      params.frame.radius if config.dsafe_from_hull else 0.0, config.path_risk)
 
 
 class MissionAssessor:

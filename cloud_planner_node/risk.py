@@ -11,6 +11,13 @@ mean over steps and buildings (eq 18) and F_c^max = Risk_max their maximum (eq 2
 reach the flight altitude of the sample are not obstacles. In a fleet the other vehicles are objects too
 (cloud_planner_node.traffic): F_c at step n is the maximum over buildings and vehicles.
 
+The worst step's probability is not the probability of the event: a flight that passes a wall for many
+steps at a few per cent each comes within dsafe of it far more often than any one step says. With
+``Thresholds.path`` the profile is also the path's: F_path(n), the share of the samples whose path has come
+within dsafe of a building by step n (the Monte Carlo estimate of p(min_{m <= n} D^m < dsafe), which eq
+19's per-step normal does not give), and F_c(n) = max(f(n), F_path(n)), so that F_c^max is at least the
+share of the samples that come within dsafe anywhere.
+
 Battery (5.3.2). A sample reaches its end of life EOL at the first step where the performance constraint
 fails (eq 22-23: SoC below ``soc_floor``, or the pack's cut-off); RUL_n = (EOL - n) dt (eq 21). The mission
 fails on the battery when the EOL comes before the sample's end of mission, RUL_0 < t_end (eq 24); the
@@ -46,6 +53,7 @@ class Thresholds:
     soc_floor: float = THRESHOLD_DEFAULTS["soc_floor"]
     link_latency: float = 0.5  # [s], subtracted from T_avail
     radius: float = 0.0        # [m] D is measured from the hull, this far from the centre (0: from the centre)
+    path: bool = False         # F_c is also the share of samples whose path comes within dsafe (F_path)
 
 
 @dataclass(frozen=True)
@@ -71,25 +79,43 @@ class Assessment:
     fc_max_vehicle: int = -1  # the other vehicle of fc_max, -1: a building (or nothing)
 
 
+@dataclass(frozen=True)
+class CollisionProbability:
+    """What the predicted distances to the buildings say (eq 17-19), for one plan's samples."""
+
+    f: np.ndarray         # (R, K) f(n, k) of eq 19
+    breach: np.ndarray    # (S,) of the kept samples, the first record within dsafe of a building, -1 if none
+    building: np.ndarray  # (S,) the building of that record, -1 if none
+
+    def path(self, records: int) -> np.ndarray:
+        """F_path(n), (R,): the share of the samples whose path has come within dsafe by record n."""
+        first = self.breach[self.breach >= 0]
+        return np.cumsum(np.bincount(first, minlength=records)[:records]) / max(len(self.breach), 1)
+
+
 def collision_probability(prediction: Prediction, city: City, dsafe: float, vertex: bool = False,
-                          plan: int | None = None, radius: float = 0.0) -> np.ndarray:
+                          plan: int | None = None, radius: float = 0.0) -> CollisionProbability:
     """f(n, k) of eq 19 for each record n and building k, (R, K), with D measured ``radius`` out from the
-    centre (the hull); ``plan`` selects one plan's samples."""
+    centre (the hull), and where each sample first came within dsafe; ``plan`` selects one plan's samples."""
     keep = prediction.kept(plan)
-    count, mean, var = distance_moments(prediction.position, prediction.end_index, keep, city.rectangles,
-                                        city.heights, vertex, float(radius))
+    count, mean, var, breach, building = distance_moments(prediction.position, prediction.end_index, keep,
+                                                          city.rectangles, city.heights, vertex, float(radius),
+                                                          float(dsafe))
     f = ndtr((dsafe - mean) / np.sqrt(np.maximum(var, 1e-12)))
     # unconditional: weighted by the share of samples still flying below the building's roof at step n
-    return np.where(count > 0, f * count / max(int(keep.sum()), 1), 0.0)
+    return CollisionProbability(np.where(count > 0, f * count / max(int(keep.sum()), 1), 0.0), breach[keep],
+                                building[keep])
 
 
 @numba.njit(cache=True)
-def distance_moments(position, end_index, keep, rectangles, heights, vertex, radius):
+def distance_moments(position, end_index, keep, rectangles, heights, vertex, radius, dsafe):
     """Count, mean and sample variance of D_k^n (eq 17) over the kept samples still flying below building
-    k's roof at record n, each (R, K); the mean 0 and the variance 0 where none is."""
+    k's roof at record n, each (R, K), the mean 0 and the variance 0 where none is; and per sample (S,) the
+    first record where its D to some building fell under ``dsafe`` and that building, -1 where none did."""
     records, buildings = position.shape[1], heights.shape[0]
     count = np.zeros((records, buildings), dtype=np.int64)
     mean, var = np.zeros((records, buildings)), np.zeros((records, buildings))
+    breach, building = np.full(position.shape[0], -1), np.full(position.shape[0], -1)
     for second in range(2):  # the mean first, then the squared deviations from it
         for s in range(position.shape[0]):
             if not keep[s]:
@@ -106,10 +132,12 @@ def distance_moments(position, end_index, keep, rectangles, heights, vertex, rad
                     else:
                         count[r, k] += 1
                         mean[r, k] += d
+                        if d < dsafe and breach[s] < 0:
+                            breach[s], building[s] = r, k
         if not second:
             mean /= np.maximum(count, 1)
     var /= np.maximum(count - 1, 1)
-    return count, mean, var
+    return count, mean, var, breach, building
 
 
 BAND_SIGMAS = 1.959964  # the two-sided 95 % quantile of the normal
@@ -169,12 +197,15 @@ def assess(prediction: Prediction, city: City, thresholds: Thresholds, cutoff_vo
            vertex: bool = False, plan: int | None = None, traffic: np.ndarray | None = None) -> Assessment:
     """Eq 16-24 and 28 for the predicted flights of one plan (``plan``) or all of them; ``traffic`` (R, V)
     the probabilities f against V other vehicles (cloud_planner_node.traffic), objects beside the buildings."""
-    f = collision_probability(prediction, city, thresholds.dsafe, vertex, plan, thresholds.radius)
-    times = prediction.times
+    collision = collision_probability(prediction, city, thresholds.dsafe, vertex, plan, thresholds.radius)
+    f, times = collision.f, prediction.times
     if f.shape[1]:
         fc, building = f.max(axis=1), np.where(f.max(axis=1) > 0, f.argmax(axis=1), -1)
     else:
         fc, building = np.zeros(len(times)), np.full(len(times), -1)
+    by_path, n_path = np.zeros(len(times), dtype=bool), -1
+    if thresholds.path:
+        fc, building, by_path, n_path = _with_path(fc, building, collision)
     vehicle = np.full(len(times), -1)
     if traffic is not None and traffic.shape[1]:
         ft = traffic.max(axis=1)
@@ -183,6 +214,8 @@ def assess(prediction: Prediction, city: City, thresholds: Thresholds, cutoff_vo
     frul = battery_risk(prediction, thresholds.soc_floor, cutoff_voltage, plan)
     n_max = int(fc.argmax())
     fc_max, frul_max = float(fc[n_max]), float(frul[-1])
+    if by_path[n_max] and vehicle[n_max] < 0:  # the path's risk sets F_c^max: it stands at the median breach
+        n_max = n_path
     f_mfail = max(fc_max, frul_max)
     decision = CONTINUE
     if f_mfail > thresholds.tau_fail:
@@ -194,3 +227,17 @@ def assess(prediction: Prediction, city: City, thresholds: Thresholds, cutoff_vo
     return Assessment(times, fc, building, frul, float(f.mean()) if f.size else 0.0, fc_max, float(times[n_max]),
                       int(building[n_max]), frul_max, f_mfail, decision, t_avail, samples, path_mean=mean,
                       path_band=band, fc_vehicle=vehicle, fc_max_vehicle=int(vehicle[n_max]))
+
+
+def _with_path(fc: np.ndarray, building: np.ndarray, collision: CollisionProbability):
+    """F_c(n) = max(f(n), F_path(n)); its building, where the path's risk sets it the one most samples first
+    come within dsafe of; where the path's risk sets it, (R,); and the record that stands for the path's
+    risk, its samples' median first breach (-1: none breaches)."""
+    breached = collision.breach >= 0
+    if not breached.any():
+        return fc, building, np.zeros(len(fc), dtype=bool), -1
+    path = collision.path(len(fc))
+    worst = int(np.bincount(collision.building[breached]).argmax())
+    by_path = path > fc
+    return (np.where(by_path, path, fc), np.where(by_path, worst, building), by_path,
+            int(np.median(collision.breach[breached]).round()))

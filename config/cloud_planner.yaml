@@ -29,6 +29,8 @@
     link_latency: 0.5
     # measure D of eq 19 from the vehicle's hull (the centre distance less the frame radius, as a collision is); false: from its centre
     dsafe_from_hull: false
+    # F_c is also the share of the samples whose path comes within dsafe of a building anywhere, where that exceeds the worst step's eq 19-20 probability (risk.py); false: the paper's per-step F_c^max
+    path_risk: false
     # the paper's closest-vertex distance to a building instead of the true point-to-rectangle distance (5.3.1)
     vertex_distance: false
     # correlation time of the estimator's error (prediction.py) ([s]; range 0.01 .. 10000)

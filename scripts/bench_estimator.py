@@ -8,7 +8,6 @@ vectorised SPKF is measured against, in the same run and on the same input. Prin
 from __future__ import annotations
 
 import _bootstrap  # noqa: F401  (re-executes this script in .venv with the ROS environment)
-import argparse
 import sys
 import time
 
@@ -26,6 +25,7 @@ from uav_graph.evaluation import fly
 from uav_model.params import load_params
 from uav_model.scenario import load_scenario
 from uav_sim_node.flight import Flight
+from uav_graph.cli import OneLineParser
 
 
 def per_call(fn, calls: int, repeat: int = 5) -> float:
@@ -40,7 +40,7 @@ def per_call(fn, calls: int, repeat: int = 5) -> float:
 
 
 def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = OneLineParser(description=__doc__.splitlines()[0])
     parser.add_argument("--calls", type=int, default=500)
     parser.add_argument("--flight", type=float, default=60.0, help="sim seconds of the nominal flight")
     args = parser.parse_args()

@@ -8,7 +8,6 @@ Prints markdown; the README quotes it.
 from __future__ import annotations
 
 import _bootstrap  # noqa: F401  (re-executes this script in .venv with the ROS environment)
-import argparse
 import sys
 import time
 
@@ -18,6 +17,7 @@ from uav_graph.evaluation import flown_to
 from uav_model.fleet import load_fleet
 from uav_model.params import load_params
 from uav_sim_node.world import fleet_seeds
+from uav_graph.cli import OneLineParser
 
 
 def best(fn, repeat: int) -> tuple[float, float]:
@@ -30,7 +30,7 @@ def best(fn, repeat: int) -> tuple[float, float]:
 
 
 def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = OneLineParser(description=__doc__.splitlines()[0])
     parser.add_argument("--fleet", default="fleet10_random_7")
     parser.add_argument("--samples", type=int, default=500)
     parser.add_argument("--repeat", type=int, default=3)

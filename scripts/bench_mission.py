@@ -18,7 +18,6 @@ Prints a markdown table; the README quotes it.
 from __future__ import annotations
 
 import _bootstrap  # noqa: F401  (re-executes this script in .venv with the ROS environment)
-import argparse
 import json
 import shutil
 import subprocess
@@ -28,6 +27,7 @@ import time
 from pathlib import Path
 
 from uav_graph import env
+from uav_graph.cli import OneLineParser
 
 ROOT = Path(__file__).resolve().parents[1]
 MODES = {"processes": [], "in-process": ["--in-process"], "two-host": ["--two-host"]}
@@ -67,7 +67,7 @@ def row(mode: str, s: dict) -> str:
 
 
 def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = OneLineParser(description=__doc__.splitlines()[0])
     parser.add_argument("--scenario", default="nominal")
     parser.add_argument("--modes", nargs="+", default=[*MODES, "direct"], choices=[*MODES, "direct"])
     parser.add_argument("--cold", action="store_true", help="empty the kernel cache and warm it as set-up does, then fly the first mode twice")

@@ -10,7 +10,6 @@ population (no member seeded with the current plan), stopping at tau_safe = 0.6;
 from __future__ import annotations
 
 import _bootstrap  # noqa: F401  (re-executes this script in .venv with the ROS environment)
-import argparse
 import sys
 import time
 
@@ -26,6 +25,7 @@ from cloud_planner_node.de import DEConfig, differential_evolution
 from cloud_planner_node.prm import Roadmap, RoadmapConfig
 from uav_model.params import load_params
 from uav_model.scenario import load_scenario
+from uav_graph.cli import OneLineParser
 
 
 def best_of(query, repeat: int = 7) -> tuple[tuple[float, float], object]:
@@ -56,7 +56,7 @@ def networkx_path(roadmap: Roadmap, start: np.ndarray, goal: np.ndarray) -> np.n
 
 
 def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = OneLineParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, default=3)
     parser.add_argument("--generations", type=int, default=8)
     parser.add_argument("--parts", nargs="+", choices=("de", "prm"), default=["de", "prm"])

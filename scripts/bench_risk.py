@@ -10,7 +10,6 @@ quotes it.
 from __future__ import annotations
 
 import _bootstrap  # noqa: F401  (re-executes this script in .venv with the ROS environment)
-import argparse
 import sys
 import time
 
@@ -23,6 +22,7 @@ from uav_model.control import CascadedController
 from uav_model.params import load_params
 from uav_model.vehicle import Degradation, OctocopterModel, VehicleState
 from uav_model.wind import DrydenTurbulence, low_altitude_scales
+from uav_graph.cli import OneLineParser
 
 
 def loop_rate(params, belief, wind, plan, dt: float, steps: int, vehicles: int) -> float:
@@ -43,7 +43,7 @@ def loop_rate(params, belief, wind, plan, dt: float, steps: int, vehicles: int) 
 
 
 def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = OneLineParser(description=__doc__.splitlines()[0])
     parser.add_argument("--samples", type=int, nargs="+", default=[100, 500, 1000])
     parser.add_argument("--repeat", type=int, default=3)
     args = parser.parse_args()

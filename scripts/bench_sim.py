@@ -11,7 +11,6 @@ quotes them.
 from __future__ import annotations
 
 import _bootstrap  # noqa: F401  (re-executes this script in .venv with the ROS environment)
-import argparse
 import os
 import sys
 import time
@@ -29,6 +28,7 @@ from uav_model.trajectory import ReferenceBank, Trajectory
 from uav_model.vehicle import Degradation, OctocopterModel, VehicleState
 from uav_model.wind import DrydenTurbulence, low_altitude_scales
 from uav_sim_node.flight import Flight
+from uav_graph.cli import OneLineParser
 
 
 class Batch:
@@ -94,7 +94,7 @@ def rate(make, steps: int, vehicles: int, repeat: int = 7) -> float:
 
 
 def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = OneLineParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", type=int, nargs="+", default=[1, 100, 1000, 10000])
     parser.add_argument("--loop-vehicles", type=int, default=50, help="vehicles in the per-vehicle loop baseline")
     args = parser.parse_args()

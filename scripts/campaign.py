@@ -14,11 +14,12 @@ from cloud_planner_node.assessor import AssessorConfig
 from cloud_planner_node.battery_replan import POLICIES
 from cloud_planner_node.planner import PlannerConfig
 from uav_graph import campaign, cluster
-from uav_model.parameters import spec_of
+from uav_model.parameters import setting
+from uav_graph.cli import OneLineParser
 
 
 def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = OneLineParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--missions", type=int, required=True, help="number of random missions (each flown twice)")
     parser.add_argument("--seed", type=int, default=1, help="seed of the first mission; mission k has seed + k")
     parser.add_argument("--workers", type=int, default=1, help="parallel flights: the LocalCluster's worker processes")
@@ -31,21 +32,28 @@ def main() -> int:
     parser.add_argument("--tau-fail", type=float, default=None,
                         help=f"judge every mission at this tau_fail, tau_safe at the paper's ratio "
                              f"{campaign.TAU_SAFE_RATIO:g} to it (default: each mission's own)")
-    parser.add_argument("--navigation-floor", type=float, default=None, metavar="F",
-                        help="the cloud's navigation_floor [m] (cloud_planner_node/prediction.py; default: the node's)")
+    parser.add_argument("--assessor", action="append", default=[], metavar="NAME=VALUE",
+                        help="a cloud_planner assessment parameter other than the node's default (config/"
+                             "cloud_planner.yaml: navigation_floor=0.6, path_risk=true, dsafe_from_hull=true); "
+                             "repeatable")
     parser.add_argument("--out", type=Path, required=True, help="output folder (flights.csv, table.md, missions/)")
     args = parser.parse_args()
     if args.missions < 1 or args.workers < 1 or args.samples < 2:
         parser.error("--missions and --workers must be >= 1, --samples >= 2")
     if args.tau_fail is not None and not 0.0 < args.tau_fail < 1.0:
         parser.error(f"--tau-fail must lie in (0, 1), got {args.tau_fail}")
-    floor_error = "" if args.navigation_floor is None else spec_of(AssessorConfig, "navigation_floor").error(
-        "navigation_floor", args.navigation_floor)
-    if floor_error:
-        parser.error(f"--navigation-floor: {floor_error}")
+    assessor = {}
+    for text in args.assessor:
+        try:
+            name, value = setting(AssessorConfig, text)
+        except ValueError as e:
+            parser.error(f"--assessor: {e}")
+        if name in ("samples", "threads"):
+            parser.error(f"--assessor {text}: {name} is the campaign's own (--samples; threads: --workers)")
+        assessor[name] = value
     try:
         rows = campaign.run(args.missions, args.seed, args.out, args.workers, args.samples, args.battery_policy,
-                            args.tau_fail, args.scheduler, args.navigation_floor)
+                            args.tau_fail, args.scheduler, assessor)
     except (campaign.CampaignError, cluster.ClusterError) as e:
         print(f"campaign.py: error: {e}", file=sys.stderr)
         return 2
@@ -55,7 +63,8 @@ def main() -> int:
     command = (f"scripts/campaign.py --missions {args.missions} --seed {args.seed} --workers {args.workers}"
                f" --samples {args.samples} --battery-policy {args.battery_policy}"
                + (f" --tau-fail {args.tau_fail}" if args.tau_fail is not None else "")
-               + (f" --navigation-floor {args.navigation_floor:g}" if args.navigation_floor is not None else "")
+               + "".join(f" --assessor {name}={str(value).lower() if isinstance(value, bool) else value}"
+                         for name, value in sorted(assessor.items()))
                + f" --out {args.out}")
     (args.out / "table.md").write_text(f"`{command}`\n\n{table}")
     campaign.plot(rows, args.out / "distributions.png")

@@ -21,6 +21,7 @@ import numpy as np
 
 from uav_graph import fault_study
 from uav_model.params import load_params
+from uav_graph.cli import OneLineParser
 
 
 def one(args: tuple[fault_study.FaultCase, int]) -> fault_study.FaultResult:
@@ -29,7 +30,7 @@ def one(args: tuple[fault_study.FaultCase, int]) -> fault_study.FaultResult:
 
 
 def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = OneLineParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--motors", type=int, nargs="+", default=[m + 1 for m in fault_study.MOTORS],
                         choices=range(1, 9), metavar="1-8")
     parser.add_argument("--factors", type=float, nargs="+", default=list(fault_study.FACTORS))

@@ -13,10 +13,11 @@ from pathlib import Path
 from cloud_planner_node.assessor import AssessorConfig
 from uav_graph import campaign, cluster, fleet_campaign
 from uav_model.mission import MAX_VEHICLES
+from uav_graph.cli import OneLineParser
 
 
 def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = OneLineParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--missions", type=int, required=True, help="number of random fleets (each flown twice)")
     parser.add_argument("--seed", type=int, default=1, help="seed of the first fleet; fleet k has seed + k")
     parser.add_argument("--vehicles", type=int, nargs=2, default=fleet_campaign.SIZES, metavar=("MIN", "MAX"),

@@ -2,7 +2,6 @@
 """Write a seeded random city and mission (or, with --fleet N, N vehicles' missions in one city) as a
 scenario YAML file (uav_sim_node/citygen.py)."""
 import _bootstrap  # noqa: F401  (re-executes this script in .venv with the ROS environment)
-import argparse
 import sys
 from pathlib import Path
 
@@ -11,10 +10,11 @@ import yaml
 from uav_model.fleet import parse_fleet
 from uav_model.mission import MAX_VEHICLES
 from uav_sim_node.citygen import random_fleet, random_scenario
+from uav_graph.cli import OneLineParser
 
 
 def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__)
+    parser = OneLineParser(description=__doc__)
     parser.add_argument("--seed", type=int, required=True)
     parser.add_argument("--out", type=Path, required=True, help="YAML file to write")
     parser.add_argument("--no-faults", action="store_true", help="no motor fault")

@@ -19,10 +19,11 @@ from uav_graph import navigation_spread
 from uav_model.params import load_params
 from uav_model.scenario import ScenarioError, load_scenario, parse_scenario
 from uav_sim_node.citygen import random_scenario
+from uav_graph.cli import OneLineParser
 
 
 def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = OneLineParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     which = parser.add_mutually_exclusive_group(required=True)
     which.add_argument("--scenario", help="a shipped scenario's name or a scenario file")
     which.add_argument("--mission", type=int, help="campaign mission SEED")

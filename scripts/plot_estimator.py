@@ -7,7 +7,6 @@ against truth) and Fig. 13 (terminal voltage and SoC estimate against measuremen
 from __future__ import annotations
 
 import _bootstrap  # noqa: F401  (re-executes this script in .venv with the ROS environment)
-import argparse
 import sys
 from pathlib import Path
 
@@ -20,6 +19,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
 from uav_graph.evaluation import Trace, navigation_metrics, trace_from_bag
+from uav_graph.cli import OneLineParser
 
 
 def position_figure(trace: Trace, path: Path) -> None:
@@ -64,7 +64,7 @@ def battery_figure(trace: Trace, path: Path) -> None:
 
 
 def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = OneLineParser(description=__doc__.splitlines()[0])
     parser.add_argument("run", type=Path, help="run folder holding bag/")
     args = parser.parse_args()
     bag = args.run / "bag"

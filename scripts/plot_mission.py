@@ -12,7 +12,6 @@
 from __future__ import annotations
 
 import _bootstrap  # noqa: F401  (re-executes this script in .venv with the ROS environment)
-import argparse
 import sys
 from pathlib import Path
 
@@ -33,6 +32,7 @@ from uav_interfaces.contract import NAMESPACE
 from uav_model.params import load_params
 from uav_model.scenario import parse_scenario
 from uav_model.trajectory import bspline_path
+from uav_graph.cli import OneLineParser
 
 # uav_msgs/MissionStatus events drawn on the map
 FAULT, COLLIDED, LANDED, CRASHED = 8, 5, 4, 6
@@ -154,7 +154,7 @@ def plot_run(run: Path) -> list[Path]:
 
 
 def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = OneLineParser(description=__doc__.splitlines()[0])
     parser.add_argument("run", type=Path, help="run folder holding bag/")
     args = parser.parse_args()
     if not (args.run / "bag").exists():

@@ -1,7 +1,6 @@
 #!/usr/bin/env python3
 """Record chosen topics of a running graph into a rosbag2 (MCAP) until Ctrl-C; nothing received is lost."""
 import _bootstrap  # noqa: F401  (re-executes this script in .venv with the ROS environment)
-import argparse
 import sys
 from pathlib import Path
 
@@ -11,10 +10,11 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from uav_graph.node_config import GRAPH_PARAMS
 from uav_graph.recorder import RecorderNode
 from uav_interfaces.contract import NAMESPACE, TOPICS
+from uav_graph.cli import OneLineParser
 
 
 def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__)
+    parser = OneLineParser(description=__doc__)
     parser.add_argument("--out", type=Path, required=True, help="bag folder to create")
     parser.add_argument("--topics", nargs="*", default=sorted(TOPICS), help="contract topics (default all)")
     parser.add_argument("--namespace", default=NAMESPACE)

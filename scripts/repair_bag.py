@@ -9,10 +9,11 @@ import sys
 from pathlib import Path
 
 from uav_graph.bag_repair import find_mcap, salvage
+from uav_graph.cli import OneLineParser
 
 
 def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = OneLineParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("bag", type=Path, help="the bag folder (or its .mcap file)")
     parser.add_argument("--out", type=Path, default=None, help="new bag folder (default: BAG_repaired)")
     args = parser.parse_args()

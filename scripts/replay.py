@@ -5,7 +5,6 @@ With ``--estimator OUT`` the flight is instead replayed in lock-step through a f
 run's parameters (RUN/params.yaml), its outputs recorded to OUT/bag and compared with the recorded ones.
 """
 import _bootstrap  # noqa: F401  (re-executes this script in .venv with the ROS environment)
-import argparse
 import sys
 from pathlib import Path
 
@@ -15,10 +14,11 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from uav_graph.node_config import GRAPH_PARAMS
 from uav_graph.replay import ReplayNode, drive
 from uav_interfaces.contract import NAMESPACE
+from uav_graph.cli import OneLineParser
 
 
 def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__)
+    parser = OneLineParser(description=__doc__)
     parser.add_argument("bag", type=Path, help="bag folder (e.g. OUT/bag)")
     parser.add_argument("--rate", type=float, default=1.0, help="x real time; 0 = lock-step with --peers")
     parser.add_argument("--peers", nargs="*", default=[], help="fully qualified lock-step peer node names")

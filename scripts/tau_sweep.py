@@ -18,6 +18,7 @@ from pathlib import Path
 
 from uav_graph import campaign, detector
 from uav_model.mission import THRESHOLD_DEFAULTS
+from uav_graph.cli import OneLineParser
 
 
 def base_command(base: Path) -> dict[str, str]:
@@ -27,7 +28,7 @@ def base_command(base: Path) -> dict[str, str]:
 
 
 def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = OneLineParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--base", type=Path, required=True, help="a finished campaign folder (flights.csv, table.md)")
     parser.add_argument("--taus", type=float, nargs="+", required=True, help="tau_fail values to fly, each in (0, 1)")
     parser.add_argument("--missions", type=int, default=None,

@@ -2,12 +2,18 @@
 nodes with their descriptors, and the shipped config/<node>.yaml written from them."""
 from __future__ import annotations
 
+import subprocess
+import sys
+from pathlib import Path
+
 import pytest
 
+from cloud_planner_node.assessor import AssessorConfig
 from uav_graph import node_config
-from uav_model.parameters import default_of, parameter_fields
+from uav_model.parameters import default_of, parameter_fields, setting
 
 pytestmark = pytest.mark.fast
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def test_the_shipped_parameter_files_are_the_ones_the_dataclasses_write(capsys):
@@ -44,3 +50,32 @@ def test_a_node_declares_its_parameters_read_only_with_their_ranges_and_takes_th
         node.destroy_node()
     finally:
         rclpy.try_shutdown(context=context)
+
+
+@pytest.mark.parametrize("text, expected", [
+    ("navigation_floor=0.6", ("navigation_floor", 0.6)), ("path_risk=true", ("path_risk", True)),
+    ("dsafe_from_hull=False", ("dsafe_from_hull", False)), ("samples=40", ("samples", 40))])
+def test_a_command_lines_setting_takes_the_fields_type(text, expected):
+    assert setting(AssessorConfig, text) == expected
+
+
+@pytest.mark.parametrize("text, message", [
+    ("navigation_floor", "'navigation_floor' is not NAME=VALUE"), ("floor=0.6", "'floor=0.6' is not NAME=VALUE"),
+    ("navigation_floor=-1", "parameter 'navigation_floor' must lie in [0.0, 100.0] m, got -1.0"),
+    ("path_risk=yes", "parameter 'path_risk' takes a bool (true or false), got 'yes'"),
+    ("samples=4.5", "parameter 'samples' takes a int, got '4.5'")])
+def test_a_bad_setting_names_the_parameter_and_the_value(text, message):
+    with pytest.raises(ValueError) as e:
+        setting(AssessorConfig, text)
+    assert message in str(e.value)
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--assessor", "path_risk=maybe"], "--assessor: parameter 'path_risk' takes a bool (true or false), got 'maybe'"),
+    (["--assessor", "samples=40"], "--assessor samples=40: samples is the campaign's own (--samples; threads: --workers)")])
+def test_the_campaign_refuses_a_bad_assessor_setting_in_one_line(tmp_path, args, message):
+    out = tmp_path / "campaign"
+    run = subprocess.run([sys.executable, str(ROOT / "scripts" / "campaign.py"), "--missions", "1", "--out", str(out),
+                          *args], capture_output=True, text=True, timeout=120)
+    assert run.returncode == 2 and run.stderr.strip().splitlines() == [f"campaign.py: error: {message}"], run.stderr
+    assert "Traceback" not in run.stderr and not out.exists()

@@ -52,7 +52,7 @@ class Flight:
     threads: int = 1  # of each prediction: the cores a worker has to itself (the flight is the same on any)
     tau_fail: float | None = None  # None: the mission's; else tau_safe keeps the paper's ratio to it (TAU_SAFE_RATIO)
     scenario_text: str = ""  # the file's text, for a worker that does not share the disk ("": read the file)
-    navigation_floor: float | None = None  # None: the cloud node's (AssessorConfig.navigation_floor)
+    assessor: tuple[tuple[str, object], ...] = ()  # AssessorConfig fields set other than the node's defaults
 
 
 # the paper's tau_safe / tau_fail (0.6 / 0.8), kept when a campaign sweeps tau_fail
@@ -91,9 +91,7 @@ def fly(job: Flight) -> dict:
     from uav_model.plan import REASON_BATTERY_RISK, REASON_NAMES
     (scenario,) = load_fleet(job.scenario_file, text=job.scenario_text).scenarios  # a fleet of one
     scenario = with_tau_fail(scenario, job.tau_fail)
-    assessor = AssessorConfig(samples=job.samples, threads=job.threads)
-    if job.navigation_floor is not None:
-        assessor = dataclasses.replace(assessor, navigation_floor=job.navigation_floor)
+    assessor = AssessorConfig(**dict(job.assessor), samples=job.samples, threads=job.threads)
     s = fly_direct(scenario, load_params(), job.mission_seed,
                    DirectConfig(cloud=job.framework == "on", assessor=assessor,
                                 planner=PlannerConfig(battery_policy=job.battery_policy)))
@@ -123,9 +121,9 @@ def read_rows(path: Path) -> list[dict]:
 
 def run(missions: int, seed: int, out: Path, workers: int = 1, samples: int | None = None,
         battery_policy: str | None = None, tau_fail: float | None = None, scheduler: str | None = None,
-        navigation_floor: float | None = None) -> list[dict]:
-    """Fly what the CSV does not hold yet (``samples`` per assessment, ``battery_policy``,
-    ``navigation_floor``; None: the cloud node's; ``tau_fail``: None, the missions') on Dask
+        assessor: dict | None = None) -> list[dict]:
+    """Fly what the CSV does not hold yet (``samples`` per assessment, ``battery_policy``, the AssessorConfig
+    fields ``assessor`` sets; None: the cloud node's; ``tau_fail``: None, the missions') on Dask
     (uav_graph.cluster: a LocalCluster of ``workers``, or the cluster at ``scheduler``); returns every row."""
     from cloud_planner_node.assessor import AssessorConfig
     from cloud_planner_node.planner import PlannerConfig
@@ -137,7 +135,7 @@ def run(missions: int, seed: int, out: Path, workers: int = 1, samples: int | No
     threads = cluster.flight_threads(workers, scheduler)
     files = {k: mission_file(out, seed + k) for k in range(missions)}
     jobs = [Flight(seed + k, fw, str(files[k]), samples, battery_policy, threads, tau_fail, files[k].read_text(),
-                   navigation_floor)
+                   tuple(sorted((assessor or {}).items())))
             for k in range(missions) for fw in ("on", "off") if (seed + k, fw) not in done]
     finished = len(done)
 

@@ -28,7 +28,6 @@ without it (tests/integration/test_mission_graph.py).
 """
 from __future__ import annotations
 
-import argparse
 import json
 import sys
 from dataclasses import dataclass
@@ -59,6 +58,7 @@ from uav_model.plan import REASON_NAMES
 from uav_model.route_rules import MAX_WAYPOINTS
 
 from .bag import typestore
+from .cli import OneLineParser
 
 DEFAULT_PORT = 8765  # Foxglove's own default
 HOST = "127.0.0.1"
@@ -454,7 +454,7 @@ def classic_layout(sdk: dict) -> dict:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description="Write the shipped Foxglove layout (config/foxglove_layout.json).")
+    parser = OneLineParser(description="Write the shipped Foxglove layout (config/foxglove_layout.json).")
     parser.add_argument("--check", action="store_true", help="only report whether the shipped file differs; exit 1 if so")
     args = parser.parse_args(argv)
     text = layout()

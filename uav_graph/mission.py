@@ -15,7 +15,6 @@ real; latency and loss, if asked for, still come from the relay.
 """
 from __future__ import annotations
 
-import argparse
 import json
 import math
 import os
@@ -40,6 +39,7 @@ from uav_model.mission import ScenarioError
 from uav_sim_node.world import fleet_seeds
 
 from . import env, fleet_run
+from .cli import OneLineParser
 from .direct import separation_summary
 from .hosts import HostPair
 from .hosts import available as hosts_available
@@ -567,14 +567,6 @@ def _drain(executor, recorder, published) -> None:
             total, quiet = now_total, time.monotonic() + DRAIN_QUIET
 
 
-class _Parser(argparse.ArgumentParser):
-    """An argument parser whose every error is one line and exit code 2."""
-
-    def error(self, message: str):
-        print(f"{self.prog}: error: {message}", file=sys.stderr)
-        sys.exit(2)
-
-
 def check_inputs(args, fleet: Fleet) -> str:
     """What is wrong with the files and folders a run would use, as one line, or ""; nothing is created."""
     out = Path(args.out)
@@ -660,7 +652,7 @@ def _params_file_error(path: Path) -> str:
 def main(argv: list[str] | None = None) -> int:
     from .live_view import DEFAULT_PORT, HOST, ViewError
 
-    parser = _Parser(description="Fly a scenario through the node graph and record it.")
+    parser = OneLineParser(description="Fly a scenario through the node graph and record it.")
     parser.add_argument("--scenario", required=True,
                         help="shipped scenario name or path to a YAML file (a fleet file: every vehicle, see README)")
     parser.add_argument("--out", required=True, type=Path, help="output folder (bag/, summary.json)")

@@ -96,5 +96,30 @@ def build(cls, values: dict, prefix: str = ""):
     return cls(**kwargs)
 
 
+def setting(cls, text: str) -> tuple[str, object]:
+    """A command line's ``NAME=VALUE`` for a scalar parameter field of config class ``cls``, the value of
+    the field's type (``true``/``false`` for a flag) and checked against its spec.
+
+    Raises ValueError naming the parameter and the value.
+    """
+    name, sep, raw = text.partition("=")
+    scalars = {f.name: default_of(f) for f, _ in parameter_fields(cls) if not isinstance(default_of(f), tuple)}
+    if not sep or name not in scalars:
+        raise ValueError(f"{text!r} is not NAME=VALUE with NAME one of {sorted(scalars)}")
+    kind = type(scalars[name])
+    try:
+        if kind is bool:
+            value: object = {"true": True, "false": False}[raw.lower()]
+        else:
+            value = kind(raw)
+    except (KeyError, ValueError):
+        raise ValueError(f"parameter '{name}' takes a {kind.__name__}"
+                         + (" (true or false)" if kind is bool else "") + f", got {raw!r}") from None
+    problem = spec_of(cls, name).error(name, value)
+    if problem:
+        raise ValueError(problem)
+    return name, value
+
+
 def _number(value: float | None, unbounded: str) -> str:
     return unbounded if value is None else str(value) if isinstance(value, int) else f"{value:g}"

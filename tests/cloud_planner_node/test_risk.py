@@ -46,7 +46,7 @@ def straight_pass(samples: int, lateral_sd: float, gap: float, records: int = 50
 def test_a_straight_pass_by_one_building_gives_the_closed_form_probability(gap, lateral_sd):
     """The samples' spread is the position uncertainty (they carry the SPKF's error): f = Phi((dsafe - mu) / sd)."""
     prediction, offset = straight_pass(4000, lateral_sd, gap)
-    f = collision_probability(prediction, WALL, dsafe=1.0)[:, 0]
+    f = collision_probability(prediction, WALL, dsafe=1.0).f[:, 0]
     d = np.maximum(gap - offset, 0.0)  # the distance of each sample to the wall (0 inside it)
     exact = norm.cdf((1.0 - d.mean()) / d.std(ddof=1))
     assert np.allclose(f, exact, atol=1e-12)
@@ -57,14 +57,36 @@ def test_a_straight_pass_by_one_building_gives_the_closed_form_probability(gap, 
 def test_a_building_below_the_flight_altitude_is_no_hazard():
     low = City(WALL.rectangles, np.array([5.0]), WALL.names, WALL.bounds)
     prediction, _ = straight_pass(100, 0.3, 0.5)
-    assert collision_probability(prediction, low, 1.0).max() == 0.0
-    assert collision_probability(prediction, WALL, 1.0).max() > 0.5
+    assert collision_probability(prediction, low, 1.0).f.max() == 0.0
+    assert collision_probability(prediction, WALL, 1.0).f.max() > 0.5
 
 
 def test_the_vertex_distance_is_the_papers_option():
     prediction, _ = straight_pass(200, 0.3, 1.5)  # mid-wall, 1.5 m from the side, 50 m from any corner
-    assert collision_probability(prediction, WALL, 1.0, vertex=True)[25, 0] < 1e-6
-    assert collision_probability(prediction, WALL, 1.0)[25, 0] > 0.01
+    assert collision_probability(prediction, WALL, 1.0, vertex=True).f[25, 0] < 1e-6
+    assert collision_probability(prediction, WALL, 1.0).f[25, 0] > 0.01
+
+
+def test_the_paths_risk_is_the_share_of_samples_that_come_within_dsafe_anywhere():
+    """Samples whose lateral offset is drawn afresh at each of R records: each step comes within dsafe with
+    p = Phi((dsafe - gap) / sd), the path with 1 - (1 - p)^R; the worst step says p, the path far more."""
+    samples, records, gap, sd = 20000, 50, 1.5, 0.3
+    prediction, _ = straight_pass(samples, 0.0, gap, records)
+    rng = np.random.default_rng(1)
+    prediction.position[:, :, 1] += rng.normal(0.0, sd, (samples, records))
+    p = norm.cdf((1.0 - gap) / sd)
+    step, path = assess(prediction, WALL, Thresholds(), 17.0), assess(prediction, WALL, Thresholds(path=True), 17.0)
+    assert step.fc_max == pytest.approx(p, abs=0.01) and step.decision == CONTINUE
+    exact = 1.0 - (1.0 - p) ** np.arange(1, records + 1)  # F_path(n) rises along the pass
+    assert np.allclose(path.fc, exact, atol=0.01) and path.fc_max == pytest.approx(exact[-1], abs=0.01)
+    assert path.decision == REPLAN_COLLISION and path.fc_max_building == 0
+    # its time is the samples' median first breach; T_avail the first record the path's risk exceeds tau_fail
+    first = np.argmax(1.0 - (1.0 - p) ** np.arange(1, records + 1) >= 0.5 * exact[-1])
+    assert abs(path.fc_max_time - prediction.times[first]) <= 1.0
+    assert path.t_avail == pytest.approx(prediction.times[np.argmax(exact > 0.8)] - 0.5, abs=1.0)
+    # where no sample comes within dsafe, the path adds nothing to eq 19's steps
+    clear, _ = straight_pass(500, 0.1, 3.0)
+    assert assess(clear, WALL, Thresholds(path=True), 17.0).fc.tolist() == assess(clear, WALL, Thresholds(), 17.0).fc.tolist()
 
 
 def test_constant_current_discharge_gives_the_known_rul():
@@ -110,3 +132,15 @@ def test_the_predicted_path_is_the_flying_samples_mean_with_their_95_percent_ban
     assert band[0, 1] == pytest.approx(1.959964 * offset.std(ddof=1), rel=1e-9)
     assert band[0, 0] == pytest.approx(0.0, abs=1e-9) and band[0, 1] == pytest.approx(0.98, abs=0.05)
     assert np.allclose(assess(prediction, WALL, Thresholds(), 17.0).path_mean, mean, equal_nan=True)
+
+
+def test_the_cloud_parameters_choose_where_d_is_measured_from_and_the_paths_risk():
+    from cloud_planner_node.assessor import AssessorConfig, thresholds_of
+    from uav_model.mission import THRESHOLD_DEFAULTS
+    from uav_model.params import load_params
+
+    params = load_params()
+    paper = thresholds_of(THRESHOLD_DEFAULTS, params, AssessorConfig())
+    assert (paper.radius, paper.path) == (0.0, False) and paper.dsafe == THRESHOLD_DEFAULTS["dsafe"]
+    hull = thresholds_of(THRESHOLD_DEFAULTS, params, AssessorConfig(dsafe_from_hull=True, path_risk=True))
+    assert (hull.radius, hull.path) == (params.frame.radius, True)
