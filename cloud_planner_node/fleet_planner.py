@@ -71,7 +71,10 @@ class FleetPlanner:
     def _round(self, due: float, vehicles: list[int], now: float, belief_at, winds: list[WindBelief],
                flying: list[bool]) -> list[FleetDecision]:
         beliefs = {i: b for i in range(len(self.planners)) if flying[i] and (b := belief_at(i, due)) is not None}
-        ids = sorted(beliefs)
+        # a vehicle whose newest estimate is stale (its link down) is not assessed (CloudPlanner.decide), so it
+        # is predicted only as the traffic of one that is: predictions have no side effects, so none is lost
+        judged = [i for i in vehicles if i in beliefs and not self.planners[i].stale_at(beliefs[i], now)]
+        ids = sorted(i for i in beliefs if any(j != i for j in judged) or i in judged)
         t0 = time.perf_counter()
         predictions = dict(zip(ids, self.predict_round([self.planners[i] for i in ids],
                                                         [(beliefs[i], winds[i]) for i in ids])))
@@ -88,7 +91,7 @@ class FleetPlanner:
             if i not in beliefs:
                 continue
             others = [j for j in present if j != i]
-            d = self.planners[i].decide(beliefs[i], winds[i], now, fleet.without(self.names[i]), predictions[i],
+            d = self.planners[i].decide(beliefs[i], winds[i], now, fleet.without(self.names[i]), predictions.get(i),
                                         tuple(j < i or j in self.resting for j in others), predicted_in)
             out.append(FleetDecision(i, d))
             a = d.assessment

@@ -190,6 +190,10 @@ class CloudPlanner:
         (cloud_planner_node.fleet_planner)."""
         return self.assessor.predictor.predict(*self.prediction_request(belief, wind))
 
+    def stale_at(self, belief: Belief, now: float) -> bool:
+        """Whether ``belief`` is too old at ``now`` to assess (``stale_after``: the link is down)."""
+        return now - belief.t > self.config.stale_after
+
     def decide(self, belief: Belief, wind: WindBelief, now: float, traffic: Traffic | None = None,
                prediction: Prediction | None = None, gives_way: tuple[bool, ...] = (),
                predicted_in: float = 0.0) -> Decision:
@@ -203,7 +207,7 @@ class CloudPlanner:
         plan, active = self.plan, self.active_plan
         if plan is None or active is None:  # the node and the direct loop ask only once a plan is active
             return Decision(belief.t, None, 0.0, error="no active plan to assess")
-        if now - belief.t > self.config.stale_after:
+        if self.stale_at(belief, now):
             self.stale += 1
             return Decision(belief.t, None, 0.0, note=f"newest estimate {now - belief.t:.1f} s old (link down?): "
                                                       f"not assessed ({self.stale} so far)")

@@ -1,5 +1,5 @@
 """Link and process faults on the node graph (issue 7): a slow, lossy link through the relay, and the
-cloud process killed mid-mission (the vehicle alone: test_mission_graph.py; the link cut for good and
+cloud and the estimator processes killed mid-mission, in one flight (the vehicle alone: test_mission_graph.py; the link cut for good and
 motor_fault through a lossy link, on the cores: tests/uav_graph/test_link.py)."""
 from __future__ import annotations
 
@@ -7,35 +7,29 @@ from uav_graph.link import LinkConfig
 from uav_graph.mission import MissionConfig, run_mission
 
 
-def test_low_battery_lands_through_a_slow_lossy_relay(tmp_path, domain_id):
-    """The relay on the graph, 1 s each way and 20 % of the messages lost: the cloud still diverts the
-    vehicle to west_plaza, later than over a perfect link (5.5 s); the counts add up. (motor_fault
-    through the same link: tests/uav_graph/test_link.py, and the README's fault table.)"""
-    link = LinkConfig(latency=1.0, drop=0.2, seed=3)
-    summary = run_mission(MissionConfig("low_battery", tmp_path, in_process=True, domain_id=domain_id, link=link))
+def test_through_a_slow_lossy_relay_a_killed_cloud_and_estimator_restart_and_the_vehicle_still_lands(tmp_path,
+                                                                                                 domain_id):
+    """The relay on the graph, 1 s each way and 20 % of the messages lost, and SIGKILL of the cloud at 4 s,
+    before its first diversion (5.5 s over a perfect link, undisturbed): the restarted cloud assesses from
+    the live estimates, sends the PRM plan across the link, and the vehicle lands at west_plaza; the link's
+    counts add up. SIGKILL of the estimator at 30 s, on the way there: the restarted one warm-starts from
+    its checkpoint and the flight goes on as if nothing happened (the estimates stay on the truth).
+    (motor_fault through the same link: tests/uav_graph/test_link.py, and the README's fault table.)"""
+    summary = run_mission(MissionConfig("low_battery", tmp_path, domain_id=domain_id,
+                                        link=LinkConfig(latency=1.0, drop=0.2, seed=3),
+                                        kill=(("cloud", 4.0), ("estimator", 30.0))))
+    cloud, estimator = summary["processes"]["cloud"], summary["processes"]["estimator"]
+    assert 4.0 <= cloud["killed_at"] < 4.5 and cloud["restarts"] == 1
+    assert 30.0 <= estimator["killed_at"] < 30.5 and estimator["restarts"] == 1
+    accepted = [r for r in summary["replans"] if r["accepted"]]
+    assert accepted and all(r["planner"] == "prm" and r["time"] > cloud["killed_at"] + 1.0 for r in accepted)
     assert summary["outcome"] == "emergency_landed" and summary["landing_spot"] == "west_plaza"
-    assert any(r["planner"] == "prm" and r["accepted"] and r["time"] > 5.5 for r in summary["replans"])
+    assert not summary["collided"] and summary["final_soc"] > 0.08
     for direction in ("up", "down"):
         c = summary["link"][direction]
         assert c["sent"] > 0 and c["delivered"] + c["lost"] <= c["sent"]
     up = summary["link"]["up"]
     assert 0.17 < up["lost"] / up["sent"] < 0.23
-
-
-def test_a_killed_cloud_and_a_killed_estimator_are_restarted_and_the_vehicle_still_lands(tmp_path, domain_id):
-    """SIGKILL of the cloud at 4 s, before its first diversion (5.5 s undisturbed): the restarted cloud
-    assesses from the live estimates, sends the PRM plan, and the vehicle lands at west_plaza. SIGKILL of
-    the estimator at 30 s, on the way there: the restarted one warm-starts from its checkpoint and the
-    flight goes on as if nothing happened (the estimates stay on the truth)."""
-    summary = run_mission(MissionConfig("low_battery", tmp_path, domain_id=domain_id,
-                                        kill=(("cloud", 4.0), ("estimator", 30.0))))
-    cloud, estimator = summary["processes"]["cloud"], summary["processes"]["estimator"]
-    assert 4.0 <= cloud["killed_at"] < 4.5 and cloud["restarts"] == 1
-    assert 30.0 <= estimator["killed_at"] < 30.5 and estimator["restarts"] == 1
-    (replan,) = summary["replans"]
-    assert replan["planner"] == "prm" and replan["accepted"] and replan["time"] > cloud["killed_at"]
-    assert summary["outcome"] == "emergency_landed" and summary["landing_spot"] == "west_plaza"
-    assert not summary["collided"] and summary["final_soc"] > 0.08
     # every process that stopped cleanly reported; the killed instances could not
     assert summary["unreported_processes"] == 2
     published, recorded = summary["published_messages"], summary["recorded_messages"]

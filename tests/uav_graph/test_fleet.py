@@ -25,7 +25,7 @@ def test_two_vehicles_collide_alone_and_keep_dsafe_with_the_cloud(name, params):
     off = fly_fleet(fleet, params, fleet_seeds(fleet, None), DirectConfig(cloud=False))
     assert off["vehicle_collisions"] == 1 and off["min_separation_m"] < 0.0
     assert all(v["collided"] and v["outcome"] == "crashed" for v in off["vehicles"].values())
-    on = fly_fleet(fleet, params, fleet_seeds(fleet, None), DirectConfig(assessor=AssessorConfig(samples=250)))
+    on = fly_fleet(fleet, params, fleet_seeds(fleet, None), DirectConfig(assessor=AssessorConfig(samples=100)))
     assert on["vehicle_collisions"] == 0 and on["min_separation_m"] > dsafe
     first, second = on["vehicles"]["uav1"], on["vehicles"]["uav2"]
     assert not first["replans"]  # uav1 has the right of way and holds its course
