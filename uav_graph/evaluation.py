@@ -7,7 +7,7 @@ the 9 navigation states, which for a consistent filter is chi-square with 9 degr
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 from scipy.stats import chi2
@@ -39,6 +39,13 @@ class Trace:
     health: list[HealthEstimateOut] = field(default_factory=list)
     estimator_seconds: float = 0.0   # wall time spent inside the estimator
     sim_time: float = 0.0
+
+    def joined(self, later: "Trace") -> "Trace":
+        """This trace followed by ``later``, the same flight flown on from where this one stopped."""
+        lists = {f.name: getattr(self, f.name) + getattr(later, f.name) for f in fields(self)
+                 if isinstance(getattr(self, f.name), list)}
+        return Trace(**lists, estimator_seconds=self.estimator_seconds + later.estimator_seconds,
+                     sim_time=later.sim_time)
 
 
 def fly(flight: Flight, estimator: Estimator, until: float = np.inf) -> Trace:

@@ -3,25 +3,23 @@ estimate converges with the sample count, and whether the predicted distribution
 from __future__ import annotations
 
 import dataclasses
+from dataclasses import dataclass
 
 import numpy as np
 import pytest
-from uav_graph.evaluation import flown_to
 
 from cloud_planner_node.assessor import AssessorConfig, MissionAssessor
-from cloud_planner_node.prediction import MEASURED_NAVIGATION_FLOOR, Predictor
+from cloud_planner_node.prediction import (MEASURED_NAVIGATION_FLOOR, Belief, PlanReference, Predictor,
+                                           WindBelief)
 from cloud_planner_node.risk import assess, end_of_life
-from uav_graph.evaluation import fly, navigation_errors
+from uav_graph.evaluation import Trace, belief_of, flown_to, fly, navigation_errors
 from uav_model.scenario import load_scenario
 
 
-def fly_on(flight, estimator, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Fly ``flight`` on with its estimator to the end: its true positions at ``times`` (held after the
-    end), and the estimator's horizontal position errors along the way (50 Hz)."""
-    trace = fly(flight, estimator)
+def truth_at(trace: Trace, times: np.ndarray) -> np.ndarray:
+    """The true positions of ``trace`` at ``times``, held after its end."""
     truth = np.asarray(trace.truth_x)[:, :3]
-    k = np.clip(np.searchsorted(np.asarray(trace.nav_t), times - 1e-6), 0, len(truth) - 1)
-    return truth[k], navigation_errors(trace)[:, :2]
+    return truth[np.clip(np.searchsorted(np.asarray(trace.nav_t), times - 1e-6), 0, len(truth) - 1)]
 
 
 def test_the_coarse_step_tracks_the_fine_one(params):
@@ -44,7 +42,7 @@ def test_prediction_matches_the_truth_flight(params):
     the mean path within the samples' horizontal spread (the vehicle carries its estimation error)."""
     flight, estimator, belief, wind, assessor, plan = flown_to(params, "nominal", 20.0)
     pred = assessor.predictor.predict(belief, wind, [plan], 100, seed=3)
-    true, _ = fly_on(flight, estimator, pred.times)
+    true = truth_at(fly(flight, estimator), pred.times)
     t_end_pred = pred.t0 + pred.dt_record * pred.end_index.mean()
     assert t_end_pred == pytest.approx(flight.time, abs=1.0)
     err = np.linalg.norm(pred.position.mean(0)[:, :2] - true[:, :2], axis=1)
@@ -65,31 +63,60 @@ def test_the_risk_estimates_standard_error_shrinks_as_one_over_sqrt_m(params):
     assert 1.3 < ratio < 3.2
 
 
-def test_the_predicted_distribution_covers_the_true_position(params):
+@dataclass(frozen=True)
+class SeededFlight:
+    """nominal flown on one seed with its estimator: its state at 5 s (on the pad, five GPS fixes in) and at
+    20 s (in flight), and what it flew from each of them to its end."""
+
+    seed: int
+    assessor: MissionAssessor
+    wind: WindBelief
+    plan: PlanReference
+    pad: Belief
+    cruise: Belief
+    from_pad: Trace     # 5 s to the end
+    from_cruise: Trace  # 20 s to the end
+
+
+@pytest.fixture(scope="module")
+def seeded_flights(params) -> list[SeededFlight]:
+    """Seeds 1-8 of nominal, each flown once for both coverage tests below."""
+    flights = []
+    for seed in range(1, 9):
+        flight, estimator, pad, wind, assessor, plan = flown_to(params, "nominal", 5.0, seed=seed)
+        early = fly(flight, estimator, until=20.0)
+        cruise = belief_of(estimator, flight.time, flight.onboard_soc)
+        late = fly(flight, estimator)
+        flights.append(SeededFlight(seed, assessor, wind, plan, pad, cruise, early.joined(late), late))
+    return flights
+
+
+def test_the_predicted_distribution_covers_the_true_position(seeded_flights):
     """Over repeated seeded flights the truth lies inside the predicted 95 % band (mean +- 1.96 sd of the
     samples, per horizontal axis) about 95 % of the horizon: the samples carry the estimator's error as the
     vehicle, flying on its estimate, does. The same flights measure the correlation time of that error,
     which the predictor's Gauss-Markov model takes as ``navigation_time_constant``."""
     inside, lagged, power, lag = [], 0.0, 0.0, 250  # 5 s at 50 Hz
-    for seed in range(1, 9):
-        flight, estimator, belief, wind, assessor, plan = flown_to(params, "nominal", 20.0, seed=seed)
-        pred = assessor.predictor.predict(belief, wind, [plan], 200, seed)
-        true, errors = fly_on(flight, estimator, pred.times)
+    for f in seeded_flights:
+        pred = f.assessor.predictor.predict(f.cruise, f.wind, [f.plan], 200, f.seed)
+        errors = navigation_errors(f.from_cruise)[:, :2]
         lagged += np.sum(errors[lag:] * errors[:-lag])
         power += np.sum(errors[:-lag] ** 2)
         active = pred.active().all(axis=0)
         sd = pred.position.std(axis=0)
-        inside.append((np.abs(true - pred.position.mean(0)) < 1.96 * sd)[active, :2].ravel())
-        print(f"seed {seed}: truth inside the 95 % band {inside[-1].mean():.1%} of the horizon")
+        inside.append((np.abs(truth_at(f.from_cruise, pred.times) - pred.position.mean(0)) < 1.96 * sd)[active, :2]
+                      .ravel())
+        print(f"seed {f.seed}: truth inside the 95 % band {inside[-1].mean():.1%} of the horizon")
     coverage = np.concatenate(inside).mean()
+    predictor = seeded_flights[0].assessor.predictor
     tau = -lag * 0.02 / np.log(lagged / power)
     print(f"all seeds: {coverage:.1%}; navigation error correlation time {tau:.1f} s "
-          f"(predictor: {assessor.predictor.navigation_time_constant:g} s)")
+          f"(predictor: {predictor.navigation_time_constant:g} s)")
     assert 0.88 <= coverage <= 0.99
-    assert 0.5 < tau / assessor.predictor.navigation_time_constant < 2.0
+    assert 0.5 < tau / predictor.navigation_time_constant < 2.0
 
 
-def test_from_the_pad_the_error_follows_the_filters_convergence(params):
+def test_from_the_pad_the_error_follows_the_filters_convergence(params, seeded_flights):
     """On the pad, five GPS fixes in, the SPKF holds 1.5 m of horizontal sd; in steady flight it holds 0.6 m,
     and its error shrinks with it. Held for the whole horizon, the variance of the moment puts the truth
     inside the 95 % band nearly all of the time (a band too wide: the risk of every narrow pass
@@ -98,17 +125,14 @@ def test_from_the_pad_the_error_follows_the_filters_convergence(params):
     held, converging, steady = [], [], []
     floor = MissionAssessor(load_scenario("nominal").mission, params,
                             AssessorConfig(navigation_floor=MEASURED_NAVIGATION_FLOOR))
-    for seed in range(1, 9):
-        flight, estimator, belief, wind, assessor, plan = flown_to(params, "nominal", 5.0, seed=seed)
-        preds = [a.predictor.predict(belief, wind, [plan], 200, seed) for a in (assessor, floor)]
-        trace = fly(flight, estimator)
-        t, truth = np.asarray(trace.nav_t), np.asarray(trace.truth_x)[:, :3]
+    for f in seeded_flights:
+        preds = [a.predictor.predict(f.pad, f.wind, [f.plan], 200, f.seed) for a in (f.assessor, floor)]
         for pred, inside in zip(preds, (held, converging)):
-            k = np.clip(np.searchsorted(t, pred.times - 1e-6), 0, len(truth) - 1)
             sd = pred.position.std(axis=0)
             active = pred.active().all(axis=0)
-            inside.append((np.abs(truth[k] - pred.position.mean(0)) < 1.96 * sd)[active, :2].ravel())
-        p = np.asarray(trace.nav_P)[t > 60.0]
+            inside.append((np.abs(truth_at(f.from_pad, pred.times) - pred.position.mean(0)) < 1.96 * sd)[active, :2]
+                          .ravel())
+        p = np.asarray(f.from_pad.nav_P)[np.asarray(f.from_pad.nav_t) > 60.0]
         steady.append(np.sqrt(p[:, [0, 1], [0, 1]].mean()))
     cover_held, cover_converging = np.concatenate(held).mean(), np.concatenate(converging).mean()
     print(f"from 5 s: truth inside the 95 % band {cover_held:.1%} with the variance held, {cover_converging:.1%} "
