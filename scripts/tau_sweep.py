@@ -64,7 +64,7 @@ def main() -> int:
         except campaign.CampaignError as e:
             print(f"tau_sweep.py: error: {e}", file=sys.stderr)
             return 2
-    text = detector.closed_loop(runs)
+    text = detector.closed_loop({detector.tau_label(tau): runs[tau] for tau in sorted(runs)})
     command = (f"scripts/tau_sweep.py --base {args.base} --taus {' '.join(f'{t:g}' for t in args.taus)} "
                + (f"--missions {args.missions} " if args.missions is not None else "")
                + f"--workers {args.workers} --out {args.out}")

@@ -153,14 +153,19 @@ def table(rows: list[dict]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def closed_loop(runs: dict[float, list[dict]]) -> str:
-    """The closed loop's trade-off as tau_fail moves: per campaign flown at each tau (the same missions, the
-    off-flights shared), the detector's outcomes and the on-flights' losses, completions and route
+def tau_label(tau: float) -> str:
+    """A campaign judged at ``tau`` as :func:`closed_loop` names it: tau_fail (tau_safe)."""
+    return f"{tau:g} ({TAU_SAFE_RATIO * tau:.3g})"
+
+
+def closed_loop(runs: dict[str, list[dict]], heading: str = "tau_fail (tau_safe)") -> str:
+    """The closed loop's trade-off between campaigns of the same missions whose off-flights they share,
+    flown at other thresholds or with other assessment parameters (``runs``: each one's rows under its
+    label, in the table's order): the detector's outcomes and the on-flights' losses, completions and route
     progress, as markdown."""
-    lines = ["| tau_fail (tau_safe) | misses | saves | false alarms | needless losses | collision or crash (on) "
+    lines = [f"| {heading} | misses | saves | false alarms | needless losses | collision or crash (on) "
              "| completed (on) | emergency landed (on) | route progress (on) |", "|---|---|---|---|---|---|---|---|---|"]
-    for tau in sorted(runs):
-        rows = runs[tau]
+    for label, rows in runs.items():
         counts = outcome_counts(rows)
         on = [on for on, _ in pairs(rows)]
         n = len(on)
@@ -172,7 +177,7 @@ def closed_loop(runs: dict[float, list[dict]]) -> str:
 
         cells = [f"{k}/{m}" for k, m in counts.values()]
         progress = np.mean([float(r["route_progress"]) for r in on]) if on else np.nan
-        lines.append(f"| {tau:g} ({TAU_SAFE_RATIO * tau:.3g}) | " + " | ".join(cells) + f" | {share('crashed')} | "
+        lines.append(f"| {label} | " + " | ".join(cells) + f" | {share('crashed')} | "
                      f"{share('completed')} | {share('emergency_landed')} | {progress:.2f} |")
     return "\n".join(lines) + "\n"
 

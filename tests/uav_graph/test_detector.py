@@ -54,7 +54,7 @@ def test_the_closed_loop_table_has_a_row_per_tau_with_its_own_on_flights_against
                    dict(row(2, "on", completed=0, alarms=1, diverted=1), route_progress=0.2, emergency_landed=1)]
     strict = off + [dict(row(1, "on", crashed=1, collided=1, completed=0), route_progress=0.4, emergency_landed=0),
                     dict(row(2, "on"), route_progress=1.0, emergency_landed=0)]
-    lines = detector.closed_loop({0.9: strict, 0.5: loose}).splitlines()
+    lines = detector.closed_loop({detector.tau_label(0.5): loose, detector.tau_label(0.9): strict}).splitlines()
     assert lines[2].startswith("| 0.5 (0.375) | 0/2 | 1/2 | 1/2 | 0/2 | 0.0% ") and lines[2].endswith(" | 0.35 |")
     assert lines[3].startswith("| 0.9 (0.675) | 1/2 | 0/2 | 0/2 | 0/2 | 50.0% ") and lines[3].endswith(" | 0.70 |")
 
@@ -68,3 +68,31 @@ def test_a_swept_tau_fail_keeps_the_papers_ratio_to_tau_safe():
     swept = with_tau_fail(s, 0.5)
     assert swept.thresholds["tau_fail"] == 0.5 and swept.thresholds["tau_safe"] == pytest.approx(0.375)
     assert swept.thresholds["dsafe"] == s.thresholds["dsafe"] and np.array_equal(swept.waypoints, s.waypoints)
+
+
+def test_campaigns_compared_share_their_off_flights_or_are_refused_in_one_line(tmp_path):
+    import csv
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    def campaign(name: str, rows: list[dict]) -> str:
+        (tmp_path / name).mkdir()
+        with (tmp_path / name / "flights.csv").open("w", newline="") as f:
+            writer = csv.DictWriter(f, [*rows[0], "outcome", "emergency_landed", "route_progress"])
+            writer.writeheader()
+            writer.writerows(dict(r, outcome="x", emergency_landed=0, route_progress=1.0) for r in rows)
+        return f"{name}={tmp_path / name}"
+
+    off = [row(1, "off", crashed=1, collided=1), row(2, "off")]
+    a = campaign("a", off + [row(1, "on", crashed=1, collided=1), row(2, "on")])
+    b = campaign("b", off + [row(1, "on", alarms=1), row(2, "on")])
+    other = campaign("c", [row(1, "off"), row(2, "off"), row(1, "on"), row(2, "on")])
+    script = [sys.executable, str(Path(__file__).resolve().parents[2] / "scripts" / "compare_campaigns.py")]
+    done = subprocess.run([*script, a, b], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    lines = done.stdout.splitlines()
+    assert lines[2].startswith("| a | 1/2 | 0/2 |") and lines[3].startswith("| b | 0/2 | 1/2 |")
+    refused = subprocess.run([*script, a, other], capture_output=True, text=True, timeout=120)
+    assert refused.returncode == 2 and refused.stderr.strip().splitlines() == [
+        f"compare_campaigns.py: error: {other}: its off-flights are not those of {a}"]
