@@ -2,6 +2,8 @@
 dataclasses, time stamps, quaternions."""
 from __future__ import annotations
 
+from collections.abc import Mapping
+
 import importlib
 
 import numpy as np
@@ -107,7 +109,7 @@ def published_counts(publishers) -> dict[str, int]:
     return counts
 
 
-def diagnostics(t: float, name: str, hardware_id: str, message: str, values: dict[str, object],
+def diagnostics(t: float, name: str, hardware_id: str, message: str, values: Mapping[str, object],
                 warn: bool) -> DiagnosticArray:
     """One DiagnosticStatus (level WARN or OK) with ``values`` as key-value pairs, stamped ``t``."""
     status = DiagnosticStatus(level=DiagnosticStatus.WARN if warn else DiagnosticStatus.OK, name=name,

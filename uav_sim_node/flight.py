@@ -83,8 +83,8 @@ the faults, the sensors, the estimates the navigation solution takes and the pla
         self.battery_monitor = BatteryMonitor(params.battery)
         self.outcome: FlightOutcome | None = None
         self.collided = False
-        self.plan: Plan | None = None
-        self.trajectory: Trajectory | None = None
+        self._plan: Plan | None = None  # the plan flown (:attr:`plan`), None only until the first is accepted
+        self._trajectory: Trajectory | None = None
         self._plan_t0 = 0.0
         self._next_waypoint = 0
         self.initial_plan = Plan(0, REASON_INITIAL, "scenario", scenario.mission_waypoints(),
@@ -100,6 +100,20 @@ the faults, the sensors, the estimates the navigation solution takes and the pla
     @property
     def time(self) -> float:
         return self.steps * self.dt
+
+    @property
+    def plan(self) -> Plan:
+        """The plan the vehicle flies: the scenario's from construction on, then each one it accepts."""
+        if self._plan is None:
+            raise RuntimeError("no plan accepted yet")
+        return self._plan
+
+    @property
+    def trajectory(self) -> Trajectory:
+        """The reference trajectory of :attr:`plan`."""
+        if self._trajectory is None:
+            raise RuntimeError("no plan accepted yet")
+        return self._trajectory
 
     @property
     def done(self) -> bool:
@@ -167,7 +181,7 @@ the faults, the sensors, the estimates the navigation solution takes and the pla
         (failsafe.py), only an emergency landing plan replaces its return, and nothing its landing; and
         the route rules every plan keeps, the scenario's own included (route_rules.py).
         """
-        current = -1 if self.plan is None else self.plan.plan_id
+        current = -1 if self._plan is None else self._plan.plan_id
         if plan.plan_id <= current:
             return "plan_id", f"plan_id {plan.plan_id} is not newer than the active plan {current}"
         tier = self.failsafe_tier
@@ -195,11 +209,11 @@ the faults, the sensors, the estimates the navigation solution takes and the pla
         t0 = plan.start_time if 0.0 < plan.start_time <= self.time else self.time
         takeoff = None if self._airborne else np.array([*self.state.position[0, :2], 0.0])
         v_start = 0.0
-        if self.trajectory is not None:
-            v_start = float(np.linalg.norm(self.trajectory.sample(np.array([t0 - self._plan_t0]))[1][0]))
-        self.trajectory = plan_trajectory(plan.waypoints, plan.cruise_speed, self.params.trajectory,
-                                          takeoff_from=takeoff, land=plan.ends_with_landing, v_start=v_start)
-        self.plan = plan
+        if self._trajectory is not None:
+            v_start = float(np.linalg.norm(self._trajectory.sample(np.array([t0 - self._plan_t0]))[1][0]))
+        self._trajectory = plan_trajectory(plan.waypoints, plan.cruise_speed, self.params.trajectory,
+                                           takeoff_from=takeoff, land=plan.ends_with_landing, v_start=v_start)
+        self._plan = plan
         self._start_reference(t0)
         self._next_waypoint = 0
         return self._event("plan_accepted", plan.plan_id, detail=f"{plan.planner}: {len(plan.waypoints)} waypoints")
