@@ -2,8 +2,9 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
-from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
+from rosbags.interfaces import Connection, Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
@@ -42,7 +43,7 @@ class BagWriter:
         self.store = typestore()
         self.writer = Writer(Path(path), version=9, storage_plugin=StoragePlugin.MCAP)
         self.writer.open()
-        self.connections: dict[str, object] = {}
+        self.connections: dict[str, Connection] = {}
         self.counts: dict[str, int] = {}
 
     def write(self, topic: str, msgtype: str, data: bytes, t_ns: int) -> None:
@@ -57,7 +58,7 @@ class BagWriter:
         self.counts[topic] = self.counts.get(topic, 0) + 1
 
     def flush(self) -> None:
-        storage = self.writer.storage
+        storage: Any = self.writer.storage  # the MCAP plugin's writer: rosbags' StorageWriter protocol names no chunk
         if storage.chunk.bio.tell():
             storage.close_chunk()
         storage.bio.flush()

@@ -20,6 +20,7 @@ import dataclasses
 import sys
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
+from typing import Any
 from pathlib import Path
 
 import numpy as np
@@ -52,7 +53,7 @@ class Flight:
     threads: int = 1  # of each prediction: the cores a worker has to itself (the flight is the same on any)
     tau_fail: float | None = None  # None: the mission's; else tau_safe keeps the paper's ratio to it (TAU_SAFE_RATIO)
     scenario_text: str = ""  # the file's text, for a worker that does not share the disk ("": read the file)
-    assessor: tuple[tuple[str, object], ...] = ()  # AssessorConfig fields set other than the node's defaults
+    assessor: tuple[tuple[str, Any], ...] = ()  # AssessorConfig fields set other than the node's defaults
 
 
 # the paper's tau_safe / tau_fail (0.6 / 0.8), kept when a campaign sweeps tau_fail
@@ -91,7 +92,7 @@ def fly(job: Flight) -> dict:
     from uav_model.plan import REASON_BATTERY_RISK, REASON_NAMES
     (scenario,) = load_fleet(job.scenario_file, text=job.scenario_text).scenarios  # a fleet of one
     scenario = with_tau_fail(scenario, job.tau_fail)
-    assessor = AssessorConfig(**dict(job.assessor), samples=job.samples, threads=job.threads)
+    assessor = dataclasses.replace(AssessorConfig(samples=job.samples, threads=job.threads), **dict(job.assessor))
     s = fly_direct(scenario, load_params(), job.mission_seed,
                    DirectConfig(cloud=job.framework == "on", assessor=assessor,
                                 planner=PlannerConfig(battery_policy=job.battery_policy)))

@@ -23,7 +23,7 @@ from cloud_planner_node.assessor import AssessorConfig, MissionAssessor
 from cloud_planner_node.fleet_planner import FleetPlanner, PredictRound, predict_here
 from cloud_planner_node.planner import CloudPlanner, Decision, PlannerConfig, StampedHistory
 from cloud_planner_node.prediction import Belief, WindBelief
-from cloud_planner_node.risk import CONTINUE
+from cloud_planner_node.risk import CONTINUE, Assessment
 from cloud_planner_node.prm import Roadmap, RoadmapConfig
 from cloud_planner_node.traffic import SafetyBound
 from estimator_node.estimator import (BatteryEstimateOut, Estimator, EstimatorConfig, HealthEstimateOut,
@@ -126,14 +126,14 @@ class Vehicle:
         estimates = self.nav.at(due), self.battery.at(due), self.health.at(due)
         return None if any(e is None for e in estimates) else belief_from_estimates(*estimates)
 
-    def record(self, d: Decision, plan_id: int, planner: CloudPlanner, now: float) -> None:
-        """Keep the cloud's decision on the active plan ``plan_id``, and send its new plan down the link."""
-        a = d.assessment
+    def record(self, d: Decision, a: Assessment, plan_id: int, planner: CloudPlanner, now: float) -> None:
+        """Keep the cloud's decision ``d`` and its assessment ``a`` of the active plan ``plan_id``, and send its
+        new plan down the link."""
         self.risks.append((assessment_entry(d.belief_time, a.f_mfail, a.fc_max, a.frul_max), plan_id,
                            a.decision != CONTINUE))
-        e = a.end
-        self.ends.append(predicted_end_entry(d.belief_time, plan_id, e.outcome.name, e.share, e.tier, e.spot,
-                                             e.spot_share, e.time))
+        if (e := a.end) is not None:
+            self.ends.append(predicted_end_entry(d.belief_time, plan_id, e.outcome.name, e.share, e.tier, e.spot,
+                                                 e.spot_share, e.time))
         if d.replanned is None:
             return
         p = d.replanned.plan
@@ -148,7 +148,7 @@ class Vehicle:
 
     def summary(self, config: DirectConfig, planner: CloudPlanner | None, wall_s: float, cloud: WorkTimes) -> dict:
         """The vehicle's summary; ``cloud``: the cloud's work, for the whole fleet."""
-        scenario, o = self.flight.scenario, self.flight.outcome
+        scenario, o = self.flight.scenario, self.flight.ended()
         worst = max((entry for entry, _, _ in self.risks), key=lambda e: e["f_mfail"], default=None)
         for r in self.replans:
             r |= reassessed([entry["f_mfail"] for entry, plan_id, _ in self.risks if plan_id == r["plan_id"]])
@@ -223,16 +223,16 @@ def fly_fleet(fleet: Fleet, params: VehicleParams, seeds: tuple[int, ...], confi
         for vehicle, planner, fly in zip(vehicles, fleet_planner.planners, flying):
             if fly:
                 vehicle.receive(planner, now)
-        active = [p.plan.plan_id for p in fleet_planner.planners]
+        active = [p.active_plan.plan_id if p.active_plan else -1 for p in fleet_planner.planners]
         with cloud_work.timed("assess"):
             decisions = fleet_planner.decide(now, lambda i, t: vehicles[i].belief(t), winds, flying)
         for fd in decisions:
-            if fd.decision.assessment is not None:
+            if (a := fd.decision.assessment) is not None:
                 k = fd.vehicle
-                vehicles[k].record(fd.decision, active[k], fleet_planner.planners[k], now)
+                vehicles[k].record(fd.decision, a, active[k], fleet_planner.planners[k], now)
     wall = time.perf_counter() - wall0
-    planners = fleet_planner.planners if fleet_planner else [None] * len(vehicles)
-    per_vehicle = {name: v.summary(config, p, wall, cloud_work) for name, v, p in zip(fleet.names, vehicles, planners)}
+    judged: list[CloudPlanner | None] = [*fleet_planner.planners] if fleet_planner else [None] * len(vehicles)
+    per_vehicle = {name: v.summary(config, p, wall, cloud_work) for name, v, p in zip(fleet.names, vehicles, judged)}
     return {"fleet": fleet.name, "scenario_file": fleet.source, "framework": "on" if config.cloud else "off",
             "vehicles": per_vehicle, **separation_summary(fleet.names, world.min_separation),
             "wall_time_s": round(wall, 3)}

@@ -36,7 +36,7 @@ def socket_buffers(profile: Path = FASTDDS_PROFILE) -> dict[str, int]:
     ns = {"f": "http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles"}
     udp = next(d for d in ElementTree.parse(profile).iterfind(".//f:transport_descriptor", ns)
                if d.findtext("f:type", namespaces=ns) == "UDPv4")
-    return {name: int(udp.findtext(f"f:{name}", namespaces=ns)) for name in ("sendBufferSize", "receiveBufferSize")}
+    return {name: int(udp.findtext(f"f:{name}", "", namespaces=ns)) for name in ("sendBufferSize", "receiveBufferSize")}
 
 
 def kernel_cache() -> Path:

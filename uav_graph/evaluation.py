@@ -145,6 +145,8 @@ def navigation_metrics(trace: Trace, after: float = 10.0) -> NavigationMetrics:
 def belief_of(estimator: Estimator, t: float, onboard_soc: float = float("nan")) -> Belief:
     """The cloud's Belief from the onboard estimator's state at ``t`` (what its messages would carry), with
     the autopilot's charge ``onboard_soc``."""
+    if estimator.nav is None or estimator.battery is None:
+        raise ValueError(f"no belief at {t:.2f} s: the estimator has not initialised its filters yet")
     x, p = estimator.nav.x, estimator.nav.P
     bx, bp = estimator.battery.spkf.x, estimator.battery.spkf.P
     h = estimator.health(t)

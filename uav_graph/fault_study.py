@@ -82,7 +82,7 @@ def run_case(case: FaultCase, params: VehicleParams, samples: int = 500, seed: i
     fly(flight, estimator, until=flight.time + delay)
     if flight.done:
         return FaultResult(case, reported, np.nan, 0, np.nan, np.nan, np.nan, np.nan, np.nan,
-                           flight.outcome.outcome)
+                           flight.ended().outcome)
     assessor = MissionAssessor(scenario.mission, params, AssessorConfig(samples=samples))
     plan = assessor.reference(flight.plan, flight.plan_start)
     wind = WindBelief(np.asarray(scenario.wind_nominal, float), scenario.turbulence_w20, flight.reference_airspeed)
@@ -112,12 +112,12 @@ def run_case(case: FaultCase, params: VehicleParams, samples: int = 500, seed: i
     clearance_ref = scenario.city.distance(ref[:, :2]).min(axis=1) if len(scenario.city.rectangles) else \
         np.full(len(times), np.inf)
     candidates = np.flatnonzero(flown)
-    n = int(candidates[np.argmin(clearance_ref[candidates])]) if candidates.size else 0
-    heading = ref_v[n, :2] / max(np.linalg.norm(ref_v[n, :2]), 1e-9)
+    at_pass = int(candidates[np.argmin(clearance_ref[candidates])]) if candidates.size else 0
+    heading = ref_v[at_pass, :2] / max(np.linalg.norm(ref_v[at_pass, :2]), 1e-9)
     left = np.array([-heading[1], heading[0]])
-    xy_n = prediction.position[active[:, n], n, :2]
+    xy_n = prediction.position[active[:, at_pass], at_pass, :2]
     return FaultResult(
-        case, reported, float(inside[flown].mean()) if flown.any() else np.nan, int(flown.sum()), float(times[n]),
-        float((xy_n.mean(axis=0) - ref[n, :2]) @ left), float((truth[n] - ref[n, :2]) @ left),
-        float(scenario.city.distance(xy_n).min(axis=1).mean()), float(scenario.city.distance(truth[n:n + 1]).min()),
-        flight.outcome.outcome)
+        case, reported, float(inside[flown].mean()) if flown.any() else np.nan, int(flown.sum()), float(times[at_pass]),
+        float((xy_n.mean(axis=0) - ref[at_pass, :2]) @ left), float((truth[at_pass] - ref[at_pass, :2]) @ left),
+        float(scenario.city.distance(xy_n).min(axis=1).mean()), float(scenario.city.distance(truth[at_pass:at_pass + 1]).min()),
+        flight.ended().outcome)

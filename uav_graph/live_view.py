@@ -31,10 +31,11 @@ from __future__ import annotations
 import json
 import sys
 from dataclasses import dataclass
+from typing import Any
 from pathlib import Path
 
 import foxglove
-from foxglove.websocket import Capability
+from foxglove.websocket import Capability, ChannelView, Client, ServerListener
 from foxglove.channels import FrameTransformsChannel, LogChannel, PosesInFrameChannel, SceneUpdateChannel
 from foxglove.messages import (Color, CubePrimitive, CylinderPrimitive, FrameTransform, FrameTransforms, LinePrimitive,
                                LinePrimitiveLineType, Log, LogLevel, Point3, Pose, PosesInFrame, Quaternion,
@@ -343,13 +344,13 @@ class LiveViewNode(Node):
         super().destroy_node()
 
 
-class _Resend:
+class _Resend(ServerListener):
     """The server's listener: a client that subscribes to a channel is sent its latched messages again."""
 
     def __init__(self, view: LiveViewNode):
         self.view = view
 
-    def on_subscribe(self, client, channel) -> None:
+    def on_subscribe(self, client: Client, channel: ChannelView) -> None:
         self.view.resend(channel.topic)
 
 
@@ -368,7 +369,7 @@ def layout(names: tuple[str, ...] = (DEFAULT_NAME,), namespace: str = NAMESPACE)
     vehicles = [ns for ns, _ in places]
     fleet = len(vehicles) > 1
     predicted = PATH_COLOURS["viz/predicted_path"]
-    scene = {SCENE: L.BaseRendererSceneUpdateTopicSettings(visible=True),
+    scene: dict[str, Any] = {SCENE: L.BaseRendererSceneUpdateTopicSettings(visible=True),
              "/viz/city": L.BaseRendererRosMarkerTopicSettings(visible=True)}
     for vehicle, prefix in places:
         def ns(name: str) -> str:
@@ -382,7 +383,7 @@ def layout(names: tuple[str, ...] = (DEFAULT_NAME,), namespace: str = NAMESPACE)
         for name, colour in PATH_COLOURS.items():
             scene[ns(name)] = L.BaseRendererPosesTopicSettings(visible=True, type="line", line_width=0.3,
                                                                gradient=(colour, colour))
-    follow = ({} if fleet else
+    follow: dict[str, Any] = ({} if fleet else
               {"follow_tf": TRUTH_FRAME, "follow_mode": "follow-position"})  # a fleet's view holds the city still
     three_d = L.ThreeDeePanel(title="city", config=L.ThreeDeeConfig(
         topics=scene, fixed_frame=MAP_FRAME, **follow,

@@ -214,7 +214,7 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     domain = cfg.domain_id if cfg.domain_id is not None else default_domain_id()
     if cfg.two_host and hosts is None:
-        return _on_two_hosts(replace(cfg, domain_id=domain))
+        return _on_two_hosts(replace(cfg, domain_id=domain), domain)
     for stale in (out / "bag", out / "published"):  # what a previous run in this folder left
         if stale.exists():
             shutil.rmtree(stale)
@@ -234,7 +234,7 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
     for extra in cfg.params_files:
         ros_args += ["--params-file", extra]
     profiles = hosts.profile_paths(out) if hosts is not None else {}  # written by _on_two_hosts
-    here = profiles.get(hosts and hosts.onboard)  # the vehicle's host, or loopback
+    here = profiles.get(hosts.onboard) if hosts is not None else None  # the vehicle's host, or loopback
     os.environ.update(env.ros_environment(domain_id=domain, profile=here))
 
     import rclpy
@@ -256,7 +256,7 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
     rclpy.init(args=["run_mission", *ros_args], context=context, domain_id=domain,
                signal_handler_options=SignalHandlerOptions.NO)
     # Ctrl-C stops the stepping, not the graph: what is in flight is still recorded before the bag closes
-    interrupted = {"flag": False, "stopped": None}
+    interrupted: dict[str, object] = {"flag": False, "stopped": None}
     restore_sigint = _take_sigint(lambda *_: interrupted.update(flag=True))
     executor = SingleThreadedExecutor(context=context)
     view = None
@@ -289,7 +289,7 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
             progress.update(recorder.sim_time_ns * 1e-9)
         if time.monotonic() - wall0 > cfg.wall_timeout:
             interrupted.update(stopped=f"no outcome after {cfg.wall_timeout:g} s of wall time")
-        return interrupted["flag"] or interrupted["stopped"] is not None
+        return bool(interrupted["flag"]) or interrupted["stopped"] is not None
     link, cut = cfg.link, None
     if hosts is not None and link is not None:  # the cut is the real link's, latency and loss the relay's
         cut = LinkCut(hosts, link.cut_from, link.cut_until)
@@ -519,10 +519,11 @@ class LinkCut:
             print(f"link: restored at sim time {sim_time:.2f} s", file=sys.stderr)
 
 
-def _on_two_hosts(cfg: MissionConfig) -> dict:
-    """Set up the two hosts, run the mission from inside the vehicle's (a process of its own, whose DDS
-    binds only there), take them down again. Ctrl-C reaches that process, which ends the run cleanly."""
-    hosts = HostPair.for_domain(cfg.domain_id)
+def _on_two_hosts(cfg: MissionConfig, domain: int) -> dict:
+    """Set up the two hosts of ROS domain ``domain``, run the mission from inside the vehicle's (a process of
+    its own, whose DDS binds only there), take them down again. Ctrl-C reaches that process, which ends the
+    run cleanly."""
+    hosts = HostPair.for_domain(domain)
     out = Path(cfg.out)
     hosts.create()
     try:
@@ -530,7 +531,7 @@ def _on_two_hosts(cfg: MissionConfig) -> dict:
         profile = hosts.write_profiles(out)[hosts.onboard]
         argv = [sys.executable, "-m", "uav_graph.mission", "--inside-vehicle-host", str(out / "mission.json")]
         child = subprocess.Popen(hosts.command(hosts.onboard, argv),
-                                 env=env.ros_environment(domain_id=cfg.domain_id, profile=profile))
+                                 env=env.ros_environment(domain_id=domain, profile=profile))
         restore_sigint = _take_sigint(signal.SIG_IGN)
         try:
             code = child.wait()
@@ -601,7 +602,7 @@ def check_inputs(args, fleet: Fleet) -> str:
                     f"(<name>.json); this is a file")
         for i in range(len(layout.names)):
             record = layout.health_record(args.health_record, i)
-            if record.exists():
+            if record is not None and record.exists():
                 try:
                     HealthRecord.load(record, load_params())
                 except ValueError as exc:
@@ -701,7 +702,8 @@ def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     if argv[:1] == ["--inside-vehicle-host"]:  # the second half of a two-host run (_on_two_hosts)
         cfg = MissionConfig.from_json(Path(argv[1]).read_text())
-        summary = run_mission(cfg, HostPair.for_domain(cfg.domain_id))
+        summary = run_mission(cfg, HostPair.for_domain(cfg.domain_id if cfg.domain_id is not None
+                                                       else default_domain_id()))
         return 130 if summary["outcome"] == "interrupted" else 0
     args = parser.parse_args(argv)
     if not math.isfinite(args.realtime) or args.realtime < 0:
@@ -735,7 +737,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.link_latency is not None or args.link_drop or args.link_cut:
         cut = args.link_cut or (float("inf"), float("inf"))
         try:
-            link = LinkConfig(args.link_latency or 0.0, args.link_drop, *cut, seed=args.seed or 0)
+            link = LinkConfig(args.link_latency or 0.0, args.link_drop, cut[0], cut[1], seed=args.seed or 0)
         except ValueError as exc:
             parser.error(str(exc))
     if args.direct:

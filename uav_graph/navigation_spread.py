@@ -44,7 +44,11 @@ def horizontal(sd: np.ndarray) -> float:
 def spread(scenario: Scenario, params: VehicleParams, seeds: list[int], t0: float, times: np.ndarray,
            samples: int, floor: float) -> list[SpreadRow]:
     """The table of the module docstring at ``times`` (after ``t0``), the floor law at ``floor`` [m]."""
-    truth, filter_sd, error, held, floored = [], [], [], [], []
+    truth: list[np.ndarray] = []
+    filter_sd: list[np.ndarray] = []
+    error: list[np.ndarray] = []
+    held: list[np.ndarray] = []
+    floored: list[np.ndarray] = []
     converging = MissionAssessor(scenario.mission, params, AssessorConfig(navigation_floor=floor))
     for seed in seeds:
         flight, estimator, belief, wind, assessor, plan = flown_to(params, scenario, t0, seed=seed)

@@ -59,7 +59,7 @@ class ReplayNode(Node):
         return self._next is None
 
     def ready(self) -> bool:
-        if self.done:
+        if self._next is None:
             return False
         t = self._next[1] * 1e-9
         if self.rate > 0:
@@ -70,6 +70,8 @@ class ReplayNode(Node):
 
     def advance(self) -> None:
         """Publish every recorded message of the next time stamp."""
+        if self._next is None:
+            return
         t_ns = self._next[1]
         while self._next is not None and self._next[1] == t_ns:
             conn, _, raw = self._next

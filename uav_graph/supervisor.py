@@ -25,10 +25,17 @@ class Supervised:
     restarts: int = 0
     exits: list[int] = field(default_factory=list)  # exit codes of the instances that died
     env: dict[str, str] | None = None   # its environment, when not the supervisor's
-    popen: subprocess.Popen | None = None
+    _popen: subprocess.Popen | None = None
 
     def spawn(self, env: dict[str, str]) -> None:
-        self.popen = subprocess.Popen(self.argv, env=self.env or env)
+        self._popen = subprocess.Popen(self.argv, env=self.env or env)
+
+    @property
+    def popen(self) -> subprocess.Popen:
+        """Its running (or last) instance."""
+        if self._popen is None:
+            raise RuntimeError(f"the {self.name} process was never started")
+        return self._popen
 
 
 class Supervisor:

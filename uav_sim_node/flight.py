@@ -101,6 +101,12 @@ the faults, the sensors, the estimates the navigation solution takes and the pla
     def time(self) -> float:
         return self.steps * self.dt
 
+    def ended(self) -> FlightOutcome:
+        """How the flight ended (its ``outcome``, once ``done``)."""
+        if self.outcome is None:
+            raise RuntimeError("the flight has not ended")
+        return self.outcome
+
     @property
     def plan(self) -> Plan:
         """The plan the vehicle flies: the scenario's from construction on, then each one it accepts."""

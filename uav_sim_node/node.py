@@ -406,9 +406,7 @@ class VehiclePort:
     def publish_outcome(self, others: list[str], separations: list[float]) -> None:
         """Announce how the flight ended on truth/outcome (latched), with the closest the hull came to each
         of the ``others`` of a fleet."""
-        o = self.flight.outcome
-        if o is None:
-            raise RuntimeError("publish_outcome before the flight ended")
+        o = self.flight.ended()
         self.pub["truth/outcome"].publish(MissionOutcome(
             header=self._header(o.sim_time, MAP_FRAME), outcome=o.outcome, collided=o.collided,
             min_obstacle_distance=o.min_obstacle_distance, final_soc=o.final_soc, sim_time=o.sim_time,
