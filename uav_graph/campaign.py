@@ -138,7 +138,7 @@ def run(missions: int, seed: int, out: Path, workers: int = 1, samples: int | No
     jobs = [Flight(seed + k, fw, str(files[k]), samples, battery_policy, threads, tau_fail, files[k].read_text(),
                    tuple(sorted((assessor or {}).items())))
             for k in range(missions) for fw in ("on", "off") if (seed + k, fw) not in done]
-    finished = len(done)
+    finished = sum(seed <= s < seed + missions for s, _ in done)  # of this run's flights (a table may hold more)
 
     def report(job: Flight, rows: list[dict]) -> None:
         nonlocal finished
