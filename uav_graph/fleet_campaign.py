@@ -114,7 +114,7 @@ def run(missions: int, seed: int, out: Path, workers: int = 1, samples: int | No
     files = {k: mission_file(out, seed + k, fleet_size(k, sizes)) for k in range(missions)}
     jobs = [FleetFlight(seed + k, fw, str(files[k]), samples, threads, dynamic_bound, files[k].read_text())
             for k in range(missions) for fw in ("on", "off") if (seed + k, fw) not in done]
-    finished = len(done)
+    finished = sum(seed <= s < seed + missions for s, _ in done)  # of this run's flights (a table may hold more)
 
     def report(job: FleetFlight, rows: list[dict]) -> None:
         nonlocal finished
