@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The detector's outcomes of campaigns that flew the same missions' on-flights another way (another
 tau_fail, battery policy or assessment parameter: campaign.py --assessor) against the off-flights they
-share, one row per campaign (uav_graph/detector.py closed_loop).
+share, one row per campaign (uav_graph/detector.py closed_loop), over the missions every one of them flew.
 
     .venv/bin/python scripts/compare_campaigns.py "paper=docs/campaign_heldout" "path risk=out/campaign_path"
 """
@@ -20,19 +20,25 @@ def main() -> int:
     parser.add_argument("campaigns", nargs="+", metavar="LABEL=DIR", help="a campaign's folder (its flights.csv), "
                                                                           "under the label of its row")
     args = parser.parse_args()
-    runs, off = {}, None
+    runs = {}
     for text in args.campaigns:
         label, sep, folder = text.partition("=")
         if not sep or not label:
             parser.error(f"{text!r} is not LABEL=DIR")
-        rows = campaign.read_rows(Path(folder) / "flights.csv")
-        if not rows:
+        runs[label] = campaign.read_rows(Path(folder) / "flights.csv")
+        if not runs[label]:
             parser.error(f"{text}: no flights.csv with rows in {folder}")
-        theirs = {tuple(sorted((k, v) for k, v in r.items() if k not in RUN_COLUMNS)) for r in rows
-                  if r["framework"] == "off"}
-        if off is not None and theirs != off:
+    # the missions every campaign flew both ways: a run stopped early is compared over what it flew
+    common = set.intersection(*({r["mission_seed"] for r in rows if r["framework"] == "on"} for rows in runs.values()))
+    runs = {label: [r for r in rows if r["mission_seed"] in common] for label, rows in runs.items()}
+    first = None
+    for text, rows in zip(args.campaigns, runs.values()):
+        off = {tuple(sorted((k, v) for k, v in r.items() if k not in RUN_COLUMNS)) for r in rows
+               if r["framework"] == "off"}
+        if first is not None and off != first:
             parser.error(f"{text}: its off-flights are not those of {args.campaigns[0]}")
-        off, runs[label] = theirs, rows
+        first = off
+    print(f"{len(common)} missions flown by every campaign\n")
     print(detector.closed_loop(runs, "campaign"), end="")
     return 0
 

@@ -92,7 +92,8 @@ def test_campaigns_compared_share_their_off_flights_or_are_refused_in_one_line(t
     done = subprocess.run([*script, a, b], capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
     lines = done.stdout.splitlines()
-    assert lines[2].startswith("| a | 1/2 | 0/2 |") and lines[3].startswith("| b | 0/2 | 1/2 |")
+    assert lines[0] == "2 missions flown by every campaign"
+    assert lines[4].startswith("| a | 1/2 | 0/2 |") and lines[5].startswith("| b | 0/2 | 1/2 |")
     refused = subprocess.run([*script, a, other], capture_output=True, text=True, timeout=120)
     assert refused.returncode == 2 and refused.stderr.strip().splitlines() == [
         f"compare_campaigns.py: error: {other}: its off-flights are not those of {a}"]
