@@ -3,9 +3,10 @@
 motor_fault mission; how well the cloud's prediction from the first fault report covers the flown path.
 
     python3 scripts/fault_study.py [--motors 1 2 ...] [--factors 1.5 2 ...] [--onsets early late]
-                                   [--samples 500] [--workers 2] [--out out/fault_study.csv]
+                                   [--seeds 2 ...] [--samples 500] [--workers 2] [--out out/fault_study.csv]
 
-Prints a markdown table per case and the coverage per motor and factor; writes the rows as CSV.
+Prints a markdown table per case and flight seed (default: the mission's own seed), and the coverage per
+case pooled over the seeds (the share of all its seeds' records inside the band); writes the rows as CSV.
 """
 from __future__ import annotations
 
@@ -20,13 +21,13 @@ from pathlib import Path
 import numpy as np
 
 from uav_graph import fault_study
-from uav_model.params import load_params
 from uav_graph.cli import OneLineParser
+from uav_model.params import load_params
 
 
-def one(args: tuple[fault_study.FaultCase, int]) -> fault_study.FaultResult:
-    case, samples = args
-    return fault_study.run_case(case, load_params(), samples)
+def one(args: tuple[fault_study.FaultCase, int, int | None]) -> fault_study.FaultResult:
+    case, samples, seed = args
+    return fault_study.run_case(case, load_params(), samples, seed)
 
 
 def main() -> int:
@@ -35,6 +36,8 @@ def main() -> int:
                         choices=range(1, 9), metavar="1-8")
     parser.add_argument("--factors", type=float, nargs="+", default=list(fault_study.FACTORS))
     parser.add_argument("--onsets", nargs="+", default=list(fault_study.ONSETS), choices=list(fault_study.ONSETS))
+    parser.add_argument("--seeds", type=int, nargs="+", default=None,
+                        help="flight seeds of each case (default: the mission's own)")
     parser.add_argument("--samples", type=int, default=500)
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--out", type=Path, default=Path("out/fault_study.csv"))
@@ -42,25 +45,35 @@ def main() -> int:
     if args.samples < 10 or args.workers < 1 or any(not 1.0 < f <= 10.0 for f in args.factors):
         parser.error("--samples must be >= 10, --workers >= 1, each factor in (1, 10]")
     cases = fault_study.cases([m - 1 for m in args.motors], args.factors, args.onsets)
+    seeds = args.seeds or [None]
+    runs = [(c, args.samples, seed) for c in cases for seed in seeds]
     with multiprocessing.get_context("spawn").Pool(args.workers) as pool:
-        results = pool.map(one, [(c, args.samples) for c in cases])
+        results = pool.map(one, runs)
     args.out.parent.mkdir(parents=True, exist_ok=True)
     with args.out.open("w", newline="") as f:
         writer = csv.writer(f)
         fields = [x.name for x in dataclasses.fields(fault_study.FaultResult) if x.name != "case"]
-        writer.writerow(["motor", "factor", "onset", *fields])
-        for r in results:
-            writer.writerow([r.case.motor + 1, r.case.factor, r.case.onset, *(getattr(r, k) for k in fields)])
-    print("| motor | factor | onset | reported [s] | coverage | offset at the pass: predicted / flown [m] | "
+        writer.writerow(["motor", "factor", "onset", "seed", *fields])
+        for (_, _, seed), r in zip(runs, results):
+            writer.writerow([r.case.motor + 1, r.case.factor, r.case.onset, "" if seed is None else seed,
+                             *(getattr(r, k) for k in fields)])
+    print("| motor | factor | onset | seed | reported [s] | coverage | offset at the pass: predicted / flown [m] | "
           "clearance: predicted / flown [m] | outcome |")
-    print("|---|---|---|---|---|---|---|---|")
-    for r in results:
-        print(f"| {r.case.motor + 1} | {r.case.factor:g} | {r.case.onset} | {r.reported_at:.1f} | {r.coverage:.2f} | "
+    print("|---|---|---|---|---|---|---|---|---|")
+    for (_, _, seed), r in zip(runs, results):
+        print(f"| {r.case.motor + 1} | {r.case.factor:g} | {r.case.onset} | {'mission' if seed is None else seed} | "
+              f"{r.reported_at:.1f} | {r.coverage:.2f} | "
               f"{r.offset_predicted:+.2f} / {r.offset_flown:+.2f} | {r.clearance_predicted:.2f} / "
               f"{r.clearance_flown:.2f} | {r.outcome} |")
-    coverage = np.array([r.coverage for r in results])
-    print(f"\ncoverage: min {np.nanmin(coverage):.2f}, median {np.nanmedian(coverage):.2f}; "
-          f"cases under 0.90: {int(np.sum(coverage < 0.9))} of {len(results)}; rows in {args.out}")
+    pooled = []  # per case, the share of all its seeds' records inside the band
+    for k in range(len(cases)):
+        mine = [r for r in results[k * len(seeds):(k + 1) * len(seeds)] if r.records]
+        inside = sum(r.coverage * r.records for r in mine)
+        pooled.append(inside / sum(r.records for r in mine) if mine else np.nan)
+    coverage = np.array(pooled)
+    print(f"\ncoverage per case over {len(seeds)} seed(s): min {np.nanmin(coverage):.2f}, median "
+          f"{np.nanmedian(coverage):.2f}; cases under 0.90: {int(np.sum(coverage < 0.9))} of {len(cases)}; "
+          f"rows in {args.out}")
     return 0
 
 
