@@ -43,6 +43,6 @@ def test_ruff_finds_nothing():
 
 
 @pytest.mark.fast
-def test_mypy_finds_nothing_in_the_model_and_interface_layers_the_estimator_and_the_cloud():
+def test_mypy_finds_nothing_in_any_package():
     run = subprocess.run([sys.executable, "-m", "mypy"], cwd=ROOT, capture_output=True, text=True, timeout=600)
     assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-2000:]
