@@ -124,24 +124,27 @@ class Estimator:
     def _invalid(self, r: Reading, stream: str) -> str:
         m = self.params.motors
         vector = (m.count,) if stream == "esc" else (3,)
+        peak: dict[str, float] = {}  # the largest magnitude of each field, read once as Python floats
         for name, value in vars(r).items():
             shape = np.shape(value)
             want = () if name == "t" or stream == "battery" else vector
             if shape != want:
                 return f"{name} has shape {shape}, expected {want}"
-            if not np.all(np.isfinite(value)) and name != "onboard_soc":  # nan: the autopilot has no charge yet
+            values = value.tolist() if shape else (value,)
+            if name != "onboard_soc" and not all(math.isfinite(v) for v in values):  # nan: no charge yet
                 return f"non-finite {name}"
+            peak[name] = max(abs(v) for v in values)
         if r.t <= self._last.get(stream, -np.inf):
             return f"stamp {r.t:.3f} s not after the last {self._last[stream]:.3f} s"
         newest = max(self._last.values(), default=0.0)
         if r.t > newest + MAX_STAMP_JUMP:
             return f"stamp {r.t:.3g} s more than {MAX_STAMP_JUMP:g} s after the newest reading ({newest:.3f} s)"
         if isinstance(r, ImuReading):
-            if np.max(np.abs(r.accel)) > ACCEL_RANGE or np.max(np.abs(r.gyro)) > GYRO_RANGE:
+            if peak["accel"] > ACCEL_RANGE or peak["gyro"] > GYRO_RANGE:
                 return "outside the IMU's range"
         elif isinstance(r, MagReading):
-            if np.max(np.abs(r.field)) > MAG_RANGE:
-                return f"field {np.max(np.abs(r.field)):.3g} T outside the magnetometer's {MAG_RANGE:g} T"
+            if peak["field"] > MAG_RANGE:
+                return f"field {peak['field']:.3g} T outside the magnetometer's {MAG_RANGE:g} T"
         elif isinstance(r, GpsReading):
             if np.linalg.norm(r.velocity) > GPS_SPEED_RANGE:
                 return f"velocity {np.linalg.norm(r.velocity):.3g} m/s beyond {GPS_SPEED_RANGE:g} m/s"
@@ -160,12 +163,12 @@ class Estimator:
             if abs(r.onboard_soc - 0.5) > 1.5:  # a coulomb counter may run a little past empty, not further
                 return f"onboard_soc {r.onboard_soc:.3g} outside [-1, 2]"
         elif isinstance(r, EscReading):
-            if np.max(np.abs(r.voltage)) > 2.0 * self.params.battery.nominal_voltage:
-                return f"voltage {np.max(np.abs(r.voltage)):.3g} V beyond twice the pack's"
-            if np.max(np.abs(r.current)) > self._max_current:
-                return f"current {np.max(np.abs(r.current)):.3g} A beyond {self._max_current:g} A"
-            if np.max(np.abs(r.speed)) > SPEED_RANGE:
-                return f"speed {np.max(np.abs(r.speed)):.3g} rad/s beyond {SPEED_RANGE:g} rad/s"
+            if peak["voltage"] > 2.0 * self.params.battery.nominal_voltage:
+                return f"voltage {peak['voltage']:.3g} V beyond twice the pack's"
+            if peak["current"] > self._max_current:
+                return f"current {peak['current']:.3g} A beyond {self._max_current:g} A"
+            if peak["speed"] > SPEED_RANGE:
+                return f"speed {peak['speed']:.3g} rad/s beyond {SPEED_RANGE:g} rad/s"
         return ""
 
     # -- streams -------------------------------------------------------------------------------------
