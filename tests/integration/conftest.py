@@ -18,6 +18,6 @@ def _low_battery_flight(tmp_path_factory, new_domain_id):
 def low_battery_in_process(_low_battery_flight):
     """low_battery flown in-process and undisturbed, the whole mission: the paper's battery experiment
     (test_closed_loop.py) and the flight a rogue node's attack is compared with (test_rogue_node.py), as
-    (its folder, a copy of its summary). Flown once per pytest-xdist worker that runs either file."""
+    (its folder, a copy of its summary). Flown once: both files are in one xdist_group, on one worker."""
     out, summary = _low_battery_flight
     return out, copy.deepcopy(summary)

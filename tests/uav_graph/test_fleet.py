@@ -19,12 +19,18 @@ pytestmark = pytest.mark.slow
 
 
 @pytest.mark.parametrize("name", ["fleet_crossing", "fleet_head_on"])
-def test_two_vehicles_collide_alone_and_keep_dsafe_with_the_cloud(name, params):
+def test_two_vehicles_alone_collide(name, params):
     fleet = load_fleet(name)
-    dsafe = fleet.scenarios[0].thresholds["dsafe"]
     off = fly_fleet(fleet, params, fleet_seeds(fleet, None), DirectConfig(cloud=False))
     assert off["vehicle_collisions"] == 1 and off["min_separation_m"] < 0.0
     assert all(v["collided"] and v["outcome"] == "crashed" for v in off["vehicles"].values())
+
+
+def test_with_the_cloud_the_head_on_pair_keeps_dsafe(params):
+    """The vehicle without the right of way replans around the other (the crossing with the cloud flies
+    through the node graph: tests/integration/test_fleet_graph.py)."""
+    fleet = load_fleet("fleet_head_on")
+    dsafe = fleet.scenarios[0].thresholds["dsafe"]
     on = fly_fleet(fleet, params, fleet_seeds(fleet, None), DirectConfig(assessor=AssessorConfig(samples=100)))
     assert on["vehicle_collisions"] == 0 and on["min_separation_m"] > dsafe
     first, second = on["vehicles"]["uav1"], on["vehicles"]["uav2"]
