@@ -14,9 +14,7 @@ from uav_graph.bag import read_messages
 from uav_graph.hosts import HostPair
 from uav_model.scenario import load_scenario
 
-# on the worker that flies low_battery_in_process (conftest.py) for test_closed_loop.py and test_rogue_node.py:
-# one flight for both
-pytestmark = [pytest.mark.ros, pytest.mark.mission, pytest.mark.xdist_group("low_battery_in_process")]
+pytestmark = [pytest.mark.ros, pytest.mark.mission]
 ROOT = Path(__file__).resolve().parents[2]
 
 

@@ -21,9 +21,7 @@ import numpy as np
 import pytest
 
 
-# on the worker that flies low_battery_in_process (conftest.py) for test_closed_loop.py and test_rogue_node.py:
-# one flight for both
-pytestmark = [pytest.mark.ros, pytest.mark.mission, pytest.mark.xdist_group("low_battery_in_process")]
+pytestmark = [pytest.mark.ros, pytest.mark.mission]
 
 FLOOD = 1000
 
