@@ -27,10 +27,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 from uav_model.params import SensorParams
-from uav_model.vehicle import euler_rates, rotation_matrix
+from uav_model.vehicle import FAST, euler_rate_entries, rotation_entries
 
 from .spkf import Innovation, SigmaPointFilter
 
@@ -69,16 +70,22 @@ class NavigationNoise:
                        + [self.gyro_bias_walk**2 * dt] * 3)
 
 
+@numba.njit(cache=True, fastmath=FAST)
 def propagate(sigmas: np.ndarray, accel: np.ndarray, gyro: np.ndarray, dt: float, gravity: float) -> np.ndarray:
     """Eq 11-13 over ``dt`` for every row of ``sigmas`` (S, 15), IMU input held over the interval."""
-    rot = rotation_matrix(sigmas[:, ATTITUDE])
-    acc = np.einsum("nij,nj->ni", rot, accel - sigmas[:, ACCEL_BIAS])
-    acc[:, 2] -= gravity
     out = sigmas.copy()
-    v = sigmas[:, VELOCITY]
-    out[:, POSITION] += v * dt + 0.5 * acc * dt**2
-    out[:, VELOCITY] += acc * dt
-    out[:, ATTITUDE] += euler_rates(sigmas[:, ATTITUDE], gyro - sigmas[:, GYRO_BIAS]) * dt
+    for j in range(sigmas.shape[0]):
+        e = sigmas[j]
+        cr, sr, cp, sp = np.cos(e[6]), np.sin(e[6]), np.cos(e[7]), np.sin(e[7])
+        r = rotation_entries(cr, sr, cp, sp, np.cos(e[8]), np.sin(e[8]))
+        fx, fy, fz = accel[0] - e[9], accel[1] - e[10], accel[2] - e[11]
+        acc = (r[0] * fx + r[1] * fy + r[2] * fz, r[3] * fx + r[4] * fy + r[5] * fz,
+               r[6] * fx + r[7] * fy + r[8] * fz - gravity)
+        rates = euler_rate_entries(cr, sr, cp, sp, gyro[0] - e[12], gyro[1] - e[13], gyro[2] - e[14])
+        for c in range(3):
+            out[j, c] += e[3 + c] * dt + 0.5 * acc[c] * dt**2
+            out[j, 3 + c] += acc[c] * dt
+            out[j, 6 + c] += rates[c] * dt
     return out
 
 
@@ -86,9 +93,16 @@ def gps_model(sigmas: np.ndarray) -> np.ndarray:
     return sigmas[:, :6]
 
 
+@numba.njit(cache=True, fastmath=FAST)
 def magnetometer_model(sigmas: np.ndarray, field_map: np.ndarray) -> np.ndarray:
     """Earth's field in base_link, R_be^T m, for each sigma point (S, 3)."""
-    return np.einsum("nji,j->ni", rotation_matrix(sigmas[:, ATTITUDE]), field_map)
+    out = np.empty((sigmas.shape[0], 3))
+    for j in range(sigmas.shape[0]):
+        e = sigmas[j]
+        r = rotation_entries(np.cos(e[6]), np.sin(e[6]), np.cos(e[7]), np.sin(e[7]), np.cos(e[8]), np.sin(e[8]))
+        for c in range(3):
+            out[j, c] = r[c] * field_map[0] + r[3 + c] * field_map[1] + r[6 + c] * field_map[2]
+    return out
 
 
 def yaw_from_magnetometer(field_body: np.ndarray, field_map: np.ndarray) -> float:
@@ -122,7 +136,7 @@ class NavigationFilter:
 
     def predict(self, accel: np.ndarray, gyro: np.ndarray, dt: float) -> None:
         self.spkf.predict(propagate, self.noise.process(dt), np.asarray(accel, float), np.asarray(gyro, float),
-                          dt, self.gravity)
+                          float(dt), float(self.gravity))
 
     def update_gps(self, position: np.ndarray, velocity: np.ndarray) -> Innovation:
         return self.spkf.update(np.concatenate([position, velocity]), gps_model, self.r_gps)

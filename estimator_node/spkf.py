@@ -2,7 +2,9 @@
 
 Sigma points (eq 10) are filterpy's scaled set chi = {x, x + gamma sqrt(P)_k, x - gamma sqrt(P)_k};
 the process and measurement models receive all 2n+1 points at once as an array (2n+1, n), so one
-numpy evaluation replaces 2n+1 Python calls. Angle states are averaged on the circle and their
+evaluation replaces 2n+1 Python calls. The sigma points and the transform's moments are compiled
+(:func:`sigma_points`, :func:`predicted_moments`, :func:`measurement_moments`): at the IMU's 100 Hz and
+the magnetometer's 50 Hz they are most of the filter's time. Angle states are averaged on the circle and their
 residuals wrapped. Additive process and measurement noise, as in the paper's augmented form with the
 noise blocks Q and R of the augmented covariance (eq 10).
 
@@ -18,16 +20,98 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Callable
 
+import numba
 import numpy as np
 from filterpy.kalman import MerweScaledSigmaPoints
 from scipy.stats import chi2
+
+from uav_model.vehicle import FAST, wrap_angle
 
 Model = Callable[..., np.ndarray]
 
 
 def wrap(angle: np.ndarray) -> np.ndarray:
-    """Angles to [-pi, pi)."""
-    return np.mod(angle + np.pi, 2.0 * np.pi) - np.pi
+    """Angles to [-pi, pi) (the model's :func:`~uav_model.vehicle.wrap_angle`, on arrays)."""
+    return wrap_angle(np.asarray(angle, dtype=float))
+
+
+@numba.njit(cache=True, fastmath=FAST)
+def sigma_points(x: np.ndarray, p: np.ndarray, spread: float, angles: np.ndarray) -> np.ndarray:
+    """The 2n+1 sigma points of eq 10, shape (2n+1, n), as filterpy builds them: x, then x plus and minus
+    each row of the upper Cholesky factor of gamma^2 P (the columns of the lower one), angles wrapped."""
+    n = x.shape[0]
+    lower = np.linalg.cholesky(spread * p)
+    sigmas = np.empty((2 * n + 1, n))
+    sigmas[0, :] = x
+    for k in range(n):
+        for i in range(n):
+            sigmas[1 + k, i] = x[i] + lower[i, k]
+            sigmas[1 + n + k, i] = x[i] - lower[i, k]
+    for a in angles:
+        for j in range(2 * n + 1):
+            sigmas[j, a] = wrap_angle(sigmas[j, a])
+    return sigmas
+
+
+@numba.njit(cache=True, fastmath=FAST)
+def predicted_moments(propagated: np.ndarray, wm: np.ndarray, wc: np.ndarray, angles: np.ndarray,
+                      q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The unscented transform's mean and covariance of the propagated sigma points plus the process
+    noise ``q``: angles averaged on the circle and their residuals wrapped; the covariance symmetric."""
+    s, n = propagated.shape
+    mean = np.zeros(n)
+    for j in range(s):
+        for i in range(n):
+            mean[i] += wm[j] * propagated[j, i]
+    for a in angles:
+        c = sn = 0.0
+        for j in range(s):
+            c += wm[j] * np.cos(propagated[j, a])
+            sn += wm[j] * np.sin(propagated[j, a])
+        mean[a] = np.arctan2(sn, c)
+    d = propagated - mean
+    for a in angles:
+        for j in range(s):
+            d[j, a] = wrap_angle(d[j, a])
+    cov = q.copy()
+    for j in range(s):
+        for r in range(n):
+            w = wc[j] * d[j, r]
+            for c2 in range(r, n):
+                cov[r, c2] += w * d[j, c2]
+    for r in range(n):
+        for c2 in range(r + 1, n):
+            cov[c2, r] = cov[r, c2]
+    return mean, cov
+
+
+@numba.njit(cache=True, fastmath=FAST)
+def measurement_moments(sigmas: np.ndarray, zs: np.ndarray, x: np.ndarray, wm: np.ndarray, wc: np.ndarray,
+                        angles: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The predicted measurement's mean, its covariance plus the noise ``r`` (S), and the state-measurement
+    cross-covariance (Pxz) of the sigma points ``sigmas`` and their measurements ``zs``; the state's
+    residuals from ``x`` with their angles wrapped."""
+    s, m = zs.shape
+    n = x.shape[0]
+    z_mean = np.zeros(m)
+    for j in range(s):
+        for i in range(m):
+            z_mean[i] += wm[j] * zs[j, i]
+    dz = zs - z_mean
+    dx = sigmas - x
+    for a in angles:
+        for j in range(s):
+            dx[j, a] = wrap_angle(dx[j, a])
+    cov = r.copy()
+    pxz = np.zeros((n, m))
+    for j in range(s):
+        for i in range(m):
+            w = wc[j] * dz[j, i]
+            for k in range(m):
+                cov[i, k] += w * dz[j, k]
+            for k in range(n):
+                pxz[k, i] += w * dx[j, k]
+    return z_mean, cov, pxz
 
 
 @dataclass(frozen=True)
@@ -49,7 +133,7 @@ class SigmaPointFilter:
         self.x = np.asarray(x0, dtype=float).copy()
         self.P = np.asarray(p0, dtype=float).copy()
         n = len(self.x)
-        self.angles = np.array(angles, dtype=int)
+        self.angles = np.array(angles, dtype=np.int64)
         points = MerweScaledSigmaPoints(n, alpha, beta, kappa)
         self.wm, self.wc = points.Wm, points.Wc
         self.spread = alpha**2 * (n + kappa)  # gamma^2 = lambda + n
@@ -60,46 +144,21 @@ class SigmaPointFilter:
         self._gates: dict[int, float] = {}
 
     # -- unscented transform -----------------------------------------------------------------------
-    def _residual(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        d = np.asarray(a, dtype=float) - b
-        if self.angles.size:
-            d[..., self.angles] = wrap(d[..., self.angles])
-        return d
-
-    def _mean(self, sigmas: np.ndarray) -> np.ndarray:
-        m = self.wm @ sigmas
-        if self.angles.size:
-            a = sigmas[:, self.angles]
-            m[self.angles] = np.arctan2(self.wm @ np.sin(a), self.wm @ np.cos(a))
-        return m
-
     def sigma_points(self) -> np.ndarray:
-        """The 2n+1 sigma points of eq 10 for the current (x, P), shape (2n+1, n), as filterpy builds them
-        (rows of the upper Cholesky factor of gamma^2 P), in one array operation."""
-        u = np.linalg.cholesky(self.spread * self.P).T
-        sigmas = np.concatenate([self.x[None], self.x + u, self.x - u])
-        if self.angles.size:
-            sigmas[:, self.angles] = wrap(sigmas[:, self.angles])
-        return sigmas
+        """The 2n+1 sigma points of eq 10 for the current (x, P), shape (2n+1, n)."""
+        return sigma_points(self.x, self.P, self.spread, self.angles)
 
     # -- steps -------------------------------------------------------------------------------------
     def predict(self, fx: Model, q: np.ndarray, *args) -> None:
         """x, P <- unscented transform of ``fx(sigmas, *args)`` plus process noise ``q``."""
-        prop = fx(self.sigma_points(), *args)
-        self.x = self._mean(prop)
-        d = self._residual(prop, self.x)
-        self.P = (d.T * self.wc) @ d + q
-        self.P = 0.5 * (self.P + self.P.T)
+        self.x, self.P = predicted_moments(np.ascontiguousarray(fx(self.sigma_points(), *args), dtype=float),
+                                           self.wm, self.wc, self.angles, np.ascontiguousarray(q, dtype=float))
 
     def update(self, z: np.ndarray, hx: Model, r: np.ndarray, *args, gate: bool = True) -> Innovation:
         """Correct with measurement ``z`` of model ``hx(sigmas, *args)`` and noise covariance ``r``."""
         sigmas = self.sigma_points()
-        zs = hx(sigmas, *args)
-        z_mean = self.wm @ zs
-        dz = zs - z_mean
-        s = (dz.T * self.wc) @ dz + r
-        dx = self._residual(sigmas, self.x)
-        pxz = (dx.T * self.wc) @ dz
+        z_mean, s, pxz = measurement_moments(sigmas, np.ascontiguousarray(hx(sigmas, *args), dtype=float), self.x,
+                                             self.wm, self.wc, self.angles, np.ascontiguousarray(r, dtype=float))
         residual = np.asarray(z, dtype=float) - z_mean
         s_inv_res = np.linalg.solve(s, residual)
         nis = float(residual @ s_inv_res)

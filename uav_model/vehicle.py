@@ -102,7 +102,7 @@ class StepOutput:
 
 
 @numba.njit(cache=True, fastmath=FAST)
-def _rotation(cr, sr, cp, sp, cy, sy):
+def rotation_entries(cr, sr, cp, sp, cy, sy):
     """Row-major entries of R_be = Rz(psi) Ry(theta) Rx(phi), base_link to map, from the cosines and
     sines of roll, pitch and yaw."""
     return (cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr,
@@ -111,7 +111,7 @@ def _rotation(cr, sr, cp, sp, cy, sy):
 
 
 @numba.njit(cache=True, fastmath=FAST)
-def _euler_rates(cr, sr, cp, sp, p, q, r):
+def euler_rate_entries(cr, sr, cp, sp, p, q, r):
     """Eq 13: (phi, theta, psi) rates from body rates, given cos/sin of roll and pitch."""
     return p + (q * sr + r * cr) * sp / cp, q * cr - r * sr, (q * sr + r * cr) / cp
 
@@ -160,7 +160,7 @@ def wrap_angle(a):
 def _rotation_batch(euler: np.ndarray) -> np.ndarray:
     out = np.empty((euler.shape[0], 3, 3))
     for n in range(euler.shape[0]):
-        e = _rotation(np.cos(euler[n, 0]), np.sin(euler[n, 0]), np.cos(euler[n, 1]), np.sin(euler[n, 1]),
+        e = rotation_entries(np.cos(euler[n, 0]), np.sin(euler[n, 0]), np.cos(euler[n, 1]), np.sin(euler[n, 1]),
                       np.cos(euler[n, 2]), np.sin(euler[n, 2]))
         for k in range(9):
             out[n, k // 3, k % 3] = e[k]
@@ -171,7 +171,7 @@ def _rotation_batch(euler: np.ndarray) -> np.ndarray:
 def _euler_rates_batch(euler: np.ndarray, rates: np.ndarray) -> np.ndarray:
     out = np.empty_like(euler)
     for n in range(euler.shape[0]):
-        out[n, 0], out[n, 1], out[n, 2] = _euler_rates(np.cos(euler[n, 0]), np.sin(euler[n, 0]), np.cos(euler[n, 1]),
+        out[n, 0], out[n, 1], out[n, 2] = euler_rate_entries(np.cos(euler[n, 0]), np.sin(euler[n, 0]), np.cos(euler[n, 1]),
                                                        np.sin(euler[n, 1]), rates[n, 0], rates[n, 1], rates[n, 2])
     return out
 
@@ -247,7 +247,7 @@ def step_batch(pos, vel, eul, rates, omega, soc, i_d, v_term, i_pack, q_drawn,  
 
         # Form drag on the air-relative velocity in base_link (eq 3), thrust along body z.
         cr, sr, cp, sp = trig[n, 0], trig[n, 1], trig[n, 2], trig[n, 3]
-        r00, r01, r02, r10, r11, r12, r20, r21, r22 = _rotation(cr, sr, cp, sp, trig[n, 4], trig[n, 5])
+        r00, r01, r02, r10, r11, r12, r20, r21, r22 = rotation_entries(cr, sr, cp, sp, trig[n, 4], trig[n, 5])
         ax, ay, az = vel[n, 0] - wind[n, 0], vel[n, 1] - wind[n, 1], vel[n, 2] - wind[n, 2]
         bx = r00 * ax + r10 * ay + r20 * az
         by = r01 * ax + r11 * ay + r21 * az
@@ -263,7 +263,7 @@ def step_batch(pos, vel, eul, rates, omega, soc, i_d, v_term, i_pack, q_drawn,  
         p_dot = (tau_x - (q * jz * r - r * jy * q)) / jx
         q_dot = (tau_y - (r * jx * p - p * jz * r)) / jy
         r_dot = (tau_z - (p * jy * q - q * jx * p)) / jz
-        de = _euler_rates(cr, sr, cp, sp, p, q, r)
+        de = euler_rate_entries(cr, sr, cp, sp, p, q, r)
         v_old = (vel[n, 0], vel[n, 1], vel[n, 2])
         for k in range(3):
             vel[n, k] += acc[k] * dt

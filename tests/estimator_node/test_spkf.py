@@ -1,4 +1,5 @@
-"""The sigma-point filter core: exact on linear models, gating, angles on the circle."""
+"""The sigma-point filter core: exact on linear models, filterpy's on the navigation model, gating, angles on
+the circle."""
 from __future__ import annotations
 
 import numpy as np
@@ -50,3 +51,30 @@ def test_a_confidently_wrong_filter_reopens_after_repeated_rejections():
     results = [ukf.update(np.array([1.0]), h, r) for _ in range(5)]
     assert [x.accepted for x in results] == [False] * 4 + [True]
     assert ukf.reopened == 1 and ukf.x[0] > 0.4
+
+
+def test_the_compiled_transform_is_filterpys_on_the_navigation_model(params):
+    """The compiled sigma points and moments (eq 10) give filterpy's UKF to rounding, on the nonlinear
+    model of eq 11-13 and the magnetometer's: one predict and one update from a tilted, biased state."""
+    from filterpy.kalman import MerweScaledSigmaPoints, UnscentedKalmanFilter
+
+    from estimator_node.navigation import magnetometer_model, propagate
+
+    g, field = params.frame.gravity, np.array([20.0, 5.0, -40.0])
+    x0 = np.array([1.0, 2.0, 20.0, 1.0, -0.5, 0.1, 0.05, -0.03, 0.7, 0.02, -0.01, 0.03, 1e-3, -2e-3, 5e-4])
+    p0 = np.diag(np.linspace(0.5, 1e-4, 15) ** 2) + 1e-6
+    accel, gyro, dt = np.array([0.3, -0.2, 9.7]), np.array([0.02, -0.01, 0.05]), 0.01
+    q, r, z = np.eye(15) * 1e-6, np.eye(3) * 0.25, np.array([19.0, 6.0, -40.5])
+    ours = SigmaPointFilter(x0, p0)
+    ours.predict(propagate, q, accel, gyro, dt, g)
+    theirs = UnscentedKalmanFilter(15, 3, dt, lambda s: magnetometer_model(s[None], field)[0],
+                                   lambda s, dt: propagate(s[None], accel, gyro, dt, g)[0],
+                                   MerweScaledSigmaPoints(15, 0.5, 2.0, 0.0))
+    theirs.x, theirs.P, theirs.Q, theirs.R = x0.copy(), p0.copy(), q, r
+    theirs.predict()
+    assert np.allclose(ours.x, theirs.x, rtol=1e-12, atol=1e-12)
+    assert np.allclose(ours.P, theirs.P, rtol=1e-9, atol=1e-15)
+    assert ours.update(z, magnetometer_model, r, field).accepted
+    theirs.update(z)
+    assert np.allclose(ours.x, theirs.x, rtol=1e-9, atol=1e-12)
+    assert np.allclose(ours.P, theirs.P, rtol=1e-8, atol=1e-15)
