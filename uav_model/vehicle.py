@@ -161,29 +161,15 @@ def _rotation_batch(euler: np.ndarray) -> np.ndarray:
     out = np.empty((euler.shape[0], 3, 3))
     for n in range(euler.shape[0]):
         e = rotation_entries(np.cos(euler[n, 0]), np.sin(euler[n, 0]), np.cos(euler[n, 1]), np.sin(euler[n, 1]),
-                      np.cos(euler[n, 2]), np.sin(euler[n, 2]))
+                             np.cos(euler[n, 2]), np.sin(euler[n, 2]))
         for k in range(9):
             out[n, k // 3, k % 3] = e[k]
-    return out
-
-
-@numba.njit(cache=True, fastmath=FAST)
-def _euler_rates_batch(euler: np.ndarray, rates: np.ndarray) -> np.ndarray:
-    out = np.empty_like(euler)
-    for n in range(euler.shape[0]):
-        out[n, 0], out[n, 1], out[n, 2] = euler_rate_entries(np.cos(euler[n, 0]), np.sin(euler[n, 0]), np.cos(euler[n, 1]),
-                                                       np.sin(euler[n, 1]), rates[n, 0], rates[n, 1], rates[n, 2])
     return out
 
 
 def rotation_matrix(euler: np.ndarray) -> np.ndarray:
     """R_be(phi, theta, psi) = Rz(psi) Ry(theta) Rx(phi): base_link to map, shape (N, 3, 3)."""
     return _rotation_batch(np.ascontiguousarray(euler, dtype=float))
-
-
-def euler_rates(euler: np.ndarray, rates: np.ndarray) -> np.ndarray:
-    """Eq 13: Euler angle rates from body rates, shape (N, 3)."""
-    return _euler_rates_batch(np.ascontiguousarray(euler, dtype=float), np.ascontiguousarray(rates, dtype=float))
 
 
 @numba.njit(cache=True, fastmath=FAST)
