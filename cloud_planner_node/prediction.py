@@ -349,5 +349,5 @@ class Predictor:
         gps = self.params.sensors
         information = gps.gps_rate / gps.gps_position_noise**2  # [1/m^2 per s]
         tau = step * np.arange(int(np.ceil(self.horizon / step)) + 1)
-        v = np.maximum(1.0 / (1.0 / v0 + information * tau), self.navigation_floor**2)
-        return np.sqrt(v / v0)
+        ratio = np.maximum(1.0 / (1.0 + v0 * information * tau), self.navigation_floor**2 / v0)  # v / v0, 1 at t0
+        return np.sqrt(ratio)
