@@ -36,8 +36,8 @@ from uav_model.vehicle import FAST, euler_rate_entries, rotation_entries
 from .spkf import Innovation, SigmaPointFilter
 
 TESLA_TO_MICRO = 1e6  # the magnetometer update runs in microtesla for conditioning
-POSITION, VELOCITY, ATTITUDE = slice(0, 3), slice(3, 6), slice(6, 9)
-ACCEL_BIAS, GYRO_BIAS = slice(9, 12), slice(12, 15)
+# where each 3-vector of x begins (the compiled models index x with them)
+POSITION, VELOCITY, ATTITUDE, ACCEL_BIAS, GYRO_BIAS = 0, 3, 6, 9, 12
 NAV_STATES = 9  # the paper's state; the biases follow it
 
 
@@ -76,16 +76,17 @@ def propagate(sigmas: np.ndarray, accel: np.ndarray, gyro: np.ndarray, dt: float
     out = sigmas.copy()
     for j in range(sigmas.shape[0]):
         e = sigmas[j]
-        cr, sr, cp, sp = np.cos(e[6]), np.sin(e[6]), np.cos(e[7]), np.sin(e[7])
-        r = rotation_entries(cr, sr, cp, sp, np.cos(e[8]), np.sin(e[8]))
-        fx, fy, fz = accel[0] - e[9], accel[1] - e[10], accel[2] - e[11]
-        acc = (r[0] * fx + r[1] * fy + r[2] * fz, r[3] * fx + r[4] * fy + r[5] * fz,
-               r[6] * fx + r[7] * fy + r[8] * fz - gravity)
-        rates = euler_rate_entries(cr, sr, cp, sp, gyro[0] - e[12], gyro[1] - e[13], gyro[2] - e[14])
+        cr, sr, cp, sp = np.cos(e[ATTITUDE]), np.sin(e[ATTITUDE]), np.cos(e[ATTITUDE + 1]), np.sin(e[ATTITUDE + 1])
+        r = rotation_entries(cr, sr, cp, sp, np.cos(e[ATTITUDE + 2]), np.sin(e[ATTITUDE + 2]))
+        f = (accel[0] - e[ACCEL_BIAS], accel[1] - e[ACCEL_BIAS + 1], accel[2] - e[ACCEL_BIAS + 2])
+        acc = (r[0] * f[0] + r[1] * f[1] + r[2] * f[2], r[3] * f[0] + r[4] * f[1] + r[5] * f[2],
+               r[6] * f[0] + r[7] * f[1] + r[8] * f[2] - gravity)
+        rates = euler_rate_entries(cr, sr, cp, sp, gyro[0] - e[GYRO_BIAS], gyro[1] - e[GYRO_BIAS + 1],
+                                   gyro[2] - e[GYRO_BIAS + 2])
         for c in range(3):
-            out[j, c] += e[3 + c] * dt + 0.5 * acc[c] * dt**2
-            out[j, 3 + c] += acc[c] * dt
-            out[j, 6 + c] += rates[c] * dt
+            out[j, POSITION + c] += e[VELOCITY + c] * dt + 0.5 * acc[c] * dt**2
+            out[j, VELOCITY + c] += acc[c] * dt
+            out[j, ATTITUDE + c] += rates[c] * dt
     return out
 
 
@@ -99,7 +100,8 @@ def magnetometer_model(sigmas: np.ndarray, field_map: np.ndarray) -> np.ndarray:
     out = np.empty((sigmas.shape[0], 3))
     for j in range(sigmas.shape[0]):
         e = sigmas[j]
-        r = rotation_entries(np.cos(e[6]), np.sin(e[6]), np.cos(e[7]), np.sin(e[7]), np.cos(e[8]), np.sin(e[8]))
+        r = rotation_entries(np.cos(e[ATTITUDE]), np.sin(e[ATTITUDE]), np.cos(e[ATTITUDE + 1]),
+                             np.sin(e[ATTITUDE + 1]), np.cos(e[ATTITUDE + 2]), np.sin(e[ATTITUDE + 2]))
         for c in range(3):
             out[j, c] = r[c] * field_map[0] + r[3 + c] * field_map[1] + r[6 + c] * field_map[2]
     return out

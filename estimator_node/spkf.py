@@ -36,6 +36,24 @@ def wrap(angle: np.ndarray) -> np.ndarray:
 
 
 @numba.njit(cache=True, fastmath=FAST)
+def _wrap_columns(a: np.ndarray, angles: np.ndarray) -> None:
+    """The ``angles`` columns of ``a`` (rows of states or residuals) wrapped in place."""
+    for c in angles:
+        for j in range(a.shape[0]):
+            a[j, c] = wrap_angle(a[j, c])
+
+
+@numba.njit(cache=True, fastmath=FAST)
+def _weighted_mean(points: np.ndarray, wm: np.ndarray) -> np.ndarray:
+    """sum_j wm[j] points[j], the rows of ``points`` (S, k) weighted by ``wm`` (S,)."""
+    mean = np.zeros(points.shape[1])
+    for j in range(points.shape[0]):
+        for i in range(points.shape[1]):
+            mean[i] += wm[j] * points[j, i]
+    return mean
+
+
+@numba.njit(cache=True, fastmath=FAST)
 def sigma_points(x: np.ndarray, p: np.ndarray, spread: float, angles: np.ndarray) -> np.ndarray:
     """The 2n+1 sigma points of eq 10, shape (2n+1, n), as filterpy builds them: x, then x plus and minus
     each row of the upper Cholesky factor of gamma^2 P (the columns of the lower one), angles wrapped."""
@@ -47,9 +65,7 @@ def sigma_points(x: np.ndarray, p: np.ndarray, spread: float, angles: np.ndarray
         for i in range(n):
             sigmas[1 + k, i] = x[i] + lower[i, k]
             sigmas[1 + n + k, i] = x[i] - lower[i, k]
-    for a in angles:
-        for j in range(2 * n + 1):
-            sigmas[j, a] = wrap_angle(sigmas[j, a])
+    _wrap_columns(sigmas, angles)
     return sigmas
 
 
@@ -59,10 +75,7 @@ def predicted_moments(propagated: np.ndarray, wm: np.ndarray, wc: np.ndarray, an
     """The unscented transform's mean and covariance of the propagated sigma points plus the process
     noise ``q``: angles averaged on the circle and their residuals wrapped; the covariance symmetric."""
     s, n = propagated.shape
-    mean = np.zeros(n)
-    for j in range(s):
-        for i in range(n):
-            mean[i] += wm[j] * propagated[j, i]
+    mean = _weighted_mean(propagated, wm)
     for a in angles:
         c = sn = 0.0
         for j in range(s):
@@ -70,9 +83,7 @@ def predicted_moments(propagated: np.ndarray, wm: np.ndarray, wc: np.ndarray, an
             sn += wm[j] * np.sin(propagated[j, a])
         mean[a] = np.arctan2(sn, c)
     d = propagated - mean
-    for a in angles:
-        for j in range(s):
-            d[j, a] = wrap_angle(d[j, a])
+    _wrap_columns(d, angles)
     cov = q.copy()
     for j in range(s):
         for r in range(n):
@@ -93,15 +104,10 @@ def measurement_moments(sigmas: np.ndarray, zs: np.ndarray, x: np.ndarray, wm: n
     residuals from ``x`` with their angles wrapped."""
     s, m = zs.shape
     n = x.shape[0]
-    z_mean = np.zeros(m)
-    for j in range(s):
-        for i in range(m):
-            z_mean[i] += wm[j] * zs[j, i]
+    z_mean = _weighted_mean(zs, wm)
     dz = zs - z_mean
     dx = sigmas - x
-    for a in angles:
-        for j in range(s):
-            dx[j, a] = wrap_angle(dx[j, a])
+    _wrap_columns(dx, angles)
     cov = r.copy()
     pxz = np.zeros((n, m))
     for j in range(s):
