@@ -5,12 +5,13 @@ import sys
 from pathlib import Path
 
 import rclpy
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import ExternalShutdownException
 
 from uav_graph.node_config import GRAPH_PARAMS
 from uav_graph.recorder import RecorderNode
 from uav_interfaces.contract import NAMESPACE, TOPICS
 from uav_graph.cli import OneLineParser
+from uav_interfaces.executor import StaticSingleThreadedExecutor
 
 
 def main() -> int:
@@ -26,7 +27,7 @@ def main() -> int:
     if args.out.exists():
         parser.error(f"--out {args.out} exists; choose a new folder")
     rclpy.init(args=["record", "--ros-args", "--params-file", str(GRAPH_PARAMS)], domain_id=args.domain_id)
-    executor = SingleThreadedExecutor()
+    executor = StaticSingleThreadedExecutor()
     node = RecorderNode(str(args.out), args.namespace, [TOPICS[t] for t in args.topics])
     executor.add_node(node)
     try:

@@ -9,12 +9,13 @@ import sys
 from pathlib import Path
 
 import rclpy
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import ExternalShutdownException
 
 from uav_graph.node_config import GRAPH_PARAMS
 from uav_graph.replay import ReplayNode, drive
 from uav_interfaces.contract import NAMESPACE
 from uav_graph.cli import OneLineParser
+from uav_interfaces.executor import StaticSingleThreadedExecutor
 
 
 def main() -> int:
@@ -32,7 +33,7 @@ def main() -> int:
     if args.estimator:
         return rerun(args)
     rclpy.init(args=["replay", "--ros-args", "--params-file", str(GRAPH_PARAMS)], domain_id=args.domain_id)
-    executor = SingleThreadedExecutor()
+    executor = StaticSingleThreadedExecutor()
     node = ReplayNode(args.bag, args.namespace, tuple(args.peers), args.rate)
     executor.add_node(node)
     try:

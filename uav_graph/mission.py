@@ -238,7 +238,7 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
     os.environ.update(env.ros_environment(domain_id=domain, profile=here))
 
     import rclpy
-    from rclpy.executors import SingleThreadedExecutor
+    from uav_interfaces.executor import StaticSingleThreadedExecutor
     from rclpy.signals import SignalHandlerOptions
 
     from cloud_planner_node.node import CloudPlannerNode
@@ -258,7 +258,7 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
     # Ctrl-C stops the stepping, not the graph: what is in flight is still recorded before the bag closes
     interrupted: dict[str, object] = {"flag": False, "stopped": None}
     restore_sigint = _take_sigint(lambda *_: interrupted.update(flag=True))
-    executor = SingleThreadedExecutor(context=context)
+    executor = StaticSingleThreadedExecutor(context=context)
     view = None
     if cfg.view is not None:
         from . import live_view

@@ -30,14 +30,16 @@ def serve(name: str, make_nodes: Callable[[], list], drive: Callable | None = No
     """Create ``make_nodes()`` in one executor; ``drive(executor, nodes, stop)`` runs first (the simulator's
     stepping, until ``stop()``), then the nodes are spun until SIGINT or SIGTERM. Returns the exit code."""
     import rclpy
-    from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+    from rclpy.executors import ExternalShutdownException
+
+    from uav_interfaces.executor import StaticSingleThreadedExecutor
     from rclpy.signals import SignalHandlerOptions
 
     rclpy.init(args=sys.argv if argv is None else argv, signal_handler_options=SignalHandlerOptions.NO)
     stopping = threading.Event()
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, lambda *_: stopping.set())
-    executor = SingleThreadedExecutor()
+    executor = StaticSingleThreadedExecutor()
     nodes = make_nodes()
     for node in nodes:
         executor.add_node(node)

@@ -23,7 +23,7 @@ ESTIMATE_TOPICS = ("estimate/odometry", "estimate/battery", "estimate/health")
 def rerun_estimator(run_dir: Path, out: Path, domain_id: int) -> dict[str, dict[str, int]]:
     """Per estimate topic: messages recorded, rerun, and identical at the same position."""
     import rclpy
-    from rclpy.executors import SingleThreadedExecutor
+    from uav_interfaces.executor import StaticSingleThreadedExecutor
 
     from estimator_node.node import EstimatorNode
 
@@ -49,7 +49,7 @@ def rerun_estimator(run_dir: Path, out: Path, domain_id: int) -> dict[str, dict[
     rclpy.init(args=["rerun", "--ros-args", *shipped_ros_args(), "--params-file", str(out / "params.yaml")], context=context,
                domain_id=domain_id)
     try:
-        executor = SingleThreadedExecutor(context=context)
+        executor = StaticSingleThreadedExecutor(context=context)
         recorder = RecorderNode(str(out / "bag"), NAMESPACE, [TOPICS[t] for t in ESTIMATE_TOPICS],
                                 expect=ESTIMATE_TOPICS, context=context)
         estimator = EstimatorNode(namespace=NAMESPACE, context=context)

@@ -435,8 +435,14 @@ _PUBLISHED = ("imu", "mag", "gps/fix", "gps/vel", "battery", "esc", "weather/win
               "viz/plan", "viz/flown_path")
 
 
-def drive(executor, sim: UavSimNode, poll: float = 0.002, announce: float = 0.1, stop=lambda: False) -> None:
-    """Step the simulator while servicing every node of ``executor`` until the flight ends (or ``stop()``).
+def drive(executor, sim: UavSimNode, poll: float = 0.002, announce: float = 0.1, catch_up: float = 0.1,
+          stop=lambda: False) -> None:
+    """Step the simulator while servicing every node of ``executor`` (uav_interfaces.executor) until the
+    flight ends (or ``stop()``).
+
+    After each step it runs every callback that is ready (for at most ``catch_up`` seconds), so that a
+    backlog on one topic cannot hold back what arrives behind it: a flood of hostile plans ahead of the
+    cloud's genuine one would otherwise delay it by one step per queued message, past its take-over.
 
     While it waits longer than ``announce`` seconds for its peers, it tells them the time again: a peer
     that joins late, or is restarted mid-mission, has missed the last /clock and would otherwise never
@@ -457,7 +463,7 @@ def drive(executor, sim: UavSimNode, poll: float = 0.002, announce: float = 0.1,
     while sim.context.ok() and not sim.done and not stop():
         if sim.ready():
             sim.advance()
-            executor.spin_once(timeout_sec=0.0)
+            executor.spin_all(catch_up)
             last = wallclock.monotonic()
         else:
             wait()

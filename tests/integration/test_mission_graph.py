@@ -258,7 +258,7 @@ def test_rerunning_the_estimator_on_the_bag_reproduces_its_recorded_outputs(in_p
 def test_replay_republishes_every_recorded_sensor_message(in_process_run, tmp_path, domain_id):
     """Replay the flight into a fresh recorder in lock-step: every sensor message arrives again."""
     import rclpy
-    from rclpy.executors import SingleThreadedExecutor
+    from uav_interfaces.executor import StaticSingleThreadedExecutor
     from rosbags.highlevel import AnyReader
 
     from uav_graph.recorder import RecorderNode
@@ -269,7 +269,7 @@ def test_replay_republishes_every_recorded_sensor_message(in_process_run, tmp_pa
     context = rclpy.Context()
     rclpy.init(context=context, domain_id=domain_id)
     try:
-        executor = SingleThreadedExecutor(context=context)
+        executor = StaticSingleThreadedExecutor(context=context)
         recorder = RecorderNode(str(tmp_path / "rebag"), "/uav1", sensors, expect=("imu", "gps/fix"),
                                 context=context)
         replay = ReplayNode(out / "bag", "/uav1", peers=("/uav1/recorder",), context=context)

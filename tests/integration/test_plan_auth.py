@@ -9,7 +9,7 @@ pytestmark = [pytest.mark.ros]
 
 def test_each_kind_of_hostile_plan_is_rejected_with_its_reason_and_a_genuine_one_flies(domain_id, tmp_path):
     import rclpy
-    from rclpy.executors import SingleThreadedExecutor
+    from uav_interfaces.executor import StaticSingleThreadedExecutor
     from rclpy.node import Node
     from uav_msgs.msg import MissionPlan, MissionStatus
 
@@ -23,7 +23,7 @@ def test_each_kind_of_hostile_plan_is_rejected_with_its_reason_and_a_genuine_one
     context = rclpy.Context()
     rclpy.init(context=context, domain_id=domain_id)
     try:
-        executor = SingleThreadedExecutor(context=context)
+        executor = StaticSingleThreadedExecutor(context=context)
         sim = UavSimNode(namespace="/uav1", context=context,
                          parameter_overrides=[rclpy.parameter.Parameter("plan_max_age", value=1.0)])
         rogue = Node("rogue", namespace="/uav1", context=context)

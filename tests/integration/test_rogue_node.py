@@ -44,7 +44,7 @@ class Rogue(threading.Thread):
 
     def _attack(self) -> None:
         import rclpy
-        from rclpy.executors import SingleThreadedExecutor
+        from uav_interfaces.executor import StaticSingleThreadedExecutor
         from rclpy.qos import HistoryPolicy
         from rosgraph_msgs.msg import Clock
         from uav_msgs.msg import MissionPlan
@@ -58,7 +58,7 @@ class Rogue(threading.Thread):
         context = rclpy.Context()
         rclpy.init(context=context, domain_id=self.domain_id)
         node = rclpy.create_node("rogue", namespace="/uav1", context=context)
-        executor = SingleThreadedExecutor(context=context)
+        executor = StaticSingleThreadedExecutor(context=context)
         executor.add_node(node)
         qos = topic_qos(TOPICS["plan"], 5000)
         qos.history = HistoryPolicy.KEEP_LAST

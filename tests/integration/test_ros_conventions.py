@@ -14,7 +14,7 @@ pytestmark = pytest.mark.ros
 def test_every_node_has_use_sim_time_and_its_ros_clock_follows_the_simulators_clock(tmp_path, domain_id):
     import rclpy
     from rclpy.context import Context
-    from rclpy.executors import SingleThreadedExecutor
+    from uav_interfaces.executor import StaticSingleThreadedExecutor
 
     from cloud_planner_node.node import CloudPlannerNode
     from estimator_node.node import EstimatorNode
@@ -31,7 +31,7 @@ def test_every_node_has_use_sim_time_and_its_ros_clock_follows_the_simulators_cl
                  CloudPlannerNode(namespace="/uav1", context=context),
                  RecorderNode(str(tmp_path / "bag"), "/uav1", context=context),
                  LinkRelayNode(LinkConfig(latency=0.1), namespace="/uav1", context=context)]
-        executor = SingleThreadedExecutor(context=context)
+        executor = StaticSingleThreadedExecutor(context=context)
         for node in nodes:
             executor.add_node(node)
             assert node.get_parameter("use_sim_time").value is True, node.get_name()
