@@ -31,7 +31,7 @@ import numba
 import numpy as np
 
 from uav_model.params import SensorParams
-from uav_model.vehicle import FAST, euler_rate_entries, rotation_entries
+from uav_model.vehicle import FAST, euler_rate_entries, field_in_body, rotation_entries
 
 from .spkf import Innovation, SigmaPointFilter
 
@@ -96,15 +96,8 @@ def gps_model(sigmas: np.ndarray) -> np.ndarray:
 
 @numba.njit(cache=True, fastmath=FAST)
 def magnetometer_model(sigmas: np.ndarray, field_map: np.ndarray) -> np.ndarray:
-    """Earth's field in base_link, R_be^T m, for each sigma point (S, 3)."""
-    out = np.empty((sigmas.shape[0], 3))
-    for j in range(sigmas.shape[0]):
-        e = sigmas[j]
-        r = rotation_entries(np.cos(e[ATTITUDE]), np.sin(e[ATTITUDE]), np.cos(e[ATTITUDE + 1]),
-                             np.sin(e[ATTITUDE + 1]), np.cos(e[ATTITUDE + 2]), np.sin(e[ATTITUDE + 2]))
-        for c in range(3):
-            out[j, c] = r[c] * field_map[0] + r[3 + c] * field_map[1] + r[6 + c] * field_map[2]
-    return out
+    """Earth's field in base_link, R_be^T m, for each sigma point (S, 3): the simulator's magnetometer."""
+    return field_in_body(sigmas[:, ATTITUDE:ATTITUDE + 3], field_map)
 
 
 def yaw_from_magnetometer(field_body: np.ndarray, field_map: np.ndarray) -> float:

@@ -7,13 +7,14 @@ For the graph's nodes, which take a few hundred messages per second of sim time 
 a process's CPU time (measured with ``cProfile`` over nominal: ``_wait_for_ready_callbacks`` took a
 third of the estimator's and half of the cloud's).
 
-This executor keeps the entities of its nodes in lists, rebuilt only when its guard condition fires
-(a node added or removed, an entity created or destroyed: rclpy's nodes wake their executor then), and
-re-adds their handles to one reused wait set before each wait. What it runs is what rclpy's runs, in
-the same order (per node: timers, subscriptions, guard conditions, services, waitables), one message per
-ready subscription per wait, and :meth:`spin_once` runs one callback, as rclpy's does. What it leaves
-out: callback groups (one thread runs every callback, so none can overlap another), coroutine callbacks,
-and service clients (a node with a client is refused, with its name).
+This executor collects the entities of its nodes, with the work each one's readiness calls for, only
+when it is woken (a node added or removed, an entity created or destroyed: rclpy's nodes wake their
+executor then), and re-adds their handles to one reused wait set before each wait. What it runs is what
+rclpy's runs, in the same order (per node: timers, subscriptions, guard conditions, services,
+waitables), one message per ready subscription per wait, and :meth:`spin_once` runs one callback, as
+rclpy's does; tasks (:meth:`create_task`) run after each wait until they are done. What it leaves out:
+callback groups (one thread runs every callback, so none can overlap another), coroutine callbacks, and
+service clients (a node with a client is refused, with its name).
 """
 from __future__ import annotations
 
@@ -27,7 +28,7 @@ from rclpy.executors import Executor, ExternalShutdownException, TimeoutObject
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.subscription import Subscription
 from rclpy.utilities import timeout_sec_to_nsec
-from rclpy.waitable import NumberOfEntities
+from rclpy.waitable import NumberOfEntities, Waitable
 
 
 class StaticSingleThreadedExecutor(Executor):
@@ -74,9 +75,6 @@ class StaticSingleThreadedExecutor(Executor):
         self.spin_once(timeout_sec.timeout if isinstance(timeout_sec, TimeoutObject) else timeout_sec)
 
     def _wait(self, timeout_nsec: int) -> None:
-        self._ready.extend(self._pending_tasks())
-        if self._ready:
-            timeout_nsec = 0
         entities = self._entities
         if entities is None:
             entities = self._entities = _Entities(self.get_nodes(), self._context)
@@ -88,8 +86,7 @@ class StaticSingleThreadedExecutor(Executor):
             wait_set.add_timer(handle)
         for handle in entities.services:
             wait_set.add_service(handle)
-        guards = entities.guards + [self._guard.handle, self._sigint_gc.handle]
-        for handle in guards:
+        for handle in (*entities.guards, self._guard.handle, self._sigint_gc.handle):
             wait_set.add_guard_condition(handle)
         for waitable in entities.waitables:
             waitable.add_to_wait_set(wait_set)
@@ -99,19 +96,23 @@ class StaticSingleThreadedExecutor(Executor):
         if not self._context.ok():
             raise ExternalShutdownException()
         self._ready.extend(entities.ready(wait_set))
+        self._ready.extend(self._pending_tasks())
 
     def _pending_tasks(self) -> list[Callable[[], None]]:
-        """The tasks created with :meth:`create_task` that have not run yet."""
+        """The tasks created with :meth:`create_task` that are neither done nor running."""
         with self._tasks_lock:
-            tasks, self._tasks = [t for t, _, _ in self._tasks if not t.done()], []
-        return [task for task in tasks if not task.executing()]
+            self._tasks = [entry for entry in self._tasks if not entry[0].done()]
+            return [task for task, _, _ in self._tasks if not task.executing()]
+
+
+KINDS = ("timer", "subscription", "guard_condition", "service")
 
 
 class _Entities:
-    """The entities of ``nodes`` in rclpy's order, their handles, and one wait set sized for them."""
+    """The entities of ``nodes``, their handles, one wait set sized for them, and the work of each, in
+    rclpy's order: (kind, the handle's pointer or the waitable, the work to run when it is ready)."""
 
     def __init__(self, nodes, context):
-        self.nodes = nodes
         for node in nodes:
             if list(node.clients):
                 raise ValueError(f"node {node.get_fully_qualified_name()} has service clients, which "
@@ -126,28 +127,28 @@ class _Entities:
             len(self.subscriptions) + events.num_subscriptions, len(self.guards) + 2 + events.num_guard_conditions,
             len(self.timers) + events.num_timers, events.num_clients, len(self.services) + events.num_services,
             events.num_events, context.handle)
+        self.work: list[tuple[str, int | Waitable, Callable[[], None]]] = []
+        for n in nodes:
+            self.work += [("timer", t.handle.pointer, _timer(t)) for t in n.timers]
+            self.work += [("subscription", s.handle.pointer, _subscription(s)) for s in n.subscriptions]
+            self.work += [("guard_condition", g.handle.pointer, g.callback) for g in n.guards if g.callback]
+            self.work += [("service", s.handle.pointer, _service(s)) for s in n.services]
+            self.work += [("waitable", w, _waitable(w)) for w in n.waitables]
 
     def ready(self, wait_set) -> list[Callable[[], None]]:
         """The work of every entity ``wait_set`` found ready, in rclpy's order."""
-        subscriptions = set(wait_set.get_ready_entities("subscription"))
-        timers = set(wait_set.get_ready_entities("timer"))
-        services = set(wait_set.get_ready_entities("service"))
-        guards = set(wait_set.get_ready_entities("guard_condition"))
-        work: list[Callable[[], None]] = []
-        for node in self.nodes:
-            work.extend(_timer(t) for t in node.timers if t.handle.pointer in timers)
-            work.extend(_subscription(s) for s in node.subscriptions if s.handle.pointer in subscriptions)
-            work.extend(g.callback for g in node.guards if g.handle.pointer in guards and g.callback)
-            work.extend(_service(s) for s in node.services if s.handle.pointer in services)
-            work.extend(_waitable(w) for w in node.waitables if w.is_ready(wait_set))
-        return work
+        found = {kind: set(wait_set.get_ready_entities(kind)) for kind in KINDS}
+        return [run for kind, key, run in self.work
+                if (key.is_ready(wait_set) if isinstance(key, Waitable) else key in found[kind])]
 
 
 def _subscription(sub) -> Callable[[], None]:
+    message_only = sub._callback_type is Subscription.CallbackType.MessageOnly
+
     def run() -> None:
         taken = sub.handle.take_message(sub.msg_type, sub.raw)
         if taken is not None:
-            if sub._callback_type is Subscription.CallbackType.MessageOnly:
+            if message_only:
                 sub.callback(taken[0])
             else:
                 sub.callback(*taken)

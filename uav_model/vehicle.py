@@ -111,6 +111,19 @@ def rotation_entries(cr, sr, cp, sp, cy, sy):
 
 
 @numba.njit(cache=True, fastmath=FAST)
+def field_in_body(euler, field_map):
+    """A field fixed in the map (the Earth's magnetic field: the magnetometer's truth) as base_link sees it,
+    R_be^T m, for each row (roll, pitch, yaw) of ``euler`` (N, 3); in the unit of ``field_map``."""
+    out = np.empty((euler.shape[0], 3))
+    for n in range(euler.shape[0]):
+        r = rotation_entries(np.cos(euler[n, 0]), np.sin(euler[n, 0]), np.cos(euler[n, 1]), np.sin(euler[n, 1]),
+                             np.cos(euler[n, 2]), np.sin(euler[n, 2]))
+        for c in range(3):
+            out[n, c] = r[c] * field_map[0] + r[3 + c] * field_map[1] + r[6 + c] * field_map[2]
+    return out
+
+
+@numba.njit(cache=True, fastmath=FAST)
 def euler_rate_entries(cr, sr, cp, sp, p, q, r):
     """Eq 13: (phi, theta, psi) rates from body rates, given cos/sin of roll and pitch."""
     return p + (q * sr + r * cr) * sp / cp, q * cr - r * sr, (q * sr + r * cr) / cp

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from uav_model.params import SensorParams
-from uav_model.vehicle import StepOutput, VehicleState, rotation_matrix
+from uav_model.vehicle import StepOutput, VehicleState, field_in_body
 
 
 @dataclass(frozen=True)
@@ -49,7 +49,7 @@ class SensorSuite:
 
     def magnetometer(self, state: VehicleState) -> np.ndarray:
         """Earth's field in base_link [T], (N, 3)."""
-        field = np.einsum("nji,j->ni", rotation_matrix(state.euler), self.p.mag_field)
+        field = field_in_body(state.euler, self.p.mag_field)
         return field + self._noise(self.p.mag_noise, field.shape)
 
     def gps(self, state: VehicleState) -> tuple[np.ndarray, np.ndarray]:

@@ -133,3 +133,28 @@ def test_a_node_with_a_service_client_is_refused_by_name(context):
         executor.spin_once(timeout_sec=0.0)
     executor.shutdown()
     node.destroy_node()
+
+
+def test_a_task_that_awaits_a_future_finishes_once_the_future_is_set(context):
+    from rclpy.node import Node
+    from rclpy.task import Future
+
+    from uav_interfaces.executor import StaticSingleThreadedExecutor
+
+    node = Node("tasks", context=context)
+    executor = StaticSingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    future = Future(executor=executor)
+
+    async def waits() -> int:
+        return await future + 1
+
+    task = executor.create_task(waits)
+    for _ in range(5):
+        executor.spin_once(timeout_sec=0.01)
+    assert not task.done()
+    future.set_result(6)
+    _spin_until(executor, task.done)
+    assert task.result() == 7
+    executor.shutdown()
+    node.destroy_node()

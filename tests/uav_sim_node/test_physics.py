@@ -191,3 +191,23 @@ def _one_minus_exp_all(x):
     for i in range(x.shape[0]):
         out[i] = one_minus_exp(x[i])
     return out
+
+
+def test_the_magnetometer_sees_the_earths_field_turned_into_base_link_as_the_estimator_models_it(params):
+    from estimator_node.navigation import ATTITUDE, magnetometer_model
+    from uav_sim_node.sensors import SensorSuite
+
+    sensors = SensorSuite(dataclasses.replace(params.sensors, mag_noise=0.0), 2, np.random.default_rng(0))
+    state = VehicleState.at_rest(params, np.zeros((2, 3)), np.array([0.0, np.pi / 2]), 1.0)
+    state.euler[1, :2] = [0.2, -0.1]
+    m = params.sensors.mag_field
+    field = sensors.magnetometer(state)
+    assert np.allclose(field[0], m, rtol=0, atol=1e-15 * np.abs(m).max())  # level, facing east: the map's axes
+    roll, pitch, yaw = state.euler[1]
+    rz = np.array([[np.cos(yaw), -np.sin(yaw), 0], [np.sin(yaw), np.cos(yaw), 0], [0, 0, 1]])
+    ry = np.array([[np.cos(pitch), 0, np.sin(pitch)], [0, 1, 0], [-np.sin(pitch), 0, np.cos(pitch)]])
+    rx = np.array([[1, 0, 0], [0, np.cos(roll), -np.sin(roll)], [0, np.sin(roll), np.cos(roll)]])
+    assert np.allclose(field[1], (rz @ ry @ rx).T @ m, rtol=1e-12, atol=0)
+    sigmas = np.zeros((2, 15))
+    sigmas[:, ATTITUDE:ATTITUDE + 3] = state.euler
+    assert np.array_equal(magnetometer_model(sigmas, m), field)  # the estimator's h(x) is the sensor's truth
