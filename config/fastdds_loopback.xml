@@ -1,6 +1,11 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Keep every DDS socket of the graph on loopback: UDPv4 restricted to 127.0.0.1 plus shared memory,
      builtin transports off, discovery through the initial peer 127.0.0.1 (DESIGN.md).
+     The default unicast locator below names the UDP address alone, so user data goes over UDP loopback,
+     not shared memory (measured: 5000 Imu messages between two processes took about 5200 datagrams; with
+     that locator removed, about 100, all discovery). Removing it made nominal as processes neither
+     clearly faster nor slower (43.4 and 52.4 s against 51.2 and 47.8 s, alternating), so it stays: the
+     buffers below are what keeps a loaded machine from dropping a fleet's best-effort streams.
      The UDP sockets' buffers hold several seconds of a fleet's sensor streams (best effort), which the
      simulator may send up to the recorder's lock-step window ahead of a process the machine has not yet
      scheduled: the kernel's default (about 208 kB) overflowed on a loaded machine and lost some. The
