@@ -19,6 +19,27 @@ def context(domain_id):
     rclpy.try_shutdown(context=context)
 
 
+@pytest.fixture
+def spun(context):
+    """Makes a node ``name`` in a fresh StaticSingleThreadedExecutor: (node, executor); both go at the end."""
+    from rclpy.node import Node
+
+    from uav_interfaces.executor import StaticSingleThreadedExecutor
+
+    made = []
+
+    def make(name: str):
+        node, executor = Node(name, context=context), StaticSingleThreadedExecutor(context=context)
+        executor.add_node(node)
+        made.append((node, executor))
+        return node, executor
+
+    yield make
+    for node, executor in made:
+        executor.shutdown()
+        node.destroy_node()
+
+
 def _spin_until(executor, condition, spins: int = 2000) -> None:
     for _ in range(spins):
         if condition():
@@ -27,15 +48,10 @@ def _spin_until(executor, condition, spins: int = 2000) -> None:
     raise AssertionError("the executor never ran the expected callbacks")
 
 
-def test_every_message_arrives_in_order_one_callback_per_spin(context):
-    from rclpy.node import Node
+def test_every_message_arrives_in_order_one_callback_per_spin(spun):
     from std_msgs.msg import Int32
 
-    from uav_interfaces.executor import StaticSingleThreadedExecutor
-
-    node = Node("talker", context=context)
-    executor = StaticSingleThreadedExecutor(context=context)
-    executor.add_node(node)
+    node, executor = spun("talker")
     a, b = [], []
     node.create_subscription(Int32, "a", lambda m: a.append(m.data), 100)
     node.create_subscription(Int32, "b", lambda m: b.append(m.data), 100)
@@ -49,19 +65,12 @@ def test_every_message_arrives_in_order_one_callback_per_spin(context):
     assert len(a) + len(b) == before + 1
     _spin_until(executor, lambda: len(a) == len(b) == 50)
     assert a == list(range(50)) and b == [-i for i in range(50)]
-    executor.shutdown()
-    node.destroy_node()
 
 
-def test_a_subscription_made_or_destroyed_while_it_spins_is_picked_up_or_dropped(context):
-    from rclpy.node import Node
+def test_a_subscription_made_or_destroyed_while_it_spins_is_picked_up_or_dropped(spun):
     from std_msgs.msg import Int32
 
-    from uav_interfaces.executor import StaticSingleThreadedExecutor
-
-    node = Node("late", context=context)
-    executor = StaticSingleThreadedExecutor(context=context)
-    executor.add_node(node)
+    node, executor = spun("late")
     executor.spin_once(timeout_sec=0.0)  # the entities are collected once here
     got, gone = [], []
     node.create_subscription(Int32, "late", lambda m: got.append(m.data), 10)
@@ -76,22 +85,16 @@ def test_a_subscription_made_or_destroyed_while_it_spins_is_picked_up_or_dropped
     for _ in range(20):
         executor.spin_once(timeout_sec=0.01)
     assert gone == [1]
-    executor.shutdown()
-    node.destroy_node()
 
 
-def test_a_nodes_parameters_are_set_through_its_service_while_it_spins(context):
+def test_a_nodes_parameters_are_set_through_its_service_while_it_spins(context, spun):
     from rcl_interfaces.srv import SetParameters
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.node import Node
     from rclpy.parameter import Parameter
 
-    from uav_interfaces.executor import StaticSingleThreadedExecutor
-
-    node = Node("served", context=context)
+    node, executor = spun("served")
     node.declare_parameter("rate", 1.0)
-    executor = StaticSingleThreadedExecutor(context=context)
-    executor.add_node(node)
     caller = Node("caller", context=context)
     client = caller.create_client(SetParameters, "/served/set_parameters")
     stop = threading.Event()
@@ -113,37 +116,23 @@ def test_a_nodes_parameters_are_set_through_its_service_while_it_spins(context):
         stop.set()
         spinner.join()
     assert node.get_parameter("rate").value == 4.0
-    executor.shutdown()
     client_executor.shutdown()
     caller.destroy_node()
-    node.destroy_node()
 
 
-def test_a_node_with_a_service_client_is_refused_by_name(context):
+def test_a_node_with_a_service_client_is_refused_by_name(spun):
     from rcl_interfaces.srv import SetParameters
-    from rclpy.node import Node
 
-    from uav_interfaces.executor import StaticSingleThreadedExecutor
-
-    node = Node("asker", context=context)
+    node, executor = spun("asker")
     node.create_client(SetParameters, "/elsewhere/set_parameters")
-    executor = StaticSingleThreadedExecutor(context=context)
-    executor.add_node(node)
     with pytest.raises(ValueError, match="/asker has service clients"):
         executor.spin_once(timeout_sec=0.0)
-    executor.shutdown()
-    node.destroy_node()
 
 
-def test_a_task_that_awaits_a_future_finishes_once_the_future_is_set(context):
-    from rclpy.node import Node
+def test_a_task_that_awaits_a_future_finishes_once_the_future_is_set(spun):
     from rclpy.task import Future
 
-    from uav_interfaces.executor import StaticSingleThreadedExecutor
-
-    node = Node("tasks", context=context)
-    executor = StaticSingleThreadedExecutor(context=context)
-    executor.add_node(node)
+    _, executor = spun("tasks")
     future = Future(executor=executor)
 
     async def waits() -> int:
@@ -156,5 +145,3 @@ def test_a_task_that_awaits_a_future_finishes_once_the_future_is_set(context):
     future.set_result(6)
     _spin_until(executor, task.done)
     assert task.result() == 7
-    executor.shutdown()
-    node.destroy_node()
