@@ -111,13 +111,19 @@ def rotation_entries(cr, sr, cp, sp, cy, sy):
 
 
 @numba.njit(cache=True, fastmath=FAST)
+def _rotation_of(euler):
+    """:func:`rotation_entries` of one attitude (roll, pitch, yaw) [rad]."""
+    return rotation_entries(np.cos(euler[0]), np.sin(euler[0]), np.cos(euler[1]), np.sin(euler[1]),
+                            np.cos(euler[2]), np.sin(euler[2]))
+
+
+@numba.njit(cache=True, fastmath=FAST)
 def field_in_body(euler, field_map):
     """A field fixed in the map (the Earth's magnetic field: the magnetometer's truth) as base_link sees it,
     R_be^T m, for each row (roll, pitch, yaw) of ``euler`` (N, 3); in the unit of ``field_map``."""
     out = np.empty((euler.shape[0], 3))
     for n in range(euler.shape[0]):
-        r = rotation_entries(np.cos(euler[n, 0]), np.sin(euler[n, 0]), np.cos(euler[n, 1]), np.sin(euler[n, 1]),
-                             np.cos(euler[n, 2]), np.sin(euler[n, 2]))
+        r = _rotation_of(euler[n])
         for c in range(3):
             out[n, c] = r[c] * field_map[0] + r[3 + c] * field_map[1] + r[6 + c] * field_map[2]
     return out
@@ -173,8 +179,7 @@ def wrap_angle(a):
 def _rotation_batch(euler: np.ndarray) -> np.ndarray:
     out = np.empty((euler.shape[0], 3, 3))
     for n in range(euler.shape[0]):
-        e = rotation_entries(np.cos(euler[n, 0]), np.sin(euler[n, 0]), np.cos(euler[n, 1]), np.sin(euler[n, 1]),
-                             np.cos(euler[n, 2]), np.sin(euler[n, 2]))
+        e = _rotation_of(euler[n])
         for k in range(9):
             out[n, k // 3, k % 3] = e[k]
     return out
