@@ -238,11 +238,11 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
     os.environ.update(env.ros_environment(domain_id=domain, profile=here))
 
     import rclpy
-    from uav_interfaces.executor import StaticSingleThreadedExecutor
     from rclpy.signals import SignalHandlerOptions
 
     from cloud_planner_node.node import CloudPlannerNode
     from estimator_node.node import EstimatorNode
+    from uav_interfaces.executor import StaticSingleThreadedExecutor
     from uav_sim_node.node import UavSimNode, drive
 
     from .progress import ProgressNode

@@ -31,9 +31,9 @@ def serve(name: str, make_nodes: Callable[[], list], drive: Callable | None = No
     stepping, until ``stop()``), then the nodes are spun until SIGINT or SIGTERM. Returns the exit code."""
     import rclpy
     from rclpy.executors import ExternalShutdownException
+    from rclpy.signals import SignalHandlerOptions
 
     from uav_interfaces.executor import StaticSingleThreadedExecutor
-    from rclpy.signals import SignalHandlerOptions
 
     rclpy.init(args=sys.argv if argv is None else argv, signal_handler_options=SignalHandlerOptions.NO)
     stopping = threading.Event()

@@ -23,9 +23,9 @@ ESTIMATE_TOPICS = ("estimate/odometry", "estimate/battery", "estimate/health")
 def rerun_estimator(run_dir: Path, out: Path, domain_id: int) -> dict[str, dict[str, int]]:
     """Per estimate topic: messages recorded, rerun, and identical at the same position."""
     import rclpy
-    from uav_interfaces.executor import StaticSingleThreadedExecutor
 
     from estimator_node.node import EstimatorNode
+    from uav_interfaces.executor import StaticSingleThreadedExecutor
 
     from .bag import read_raw
     from .recorder import RecorderNode

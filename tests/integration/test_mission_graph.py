@@ -258,11 +258,11 @@ def test_rerunning_the_estimator_on_the_bag_reproduces_its_recorded_outputs(in_p
 def test_replay_republishes_every_recorded_sensor_message(in_process_run, tmp_path, domain_id):
     """Replay the flight into a fresh recorder in lock-step: every sensor message arrives again."""
     import rclpy
-    from uav_interfaces.executor import StaticSingleThreadedExecutor
     from rosbags.highlevel import AnyReader
 
     from uav_graph.recorder import RecorderNode
     from uav_graph.replay import ReplayNode, drive
+    from uav_interfaces.executor import StaticSingleThreadedExecutor
 
     out, _ = in_process_run
     sensors = [t for t in TOPICS.values() if t.sensor]

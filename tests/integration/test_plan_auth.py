@@ -9,11 +9,11 @@ pytestmark = [pytest.mark.ros]
 
 def test_each_kind_of_hostile_plan_is_rejected_with_its_reason_and_a_genuine_one_flies(domain_id, tmp_path):
     import rclpy
-    from uav_interfaces.executor import StaticSingleThreadedExecutor
     from rclpy.node import Node
     from uav_msgs.msg import MissionPlan, MissionStatus
 
     from uav_interfaces.contract import TOPICS
+    from uav_interfaces.executor import StaticSingleThreadedExecutor
     from uav_interfaces.plan_auth import load_key, make_key, new_nonce, sign
     from uav_interfaces.plan_codec import plan_to_msg
     from uav_interfaces.ros import topic_qos

@@ -44,12 +44,12 @@ class Rogue(threading.Thread):
 
     def _attack(self) -> None:
         import rclpy
-        from uav_interfaces.executor import StaticSingleThreadedExecutor
         from rclpy.qos import HistoryPolicy
         from rosgraph_msgs.msg import Clock
         from uav_msgs.msg import MissionPlan
 
         from uav_interfaces.contract import TOPICS
+        from uav_interfaces.executor import StaticSingleThreadedExecutor
         from uav_interfaces.plan_auth import load_key, sign
         from uav_interfaces.plan_codec import plan_to_msg
         from uav_interfaces.ros import seconds, topic_qos

@@ -14,13 +14,13 @@ pytestmark = pytest.mark.ros
 def test_every_node_has_use_sim_time_and_its_ros_clock_follows_the_simulators_clock(tmp_path, domain_id):
     import rclpy
     from rclpy.context import Context
-    from uav_interfaces.executor import StaticSingleThreadedExecutor
 
     from cloud_planner_node.node import CloudPlannerNode
     from estimator_node.node import EstimatorNode
     from uav_graph.link import LinkConfig
     from uav_graph.recorder import RecorderNode
     from uav_graph.relay import LinkRelayNode
+    from uav_interfaces.executor import StaticSingleThreadedExecutor
     from uav_sim_node.node import UavSimNode
 
     context = Context()
