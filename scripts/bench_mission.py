@@ -9,7 +9,9 @@ uav_interfaces/work.py):
 - step: the simulator's vehicle, rules and sensors; estimate: the onboard filters; assess: the cloud's
   decision loop (its replans included); record: writing the bag;
 - barrier: wall time the simulator waited for its lock-step peers (spinning meanwhile);
-- ROS/DDS: every process's CPU time outside the timed work: executors, (de)serialisation, transport.
+- ROS/DDS: every process's CPU time outside the timed work: executors, (de)serialisation, transport;
+- taken: the messages DDS delivered to the processes' subscriptions (``taken_messages``: one message
+  delivered to two subscribers counts twice), and the ROS/DDS time per message taken.
 
 ``--cold`` first empties the compiled-kernel cache and runs set-up's warm-up, as a fresh
 ``scripts/setup.sh`` does, then flies the first mode twice: the first flight after set-up and a later one.
@@ -62,8 +64,11 @@ def row(mode: str, s: dict) -> str:
     total = {k: sum(w.get(k, 0.0) for w in work.values()) for k in (*TIMED, "cpu", "barrier")}
     overhead = total["cpu"] - sum(total[k] for k in TIMED) if total["cpu"] else 0.0
     cells = [f"{total[k]:.1f}" for k in (*TIMED, "barrier")]
+    taken = sum(s.get("taken_messages", {}).values())
+    per_message = f"{overhead / taken * 1e6:.0f}" if taken else "-"
     return (f"| {mode} | {s['command_s']:.1f} | {s['sim_time_s']:.1f} | {s['sim_time_s'] / s['command_s']:.2f} | "
-            + " | ".join(cells) + f" | {overhead:.1f} | {total['cpu']:.1f} | {s['outcome']} |")
+            + " | ".join(cells) + f" | {overhead:.1f} | {total['cpu']:.1f} | {taken / 1e3:.1f} | {per_message} | "
+            f"{s['outcome']} |")
 
 
 def main() -> int:
@@ -85,8 +90,8 @@ def main() -> int:
     print(f"`scripts/bench_mission.py --scenario {args.scenario}`{' --cold' * args.cold}: wall [s] of the whole "
           f"command (start-up included); work [s] summed over the processes{warm}\n")
     print("| mode | wall | sim time | x real time | step | estimate | assess | record | barrier | ROS/DDS | CPU | "
-          "outcome |")
-    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|")
+          "taken [k] | ROS/DDS per taken [us] | outcome |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|")
     with tempfile.TemporaryDirectory() as tmp:
         for i, mode in enumerate(modes):
             s = run_direct(args.scenario) if mode == "direct" else run_graph(args.scenario, mode, Path(tmp) / str(i))

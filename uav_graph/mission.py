@@ -32,7 +32,7 @@ import yaml
 
 from uav_interfaces.contract import CLOUD_LATENCY, NAMESPACE, qualified, vehicle_id, vehicle_places
 from uav_interfaces.plan_auth import PlanKeyError, announced_by, authenticate, load_key, make_key
-from uav_interfaces.work import cpu_seconds
+from uav_interfaces.work import cpu_seconds, summed
 from uav_model.fleet import Fleet, load_fleet
 from uav_model.mission import ScenarioError
 
@@ -45,7 +45,7 @@ from .hosts import HostPair
 from .hosts import available as hosts_available
 from .link import LinkConfig
 from .node_config import shipped_ros_args
-from .process import PUBLISHED_DIR, collect_published, collect_work, published_by, work_by
+from .process import PUBLISHED_DIR, collect_published, collect_taken, collect_work, published_by, work_by
 from .supervisor import Supervisor
 
 VEHICLE = vehicle_id(NAMESPACE)
@@ -353,16 +353,19 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
         rclpy.try_shutdown(context=context)
     processes, unreported = None, 0
     here_work = {"cpu": cpu_seconds() - cpu0, **work_by([recorder, *nodes])}
+    taken = dict(executor.taken)  # what DDS delivered to this process's subscriptions
     if supervisor is not None:  # each process reported as it stopped; one killed with SIGKILL could not
         processes, unreported = supervisor.report(), supervisor.instances - reports
         work = {"runner": here_work, **collect_work(out / "published")}
+        taken = summed([taken, collect_taken(out / "published")])
     else:
         work = {"in_process": here_work}
     wall = time.monotonic() - wall0
     # why the run stopped before every flight ended (Ctrl-C aside); None if every outcome came in meanwhile
     stopped = None if recorder.done else interrupted["stopped"]
     messages = {"published_messages": dict(sorted(published.items())) or None,
-                "recorded_messages": dict(sorted(counts.items())), "unreported_processes": unreported,
+                "recorded_messages": dict(sorted(counts.items())), "taken_messages": dict(sorted(taken.items())),
+                "unreported_processes": unreported,
                 "work_s": {name: {k: round(v, 3) for k, v in w.items()} for name, w in work.items()}}
     run = {"wall_time_s": round(wall, 3), "replanning": cfg.replan if cfg.cloud else None, "processes": processes,
            "link": (link_counts[0] if layout.single else dict(zip(layout.names, link_counts))) if relays else None,

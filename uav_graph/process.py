@@ -8,7 +8,7 @@ The onboard, estimator and cloud processes that ``scripts/run_mission.py`` start
 :func:`serve`. When the runner sets ``UAV_RISK_PUBLISHED_DIR``, each process writes there, as it stops,
 how many messages it published per topic (``<process>-<pid>.json``), so that a run in separate processes
 can compare what was published with what the recorder holds, and where its time went (each node's timed
-work, uav_interfaces/work.py, and the process's CPU time). A process killed with SIGKILL writes nothing.
+work, uav_interfaces/work.py, the process's CPU time, and the messages its executor took per topic). A process killed with SIGKILL writes nothing.
 """
 from __future__ import annotations
 
@@ -51,7 +51,7 @@ def serve(name: str, make_nodes: Callable[[], list], drive: Callable | None = No
     except ExternalShutdownException:
         pass
     finally:
-        report_published(name, nodes)
+        report_published(name, nodes, executor.taken)
         executor.shutdown()
         for node in reversed(nodes):
             node.destroy_node()
@@ -59,14 +59,16 @@ def serve(name: str, make_nodes: Callable[[], list], drive: Callable | None = No
     return 0
 
 
-def report_published(name: str, nodes: list) -> Path | None:
-    """Write the messages ``nodes`` published per topic to the runner's folder, if it asked for them."""
+def report_published(name: str, nodes: list, taken: dict[str, int]) -> Path | None:
+    """Write the messages ``nodes`` published per topic, and those the process ``taken`` per topic, to the
+    runner's folder, if it asked for them."""
     folder = os.environ.get(PUBLISHED_DIR)
     if not folder:
         return None
     path = Path(folder) / f"{name}-{os.getpid()}.json"
     path.parent.mkdir(parents=True, exist_ok=True)
-    report = {"process": name, "published": published_by(nodes), "work_s": work_by(nodes), "cpu_s": cpu_seconds()}
+    report = {"process": name, "published": published_by(nodes), "taken": dict(taken), "work_s": work_by(nodes),
+              "cpu_s": cpu_seconds()}
     path.write_text(json.dumps(report, indent=1, sort_keys=True) + "\n")
     return path
 
@@ -86,6 +88,11 @@ def collect_published(folder: Path) -> tuple[dict[str, int], int]:
     how many processes reported."""
     reports = _reports(folder)
     return summed(r["published"] for r in reports), len(reports)
+
+
+def collect_taken(folder: Path) -> dict[str, int]:
+    """The messages the processes of a run took (see :func:`report_published`), summed per topic."""
+    return summed(r["taken"] for r in _reports(folder))
 
 
 def collect_work(folder: Path) -> dict[str, dict[str, float]]:

@@ -19,7 +19,7 @@ service clients (a node with a client is refused, with its name).
 from __future__ import annotations
 
 import time
-from collections import deque
+from collections import Counter, deque
 from typing import Callable
 
 from rclpy.exceptions import InvalidHandle
@@ -38,6 +38,7 @@ class StaticSingleThreadedExecutor(Executor):
         super().__init__(context=context)
         self._ready: deque[Callable[[], None]] = deque()  # work the last wait found, not yet run
         self._entities: _Entities | None = None  # None: collect at the next wait
+        self.taken: Counter[str] = Counter()  # messages taken per topic: what DDS delivered to this process
 
     def wake(self) -> None:
         """Something changed (a node came or went, an entity was created or destroyed: rclpy's nodes and
@@ -77,7 +78,7 @@ class StaticSingleThreadedExecutor(Executor):
     def _wait(self, timeout_nsec: int) -> None:
         entities = self._entities
         if entities is None:
-            entities = self._entities = _Entities(self.get_nodes(), self._context)
+            entities = self._entities = _Entities(self.get_nodes(), self._context, self.taken)
         wait_set = entities.wait_set
         wait_set.clear_entities()
         for handle in entities.subscriptions:
@@ -112,7 +113,7 @@ class _Entities:
     """The entities of ``nodes``, their handles, one wait set sized for them, and the work of each, in
     rclpy's order: (kind, the handle's pointer or the waitable, the work to run when it is ready)."""
 
-    def __init__(self, nodes, context):
+    def __init__(self, nodes, context, taken: Counter[str]):
         for node in nodes:
             if list(node.clients):
                 raise ValueError(f"node {node.get_fully_qualified_name()} has service clients, which "
@@ -130,7 +131,7 @@ class _Entities:
         self.work: list[tuple[str, int | Waitable, Callable[[], None]]] = []
         for n in nodes:
             self.work += [("timer", t.handle.pointer, _timer(t)) for t in n.timers]
-            self.work += [("subscription", s.handle.pointer, _subscription(s)) for s in n.subscriptions]
+            self.work += [("subscription", s.handle.pointer, _subscription(s, taken)) for s in n.subscriptions]
             self.work += [("guard_condition", g.handle.pointer, g.callback) for g in n.guards if g.callback]
             self.work += [("service", s.handle.pointer, _service(s)) for s in n.services]
             self.work += [("waitable", w, _waitable(w)) for w in n.waitables]
@@ -142,12 +143,14 @@ class _Entities:
                 if (key.is_ready(wait_set) if isinstance(key, Waitable) else key in found[kind])]
 
 
-def _subscription(sub) -> Callable[[], None]:
+def _subscription(sub, counts: Counter[str]) -> Callable[[], None]:
     message_only = sub._callback_type is Subscription.CallbackType.MessageOnly
+    topic = sub.topic_name
 
     def run() -> None:
         taken = sub.handle.take_message(sub.msg_type, sub.raw)
         if taken is not None:
+            counts[topic] += 1
             if message_only:
                 sub.callback(taken[0])
             else:

@@ -67,7 +67,8 @@ def test_low_battery_lands_at_the_nearest_reachable_spot_above_cutoff(low_batter
         vehicle, cloud = (link[h.name] for h in HostPair.for_domain(domain_id).hosts)
         assert vehicle["tx_bytes"] == cloud["rx_bytes"] > 1e6 and cloud["tx_bytes"] > 1e5
     for run in (summary, again):
-        for key in ("wall_time_s", "work_s", "recorded_messages", "published_messages", "processes", "two_host"):
+        for key in ("wall_time_s", "work_s", "recorded_messages", "published_messages", "taken_messages", "processes",
+                    "two_host"):
             run.pop(key)
         for item in run["replans"] + run["replan_decisions"]:
             for key in ("compute_s", "over_budget"):  # wall time: the machine's, not the flight's

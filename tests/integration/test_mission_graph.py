@@ -45,6 +45,8 @@ def test_nominal_completes_without_collision(in_process_run):
     # the bag holds every message the graph published (in-process, every publisher is counted)
     published, recorded = summary["published_messages"], summary["recorded_messages"]
     assert len(published) >= 15 and {t: recorded.get(t, 0) for t in published} == published
+    # every Imu reached both of its subscribers, the estimator and the recorder
+    assert summary["taken_messages"]["/uav1/imu"] == 2 * published["/uav1/imu"]
 
 
 def test_bag_opens_with_anyreader_with_every_topic_and_custom_types(in_process_run):
@@ -221,7 +223,8 @@ def test_separate_processes_give_the_same_summary_and_bind_only_loopback(in_proc
     second = json.loads((out / "summary.json").read_text())
     assert second.pop("processes") == {name: {"restarts": 0, "killed_at": None}
                                        for name in ("onboard", "estimator", "cloud")}
-    for key in ("wall_time_s", "work_s", "scenario_file", "processes"):
+    # what each process took depends on how often the clock re-announced a tick while it waited
+    for key in ("wall_time_s", "work_s", "scenario_file", "processes", "taken_messages"):
         first.pop(key, None)
         second.pop(key, None)
     assert second == first  # the published counts too: every process reported its own as it stopped

@@ -1,5 +1,6 @@
 """The graph's executor runs what rclpy's runs: every message in order, one callback per spin, entities
-created and destroyed while it spins, the parameter services, and it refuses what it does not run."""
+created and destroyed while it spins, the parameter services, and it refuses what it does not run; it
+counts what it took per topic."""
 from __future__ import annotations
 
 import threading
@@ -65,6 +66,7 @@ def test_every_message_arrives_in_order_one_callback_per_spin(spun):
     assert len(a) + len(b) == before + 1
     _spin_until(executor, lambda: len(a) == len(b) == 50)
     assert a == list(range(50)) and b == [-i for i in range(50)]
+    assert executor.taken == {"/a": 50, "/b": 50}  # what it took, per topic
 
 
 def test_a_subscription_made_or_destroyed_while_it_spins_is_picked_up_or_dropped(spun):
