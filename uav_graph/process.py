@@ -8,7 +8,8 @@ The onboard, estimator and cloud processes that ``scripts/run_mission.py`` start
 :func:`serve`. When the runner sets ``UAV_RISK_PUBLISHED_DIR``, each process writes there, as it stops,
 how many messages it published per topic (``<process>-<pid>.json``), so that a run in separate processes
 can compare what was published with what the recorder holds, and where its time went (each node's timed
-work, uav_interfaces/work.py, the process's CPU time, and the messages its executor took per topic). A process killed with SIGKILL writes nothing.
+work, uav_interfaces/work.py, the process's CPU time, and the messages its executor took per topic). A
+process killed with SIGKILL writes nothing.
 """
 from __future__ import annotations
 
