@@ -45,7 +45,7 @@ from .hosts import HostPair
 from .hosts import available as hosts_available
 from .link import LinkConfig
 from .node_config import shipped_ros_args
-from .process import PUBLISHED_DIR, collect_published, collect_taken, collect_work, published_by, work_by
+from .process import PUBLISHED_DIR, Reports, collect, published_by, work_by
 from .supervisor import Supervisor
 
 VEHICLE = vehicle_id(NAMESPACE)
@@ -341,8 +341,8 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
             supervisor.stop()
         # every process reported what it published as it stopped, once and for all (in-process: every
         # publisher is here, still publishing what it had left); what is still in flight is drained into the bag
-        reported, reports = collect_published(out / "published") if supervisor is not None else ({}, 0)
-        published_now = (lambda: reported) if supervisor is not None else (lambda: published_by(nodes))
+        reported: Reports | None = collect(out / "published") if supervisor is not None else None
+        published_now = (lambda: reported.published) if reported is not None else (lambda: published_by(nodes))
         _drain(executor, recorder, published_now)
         published = published_now()
         counts = recorder.close()
@@ -354,10 +354,11 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
     processes, unreported = None, 0
     here_work = {"cpu": cpu_seconds() - cpu0, **work_by([recorder, *nodes])}
     taken = dict(executor.taken)  # what DDS delivered to this process's subscriptions
-    if supervisor is not None:  # each process reported as it stopped; one killed with SIGKILL could not
-        processes, unreported = supervisor.report(), supervisor.instances - reports
-        work = {"runner": here_work, **collect_work(out / "published")}
-        taken = summed([taken, collect_taken(out / "published")])
+    # each process reported as it stopped; one killed with SIGKILL could not
+    if supervisor is not None and reported is not None:
+        processes, unreported = supervisor.report(), supervisor.instances - reported.count
+        work = {"runner": here_work, **reported.work}
+        taken = summed([taken, reported.taken])
     else:
         work = {"in_process": here_work}
     wall = time.monotonic() - wall0

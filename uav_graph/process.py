@@ -18,6 +18,7 @@ import os
 import signal
 import sys
 import threading
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
@@ -84,26 +85,25 @@ def work_by(nodes: list) -> dict[str, float]:
     return summed(node.work.seconds for node in nodes if hasattr(node, "work"))
 
 
-def collect_published(folder: Path) -> tuple[dict[str, int], int]:
-    """The counts the processes of a run reported (see :func:`report_published`), summed per topic, and
-    how many processes reported."""
+@dataclass(frozen=True)
+class Reports:
+    """What the processes of a run reported as they stopped (see :func:`report_published`)."""
+
+    published: dict[str, int]               # messages published per topic, summed over the processes
+    taken: dict[str, int]                   # messages taken per topic, summed over the processes
+    work: dict[str, dict[str, float]]       # per process name (its restarts summed): CPU seconds and timed work
+    count: int                              # how many processes reported
+
+
+def collect(folder: Path) -> Reports:
+    """The reports the processes of a run wrote to ``folder``, read once and summed."""
     reports = _reports(folder)
-    return summed(r["published"] for r in reports), len(reports)
-
-
-def collect_taken(folder: Path) -> dict[str, int]:
-    """The messages the processes of a run took (see :func:`report_published`), summed per topic."""
-    return summed(r["taken"] for r in _reports(folder))
-
-
-def collect_work(folder: Path) -> dict[str, dict[str, float]]:
-    """Per process name (its restarts summed): the CPU seconds and the timed work it reported."""
     work: dict[str, dict[str, float]] = {}
-    for r in _reports(folder):
+    for r in reports:
         entry = work.setdefault(r["process"], {})
         for kind, s in {"cpu": r["cpu_s"], **r["work_s"]}.items():
             entry[kind] = entry.get(kind, 0.0) + s
-    return work
+    return Reports(summed(r["published"] for r in reports), summed(r["taken"] for r in reports), work, len(reports))
 
 
 def _reports(folder: Path) -> list[dict]:
