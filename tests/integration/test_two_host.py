@@ -7,6 +7,7 @@ import re
 import subprocess
 import sys
 import textwrap
+import threading
 import time
 import xml.etree.ElementTree as ET
 
@@ -38,6 +39,25 @@ t0 = time.monotonic()
 while time.monotonic() - t0 < float(sys.argv[1]):
     rclpy.spin_once(node, timeout_sec=0.05)
 """
+RUN_FOR = 120.0  # [s] the scripts' own limit; the test stops them as soon as it has heard enough
+
+
+def _hear(process: subprocess.Popen) -> list[float]:
+    """The times a listener prints, gathered as they come by a thread that ends with the process."""
+    times: list[float] = []
+
+    def read() -> None:
+        for line in process.stdout:
+            times.append(float(line))
+    threading.Thread(target=read, daemon=True).start()
+    return times
+
+
+def _wait_until(condition, what: str, timeout: float = RUN_FOR / 2) -> None:
+    deadline = time.monotonic() + timeout
+    while not condition():
+        assert time.monotonic() < deadline, f"not within {timeout} s: {what}"
+        time.sleep(0.1)
 
 
 @pytest.mark.fast
@@ -70,16 +90,22 @@ def test_dds_crosses_only_the_link_and_a_cut_stops_it(tmp_path, domain_id):
     (tmp_path / "listener.py").write_text(textwrap.dedent(LISTENER))
     pair = HostPair.for_domain(domain_id)
     pair.create()
+    processes: list[subprocess.Popen] = []
     try:
         profiles = pair.write_profiles(tmp_path)
 
-        def start(host, script: str, seconds: float) -> subprocess.Popen:
+        def start(host, script: str) -> subprocess.Popen:
             environment = env.ros_environment(domain_id=domain_id, profile=profiles[host])
-            return subprocess.Popen(pair.command(host, [sys.executable, str(tmp_path / script), str(seconds)]),
-                                    env=environment, stdout=subprocess.PIPE, text=True)
-        cloud, local = start(pair.cloud, "listener.py", 14), start(pair.onboard, "listener.py", 14)
-        talker = start(pair.onboard, "talker.py", 14)
-        time.sleep(5.0)
+            processes.append(subprocess.Popen(pair.command(host, [sys.executable, str(tmp_path / script),
+                                                                  str(RUN_FOR)]),
+                                              env=environment, stdout=subprocess.PIPE, text=True))
+            return processes[-1]
+        listeners = {"cloud": start(pair.cloud, "listener.py"), "local": start(pair.onboard, "listener.py")}
+        start(pair.onboard, "talker.py")
+        heard = {name: _hear(process) for name, process in listeners.items()}
+        # Start the clock once both listeners hear: on a loaded machine the processes take seconds to start.
+        _wait_until(lambda: all(len(times) > 0 for times in heard.values()), "both listeners hear the talker")
+        time.sleep(3.0)
         sockets = {host: subprocess.run(["ip", "netns", "exec", host.name, "ss", "-uanp"], capture_output=True,
                                         text=True).stdout for host in pair.hosts}
         cut = time.monotonic()
@@ -87,15 +113,16 @@ def test_dds_crosses_only_the_link_and_a_cut_stops_it(tmp_path, domain_id):
         time.sleep(3.0)
         restored = time.monotonic()
         pair.restore()
-        heard = {name: [float(t) for t in p.communicate(timeout=60)[0].split()]
-                 for name, p in (("cloud", cloud), ("local", local))}
-        talker.wait(timeout=60)
+        _wait_until(lambda: all(sum(t > restored + 2.0 for t in times) > 20 for times in heard.values()),
+                    "both listeners hear again after the link came back")
         counters = pair.counters(pair.cloud)
     finally:
+        for process in processes:
+            process.terminate()
+            process.wait(timeout=60)
         pair.delete()
     for name, times in heard.items():
-        assert sum(t < cut for t in times) > 20, name  # both heard before the cut
-        assert sum(t > restored + 2.0 for t in times) > 20, name  # and after the link came back
+        assert sum(t < cut for t in times) > 20, name  # both heard before the cut (and after: waited for)
     assert not [t for t in heard["cloud"] if cut + 0.2 < t < restored]  # a real cut
     assert sum(cut + 0.2 < t < restored for t in heard["local"]) > 20  # inside the host, nothing changed
     assert counters["rx_packets"] > 50
