@@ -21,7 +21,7 @@ from uav_model.mission import Mission
 from uav_model.parameters import parameter
 from uav_model.trajectory import plan_trajectory
 
-from .prediction import Belief, PlanReference, Prediction, Predictor, WindBelief, predicted_end
+from .prediction import MEASURED_HEIGHT_HOLD, Belief, PlanReference, Prediction, Predictor, WindBelief, predicted_end
 from .risk import Assessment, Thresholds, assess
 from .traffic import Traffic
 
@@ -46,6 +46,14 @@ class AssessorConfig:
                                              "the predicted error's variance follows the filter's convergence "
                                              "to it (prediction.py); 0: the variance of the moment, held", "m",
                                         low=0.0, high=100.0)
+    height_hold_sd: float = parameter(MEASURED_HEIGHT_HOLD, "sd of the vehicle's height about its reference, which its altitude "
+                                           "loop holds on its own height sensors: the samples start at the "
+                                           "estimate conditioned on it (prediction.py); 0: at the estimate's "
+                                           "GPS-only height", "m", low=0.0, high=100.0)
+    trim_time: float = parameter(5.0, "each sample first flies its plan this long up to the belief, and starts "
+                                      "with the attitude integrals that leave it, which make up for its "
+                                      "motors' degradation (prediction.py); 0: the integrals start empty",
+                                 "s", low=0.0, high=60.0)
     threads: int = parameter(0, "threads the samples are flown on (the same prediction for any number); 0: one "
                                 "per core", low=0, high=256)
 
@@ -68,7 +76,9 @@ class MissionAssessor:
         self.thresholds = thresholds_of(mission.thresholds, params, config)
         self.predictor = Predictor(params, mission.altitude, config.dt, config.record_every,
                                    navigation_time_constant=config.navigation_time_constant,
-                                   navigation_floor=config.navigation_floor, city=mission.city,
+                                   navigation_floor=config.navigation_floor,
+                                   height_hold_sd=config.height_hold_sd, trim_time=config.trim_time,
+                                   city=mission.city,
                                    landing_spots=mission.landing_spots, timeout=mission.timeout,
                                    heading=mission.start_yaw, threads=config.threads)
 

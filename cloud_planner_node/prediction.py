@@ -26,6 +26,24 @@ flight (``navigation_floor`` squared, measured as MEASURED_NAVIGATION_FLOOR; nev
 moment). The error, position and velocity, is flown as the process scaled by sqrt(v(t) / v(t0))
 (uav_model.batch_flight.NavigationError.scale). 0: the variance of the moment, held.
 
+The vehicle holds its height on its barometer and rangefinder, not on the estimate: only its horizontal
+loops fly on the navigation solution (uav_sim_node.navigation_solution), and it keeps within a few
+centimetres of its reference height while the GPS-only estimate of height errs by 0.4-1.1 m RMS. So the
+samples do not start at the estimate's height, which would have each of them climb or sink back to the
+reference at the start, spending the thrust a weak motor lacks. With ``height_hold_sd`` > 0 the position
+they are drawn from is the SPKF's, conditioned on the height the vehicle holds: a Kalman update by the
+height of the sample's plan at the moment of the belief, with the hold's sd as its noise (measured as
+MEASURED_HEIGHT_HOLD). 0: the estimate's position as it is.
+
+A weakened motor takes torque away, which the vehicle's attitude integrators make up for: under a motor
+at 3.5 times its winding resistance they reach their limit within two seconds of the onset. Samples that
+start with empty integrators first tilt away while theirs fill, and drift faster than the vehicle does.
+The cloud does not see the vehicle's integrators, but they are what the samples' own motors need: with
+``trim_time`` > 0 each airborne sample first flies a copy of itself for that long on its plan, up to the
+moment of the belief, from the reference's state without gusts or navigation error, and starts with the
+attitude integrals that left it (the position integrals, which hold the history of the navigation error,
+start empty). 0: every integral starts empty.
+
 The predictor steps at ``dt`` (default 0.05 s, ten times the simulator's 5 ms; the motors are integrated
 by exponential Euler, exact for their 13 ms time constant at any step, and the Dryden filters are
 discretised exactly; tests/cloud_planner_node shows what the coarser step costs in accuracy).
@@ -52,6 +70,7 @@ from uav_model.vehicle import Degradation, OctocopterModel, VehicleState
 from uav_model.wind import DrydenTurbulence, low_altitude_scales
 
 MEASURED_NAVIGATION_FLOOR = 0.6  # [m] the SPKF's horizontal sd in steady flight (tests/cloud_planner_node)
+MEASURED_HEIGHT_HOLD = 0.05  # [m] the altitude loop's error about its reference height, airborne (tests/cloud_planner_node)
 NO_CITY = City(np.zeros((0, 4)), np.zeros(0), (), np.array([-np.inf, np.inf, -np.inf, np.inf]))
 
 
@@ -188,7 +207,7 @@ class Predictor:
 
     def __init__(self, params: VehicleParams, altitude: float, dt: float = 0.05, record_every: float = 0.2,
                  horizon: float = 900.0, settle: float = 30.0, navigation_time_constant: float = 30.0,
-                 navigation_floor: float = 0.0, *,
+                 navigation_floor: float = 0.0, height_hold_sd: float = 0.0, trim_time: float = 0.0, *,
                  city: City = NO_CITY, landing_spots: tuple[LandingSpot, ...] = (), timeout: float = np.inf,
                  heading: float | None = None, threads: int = 0):
         self.params = params
@@ -204,6 +223,12 @@ class Predictor:
         if not navigation_floor >= 0.0:
             raise ValueError(f"navigation_floor must be >= 0 m, got {navigation_floor}")
         self.navigation_floor = navigation_floor
+        if not height_hold_sd >= 0.0:
+            raise ValueError(f"height_hold_sd must be >= 0 m, got {height_hold_sd}")
+        self.height_hold_sd = height_hold_sd
+        if not trim_time >= 0.0:
+            raise ValueError(f"trim_time must be >= 0 s, got {trim_time}")
+        self.trim_time = trim_time
         self.city, self.landing_spots, self.timeout = city, tuple(landing_spots), timeout
         self.heading = heading  # the yaw every plan holds (the mission's start yaw); None: the belief's
         self.rules = FlightRules.of(params, city, dt, collision_ends=False)
@@ -217,7 +242,7 @@ class Predictor:
         rng = np.random.default_rng(seed)
         n = samples * len(plans)
         b = belief
-        pos = rng.multivariate_normal(b.position, b.position_cov, n)
+        pos = np.concatenate([rng.multivariate_normal(*self.start_position(b, plan), samples) for plan in plans])
         vel = rng.multivariate_normal(b.velocity, b.velocity_cov, n)
         eul = rng.multivariate_normal(b.euler, b.euler_cov, n)
         on_ground = b.position[2] < 0.1 and np.linalg.norm(b.velocity) < 0.2
@@ -245,6 +270,8 @@ class Predictor:
                             self.model, self.controller)
         batch.yaw = np.full(n, b.euler[2] if self.heading is None else self.heading)
         plan_index = np.repeat(np.arange(len(plans)), samples)
+        if self.trim_time > 0.0 and not on_ground:
+            self._trim(batch, plans, plan_index, b.t)
         parts = np.array_split(np.arange(n), min(self.threads, max(n // MIN_SAMPLES_PER_THREAD, 1)))
         if len(parts) == 1:
             return self.fly(batch, plans, plan_index, b.t)
@@ -252,6 +279,17 @@ class Predictor:
         with ThreadPoolExecutor(len(parts)) as pool:
             flown = list(pool.map(lambda idx: self.fly(batch.take(idx), plans, plan_index[idx], b.t), parts))
         return joined(flown)
+
+    def start_position(self, b: Belief, plan: PlanReference) -> tuple[np.ndarray, np.ndarray]:
+        """Mean and covariance of the position the samples of ``plan`` start from: the SPKF's, conditioned on
+        the vehicle holding the plan's reference height at ``b.t`` within ``height_hold_sd`` (module
+        docstring); the SPKF's own when that is 0."""
+        if self.height_hold_sd == 0.0:
+            return b.position, b.position_cov
+        height = plan.trajectory.sample(np.array([b.t - plan.t0]))[0][0, 2]
+        gain = b.position_cov[:, 2] / (b.position_cov[2, 2] + self.height_hold_sd**2)
+        cov = b.position_cov - np.outer(gain, b.position_cov[2])
+        return b.position + gain * (height - b.position[2]), 0.5 * (cov + cov.T)
 
     def at_rest(self, belief: Belief, samples: int, seed: int) -> Prediction:
         """``samples`` draws of a vehicle at rest where ``belief`` has it (landed, or down): one record, each
@@ -285,6 +323,24 @@ class Predictor:
         end_time = t0 + np.where(hit, batch.collided_at, batch.step) * self.dt
         return Prediction(t_now, self.dt * self.stride, recording.position, recording.soc, recording.voltage, status,
                           end_index, plan_index, end_time, batch.tier.copy(), failsafe)
+
+    def _trim(self, batch: BatchFlight, plans: list[PlanReference], plan_index: np.ndarray, t0: float) -> None:
+        """Set the samples' attitude integrals to those a copy of each leaves after flying its plan for
+        ``trim_time`` up to ``t0``, from the reference's position and velocity, without gusts or navigation
+        error (module docstring)."""
+        bank = ReferenceBank([plan.trajectory for plan in plans])
+        t_start = np.array([t0 - self.trim_time - plans[i].t0 for i in plan_index])
+        p_ref, v_ref, _ = bank.sample(plan_index, t_start)
+        trim = batch.take(np.arange(len(plan_index)))
+        trim.state.position[:], trim.state.velocity[:] = p_ref, v_ref
+        trim.state.integrator[:] = 0.0
+        trim.turbulence.state[:] = 0.0
+        trim.turbulence.noise = np.zeros_like(trim.turbulence.noise)
+        trim.navigation = NavigationError(np.zeros_like(batch.navigation.error), stride=self.stride)
+        trim.fly_references(bank, plan_index, t_start, np.array([plans[i].ends_with_landing for i in plan_index]),
+                            batch.yaw)
+        trim.run(int(round(self.trim_time / self.dt)))
+        batch.state.integrator[:, 3:] = trim.state.integrator[:, 3:]
 
     def _fly(self, batch: BatchFlight, plans: list[PlanReference], plan_index: np.ndarray, t0: float, k0: int,
              steps: int, recording: Recording) -> tuple[np.ndarray, Recording]:

@@ -14,7 +14,6 @@ from cloud_planner_node.assessor import AssessorConfig
 from cloud_planner_node.battery_replan import POLICIES
 from cloud_planner_node.planner import PlannerConfig
 from uav_graph import campaign, cluster
-from uav_model.parameters import setting
 from uav_graph.cli import OneLineParser
 
 
@@ -42,15 +41,8 @@ def main() -> int:
         parser.error("--missions and --workers must be >= 1, --samples >= 2")
     if args.tau_fail is not None and not 0.0 < args.tau_fail < 1.0:
         parser.error(f"--tau-fail must lie in (0, 1), got {args.tau_fail}")
-    assessor = {}
-    for text in args.assessor:
-        try:
-            name, value = setting(AssessorConfig, text)
-        except ValueError as e:
-            parser.error(f"--assessor: {e}")
-        if name in ("samples", "threads"):
-            parser.error(f"--assessor {text}: {name} is the campaign's own (--samples; threads: --workers)")
-        assessor[name] = value
+    assessor = parser.settings(AssessorConfig, "--assessor", args.assessor,
+                               {"samples": "--samples", "threads": "--workers"})
     try:
         rows = campaign.run(args.missions, args.seed, args.out, args.workers, args.samples, args.battery_policy,
                             args.tau_fail, args.scheduler, assessor)

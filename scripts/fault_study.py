@@ -4,6 +4,7 @@ motor_fault mission; how well the cloud's prediction from the first fault report
 
     python3 scripts/fault_study.py [--motors 1 2 ...] [--factors 1.5 2 ...] [--onsets early late]
                                    [--seeds 2 ...] [--samples 500] [--workers 2] [--out out/fault_study.csv]
+                                   [--assessor NAME=VALUE ...]
 
 Prints a markdown table per case and flight seed (default: the mission's own seed), and the coverage per
 case pooled over the seeds (the share of all its seeds' records inside the band); writes the rows as CSV.
@@ -20,14 +21,15 @@ from pathlib import Path
 
 import numpy as np
 
+from cloud_planner_node.assessor import AssessorConfig
 from uav_graph import fault_study
 from uav_graph.cli import OneLineParser
 from uav_model.params import load_params
 
 
-def one(args: tuple[fault_study.FaultCase, int, int | None]) -> fault_study.FaultResult:
-    case, samples, seed = args
-    return fault_study.run_case(case, load_params(), samples, seed)
+def one(args: tuple[fault_study.FaultCase, int, int | None, dict]) -> fault_study.FaultResult:
+    case, samples, seed, assessor = args
+    return fault_study.run_case(case, load_params(), samples, seed, assessor=AssessorConfig(**assessor))
 
 
 def main() -> int:
@@ -41,12 +43,16 @@ def main() -> int:
     parser.add_argument("--samples", type=int, default=500)
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--out", type=Path, default=Path("out/fault_study.csv"))
+    parser.add_argument("--assessor", action="append", default=[], metavar="NAME=VALUE",
+                        help="a cloud_planner parameter of the prediction other than the node's default "
+                             "(cloud_planner.yaml), e.g. height_hold_sd=0.05; repeatable")
     args = parser.parse_args()
     if args.samples < 10 or args.workers < 1 or any(not 1.0 < f <= 10.0 for f in args.factors):
         parser.error("--samples must be >= 10, --workers >= 1, each factor in (1, 10]")
+    assessor = parser.settings(AssessorConfig, "--assessor", args.assessor, {"samples": "--samples"})
     cases = fault_study.cases([m - 1 for m in args.motors], args.factors, args.onsets)
     seeds = args.seeds or [None]
-    runs = [(c, args.samples, seed) for c in cases for seed in seeds]
+    runs = [(c, args.samples, seed, assessor) for c in cases for seed in seeds]
     with multiprocessing.get_context("spawn").Pool(args.workers) as pool:
         results = pool.map(one, runs)
     args.out.parent.mkdir(parents=True, exist_ok=True)
@@ -54,13 +60,13 @@ def main() -> int:
         writer = csv.writer(f)
         fields = [x.name for x in dataclasses.fields(fault_study.FaultResult) if x.name != "case"]
         writer.writerow(["motor", "factor", "onset", "seed", *fields])
-        for (_, _, seed), r in zip(runs, results):
+        for (_, _, seed, _), r in zip(runs, results):
             writer.writerow([r.case.motor + 1, r.case.factor, r.case.onset, "" if seed is None else seed,
                              *(getattr(r, k) for k in fields)])
     print("| motor | factor | onset | seed | reported [s] | coverage | offset at the pass: predicted / flown [m] | "
           "clearance: predicted / flown [m] | outcome |")
     print("|---|---|---|---|---|---|---|---|---|")
-    for (_, _, seed), r in zip(runs, results):
+    for (_, _, seed, _), r in zip(runs, results):
         print(f"| {r.case.motor + 1} | {r.case.factor:g} | {r.case.onset} | {'mission' if seed is None else seed} | "
               f"{r.reported_at:.1f} | {r.coverage:.2f} | "
               f"{r.offset_predicted:+.2f} / {r.offset_flown:+.2f} | {r.clearance_predicted:.2f} / "

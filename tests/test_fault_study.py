@@ -2,6 +2,7 @@
 prediction from the first fault report."""
 import pytest
 
+from cloud_planner_node.assessor import AssessorConfig
 from uav_graph import fault_study
 
 pytestmark = pytest.mark.slow
@@ -33,3 +34,19 @@ def test_the_flown_path_stays_inside_the_band_predicted_at_the_report(motor_2_tr
 def test_a_weakened_left_motor_is_predicted_as_it_flies(params):
     r = fault_study.run_case(fault_study.FaultCase(4, 3.0, "late"), params, samples=300)
     assert r.coverage >= 0.9
+
+
+def test_a_weak_motors_drift_is_predicted_from_the_height_held_and_the_integrals_it_needs(params):
+    """Motor 8 at x3.5 from 45 s, flight seed 4, the worst flight of the pooled study (coverage 0.35).
+    Samples started at the GPS-only height climb back to the reference, and with empty attitude integrals
+    tilt away while they fill: both spend thrust the weak motor lacks, and the samples drift 50 % faster
+    than the vehicle. Started at the height the vehicle holds, trimmed to the integrals its motors need,
+    they cover it."""
+    case = fault_study.FaultCase(7, 3.5, "late")
+    shipped = fault_study.run_case(case, params, samples=300, seed=4)
+    bare = fault_study.run_case(case, params, samples=300, seed=4,
+                                assessor=AssessorConfig(height_hold_sd=0.0, trim_time=0.0))
+    print(f"coverage {bare.coverage:.2f} -> {shipped.coverage:.2f}; offset at the pass {bare.offset_predicted:+.2f} "
+          f"-> {shipped.offset_predicted:+.2f} predicted, {shipped.offset_flown:+.2f} flown")
+    assert bare.coverage < 0.6 and shipped.coverage >= 0.9
+    assert abs(shipped.offset_predicted - shipped.offset_flown) < abs(bare.offset_predicted - bare.offset_flown) - 0.5

@@ -72,7 +72,7 @@ def test_a_bad_setting_names_the_parameter_and_the_value(text, message):
 
 @pytest.mark.parametrize("args, message", [
     (["--assessor", "path_risk=maybe"], "--assessor: parameter 'path_risk' takes a bool (true or false), got 'maybe'"),
-    (["--assessor", "samples=40"], "--assessor samples=40: samples is the campaign's own (--samples; threads: --workers)")])
+    (["--assessor", "samples=40"], "--assessor samples=40: samples is the script's own (--samples)")])
 def test_the_campaign_refuses_a_bad_assessor_setting_in_one_line(tmp_path, args, message):
     out = tmp_path / "campaign"
     run = subprocess.run([sys.executable, str(ROOT / "scripts" / "campaign.py"), "--missions", "1", "--out", str(out),

@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import sys
 
+from uav_model.parameters import setting
+
 
 class OneLineParser(argparse.ArgumentParser):
     """An argument parser whose every error is one line and exit code 2."""
@@ -12,3 +14,17 @@ class OneLineParser(argparse.ArgumentParser):
     def error(self, message: str):
         print(f"{self.prog}: error: {message}", file=sys.stderr)
         sys.exit(2)
+
+    def settings(self, cls, option: str, texts: list[str], reserved: dict[str, str]) -> dict[str, object]:
+        """The fields of config class ``cls`` that ``option``'s ``NAME=VALUE`` texts set, each checked against
+        its spec; a field of ``reserved`` (name: the option that sets it instead) is refused."""
+        fields = {}
+        for text in texts:
+            try:
+                name, value = setting(cls, text)
+            except ValueError as e:
+                self.error(f"{option}: {e}")
+            if name in reserved:
+                self.error(f"{option} {text}: {name} is the script's own ({reserved[name]})")
+            fields[name] = value
+        return fields

@@ -64,8 +64,9 @@ def cases(motors=MOTORS, factors=FACTORS, onsets=tuple(ONSETS)) -> list[FaultCas
 
 
 def run_case(case: FaultCase, params: VehicleParams, samples: int = 500, seed: int | None = None,
-             delay: float = 0.0) -> FaultResult:
-    """Fly one fault case and measure its prediction (module docstring), made ``delay`` after the report."""
+             delay: float = 0.0, assessor: AssessorConfig = AssessorConfig()) -> FaultResult:
+    """Fly one fault case and measure its prediction (module docstring), made ``delay`` after the report by
+    the cloud's ``assessor`` (its ``samples`` replaced by ``samples``)."""
     base = load_scenario("motor_fault")
     fault = Fault(ONSETS[case.onset], "motor", case.motor, "resistance", case.factor, 0.0)
     scenario = dataclasses.replace(base, faults=(fault,))
@@ -83,11 +84,11 @@ def run_case(case: FaultCase, params: VehicleParams, samples: int = 500, seed: i
     if flight.done:
         return FaultResult(case, reported, np.nan, 0, np.nan, np.nan, np.nan, np.nan, np.nan,
                            flight.ended().outcome)
-    assessor = MissionAssessor(scenario.mission, params, AssessorConfig(samples=samples))
-    plan = assessor.reference(flight.plan, flight.plan_start)
+    cloud = MissionAssessor(scenario.mission, params, dataclasses.replace(assessor, samples=samples))
+    plan = cloud.reference(flight.plan, flight.plan_start)
     wind = WindBelief(np.asarray(scenario.wind_nominal, float), scenario.turbulence_w20, flight.reference_airspeed)
     belief = belief_of(estimator, flight.time, flight.onboard_soc)
-    _, prediction, _ = assessor.assess(belief, wind, plan, seed)
+    _, prediction, _ = cloud.assess(belief, wind, plan, seed)
     times = prediction.times
     truth = np.full((len(times), 2), np.nan)
     k = 0

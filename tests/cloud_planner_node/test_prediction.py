@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from cloud_planner_node.assessor import AssessorConfig, MissionAssessor
-from cloud_planner_node.prediction import (MEASURED_NAVIGATION_FLOOR, Belief, PlanReference, Predictor,
-                                           WindBelief)
+from cloud_planner_node.prediction import (MEASURED_HEIGHT_HOLD, MEASURED_NAVIGATION_FLOOR, Belief, PlanReference,
+                                           Predictor, WindBelief)
 from cloud_planner_node.risk import assess, end_of_life
 from uav_graph.evaluation import Trace, belief_of, flown_to, fly, navigation_errors
 from uav_model.scenario import load_scenario
@@ -49,6 +49,32 @@ def test_prediction_matches_the_truth_flight(params):
     spread = np.sqrt(pred.position[:, :, :2].var(axis=0).sum(axis=1))
     print(f"mean path off the truth by {np.median(err):.2f} m (median), spread {np.median(spread):.2f} m")
     assert np.median(err) < 1.5 * np.median(spread)
+
+
+def test_the_samples_start_at_the_height_the_vehicle_holds_not_at_the_gps_estimate(params):
+    """The altitude loop holds the reference height on the vehicle's own height sensors (within a few cm),
+    while the GPS-only estimate of height errs by decimetres: the samples' start is the estimate's Gaussian
+    conditioned on the held height, a Kalman update in closed form; with the hold off, the estimate's own."""
+    flight, _, belief, wind, assessor, plan = flown_to(params, "nominal", 40.0)
+    cov = np.array([[0.36, 0.0, 0.1], [0.0, 0.36, 0.0], [0.1, 0.0, 0.36]])
+    b = dataclasses.replace(belief, position=belief.position + [0.0, 0.0, -1.2], position_cov=cov)
+    held = float(plan.trajectory.sample(np.array([b.t - plan.t0]))[0][0, 2])
+    assert abs(flight.state.position[0, 2] - held) < 0.1  # the truth: at the reference height
+    predictor = assessor.predictor
+    assert predictor.height_hold_sd == MEASURED_HEIGHT_HOLD
+    mean, start_cov = predictor.start_position(b, plan)
+    s2 = MEASURED_HEIGHT_HOLD**2
+    gain = cov[:, 2] / (cov[2, 2] + s2)
+    assert mean == pytest.approx(b.position + gain * (held - b.position[2]))
+    assert mean[2] == pytest.approx(held, abs=0.02)
+    assert mean[0] - b.position[0] == pytest.approx(0.1 / 0.36 * (held - b.position[2]), rel=0.01)  # x, correlated
+    assert start_cov[2, 2] == pytest.approx(cov[2, 2] * s2 / (cov[2, 2] + s2))
+    assert start_cov[1, 1] == pytest.approx(0.36)  # y: uncorrelated, nothing learnt
+    pred = predictor.predict(b, dataclasses.replace(wind, w20=0.0), [plan], 400, seed=2)
+    assert pred.position[:, 0, 2].mean() == pytest.approx(held, abs=0.02)
+    assert pred.position[:, 0, 2].std() < 0.06
+    mean, start_cov = Predictor(params, 10.0, height_hold_sd=0.0).start_position(b, plan)
+    assert np.array_equal(mean, b.position) and np.array_equal(start_cov, cov)
 
 
 def test_the_risk_estimates_standard_error_shrinks_as_one_over_sqrt_m(params):
