@@ -70,7 +70,7 @@ from uav_model.vehicle import Degradation, OctocopterModel, VehicleState
 from uav_model.wind import DrydenTurbulence, low_altitude_scales
 
 MEASURED_NAVIGATION_FLOOR = 0.6  # [m] the SPKF's horizontal sd in steady flight (tests/cloud_planner_node)
-MEASURED_HEIGHT_HOLD = 0.05  # [m] the altitude loop's error about its reference height, airborne (tests/cloud_planner_node)
+MEASURED_HEIGHT_HOLD = 0.05  # [m] the altitude loop's sd about its reference height: over its RMS under a fault
 NO_CITY = City(np.zeros((0, 4)), np.zeros(0), (), np.array([-np.inf, np.inf, -np.inf, np.inf]))
 
 

@@ -52,14 +52,23 @@ def test_prediction_matches_the_truth_flight(params):
 
 
 def test_the_samples_start_at_the_height_the_vehicle_holds_not_at_the_gps_estimate(params):
-    """The altitude loop holds the reference height on the vehicle's own height sensors (within a few cm),
-    while the GPS-only estimate of height errs by decimetres: the samples' start is the estimate's Gaussian
-    conditioned on the held height, a Kalman update in closed form; with the hold off, the estimate's own."""
-    flight, _, belief, wind, assessor, plan = flown_to(params, "nominal", 40.0)
+    """The altitude loop holds the reference height on the vehicle's own height sensors, within
+    MEASURED_HEIGHT_HOLD (here measured on motor_fault, its motor 2 weakened at 25 s), while the GPS-only
+    estimate of height errs by decimetres. The samples' start is the estimate's Gaussian conditioned on the
+    held height, a Kalman update in closed form; with the hold off, the estimate's own."""
+    flight, estimator, _, wind, assessor, plan = flown_to(params, "motor_fault", 10.0)
+    hold, gps = [], []
+    while flight.time < 60.0:
+        trace = fly(flight, estimator, until=flight.time + 0.1)
+        hold.append(flight.state.position[0, 2] - flight.reference()[0][2])
+        gps += [x[2] - truth[2] for x, truth in zip(trace.nav_x, trace.truth_x)]
+    hold_rms, gps_rms = np.sqrt(np.mean(np.square(hold))), np.sqrt(np.mean(np.square(gps)))
+    print(f"height about the reference: {hold_rms:.3f} m RMS; GPS-only height estimate: {gps_rms:.2f} m RMS")
+    assert hold_rms < MEASURED_HEIGHT_HOLD < gps_rms / 5
+    belief = belief_of(estimator, flight.time, flight.onboard_soc)
     cov = np.array([[0.36, 0.0, 0.1], [0.0, 0.36, 0.0], [0.1, 0.0, 0.36]])
     b = dataclasses.replace(belief, position=belief.position + [0.0, 0.0, -1.2], position_cov=cov)
     held = float(plan.trajectory.sample(np.array([b.t - plan.t0]))[0][0, 2])
-    assert abs(flight.state.position[0, 2] - held) < 0.1  # the truth: at the reference height
     predictor = assessor.predictor
     assert predictor.height_hold_sd == MEASURED_HEIGHT_HOLD
     mean, start_cov = predictor.start_position(b, plan)
