@@ -21,7 +21,8 @@ from uav_model.mission import Mission
 from uav_model.parameters import parameter
 from uav_model.trajectory import plan_trajectory
 
-from .prediction import MEASURED_HEIGHT_HOLD, Belief, PlanReference, Prediction, Predictor, WindBelief, predicted_end
+from .prediction import (MEASURED_HEIGHT_HOLD, NAVIGATION_TIME_CONSTANT, RECORD_EVERY, STEP, TRIM_TIME, Belief,
+                         PlanReference, Prediction, Predictor, WindBelief, predicted_end)
 from .risk import Assessment, Thresholds, assess
 from .traffic import Traffic
 
@@ -29,9 +30,9 @@ from .traffic import Traffic
 @dataclass(frozen=True)
 class AssessorConfig:
     samples: int = parameter(500, "Monte Carlo samples M of each assessment (paper 5.2)", low=1, high=100000)
-    dt: float = parameter(0.05, "predictor step", "s", low=0.001, high=0.5)
-    record_every: float = parameter(0.2, "resolution of the predicted paths and risk profiles", "s", low=0.001,
-                                    high=10.0)
+    dt: float = parameter(STEP, "predictor step", "s", low=0.001, high=0.5)
+    record_every: float = parameter(RECORD_EVERY, "resolution of the predicted paths and risk profiles", "s",
+                                    low=0.001, high=10.0)
     link_latency: float = parameter(0.5, "link latency, taken off T_avail (eq 28)", "s", low=0.0, high=60.0)
     dsafe_from_hull: bool = parameter(False, "measure D of eq 19 from the vehicle's hull (the centre distance less "
                                              "the frame radius, as a collision is); false: from its centre")
@@ -40,20 +41,23 @@ class AssessorConfig:
                                        "probability (risk.py); false: the paper's per-step F_c^max")
     vertex_distance: bool = parameter(False, "the paper's closest-vertex distance to a building instead of the "
                                              "true point-to-rectangle distance (5.3.1)")
-    navigation_time_constant: float = parameter(30.0, "correlation time of the estimator's error (prediction.py)",
-                                                "s", low=0.01, high=1e4)
+    navigation_time_constant: float = parameter(NAVIGATION_TIME_CONSTANT,
+                                                "correlation time of the estimator's error (prediction.py)", "s",
+                                                low=0.01, high=1e4)
     navigation_floor: float = parameter(0.0, "horizontal position sd the estimator converges to in steady flight: "
                                              "the predicted error's variance follows the filter's convergence "
                                              "to it (prediction.py); 0: the variance of the moment, held", "m",
                                         low=0.0, high=100.0)
-    height_hold_sd: float = parameter(MEASURED_HEIGHT_HOLD, "sd of the vehicle's height about its reference, which its altitude "
-                                           "loop holds on its own height sensors: the samples start at the "
-                                           "estimate conditioned on it (prediction.py); 0: at the estimate's "
-                                           "GPS-only height", "m", low=0.0, high=100.0)
-    trim_time: float = parameter(5.0, "each sample first flies its plan this long up to the belief, and starts "
-                                      "with the attitude integrals that leave it, which make up for its "
-                                      "motors' degradation (prediction.py); 0: the integrals start empty",
-                                 "s", low=0.0, high=60.0)
+    height_hold_sd: float = parameter(MEASURED_HEIGHT_HOLD,
+                                      "sd of the vehicle's height about its reference, which its altitude loop "
+                                      "holds on its own height sensors: the samples start at the estimate "
+                                      "conditioned on it (prediction.py); 0: at the estimate's GPS-only height",
+                                      "m", low=0.0, high=100.0)
+    trim_time: float = parameter(TRIM_TIME,
+                                 "each sample first flies its plan this long up to the belief, and starts with "
+                                 "the attitude integrals that leave it, which make up for its motors' "
+                                 "degradation (prediction.py); 0: the integrals start empty", "s",
+                                 low=0.0, high=60.0)
     threads: int = parameter(0, "threads the samples are flown on (the same prediction for any number); 0: one "
                                 "per core", low=0, high=256)
 
