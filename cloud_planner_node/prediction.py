@@ -71,11 +71,11 @@ from uav_model.wind import DrydenTurbulence, low_altitude_scales
 
 MEASURED_NAVIGATION_FLOOR = 0.6  # [m] the SPKF's horizontal sd in steady flight (tests/cloud_planner_node)
 MEASURED_HEIGHT_HOLD = 0.05  # [m] the altitude loop's sd about its reference height: over its RMS under a fault
+TRIM_TIME = 5.0  # [s] the trim that matches the flight: past the 2 s a weak motor's integrals take to saturate
 # The predictor's defaults, which the cloud node's parameters (AssessorConfig) take as theirs:
 STEP = 0.05                      # [s]
 RECORD_EVERY = 0.2               # [s]
 NAVIGATION_TIME_CONSTANT = 30.0  # [s] the estimator's error correlation time (measured in tests/cloud_planner_node)
-TRIM_TIME = 5.0                  # [s] past the 2 s a weak motor's attitude integrals take to reach their limit
 NO_CITY = City(np.zeros((0, 4)), np.zeros(0), (), np.array([-np.inf, np.inf, -np.inf, np.inf]))
 
 
@@ -213,7 +213,7 @@ class Predictor:
     def __init__(self, params: VehicleParams, altitude: float, dt: float = STEP, record_every: float = RECORD_EVERY,
                  horizon: float = 900.0, settle: float = 30.0,
                  navigation_time_constant: float = NAVIGATION_TIME_CONSTANT, navigation_floor: float = 0.0,
-                 height_hold_sd: float = MEASURED_HEIGHT_HOLD, trim_time: float = TRIM_TIME, *,
+                 height_hold_sd: float = 0.0, trim_time: float = 0.0, *,
                  city: City = NO_CITY, landing_spots: tuple[LandingSpot, ...] = (), timeout: float = np.inf,
                  heading: float | None = None, threads: int = 0):
         self.params = params

@@ -37,10 +37,10 @@
     navigation_time_constant: 30.0
     # horizontal position sd the estimator converges to in steady flight: the predicted error's variance follows the filter's convergence to it (prediction.py); 0: the variance of the moment, held ([m]; range 0 .. 100)
     navigation_floor: 0.0
-    # sd of the vehicle's height about its reference, which its altitude loop holds on its own height sensors: the samples start at the estimate conditioned on it (prediction.py); 0: at the estimate's GPS-only height ([m]; range 0 .. 100)
-    height_hold_sd: 0.05
-    # each sample first flies its plan this long up to the belief, and starts with the attitude integrals that leave it, which make up for its motors' degradation (prediction.py); 0: the integrals start empty ([s]; range 0 .. 60)
-    trim_time: 5.0
+    # sd of the vehicle's height about its reference, which its altitude loop holds on its own height sensors: the samples start at the estimate conditioned on it (prediction.py; measured 0.05); 0: at the estimate's GPS-only height ([m]; range 0 .. 100)
+    height_hold_sd: 0.0
+    # each sample first flies its plan this long up to the belief, and starts with the attitude integrals that leave it, which make up for its motors' degradation (prediction.py; 5 matches the flights); 0: the integrals start empty ([s]; range 0 .. 60)
+    trim_time: 0.0
     # threads the samples are flown on (the same prediction for any number); 0: one per core (range 0 .. 256)
     threads: 0
     # -- PlannerConfig (cloud_planner_node.planner)

@@ -3,6 +3,7 @@ prediction from the first fault report."""
 import pytest
 
 from cloud_planner_node.assessor import AssessorConfig
+from cloud_planner_node.prediction import MEASURED_HEIGHT_HOLD, TRIM_TIME
 from uav_graph import fault_study
 
 pytestmark = pytest.mark.slow
@@ -43,9 +44,9 @@ def test_a_weak_motors_drift_is_predicted_from_the_height_held_and_the_integrals
     than the vehicle. Started at the height the vehicle holds, trimmed to the integrals its motors need,
     they cover it."""
     case = fault_study.FaultCase(7, 3.5, "late")
-    shipped = fault_study.run_case(case, params, samples=300, seed=4)
-    bare = fault_study.run_case(case, params, samples=300, seed=4,
-                                assessor=AssessorConfig(height_hold_sd=0.0, trim_time=0.0))
+    shipped = fault_study.run_case(case, params, samples=300, seed=4,
+                                   assessor=AssessorConfig(height_hold_sd=MEASURED_HEIGHT_HOLD, trim_time=TRIM_TIME))
+    bare = fault_study.run_case(case, params, samples=300, seed=4)  # the defaults: both off
     print(f"coverage {bare.coverage:.2f} -> {shipped.coverage:.2f}; offset at the pass {bare.offset_predicted:+.2f} "
           f"-> {shipped.offset_predicted:+.2f} predicted, {shipped.offset_flown:+.2f} flown")
     assert bare.coverage < 0.6 and shipped.coverage >= 0.9

@@ -69,8 +69,7 @@ def test_the_samples_start_at_the_height_the_vehicle_holds_not_at_the_gps_estima
     cov = np.array([[0.36, 0.0, 0.1], [0.0, 0.36, 0.0], [0.1, 0.0, 0.36]])
     b = dataclasses.replace(belief, position=belief.position + [0.0, 0.0, -1.2], position_cov=cov)
     held = float(plan.trajectory.sample(np.array([b.t - plan.t0]))[0][0, 2])
-    predictor = assessor.predictor
-    assert predictor.height_hold_sd == MEASURED_HEIGHT_HOLD
+    predictor = Predictor(params, 10.0, height_hold_sd=MEASURED_HEIGHT_HOLD)
     mean, start_cov = predictor.start_position(b, plan)
     s2 = MEASURED_HEIGHT_HOLD**2
     gain = cov[:, 2] / (cov[2, 2] + s2)
@@ -82,7 +81,7 @@ def test_the_samples_start_at_the_height_the_vehicle_holds_not_at_the_gps_estima
     pred = predictor.predict(b, dataclasses.replace(wind, w20=0.0), [plan], 400, seed=2)
     assert pred.position[:, 0, 2].mean() == pytest.approx(held, abs=0.02)
     assert pred.position[:, 0, 2].std() < 0.06
-    mean, start_cov = Predictor(params, 10.0, height_hold_sd=0.0).start_position(b, plan)
+    mean, start_cov = Predictor(params, 10.0).start_position(b, plan)  # the default: off
     assert np.array_equal(mean, b.position) and np.array_equal(start_cov, cov)
 
 
