@@ -21,8 +21,8 @@ from uav_model.mission import Mission
 from uav_model.parameters import parameter
 from uav_model.trajectory import plan_trajectory
 
-from .prediction import (NAVIGATION_TIME_CONSTANT, RECORD_EVERY, STEP, Belief, PlanReference, Prediction, Predictor,
-                         WindBelief, predicted_end)
+from .prediction import (MEASURED_HEIGHT_HOLD, NAVIGATION_TIME_CONSTANT, RECORD_EVERY, STEP, TRIM_TIME, Belief,
+                         PlanReference, Prediction, Predictor, WindBelief, predicted_end)
 from .risk import Assessment, Thresholds, assess
 from .traffic import Traffic
 
@@ -51,13 +51,13 @@ class AssessorConfig:
     height_hold_sd: float = parameter(0.0,
                                       "sd of the vehicle's height about its reference, which its altitude loop "
                                       "holds on its own height sensors: the samples start at the estimate "
-                                      "conditioned on it (prediction.py; measured 0.05); 0: at the estimate's "
+                                      f"conditioned on it (prediction.py; measured {MEASURED_HEIGHT_HOLD:g}); 0: at the estimate's "
                                       "GPS-only height",
                                       "m", low=0.0, high=100.0)
     trim_time: float = parameter(0.0,
                                  "each sample first flies its plan this long up to the belief, and starts with "
                                  "the attitude integrals that leave it, which make up for its motors' "
-                                 "degradation (prediction.py; 5 matches the flights); 0: the integrals "
+                                 f"degradation (prediction.py; {TRIM_TIME:g} matches the flights); 0: the integrals "
                                  "start empty", "s",
                                  low=0.0, high=60.0)
     threads: int = parameter(0, "threads the samples are flown on (the same prediction for any number); 0: one "
