@@ -14,6 +14,7 @@ import pytest
 import yaml
 
 from uav_graph.bag import read_messages
+from uav_graph.bag_repair import salvage
 from uav_model.mission import SHIPPED
 
 pytestmark = [pytest.mark.ros, pytest.mark.mission]
@@ -37,6 +38,14 @@ def _run(hop: Path, out: Path, domain_id: int, *extra: str) -> subprocess.Popen:
                              "--out", str(out), "--domain-id", str(domain_id), "--no-plots", "--no-cloud", *extra],
                             cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
                             start_new_session=True)
+
+
+def _flushed_clocks(bag: Path, scratch: Path) -> int:
+    """How many /clock messages the complete chunks of the bag being written hold now."""
+    mcaps = list(bag.glob("*.mcap"))
+    if not mcaps or mcaps[0].stat().st_size < 1024:  # not yet past the header
+        return 0
+    return salvage(mcaps[0], scratch).messages.get("/clock", 0)
 
 
 def test_a_realtime_bag_holds_every_estimate_and_each_topics_qos(hop, tmp_path, domain_id):
@@ -64,10 +73,10 @@ def test_a_recorder_killed_5_s_into_a_flight_leaves_a_bag_repair_recovers(hop, t
     out = tmp_path / "run"
     proc = _run(hop, out, domain_id, "--realtime", "1", "--in-process")
     try:
-        deadline = time.monotonic() + 120
-        while not list(out.glob("bag/*.mcap")) and time.monotonic() < deadline:
-            time.sleep(0.2)
-        time.sleep(6.0)  # about 5 s of flight at 1x real time
+        deadline, probe = time.monotonic() + 180, 0
+        while _flushed_clocks(out / "bag", tmp_path / f"probe{probe}") < 300 and time.monotonic() < deadline:
+            time.sleep(0.5)  # until the bag on disk holds 6 s of flight (at 1x, but slower on a loaded machine)
+            probe += 1
         os.killpg(proc.pid, signal.SIGKILL)
         proc.wait(timeout=30)
     finally:
