@@ -11,6 +11,8 @@ reach the same failsafe tier.
 """
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -18,7 +20,8 @@ from cloud_planner_node.prediction import PlanReference, Predictor
 from uav_model.batch_flight import NavigationError
 from uav_model.flight_rules import TIER_LAND, TIER_NONE, TIER_RETURN, Outcome
 from uav_model.plan import emergency_landing
-from uav_model.scenario import load_scenario
+from uav_model.scenario import Fault, load_scenario
+from uav_model.wind import DrydenTurbulence, low_altitude_scales
 from uav_sim_node.flight import Flight
 
 pytestmark = pytest.mark.slow
@@ -72,3 +75,41 @@ def test_a_flight_the_failsafe_returns_lands_on_the_predicted_spot(params):
     assert flight.outcome.outcome == "emergency_landed"
     assert np.linalg.norm(end - spots[flight.outcome.landing_spot]) < 5.0
     assert np.allclose(end, flight.state.position[0, :2], atol=1e-6)
+
+
+def test_a_runaway_flown_on_lies_in_the_band_of_samples_started_from_its_state(params):
+    """Motor 5 at x3.5 from 25 s: the vehicle cannot hold its route and runs away west at about 2 m/s. A
+    hundred copies of its true state at 27 s, each with its own gusts (the Dryden filters discretised at
+    the predictor's 50 ms step) and no navigation error, are flown by the predictor. On each of six
+    flight seeds the flight at 67 s lies inside the samples' 95 % interval along the leg, and across the
+    seeds the flights fall on both sides of the samples' mean: the kernel's runaway is the flight's."""
+    sc = load_scenario("motor_fault")
+    sc = dataclasses.replace(sc, faults=(Fault(25.0, "motor", 4, "resistance", 3.5, 0.0),))
+    predictor = Predictor(params, sc.altitude, city=sc.city, landing_spots=sc.landing_spots, timeout=sc.timeout,
+                          heading=sc.start_yaw)
+    heading, n = float(np.arctan2(sc.wind_nominal[1], sc.wind_nominal[0])), 100
+    z = []
+    for seed in range(1, 7):
+        flight = Flight(sc, params, seed)
+        while flight.time < 27.0:
+            flight.readings()
+            flight.step()
+        plan = PlanReference(flight.plan.plan_id, flight.trajectory, flight.plan_start, flight.plan.ends_with_landing,
+                             emergency_landing(flight.plan), flight.plan.cruise_speed)
+        batch = flight.batch.take(np.zeros(n, dtype=int))
+        batch.samples[:], batch.step[:] = np.arange(1, n + 1), 0
+        batch.navigation = NavigationError(np.zeros((n, 4)), stride=1)
+        batch.turbulence = DrydenTurbulence(low_altitude_scales(sc.altitude, sc.turbulence_w20),
+                                            flight.reference_airspeed, predictor.dt, n, np.random.default_rng(seed),
+                                            heading)
+        batch.turbulence.state[:] = flight.batch.turbulence.state[0]
+        prediction = predictor.fly(batch, [plan], np.zeros(n, dtype=np.int64), flight.time)
+        while flight.time < 67.0 - 1e-9:
+            flight.readings()
+            flight.step()
+        x = prediction.position[:, np.argmin(abs(prediction.times - flight.time)), 0]
+        z.append((flight.state.position[0, 0] - x.mean()) / x.std())
+        print(f"seed {seed}: flown {flight.state.position[0, 0]:.1f} m, samples {x.mean():.1f} +- {x.std():.1f} m")
+    z = np.array(z)
+    assert np.all(np.abs(z) < 1.96) and np.any(z > 0) and np.any(z < 0)
+    assert abs(z.mean()) < 2.0 / np.sqrt(len(z))
