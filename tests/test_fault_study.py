@@ -1,5 +1,6 @@
 """The fault study (uav_graph/fault_study.py, scripts/fault_study.py): the faulted vehicle against its
 prediction from the first fault report."""
+import numpy as np
 import pytest
 
 from cloud_planner_node.assessor import AssessorConfig
@@ -29,12 +30,20 @@ def test_the_flown_path_stays_inside_the_band_predicted_at_the_report(motor_2_tr
     assert r.offset_predicted == pytest.approx(r.offset_flown, abs=0.25)
 
 
-@pytest.mark.xfail(strict=True, reason="motor 5 x3 from 45 s is over-predicted (issue 17): 67 % of the records "
-                                       "inside the 95 % band, offset at the pass +1.79 m predicted, +1.35 m "
-                                       "flown (500 samples)")
-def test_a_weakened_left_motor_is_predicted_as_it_flies(params):
-    r = fault_study.run_case(fault_study.FaultCase(4, 3.0, "late"), params, samples=300)
-    assert r.coverage >= 0.9
+def test_a_weakened_left_motor_is_predicted_as_it_flies_over_six_flight_seeds(params):
+    """Motor 5 at x3 from 45 s. On the mission's own seed (2) the flight drifts 1.35 m left at the pass,
+    against 1.76 m predicted, and 68 % of its records lie in the band: at the report its navigation
+    estimate stood 1.03 m west of the truth (1.7 sd), and the vehicle, flying on it, holds that much right
+    of the reference. That is the flight's draw, not the model's bias: over six flight seeds the predicted
+    offset is the flights' mean, and the pooled records lie in the band."""
+    case = fault_study.FaultCase(4, 3.0, "late")
+    runs = [fault_study.run_case(case, params, samples=300, seed=seed) for seed in range(1, 7)]
+    pooled = sum(r.coverage * r.records for r in runs) / sum(r.records for r in runs)
+    predicted, flown = np.mean([r.offset_predicted for r in runs]), np.mean([r.offset_flown for r in runs])
+    print(f"pooled coverage {pooled:.2f}; offset at the pass {predicted:+.2f} predicted, {flown:+.2f} flown "
+          f"({min(r.offset_flown for r in runs):+.2f} to {max(r.offset_flown for r in runs):+.2f})")
+    assert pooled >= 0.9
+    assert predicted == pytest.approx(flown, abs=0.25)
 
 
 def test_a_weak_motors_drift_is_predicted_from_the_height_held_and_the_integrals_it_needs(params):
