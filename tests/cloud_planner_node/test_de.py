@@ -55,9 +55,10 @@ def test_the_motor_fault_replan_brings_the_risk_under_tau_safe(params):
     assert np.allclose(replan.plan.waypoints[-1], flight.plan.waypoints[-1])  # same goal
 
 
-@pytest.mark.xfail(strict=True, reason="the prediction under-spreads the motor-fault drift (the detector issue): "
-                   "flown from seeds 1-8 the DE plan completes 7 times, closest 0.90-2.43 m, while its predicted "
-                   "F_c^max is 0.013-0.042; this seed's flight grazes b2 at 0.8994 m < the 0.9 m radius")
+@pytest.mark.xfail(strict=True, reason="a tail the risk states (the detector issue): the plan is sent at F_c^max "
+                   "0.016, and from 85 s to 100 s seed 2's navigation estimate stands 1.2-1.6 m (2.0-2.7 sd) west "
+                   "of the truth, so the vehicle flying on it grazes b2 at 0.8993 m < the 0.9 m radius; flown from "
+                   "seeds 1-8 the plan completes 7 times, closest 0.90-2.43 m")
 def test_the_motor_fault_replan_is_flown_clear_of_b2(params):
     flight, estimator, assessor, _, replan = _motor_fault_replan(params)
     flight.step()

@@ -6,7 +6,7 @@ import pytest
 
 from estimator_node.estimator import Estimator, EstimatorConfig
 from estimator_node.health_record import HealthRecord
-from uav_graph.evaluation import fly, navigation_metrics
+from uav_graph.evaluation import fly, navigation_errors, navigation_metrics
 from uav_model.scenario import load_scenario
 from uav_sim_node.flight import Flight
 
@@ -101,7 +101,21 @@ def test_the_health_record_carries_a_worn_pack_to_the_next_mission(params, tmp_p
 def test_consistency_holds_on_seeds_the_filter_was_not_tuned_on(params, scenario, seeds):
     """Four other seeds (other IMU biases, GPS noise, turbulence). low_battery: its own seed 3 is the
     weakest flight seen (89 %), these give 90-99 %."""
-    results = [navigation_metrics(run(params, scenario, seed=seed)[1]) for seed in seeds]
+    traces = [run(params, scenario, seed=seed)[1] for seed in seeds]
+    results = [navigation_metrics(trace) for trace in traces]
     print(scenario, [(round(m.position_rms, 2), round(m.nees_in_band, 3)) for m in results])
     assert max(m.position_rms for m in results) < 1.5
     assert np.median([m.nees_in_band for m in results]) >= 0.9
+    # the horizontal position's tails, what the collision risk of a pass rests on, are no heavier than the
+    # Gaussian's (5 % and 1 %): the SPKF is not over-confident where a pass needs it
+    z = np.concatenate([horizontal_z(trace) for trace in traces])
+    beyond = {q: float(np.mean(z > q)) for q in (1.96, 2.576)}
+    print(f"{scenario}: |z| of x and y beyond 1.96 on {beyond[1.96]:.1%}, beyond 2.58 on {beyond[2.576]:.1%}")
+    assert beyond[1.96] < 0.08 and beyond[2.576] < 0.02
+
+
+def horizontal_z(trace, after: float = 10.0) -> np.ndarray:
+    """|error| / sd of the estimate's x and y, at every estimate after ``after`` [s]."""
+    keep = np.asarray(trace.nav_t) > after
+    sd = np.sqrt(np.asarray(trace.nav_P)[keep][:, [0, 1], [0, 1]])
+    return np.abs(navigation_errors(trace)[keep][:, :2] / sd).ravel()
