@@ -94,6 +94,8 @@ class Reliability:
     brier: float
     base_rate: float       # the event's share over every mission: Brier of always forecasting it, base_rate (1 - base_rate)
     n: int
+    expected: float = 0.0  # the sum of the forecasts: the events a calibrated forecast expects
+    events: int = 0        # the events that happened
 
 
 def reliability(rows: list[dict], forecast: str, edges: tuple[float, ...] = BINS) -> Reliability:
@@ -102,6 +104,11 @@ def reliability(rows: list[dict], forecast: str, edges: tuple[float, ...] = BINS
     both = [(on, off) for on, off in pairs(rows) if on.get(column) not in ("", None)]
     p = np.array([float(on[column]) for on, _ in both])
     y = np.array([bool(event(off)) for _, off in both])
+    return _binned(forecast, p, y, edges)
+
+
+def _binned(forecast: str, p: np.ndarray, y: np.ndarray, edges: tuple[float, ...]) -> Reliability:
+    """Forecasts ``p`` of events ``y`` in bins of ``edges``: counts, means, shares with Wilson intervals, Brier."""
     index = np.clip(np.searchsorted(edges, p, side="right") - 1, 0, len(edges) - 2)
     count, mean, observed, low, high = (np.zeros(len(edges) - 1) for _ in range(5))
     for b in range(len(edges) - 1):
@@ -112,7 +119,18 @@ def reliability(rows: list[dict], forecast: str, edges: tuple[float, ...] = BINS
         low[b], high[b] = wilson(k, n)
     brier = float(np.mean((p - y) ** 2)) if len(p) else np.nan
     return Reliability(forecast, tuple(edges), count.astype(int), mean, observed, low, high, brier,
-                       float(y.mean()) if len(y) else np.nan, len(p))
+                       float(y.mean()) if len(y) else np.nan, len(p), float(p.sum()), int(y.sum()))
+
+
+def quiet(rows: list[dict], edges: tuple[float, ...] = BINS) -> Reliability:
+    """The on-flights that never raised an alarm, binned by the highest f_mfail any assessment gave them,
+    against their own f_mfail event (coming within dsafe, or the battery failing). A calibrated risk that
+    stays under tau_fail still loses such a flight with about that probability, so the sum of their risks
+    is the number of losses the threshold accepts, and the observed count is what it cost."""
+    on = [r for r in rows if r["framework"] == "on" and int(r["alarms"]) == 0 and r["max_risk"] not in ("", None)]
+    p = np.array([float(r["max_risk"]) for r in on])
+    y = np.array([came_close(r) or battery_failed(r) for r in on])
+    return _binned("highest f_mfail", p, y, edges)
 
 
 def tradeoff(rows: list[dict], taus: tuple[float, ...] = TAUS) -> list[tuple[float, int, int, int, int]]:
@@ -144,6 +162,16 @@ def table(rows: list[dict]) -> str:
                  else "-" for b in range(len(r.count))]
         lines.append(f"| {forecast} | " + " | ".join(cells) +
                      f" | {r.brier:.3f} (base rate {r.base_rate:.2f}: {r.base_rate * (1 - r.base_rate):.3f}) |")
+    q = quiet(rows)
+    lines += ["", f"The {q.n} on-flights that never raised an alarm, by the highest f_mfail of their assessments, "
+              f"against their own f_mfail event: the sum of their risks, {q.expected:.1f}, is the losses a "
+              f"calibrated risk under tau_fail accepts; {q.events} happened:", "",
+              "| highest f_mfail | " + " | ".join(f"[{a:g}, {b:g}{']' if b == BINS[-1] else ')'}"
+                                                for a, b in zip(BINS[:-1], BINS[1:])) + " |",
+              "|---|" + "---|" * (len(BINS) - 1),
+              "| event / flights | " + " | ".join(f"{int(round(q.observed[b] * q.count[b]))}/{q.count[b]} "
+                                               f"(mean {q.mean[b]:.2f})" if q.count[b] else "-"
+                                               for b in range(len(q.count))) + " |"]
     lines += ["", "The first assessment's f_mfail against the off-flight's failure, as tau_fail moves (misses: "
               "failures at or under tau; false alarms: flights without one above it):", "",
               "| tau | " + " | ".join(f"{t:g}" for t in TAUS) + " |", "|---|" + "---|" * len(TAUS)]

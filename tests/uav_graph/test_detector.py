@@ -8,10 +8,10 @@ pytestmark = pytest.mark.fast
 
 
 def row(seed: int, fw: str, crashed=0, collided=0, completed=1, clearance=5.0, soc=0.3, alarms=0, diverted=0,
-        fc=0.0, frul=0.0) -> dict:
+        fc=0.0, frul=0.0, max_risk=0.0) -> dict:
     return {"mission_seed": seed, "framework": fw, "crashed": crashed, "collided": collided, "completed": completed,
             "min_clearance_m": clearance, "final_soc": soc, "alarms": alarms, "diverted": diverted,
-            "first_fc": fc, "first_frul": frul, "first_fmfail": max(fc, frul)}
+            "first_fc": fc, "first_frul": frul, "first_fmfail": max(fc, frul), "max_risk": max_risk}
 
 
 def test_each_mission_is_a_miss_a_save_a_false_alarm_or_a_needless_loss_by_its_pair():
@@ -38,6 +38,20 @@ def test_a_calibrated_forecast_has_the_event_at_its_rate_and_a_low_brier_score()
     assert r.brier == pytest.approx(1 / 6, abs=0.02) and r.n == 2000  # E[p(1 - p)] for p uniform
     overconfident = [dict(x, first_fc=float(x["first_fc"] > 0.5)) if x["framework"] == "on" else x for x in rows]
     assert detector.reliability(overconfident, "F_c").brier > r.brier + 0.05
+
+
+def test_the_flights_that_never_alarmed_lose_what_their_risk_said():
+    """Quiet on-flights whose highest risk p is calibrated lose about the sum of p; alarmed ones are not
+    counted, and an event is coming within dsafe (or a collision) or the battery failing."""
+    rng = np.random.default_rng(5)
+    p = rng.uniform(0.0, 0.8, 1000)
+    hit = rng.uniform(0.0, 1.0, 1000) < p
+    rows = [row(k, "on", max_risk=p[k], clearance=0.95 if hit[k] and k % 2 else 5.0,
+                soc=0.05 if hit[k] and not k % 2 else 0.3) for k in range(1000)]
+    rows += [row(2000 + k, "on", alarms=1, max_risk=0.9, clearance=0.5) for k in range(50)]
+    q = detector.quiet(rows)
+    assert q.n == 1000 and q.events == hit.sum()
+    assert abs(q.events - q.expected) < 3.0 * np.sqrt((p * (1 - p)).sum())
 
 
 def test_a_higher_threshold_misses_more_failures_and_raises_fewer_false_alarms():
