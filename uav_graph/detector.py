@@ -94,8 +94,8 @@ class Reliability:
     brier: float
     base_rate: float       # the event's share over every mission: Brier of always forecasting it, base_rate (1 - base_rate)
     n: int
-    expected: float = 0.0  # the sum of the forecasts: the events a calibrated forecast expects
-    events: int = 0        # the events that happened
+    expected: float        # the sum of the forecasts: the events a calibrated forecast expects
+    events: int            # the events that happened
 
 
 def reliability(rows: list[dict], forecast: str, edges: tuple[float, ...] = BINS) -> Reliability:
@@ -127,9 +127,10 @@ def quiet(rows: list[dict], edges: tuple[float, ...] = BINS) -> Reliability:
     against their own f_mfail event (coming within dsafe, or the battery failing). A calibrated risk that
     stays under tau_fail still loses such a flight with about that probability, so the sum of their risks
     is the number of losses the threshold accepts, and the observed count is what it cost."""
+    _, event = FORECASTS["f_mfail"]
     on = [r for r in rows if r["framework"] == "on" and int(r["alarms"]) == 0 and r["max_risk"] not in ("", None)]
     p = np.array([float(r["max_risk"]) for r in on])
-    y = np.array([came_close(r) or battery_failed(r) for r in on])
+    y = np.array([bool(event(r)) for r in on])
     return _binned("highest f_mfail", p, y, edges)
 
 
@@ -153,8 +154,7 @@ def table(rows: list[dict]) -> str:
         lines.append(f"| {name} | {k}/{n} = {k / max(n, 1):.1%} [{lo:.1%}, {hi:.1%}] |")
     lines += ["", "Calibration of the first assessment against the flight without the framework (bins of the "
               "forecast; observed share of the event with its Wilson interval):", "",
-              "| forecast | " + " | ".join(f"[{a:g}, {b:g}{']' if b == BINS[-1] else ')'}"
-                                        for a, b in zip(BINS[:-1], BINS[1:])) + " | Brier |",
+              f"| forecast | {_bin_cells()} | Brier |",
               "|---|" + "---|" * (len(BINS) - 1) + "---|"]
     for forecast in FORECASTS:
         r = reliability(rows, forecast)
@@ -166,8 +166,7 @@ def table(rows: list[dict]) -> str:
     lines += ["", f"The {q.n} on-flights that never raised an alarm, by the highest f_mfail of their assessments, "
               f"against their own f_mfail event: the sum of their risks, {q.expected:.1f}, is the losses a "
               f"calibrated risk under tau_fail accepts; {q.events} happened:", "",
-              "| highest f_mfail | " + " | ".join(f"[{a:g}, {b:g}{']' if b == BINS[-1] else ')'}"
-                                                for a, b in zip(BINS[:-1], BINS[1:])) + " |",
+              f"| highest f_mfail | {_bin_cells()} |",
               "|---|" + "---|" * (len(BINS) - 1),
               "| event / flights | " + " | ".join(f"{int(round(q.observed[b] * q.count[b]))}/{q.count[b]} "
                                                f"(mean {q.mean[b]:.2f})" if q.count[b] else "-"
@@ -179,6 +178,11 @@ def table(rows: list[dict]) -> str:
     lines.append("| misses | " + " | ".join(f"{m}/{n}" for _, m, n, _, _ in curve) + " |")
     lines.append("| false alarms | " + " | ".join(f"{f}/{k}" for _, _, _, f, k in curve) + " |")
     return "\n".join(lines) + "\n"
+
+
+def _bin_cells(edges: tuple[float, ...] = BINS) -> str:
+    """The bins of ``edges`` as a markdown table's header cells: [a, b), the last one closed."""
+    return " | ".join(f"[{a:g}, {b:g}{']' if b == edges[-1] else ')'}" for a, b in zip(edges[:-1], edges[1:]))
 
 
 def tau_label(tau: float) -> str:
