@@ -1,5 +1,6 @@
 """Bags hold what was published (issue 14): in real time from the first estimate on, with each topic's QoS
-in the metadata, and a recorder killed with SIGKILL 5 s into a flight leaves a bag that repair_bag.py reads."""
+in the metadata, and a recorder killed with SIGKILL once 6 s of flight are on disk leaves a bag that
+repair_bag.py reads."""
 from __future__ import annotations
 
 import json
