@@ -67,7 +67,7 @@ from uav_model.route_rules import MAX_ALTITUDE
 from uav_model.mission import LandingSpot
 from uav_model.trajectory import ReferenceBank, Trajectory, plan_trajectory
 from uav_model.vehicle import Degradation, OctocopterModel, VehicleState
-from uav_model.wind import DrydenTurbulence, low_altitude_scales
+from uav_model.wind import DrydenTurbulence
 
 MEASURED_NAVIGATION_FLOOR = 0.6  # [m] the SPKF's horizontal sd in steady flight (tests/cloud_planner_node)
 MEASURED_HEIGHT_HOLD = 0.05  # [m] the altitude loop's sd about its reference height: over its RMS under a fault
@@ -268,8 +268,7 @@ class Predictor:
             np.maximum(rng.normal(b.r0, b.r0_std, n), 0.2 * p.battery.r0))
         nav_err = np.concatenate([b.position[:2] - pos[:, :2], b.velocity[:2] - vel[:, :2]], axis=1)
         decay, drive, scale = self._navigation_process(b)
-        turbulence = DrydenTurbulence(low_altitude_scales(self.altitude, wind.w20), wind.airspeed, self.dt, n, rng,
-                                      float(np.arctan2(wind.nominal[1], wind.nominal[0])))
+        turbulence = DrydenTurbulence.of_wind(self.altitude, wind.w20, wind.nominal, wind.airspeed, self.dt, n, rng)
         navigation = NavigationError(nav_err, decay, drive, draw_seed(rng), self.stride, scale)
         batch = BatchFlight(p, self.rules, state, degradation, turbulence, wind.nominal, navigation, np.arange(n),
                             np.full(n, b.onboard_soc), np.full(n, not on_ground), self.timeout - b.t,

@@ -21,7 +21,7 @@ from uav_model.batch_flight import NavigationError
 from uav_model.flight_rules import TIER_LAND, TIER_NONE, TIER_RETURN, Outcome
 from uav_model.plan import emergency_landing
 from uav_model.scenario import Fault, load_scenario
-from uav_model.wind import DrydenTurbulence, low_altitude_scales
+from uav_model.wind import DrydenTurbulence
 from uav_sim_node.flight import Flight
 
 pytestmark = pytest.mark.slow
@@ -87,7 +87,7 @@ def test_a_runaway_flown_on_lies_in_the_band_of_samples_started_from_its_state(p
     sc = dataclasses.replace(sc, faults=(Fault(25.0, "motor", 4, "resistance", 3.5, 0.0),))
     predictor = Predictor(params, sc.altitude, city=sc.city, landing_spots=sc.landing_spots, timeout=sc.timeout,
                           heading=sc.start_yaw)
-    heading, n = float(np.arctan2(sc.wind_nominal[1], sc.wind_nominal[0])), 100
+    n = 100
     z = []
     for seed in range(1, 7):
         flight = Flight(sc, params, seed)
@@ -99,9 +99,9 @@ def test_a_runaway_flown_on_lies_in_the_band_of_samples_started_from_its_state(p
         batch = flight.batch.take(np.zeros(n, dtype=int))
         batch.samples[:], batch.step[:] = np.arange(1, n + 1), 0
         batch.navigation = NavigationError(np.zeros((n, 4)), stride=1)
-        batch.turbulence = DrydenTurbulence(low_altitude_scales(sc.altitude, sc.turbulence_w20),
-                                            flight.reference_airspeed, predictor.dt, n, np.random.default_rng(seed),
-                                            heading)
+        batch.turbulence = DrydenTurbulence.of_wind(sc.altitude, sc.turbulence_w20, sc.wind_nominal,
+                                                    flight.reference_airspeed, predictor.dt, n,
+                                                    np.random.default_rng(seed))
         batch.turbulence.state[:] = flight.batch.turbulence.state[0]
         prediction = predictor.fly(batch, [plan], np.zeros(n, dtype=np.int64), flight.time)
         while flight.time < 67.0 - 1e-9:

@@ -131,6 +131,14 @@ class DrydenTurbulence:
         self.seed = draw_seed(rng)
         self.steps = 0
 
+    @classmethod
+    def of_wind(cls, altitude: float, w20: float, nominal: np.ndarray, airspeed: float, step: float, n: int,
+                rng: np.random.Generator) -> DrydenTurbulence:
+        """The low-altitude gusts at ``altitude`` [m] of a wind of mean ``nominal`` (ENU [m/s]) and ``w20``
+        [m/s] at 20 ft, their longitudinal axis along the mean wind: the gusts the simulator flies and the
+        cloud's samples predict."""
+        return cls(low_altitude_scales(altitude, w20), airspeed, step, n, rng, float(np.arctan2(nominal[1], nominal[0])))
+
     def advance(self) -> np.ndarray:
         """Advance one step and return the gust velocities in ENU, shape (n, 3) [m/s]."""
         gusts = np.empty((len(self.state), 3))

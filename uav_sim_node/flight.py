@@ -22,7 +22,7 @@ from uav_model.route_rules import MAX_ALTITUDE, route_error
 from uav_model.scenario import Fault, Scenario, ScenarioError
 from uav_model.trajectory import ReferenceBank, Trajectory, plan_trajectory
 from uav_model.vehicle import Degradation, VehicleState
-from uav_model.wind import DrydenTurbulence, low_altitude_scales
+from uav_model.wind import DrydenTurbulence
 
 from .navigation_solution import NavigationSolution
 from .sensors import SensorSuite
@@ -67,9 +67,8 @@ the faults, the sensors, the estimates the navigation solution takes and the pla
         self.degradation = _initial_degradation(scenario, params)
         self.wind_nominal = scenario.wind_nominal
         self.reference_airspeed = scenario.cruise_speed + float(np.linalg.norm(scenario.wind_nominal[:2]))
-        heading = float(np.arctan2(scenario.wind_nominal[1], scenario.wind_nominal[0]))
-        turbulence = DrydenTurbulence(low_altitude_scales(scenario.altitude, scenario.turbulence_w20),
-                                      self.reference_airspeed, self.dt, 1, self.rng, heading)
+        turbulence = DrydenTurbulence.of_wind(scenario.altitude, scenario.turbulence_w20, scenario.wind_nominal,
+                                              self.reference_airspeed, self.dt, 1, self.rng)
         self.batch = BatchFlight(params, FlightRules.of(params, scenario.city, self.dt), self.state,
                                  self.degradation, turbulence, scenario.wind_nominal,
                                  NavigationError(np.zeros((1, 4))), np.zeros(1), np.full(1, np.nan),
