@@ -31,3 +31,16 @@
     initial_soc: -1.0
     # its standard deviation, when initial_soc is given (range 1e-06 .. 1)
     initial_soc_std: 0.2
+    # -- MotorHealthConfig (estimator_node.motor_health)
+    # memory of the resistance and friction regressions (exponential forgetting) ([s]; range 0.05 .. 600)
+    motor_health_window: 2.0
+    # ESC samples under this current are left out (motor stopped or nearly unloaded) ([A]; range 0 .. 1000)
+    motor_health_min_current: 2.0
+    # ESC samples within this of the current limit are left out ([A]; range 0 .. 1000)
+    motor_health_limit_margin: 1.0
+    # a motor is faulty when its resistance departs from the health record's by more than this share of it (range 0 .. 100)
+    motor_health_fault_fraction: 0.2
+    # and by more than this many standard deviations of its estimate (range 0 .. 100)
+    motor_health_fault_sigma: 4.0
+    # a departure that large must last this long in a row before the motor is flagged faulty ([s]; range 0 .. 600)
+    motor_health_persistence: 1.0

@@ -21,7 +21,7 @@ from uav_model.readings import BatteryReading, EscReading, GpsReading, ImuReadin
 
 from .battery import BatteryFilter, BatteryNoise, ocv_inverse
 from .health_record import HealthRecord
-from .motor_health import MotorHealthEstimator
+from .motor_health import MotorHealthConfig, MotorHealthEstimator
 from .navigation import NavigationFilter, NavigationNoise, yaw_from_magnetometer
 
 ACCEL_RANGE = 16 * 9.81   # [m/s^2], a 16 g accelerometer
@@ -43,6 +43,7 @@ class EstimatorConfig:
                                          "through the OCV curve", low=-1.0, high=1.0)
     initial_soc_std: float = parameter(0.2, "its standard deviation, when initial_soc is given", low=1e-6, high=1.0)
     map_bounds: tuple[float, float, float, float] | None = None  # x_min, x_max, y_min, y_max [m]
+    motor_health: MotorHealthConfig = MotorHealthConfig()          # the fault detector (motor_health.py)
     max_altitude: float = 500.0     # [m]
 
 
@@ -93,7 +94,7 @@ class Estimator:
         self.nav: NavigationFilter | None = None
         self.battery: BatteryFilter | None = None
         self.motors = MotorHealthEstimator(params.motors, np.array(record.motor_resistance),
-                                           np.array(record.motor_friction), s.esc_rate)
+                                           np.array(record.motor_friction), s.esc_rate, config.motor_health)
         self.rejected: Counter[tuple[str, str]] = Counter()
         self.accepted: Counter[str] = Counter()
         self.gaps = 0

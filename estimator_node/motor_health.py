@@ -29,6 +29,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from uav_model.parameters import parameter
 from uav_model.params import MotorParams
 
 
@@ -66,12 +67,20 @@ class ScalarRls:
 
 @dataclass(frozen=True)
 class MotorHealthConfig:
-    window: float = 2.0          # RLS memory [s]
-    min_current: float = 2.0     # [A]
-    limit_margin: float = 1.0    # samples within this of the current limit are left out [A]
-    fault_fraction: float = 0.2
-    fault_sigma: float = 4.0
-    persistence: float = 1.0     # [s]
+    """The fault detector's parameters (the estimator node's ``motor_health_*``; config/estimator.yaml)."""
+
+    window: float = parameter(2.0, "memory of the resistance and friction regressions (exponential forgetting)",
+                              "s", low=0.05, high=600.0)
+    min_current: float = parameter(2.0, "ESC samples under this current are left out (motor stopped or nearly "
+                                        "unloaded)", "A", low=0.0, high=1000.0)
+    limit_margin: float = parameter(1.0, "ESC samples within this of the current limit are left out", "A",
+                                    low=0.0, high=1000.0)
+    fault_fraction: float = parameter(0.2, "a motor is faulty when its resistance departs from the health "
+                                           "record's by more than this share of it", low=0.0, high=100.0)
+    fault_sigma: float = parameter(4.0, "and by more than this many standard deviations of its estimate",
+                                   low=0.0, high=100.0)
+    persistence: float = parameter(1.0, "a departure that large must last this long in a row before the motor is "
+                                        "flagged faulty", "s", low=0.0, high=600.0)
 
 
 class MotorHealthEstimator:

@@ -48,6 +48,7 @@ from uav_model.vehicle import rotation_matrix
 
 from . import checkpoint
 from .estimator import BatteryEstimateOut, Estimator, EstimatorConfig, HealthEstimateOut, NavigationEstimate, Output
+from .motor_health import MotorHealthConfig
 from .health_record import HealthRecord
 
 # Same-stamp readings are processed IMU first (the prediction to t), then the corrections.
@@ -74,7 +75,7 @@ class EstimatorNodeConfig:
                                       "a slash, 'uav2/')")
 
 
-PARAMETER_GROUPS = (("", EstimatorNodeConfig), ("", EstimatorConfig))
+PARAMETER_GROUPS = (("", EstimatorNodeConfig), ("", EstimatorConfig), ("motor_health_", MotorHealthConfig))
 
 
 class EstimatorNode(Node):
@@ -88,7 +89,8 @@ class EstimatorNode(Node):
             raise ValueError(f"parameter 'map_origin' needs 3 values and 'map_bounds' 4, got {list(self.origin)} "
                              f"and {list(bounds)}")
         config = dataclasses.replace(declare_config(self, EstimatorConfig),
-                                     map_bounds=bounds if bounds[1] > bounds[0] else None)
+                                     map_bounds=bounds if bounds[1] > bounds[0] else None,
+                                     motor_health=declare_config(self, MotorHealthConfig, "motor_health_"))
         self.record_path = Path(p.health_record) if p.health_record else None
         record = (HealthRecord.load(self.record_path, self.params) if self.record_path
                   else HealthRecord.new_vehicle(self.params))

@@ -37,7 +37,8 @@ def test_a_node_declares_its_parameters_read_only_with_their_ranges_and_takes_th
     from estimator_node.node import EstimatorNode
 
     override = tmp_path / "estimator.yaml"
-    override.write_text("/**/estimator:\n  ros__parameters:\n    odometry_rate: 25.0\n")
+    override.write_text("/**/estimator:\n  ros__parameters:\n    odometry_rate: 25.0\n"
+                        "    motor_health_persistence: 0.5\n")
     context = Context()
     rclpy.init(args=["test", "--ros-args", "--params-file", str(node_config.config_path("estimator")),
                      "--params-file", str(override)], context=context, domain_id=domain_id)
@@ -47,6 +48,8 @@ def test_a_node_declares_its_parameters_read_only_with_their_ranges_and_takes_th
         assert d.read_only and d.floating_point_range[0].from_value == 0.1 and "[Hz]" in d.description
         assert node.get_parameter("odometry_rate").value == 25.0 and node.estimator.config.odometry_rate == 25.0
         assert node.get_parameter("checkpoint_period").value == 0.1  # from the shipped file
+        d = node.describe_parameter("motor_health_persistence")  # a prefixed group: the fault detector's
+        assert d.read_only and "[s]" in d.description and node.estimator.motors.config.persistence == 0.5
         node.destroy_node()
     finally:
         rclpy.try_shutdown(context=context)
