@@ -88,6 +88,7 @@ class Reliability:
     edges: tuple[float, ...]
     count: np.ndarray      # (B,) missions per bin
     mean: np.ndarray       # (B,) mean forecast per bin
+    hits: np.ndarray       # (B,) events per bin
     observed: np.ndarray   # (B,) share of the event per bin
     low: np.ndarray        # (B,) Wilson 95 % interval of that share
     high: np.ndarray
@@ -95,7 +96,11 @@ class Reliability:
     base_rate: float       # the event's share over every mission: Brier of always forecasting it, base_rate (1 - base_rate)
     n: int
     expected: float        # the sum of the forecasts: the events a calibrated forecast expects
-    events: int            # the events that happened
+
+    @property
+    def events(self) -> int:
+        """The events that happened."""
+        return int(self.hits.sum())
 
 
 def reliability(rows: list[dict], forecast: str, edges: tuple[float, ...] = BINS) -> Reliability:
@@ -110,16 +115,16 @@ def reliability(rows: list[dict], forecast: str, edges: tuple[float, ...] = BINS
 def _binned(forecast: str, p: np.ndarray, y: np.ndarray, edges: tuple[float, ...]) -> Reliability:
     """Forecasts ``p`` of events ``y`` in bins of ``edges``: counts, means, shares with Wilson intervals, Brier."""
     index = np.clip(np.searchsorted(edges, p, side="right") - 1, 0, len(edges) - 2)
-    count, mean, observed, low, high = (np.zeros(len(edges) - 1) for _ in range(5))
+    count, hits, mean, observed, low, high = (np.zeros(len(edges) - 1) for _ in range(6))
     for b in range(len(edges) - 1):
         inside = index == b
         k, n = int(y[inside].sum()), int(inside.sum())
-        count[b], mean[b] = n, p[inside].mean() if n else np.nan
+        count[b], hits[b], mean[b] = n, k, p[inside].mean() if n else np.nan
         observed[b] = k / n if n else np.nan
         low[b], high[b] = wilson(k, n)
     brier = float(np.mean((p - y) ** 2)) if len(p) else np.nan
-    return Reliability(forecast, tuple(edges), count.astype(int), mean, observed, low, high, brier,
-                       float(y.mean()) if len(y) else np.nan, len(p), float(p.sum()), int(y.sum()))
+    return Reliability(forecast, tuple(edges), count.astype(int), mean, hits.astype(int), observed, low, high, brier,
+                       float(y.mean()) if len(y) else np.nan, len(p), float(p.sum()))
 
 
 def quiet(rows: list[dict], edges: tuple[float, ...] = BINS) -> Reliability:
@@ -158,7 +163,7 @@ def table(rows: list[dict]) -> str:
               "|---|" + "---|" * (len(BINS) - 1) + "---|"]
     for forecast in FORECASTS:
         r = reliability(rows, forecast)
-        cells = [f"{int(r.observed[b] * r.count[b])}/{r.count[b]} [{r.low[b]:.2f}, {r.high[b]:.2f}]" if r.count[b]
+        cells = [f"{r.hits[b]}/{r.count[b]} [{r.low[b]:.2f}, {r.high[b]:.2f}]" if r.count[b]
                  else "-" for b in range(len(r.count))]
         lines.append(f"| {forecast} | " + " | ".join(cells) +
                      f" | {r.brier:.3f} (base rate {r.base_rate:.2f}: {r.base_rate * (1 - r.base_rate):.3f}) |")
@@ -168,7 +173,7 @@ def table(rows: list[dict]) -> str:
               f"calibrated risk under tau_fail accepts; {q.events} happened:", "",
               f"| highest f_mfail | {_bin_cells()} |",
               "|---|" + "---|" * (len(BINS) - 1),
-              "| event / flights | " + " | ".join(f"{int(round(q.observed[b] * q.count[b]))}/{q.count[b]} "
+              "| event / flights | " + " | ".join(f"{q.hits[b]}/{q.count[b]} "
                                                f"(mean {q.mean[b]:.2f})" if q.count[b] else "-"
                                                for b in range(len(q.count))) + " |"]
     lines += ["", "The first assessment's f_mfail against the off-flight's failure, as tau_fail moves (misses: "

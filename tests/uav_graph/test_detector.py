@@ -40,6 +40,14 @@ def test_a_calibrated_forecast_has_the_event_at_its_rate_and_a_low_brier_score()
     assert detector.reliability(overconfident, "F_c").brier > r.brier + 0.05
 
 
+def test_the_calibration_table_counts_each_bins_events_as_they_happened():
+    """15 of 22 missions at F_c 0.2 came close (15 / 22 * 22 falls just under 15 in floating point)."""
+    rows = [r for k in range(22) for r in (row(k, "on", fc=0.2), row(k, "off", clearance=0.5 if k < 15 else 5.0))]
+    assert detector.reliability(rows, "F_c").hits.tolist() == [0, 0, 15, 0, 0, 0, 0, 0]
+    f_c = next(line for line in detector.table(rows).splitlines() if line.startswith("| F_c |"))
+    assert "| 15/22 [" in f_c
+
+
 def test_the_flights_that_never_alarmed_lose_what_their_risk_said():
     """Quiet on-flights whose highest risk p is calibrated lose about the sum of p; alarmed ones are not
     counted, and an event is coming within dsafe (or a collision) or the battery failing."""
