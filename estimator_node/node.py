@@ -48,8 +48,8 @@ from uav_model.vehicle import rotation_matrix
 
 from . import checkpoint
 from .estimator import BatteryEstimateOut, Estimator, EstimatorConfig, HealthEstimateOut, NavigationEstimate, Output
-from .motor_health import MotorHealthConfig
 from .health_record import HealthRecord
+from .motor_health import MotorHealthConfig
 
 # Same-stamp readings are processed IMU first (the prediction to t), then the corrections.
 STREAM_ORDER = {ImuReading: 0, MagReading: 1, GpsReading: 2, BatteryReading: 3, EscReading: 4}

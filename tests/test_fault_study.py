@@ -53,10 +53,12 @@ def test_a_weak_motors_drift_is_predicted_from_the_height_held_and_the_integrals
     than the vehicle. Started at the height the vehicle holds, trimmed to the integrals its motors need,
     they cover it."""
     case = fault_study.FaultCase(7, 3.5, "late")
-    shipped = fault_study.run_case(case, params, samples=300, seed=4,
-                                   assessor=AssessorConfig(height_hold_sd=MEASURED_HEIGHT_HOLD, trim_time=TRIM_TIME))
+    held_trimmed = fault_study.run_case(case, params, samples=300, seed=4, assessor=AssessorConfig(
+        height_hold_sd=MEASURED_HEIGHT_HOLD, trim_time=TRIM_TIME))
     bare = fault_study.run_case(case, params, samples=300, seed=4)  # the defaults: both off
-    print(f"coverage {bare.coverage:.2f} -> {shipped.coverage:.2f}; offset at the pass {bare.offset_predicted:+.2f} "
-          f"-> {shipped.offset_predicted:+.2f} predicted, {shipped.offset_flown:+.2f} flown")
-    assert bare.coverage < 0.6 and shipped.coverage >= 0.9
-    assert abs(shipped.offset_predicted - shipped.offset_flown) < abs(bare.offset_predicted - bare.offset_flown) - 0.5
+    print(f"coverage {bare.coverage:.2f} -> {held_trimmed.coverage:.2f}; offset at the pass "
+          f"{bare.offset_predicted:+.2f} -> {held_trimmed.offset_predicted:+.2f} predicted, "
+          f"{held_trimmed.offset_flown:+.2f} flown")
+    assert bare.coverage < 0.6 and held_trimmed.coverage >= 0.9
+    bare_error = abs(bare.offset_predicted - bare.offset_flown)
+    assert abs(held_trimmed.offset_predicted - held_trimmed.offset_flown) < bare_error - 0.5
