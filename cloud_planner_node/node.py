@@ -30,7 +30,7 @@ from uav_msgs.msg import (BatteryEstimate, HealthEstimate, MissionPlan, MissionS
                           WindForecast)
 
 from uav_interfaces import viz
-from uav_interfaces.contract import CLOCK, DIAGNOSTICS_RATE, SYNC_ACK, TOPICS, qualified, vehicle_id, vehicle_places
+from uav_interfaces.contract import CLOUD_NODE, CLOCK, DIAGNOSTICS_RATE, SYNC_ACK, TOPICS, qualified, vehicle_id, vehicle_places
 from uav_interfaces.lockstep import AckSchedule
 from uav_interfaces.odometry import state_from_odometry
 from uav_interfaces.plan_auth import announced_by, load_key, sign
@@ -117,7 +117,7 @@ class CloudPlannerNode(Node):
     """
 
     def __init__(self, **kwargs):
-        super().__init__("cloud_planner", **kwargs)
+        super().__init__(CLOUD_NODE, **kwargs)
         p = declare_config(self, CloudNodeConfig)
         names, missions = load_fleet_missions(p.scenario)
         if len(names) > 1 and p.plan_key_file:

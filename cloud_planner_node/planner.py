@@ -11,7 +11,7 @@ by Differential Evolution (collision_replan), against the battery by the roadmap
 spot (battery_replan); the new plan takes over ``plan_delay`` after it is sent. A DE replan that predicts
 no better than the active plan is not sent; nor is a roadmap replan that predicts no better than the
 emergency landing already under way (no churn between equally doomed landings). The node
-(cloud_planner_node.node) and the direct loop of the campaign (uav_graph.direct) both drive this class.
+(cloud_planner_node.node) and the direct loop of the campaign (uav_direct.loop) both drive this class.
 """
 from __future__ import annotations
 

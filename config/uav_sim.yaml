@@ -1,4 +1,4 @@
-# Parameters of the uav_sim node, with their defaults. Written by `python3 -m uav_graph.node_config`
+# Parameters of the uav_sim node, with their defaults. Written by `python3 -m uav_setup.node_config`
 # from the node's config dataclasses (do not edit: copy it, change the copy, pass it with
 # run_mission.py --params-file). Every parameter is read-only once the node runs.
 /**/uav_sim:

@@ -34,7 +34,7 @@ from std_msgs.msg import Header
 from tf2_msgs.msg import TFMessage
 from uav_msgs.msg import BatteryEstimate, EscTelemetry, HealthEstimate, MissionStatus, SyncAck
 
-from uav_interfaces.contract import BASE_FRAME, CLOCK, DIAGNOSTICS_RATE, MAP_FRAME, ODOM_FRAME, SYNC_ACK, TOPICS, vehicle_frame, vehicle_id
+from uav_interfaces.contract import ESTIMATOR_NODE, BASE_FRAME, CLOCK, DIAGNOSTICS_RATE, MAP_FRAME, ODOM_FRAME, SYNC_ACK, TOPICS, vehicle_frame, vehicle_id
 from uav_interfaces.odometry import POSE_STATES
 from uav_interfaces.ros import (END_EVENTS, CountingPublisher, declare_config, diagnostics, identity_transform,
                                 odometry_transform, published_counts, publisher, qos, quaternion_from_euler, seconds,
@@ -80,7 +80,7 @@ PARAMETER_GROUPS = (("", EstimatorNodeConfig), ("", EstimatorConfig), ("motor_he
 
 class EstimatorNode(Node):
     def __init__(self, **kwargs):
-        super().__init__("estimator", **kwargs)
+        super().__init__(ESTIMATOR_NODE, **kwargs)
         p = declare_config(self, EstimatorNodeConfig)
         self.params = load_params(p.vehicle_params or DEFAULT_PARAMS)
         self.origin = tuple(float(v) for v in p.map_origin)

@@ -21,11 +21,11 @@ from estimator_node.estimator import Estimator, EstimatorConfig
 from estimator_node.health_record import HealthRecord
 from estimator_node.motor_health import MotorHealthEstimator
 from estimator_node.navigation import NavigationFilter, NavigationNoise, gps_model, propagate
-from uav_graph.evaluation import fly
+from uav_direct.flown import fly
 from uav_model.params import load_params
 from uav_model.scenario import load_scenario
 from uav_sim_node.flight import Flight
-from uav_graph.cli import OneLineParser
+from uav_setup.cli import OneLineParser
 
 
 def per_call(fn, calls: int, repeat: int = 5) -> float:

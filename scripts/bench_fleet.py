@@ -12,12 +12,12 @@ import sys
 import time
 
 from cloud_planner_node.traffic import SafetyBound, Traffic
-from uav_graph.direct import DirectConfig, fly_fleet
-from uav_graph.evaluation import flown_to
+from uav_direct.loop import DirectConfig, fly_fleet
+from uav_direct.flown import flown_to
 from uav_model.fleet import load_fleet
 from uav_model.params import load_params
 from uav_sim_node.world import fleet_seeds
-from uav_graph.cli import OneLineParser
+from uav_setup.cli import OneLineParser
 
 
 def best(fn, repeat: int) -> tuple[float, float]:

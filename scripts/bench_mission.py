@@ -2,7 +2,7 @@
 """Benchmark the README's main command: one mission, in each mode, with its wall time split by work.
 
 Each graph mode runs ``scripts/run_mission.py`` as a user does (a fresh process tree, lock-step,
-deterministic); the direct loop (uav_graph.direct, the campaign's) runs here. The split comes from the
+deterministic); the direct loop (uav_direct.loop, the campaign's) runs here. The split comes from the
 run's ``summary.json`` (``work_s``: each process's CPU time and the work its nodes timed,
 uav_interfaces/work.py):
 
@@ -28,8 +28,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from uav_graph import env
-from uav_graph.cli import OneLineParser
+from uav_setup import env
+from uav_setup.cli import OneLineParser
 
 ROOT = Path(__file__).resolve().parents[1]
 MODES = {"processes": [], "in-process": ["--in-process"], "two-host": ["--two-host"]}
@@ -49,7 +49,7 @@ def run_graph(scenario: str, mode: str, out: Path) -> dict:
 
 
 def run_direct(scenario: str) -> dict:
-    from uav_graph.direct import fly_direct
+    from uav_direct.loop import fly_direct
     from uav_model.params import load_params
     from uav_model.scenario import load_scenario
 
@@ -84,8 +84,8 @@ def main() -> int:
     if args.cold:  # what a fresh set-up does: an empty cache, then scripts/setup.sh's warm-up
         shutil.rmtree(env.kernel_cache(), ignore_errors=True)
         t0 = time.perf_counter()
-        subprocess.run([sys.executable, "-m", "uav_graph.warm"], check=True, capture_output=True)
-        warm = f"; the set-up's kernel warm-up (uav_graph/warm.py) took {time.perf_counter() - t0:.1f} s"
+        subprocess.run([sys.executable, "-m", "uav_direct.warm"], check=True, capture_output=True)
+        warm = f"; the set-up's kernel warm-up (uav_direct/warm.py) took {time.perf_counter() - t0:.1f} s"
         modes = [modes[0], *modes]
     print(f"`scripts/bench_mission.py --scenario {args.scenario}`{' --cold' * args.cold}: wall [s] of the whole "
           f"command (start-up included); work [s] summed over the processes{warm}\n")

@@ -18,14 +18,14 @@ import numpy as np
 from scipy.optimize import differential_evolution as scipy_de
 
 
-from uav_graph.evaluation import flown_to
+from uav_direct.flown import flown_to
 
 from cloud_planner_node import collision_replan
 from cloud_planner_node.de import DEConfig, differential_evolution
 from cloud_planner_node.prm import Roadmap, RoadmapConfig
 from uav_model.params import load_params
 from uav_model.scenario import load_scenario
-from uav_graph.cli import OneLineParser
+from uav_setup.cli import OneLineParser
 
 
 def best_of(query, repeat: int = 7) -> tuple[tuple[float, float], object]:

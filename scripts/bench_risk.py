@@ -16,13 +16,13 @@ import time
 import numpy as np
 
 
-from uav_graph.evaluation import flown_to
+from uav_direct.flown import flown_to
 
 from uav_model.control import CascadedController
 from uav_model.params import load_params
 from uav_model.vehicle import Degradation, OctocopterModel, VehicleState
 from uav_model.wind import DrydenTurbulence, low_altitude_scales
-from uav_graph.cli import OneLineParser
+from uav_setup.cli import OneLineParser
 
 
 def loop_rate(params, belief, wind, plan, dt: float, steps: int, vehicles: int) -> float:

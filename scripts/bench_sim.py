@@ -28,7 +28,7 @@ from uav_model.trajectory import ReferenceBank, Trajectory
 from uav_model.vehicle import Degradation, OctocopterModel, VehicleState
 from uav_model.wind import DrydenTurbulence, low_altitude_scales
 from uav_sim_node.flight import Flight
-from uav_graph.cli import OneLineParser
+from uav_setup.cli import OneLineParser
 
 
 class Batch:

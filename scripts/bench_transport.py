@@ -25,8 +25,8 @@ import subprocess
 import sys
 import time
 
-from uav_graph import env
-from uav_graph.cli import OneLineParser
+from uav_setup import env
+from uav_setup.cli import OneLineParser
 from uav_graph.mission import default_domain_id
 
 READY_TIMEOUT = 20.0  # s for the two ends to discover each other

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Fly N seeded random missions with the framework on and off; CSV, markdown table, plots (uav_graph/campaign.py).
+"""Fly N seeded random missions with the framework on and off; CSV, markdown table, plots (uav_studies/campaign.py).
 
     .venv/bin/python scripts/campaign.py --missions 200 --seed 1 --workers 2 --out out/campaign
 
@@ -13,8 +13,9 @@ from pathlib import Path
 from cloud_planner_node.assessor import AssessorConfig
 from cloud_planner_node.battery_replan import POLICIES
 from cloud_planner_node.planner import PlannerConfig
-from uav_graph import campaign, cluster
-from uav_graph.cli import OneLineParser
+from uav_studies import campaign
+from uav_studies import cluster
+from uav_setup.cli import OneLineParser
 
 
 def main() -> int:

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The detector's outcomes of campaigns that flew the same missions' on-flights another way (another
 tau_fail, battery policy or assessment parameter: campaign.py --assessor) against the off-flights they
-share, one row per campaign (uav_graph/detector.py closed_loop), over the missions every one of them flew.
+share, one row per campaign (uav_studies/detector.py closed_loop), over the missions every one of them flew.
 
     .venv/bin/python scripts/compare_campaigns.py "paper=docs/campaign_heldout" "path risk=out/campaign_path"
 """
@@ -9,8 +9,10 @@ import _bootstrap  # noqa: F401  (re-executes this script in .venv with the ROS 
 import sys
 from pathlib import Path
 
-from uav_graph import campaign, detector
-from uav_graph.cli import OneLineParser
+from uav_studies import campaign
+
+from uav_studies import detector
+from uav_setup.cli import OneLineParser
 
 RUN_COLUMNS = ("wall_s", "scenario_file")  # of how and where a flight ran, not what it flew
 

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The fault study (uav_graph/fault_study.py): every motor, factor and onset of a motor fault on the
+"""The fault study (uav_studies/fault_study.py): every motor, factor and onset of a motor fault on the
 motor_fault mission; how well the cloud's prediction from the first fault report covers the flown path.
 
     python3 scripts/fault_study.py [--motors 1 2 ...] [--factors 1.5 2 ...] [--onsets early late]
@@ -22,8 +22,8 @@ from pathlib import Path
 import numpy as np
 
 from cloud_planner_node.assessor import AssessorConfig
-from uav_graph import fault_study
-from uav_graph.cli import OneLineParser
+from uav_studies import fault_study
+from uav_setup.cli import OneLineParser
 from uav_model.params import load_params
 
 

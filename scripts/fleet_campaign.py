@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Fly N seeded random fleets of 2-10 vehicles with the cloud on and off, on Dask (uav_graph/fleet_campaign.py).
+"""Fly N seeded random fleets of 2-10 vehicles with the cloud on and off, on Dask (uav_studies/fleet_campaign.py).
 
     .venv/bin/python scripts/fleet_campaign.py --missions 10 --seed 1 --workers 2 --out out/fleet_campaign
 
@@ -11,9 +11,11 @@ import sys
 from pathlib import Path
 
 from cloud_planner_node.assessor import AssessorConfig
-from uav_graph import campaign, cluster, fleet_campaign
+from uav_studies import campaign
+from uav_studies import cluster
+from uav_studies import fleet_campaign
 from uav_model.mission import MAX_VEHICLES
-from uav_graph.cli import OneLineParser
+from uav_setup.cli import OneLineParser
 
 
 def main() -> int:

@@ -10,7 +10,7 @@ import yaml
 from uav_model.fleet import parse_fleet
 from uav_model.mission import MAX_VEHICLES
 from uav_sim_node.citygen import random_fleet, random_scenario
-from uav_graph.cli import OneLineParser
+from uav_setup.cli import OneLineParser
 
 
 def main() -> int:

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""How wide the cloud's prediction is against the flights it predicts (uav_graph/navigation_spread.py).
+"""How wide the cloud's prediction is against the flights it predicts (uav_studies/navigation_spread.py).
 
     python3 scripts/navigation_spread.py (--scenario NAME|PATH | --mission SEED) [--seeds 20] [--t0 5]
                                          [--times 10 20 30 40 60] [--samples 500] [--floor M]
@@ -15,11 +15,11 @@ import sys
 import numpy as np
 
 from cloud_planner_node.prediction import MEASURED_NAVIGATION_FLOOR
-from uav_graph import navigation_spread
+from uav_studies import navigation_spread
 from uav_model.params import load_params
 from uav_model.scenario import ScenarioError, load_scenario, parse_scenario
 from uav_sim_node.citygen import random_scenario
-from uav_graph.cli import OneLineParser
+from uav_setup.cli import OneLineParser
 
 
 def main() -> int:

@@ -18,8 +18,10 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
-from uav_graph.evaluation import Trace, navigation_metrics, trace_from_bag
-from uav_graph.cli import OneLineParser
+from uav_direct.flown import Trace
+
+from uav_studies.evaluation import navigation_metrics, trace_from_bag
+from uav_setup.cli import OneLineParser
 
 
 def position_figure(trace: Trace, path: Path) -> None:

@@ -26,13 +26,13 @@ import matplotlib.pyplot as plt
 from matplotlib.patches import Rectangle
 from plot_estimator import battery_figure, position_figure
 
-from uav_graph.bag import read_messages
-from uav_graph.evaluation import trace_from_bag
+from uav_bags.bag import read_messages
+from uav_studies.evaluation import trace_from_bag
 from uav_interfaces.contract import NAMESPACE
 from uav_model.params import load_params
 from uav_model.scenario import parse_scenario
 from uav_model.trajectory import bspline_path
-from uav_graph.cli import OneLineParser
+from uav_setup.cli import OneLineParser
 
 # uav_msgs/MissionStatus events drawn on the map
 FAULT, COLLIDED, LANDED, CRASHED = 8, 5, 4, 6

@@ -7,10 +7,10 @@ from pathlib import Path
 import rclpy
 from rclpy.executors import ExternalShutdownException
 
-from uav_graph.node_config import GRAPH_PARAMS
-from uav_graph.recorder import RecorderNode
+from uav_setup.node_config import GRAPH_PARAMS
+from uav_bags.recorder import RecorderNode
 from uav_interfaces.contract import NAMESPACE, TOPICS
-from uav_graph.cli import OneLineParser
+from uav_setup.cli import OneLineParser
 from uav_interfaces.executor import StaticSingleThreadedExecutor
 
 

@@ -8,8 +8,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from uav_graph.bag_repair import find_mcap, salvage
-from uav_graph.cli import OneLineParser
+from uav_bags.repair import find_mcap, salvage
+from uav_setup.cli import OneLineParser
 
 
 def main() -> int:

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Republish a recorded flight's sensor topics and /clock on sim time (see uav_graph/replay.py).
+"""Republish a recorded flight's sensor topics and /clock on sim time (see uav_bags/replay.py).
 
 With ``--estimator OUT`` the flight is instead replayed in lock-step through a fresh estimator with the
 run's parameters (RUN/params.yaml), its outputs recorded to OUT/bag and compared with the recorded ones.
@@ -11,10 +11,10 @@ from pathlib import Path
 import rclpy
 from rclpy.executors import ExternalShutdownException
 
-from uav_graph.node_config import GRAPH_PARAMS
-from uav_graph.replay import ReplayNode, drive
+from uav_setup.node_config import GRAPH_PARAMS
+from uav_bags.replay import ReplayNode, drive
 from uav_interfaces.contract import NAMESPACE
-from uav_graph.cli import OneLineParser
+from uav_setup.cli import OneLineParser
 from uav_interfaces.executor import StaticSingleThreadedExecutor
 
 
@@ -50,7 +50,7 @@ def main() -> int:
 
 def rerun(args) -> int:
     from uav_graph.mission import default_domain_id
-    from uav_graph.rerun import rerun_estimator
+    from uav_bags.rerun import rerun_estimator
 
     run_dir = args.bag.resolve().parent
     if not (run_dir / "params.yaml").exists():

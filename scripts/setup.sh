@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # One-command set-up: virtual environment, pinned requirements, cmake export repair, interface builds, plan
 # key, compiled kernels. Idempotent: a second run only checks and takes seconds. The main command and the
-# test command run it themselves when what it sets up has changed (uav_graph/env.py: set_up). A step that
+# test command run it themselves when what it sets up has changed (uav_setup/env.py: set_up). A step that
 # fails ends it with one line naming the step and its log, and exit code 2.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -60,7 +60,7 @@ STEP="the plan key of uav1"; LOG=""
 "$PY" -m uav_interfaces.plan_auth uav1
 
 STEP="the import check of rclpy and the interfaces"
-"$PY" -m uav_graph.env --check
+"$PY" -m uav_setup.env --check
 STEP="the kernels' compilation"
-"$PY" -m uav_graph.warm  # every compiled kernel into the kernel cache, so that no flight compiles
-"$PY" -m uav_graph.env --mark-set-up  # what this set up, so that the commands know when to run it again
+"$PY" -m uav_direct.warm  # every compiled kernel into the kernel cache, so that no flight compiles
+"$PY" -m uav_setup.env --mark-set-up  # what this set up, so that the commands know when to run it again

@@ -7,7 +7,7 @@
 not depend on tau (no cloud), so each tau's campaign (``OUT/tau_<tau>/``) starts from the base's
 off-flights and flies only the on-flights, at that tau_fail and tau_safe at the paper's ratio 0.75 to it,
 with the base's samples and battery policy. Rerunning resumes. Prints the table over the taus and the
-base (uav_graph.detector.closed_loop) and writes it to OUT/table.md.
+base (uav_studies.detector.closed_loop) and writes it to OUT/table.md.
 """
 import _bootstrap  # noqa: F401  (re-executes this script in .venv with the ROS environment)
 import argparse
@@ -16,9 +16,11 @@ import re
 import sys
 from pathlib import Path
 
-from uav_graph import campaign, detector
+from uav_studies import campaign
+
+from uav_studies import detector
 from uav_model.mission import THRESHOLD_DEFAULTS
-from uav_graph.cli import OneLineParser
+from uav_setup.cli import OneLineParser
 
 
 def base_command(base: Path) -> dict[str, str]:

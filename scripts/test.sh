@@ -5,8 +5,8 @@
 # this process (for -s, pdb).
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-# set up first if needed (a fresh clone, changed requirements or interfaces): uav_graph/env.py, set_up
-python3 "$ROOT/uav_graph/env.py" --set-up || exit 2
+# set up first if needed (a fresh clone, changed requirements or interfaces): uav_setup/env.py, set_up
+python3 "$ROOT/uav_setup/env.py" --set-up || exit 2
 cd "$ROOT"
-exec "$ROOT/.venv/bin/python" -m uav_graph.env -- "$ROOT/.venv/bin/python" -m pytest \
+exec "$ROOT/.venv/bin/python" -m uav_setup.env -- "$ROOT/.venv/bin/python" -m pytest \
   -n "${UAV_TEST_WORKERS:-2}" --dist loadfile "$@"

@@ -22,7 +22,7 @@ import subprocess
 from dataclasses import dataclass
 from pathlib import Path
 
-from .env import MAX_DOMAIN_ID, socket_buffers
+from uav_setup.env import MAX_DOMAIN_ID, socket_buffers
 
 SUBNET = "10.203"  # 10.203.<domain>.0/30 per pair
 

@@ -30,7 +30,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from uav_interfaces.contract import CLOUD_LATENCY, NAMESPACE, qualified, vehicle_id, vehicle_places
+from uav_interfaces.contract import CLOUD_LATENCY, CLOUD_NODE, ESTIMATOR_NODE, RECORDER_NODE, RELAY_NODE, NAMESPACE, qualified, vehicle_id, vehicle_places
 from uav_interfaces.plan_auth import PlanKeyError, announced_by, authenticate, load_key, make_key
 from uav_interfaces.work import cpu_seconds, summed
 from uav_model.fleet import Fleet, load_fleet
@@ -38,26 +38,24 @@ from uav_model.mission import ScenarioError
 
 from uav_sim_node.world import fleet_seeds
 
-from . import env, fleet_run
-from .cli import OneLineParser
-from .direct import separation_summary
-from .hosts import HostPair
-from .hosts import available as hosts_available
-from .link import LinkConfig
-from .node_config import shipped_ros_args
-from .process import PUBLISHED_DIR, Reports, collect, published_by, work_by
-from .supervisor import Supervisor
+from uav_setup import env
+
+from uav_direct import fleet_run
+from uav_setup.cli import OneLineParser
+from uav_direct.loop import separation_summary
+from uav_graph.hosts import HostPair
+from uav_graph.hosts import available as hosts_available
+from uav_model.link import LinkConfig
+from uav_setup.node_config import shipped_ros_args
+from uav_graph.process import PUBLISHED_DIR, Reports, collect, published_by, work_by
+from uav_graph.supervisor import Supervisor
 
 VEHICLE = vehicle_id(NAMESPACE)
-RECORDER = "recorder"
 WALL_TIMEOUT_PER_VEHICLE = 1800.0  # [s] run_mission.py's default wall-time limit, per vehicle of the fleet
 # How far the clock may run ahead of the recorder [s]: its queues hold 10000 messages a topic (100 s of the
-# fastest), so it may take them in batches (uav_graph/recorder.py); it acknowledges every RECORDER_ACK_PERIOD.
+# fastest), so it may take them in batches (uav_bags/recorder.py); it acknowledges every RECORDER_ACK_PERIOD.
 RECORDER_WINDOW = 1.0
 RECORDER_ACK_PERIOD = 0.1
-ESTIMATOR = "estimator"
-CLOUD = "cloud_planner"
-RELAY = "link_relay"
 CHECKPOINT = "estimator_checkpoint.json"        # the estimator's warm-start state, in the run folder
 # Topics whose publishers must exist before the recorder acknowledges the first clock tick.
 CLOUD_TOPICS = ("risk", "viz/predicted_path")
@@ -84,7 +82,7 @@ class MissionConfig:
     kill: tuple[tuple[str, float], ...] = ()  # fault injection: (process, sim time [s]) to SIGKILL it at
     link: LinkConfig | None = None     # a link relay between onboard and cloud (uav_graph.relay)
     two_host: bool = False             # vehicle and cloud on two hosts joined by a veth link (uav_graph.hosts)
-    view: int | None = None            # serve the live view on this port (0: any free one; uav_graph.live_view)
+    view: int | None = None            # serve the live view on this port (0: any free one; uav_view.live_view)
     dynamic_bound: bool = False        # a fleet: the dynamic safety bound between vehicles (cloud_planner_node.traffic)
     scheduler: str = ""                # a fleet: the Dask scheduler the cloud's predictions run on (distributed.py)
 
@@ -160,12 +158,12 @@ def node_parameters(cfg: MissionConfig, fleet: Fleet, seed: int | None, layout: 
     """The ROS parameters of every node of the run, keyed as a ``--params-file`` expects; ``seed`` None: each
     vehicle's scenario's own."""
     layout = layout or Layout.of(fleet)
-    estimators = [qualified(ns, ESTIMATOR) for ns in layout.namespaces]
-    windows = {layout.node(RECORDER): RECORDER_WINDOW, **{e: cfg.lockstep_window for e in estimators}}
+    estimators = [qualified(ns, ESTIMATOR_NODE) for ns in layout.namespaces]
+    windows = {layout.node(RECORDER_NODE): RECORDER_WINDOW, **{e: cfg.lockstep_window for e in estimators}}
     if cfg.cloud:  # the cloud's plans take over cloud_latency after their stamp: it may lag the vehicle as much
-        windows[layout.node(CLOUD)] = cfg.cloud_latency
+        windows[layout.node(CLOUD_NODE)] = cfg.cloud_latency
     if cfg.link is not None:  # each vehicle's relay, in its namespace
-        windows |= {qualified(ns, RELAY): cfg.lockstep_window for ns in layout.namespaces}
+        windows |= {qualified(ns, RELAY_NODE): cfg.lockstep_window for ns in layout.namespaces}
     # in lock-step the DE runs its fixed generations (reproducible); in real time it stops at its budget
     cloud = {"scenario": fleet.source, "seed": fleet.scenarios[0].seed if seed is None else seed,
              "replan": cfg.replan, "plan_delay": cfg.cloud_latency, "deterministic_budget": cfg.realtime == 0}
@@ -186,7 +184,7 @@ def node_parameters(cfg: MissionConfig, fleet: Fleet, seed: int | None, layout: 
             "health_record": str(layout.health_record(cfg.health_record, i) or ""),
             "checkpoint": str(layout.folder(Path(cfg.out).resolve(), i) / CHECKPOINT),
             **({"frame_prefix": layout.frame_prefix(i)} if not layout.single else {})}}
-    params[layout.node(CLOUD)] = {"ros__parameters": cloud}
+    params[layout.node(CLOUD_NODE)] = {"ros__parameters": cloud}
     return params
 
 
@@ -245,10 +243,10 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
     from uav_interfaces.executor import StaticSingleThreadedExecutor
     from uav_sim_node.node import UavSimNode, drive
 
-    from .progress import ProgressNode
-    from .recorder import RecorderNode
-    from .relay import LinkRelayNode, cloud_remaps
-    from .shm import clean_stale_segments
+    from uav_graph.progress import ProgressNode
+    from uav_bags.recorder import RecorderNode
+    from uav_graph.relay import LinkRelayNode, cloud_remaps
+    from uav_graph.shm import clean_stale_segments
 
     clean_stale_segments()
     wall0, cpu0 = time.monotonic(), cpu_seconds()
@@ -261,7 +259,7 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
     executor = StaticSingleThreadedExecutor(context=context)
     view = None
     if cfg.view is not None:
-        from . import live_view
+        from uav_view import live_view
 
         try:
             view = live_view.LiveViewNode(cfg.view, layout.node_namespace, layout.names, keys, context=context)
@@ -319,7 +317,7 @@ def run_mission(cfg: MissionConfig, hosts: HostPair | None = None) -> dict:
                                     | {PUBLISHED_DIR: str(out / "published")})
             kills = dict(cfg.kill)
             for name, module, namespace in _processes(layout, cfg.cloud):
-                argv = [sys.executable, "-m", f"uav_graph.{module}", *ros_args, "-r", f"__ns:={namespace}",
+                argv = [sys.executable, "-m", f"uav_graph.{module}_process", *ros_args, "-r", f"__ns:={namespace}",
                         *(remaps if module == "cloud" else [])]
                 restarts, kill_at = 0 if module == "onboard" else cfg.restarts, kills.get(name)
                 if hosts is not None and module == "cloud":  # on the other host, with that host's profile
@@ -443,8 +441,8 @@ def risk_summary(bag: Path, key: bytes, namespace: str = NAMESPACE) -> dict:
     from uav_model.plan import REASON_NAMES
     from uav_model.route_rules import MAX_WAYPOINTS
 
-    from .bag import read_messages
-    from .summary import assessment_entry, predicted_end_entry, reassessed, replan_budget
+    from uav_bags.bag import read_messages
+    from cloud_planner_node.report import assessment_entry, predicted_end_entry, reassessed, replan_budget
 
     vehicle = vehicle_id(namespace)
     names = {k: qualified(namespace, k) for k in ("risk", "plan", "mission/active_plan", "/diagnostics")}
@@ -618,7 +616,7 @@ def _port_error(port: int) -> str:
     """Why the live view cannot serve on its host's ``port``, or ""."""
     import socket
 
-    from .live_view import HOST
+    from uav_view.live_view import HOST
 
     if not 0 <= port <= 65535:
         return "a port must be in [0, 65535]"
@@ -642,7 +640,7 @@ def _params_file_error(path: Path) -> str:
         return f"not valid YAML ({' '.join(str(exc).split())})"
     if not isinstance(data, dict) or not data:
         return f"must map node names to {{ros__parameters: ...}}, got {type(data).__name__}"
-    from .node_config import parameter_error
+    from uav_setup.node_config import parameter_error
 
     for node, entry in data.items():
         if not isinstance(entry, dict) or not isinstance(entry.get("ros__parameters"), dict):
@@ -655,7 +653,7 @@ def _params_file_error(path: Path) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from .live_view import DEFAULT_PORT, HOST, ViewError
+    from uav_view.live_view import DEFAULT_PORT, HOST, ViewError
 
     parser = OneLineParser(description="Fly a scenario through the node graph and record it.")
     parser.add_argument("--scenario", required=True,
@@ -695,7 +693,7 @@ def main(argv: list[str] | None = None) -> int:
                         help=f"stop a run that has not ended after S of wall time (default "
                              f"{WALL_TIMEOUT_PER_VEHICLE:g} s per vehicle)")
     parser.add_argument("--direct", action="store_true",
-                        help="fly the nodes' cores wired directly, without DDS or a bag (uav_graph/direct.py): "
+                        help="fly the nodes' cores wired directly, without DDS or a bag (uav_direct/loop.py): "
                              "the campaigns' loop, for one vehicle or a fleet")
     parser.add_argument("--scheduler", default=None, metavar="ADDRESS",
                         help="a fleet: the Dask scheduler (tcp://HOST:8786) whose workers predict the cloud's "

@@ -48,6 +48,11 @@ def vehicle_frame(prefix: str, name: str) -> str:
     prefix (``uav2/base_link``), as robot_state_publisher's ``frame_prefix`` does; alone, ``prefix`` is ""."""
     return name if name == MAP_FRAME else prefix + name
 
+# The names of the graph's nodes: the node packages name themselves with them, and the runner, the relay and the
+# tools address their parameters and diagnostics by them.
+SIM_NODE, ESTIMATOR_NODE, CLOUD_NODE = "uav_sim", "estimator", "cloud_planner"
+RECORDER_NODE, RELAY_NODE = "recorder", "link_relay"
+
 DIAGNOSTICS_RATE = 1.0  # [Hz] of every node's /diagnostics report (the estimator's: its diagnostics_rate parameter)
 
 CLOCK = Topic("/clock", "rosgraph_msgs/msg/Clock", "reliable")

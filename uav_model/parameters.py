@@ -3,7 +3,7 @@
 As in PX4's parameter files (description, type, default, min, max, unit), a field made with
 :func:`parameter` carries its description, unit and range beside its default. The ROS side
 (uav_interfaces.ros.declare_config) declares each such field on a node with a ``ParameterDescriptor``
-and builds the config back by keyword; uav_graph/node_config.py writes the shipped ``config/<node>.yaml``
+and builds the config back by keyword; uav_setup/node_config.py writes the shipped ``config/<node>.yaml``
 (ros2/demos' ``params.yaml``) from the same fields, and the direct loop builds the same configs without
 ROS. So a default, a range or a description lives in one place.
 """

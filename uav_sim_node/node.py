@@ -28,7 +28,7 @@ from visualization_msgs.msg import MarkerArray
 from uav_msgs.msg import EscTelemetry, MissionOutcome, MissionPlan, MissionStatus, SyncAck, TruthState, WindForecast
 
 from uav_interfaces import viz
-from uav_interfaces.contract import (BASE_FRAME, CLOCK, DIAGNOSTICS_RATE, GPS_FRAME, IMU_FRAME, MAG_FRAME, MAP_FRAME, SYNC_ACK, TOPICS,
+from uav_interfaces.contract import (SIM_NODE, BASE_FRAME, CLOCK, DIAGNOSTICS_RATE, GPS_FRAME, IMU_FRAME, MAG_FRAME, MAP_FRAME, SYNC_ACK, TOPICS,
                                      TRUTH_FRAME, qualified, vehicle_frame, vehicle_id,
                                      vehicle_places)
 from uav_interfaces.lockstep import LockstepBarrier
@@ -96,7 +96,7 @@ class UavSimNode(Node):
     """
 
     def __init__(self, **kwargs):
-        super().__init__("uav_sim", **kwargs)
+        super().__init__(SIM_NODE, **kwargs)
         cfg = declare_config(self, SimNodeConfig)
         fleet = load_fleet(cfg.scenario)
         self.params = load_params(cfg.vehicle_params or DEFAULT_PARAMS)

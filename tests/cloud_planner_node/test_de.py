@@ -3,12 +3,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from uav_graph.evaluation import flown_to
+from uav_direct.flown import flown_to
 from scipy.optimize import rosen
 
 from cloud_planner_node.collision_replan import replan_collision
 from cloud_planner_node.de import DEConfig, differential_evolution
-from uav_graph.evaluation import fly
+from uav_direct.flown import fly
 
 
 @pytest.mark.fast

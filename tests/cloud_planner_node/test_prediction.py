@@ -12,7 +12,8 @@ from cloud_planner_node.assessor import AssessorConfig, MissionAssessor
 from cloud_planner_node.prediction import (MEASURED_HEIGHT_HOLD, MEASURED_NAVIGATION_FLOOR, Belief, PlanReference,
                                            Predictor, WindBelief)
 from cloud_planner_node.risk import assess, end_of_life
-from uav_graph.evaluation import Trace, belief_of, flown_to, fly, navigation_errors
+from uav_direct.flown import Trace, belief_of, flown_to, fly
+from uav_studies.evaluation import navigation_errors
 from uav_model.scenario import load_scenario
 
 

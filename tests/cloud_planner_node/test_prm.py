@@ -4,11 +4,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import yaml
-from uav_graph.evaluation import flown_to
+from uav_direct.flown import flown_to
 
 from cloud_planner_node.battery_replan import replan_battery
 from cloud_planner_node.prm import Roadmap, RoadmapConfig, segment_clear, shortcut
-from uav_graph.evaluation import fly
+from uav_direct.flown import fly
 from uav_model.city import City
 from uav_model.route_progress import ROUTE_CORRIDOR
 from uav_sim_node.citygen import random_scenario

@@ -13,7 +13,8 @@ import pytest
 from estimator_node import checkpoint
 from estimator_node.estimator import Estimator, EstimatorConfig
 from estimator_node.health_record import HealthRecord
-from uav_graph.evaluation import fly, navigation_metrics
+from uav_direct.flown import fly
+from uav_studies.evaluation import navigation_metrics
 from uav_model.scenario import load_scenario
 from uav_sim_node.flight import Flight
 

@@ -14,8 +14,8 @@ from pathlib import Path
 import pytest
 import yaml
 
-from uav_graph.bag import read_messages
-from uav_graph.bag_repair import salvage
+from uav_bags.bag import read_messages
+from uav_bags.repair import salvage
 from uav_model.mission import SHIPPED
 
 pytestmark = [pytest.mark.ros, pytest.mark.mission]

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from uav_graph import hosts
-from uav_graph.bag import read_messages
+from uav_bags.bag import read_messages
 from uav_graph.hosts import HostPair
 from uav_model.scenario import load_scenario
 

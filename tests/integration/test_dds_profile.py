@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from uav_graph import env
+from uav_setup import env
 
 pytestmark = [pytest.mark.ros, pytest.mark.fast]
 

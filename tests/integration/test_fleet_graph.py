@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 import yaml
 
-from uav_graph.link import LinkConfig
+from uav_model.link import LinkConfig
 from uav_graph.mission import MissionConfig, run_mission
 
 from .foxglove_client import protobuf_class, watch
@@ -33,7 +33,7 @@ def _free_port() -> int:
 def crossing(tmp_path_factory, new_domain_id):
     """fleet_crossing with the cloud (100 samples) in separate processes, each vehicle's link to the cloud
     slow and lossy (a relay each), watched from start to end by a Foxglove client, the cloud killed after
-    uav2 gave way and uav1's estimator after it (alone it collides: tests/uav_graph/test_fleet.py, in the
+    uav2 gave way and uav1's estimator after it (alone it collides: tests/uav_direct/test_fleet.py, in the
     direct loop, which steps the same world)."""
     root = tmp_path_factory.mktemp("fleet_crossing")
     params = root / "params.yaml"
@@ -78,7 +78,7 @@ def test_with_the_cloud_uav2_gives_way_at_the_crossing(crossing):
     assert 20.0 <= processes["cloud"]["killed_at"] < 20.5 and processes["cloud"]["restarts"] == 1
     assert 25.0 <= processes["estimator_uav1"]["killed_at"] < 25.5 and processes["estimator_uav1"]["restarts"] == 1
     assert processes["estimator_uav2"]["restarts"] == 0
-    from uav_graph.bag import read_messages
+    from uav_bags.bag import read_messages
 
     risk = read_messages(root / "on" / "bag", ["/uav1/risk", "/uav2/risk"])
     for topic, msgs in risk.items():  # the cloud went on assessing each vehicle after its restart

@@ -101,7 +101,7 @@ def _stamp_ns(header) -> int:
 def test_tf_in_the_bag_chains_map_odom_base_link_at_every_odometry_stamp(in_process_run):
     """REP-105 on /tf and /tf_static: the estimate as map -> odom -> base_link, the truth as its own frame,
     the sensors' frames under base_link, and every sensor stamped in its own frame."""
-    from uav_graph.bag import read_messages
+    from uav_bags.bag import read_messages
 
     out, _ = in_process_run
     m = read_messages(out / "bag", ["/tf", "/tf_static", "/uav1/estimate/odometry", "/uav1/truth/odometry",
@@ -132,7 +132,7 @@ def test_tf_in_the_bag_chains_map_odom_base_link_at_every_odometry_stamp(in_proc
 
 
 def test_diagnostics_are_on_the_aggregators_topic_with_the_vehicle_as_hardware_id(in_process_run):
-    from uav_graph.bag import read_messages
+    from uav_bags.bag import read_messages
 
     out, summary = in_process_run
     assert "/uav1/diagnostics" not in summary["recorded_messages"]
@@ -229,7 +229,7 @@ def test_separate_processes_give_the_same_summary_and_bind_only_loopback(in_proc
         second.pop(key, None)
     assert second == first  # the published counts too: every process reported its own as it stopped
     # and the onboard estimator computed exactly the same estimates in the other process layout
-    from uav_graph.bag import read_raw
+    from uav_bags.bag import read_raw
 
     topics = ["/uav1/estimate/odometry", "/uav1/estimate/battery", "/uav1/estimate/health"]
     a, b = read_raw(in_process_run[0] / "bag", topics), read_raw(out / "bag", topics)
@@ -238,7 +238,7 @@ def test_separate_processes_give_the_same_summary_and_bind_only_loopback(in_proc
 
 
 def test_estimates_in_the_bag_track_the_recorded_truth(in_process_run):
-    from uav_graph.evaluation import navigation_metrics, trace_from_bag
+    from uav_studies.evaluation import navigation_metrics, trace_from_bag
 
     out, _ = in_process_run
     trace = trace_from_bag(out / "bag")
@@ -250,7 +250,7 @@ def test_estimates_in_the_bag_track_the_recorded_truth(in_process_run):
 
 
 def test_rerunning_the_estimator_on_the_bag_reproduces_its_recorded_outputs(in_process_run, tmp_path, domain_id):
-    from uav_graph.rerun import rerun_estimator
+    from uav_bags.rerun import rerun_estimator
 
     out, _ = in_process_run
     result = rerun_estimator(out, tmp_path, domain_id)
@@ -263,8 +263,8 @@ def test_replay_republishes_every_recorded_sensor_message(in_process_run, tmp_pa
     import rclpy
     from rosbags.highlevel import AnyReader
 
-    from uav_graph.recorder import RecorderNode
-    from uav_graph.replay import ReplayNode, drive
+    from uav_bags.recorder import RecorderNode
+    from uav_bags.replay import ReplayNode, drive
     from uav_interfaces.executor import StaticSingleThreadedExecutor
 
     out, _ = in_process_run
@@ -319,7 +319,7 @@ def test_low_battery_alone_lands_at_a_spot_by_its_onboard_failsafe(tmp_path, dom
 def test_motor_fault_without_replanning_shows_the_risk_before_the_collision(tmp_path, domain_id):
     """Paper Fig. 9: after the fault the predicted risk near b2 rises above tau_fail = 0.8, well before
     the degraded vehicle, left on its plan, hits b2."""
-    from uav_graph.bag import read_messages
+    from uav_bags.bag import read_messages
 
     summary = run_mission(MissionConfig("motor_fault", tmp_path, in_process=True, domain_id=domain_id,
                                         replan=False))

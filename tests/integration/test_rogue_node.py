@@ -132,7 +132,7 @@ class Rogue(threading.Thread):
 def flights(_low_battery_flight, tmp_path_factory, new_domain_id):
     """Flight A undisturbed (conftest.py), flight B under attack: (summary A, summary B, what the rogue
     sent, out B)."""
-    from uav_graph.bag import read_raw
+    from uav_bags.bag import read_raw
     from uav_graph.mission import MissionConfig, run_mission
 
     root = tmp_path_factory.mktemp("rogue")
@@ -176,7 +176,7 @@ def test_over_a_thousand_hostile_plans_none_flies_each_is_counted_and_the_missio
 
 
 def test_the_genuine_plan_of_an_earlier_flight_is_rejected_naming_the_nonce(flights):
-    from uav_graph.bag import read_messages
+    from uav_bags.bag import read_messages
 
     *_, out = flights
     status = read_messages(out / "bag", ["/uav1/mission/status"])["/uav1/mission/status"]

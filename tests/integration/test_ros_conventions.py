@@ -6,7 +6,7 @@ import time
 
 import pytest
 
-from uav_graph.node_config import shipped_ros_args
+from uav_setup.node_config import shipped_ros_args
 
 pytestmark = pytest.mark.ros
 
@@ -17,8 +17,8 @@ def test_every_node_has_use_sim_time_and_its_ros_clock_follows_the_simulators_cl
 
     from cloud_planner_node.node import CloudPlannerNode
     from estimator_node.node import EstimatorNode
-    from uav_graph.link import LinkConfig
-    from uav_graph.recorder import RecorderNode
+    from uav_model.link import LinkConfig
+    from uav_bags.recorder import RecorderNode
     from uav_graph.relay import LinkRelayNode
     from uav_interfaces.executor import StaticSingleThreadedExecutor
     from uav_sim_node.node import UavSimNode

@@ -13,7 +13,9 @@ import xml.etree.ElementTree as ET
 
 import pytest
 
-from uav_graph import env, hosts
+from uav_setup import env
+
+from uav_graph import hosts
 from uav_graph.hosts import HostPair
 
 TALKER = """

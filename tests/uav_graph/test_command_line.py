@@ -141,7 +141,8 @@ FLEET_CASES = [
 
 @pytest.mark.parametrize("case, args, expected", FLEET_CASES, ids=[c[0] for c in FLEET_CASES])
 def test_a_fleet_refuses_what_it_does_not_fly_with_in_one_line(tmp_path, monkeypatch, capsys, case, args, expected):
-    from uav_graph import fleet_run, mission
+    from uav_direct import fleet_run
+    from uav_graph import mission
 
     def fly(*_, **__):
         raise AssertionError(f"{case}: the run started")
