@@ -30,7 +30,9 @@ from uav_msgs.msg import (BatteryEstimate, HealthEstimate, MissionPlan, MissionS
                           WindForecast)
 
 from uav_interfaces import viz
-from uav_interfaces.contract import CLOUD_NODE, CLOCK, DIAGNOSTICS_RATE, SYNC_ACK, TOPICS, qualified, vehicle_id, vehicle_places
+from uav_interfaces.contract import (ACTIVE_PLAN, CLOCK, CLOUD_NODE, DIAGNOSTICS, DIAGNOSTICS_RATE, ESTIMATE_BATTERY,
+                                     ESTIMATE_HEALTH, ESTIMATE_ODOMETRY, PLAN, RISK, STATUS, SYNC_ACK, VIZ_PREDICTED_PATH,
+                                     VIZ_PREDICTION_BAND, WIND, Topic, qualified, vehicle_id, vehicle_places)
 from uav_interfaces.lockstep import AckSchedule
 from uav_interfaces.odometry import state_from_odometry
 from uav_interfaces.plan_auth import announced_by, load_key, sign
@@ -148,8 +150,7 @@ class CloudPlannerNode(Node):
                                   self.cluster or predict_here)
         self.clocked = False
         self.work = WorkTimes()  # "assess": the decision loop's compute, replans included
-        self.pub_diag = CountingPublisher(publisher(self, DiagnosticArray, "/diagnostics",
-                                                    topic_qos(TOPICS["/diagnostics"])))
+        self.pub_diag = CountingPublisher(publisher(self, DiagnosticArray, DIAGNOSTICS.name, topic_qos(DIAGNOSTICS)))
         self._next_diagnostics = math.inf  # from the first /clock tick on
         self.pub_ack = publisher(self, SyncAck, SYNC_ACK.name, qos(SYNC_ACK.qos))
         self.acks = AckSchedule(p.ack_period)
@@ -205,22 +206,22 @@ class CloudVehicle:
         self.wind: WindBelief | None = None
         self.end_time = math.inf  # of the flight: no tick after it is assessed
 
-        def pub(kind, name: str) -> CountingPublisher:
-            return CountingPublisher(publisher(node, kind, qualified(namespace, name), topic_qos(TOPICS[name])))
+        def pub(kind, topic: Topic) -> CountingPublisher:
+            return CountingPublisher(publisher(node, kind, qualified(namespace, topic.name), topic_qos(topic)))
 
-        self.pub_risk, self.pub_plan = pub(RiskAssessment, "risk"), pub(MissionPlan, "plan")
-        self.pub_path, self.pub_band = pub(Path, "viz/predicted_path"), pub(MarkerArray, "viz/prediction_band")
+        self.pub_risk, self.pub_plan = pub(RiskAssessment, RISK), pub(MissionPlan, PLAN)
+        self.pub_path, self.pub_band = pub(Path, VIZ_PREDICTED_PATH), pub(MarkerArray, VIZ_PREDICTION_BAND)
         self.publishers = [self.pub_risk, self.pub_plan, self.pub_path, self.pub_band]
 
-        def sub(kind, name: str, callback, depth: int | None = None) -> None:
-            subscription(node, kind, qualified(namespace, name), callback, topic_qos(TOPICS[name], depth))
+        def sub(kind, topic: Topic, callback, depth: int | None = None) -> None:
+            subscription(node, kind, qualified(namespace, topic.name), callback, topic_qos(topic, depth))
 
-        sub(Odometry, "estimate/odometry", lambda m: _keep(self.odometry, m), 1000)
-        sub(BatteryEstimate, "estimate/battery", lambda m: _keep(self.battery, m), 1000)
-        sub(HealthEstimate, "estimate/health", self._on_health, 100)
-        sub(WindForecast, "weather/wind", self._on_wind)
-        sub(MissionPlan, "mission/active_plan", self._on_plan, 100)
-        sub(MissionStatus, "mission/status", self._on_status)
+        sub(Odometry, ESTIMATE_ODOMETRY, lambda m: _keep(self.odometry, m), 1000)
+        sub(BatteryEstimate, ESTIMATE_BATTERY, lambda m: _keep(self.battery, m), 1000)
+        sub(HealthEstimate, ESTIMATE_HEALTH, self._on_health, 100)
+        sub(WindForecast, WIND, self._on_wind)
+        sub(MissionPlan, ACTIVE_PLAN, self._on_plan, 100)
+        sub(MissionStatus, STATUS, self._on_status)
 
     def log(self, text: str, level: str = "info") -> None:
         logger = self.node.get_logger()

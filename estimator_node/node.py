@@ -34,7 +34,10 @@ from std_msgs.msg import Header
 from tf2_msgs.msg import TFMessage
 from uav_msgs.msg import BatteryEstimate, EscTelemetry, HealthEstimate, MissionStatus, SyncAck
 
-from uav_interfaces.contract import ESTIMATOR_NODE, BASE_FRAME, CLOCK, DIAGNOSTICS_RATE, MAP_FRAME, ODOM_FRAME, SYNC_ACK, TOPICS, vehicle_frame, vehicle_id
+from uav_interfaces.contract import (BASE_FRAME, BATTERY, CLOCK, DIAGNOSTICS, DIAGNOSTICS_RATE, ESC, ESTIMATE_BATTERY,
+                                     ESTIMATE_HEALTH, ESTIMATE_ODOMETRY, ESTIMATOR_NODE, GPS_FIX, GPS_VEL, IMU, MAG,
+                                     MAP_FRAME, ODOM_FRAME, STATUS, SYNC_ACK, TF, TF_STATIC, Topic, vehicle_frame,
+                                     vehicle_id)
 from uav_interfaces.odometry import POSE_STATES
 from uav_interfaces.ros import (END_EVENTS, CountingPublisher, declare_config, diagnostics, identity_transform,
                                 odometry_transform, published_counts, publisher, qos, quaternion_from_euler, seconds,
@@ -118,26 +121,23 @@ class EstimatorNode(Node):
         if self.checkpoint_path is not None and self.checkpoint_path.exists():
             self._resume(checkpoint.load(self.checkpoint_path, self.params, self.vehicle_id))
 
-        def counting(msg_type, name: str) -> CountingPublisher:
-            return CountingPublisher(publisher(self, msg_type, name, topic_qos(TOPICS[name])))
-        self.pub_odom = counting(Odometry, "estimate/odometry")
-        self.pub_battery = counting(BatteryEstimate, "estimate/battery")
-        self.pub_health = counting(HealthEstimate, "estimate/health")
-        self.pub_diag = counting(DiagnosticArray, "/diagnostics")
-        self.pub_tf = counting(TFMessage, "/tf")
-        self.pub_tf_static = counting(TFMessage, "/tf_static")
+        def counting(msg_type, topic: Topic) -> CountingPublisher:
+            return CountingPublisher(publisher(self, msg_type, topic.name, topic_qos(topic)))
+        self.pub_odom = counting(Odometry, ESTIMATE_ODOMETRY)
+        self.pub_battery = counting(BatteryEstimate, ESTIMATE_BATTERY)
+        self.pub_health = counting(HealthEstimate, ESTIMATE_HEALTH)
+        self.pub_diag = counting(DiagnosticArray, DIAGNOSTICS)
+        self.pub_tf = counting(TFMessage, TF)
+        self.pub_tf_static = counting(TFMessage, TF_STATIC)
         self.pub_tf_static.publish(TFMessage(transforms=[identity_transform(0.0, MAP_FRAME, self.frame(ODOM_FRAME))]))
         self.pub_ack = publisher(self, SyncAck, SYNC_ACK.name, qos(SYNC_ACK.qos))
-        sensor = {name: topic_qos(TOPICS[name], 1000) for name in ("imu", "mag", "gps/fix", "gps/vel", "battery", "esc")}
-        subscription(self, Imu, "imu", self._on_imu, sensor["imu"])
-        subscription(self, MagneticField, "mag", self._on_mag, sensor["mag"])
-        subscription(self, NavSatFix, "gps/fix", self._on_fix, sensor["gps/fix"])
-        subscription(self, TwistWithCovarianceStamped, "gps/vel", self._on_vel, sensor["gps/vel"])
-        subscription(self, BatteryState, "battery", self._on_battery, sensor["battery"])
-        subscription(self, EscTelemetry, "esc", self._on_esc, sensor["esc"])
-        subscription(self, MissionStatus, "mission/status", self._on_status, topic_qos(TOPICS["mission/status"]))
+        for kind, topic, callback in ((Imu, IMU, self._on_imu), (MagneticField, MAG, self._on_mag),
+                                      (NavSatFix, GPS_FIX, self._on_fix), (TwistWithCovarianceStamped, GPS_VEL, self._on_vel),
+                                      (BatteryState, BATTERY, self._on_battery), (EscTelemetry, ESC, self._on_esc)):
+            subscription(self, kind, topic.name, callback, topic_qos(topic, 1000))
+        subscription(self, MissionStatus, STATUS.name, self._on_status, topic_qos(STATUS))
         subscription(self, Clock, CLOCK.name, self._on_clock, topic_qos(CLOCK, 1000))
-        self._imu_topic = self.resolve_topic_name("imu")
+        self._imu_topic = self.resolve_topic_name(IMU.name)
         self._sensors_found = False
         if self.warm_start is None:
             self.get_logger().info(f"health record {self.record_path or '(none: new vehicle)'}, "

@@ -27,7 +27,7 @@ import time
 
 from uav_setup import env
 from uav_setup.cli import OneLineParser
-from uav_graph.mission import default_domain_id
+from uav_setup.env import default_domain_id
 
 READY_TIMEOUT = 20.0  # s for the two ends to discover each other
 

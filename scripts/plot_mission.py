@@ -28,7 +28,8 @@ from plot_estimator import battery_figure, position_figure
 
 from uav_bags.bag import read_messages
 from uav_studies.evaluation import trace_from_bag
-from uav_interfaces.contract import NAMESPACE
+from uav_interfaces.contract import (ACTIVE_PLAN, ESTIMATE_ODOMETRY, NAMESPACE, PLAN, RISK, SCENARIO, STATUS,
+                                     TRUTH_ODOMETRY, qualified)
 from uav_model.params import load_params
 from uav_model.scenario import parse_scenario
 from uav_model.trajectory import bspline_path
@@ -47,11 +48,11 @@ def _xy_at(times: np.ndarray, xy: np.ndarray, t: float) -> np.ndarray:
 
 
 def map_figure(msgs: dict, path: Path) -> None:
-    sc = parse_scenario(yaml.safe_load(msgs["mission/scenario"][-1].data), "bag")
-    truth = msgs["truth/odometry"]
+    sc = parse_scenario(yaml.safe_load(msgs[SCENARIO][-1].data), "bag")
+    truth = msgs[TRUTH_ODOMETRY]
     tt = np.array([_t(m) for m in truth])
     xy = np.array([[m.pose.pose.position.x, m.pose.pose.position.y] for m in truth])
-    est = np.array([[m.pose.pose.position.x, m.pose.pose.position.y] for m in msgs["estimate/odometry"]])
+    est = np.array([[m.pose.pose.position.x, m.pose.pose.position.y] for m in msgs[ESTIMATE_ODOMETRY]])
     fig, ax = plt.subplots(figsize=(8, 7))
     for (x0, x1, y0, y1), name, h in zip(sc.city.rectangles, sc.city.names, sc.city.heights):
         ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, color="0.75", zorder=1))
@@ -60,7 +61,7 @@ def map_figure(msgs: dict, path: Path) -> None:
         ax.plot(*spot.xy, "g^", ms=10, zorder=3)
         ax.annotate(spot.name, spot.xy, textcoords="offset points", xytext=(5, 5), fontsize=8, color="g")
     corner = load_params().trajectory.corner_radius
-    for i, plan in enumerate(msgs["mission/active_plan"]):
+    for i, plan in enumerate(msgs[ACTIVE_PLAN]):
         w = np.array([[p.position.x, p.position.y, p.position.z] for p in plan.waypoints])
         curve = bspline_path(w, corner) if len(w) > 1 else w
         label = f"plan {plan.plan_id} ({plan.planner})"
@@ -73,7 +74,7 @@ def map_figure(msgs: dict, path: Path) -> None:
         ax.plot(est[:, 0], est[:, 1], color="tab:cyan", lw=0.6, alpha=0.7, label="estimated", zorder=2)
     ax.plot(xy[:, 0], xy[:, 1], "k", lw=1.2, label="flown (truth)", zorder=3)
     marks = {FAULT: ("rx", "fault"), COLLIDED: ("r*", "collision"), LANDED: ("go", "landed"), CRASHED: ("rX", "crash")}
-    for e in msgs["mission/status"]:
+    for e in msgs[STATUS]:
         if e.event in marks:
             style, label = marks[e.event]
             ax.plot(*_xy_at(tt, xy, _t(e)), style, ms=12, mew=2, zorder=5, label=f"{label} at {_t(e):.1f} s")
@@ -91,7 +92,7 @@ def map_figure(msgs: dict, path: Path) -> None:
 
 
 def risk_figure(msgs: dict, path: Path, tau_fail: float, tau_safe: float) -> None:
-    risk = msgs["risk"]
+    risk = msgs[RISK]
     if not risk:
         return
     t = np.array([_t(m) for m in risk])
@@ -101,10 +102,10 @@ def risk_figure(msgs: dict, path: Path, tau_fail: float, tau_safe: float) -> Non
     for y, name, style in ((tau_fail, "tau_fail", "r--"), (tau_safe, "tau_safe", "g:")):
         top.axhline(y, color=style[0], ls=style[1:], lw=1)
         top.text(t[0], y + 0.01, name, color=style[0], fontsize=8)
-    for e in msgs["mission/status"]:
+    for e in msgs[STATUS]:
         if e.event == FAULT:
             top.axvline(_t(e), color="r", lw=0.8)
-    for p in msgs["plan"]:
+    for p in msgs[PLAN]:
         top.axvline(_t(p), color="tab:orange", lw=1.2)
         top.text(_t(p), 1.02, f"replan {p.plan_id} ({p.planner})", color="tab:orange", fontsize=8)
     top.set_ylim(-0.02, 1.08)
@@ -135,13 +136,12 @@ def risk_figure(msgs: dict, path: Path, tau_fail: float, tau_safe: float) -> Non
 
 def plot_run(run: Path) -> list[Path]:
     """Every figure of the run at ``run`` (its bag/); returns the files written."""
-    names = ["mission/scenario", "truth/odometry", "estimate/odometry", "mission/active_plan", "mission/status", "risk",
-             "plan"]
-    raw = read_messages(run / "bag", [f"{NAMESPACE}/{n}" for n in names])
-    msgs = {n: raw[f"{NAMESPACE}/{n}"] for n in names}
-    if not msgs["mission/scenario"] or not msgs["truth/odometry"]:
+    topics = [SCENARIO, TRUTH_ODOMETRY, ESTIMATE_ODOMETRY, ACTIVE_PLAN, STATUS, RISK, PLAN]
+    raw = read_messages(run / "bag", [qualified(NAMESPACE, t.name) for t in topics])
+    msgs = {t: raw[qualified(NAMESPACE, t.name)] for t in topics}
+    if not msgs[SCENARIO] or not msgs[TRUTH_ODOMETRY]:
         raise ValueError(f"{run / 'bag'} holds no mission/scenario or truth/odometry")
-    sc = parse_scenario(yaml.safe_load(msgs["mission/scenario"][-1].data), "bag")
+    sc = parse_scenario(yaml.safe_load(msgs[SCENARIO][-1].data), "bag")
     written = [run / "map.png", run / "risk.png"]
     map_figure(msgs, written[0])
     risk_figure(msgs, written[1], sc.thresholds["tau_fail"], sc.thresholds["tau_safe"])

@@ -49,7 +49,7 @@ def main() -> int:
 
 
 def rerun(args) -> int:
-    from uav_graph.mission import default_domain_id
+    from uav_setup.env import default_domain_id
     from uav_bags.rerun import rerun_estimator
 
     run_dir = args.bag.resolve().parent

@@ -18,8 +18,8 @@ def test_the_turbulence_presets_table_gives_the_models_w20():
 
 
 def test_the_readme_names_every_option_of_the_main_command():
-    from uav_graph import mission
+    from uav_graph import command
 
-    options = set(re.findall(r"add_argument\(\"(--[a-z-]+)\"", Path(mission.__file__).read_text()))
+    options = set(re.findall(r"add_argument\(\"(--[a-z-]+)\"", Path(command.__file__).read_text()))
     usage = README.read_text()
     assert options and {o for o in options if f"[{o}" not in usage and f"{o} " not in usage} == set()

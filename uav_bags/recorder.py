@@ -12,7 +12,7 @@ from rclpy.serialization import deserialize_message
 from rosgraph_msgs.msg import Clock
 from uav_msgs.msg import MissionOutcome, SyncAck
 
-from uav_interfaces.contract import CLOCK, NAMESPACE, SYNC_ACK, TOPICS, Topic, qualified
+from uav_interfaces.contract import CLOCK, NAMESPACE, OUTCOME, SYNC_ACK, TOPICS, Topic, qualified
 from uav_interfaces.lockstep import AckSchedule
 from uav_interfaces.ros import message_class, publisher, qos, subscription, sync_ack, topic_qos
 from uav_interfaces.work import WorkTimes
@@ -28,7 +28,7 @@ class RecorderNode(Node):
     ``namespace``; a fleet's recorder sits in ``/``), the shared ones (``/tf``, ``/clock``) once."""
 
     def __init__(self, bag_path: str, namespace: str = NAMESPACE, topics: list[Topic] | None = None,
-                 expect: tuple[str, ...] = (), name: str = "recorder", ack_period: float = 0.0,
+                 expect: tuple[Topic, ...] = (), name: str = "recorder", ack_period: float = 0.0,
                  vehicles: tuple[str, ...] = (), **kwargs):
         super().__init__(name, namespace=namespace, **kwargs)
         self.vehicles = vehicles or (namespace,)
@@ -37,7 +37,7 @@ class RecorderNode(Node):
         self.work = WorkTimes()  # "record": writing the bag
         self._next_flush = int(FLUSH_PERIOD * 1e9)
         self.outcomes: dict[str, MissionOutcome] = {}  # by vehicle namespace
-        self.expect = sorted({qualified(ns, t) for ns in self.vehicles for t in expect})
+        self.expect = sorted({qualified(ns, t.name) for ns in self.vehicles for t in expect})
         self._ready = not self.expect
         self._acks = AckSchedule(ack_period)
         self._ack_pub = publisher(self, SyncAck, SYNC_ACK.name, qos(SYNC_ACK.qos))
@@ -57,7 +57,7 @@ class RecorderNode(Node):
         def callback(data: bytes) -> None:
             with self.work.timed("record"):
                 self.bag.write(full, topic.type, data, self.sim_time_ns)
-            if topic.name == "truth/outcome":
+            if topic == OUTCOME:
                 self.outcomes[full.removesuffix("/" + topic.name)] = deserialize_message(data, MissionOutcome)
         return callback
 

@@ -12,11 +12,8 @@ from pathlib import Path
 
 import yaml
 
-from uav_interfaces.contract import ESTIMATOR_NODE, NAMESPACE, TOPICS, qualified
+from uav_interfaces.contract import ESTIMATES, ESTIMATOR_NODE, NAMESPACE, qualified
 from uav_setup.node_config import shipped_ros_args
-
-ESTIMATE_TOPICS = ("estimate/odometry", "estimate/battery", "estimate/health")
-
 
 def rerun_estimator(run_dir: Path, out: Path, domain_id: int) -> dict[str, dict[str, int]]:
     """Per estimate topic: messages recorded, rerun, and identical at the same position."""
@@ -48,8 +45,8 @@ def rerun_estimator(run_dir: Path, out: Path, domain_id: int) -> dict[str, dict[
                domain_id=domain_id)
     try:
         executor = StaticSingleThreadedExecutor(context=context)
-        recorder = RecorderNode(str(out / "bag"), NAMESPACE, [TOPICS[t] for t in ESTIMATE_TOPICS],
-                                expect=ESTIMATE_TOPICS, context=context)
+        recorder = RecorderNode(str(out / "bag"), NAMESPACE, list(ESTIMATES), expect=ESTIMATES,
+                                context=context)
         estimator = EstimatorNode(namespace=NAMESPACE, context=context)
         replay = ReplayNode(run_dir / "bag", NAMESPACE, peers=(recorder.get_fully_qualified_name(),
                                                                estimator.get_fully_qualified_name()),
@@ -66,7 +63,7 @@ def rerun_estimator(run_dir: Path, out: Path, domain_id: int) -> dict[str, dict[
     finally:
         rclpy.try_shutdown(context=context)
 
-    topics = [qualified(NAMESPACE, t) for t in ESTIMATE_TOPICS]
+    topics = [qualified(NAMESPACE, t.name) for t in ESTIMATES]
     before, again = read_raw(run_dir / "bag", topics), read_raw(out / "bag", topics)
     return {t: {"recorded": len(before[t]), "rerun": len(again[t]),
                 "identical": sum(a == b for a, b in zip(before[t], again[t]))} for t in topics}

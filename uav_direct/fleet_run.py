@@ -3,7 +3,7 @@
 The nodes' cores wired directly (no DDS, so no bag), as the campaigns fly. A fleet's summary (each pair's
 closest approach, the collisions between vehicles, and every vehicle's own summary) goes to
 OUT/summary.json, and each vehicle's summary to OUT/<name>/summary.json, as the graph writes them
-(uav_graph.mission); a single vehicle's summary goes to OUT/summary.json.
+(uav_graph.runner); a single vehicle's summary goes to OUT/summary.json.
 """
 from __future__ import annotations
 

@@ -9,7 +9,7 @@ changed). What crosses between onboard and cloud (estimates and plan reports up,
 a :class:`uav_model.link.Link` each way: perfect by default, or with latency, loss and an outage.
 Nothing crosses a transport, so the estimate the cloud sees is the estimator's state itself rather than
 its Odometry rounding (a quaternion), and a flight agrees with the graph's in law, not bit for bit; the
-graph (uav_graph.mission) stays the reference implementation, with bags and signed plans.
+graph (uav_graph.runner) stays the reference implementation, with bags and signed plans.
 """
 from __future__ import annotations
 

@@ -19,6 +19,7 @@ import json
 import os
 import shutil
 import subprocess
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -141,6 +142,25 @@ class HostPair:
         for host, path in paths.items():
             path.write_text(self.profile(host))
         return paths
+
+
+class LinkCut:
+    """Takes a two-host run's link down at sim time ``start`` and up again at ``end`` (inf: never)."""
+
+    def __init__(self, hosts: HostPair, start: float, end: float):
+        self.hosts, self.start, self.end = hosts, start, end
+        self.cut_at: float | None = None
+        self.restored_at: float | None = None
+
+    def update(self, sim_time: float) -> None:
+        if self.cut_at is None and sim_time >= self.start:
+            self.hosts.cut()
+            self.cut_at = round(sim_time, 6)
+            print(f"link: cut at sim time {sim_time:.2f} s", file=sys.stderr)
+        elif self.cut_at is not None and self.restored_at is None and sim_time >= self.end:
+            self.hosts.restore()
+            self.restored_at = round(sim_time, 6)
+            print(f"link: restored at sim time {sim_time:.2f} s", file=sys.stderr)
 
 
 def available() -> str:

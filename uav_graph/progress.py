@@ -13,7 +13,7 @@ from typing import TextIO
 from rclpy.node import Node
 from uav_msgs.msg import MissionStatus, RiskAssessment
 
-from uav_interfaces.contract import NAMESPACE, TOPICS
+from uav_interfaces.contract import NAMESPACE, RISK, STATUS
 from uav_interfaces.ros import STATUS_NAMES, seconds, subscription, topic_qos
 
 REDRAW_PERIOD = 0.25  # [s] of wall time
@@ -44,8 +44,8 @@ class ProgressNode(Node):
         self.f_mfail: float | None = None
         self.event = ""
         self._drawn = 0.0
-        subscription(self, RiskAssessment, "risk", self._on_risk, topic_qos(TOPICS["risk"], 100))
-        subscription(self, MissionStatus, "mission/status", self._on_status, topic_qos(TOPICS["mission/status"]))
+        subscription(self, RiskAssessment, RISK.name, self._on_risk, topic_qos(RISK, 100))
+        subscription(self, MissionStatus, STATUS.name, self._on_status, topic_qos(STATUS))
 
     def _on_risk(self, msg: RiskAssessment) -> None:
         self.f_mfail = msg.f_mfail

@@ -14,13 +14,12 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from uav_msgs.msg import SyncAck
 
-from uav_interfaces.contract import RELAY_NODE, CLOCK, SYNC_ACK, TOPICS, qualified
+from uav_interfaces.contract import CLOCK, PLAN, RELAY_NODE, SYNC_ACK, UPLINK, qualified
 from uav_interfaces.ros import message_class, publisher, qos, seconds, subscription, sync_ack, topic_qos
 
 from uav_model.link import Link, LinkConfig
 
-UPLINK = ("estimate/odometry", "estimate/battery", "estimate/health", "mission/active_plan", "mission/status")
-DOWNLINK = ("plan",)
+DOWNLINK = (PLAN,)  # what the link carries from the cloud to the vehicle (UPLINK: the other way)
 PREFIX = "link/"
 
 
@@ -29,8 +28,8 @@ def cloud_remaps(vehicles: tuple[str, ...]) -> list[str]:
     (``vehicles``: their namespaces; a fleet's vehicle has a relay, and a link, of its own)."""
     rules = []
     for namespace in vehicles:
-        for name in (*UPLINK, *DOWNLINK):
-            rules += ["-r", f"{qualified(namespace, name)}:={qualified(namespace, PREFIX + name)}"]
+        for topic in (*UPLINK, *DOWNLINK):
+            rules += ["-r", f"{qualified(namespace, topic.name)}:={qualified(namespace, PREFIX + topic.name)}"]
     return rules
 
 
@@ -41,10 +40,10 @@ class LinkRelayNode(Node):
         self.now = 0.0
         self._ack = publisher(self, SyncAck, SYNC_ACK.name, qos(SYNC_ACK.qos))
         self._out = {}
-        for direction, names in (("up", UPLINK), ("down", DOWNLINK)):
-            for name in names:
+        for direction, topics in (("up", UPLINK), ("down", DOWNLINK)):
+            for topic in topics:
+                name = topic.name
                 source, target = (name, PREFIX + name) if direction == "up" else (PREFIX + name, name)
-                topic = TOPICS[name]
                 self._out[name] = publisher(self, message_class(topic.type), target, topic_qos(topic))
                 subscription(self, message_class(topic.type), source, self._carry(direction, name),
                              topic_qos(topic, 1000), raw=True)

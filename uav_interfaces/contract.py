@@ -51,42 +51,55 @@ def vehicle_frame(prefix: str, name: str) -> str:
 # The names of the graph's nodes: the node packages name themselves with them, and the runner, the relay and the
 # tools address their parameters and diagnostics by them.
 SIM_NODE, ESTIMATOR_NODE, CLOUD_NODE = "uav_sim", "estimator", "cloud_planner"
-RECORDER_NODE, RELAY_NODE = "recorder", "link_relay"
+RECORDER_NODE, RELAY_NODE, VIEW_NODE = "recorder", "link_relay", "live_view"
 
 DIAGNOSTICS_RATE = 1.0  # [Hz] of every node's /diagnostics report (the estimator's: its diagnostics_rate parameter)
 
 CLOCK = Topic("/clock", "rosgraph_msgs/msg/Clock", "reliable")
 SYNC_ACK = Topic("sync/ack", "uav_msgs/msg/SyncAck", "reliable")
 
-TOPICS: dict[str, Topic] = {t.name: t for t in [
-    Topic("imu", "sensor_msgs/msg/Imu", "sensor", True),
-    Topic("mag", "sensor_msgs/msg/MagneticField", "sensor", True),
-    Topic("gps/fix", "sensor_msgs/msg/NavSatFix", "sensor", True),
-    Topic("gps/vel", "geometry_msgs/msg/TwistWithCovarianceStamped", "sensor", True),
-    Topic("battery", "sensor_msgs/msg/BatteryState", "sensor", True),
-    Topic("esc", "uav_msgs/msg/EscTelemetry", "sensor", True),
-    Topic("weather/wind", "uav_msgs/msg/WindForecast", "latched", True),
-    Topic("estimate/odometry", "nav_msgs/msg/Odometry", "reliable"),
-    Topic("estimate/battery", "uav_msgs/msg/BatteryEstimate", "reliable"),
-    Topic("estimate/health", "uav_msgs/msg/HealthEstimate", "latched"),
-    Topic("plan", "uav_msgs/msg/MissionPlan", "latched"),
-    Topic("mission/active_plan", "uav_msgs/msg/MissionPlan", "latched"),
-    Topic("risk", "uav_msgs/msg/RiskAssessment", "reliable"),
-    Topic("mission/status", "uav_msgs/msg/MissionStatus", "events"),
-    Topic("mission/scenario", "std_msgs/msg/String", "latched"),
-    Topic("truth/odometry", "nav_msgs/msg/Odometry", "sensor"),
-    Topic("truth/state", "uav_msgs/msg/TruthState", "sensor"),
-    Topic("truth/outcome", "uav_msgs/msg/MissionOutcome", "latched"),
-    # the pictures (uav_interfaces/viz.py), for RViz and Foxglove, live and in the bag
-    Topic("/viz/city", "visualization_msgs/msg/MarkerArray", "latched"),
-    Topic("viz/plan", "nav_msgs/msg/Path", "latched"),
-    Topic("viz/flown_path", "nav_msgs/msg/Path", "reliable"),
-    Topic("viz/predicted_path", "nav_msgs/msg/Path", "reliable"),
-    Topic("viz/prediction_band", "visualization_msgs/msg/MarkerArray", "reliable"),
-    Topic("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", "reliable"),  # where the aggregator looks
-    Topic("/tf", "tf2_msgs/msg/TFMessage", "reliable"),
-    Topic("/tf_static", "tf2_msgs/msg/TFMessage", "latched"),
-]}
+# Every topic of the graph but the clock and the lock-step acks (above); a name without a leading slash is
+# relative to the vehicle's namespace.
+IMU = Topic("imu", "sensor_msgs/msg/Imu", "sensor", True)
+MAG = Topic("mag", "sensor_msgs/msg/MagneticField", "sensor", True)
+GPS_FIX = Topic("gps/fix", "sensor_msgs/msg/NavSatFix", "sensor", True)
+GPS_VEL = Topic("gps/vel", "geometry_msgs/msg/TwistWithCovarianceStamped", "sensor", True)
+BATTERY = Topic("battery", "sensor_msgs/msg/BatteryState", "sensor", True)
+ESC = Topic("esc", "uav_msgs/msg/EscTelemetry", "sensor", True)
+WIND = Topic("weather/wind", "uav_msgs/msg/WindForecast", "latched", True)
+ESTIMATE_ODOMETRY = Topic("estimate/odometry", "nav_msgs/msg/Odometry", "reliable")
+ESTIMATE_BATTERY = Topic("estimate/battery", "uav_msgs/msg/BatteryEstimate", "reliable")
+ESTIMATE_HEALTH = Topic("estimate/health", "uav_msgs/msg/HealthEstimate", "latched")
+PLAN = Topic("plan", "uav_msgs/msg/MissionPlan", "latched")
+ACTIVE_PLAN = Topic("mission/active_plan", "uav_msgs/msg/MissionPlan", "latched")
+RISK = Topic("risk", "uav_msgs/msg/RiskAssessment", "reliable")
+STATUS = Topic("mission/status", "uav_msgs/msg/MissionStatus", "events")
+SCENARIO = Topic("mission/scenario", "std_msgs/msg/String", "latched")
+TRUTH_ODOMETRY = Topic("truth/odometry", "nav_msgs/msg/Odometry", "sensor")
+TRUTH_STATE = Topic("truth/state", "uav_msgs/msg/TruthState", "sensor")
+OUTCOME = Topic("truth/outcome", "uav_msgs/msg/MissionOutcome", "latched")
+# the pictures (uav_interfaces/viz.py), for RViz and Foxglove, live and in the bag
+VIZ_CITY = Topic("/viz/city", "visualization_msgs/msg/MarkerArray", "latched")
+VIZ_PLAN = Topic("viz/plan", "nav_msgs/msg/Path", "latched")
+VIZ_FLOWN_PATH = Topic("viz/flown_path", "nav_msgs/msg/Path", "reliable")
+VIZ_PREDICTED_PATH = Topic("viz/predicted_path", "nav_msgs/msg/Path", "reliable")
+VIZ_PREDICTION_BAND = Topic("viz/prediction_band", "visualization_msgs/msg/MarkerArray", "reliable")
+DIAGNOSTICS = Topic("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", "reliable")  # where the aggregator looks
+TF = Topic("/tf", "tf2_msgs/msg/TFMessage", "reliable")
+TF_STATIC = Topic("/tf_static", "tf2_msgs/msg/TFMessage", "latched")
+
+TOPICS: dict[str, Topic] = {t.name: t for t in (
+    IMU, MAG, GPS_FIX, GPS_VEL, BATTERY, ESC, WIND, ESTIMATE_ODOMETRY, ESTIMATE_BATTERY, ESTIMATE_HEALTH, PLAN, ACTIVE_PLAN, RISK, STATUS, SCENARIO, TRUTH_ODOMETRY, TRUTH_STATE, OUTCOME, VIZ_CITY, VIZ_PLAN, VIZ_FLOWN_PATH, VIZ_PREDICTED_PATH, VIZ_PREDICTION_BAND, DIAGNOSTICS, TF, TF_STATIC)}
+
+# The topic lists the nodes and tools share.
+SENSORS = (IMU, MAG, GPS_FIX, GPS_VEL, BATTERY, ESC)  # the onboard sensors, which the estimator fuses
+ESTIMATES = (ESTIMATE_ODOMETRY, ESTIMATE_BATTERY, ESTIMATE_HEALTH)  # the estimator's, which the cloud decides on
+SIM_PUBLISHED = (*SENSORS, WIND, STATUS, SCENARIO, ACTIVE_PLAN, TRUTH_ODOMETRY, TRUTH_STATE, OUTCOME, DIAGNOSTICS, TF,
+                 VIZ_PLAN, VIZ_FLOWN_PATH)  # the simulator's, per vehicle (and /viz/city, /tf_static once)
+UPLINK = (*ESTIMATES, ACTIVE_PLAN, STATUS)  # what the link carries from the vehicle to the cloud (the plan comes down)
+# whose publishers the recorder must have found before the first clock tick: the vehicle's, and the cloud's
+ONBOARD_TOPICS = (*SENSORS, TRUTH_ODOMETRY, TRUTH_STATE, *ESTIMATES)
+CLOUD_TOPICS = (RISK, VIZ_PREDICTED_PATH)
 
 
 NAMESPACE = f"/{DEFAULT_NAME}"  # a single vehicle's, with all its nodes (DESIGN.md)

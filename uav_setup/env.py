@@ -30,6 +30,13 @@ _SETTING_UP = "UAV_RISK_SETTING_UP"
 MAX_DOMAIN_ID = 232  # Fast DDS refuses larger ROS domain ids (its port formula)
 
 
+def default_domain_id() -> int:
+    """ROS_DOMAIN_ID from the environment, else one derived from the process id (runs do not collide)."""
+    if os.environ.get("ROS_DOMAIN_ID", "").isdigit():
+        return int(os.environ["ROS_DOMAIN_ID"])
+    return os.getpid() % 100 + 1
+
+
 def socket_buffers(profile: Path = FASTDDS_PROFILE) -> dict[str, int]:
     """The UDP transport's socket buffer sizes [bytes] the Fast DDS ``profile`` sets, by element name
     (``sendBufferSize``, ``receiveBufferSize``)."""

@@ -28,9 +28,11 @@ from visualization_msgs.msg import MarkerArray
 from uav_msgs.msg import EscTelemetry, MissionOutcome, MissionPlan, MissionStatus, SyncAck, TruthState, WindForecast
 
 from uav_interfaces import viz
-from uav_interfaces.contract import (SIM_NODE, BASE_FRAME, CLOCK, DIAGNOSTICS_RATE, GPS_FRAME, IMU_FRAME, MAG_FRAME, MAP_FRAME, SYNC_ACK, TOPICS,
-                                     TRUTH_FRAME, qualified, vehicle_frame, vehicle_id,
-                                     vehicle_places)
+from uav_interfaces.contract import (ACTIVE_PLAN, BASE_FRAME, BATTERY, CLOCK, DIAGNOSTICS, DIAGNOSTICS_RATE, ESC,
+                                     ESTIMATE_ODOMETRY, GPS_FIX, GPS_FRAME, GPS_VEL, IMU, IMU_FRAME, MAG, MAG_FRAME,
+                                     MAP_FRAME, OUTCOME, PLAN, SCENARIO, SIM_NODE, SIM_PUBLISHED, STATUS, SYNC_ACK, TF,
+                                     TF_STATIC, TRUTH_FRAME, TRUTH_ODOMETRY, TRUTH_STATE, VIZ_CITY, VIZ_FLOWN_PATH,
+                                     VIZ_PLAN, WIND, qualified, vehicle_frame, vehicle_id, vehicle_places)
 from uav_interfaces.lockstep import LockstepBarrier
 from uav_interfaces.odometry import state_from_odometry
 from uav_interfaces.plan_auth import authenticate, load_key, new_nonce, sign, stale
@@ -116,8 +118,8 @@ class UavSimNode(Node):
         self.vehicles = [VehiclePort(self, flight, namespace, prefix, cfg, scenario_text)
                          for flight, (namespace, prefix) in zip(self.world.flights, vehicle_places(own, fleet.names))]
         self.clock_pub = publisher(self, Clock, CLOCK.name, topic_qos(CLOCK))
-        self.pub_city = CountingPublisher(publisher(self, MarkerArray, "/viz/city", topic_qos(TOPICS["/viz/city"])))
-        self.pub_tf_static = CountingPublisher(publisher(self, TFMessage, "/tf_static", topic_qos(TOPICS["/tf_static"])))
+        self.pub_city = CountingPublisher(publisher(self, MarkerArray, VIZ_CITY.name, topic_qos(VIZ_CITY)))
+        self.pub_tf_static = CountingPublisher(publisher(self, TFMessage, TF_STATIC.name, topic_qos(TF_STATIC)))
         for namespace in {own, *(v.namespace for v in self.vehicles)}:  # each peer acknowledges in its namespace
             subscription(self, SyncAck, qualified(namespace, SYNC_ACK.name), self._on_ack, qos(SYNC_ACK.qos))
         first = fleet.scenarios[0]
@@ -207,19 +209,18 @@ class VehiclePort:
         self.plans = PlanIntake(cfg.plan_report_rate)
         self.plan_max_age = cfg.plan_max_age
         self.rejected_estimates = 0
-        self.pub = {name: CountingPublisher(publisher(node, message_class(t.type), qualified(namespace, name),
-                                                      topic_qos(t)))
-                    for name, t in TOPICS.items() if name in _PUBLISHED}
-        subscription(node, MissionPlan, qualified(namespace, "plan"), self._on_plan,
-                     topic_qos(TOPICS["plan"], keep_all=True))
+        self.pub = {t: CountingPublisher(publisher(node, message_class(t.type), qualified(namespace, t.name), topic_qos(t)))
+                    for t in SIM_PUBLISHED}
+        subscription(node, MissionPlan, qualified(namespace, PLAN.name), self._on_plan,
+                     topic_qos(PLAN, keep_all=True))
         if node.flies_on_estimate:
-            subscription(node, Odometry, qualified(namespace, "estimate/odometry"), self._on_estimate,
-                         topic_qos(TOPICS["estimate/odometry"], 1000))
+            subscription(node, Odometry, qualified(namespace, ESTIMATE_ODOMETRY.name), self._on_estimate,
+                         topic_qos(ESTIMATE_ODOMETRY, 1000))
         self._pending: list[tuple[float, Plan]] = []
         self._unreported_logged = 0
         self._publish_events(flight.events)
         # the scenario file itself, so that a bag alone is enough to draw the map (scripts/plot_mission.py)
-        self.pub["mission/scenario"].publish(String(data=scenario_text))
+        self.pub[SCENARIO].publish(String(data=scenario_text))
         self._flown = viz.path(flight.time, np.zeros((0, 3)))  # grows by the true position each publication
         self._announce(flight.plan, 0.0)
         self._publish_wind()
@@ -271,8 +272,8 @@ class VehiclePort:
         """Publish the plan being flown on mission/active_plan, with this flight's nonce, signed."""
         msg = plan_to_msg(plan, t, self.flight.plan_start)
         msg.vehicle_id, msg.flight_nonce = self.vehicle_id, list(self.nonce)
-        self.pub["mission/active_plan"].publish(sign(msg, self.plan_key))
-        self.pub["viz/plan"].publish(viz.path(t, plan.waypoints))
+        self.pub[ACTIVE_PLAN].publish(sign(msg, self.plan_key))
+        self.pub[VIZ_PLAN].publish(viz.path(t, plan.waypoints))
 
     # -- stepping ------------------------------------------------------------------------------------
     def take_over_plans(self) -> None:
@@ -313,17 +314,17 @@ class VehiclePort:
                 msg.linear_acceleration = Vector3(x=r.accel[0], y=r.accel[1], z=r.accel[2])
                 msg.angular_velocity_covariance = _diag3(sp.gyro_noise**2)
                 msg.linear_acceleration_covariance = _diag3(sp.accel_noise**2)
-                self.pub["imu"].publish(msg)
+                self.pub[IMU].publish(msg)
             elif isinstance(r, MagReading):
                 b = r.field
-                self.pub["mag"].publish(MagneticField(header=self._header(t, self.frame(MAG_FRAME)),
+                self.pub[MAG].publish(MagneticField(header=self._header(t, self.frame(MAG_FRAME)),
                                                       magnetic_field=Vector3(x=b[0], y=b[1], z=b[2]),
                                                       magnetic_field_covariance=_diag3(sp.mag_noise**2)))
             elif isinstance(r, GpsReading):
                 self._publish_gps(t, r)
             elif isinstance(r, BatteryReading):
                 b = self.node.params.battery
-                self.pub["battery"].publish(BatteryState(
+                self.pub[BATTERY].publish(BatteryState(
                     header=self._header(t, self.frame(BASE_FRAME)), voltage=r.voltage, current=-r.current,
                     temperature=float("nan"), charge=float("nan"), capacity=float("nan"),
                     design_capacity=b.capacity_ah,
@@ -331,16 +332,16 @@ class VehiclePort:
                     power_supply_status=BatteryState.POWER_SUPPLY_STATUS_DISCHARGING,
                     power_supply_technology=BatteryState.POWER_SUPPLY_TECHNOLOGY_LIPO))
             elif isinstance(r, EscReading):
-                self.pub["esc"].publish(EscTelemetry(header=self._header(t, self.frame(BASE_FRAME)),
+                self.pub[ESC].publish(EscTelemetry(header=self._header(t, self.frame(BASE_FRAME)),
                                                      voltage_command=r.voltage.tolist(), current=r.current.tolist(),
                                                      speed=r.speed.tolist()))
         if f.due(TRUTH_RATE):
             truth = self._truth_odometry(t)
-            self.pub["truth/odometry"].publish(truth)
-            self.pub["/tf"].publish(TFMessage(transforms=[odometry_transform(truth, MAP_FRAME)]))
+            self.pub[TRUTH_ODOMETRY].publish(truth)
+            self.pub[TF].publish(TFMessage(transforms=[odometry_transform(truth, MAP_FRAME)]))
         if f.due(TRUTH_STATE_RATE):
             d = f.degradation
-            self.pub["truth/state"].publish(TruthState(
+            self.pub[TRUTH_STATE].publish(TruthState(
                 header=self._header(t, MAP_FRAME), soc=float(s.soc[0]), diffusion_current=float(s.diffusion_current[0]),
                 battery_capacity=float(d.capacity[0]), battery_r0=float(d.r0[0]),
                 motor_resistance=d.motor_resistance[0].tolist(), motor_friction=d.motor_viscous[0].tolist(),
@@ -351,7 +352,7 @@ class VehiclePort:
         if f.due(FLOWN_PATH_RATE) or f.done:
             self._flown.poses.append(viz.pose_at(t, s.position[0]))
             self._flown.header.stamp = stamp(t)
-            self.pub["viz/flown_path"].publish(self._flown)
+            self.pub[VIZ_FLOWN_PATH].publish(self._flown)
 
     def _publish_gps(self, t: float, r: GpsReading) -> None:
         sp = self.node.params.sensors
@@ -360,14 +361,14 @@ class VehiclePort:
                         position_covariance=_diag3(sp.gps_position_noise**2),
                         position_covariance_type=NavSatFix.COVARIANCE_TYPE_DIAGONAL_KNOWN)
         fix.status.status, fix.status.service = NavSatStatus.STATUS_FIX, NavSatStatus.SERVICE_GPS
-        self.pub["gps/fix"].publish(fix)
+        self.pub[GPS_FIX].publish(fix)
         tw = TwistWithCovarianceStamped(header=self._header(t, self.frame(GPS_FRAME)))  # ENU axes, as NMEA drivers give it
         tw.twist.twist.linear = Vector3(x=r.velocity[0], y=r.velocity[1], z=r.velocity[2])
         cov = np.zeros(36)
         cov[[0, 7, 14]] = sp.gps_velocity_noise**2
         cov[[21, 28, 35]] = -1.0  # angular part unknown
         tw.twist.covariance = cov.tolist()
-        self.pub["gps/vel"].publish(tw)
+        self.pub[GPS_VEL].publish(tw)
 
     def _truth_odometry(self, t: float) -> Odometry:
         s = self.flight.state
@@ -384,7 +385,7 @@ class VehiclePort:
     def _publish_wind(self) -> None:
         f = self.flight
         w = f.wind_nominal
-        self.pub["weather/wind"].publish(WindForecast(
+        self.pub[WIND].publish(WindForecast(
             header=self._header(f.time, MAP_FRAME), nominal=Vector3(x=w[0], y=w[1], z=w[2]),
             w20=f.scenario.turbulence_w20, reference_airspeed=f.reference_airspeed))
 
@@ -392,13 +393,13 @@ class VehiclePort:
         for e in events:
             text = f"t={e.time:.2f} s {e.kind} plan {e.plan_id} {e.detail}".rstrip()
             self.log(text, warn=e.kind in ("plan_rejected", "collided", "crashed", "timeout", "failsafe"))
-            self.pub["mission/status"].publish(MissionStatus(
+            self.pub[STATUS].publish(MissionStatus(
                 header=self._header(e.time, MAP_FRAME), event=STATUS_CODES[e.kind], plan_id=e.plan_id,
                 waypoint_index=e.waypoint_index, detail=e.detail))
 
     def _publish_diagnostics(self, t: float) -> None:
         p = self.plans
-        self.pub["/diagnostics"].publish(diagnostics(
+        self.pub[DIAGNOSTICS].publish(diagnostics(
             t, f"{qualified(self.namespace, self.node.get_name())}: plans", self.vehicle_id,
             f"plans received {p.received}, flown {p.flown}, rejected {p.rejected_total}",
             p.counts() | {"estimates_rejected": self.rejected_estimates}, warn=p.rejected_total > 0))
@@ -407,7 +408,7 @@ class VehiclePort:
         """Announce how the flight ended on truth/outcome (latched), with the closest the hull came to each
         of the ``others`` of a fleet."""
         o = self.flight.ended()
-        self.pub["truth/outcome"].publish(MissionOutcome(
+        self.pub[OUTCOME].publish(MissionOutcome(
             header=self._header(o.sim_time, MAP_FRAME), outcome=o.outcome, collided=o.collided,
             min_obstacle_distance=o.min_obstacle_distance, final_soc=o.final_soc, sim_time=o.sim_time,
             landing_spot=o.landing_spot, route_progress=o.route_progress, vehicles=others,
@@ -427,12 +428,6 @@ def _peer_windows(cfg: SimNodeConfig) -> dict[str, float]:
 
 def _diag3(value: float) -> list[float]:
     return [value, 0.0, 0.0, 0.0, value, 0.0, 0.0, 0.0, value]
-
-
-# each vehicle's (the node itself publishes /clock, /viz/city and /tf_static once for all)
-_PUBLISHED = ("imu", "mag", "gps/fix", "gps/vel", "battery", "esc", "weather/wind", "mission/status", "mission/scenario",
-              "mission/active_plan", "truth/odometry", "truth/state", "truth/outcome", "/diagnostics", "/tf",
-              "viz/plan", "viz/flown_path")
 
 
 def drive(executor, sim: UavSimNode, poll: float = 0.002, announce: float = 0.1, catch_up: float = 0.1,

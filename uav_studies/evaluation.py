@@ -12,7 +12,8 @@ import numpy as np
 from scipy.stats import chi2
 
 from estimator_node.spkf import wrap
-from uav_interfaces.contract import NAMESPACE
+from uav_interfaces.contract import (BATTERY, ESTIMATE_BATTERY, ESTIMATE_HEALTH, ESTIMATE_ODOMETRY, NAMESPACE,
+                                     TRUTH_ODOMETRY, TRUTH_STATE, qualified)
 from uav_interfaces.odometry import state_from_odometry
 from uav_direct.flown import Trace
 
@@ -34,12 +35,12 @@ def trace_from_bag(path, namespace: str = NAMESPACE) -> Trace:
     """The estimates of a recorded run against its recorded truth (stamps matched exactly)."""
     from uav_bags.bag import read_messages
 
-    names = {k: f"{namespace}/{k}" for k in ("estimate/odometry", "truth/odometry", "estimate/battery",
-                                             "truth/state", "battery", "estimate/health")}
+    names = {t: qualified(namespace, t.name) for t in (ESTIMATE_ODOMETRY, TRUTH_ODOMETRY, ESTIMATE_BATTERY, TRUTH_STATE,
+                                                        BATTERY, ESTIMATE_HEALTH)}
     msgs = read_messages(path, list(names.values()))
-    truth = {_t(m.header): state_from_odometry(m)[0] for m in msgs[names["truth/odometry"]]}
+    truth = {_t(m.header): state_from_odometry(m)[0] for m in msgs[names[TRUTH_ODOMETRY]]}
     trace = Trace()
-    for m in msgs[names["estimate/odometry"]]:
+    for m in msgs[names[ESTIMATE_ODOMETRY]]:
         t = _t(m.header)
         if t not in truth:
             continue
@@ -48,9 +49,9 @@ def trace_from_bag(path, namespace: str = NAMESPACE) -> Trace:
         trace.nav_x.append(x)
         trace.nav_P.append(p)
         trace.truth_x.append(truth[t])
-    state = {_t(m.header): m for m in msgs[names["truth/state"]]}
-    measured = {_t(m.header): m.voltage for m in msgs[names["battery"]]}
-    for m in msgs[names["estimate/battery"]]:
+    state = {_t(m.header): m for m in msgs[names[TRUTH_STATE]]}
+    measured = {_t(m.header): m.voltage for m in msgs[names[BATTERY]]}
+    for m in msgs[names[ESTIMATE_BATTERY]]:
         t = _t(m.header)
         if t in state:
             trace.battery_t.append(t)

@@ -12,7 +12,8 @@ import pytest
 def _low_battery_flight(tmp_path_factory, new_domain_id):
     """Flown once per test run: the first pytest-xdist worker to ask flies it into the run's shared
     temporary folder, under a file lock; a worker that asks later, or meanwhile, reads that flight."""
-    from uav_graph.mission import MissionConfig, run_mission
+    from uav_graph.run_config import MissionConfig
+    from uav_graph.runner import run_mission
 
     shared = tmp_path_factory.getbasetemp().parent  # the run's folder above every worker's own
     out = shared / "low_battery_in_process"

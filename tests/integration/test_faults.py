@@ -4,7 +4,8 @@ motor_fault through a lossy link, on the cores: tests/uav_model/test_link.py).""
 from __future__ import annotations
 
 from uav_model.link import LinkConfig
-from uav_graph.mission import MissionConfig, run_mission
+from uav_graph.run_config import MissionConfig
+from uav_graph.runner import run_mission
 
 
 def test_through_a_slow_lossy_relay_a_killed_cloud_and_estimator_restart_and_the_vehicle_still_lands(tmp_path,

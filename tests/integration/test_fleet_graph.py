@@ -13,7 +13,8 @@ import pytest
 import yaml
 
 from uav_model.link import LinkConfig
-from uav_graph.mission import MissionConfig, run_mission
+from uav_graph.run_config import MissionConfig
+from uav_graph.runner import run_mission
 
 from .foxglove_client import protobuf_class, watch
 

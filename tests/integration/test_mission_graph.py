@@ -15,7 +15,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from uav_graph.mission import MissionConfig, run_mission
+from uav_graph.run_config import MissionConfig
+from uav_graph.runner import run_mission
 from uav_interfaces.contract import TOPICS
 
 from .foxglove_client import protobuf_class, watch

@@ -133,7 +133,8 @@ def flights(_low_battery_flight, tmp_path_factory, new_domain_id):
     """Flight A undisturbed (conftest.py), flight B under attack: (summary A, summary B, what the rogue
     sent, out B)."""
     from uav_bags.bag import read_raw
-    from uav_graph.mission import MissionConfig, run_mission
+    from uav_graph.run_config import MissionConfig
+    from uav_graph.runner import run_mission
 
     root = tmp_path_factory.mktemp("rogue")
     # the whole mission: the cloud predicts the flight to its end, the time limit included, so a flight

@@ -112,17 +112,17 @@ def _argv(tmp_path: Path, args) -> list[str]:
 @pytest.mark.parametrize("case, args, environment, expected", CASES, ids=[c[0] for c in CASES])
 def test_a_bad_command_line_stops_with_one_line_and_exit_2(tmp_path, monkeypatch, capsys, case, args, environment,
                                                            expected):
-    """Through ``uav_graph.mission.main``, in this process; a case that got past the checks would fly."""
-    from uav_graph import mission
+    """Through ``uav_graph.command.main``, in this process; a case that got past the checks would fly."""
+    from uav_graph import command
 
     def fly(cfg, hosts=None):
         raise AssertionError(f"{case}: the run started")
 
-    monkeypatch.setattr(mission, "run_mission", fly)
+    monkeypatch.setattr(command, "run_mission", fly)
     for name, value in (environment(tmp_path) if environment else {}).items():
         monkeypatch.setenv(name, value)
     with pytest.raises(SystemExit) as stop:
-        mission.main(_argv(tmp_path, args))
+        command.main(_argv(tmp_path, args))
     err = capsys.readouterr()
     lines = err.err.strip().splitlines()
     assert stop.value.code == 2 and len(lines) == 1 and expected in lines[0], err.err
@@ -142,17 +142,17 @@ FLEET_CASES = [
 @pytest.mark.parametrize("case, args, expected", FLEET_CASES, ids=[c[0] for c in FLEET_CASES])
 def test_a_fleet_refuses_what_it_does_not_fly_with_in_one_line(tmp_path, monkeypatch, capsys, case, args, expected):
     from uav_direct import fleet_run
-    from uav_graph import mission
+    from uav_graph import command
 
     def fly(*_, **__):
         raise AssertionError(f"{case}: the run started")
 
-    monkeypatch.setattr(mission, "run_mission", fly)
+    monkeypatch.setattr(command, "run_mission", fly)
     monkeypatch.setattr(fleet_run, "run_fleet", fly)
     argv = (["--scenario", "fleet_crossing", *args] if args is not None
             else ["--scenario", "nominal", "--scheduler", "tcp://127.0.0.1:9"])
     with pytest.raises(SystemExit) as stop:
-        mission.main([*argv, "--out", str(tmp_path / "run")])
+        command.main([*argv, "--out", str(tmp_path / "run")])
     lines = capsys.readouterr().err.strip().splitlines()
     assert stop.value.code == 2 and len(lines) == 1 and expected in lines[0], lines
     assert not (tmp_path / "run").exists()

@@ -1,4 +1,4 @@
-"""Where a fleet's vehicles and nodes sit on the graph (uav_graph.mission.Layout), and what the cloud reads of
+"""Where a fleet's vehicles and nodes sit on the graph (uav_graph.run_config.Layout), and what the cloud reads of
 a fleet file (uav_model.mission.load_fleet_missions: the missions, not the world)."""
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from uav_graph.mission import MissionConfig, node_parameters
+from uav_graph.run_config import MissionConfig, node_parameters
 from uav_model.fleet import load_fleet
 from uav_model.mission import load_fleet_missions, load_mission
 

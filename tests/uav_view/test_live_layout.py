@@ -1,18 +1,18 @@
-"""The shipped Foxglove layout: written from uav_view.live_view.layout, naming only topics that exist."""
+"""The shipped Foxglove layout: written from uav_view.layout.layout, naming only topics that exist."""
 from __future__ import annotations
 
 import json
 
 import pytest
 
-from uav_view import live_view
+from uav_view import channels, layout
 from uav_interfaces.contract import TOPICS, qualified, vehicle_places
 
 pytestmark = pytest.mark.fast
 
 
 def test_the_shipped_layout_is_the_one_the_code_writes(capsys):
-    assert live_view.main(["--check"]) == 0, capsys.readouterr().out
+    assert layout.main(["--check"]) == 0, capsys.readouterr().out
 
 
 @pytest.mark.parametrize("names", [("uav1",), ("uav1", "uav2", "uav3")], ids=["alone", "fleet"])
@@ -20,10 +20,10 @@ def test_every_topic_of_the_layout_is_served_live_or_recorded_in_the_bag(names):
     fleet = len(names) > 1
     places = vehicle_places("/" if fleet else "/uav1", names)
     vehicles = [ns for ns, _ in places]
-    served = {live_view.SCENE, live_view.TRANSFORMS, live_view.EVENTS,
-              *(live_view.predicted_poses_channel(prefix) for _, prefix in places)}
+    served = {channels.SCENE, channels.TRANSFORMS, channels.EVENTS,
+              *(channels.predicted_poses_channel(prefix) for _, prefix in places)}
     known = served | {qualified(v, name) for v in vehicles for name in TOPICS}
-    data = json.loads(live_view.layout(names, "/") if fleet else live_view.LAYOUT_PATH.read_text())
+    data = json.loads(layout.layout(names, "/") if fleet else layout.LAYOUT_PATH.read_text())
     configs = data["configById"]
     named = set()
     for panel_id, config in configs.items():
@@ -37,7 +37,7 @@ def test_every_topic_of_the_layout_is_served_live_or_recorded_in_the_bag(names):
         elif kind == "RawMessages":
             named.add(config["topicPath"])
     assert named and named <= known, named - known
-    assert served - {live_view.TRANSFORMS} <= named  # shown; the 3D panel takes every transform on its own
+    assert served - {channels.TRANSFORMS} <= named  # shown; the 3D panel takes every transform on its own
     assert {qualified(v, "risk") for v in vehicles} <= named  # every vehicle's risk is plotted
 
     def panels(node) -> set[str]:

@@ -36,7 +36,7 @@ def decoded(update):
 def test_a_replan_is_a_labelled_line_through_its_waypoints():
     from foxglove.messages import SceneUpdate
 
-    from uav_view.live_view import replan_entity
+    from uav_view.scene import replan_entity
 
     entity = decoded(SceneUpdate(entities=[replan_entity(_replan(3, b"\x01" * 16))])).entities[0]
     assert entity.id == "replan/3" and entity.frame_id == "map"
@@ -48,7 +48,7 @@ def test_only_an_authentic_replan_of_this_flight_is_drawn(domain_id):
     import rclpy
     from rclpy.context import Context
 
-    from uav_view.live_view import LiveViewNode
+    from uav_view.node import LiveViewNode
     from uav_interfaces.plan_auth import sign
 
     nonce = b"\x07" * 16
@@ -74,7 +74,8 @@ def test_a_fleet_shows_each_vehicle_under_its_name_and_draws_its_replans_with_it
     from foxglove.messages import SceneUpdate
     from rclpy.context import Context
 
-    from uav_view.live_view import LiveViewNode, replan_entity
+    from uav_view.node import LiveViewNode
+    from uav_view.scene import replan_entity
     from uav_interfaces.plan_auth import sign
 
     other = bytes(range(1, 33))

@@ -1,0 +1,94 @@
+"""The main command's checks of the files, folders and ports a run would use: each problem as one line,
+before anything starts; nothing is created."""
+from __future__ import annotations
+
+import os
+import socket
+from pathlib import Path
+
+import yaml
+
+from uav_interfaces.contract import NAMESPACE, vehicle_id
+from uav_interfaces.plan_auth import PlanKeyError, load_key
+from uav_model.fleet import Fleet
+from uav_setup import env
+from uav_setup.node_config import parameter_error
+from uav_view.channels import HOST
+
+from uav_graph.run_config import Layout
+
+
+def check_inputs(args, fleet: Fleet) -> str:
+    """What is wrong with the files and folders a run would use, as one line, or ""; nothing is created."""
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        return f"--out {out}: exists and is not a folder"
+    existing = next(p for p in [out, *out.resolve().parents] if p.exists())
+    if not existing.is_dir() or not os.access(existing, os.W_OK | os.X_OK):
+        return f"--out {out}: cannot write in {existing}"
+    if args.domain_id is not None and not 0 <= args.domain_id <= env.MAX_DOMAIN_ID:
+        return f"--domain-id {args.domain_id}: must be in [0, {env.MAX_DOMAIN_ID}] (Fast DDS refuses larger ids)"
+    if args.seed is not None and not 0 <= args.seed < 2**32:
+        return f"--seed {args.seed}: must be in [0, 2^32)"
+    if getattr(args, "view", None) is not None:
+        reason = _port_error(args.view)
+        if reason:
+            return f"--view {args.view}: {reason}"
+    for path in args.params_file:
+        reason = _params_file_error(Path(path))
+        if reason:
+            return f"--params-file {path}: {reason}"
+    try:
+        load_key(vehicle_id(NAMESPACE))
+    except PlanKeyError as exc:
+        return str(exc)
+    if args.health_record is not None:
+        from estimator_node.health_record import HealthRecord
+        from uav_model.params import load_params
+
+        layout = Layout.of(fleet)
+        if not layout.single and args.health_record.exists() and not args.health_record.is_dir():
+            return (f"--health-record {args.health_record}: a fleet keeps a folder of records, one per vehicle "
+                    f"(<name>.json); this is a file")
+        for i in range(len(layout.names)):
+            record = layout.health_record(args.health_record, i)
+            if record is not None and record.exists():
+                try:
+                    HealthRecord.load(record, load_params())
+                except ValueError as exc:
+                    return f"--health-record: {exc}"
+    return ""
+
+
+def _port_error(port: int) -> str:
+    """Why the live view cannot serve on its host's ``port``, or ""."""
+    if not 0 <= port <= 65535:
+        return "a port must be in [0, 65535]"
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as sock:
+        try:
+            sock.bind((HOST, port))
+        except OSError as exc:
+            return f"cannot serve on {HOST}:{port} ({exc.strerror})"
+    return ""
+
+
+def _params_file_error(path: Path) -> str:
+    """Why ``path`` is not a ROS parameter file (``node: {ros__parameters: {...}}`` mappings), or ""."""
+    try:
+        data = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        return "no such file"
+    except (OSError, UnicodeDecodeError) as exc:
+        return f"unreadable ({getattr(exc, 'strerror', None) or exc})"
+    except yaml.YAMLError as exc:
+        return f"not valid YAML ({' '.join(str(exc).split())})"
+    if not isinstance(data, dict) or not data:
+        return f"must map node names to {{ros__parameters: ...}}, got {type(data).__name__}"
+    for node, entry in data.items():
+        if not isinstance(entry, dict) or not isinstance(entry.get("ros__parameters"), dict):
+            return f"node {node!r} must hold a 'ros__parameters' mapping, got {entry!r}"
+        for name, value in entry["ros__parameters"].items():
+            reason = parameter_error(str(node), str(name), value)
+            if reason:
+                return reason
+    return ""

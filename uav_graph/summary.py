@@ -1,0 +1,118 @@
+"""A run's summary from its bag and its vehicles' outcomes, key for key as the direct loop writes it.
+
+Each vehicle's entry holds its outcome (``truth/outcome``, from the simulator) and the cloud's work for it
+(:func:`risk_summary`: the assessments, every decision to replan, the replans the vehicle authenticated and
+whether it flew them, its own count of every plan it received); a fleet's adds each pair's closest approach.
+The records common to both loops are cloud_planner_node.report's.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from cloud_planner_node.report import assessment_entry, predicted_end_entry, reassessed, replan_budget
+from uav_direct.loop import separation_summary
+from uav_interfaces.contract import ACTIVE_PLAN, DIAGNOSTICS, NAMESPACE, PLAN, RISK, SIM_NODE, qualified, vehicle_id
+from uav_interfaces.plan_auth import announced_by, authenticate
+from uav_model.plan import REASON_NAMES
+from uav_model.route_rules import MAX_WAYPOINTS
+
+from uav_bags.bag import read_messages
+
+
+def vehicle_outcome(o, sim_time: float) -> dict:
+    """A vehicle's outcome (its truth/outcome), or ``interrupted`` at ``sim_time`` if it never came."""
+    if o is None:  # interrupted (Ctrl-C) before the flight ended
+        return {"outcome": "interrupted", "sim_time_s": round(sim_time, 6)}
+    return {"outcome": o.outcome, "collided": bool(o.collided),
+            "min_obstacle_distance_m": round(float(o.min_obstacle_distance), 6),
+            "final_soc": round(float(o.final_soc), 6), "route_progress": round(float(o.route_progress), 4),
+            "sim_time_s": round(float(o.sim_time), 6), "landing_spot": o.landing_spot or None}
+
+
+def fleet_separation(names: tuple[str, ...], outcomes: dict, namespaces: tuple[str, ...]) -> dict:
+    """Each pair's closest approach, from the vehicles' outcomes (the same table as the direct loop's)."""
+    n = len(names)
+    closest = np.full((n, n), np.inf)
+    for i, ns in enumerate(namespaces):
+        o = outcomes.get(ns)
+        if o is not None:
+            for other, d in zip(o.vehicles, o.vehicle_separation):
+                closest[i, names.index(other)] = d
+    return separation_summary(names, np.minimum(closest, closest.T))
+
+
+def cloud_summary(bag: Path, key: bytes, namespace: str = NAMESPACE) -> dict:
+    """The cloud's work for the vehicle of ``namespace``, as a summary reports it (see :func:`risk_summary`)."""
+    risk = risk_summary(bag, key, namespace)
+    return {"max_risk": risk["max_risk"], "first_assessment": risk["first"], "risk_assessments": risk["count"],
+            "replan_decisions": risk["decisions"], "replans": risk["replans"], "plans": risk["plans"],
+            "predicted_ends": risk["predicted_ends"]}
+
+
+def risk_summary(bag: Path, key: bytes, namespace: str = NAMESPACE) -> dict:
+    """The cloud's work in a run's bag: its assessments (count, the largest f_mfail, each decision to replan),
+    the replans (time, reason, planner, compute time, risk before and after, whether the vehicle flew it),
+    and the vehicle's account of every plan it received (``plans``: received, flown, rejected by reason).
+
+    Replans are the plans on ``plan`` that the vehicle authenticated (its key, id and flight nonce, the
+    nonce from its own signed active plan), the first of each id; anything else on that topic is rogue
+    traffic, which ``plans`` counts. Flown: the vehicle announced it as its active plan.
+    """
+    vehicle = vehicle_id(namespace)
+    names = [qualified(namespace, t.name) for t in (RISK, PLAN, ACTIVE_PLAN, DIAGNOSTICS)]
+    msgs = read_messages(bag, names)
+    risk, plans, active, diagnostics = (msgs[name] for name in names)
+
+    def t(m) -> float:
+        return round(m.header.stamp.sec + m.header.stamp.nanosec * 1e-9, 3)
+
+    causes = {1: "collision", 2: "battery"}
+    own = [m for m in active if announced_by(m, key, vehicle)]
+    nonce = bytes(own[0].flight_nonce) if own else b""
+    flown = {(m.plan_id, m.planner) for m in own}
+    replans, seen = [], set()
+    for p in plans:
+        if p.plan_id in seen or authenticate(p, key, vehicle, nonce, MAX_WAYPOINTS):
+            continue
+        seen.add(p.plan_id)
+        before = [m for m in risk if m.plan_id < p.plan_id and t(m) <= t(p)]
+        of_plan = [m for m in risk if m.plan_id == p.plan_id]
+        after = of_plan[0] if of_plan else None
+        replans.append({"time": t(p), "plan_id": int(p.plan_id), "reason": REASON_NAMES.get(p.reason, str(p.reason)),
+                        "planner": p.planner, "issuer": p.issuer, "compute_s": round(after.compute_time, 3) if after else None,
+                        "risk_before": round(before[-1].f_mfail, 4) if before else None,
+                        "risk_after": round(after.f_mfail, 4) if after else None,
+                        "accepted": (p.plan_id, p.planner) in flown,
+                        **reassessed([m.f_mfail for m in of_plan[1:]]),
+                        **replan_budget(after.compute_time if after else None,
+                                        before[-1].t_avail if before else None)})
+    summary = {"count": len(risk), "max_risk": None, "first": None, "decisions": [], "replans": replans,
+               "plans": _plan_counts(diagnostics, namespace),
+               "predicted_ends": [predicted_end_entry(t(m), m.plan_id, m.end_outcome, m.end_outcome_share,
+                                                      m.end_failsafe_tier, m.end_landing_spot, m.end_landing_share,
+                                                      m.end_time) for m in risk]}
+    if not risk:
+        return summary
+    worst = max(risk, key=lambda m: m.f_mfail)
+    summary["first"] = assessment_entry(t(risk[0]), risk[0].f_mfail, risk[0].fc_max, risk[0].frul_max)
+    summary["decisions"] = [{"time": t(m), "plan_id": int(m.plan_id), "cause": causes[m.decision],
+                             "f_mfail": round(m.f_mfail, 4), "fc_max": round(m.fc_max, 4),
+                             "frul_max": round(m.frul_max, 4), "t_avail": round(m.t_avail, 2),
+                             "compute_s": round(m.compute_time, 3)} for m in risk if m.decision in causes]
+    summary["max_risk"] = {"f_mfail": round(worst.f_mfail, 4), "fc_max": round(max(m.fc_max for m in risk), 4),
+                           "frul_max": round(max(m.frul_max for m in risk), 4), "time": t(worst)}
+    return summary
+
+
+def _plan_counts(diagnostics: list, namespace: str) -> dict | None:
+    """The vehicle's last report of the plans it received (uav_sim_node.plan_intake), from ``/diagnostics``."""
+    name = f"{qualified(namespace, SIM_NODE)}: plans"
+    last = next((s for m in reversed(diagnostics) for s in m.status if s.name == name), None)
+    if last is None:
+        return None
+    values = {kv.key: int(kv.value) for kv in last.values if kv.key != "estimates_rejected"}
+    rejected = {k.removeprefix("rejected/"): v for k, v in values.items() if k.startswith("rejected/")}
+    return {"received": values["received"], "flown": values["flown"], "queued": values["queued"],
+            "rejected": rejected, "rejected_total": sum(rejected.values()), "unreported": values["unreported"]}
