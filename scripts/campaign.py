@@ -13,6 +13,7 @@ from pathlib import Path
 from cloud_planner_node.assessor import AssessorConfig
 from cloud_planner_node.battery_replan import POLICIES
 from cloud_planner_node.planner import PlannerConfig
+from uav_model.mission import TAU_SAFE_RATIO
 from uav_studies import campaign
 from uav_studies import cluster
 from uav_setup.cli import OneLineParser
@@ -31,7 +32,7 @@ def main() -> int:
                         help="where a battery replan lands (cloud_planner_node/battery_replan.py; default: the node's)")
     parser.add_argument("--tau-fail", type=float, default=None,
                         help=f"judge every mission at this tau_fail, tau_safe at the paper's ratio "
-                             f"{campaign.TAU_SAFE_RATIO:g} to it (default: each mission's own)")
+                             f"{TAU_SAFE_RATIO:g} to it (default: each mission's own)")
     parser.add_argument("--assessor", action="append", default=[], metavar="NAME=VALUE",
                         help="a cloud_planner assessment parameter other than the node's default (config/"
                              "cloud_planner.yaml: navigation_floor=0.6, path_risk=true, dsafe_from_hull=true); "

@@ -30,6 +30,7 @@ from estimator_node.estimator import (BatteryEstimateOut, Estimator, EstimatorCo
                                       NavigationEstimate)
 from estimator_node.health_record import HealthRecord
 from uav_interfaces.work import WorkTimes
+from uav_model.events import EventKind
 from uav_model.fleet import DEFAULT_NAME, Fleet
 from uav_model.params import VehicleParams
 from uav_model.plan import REASON_NAMES, Plan
@@ -89,8 +90,8 @@ class Vehicle:
         while self.pending and self.pending[0][0] <= flight.time + 1e-9:
             _, plan = self.pending.pop(0)
             event = flight.accept(plan)
-            next(r for r in self.replans if r["plan_id"] == plan.plan_id)["accepted"] = event.kind == "plan_accepted"
-            if event.kind == "plan_accepted":
+            next(r for r in self.replans if r["plan_id"] == plan.plan_id)["accepted"] = event.kind == EventKind.PLAN_ACCEPTED
+            if event.kind == EventKind.PLAN_ACCEPTED:
                 self.report_plan()
             else:
                 self.up.send(flight.time, ("rejected", plan.plan_id))

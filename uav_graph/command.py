@@ -14,6 +14,7 @@ from pathlib import Path
 
 from uav_direct import fleet_run
 from uav_interfaces.contract import CLOUD_LATENCY
+from uav_model.events import FlightResult
 from uav_model.fleet import Fleet, load_fleet
 from uav_model.link import LinkConfig
 from uav_model.mission import ScenarioError
@@ -89,7 +90,7 @@ def main(argv: list[str] | None = None) -> int:
         cfg = MissionConfig.from_json(Path(argv[1]).read_text())
         summary = run_mission(cfg, HostPair.for_domain(cfg.domain_id if cfg.domain_id is not None
                                                        else env.default_domain_id()))
-        return 130 if summary["outcome"] == "interrupted" else 0
+        return 130 if summary["outcome"] == FlightResult.INTERRUPTED else 0
     args = cli.parse_args(argv)
     fleet, link = _checked(cli, args)
     if args.direct:
@@ -134,7 +135,7 @@ def main(argv: list[str] | None = None) -> int:
     else:
         print(json.dumps({k: summary[k] for k in ("scenario", "seed", "outcome", "collided", "min_obstacle_distance_m",
                                                   "final_soc", "sim_time_s", "wall_time_s") if k in summary}, indent=2))
-    if summary["outcome"] == "interrupted":
+    if summary["outcome"] == FlightResult.INTERRUPTED:
         return 130
     if not args.no_plots and fleet.single:  # scripts/plot_mission.py draws one vehicle
         plots = Path(__file__).resolve().parents[1] / "scripts" / "plot_mission.py"

@@ -33,6 +33,7 @@ import yaml
 from uav_interfaces.contract import CLOUD_TOPICS, ONBOARD_TOPICS, vehicle_id
 from uav_interfaces.plan_auth import load_key, make_key
 from uav_interfaces.work import cpu_seconds, summed
+from uav_model.events import FlightResult
 from uav_model.fleet import Fleet, load_fleet
 from uav_setup import env
 from uav_setup.node_config import shipped_ros_args
@@ -314,7 +315,7 @@ class GraphRun:
         for i, (name, entry) in enumerate(vehicles.items()):
             (layout.folder(self.out, i) / "summary.json").write_text(json.dumps(entry, indent=2) + "\n")
         return {"fleet": fleet.name, "scenario_file": fleet.source, "framework": "on" if cfg.cloud else "off",
-                "outcome": "ended" if self.recorder.done else "interrupted", "vehicles": vehicles,
+                "outcome": "ended" if self.recorder.done else FlightResult.INTERRUPTED, "vehicles": vehicles,
                 **fleet_separation(layout.names, self.recorder.outcomes, layout.namespaces), **run, **messages}
 
 

@@ -15,6 +15,7 @@ from cloud_planner_node.report import assessment_entry, predicted_end_entry, rea
 from uav_direct.loop import separation_summary
 from uav_interfaces.contract import ACTIVE_PLAN, DIAGNOSTICS, NAMESPACE, PLAN, RISK, SIM_NODE, qualified, vehicle_id
 from uav_interfaces.plan_auth import announced_by, authenticate
+from uav_model.events import FlightResult
 from uav_model.plan import REASON_NAMES
 from uav_model.route_rules import MAX_WAYPOINTS
 
@@ -24,7 +25,7 @@ from uav_bags.bag import read_messages
 def vehicle_outcome(o, sim_time: float) -> dict:
     """A vehicle's outcome (its truth/outcome), or ``interrupted`` at ``sim_time`` if it never came."""
     if o is None:  # interrupted (Ctrl-C) before the flight ended
-        return {"outcome": "interrupted", "sim_time_s": round(sim_time, 6)}
+        return {"outcome": FlightResult.INTERRUPTED, "sim_time_s": round(sim_time, 6)}
     return {"outcome": o.outcome, "collided": bool(o.collided),
             "min_obstacle_distance_m": round(float(o.min_obstacle_distance), 6),
             "final_soc": round(float(o.final_soc), 6), "route_progress": round(float(o.route_progress), 4),

@@ -26,6 +26,8 @@ SHIPPED = Path(__file__).with_name("scenarios")
 MAX_FILE_BYTES = 1 << 18   # a scenario is a few kB (2000 buildings: 120 kB); the parse cost stays under a second
 MAX_BUILDINGS = 2000
 THRESHOLD_DEFAULTS = {"dsafe": 1.0, "tau_fail": 0.8, "tau_safe": 0.6, "min_clearance": 2.0, "soc_floor": 0.1}
+# the paper's tau_safe / tau_fail (0.6 / 0.8), kept when a study sweeps tau_fail
+TAU_SAFE_RATIO = THRESHOLD_DEFAULTS["tau_safe"] / THRESHOLD_DEFAULTS["tau_fail"]
 MISSION_FIELDS = ("name", "description", "map", "landing_spots", "start", "mission", "wind", "thresholds", "timeout")
 WORLD_FIELDS = ("seed", "battery", "degradation", "faults")  # read by uav_model/scenario.py only
 # a fleet file (uav_model/fleet.py): the fields every vehicle shares, and what each vehicle's entry holds

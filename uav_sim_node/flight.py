@@ -10,6 +10,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from uav_model.batch_flight import BatchFlight, NavigationError
+from uav_model.events import EventKind, FlightResult
 from uav_model.failsafe import BatteryMonitor, failsafe_action
 from uav_model.flight_rules import (EVENT_POWER_CUT, EVENT_TAKEOFF, EVENT_TIER, LANDED_SPOT_RADIUS, TIER_LAND,
                                     TIER_NAMES, TIER_RETURN, FlightRules, Outcome)
@@ -31,8 +32,8 @@ from .sensors import SensorSuite
 @dataclass(frozen=True)
 class Event:
     time: float
-    kind: str          # takeoff, waypoint_reached, plan_accepted, plan_rejected, landed, collided, crashed,
-    plan_id: int       # timeout, fault_injected
+    kind: EventKind
+    plan_id: int
     waypoint_index: int = -1
     detail: str = ""
     reason: str = ""   # plan_rejected: plan_id (not newer), failsafe (latched) or content (route_rules)
@@ -40,7 +41,7 @@ class Event:
 
 @dataclass(frozen=True)
 class FlightOutcome:
-    outcome: str       # completed (landed at the goal on the mission's plan) | emergency_landed | crashed | timeout
+    outcome: FlightResult
     collided: bool
     min_obstacle_distance: float
     final_soc: float
@@ -91,7 +92,7 @@ the faults, the sensors, the estimates the navigation solution takes and the pla
         self.events: list[Event] = []
         self.progress = RouteProgress(self.initial_plan.waypoints)
         first = self.accept(self.initial_plan)
-        if first.kind == "plan_rejected":  # a vehicle larger than the one scenario.py checked the route for
+        if first.kind == EventKind.PLAN_REJECTED:  # a vehicle larger than the one scenario.py checked the route for
             raise ScenarioError(f"{scenario.source}: the mission cannot be flown by this vehicle: {first.detail}")
         # The vehicle sits armed on the pad first: the pack at rest shows its open-circuit voltage.
         self._start_reference(params.trajectory.arming_delay)
@@ -207,7 +208,7 @@ the faults, the sensors, the estimates the navigation solution takes and the pla
         """
         reason, detail = self.validate(plan)
         if reason:
-            return self._event("plan_rejected", plan.plan_id, detail=detail, reason=reason)
+            return self._event(EventKind.PLAN_REJECTED, plan.plan_id, detail=detail, reason=reason)
         return self._fly(plan)
 
     def _fly(self, plan: Plan) -> Event:
@@ -221,7 +222,7 @@ the faults, the sensors, the estimates the navigation solution takes and the pla
         self._plan = plan
         self._start_reference(t0)
         self._next_waypoint = 0
-        return self._event("plan_accepted", plan.plan_id, detail=f"{plan.planner}: {len(plan.waypoints)} waypoints")
+        return self._event(EventKind.PLAN_ACCEPTED, plan.plan_id, detail=f"{plan.planner}: {len(plan.waypoints)} waypoints")
 
     def _start_reference(self, t0: float) -> None:
         self._plan_t0 = t0
@@ -255,11 +256,11 @@ the faults, the sensors, the estimates the navigation solution takes and the pla
             self.progress.observe(self.state.position[0])
         events, ended = int(self.batch.events[0]), Outcome(self.batch.outcome[0])
         if events & EVENT_POWER_CUT:
-            self._event("crashed", self.plan.plan_id, detail="pack below cut-off voltage: power lost")
+            self._event(EventKind.CRASHED, self.plan.plan_id, detail="pack below cut-off voltage: power lost")
         if events & EVENT_TIER:
             self._failsafe(self.failsafe_tier, ended == Outcome.FLYING)
         if events & EVENT_TAKEOFF:
-            self._event("takeoff", self.plan.plan_id)
+            self._event(EventKind.TAKEOFF, self.plan.plan_id)
         self._check_progress()
         if ended != Outcome.FLYING:
             self._end(ended)
@@ -270,7 +271,7 @@ the faults, the sensors, the estimates the navigation solution takes and the pla
             fault = self._pending_faults.pop(0)
             self._active_faults.append((fault, self._parameter(fault)[fault.motor if fault.motor >= 0 else 0]))
             where = f"motor {fault.motor + 1}" if fault.component == "motor" else "battery"
-            self._event("fault_injected", self.plan.plan_id,
+            self._event(EventKind.FAULT_INJECTED, self.plan.plan_id,
                         detail=f"{where} {fault.parameter} x{fault.factor:g} ({'ramp' if fault.duration else 'step'})")
         for fault, onset in self._active_faults:
             progress = 1.0 if fault.duration == 0 else min((self.time - fault.time) / fault.duration, 1.0)
@@ -289,7 +290,7 @@ the faults, the sensors, the estimates the navigation solution takes and the pla
         action = failsafe_action(tier, self.onboard_soc, self._airborne, bool(self.batch.powered[0]),
                                  emergency_landing(self.plan), self.plan.cruise_speed, self.state.position[0].copy(),
                                  self.scenario.city, self.scenario.landing_spots, self.params.failsafe, MAX_ALTITUDE)
-        self._event("failsafe", self.plan.plan_id, detail=action.detail)
+        self._event(EventKind.FAILSAFE, self.plan.plan_id, detail=action.detail)
         if action.waypoints is not None and act:
             self._fly(Plan(self.plan.plan_id, REASON_FAILSAFE, "onboard_failsafe", action.waypoints, action.speed,
                            True, issuer="onboard"))
@@ -300,7 +301,7 @@ the faults, the sensors, the estimates the navigation solution takes and the pla
         while self._next_waypoint < len(times) and t_rel >= times[self._next_waypoint]:
             i = self._next_waypoint
             miss = np.linalg.norm(self.state.position[0] - self.plan.waypoints[i])
-            self._event("waypoint_reached", self.plan.plan_id, i, f"{miss:.2f} m from the waypoint")
+            self._event(EventKind.WAYPOINT_REACHED, self.plan.plan_id, i, f"{miss:.2f} m from the waypoint")
             self._next_waypoint += 1
 
     def _end(self, ended: Outcome) -> None:
@@ -309,20 +310,21 @@ the faults, the sensors, the estimates the navigation solution takes and the pla
         if ended == Outcome.LANDED:
             spot = self._nearest_spot()
             at_goal = np.linalg.norm(self.state.position[0, :2] - self.scenario.waypoints[-1]) <= LANDED_SPOT_RADIUS
-            self._event("landed", plan_id, detail=spot or "no landing spot")
+            self._event(EventKind.LANDED, plan_id, detail=spot or "no landing spot")
             # a landing plan diverts the flight, even to the goal: completed means the mission's route was flown
-            self._finish("completed" if at_goal and not emergency_landing(self.plan) else "emergency_landed", spot)
+            self._finish(FlightResult.COMPLETED if at_goal and not emergency_landing(self.plan)
+                         else FlightResult.EMERGENCY_LANDED, spot)
             return
         if ended == Outcome.COLLIDED:
             self.collided = True
-            self._event("collided", plan_id, detail=f"clearance {self.min_obstacle_distance:.2f} m")
+            self._event(EventKind.COLLIDED, plan_id, detail=f"clearance {self.min_obstacle_distance:.2f} m")
         elif ended == Outcome.HARD_LANDING:
-            self._event("crashed", plan_id, detail=f"hit the ground at {self.last_output.touchdown_speed[0]:.1f} m/s")
+            self._event(EventKind.CRASHED, plan_id, detail=f"hit the ground at {self.last_output.touchdown_speed[0]:.1f} m/s")
         elif ended == Outcome.LOST_CONTROL:
-            self._event("crashed", plan_id, detail=ended.message)
+            self._event(EventKind.CRASHED, plan_id, detail=ended.message)
         elif ended == Outcome.TIMEOUT:
-            self._event("timeout", plan_id, detail=f"{self.scenario.timeout:g} s")
-        self._finish("timeout" if ended == Outcome.TIMEOUT else "crashed", "")
+            self._event(EventKind.TIMEOUT, plan_id, detail=f"{self.scenario.timeout:g} s")
+        self._finish(FlightResult.TIMEOUT if ended == Outcome.TIMEOUT else FlightResult.CRASHED, "")
 
     def collide_with(self, other: str, gap: float) -> None:
         """Another vehicle's hull touched this one's (uav_model.fleet.hull_separation < 0, uav_sim_node.world):
@@ -330,8 +332,8 @@ the faults, the sensors, the estimates the navigation solution takes and the pla
         if self.done:
             return
         self.collided = True
-        self._event("collided", self.plan.plan_id, detail=f"with {other}: hulls {gap:.2f} m apart")
-        self._finish("crashed", "")
+        self._event(EventKind.COLLIDED, self.plan.plan_id, detail=f"with {other}: hulls {gap:.2f} m apart")
+        self._finish(FlightResult.CRASHED, "")
 
     def _closest_spot(self, xy: np.ndarray):
         """The landing spot closest to ``xy``, or None if the scenario has none."""
@@ -343,12 +345,12 @@ the faults, the sensors, the estimates the navigation solution takes and the pla
         best = self._closest_spot(xy)
         return best.name if best is not None and np.linalg.norm(best.xy - xy) <= LANDED_SPOT_RADIUS else ""
 
-    def _finish(self, outcome: str, spot: str) -> None:
+    def _finish(self, outcome: FlightResult, spot: str) -> None:
         self.progress.observe(self.state.position[0])
         self.outcome = FlightOutcome(outcome, self.collided, self.min_obstacle_distance, float(self.state.soc[0]),
                                      self.time, spot, self.progress.fraction)
 
-    def _event(self, kind: str, plan_id: int, index: int = -1, detail: str = "", reason: str = "") -> Event:
+    def _event(self, kind: EventKind, plan_id: int, index: int = -1, detail: str = "", reason: str = "") -> Event:
         event = Event(self.time, kind, plan_id, index, detail, reason)
         self.events.append(event)
         return event

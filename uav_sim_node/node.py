@@ -41,6 +41,7 @@ from uav_interfaces.ros import (STATUS_CODES, CountingPublisher, declare_config,
                                 message_class, odometry_transform, published_counts, publisher, qos,
                                 quaternion_from_euler, seconds, stamp, subscription, topic_qos)
 from uav_interfaces.work import WorkTimes
+from uav_model.events import WARNINGS, EventKind
 from uav_model.geo import enu_to_geodetic
 from uav_model.parameters import parameter, plan_key_parameter, vehicle_params_parameter
 from uav_model.params import DEFAULT_PARAMS, load_params
@@ -254,7 +255,7 @@ class VehiclePort:
         refused = (authenticate(msg, self.plan_key, self.vehicle_id, self.nonce, MAX_WAYPOINTS)
                    or stale(msg, now, self.plan_max_age, self.node.window))
         if refused:
-            self._reject(Event(now, "plan_rejected", int(msg.plan_id), detail=refused.detail, reason=refused.reason))
+            self._reject(Event(now, EventKind.PLAN_REJECTED, int(msg.plan_id), detail=refused.detail, reason=refused.reason))
             return
         self._pending.append((self.node.take_over_at(seconds(msg.header.stamp), msg.issuer, now), plan_from_msg(msg)))
         self._pending.sort(key=lambda item: (item[0], item[1].plan_id))
@@ -282,7 +283,7 @@ class VehiclePort:
         while self._pending and self._pending[0][0] <= f.time + 1e-9:
             _, plan = self._pending.pop(0)
             event = f.accept(plan)
-            if event.kind == "plan_accepted":
+            if event.kind == EventKind.PLAN_ACCEPTED:
                 self.plans.fly()
                 self._publish_events([event])
                 self._announce(plan, f.time)
@@ -392,7 +393,7 @@ class VehiclePort:
     def _publish_events(self, events: list[Event]) -> None:
         for e in events:
             text = f"t={e.time:.2f} s {e.kind} plan {e.plan_id} {e.detail}".rstrip()
-            self.log(text, warn=e.kind in ("plan_rejected", "collided", "crashed", "timeout", "failsafe"))
+            self.log(text, warn=e.kind in WARNINGS)
             self.pub[STATUS].publish(MissionStatus(
                 header=self._header(e.time, MAP_FRAME), event=STATUS_CODES[e.kind], plan_id=e.plan_id,
                 waypoint_index=e.waypoint_index, detail=e.detail))

@@ -27,7 +27,8 @@ import numpy as np
 import yaml
 from scipy import stats
 
-from uav_model.mission import THRESHOLD_DEFAULTS
+from uav_model.events import FlightResult
+from uav_model.mission import TAU_SAFE_RATIO
 
 from uav_studies import cluster
 from uav_studies.cluster import J
@@ -55,9 +56,6 @@ class Flight:
     scenario_text: str = ""  # the file's text, for a worker that does not share the disk ("": read the file)
     assessor: tuple[tuple[str, Any], ...] = ()  # AssessorConfig fields set other than the node's defaults
 
-
-# the paper's tau_safe / tau_fail (0.6 / 0.8), kept when a campaign sweeps tau_fail
-TAU_SAFE_RATIO = THRESHOLD_DEFAULTS["tau_safe"] / THRESHOLD_DEFAULTS["tau_fail"]
 
 
 def with_tau_fail(scenario, tau_fail: float | None):
@@ -99,8 +97,8 @@ def fly(job: Flight) -> dict:
     latency = [r["compute_s"] for r in s["replans"]]
     first = s["first_assessment"] or {}
     return {"mission_seed": job.mission_seed, "framework": job.framework, "outcome": s["outcome"],
-            "collided": int(s["collided"]), "crashed": int(s["outcome"] == "crashed"),
-            "completed": int(s["outcome"] == "completed"), "emergency_landed": int(s["outcome"] == "emergency_landed"),
+            "collided": int(s["collided"]), "crashed": int(s["outcome"] == FlightResult.CRASHED),
+            "completed": int(s["outcome"] == FlightResult.COMPLETED), "emergency_landed": int(s["outcome"] == FlightResult.EMERGENCY_LANDED),
             "min_clearance_m": s["min_obstacle_distance_m"], "final_soc": s["final_soc"],
             "route_progress": s["route_progress"], "flight_time_s": s["sim_time_s"], "replans": len(s["replans"]),
             "diverted": int(any(r["accepted"] and r["reason"] == REASON_NAMES[REASON_BATTERY_RISK]

@@ -26,10 +26,9 @@ import numpy as np
 
 from cloud_planner_node.assessor import AssessorConfig, thresholds_of
 from cloud_planner_node.risk import Thresholds
-from uav_model.mission import THRESHOLD_DEFAULTS
+from uav_model.mission import TAU_SAFE_RATIO, THRESHOLD_DEFAULTS
 from uav_model.params import load_params
 
-from uav_studies.campaign import TAU_SAFE_RATIO
 from uav_studies.statistics import wilson
 
 BINS = (0.0, 0.01, 0.1, 0.3, 0.5, 0.7, 0.9, 0.99, 1.0)  # of the forecast probability

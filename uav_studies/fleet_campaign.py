@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from uav_model.events import FlightResult
 from uav_studies import cluster
 from uav_studies.statistics import wilson
 
@@ -78,8 +79,8 @@ def fly(job: FleetFlight) -> list[dict]:
     for name, v in s["vehicles"].items():
         rows.append(common | {
             "kind": "vehicle", "name": name, "outcome": v["outcome"], "collided": int(v["collided"]),
-            "vehicle_collision": int(name in touched), "crashed": int(v["outcome"] == "crashed"),
-            "completed": int(v["outcome"] == "completed"), "closer_than_dsafe": "",
+            "vehicle_collision": int(name in touched), "crashed": int(v["outcome"] == FlightResult.CRASHED),
+            "completed": int(v["outcome"] == FlightResult.COMPLETED), "closer_than_dsafe": "",
             "min_distance_m": v["min_obstacle_distance_m"], "final_soc": v["final_soc"],
             "route_progress": v["route_progress"], "replans": len(v["replans"])})
     for p in s["pairs"]:

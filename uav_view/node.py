@@ -22,7 +22,8 @@ from uav_interfaces.contract import (ACTIVE_PLAN, CLOCK, NAMESPACE, VIEW_NODE, P
                                      VIZ_PLAN, VIZ_PREDICTED_PATH, VIZ_PREDICTION_BAND, Topic, qualified, vehicle_id,
                                      vehicle_places)
 from uav_interfaces.plan_auth import announced_by, authenticate, load_key
-from uav_interfaces.ros import STATUS_NAMES, message_class, subscription, topic_qos
+from uav_interfaces.ros import STATUS_CODES, STATUS_NAMES, message_class, subscription, topic_qos
+from uav_model.events import WARNINGS
 from uav_model.mission import DEFAULT_NAME
 from uav_model.route_rules import MAX_WAYPOINTS
 
@@ -30,8 +31,7 @@ from uav_bags.bag import typestore
 from uav_view.channels import BRIDGED, DEFAULT_PORT, EVENTS, HOST, PATH_COLOURS, SCENE, TRANSFORMS, predicted_poses_channel
 from uav_view.scene import marker_entities, path_entity, replan_entity, replan_id, rgb, stamp_ns, timestamp, to_pose
 
-WARN_EVENTS = {MissionStatus.PLAN_REJECTED, MissionStatus.COLLIDED, MissionStatus.CRASHED, MissionStatus.TIMEOUT,
-               MissionStatus.FAILSAFE, MissionStatus.FAULT_INJECTED}
+WARN_EVENTS = {STATUS_CODES[kind] for kind in WARNINGS}  # told as warnings
 
 
 TIME_PERIOD_NS = 100_000_000  # sim time between the server's time broadcasts [ns]

@@ -1,5 +1,6 @@
 """The model layer cannot import uav_msgs, so it writes the constants it shares with the messages itself;
-this holds each to the .msg file it mirrors (plan reasons, the cloud's decisions, the failsafe tiers)."""
+this holds each to the .msg file it mirrors (plan reasons, the cloud's decisions, the failsafe tiers, the mission's
+events and how a flight ends)."""
 from __future__ import annotations
 
 import re
@@ -8,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from cloud_planner_node import risk
-from uav_model import flight_rules, plan
+from uav_model import events, flight_rules, plan
 
 pytestmark = pytest.mark.fast
 MSG = Path(__file__).resolve().parents[2] / "msgs" / "uav_msgs" / "msg"
@@ -30,3 +31,13 @@ def test_the_failsafe_tiers_are_those_the_risk_message_documents():
     line = next(l for l in (MSG / "RiskAssessment.msg").read_text().splitlines() if "end_failsafe_tier" in l)
     documented = dict((int(v), n) for v, n in re.findall(r"(\d) (none|warn|return|land)", line))
     assert documented == {flight_rules.TIER_NONE: "none"} | flight_rules.TIER_NAMES
+
+
+def test_the_events_and_the_outcomes_are_the_messages():
+    assert {k.name for k in events.EventKind} == set(constants("MissionStatus", ""))
+    assert {k.value for k in events.EventKind} == {k.name.lower() for k in events.EventKind}
+    line = next(l for l in (MSG / "MissionOutcome.msg").read_text().splitlines() if l.startswith("string outcome"))
+    assert line.split("#")[1].split() == " | ".join(events.FLOWN).split()
+    from uav_interfaces.ros import STATUS_CODES
+
+    assert set(STATUS_CODES) == set(events.EventKind)
