@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from uav_model.params import VehicleParams
+from uav_model.airframe import VehicleParams
 from uav_model.plan import REASON_INITIAL, Plan, emergency_landing
 from uav_model.mission import Mission
 from uav_model.parameters import parameter

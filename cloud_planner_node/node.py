@@ -42,16 +42,16 @@ from uav_interfaces.ros import (END_EVENTS, CountingPublisher, declare_config, d
 from uav_interfaces.work import WorkTimes
 from uav_model.mission import load_fleet_missions
 from uav_model.parameters import parameter, plan_key_parameter, vehicle_params_parameter
-from uav_model.params import DEFAULT_PARAMS, load_params
+from uav_model.airframe import DEFAULT_PARAMS, load_params
 
-from .assessor import AssessorConfig, MissionAssessor
+from .assessor import AssessorConfig
+from .cloud import assemble
 from .distributed import ClusterUnavailable, DaskPredictions
-from .fleet_planner import FleetPlanner, predict_here
+from .fleet_planner import predict_here
 from .planner import CloudPlanner, Decision, PlannerConfig, StampedHistory
 from .prediction import Belief, WindBelief
 from .prm import DEFAULT_CACHE, Roadmap, RoadmapConfig
 from .risk import Assessment
-from .traffic import SafetyBound
 
 
 
@@ -133,21 +133,17 @@ class CloudPlannerNode(Node):
         roadmap = Roadmap.cached(self.mission.city, roadmap_config, p.prm_cache or DEFAULT_CACHE)
         own = self.get_namespace()
         places = [namespace for namespace, _ in vehicle_places(own, names)]
-        self.vehicles = [
-            CloudVehicle(self, namespace, CloudPlanner(MissionAssessor(mission, params, assessor_config), roadmap,
-                                                       dataclasses.replace(planner_config, seed=planner_config.seed + k)),
-                         p.plan_key_file, tag=len(names) > 1)
-            for k, (namespace, mission) in enumerate(zip(places, missions))]
-        bound = SafetyBound.for_mission(self.mission, p.dynamic_bound,
-                                        assessor_config.link_latency + planner_config.plan_delay)
         self.cluster = None
         if p.prediction_scheduler and len(names) > 1:
             try:
                 self.cluster = DaskPredictions(p.prediction_scheduler)
             except ClusterUnavailable as exc:
                 raise ValueError(f"parameter 'prediction_scheduler': {exc}") from None
-        self.fleet = FleetPlanner(tuple(names), [v.planner for v in self.vehicles], params.frame.radius, bound,
-                                  self.cluster or predict_here)
+        self.fleet = assemble(names, missions, params, assessor_config, planner_config, roadmap,
+                              [planner_config.seed + k for k in range(len(names))], p.dynamic_bound,
+                              self.cluster or predict_here)
+        self.vehicles = [CloudVehicle(self, namespace, planner, p.plan_key_file, tag=len(names) > 1)
+                         for namespace, planner in zip(places, self.fleet.planners)]
         self.clocked = False
         self.work = WorkTimes()  # "assess": the decision loop's compute, replans included
         self.pub_diag = CountingPublisher(publisher(self, DiagnosticArray, DIAGNOSTICS.name, topic_qos(DIAGNOSTICS)))

@@ -62,7 +62,7 @@ from uav_model.control import CascadedController
 from uav_model.failsafe import failsafe_action
 from uav_model.flight_rules import LANDED_SPOT_RADIUS, FlightRules, Outcome
 from uav_model.noise import draw_seed
-from uav_model.params import VehicleParams
+from uav_model.airframe import VehicleParams
 from uav_model.route_rules import MAX_ALTITUDE
 from uav_model.mission import LandingSpot
 from uav_model.trajectory import ReferenceBank, Trajectory, plan_trajectory

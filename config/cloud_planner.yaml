@@ -6,7 +6,7 @@
     # -- CloudNodeConfig (cloud_planner_node.node)
     # the scenario or fleet, of which the cloud reads the missions only: a shipped name or a file
     scenario: nominal
-    # vehicle parameter file; empty: the shipped Tarot T18 (uav_model/params/tarot_t18.yaml)
+    # vehicle parameter file; empty: the shipped Tarot T18 (uav_model/airframes/tarot_t18.yaml)
     vehicle_params: ''
     # folder of built roadmaps; empty: ~/.cache/uav_risk/prm
     prm_cache: ''

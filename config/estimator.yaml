@@ -4,7 +4,7 @@
 /**/estimator:
   ros__parameters:
     # -- EstimatorNodeConfig (estimator_node.node)
-    # vehicle parameter file; empty: the shipped Tarot T18 (uav_model/params/tarot_t18.yaml)
+    # vehicle parameter file; empty: the shipped Tarot T18 (uav_model/airframes/tarot_t18.yaml)
     vehicle_params: ''
     # the vehicle's health record, read at start and written back at the end (JSON); empty: a new vehicle, nothing written
     health_record: ''

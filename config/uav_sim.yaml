@@ -8,7 +8,7 @@
     scenario: nominal
     # seed of the world's noise; below 0: the scenario's own (range -1 .. 2147483647)
     seed: -1
-    # vehicle parameter file; empty: the shipped Tarot T18 (uav_model/params/tarot_t18.yaml)
+    # vehicle parameter file; empty: the shipped Tarot T18 (uav_model/airframes/tarot_t18.yaml)
     vehicle_params: ''
     # nodes whose sync acks hold the clock back (lock-step); none: the clock runs free
     # lockstep_peers: []

@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from uav_model.params import BatteryParams
+from uav_model.airframe import BatteryParams
 
 from .spkf import Innovation, SigmaPointFilter
 

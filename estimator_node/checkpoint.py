@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from uav_model import params as vehicle_params
+from uav_model import airframe
 
 from .battery import BatteryFilter, BatteryNoise
 from .estimator import Estimator, EstimatorConfig
@@ -37,7 +37,7 @@ _DTYPES = ("<f8", "<i8", "|b1")
 _CLASSES = {cls.__name__: cls for cls in (
     Estimator, EstimatorConfig, HealthRecord, NavigationFilter, NavigationNoise, BatteryFilter, BatteryNoise,
     SigmaPointFilter, MotorHealthEstimator, MotorHealthConfig, ScalarRls,
-    *(c for c in vars(vehicle_params).values() if isinstance(c, type) and is_dataclass(c)))}
+    *(c for c in vars(airframe).values() if isinstance(c, type) and is_dataclass(c)))}
 
 
 class CheckpointError(ValueError):
@@ -60,7 +60,7 @@ def save(path: Path, checkpoint: Checkpoint, vehicle: str) -> None:
 
 
 def load(path: Path, params, vehicle: str) -> Checkpoint:
-    """Read the checkpoint at ``path`` for ``vehicle`` with ``params`` (uav_model.params.VehicleParams)."""
+    """Read the checkpoint at ``path`` for ``vehicle`` with ``params`` (uav_model.airframe.VehicleParams)."""
     try:
         data = json.loads(Path(path).read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:

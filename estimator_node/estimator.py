@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from uav_model.parameters import parameter
-from uav_model.params import VehicleParams
+from uav_model.airframe import VehicleParams
 from uav_model.readings import BatteryReading, EscReading, GpsReading, ImuReading, MagReading, Reading
 
 from .battery import BatteryFilter, BatteryNoise, ocv_inverse

@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from uav_model.params import VehicleParams
+from uav_model.airframe import VehicleParams
 
 NEW_VEHICLE_STD = {"capacity": 0.10, "r0": 0.30, "resistance": 0.05, "friction": 0.5}
 

@@ -30,7 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from uav_model.parameters import parameter
-from uav_model.params import MotorParams
+from uav_model.airframe import MotorParams
 
 
 class ScalarRls:

@@ -30,7 +30,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from uav_model.params import SensorParams
+from uav_model.airframe import SensorParams
 from uav_model.vehicle import FAST, euler_rate_entries, field_in_body, rotation_entries
 
 from .spkf import Innovation, SigmaPointFilter

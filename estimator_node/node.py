@@ -45,7 +45,7 @@ from uav_interfaces.ros import (END_EVENTS, CountingPublisher, declare_config, d
 from uav_interfaces.work import WorkTimes
 from uav_model.geo import geodetic_to_enu
 from uav_model.parameters import parameter, vehicle_params_parameter
-from uav_model.params import DEFAULT_PARAMS, load_params
+from uav_model.airframe import DEFAULT_PARAMS, load_params
 from uav_model.readings import BatteryReading, EscReading, GpsReading, ImuReading, MagReading, Reading
 from uav_model.vehicle import rotation_matrix
 

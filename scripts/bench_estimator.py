@@ -22,7 +22,7 @@ from estimator_node.health_record import HealthRecord
 from estimator_node.motor_health import MotorHealthEstimator
 from estimator_node.navigation import NavigationFilter, NavigationNoise, gps_model, propagate
 from uav_direct.flown import fly
-from uav_model.params import load_params
+from uav_model.airframe import load_params
 from uav_model.scenario import load_scenario
 from uav_sim_node.flight import Flight
 from uav_setup.cli import OneLineParser

@@ -11,11 +11,12 @@ import _bootstrap  # noqa: F401  (re-executes this script in .venv with the ROS 
 import sys
 import time
 
+from cloud_planner_node.assessor import AssessorConfig
 from cloud_planner_node.traffic import SafetyBound, Traffic
 from uav_direct.loop import DirectConfig, fly_fleet
 from uav_direct.flown import flown_to
 from uav_model.fleet import load_fleet
-from uav_model.params import load_params
+from uav_model.airframe import load_params
 from uav_sim_node.world import fleet_seeds
 from uav_setup.cli import OneLineParser
 
@@ -32,7 +33,7 @@ def best(fn, repeat: int) -> tuple[float, float]:
 def main() -> int:
     parser = OneLineParser(description=__doc__.splitlines()[0])
     parser.add_argument("--fleet", default="fleet10_random_7")
-    parser.add_argument("--samples", type=int, default=500)
+    parser.add_argument("--samples", type=int, default=AssessorConfig().samples)
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--fly", action="store_true", help="also fly the fleet, cloud off and on (minutes)")
     args = parser.parse_args()

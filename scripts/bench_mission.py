@@ -50,7 +50,7 @@ def run_graph(scenario: str, mode: str, out: Path) -> dict:
 
 def run_direct(scenario: str) -> dict:
     from uav_direct.loop import fly_direct
-    from uav_model.params import load_params
+    from uav_model.airframe import load_params
     from uav_model.scenario import load_scenario
 
     s = load_scenario(scenario)

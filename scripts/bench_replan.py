@@ -23,7 +23,7 @@ from uav_direct.flown import flown_to
 from cloud_planner_node import collision_replan
 from cloud_planner_node.de import DEConfig, differential_evolution
 from cloud_planner_node.prm import Roadmap, RoadmapConfig
-from uav_model.params import load_params
+from uav_model.airframe import load_params
 from uav_model.scenario import load_scenario
 from uav_setup.cli import OneLineParser
 

@@ -19,7 +19,7 @@ import numpy as np
 from uav_direct.flown import flown_to
 
 from uav_model.control import CascadedController
-from uav_model.params import load_params
+from uav_model.airframe import load_params
 from uav_model.vehicle import Degradation, OctocopterModel, VehicleState
 from uav_model.wind import DrydenTurbulence, low_altitude_scales
 from uav_setup.cli import OneLineParser

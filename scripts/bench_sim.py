@@ -22,7 +22,7 @@ import numpy as np
 from uav_model.batch_flight import BatchFlight, NavigationError
 from uav_model.control import CascadedController
 from uav_model.flight_rules import FlightRules
-from uav_model.params import load_params
+from uav_model.airframe import load_params
 from uav_model.scenario import load_scenario
 from uav_model.trajectory import ReferenceBank, Trajectory
 from uav_model.vehicle import Degradation, OctocopterModel, VehicleState

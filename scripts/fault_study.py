@@ -3,7 +3,7 @@
 motor_fault mission; how well the cloud's prediction from the first fault report covers the flown path.
 
     python3 scripts/fault_study.py [--motors 1 2 ...] [--factors 1.5 2 ...] [--onsets early late]
-                                   [--seeds 2 ...] [--samples 500] [--workers 2] [--out out/fault_study.csv]
+                                   [--seeds 2 ...] [--samples M] [--workers 2] [--out out/fault_study.csv]
                                    [--assessor NAME=VALUE ...]
 
 Prints a markdown table per case and flight seed (default: the mission's own seed), and the coverage per
@@ -24,7 +24,7 @@ import numpy as np
 from cloud_planner_node.assessor import AssessorConfig
 from uav_studies import fault_study
 from uav_setup.cli import OneLineParser
-from uav_model.params import load_params
+from uav_model.airframe import load_params
 
 
 def one(args: tuple[fault_study.FaultCase, int, int | None, dict]) -> fault_study.FaultResult:
@@ -40,7 +40,7 @@ def main() -> int:
     parser.add_argument("--onsets", nargs="+", default=list(fault_study.ONSETS), choices=list(fault_study.ONSETS))
     parser.add_argument("--seeds", type=int, nargs="+", default=None,
                         help="flight seeds of each case (default: the mission's own)")
-    parser.add_argument("--samples", type=int, default=500)
+    parser.add_argument("--samples", type=int, default=AssessorConfig().samples)
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--out", type=Path, default=Path("out/fault_study.csv"))
     parser.add_argument("--assessor", action="append", default=[], metavar="NAME=VALUE",

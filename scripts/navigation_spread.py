@@ -2,7 +2,7 @@
 """How wide the cloud's prediction is against the flights it predicts (uav_studies/navigation_spread.py).
 
     python3 scripts/navigation_spread.py (--scenario NAME|PATH | --mission SEED) [--seeds 20] [--t0 5]
-                                         [--times 10 20 30 40 60] [--samples 500] [--floor M]
+                                         [--times 10 20 30 40 60] [--samples M] [--floor M]
 
 ``--mission SEED`` is campaign mission SEED (uav_sim_node/citygen.py). Prints a markdown table.
 """
@@ -14,9 +14,10 @@ import sys
 
 import numpy as np
 
+from cloud_planner_node.assessor import AssessorConfig
 from cloud_planner_node.prediction import MEASURED_NAVIGATION_FLOOR
 from uav_studies import navigation_spread
-from uav_model.params import load_params
+from uav_model.airframe import load_params
 from uav_model.scenario import ScenarioError, load_scenario, parse_scenario
 from uav_sim_node.citygen import random_scenario
 from uav_setup.cli import OneLineParser
@@ -30,7 +31,7 @@ def main() -> int:
     parser.add_argument("--seeds", type=int, default=20, help="flight seeds (1 .. N)")
     parser.add_argument("--t0", type=float, default=5.0, help="the assessment's time [s] (5: the first, on the pad)")
     parser.add_argument("--times", type=float, nargs="+", default=[10.0, 20.0, 30.0, 40.0, 60.0])
-    parser.add_argument("--samples", type=int, default=500)
+    parser.add_argument("--samples", type=int, default=AssessorConfig().samples)
     parser.add_argument("--floor", type=float, default=MEASURED_NAVIGATION_FLOOR,
                         help="navigation_floor of the converging law [m] (default: the SPKF's in steady flight)")
     args = parser.parse_args()

@@ -30,7 +30,7 @@ from uav_bags.bag import read_messages
 from uav_studies.evaluation import trace_from_bag
 from uav_interfaces.contract import (ACTIVE_PLAN, ESTIMATE_ODOMETRY, NAMESPACE, PLAN, RISK, SCENARIO, STATUS,
                                      TRUTH_ODOMETRY, qualified)
-from uav_model.params import load_params
+from uav_model.airframe import load_params
 from uav_model.scenario import parse_scenario
 from uav_model.trajectory import bspline_path
 from uav_setup.cli import OneLineParser

@@ -7,7 +7,7 @@ import os
 import pytest
 from hypothesis import settings
 
-from uav_model.params import load_params
+from uav_model.airframe import load_params
 
 # Property tests (tests/test_properties.py) draw the same examples on every run of the test command, so a
 # run's verdict depends on the code only; HYPOTHESIS_PROFILE=explore draws new ones each time, to hunt.

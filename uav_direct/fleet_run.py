@@ -16,7 +16,7 @@ import numpy as np
 
 from cloud_planner_node.planner import PlannerConfig
 from uav_model.fleet import Fleet
-from uav_model.params import load_params
+from uav_model.airframe import load_params
 from uav_sim_node.world import World, fleet_seeds
 
 from uav_direct.loop import DirectConfig, fly_fleet

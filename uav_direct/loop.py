@@ -15,31 +15,31 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
-from cloud_planner_node.assessor import AssessorConfig, MissionAssessor
-from cloud_planner_node.fleet_planner import FleetPlanner, PredictRound, predict_here
+from cloud_planner_node.assessor import AssessorConfig
+from cloud_planner_node.cloud import assemble, over_link
+from cloud_planner_node.fleet_planner import PredictRound, predict_here
 from cloud_planner_node.planner import CloudPlanner, Decision, PlannerConfig, StampedHistory
 from cloud_planner_node.prediction import Belief, WindBelief
 from cloud_planner_node.risk import CONTINUE, Assessment
 from cloud_planner_node.prm import Roadmap, RoadmapConfig
-from cloud_planner_node.traffic import SafetyBound
+from cloud_planner_node.report import assessment_entry, predicted_end_entry, reassessed, replan_budget
 from estimator_node.estimator import (BatteryEstimateOut, Estimator, EstimatorConfig, HealthEstimateOut,
                                       NavigationEstimate)
 from estimator_node.health_record import HealthRecord
 from uav_interfaces.work import WorkTimes
 from uav_model.events import EventKind
 from uav_model.fleet import DEFAULT_NAME, Fleet
-from uav_model.params import VehicleParams
+from uav_model.link import Link, LinkConfig
+from uav_model.airframe import VehicleParams
 from uav_model.plan import REASON_NAMES, Plan
 from uav_model.scenario import Scenario
 from uav_sim_node.flight import Flight
 from uav_sim_node.world import World
 
-from uav_model.link import Link, LinkConfig
-from cloud_planner_node.report import assessment_entry, predicted_end_entry, reassessed, replan_budget
 
 @dataclass(frozen=True)
 class DirectConfig:
@@ -90,8 +90,10 @@ class Vehicle:
         while self.pending and self.pending[0][0] <= flight.time + 1e-9:
             _, plan = self.pending.pop(0)
             event = flight.accept(plan)
-            next(r for r in self.replans if r["plan_id"] == plan.plan_id)["accepted"] = event.kind == EventKind.PLAN_ACCEPTED
+            replan = next(r for r in self.replans if r["plan_id"] == plan.plan_id)
+            replan["accepted"] = event.kind == EventKind.PLAN_ACCEPTED
             if event.kind == EventKind.PLAN_ACCEPTED:
+                replan["taken_over_at"] = round(event.time, 3)
                 self.report_plan()
             else:
                 self.up.send(flight.time, ("rejected", plan.plan_id))
@@ -145,6 +147,7 @@ class Vehicle:
                              "planner": plan.planner, "compute_s": round(d.replanned.seconds, 3),
                              "risk_before": round(a.f_mfail, 4),
                              "risk_after": round(d.replanned.assessment.f_mfail, 4), "accepted": False,
+                             "taken_over_at": None,
                              "from_plan": plan_id, **replan_budget(d.replanned.seconds, a.t_avail)})
 
     def summary(self, config: DirectConfig, planner: CloudPlanner | None, wall_s: float, cloud: WorkTimes) -> dict:
@@ -194,15 +197,11 @@ def fly_fleet(fleet: Fleet, params: VehicleParams, seeds: tuple[int, ...], confi
     fleet_planner = None
     if config.cloud:
         roadmap = roadmap or Roadmap.build(first.city, RoadmapConfig(clearance=first.thresholds["min_clearance"]))
-        planners = []
-        for k, (flight, scenario) in enumerate(zip(world.flights, fleet.scenarios)):
-            assessor = MissionAssessor(scenario.mission, params, config.assessor)
-            planner = CloudPlanner(assessor, roadmap, replace(config.planner, seed=seeds[k]))
-            planner.activate(flight.plan, flight.plan_start, 0.0)
-            planners.append(planner)
-        bound = SafetyBound.for_mission(first.mission, config.dynamic_bound,
-                                        config.assessor.link_latency + config.planner.plan_delay)
-        fleet_planner = FleetPlanner(fleet.names, planners, params.frame.radius, bound, predict_round)
+        assessor, planner_config = over_link(config.assessor, config.planner, config.link.latency)
+        fleet_planner = assemble(fleet.names, [s.mission for s in fleet.scenarios], params, assessor, planner_config,
+                                 roadmap, seeds, config.dynamic_bound, predict_round)
+        for p, flight in zip(fleet_planner.planners, world.flights):
+            p.activate(flight.plan, flight.plan_start, 0.0)
     winds = [WindBelief(np.asarray(s.wind_nominal, dtype=float), s.turbulence_w20, f.reference_airspeed)
              for s, f in zip(fleet.scenarios, world.flights)]
     cloud_work = WorkTimes()

@@ -16,7 +16,7 @@ from uav_setup import env
 env.ensure()
 
 from uav_direct.flown import flown_to  # noqa: E402
-from uav_model.params import load_params  # noqa: E402
+from uav_model.airframe import load_params  # noqa: E402
 
 
 def main() -> int:

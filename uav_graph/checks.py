@@ -44,7 +44,7 @@ def check_inputs(args, fleet: Fleet) -> str:
         return str(exc)
     if args.health_record is not None:
         from estimator_node.health_record import HealthRecord
-        from uav_model.params import load_params
+        from uav_model.airframe import load_params
 
         layout = Layout.of(fleet)
         if not layout.single and args.health_record.exists() and not args.health_record.is_dir():

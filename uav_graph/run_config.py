@@ -12,6 +12,9 @@ import math
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
+from cloud_planner_node.assessor import AssessorConfig
+from cloud_planner_node.cloud import over_link
+from cloud_planner_node.planner import PlannerConfig
 from uav_interfaces.contract import (CLOUD_LATENCY, CLOUD_NODE, ESTIMATOR_NODE, NAMESPACE, RECORDER_NODE, RELAY_NODE,
                                      SIM_NODE, qualified, vehicle_places)
 from uav_model.fleet import Fleet
@@ -134,7 +137,8 @@ def node_parameters(cfg: MissionConfig, fleet: Fleet, seed: int | None, layout: 
     if cfg.scheduler:
         cloud["prediction_scheduler"] = cfg.scheduler
     if cfg.link is not None:  # the cloud waits out the uplink and counts it in T_avail
-        cloud.update(input_delay=cfg.link.latency + 0.5, link_latency=max(cfg.link.latency, 0.5))
+        assessor, planner = over_link(AssessorConfig(), PlannerConfig(), cfg.link.latency)
+        cloud.update(input_delay=planner.input_delay, link_latency=assessor.link_latency)
     params = {layout.node(SIM_NODE): {"ros__parameters": {
         "scenario": fleet.source, "seed": -1 if seed is None else seed, "realtime_factor": float(cfg.realtime),
         "lockstep_peers": list(windows), "lockstep_windows": list(windows.values()),

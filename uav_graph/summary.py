@@ -54,7 +54,8 @@ def cloud_summary(bag: Path, key: bytes, namespace: str = NAMESPACE) -> dict:
 
 def risk_summary(bag: Path, key: bytes, namespace: str = NAMESPACE) -> dict:
     """The cloud's work in a run's bag: its assessments (count, the largest f_mfail, each decision to replan),
-    the replans (time, reason, planner, compute time, risk before and after, whether the vehicle flew it),
+    the replans (time, reason, planner, compute time, risk before and after, whether and when the vehicle took
+    it over),
     and the vehicle's account of every plan it received (``plans``: received, flown, rejected by reason).
 
     Replans are the plans on ``plan`` that the vehicle authenticated (its key, id and flight nonce, the
@@ -72,7 +73,9 @@ def risk_summary(bag: Path, key: bytes, namespace: str = NAMESPACE) -> dict:
     causes = {1: "collision", 2: "battery"}
     own = [m for m in active if announced_by(m, key, vehicle)]
     nonce = bytes(own[0].flight_nonce) if own else b""
-    flown = {(m.plan_id, m.planner) for m in own}
+    taken_over: dict[tuple[int, str], float] = {}  # (plan id, planner): when the vehicle first announced it as its active plan
+    for m in own:
+        taken_over.setdefault((m.plan_id, m.planner), t(m))
     replans, seen = [], set()
     for p in plans:
         if p.plan_id in seen or authenticate(p, key, vehicle, nonce, MAX_WAYPOINTS):
@@ -85,7 +88,8 @@ def risk_summary(bag: Path, key: bytes, namespace: str = NAMESPACE) -> dict:
                         "planner": p.planner, "issuer": p.issuer, "compute_s": round(after.compute_time, 3) if after else None,
                         "risk_before": round(before[-1].f_mfail, 4) if before else None,
                         "risk_after": round(after.f_mfail, 4) if after else None,
-                        "accepted": (p.plan_id, p.planner) in flown,
+                        "accepted": (p.plan_id, p.planner) in taken_over,
+                        "taken_over_at": taken_over.get((p.plan_id, p.planner)),
                         **reassessed([m.f_mfail for m in of_plan[1:]]),
                         **replan_budget(after.compute_time if after else None,
                                         before[-1].t_avail if before else None)})

@@ -33,7 +33,7 @@ import numpy as np
 from .control import CascadedController, control_batch
 from .flight_rules import EVENT_TIER, LANDED_HEIGHT, TIER_RETURN, FlightRules, Outcome, apply_rules, tier_of
 from .noise import normal_pair
-from .params import VehicleParams
+from .airframe import VehicleParams
 from .trajectory import ReferenceBank, reference_at
 from .vehicle import FAST, Degradation, OctocopterModel, StepOutput, VehicleState, attitude_trig, step_batch
 from .wind import DrydenTurbulence, gust_one

@@ -12,7 +12,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from .params import RPM_PER_RAD_S, VehicleParams
+from .airframe import RPM_PER_RAD_S, VehicleParams
 from .vehicle import FAST, VehicleState, attitude_trig, wrap_angle
 
 

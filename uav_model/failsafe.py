@@ -29,7 +29,7 @@ import numpy as np
 
 from .city import City
 from .flight_rules import TIER_NAMES, TIER_RETURN
-from .params import BatteryParams, FailsafeParams
+from .airframe import BatteryParams, FailsafeParams
 from .mission import LandingSpot
 
 

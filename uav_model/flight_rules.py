@@ -20,7 +20,7 @@ import numba
 import numpy as np
 
 from .city import City, rectangle_distance2
-from .params import VehicleParams
+from .airframe import VehicleParams
 
 CRASH_TOUCHDOWN_SPEED = 2.0   # vertical speed at ground contact that breaks the vehicle [m/s]
 CRASH_TILT = np.deg2rad(60.0)  # attitude beyond which the vehicle is lost [rad]

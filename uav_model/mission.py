@@ -362,6 +362,6 @@ class _UniqueKeyLoader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):  # type: 
 @lru_cache(maxsize=1)
 def default_radius() -> float:
     """The shipped vehicle's frame radius [m], what a scenario's routes are checked for by default."""
-    from .params import load_params
+    from .airframe import load_params
 
     return load_params().frame.radius

@@ -53,7 +53,7 @@ def parameter(default, description: str, unit: str = "", low: float | None = Non
 
 def vehicle_params_parameter():
     """The vehicle parameter file, a parameter of every node that models the vehicle."""
-    return parameter("", "vehicle parameter file; empty: the shipped Tarot T18 (uav_model/params/tarot_t18.yaml)")
+    return parameter("", "vehicle parameter file; empty: the shipped Tarot T18 (uav_model/airframes/tarot_t18.yaml)")
 
 
 def plan_key_parameter():

@@ -17,7 +17,7 @@ import numba
 import numpy as np
 from scipy.interpolate import BSpline
 
-from .params import TrajectoryParams
+from .airframe import TrajectoryParams
 
 
 @dataclass(frozen=True)

@@ -21,7 +21,7 @@ from dataclasses import dataclass, fields
 import numba
 import numpy as np
 
-from .params import RPM_PER_RAD_S, VehicleParams
+from .airframe import RPM_PER_RAD_S, VehicleParams
 
 # Reassociation and fused multiply-add, but NaN and infinity keep their IEEE meaning.
 FAST = {"nsz", "arcp", "contract", "afn", "reassoc"}

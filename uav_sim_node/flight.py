@@ -14,7 +14,7 @@ from uav_model.events import EventKind, FlightResult
 from uav_model.failsafe import BatteryMonitor, failsafe_action
 from uav_model.flight_rules import (EVENT_POWER_CUT, EVENT_TAKEOFF, EVENT_TIER, LANDED_SPOT_RADIUS, TIER_LAND,
                                     TIER_NAMES, TIER_RETURN, FlightRules, Outcome)
-from uav_model.params import VehicleParams
+from uav_model.airframe import VehicleParams
 from uav_model.plan import REASON_FAILSAFE, REASON_INITIAL, Plan, emergency_landing
 from uav_model.readings import BatteryReading, EscReading, GpsReading, ImuReading, MagReading, Reading
 from uav_model.route_progress import RATE as PROGRESS_RATE

@@ -44,7 +44,7 @@ from uav_interfaces.work import WorkTimes
 from uav_model.events import WARNINGS, EventKind
 from uav_model.geo import enu_to_geodetic
 from uav_model.parameters import parameter, plan_key_parameter, vehicle_params_parameter
-from uav_model.params import DEFAULT_PARAMS, load_params
+from uav_model.airframe import DEFAULT_PARAMS, load_params
 from uav_model.plan import Plan
 from uav_model.readings import BatteryReading, EscReading, GpsReading, ImuReading, MagReading
 from uav_model.route_rules import MAX_WAYPOINTS

@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from uav_model.params import SensorParams
+from uav_model.airframe import SensorParams
 from uav_model.vehicle import StepOutput, VehicleState, field_in_body
 
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from uav_model.fleet import Fleet, hull_separation
-from uav_model.params import VehicleParams
+from uav_model.airframe import VehicleParams
 
 from .flight import Event, Flight
 

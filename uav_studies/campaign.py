@@ -45,7 +45,9 @@ class CampaignError(ValueError):
 
 
 @dataclass(frozen=True)
-class Flight:
+class CampaignFlight:
+    """One flight of a campaign, as a worker receives it: the mission, framework on or off, and the cloud's settings."""
+
     mission_seed: int
     framework: str   # on | off
     scenario_file: str
@@ -80,13 +82,13 @@ def mission_file(out: Path, seed: int) -> Path:
     return path
 
 
-def fly(job: Flight) -> dict:
+def fly(job: CampaignFlight) -> dict:
     """One flight of the campaign as a CSV row."""
     from cloud_planner_node.assessor import AssessorConfig
     from cloud_planner_node.planner import PlannerConfig
     from uav_direct.loop import DirectConfig, fly_direct
     from uav_model.fleet import load_fleet
-    from uav_model.params import load_params
+    from uav_model.airframe import load_params
     from uav_model.plan import REASON_BATTERY_RISK, REASON_NAMES
     (scenario,) = load_fleet(job.scenario_file, text=job.scenario_text).scenarios  # a fleet of one
     scenario = with_tau_fail(scenario, job.tau_fail)
@@ -133,12 +135,12 @@ def run(missions: int, seed: int, out: Path, workers: int = 1, samples: int | No
     done = {(int(r["mission_seed"]), r["framework"]) for r in read_rows(table)}
     threads = cluster.flight_threads(workers, scheduler)
     files = {k: mission_file(out, seed + k) for k in range(missions)}
-    jobs = [Flight(seed + k, fw, str(files[k]), samples, battery_policy, threads, tau_fail, files[k].read_text(),
+    jobs = [CampaignFlight(seed + k, fw, str(files[k]), samples, battery_policy, threads, tau_fail, files[k].read_text(),
                    tuple(sorted((assessor or {}).items())))
             for k in range(missions) for fw in ("on", "off") if (seed + k, fw) not in done]
     finished = sum(seed <= s < seed + missions for s, _ in done)  # of this run's flights (a table may hold more)
 
-    def report(job: Flight, rows: list[dict]) -> None:
+    def report(job: CampaignFlight, rows: list[dict]) -> None:
         nonlocal finished
         finished += 1
         _progress(finished, 2 * missions, rows[0])

@@ -2,7 +2,7 @@
 
 Without a scheduler address, :func:`map_unordered` starts a ``LocalCluster`` of ``workers`` worker
 processes with one thread each (each flight's predictions then use the cores its worker has to itself,
-``uav_studies.campaign.Flight.threads``); with ``scheduler`` (``tcp://HOST:8786``) it submits to a running
+``uav_studies.campaign.CampaignFlight.threads``); with ``scheduler`` (``tcp://HOST:8786``) it submits to a running
 cluster, whose workers need this checkout, its set-up and the same ``PYTHONPATH`` (README "Campaigns on a
 cluster"). Results come back as they finish, so the caller can write each one at once and an interrupted
 campaign resumes. A job that raises ends the map with :class:`ClusterError` naming the job; what was

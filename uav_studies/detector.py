@@ -27,7 +27,7 @@ import numpy as np
 from cloud_planner_node.assessor import AssessorConfig, thresholds_of
 from cloud_planner_node.risk import Thresholds
 from uav_model.mission import TAU_SAFE_RATIO, THRESHOLD_DEFAULTS
-from uav_model.params import load_params
+from uav_model.airframe import load_params
 
 from uav_studies.statistics import wilson
 

@@ -25,7 +25,7 @@ from cloud_planner_node.assessor import AssessorConfig, MissionAssessor
 from cloud_planner_node.prediction import WindBelief
 from estimator_node.estimator import Estimator, EstimatorConfig
 from estimator_node.health_record import HealthRecord
-from uav_model.params import VehicleParams
+from uav_model.airframe import VehicleParams
 from uav_model.scenario import Fault, load_scenario
 from uav_sim_node.flight import Flight
 
@@ -63,7 +63,7 @@ def cases(motors=MOTORS, factors=FACTORS, onsets=tuple(ONSETS)) -> list[FaultCas
     return [FaultCase(m, f, o) for o in onsets for f in factors for m in motors]
 
 
-def run_case(case: FaultCase, params: VehicleParams, samples: int = 500, seed: int | None = None,
+def run_case(case: FaultCase, params: VehicleParams, samples: int = AssessorConfig().samples, seed: int | None = None,
              delay: float = 0.0, assessor: AssessorConfig = AssessorConfig()) -> FaultResult:
     """Fly one fault case and measure its prediction (module docstring), made ``delay`` after the report by
     the cloud's ``assessor`` (its ``samples`` replaced by ``samples``)."""

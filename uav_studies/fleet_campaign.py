@@ -61,7 +61,7 @@ def fly(job: FleetFlight) -> list[dict]:
     """One fleet flight as CSV rows: each vehicle's, then each pair's."""
     from cloud_planner_node.assessor import AssessorConfig
     from uav_model.fleet import load_fleet
-    from uav_model.params import load_params
+    from uav_model.airframe import load_params
     from uav_sim_node.world import fleet_seeds
 
     from uav_direct.loop import DirectConfig, fly_fleet

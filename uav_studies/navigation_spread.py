@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from cloud_planner_node.assessor import AssessorConfig, MissionAssessor
-from uav_model.params import VehicleParams
+from uav_model.airframe import VehicleParams
 from uav_model.scenario import Scenario
 
 from uav_direct.flown import fly, flown_to

@@ -137,7 +137,7 @@ def test_the_predicted_path_is_the_flying_samples_mean_with_their_95_percent_ban
 def test_the_cloud_parameters_choose_where_d_is_measured_from_and_the_paths_risk():
     from cloud_planner_node.assessor import AssessorConfig, thresholds_of
     from uav_model.mission import THRESHOLD_DEFAULTS
-    from uav_model.params import load_params
+    from uav_model.airframe import load_params
 
     params = load_params()
     paper = thresholds_of(THRESHOLD_DEFAULTS, params, AssessorConfig())

@@ -1,6 +1,6 @@
 """Link and process faults on the node graph (issue 7): a slow, lossy link through the relay, and the
 cloud and the estimator processes killed mid-mission, in one flight (the vehicle alone: test_mission_graph.py; the link cut for good and
-motor_fault through a lossy link, on the cores: tests/uav_model/test_link.py)."""
+motor_fault through a lossy link, on the cores: tests/uav_direct/test_link_loop.py)."""
 from __future__ import annotations
 
 from uav_model.link import LinkConfig
@@ -15,7 +15,7 @@ def test_through_a_slow_lossy_relay_a_killed_cloud_and_estimator_restart_and_the
     the live estimates, sends the PRM plan across the link, and the vehicle lands at west_plaza; the link's
     counts add up. SIGKILL of the estimator at 30 s, on the way there: the restarted one warm-starts from
     its checkpoint and the flight goes on as if nothing happened (the estimates stay on the truth).
-    (motor_fault through the same link: tests/uav_model/test_link.py, and the README's fault table.)"""
+    (motor_fault through the same link: tests/uav_direct/test_link_loop.py, and the README's fault table.)"""
     summary = run_mission(MissionConfig("low_battery", tmp_path, domain_id=domain_id,
                                         link=LinkConfig(latency=1.0, drop=0.2, seed=3),
                                         kill=(("cloud", 4.0), ("estimator", 30.0))))

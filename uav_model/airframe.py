@@ -1,4 +1,4 @@
-"""Vehicle parameters: the Tarot T18 octocopter of DESIGN.md, read from ``params/tarot_t18.yaml``."""
+"""The airframe's parameters: the Tarot T18 octocopter, read from ``airframes/tarot_t18.yaml`` (or a file of the same form)."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-DEFAULT_PARAMS = Path(__file__).with_name("params") / "tarot_t18.yaml"
+DEFAULT_PARAMS = Path(__file__).with_name("airframes") / "tarot_t18.yaml"
 RPM_PER_RAD_S = 60.0 / (2.0 * np.pi)
 
 
