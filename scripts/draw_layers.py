@@ -58,21 +58,28 @@ def draw(levels: list[list[str]], edges: list[tuple[str, str, int]], path: Path)
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    where = {}
+    where, lone = {}, 0
     for row, packages in enumerate(levels):
+        y = 1.0 - (row + 0.5) / len(levels)
+        if len(packages) == 1:  # a floor of one: off the middle by turns, so that long arrows do not overlap
+            where[packages[0]] = (0.5 + 0.14 * ((-1) ** lone) * (lone % 3 > 0), y)
+            lone += 1
+            continue
         for k, package in enumerate(packages):
-            where[package] = ((k + 1) / (len(packages) + 1), 1.0 - (row + 0.5) / len(levels))
+            where[package] = ((k + 1) / (len(packages) + 1), y)
+    colours = {package: plt.get_cmap("tab10")(k % 10) for k, package in enumerate(where)}
     fig, ax = plt.subplots(figsize=(11, 1.15 * len(levels)))
     for a, b, n in edges:
         (xa, ya), (xb, yb) = where[a], where[b]
         ax.annotate("", xy=(xb, yb + 0.025), xytext=(xa, ya - 0.025),
-                    arrowprops=dict(arrowstyle="->", color="0.45", lw=0.6 + 0.25 * min(n, 8),
-                                    connectionstyle="arc3,rad=0.08", shrinkA=6, shrinkB=6))
+                    arrowprops=dict(arrowstyle="->", color=colours[a], alpha=0.8, lw=0.6 + 0.25 * min(n, 8),
+                                    connectionstyle="arc3,rad=0.12", shrinkA=6, shrinkB=6))
     for package, (x, y) in where.items():
         ax.text(x, y, package, ha="center", va="center", fontsize=10, family="monospace",
-                bbox=dict(boxstyle="round,pad=0.4", fc="#eef3fb", ec="#2673f2"))
+                bbox=dict(boxstyle="round,pad=0.4", fc="white", ec=colours[package], lw=1.5))
     ax.set_axis_off()
-    ax.set_title("packages on their floors (top imports down); arrow width: importing modules", fontsize=10)
+    ax.set_title("packages on their floors; every arrow points down, in its importer's colour, as wide as the "
+                 "modules that import", fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)

@@ -48,6 +48,13 @@ def test_no_two_modules_import_each_other_even_through_others():
     assert [sorted(c) for c in nx.strongly_connected_components(edges) if len(c) > 1] == []
 
 
+@pytest.mark.fast
+def test_the_design_pages_picture_of_the_packages_is_drawn_from_the_code():
+    run = subprocess.run([sys.executable, str(ROOT / "scripts" / "draw_layers.py"), "--check"], cwd=ROOT,
+                         capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stdout + run.stderr
+
+
 def _topic_literals(path: Path, names: set[str]) -> list[str]:
     """Where ``path`` writes a topic's name as a string: any string that names a topic with a slash in it, and a
     one-word topic name given to a call that takes a topic (publisher, subscription, qualified, ...)."""
