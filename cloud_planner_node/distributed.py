@@ -1,4 +1,4 @@
-"""A fleet's predictions on Dask distributed (DESIGN.md "Fleet"): each round's flights predicted on a cluster.
+"""A fleet's predictions on Dask distributed (docs/design.md, "A fleet"): each round's flights predicted on a cluster.
 
 :class:`DaskPredictions` is a ``predict_round`` for cloud_planner_node.fleet_planner: it sends each
 vehicle's predictor to the cluster once and then, every round, submits one ``Predictor.predict`` per

@@ -1,4 +1,4 @@
-"""One cloud for a fleet (DESIGN.md "Fleet"): each vehicle's decision loop, among the others' predicted flights.
+"""One cloud for a fleet (docs/design.md, "A fleet"): each vehicle's decision loop, among the others' predicted flights.
 
 Every vehicle keeps its own :class:`~cloud_planner_node.planner.CloudPlanner` (its schedule, its events,
 its plans). The assessments due at one time are made together: each flying vehicle's intended plan is

@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Keep every DDS socket of the graph on loopback: UDPv4 restricted to 127.0.0.1 plus shared memory,
-     builtin transports off, discovery through the initial peer 127.0.0.1 (DESIGN.md).
+     builtin transports off, discovery through the initial peer 127.0.0.1 (docs/design.md).
      The default unicast locator below names the UDP address alone, so user data goes over UDP loopback,
      not shared memory (measured: 5000 Imu messages between two processes took about 5200 datagrams; with
      that locator removed, about 100, all discovery). Removing it made nominal as processes neither

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The closed loop's trade-off as tau_fail moves: a campaign's missions flown again at each tau (issue 17).
+"""The closed loop's trade-off as tau_fail moves: a campaign's missions flown again at each tau.
 
     .venv/bin/python scripts/tau_sweep.py --base out/campaign --taus 0.5 0.65 0.9 [--missions N] --workers 2 --out out/tau_sweep
 

@@ -1,4 +1,4 @@
-"""Property-based tests (hypothesis, issue 7): no input crashes a core, and every bad one is rejected with
+"""Property-based tests (hypothesis): no input crashes a core, and every bad one is rejected with
 a message that names the field.
 
 Scenario files: any leaf of a valid scenario replaced by any YAML value either still parses or stops

@@ -1,4 +1,4 @@
-"""The topic contract of DESIGN.md: names (relative to the vehicle namespace), types and QoS kinds.
+"""The topic contract (docs/design.md): names (relative to the vehicle namespace), types and QoS kinds.
 
 ROS-free on purpose: nodes, the recorder and the replay tool share these names without importing each
 other. QoS kinds: ``sensor`` (best effort, volatile: sensor data), ``latched`` (reliable, transient
@@ -102,7 +102,7 @@ ONBOARD_TOPICS = (*SENSORS, TRUTH_ODOMETRY, TRUTH_STATE, *ESTIMATES)
 CLOUD_TOPICS = (RISK, VIZ_PREDICTED_PATH)
 
 
-NAMESPACE = f"/{DEFAULT_NAME}"  # a single vehicle's, with all its nodes (DESIGN.md)
+NAMESPACE = f"/{DEFAULT_NAME}"  # a single vehicle's, with all its nodes (docs/design.md)
 
 
 def vehicle_id(namespace: str) -> str:

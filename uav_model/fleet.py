@@ -1,4 +1,4 @@
-"""A fleet: many vehicles in one city (DESIGN.md "Fleet"), read from one scenario file.
+"""A fleet: many vehicles in one city (docs/design.md, "A fleet"), read from one scenario file.
 
 A fleet file holds the city, the landing spots, the forecast, the thresholds and the timeout once, and a
 ``vehicles`` list; each entry holds what a single-vehicle scenario holds of one vehicle (``start``,

@@ -4,7 +4,7 @@ set-up it needs, run on first use.
 rclpy from wheels finds the interface package through AMENT_PREFIX_PATH, its Python modules through
 PYTHONPATH and its shared libraries through LD_LIBRARY_PATH; the loader reads the last one only at
 process start, so :func:`ensure` re-executes the interpreter once when it is missing. DDS stays on
-loopback through the shipped Fast DDS profile (DESIGN.md). :func:`set_up` runs ``scripts/setup.sh`` when
+loopback through the shipped Fast DDS profile (docs/design.md). :func:`set_up` runs ``scripts/setup.sh`` when
 what it last set up (the requirements, the interface definitions, the set-up itself) has changed, so that
 the main command and the test command work on a fresh clone with no step before them.
 """

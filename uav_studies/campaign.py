@@ -1,4 +1,4 @@
-"""A seeded campaign: N random urban missions, each flown with the framework on and off (issue 6).
+"""A seeded campaign: N random urban missions, each flown with the framework on and off.
 
 Mission k of a campaign with seed S is ``uav_sim_node.citygen.random_scenario(S + k)`` (city, route,
 wind, turbulence, a narrow pass, a short or worn pack, a motor fault of random size, motor and time in

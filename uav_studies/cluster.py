@@ -1,4 +1,4 @@
-"""Where the campaigns' flights run: Dask distributed (DESIGN.md "Fleet"), on one machine or many.
+"""Where the campaigns' flights run: Dask distributed (docs/design.md, "A fleet"), on one machine or many.
 
 Without a scheduler address, :func:`map_unordered` starts a ``LocalCluster`` of ``workers`` worker
 processes with one thread each (each flight's predictions then use the cores its worker has to itself,

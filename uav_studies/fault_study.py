@@ -122,3 +122,26 @@ def run_case(case: FaultCase, params: VehicleParams, samples: int = AssessorConf
         float((xy_n.mean(axis=0) - ref[at_pass, :2]) @ left), float((truth[at_pass] - ref[at_pass, :2]) @ left),
         float(scenario.city.distance(xy_n).min(axis=1).mean()), float(scenario.city.distance(truth[at_pass:at_pass + 1]).min()),
         flight.ended().outcome)
+
+
+def coverage_table(rows: list[dict]) -> str:
+    """The study's rows (its CSV) as a markdown table, a case a cell: the share of all its seeds' records
+    inside the 95 % band and, in brackets, its worst single flight; a flight that ended before the fault's
+    report (no records) counts in neither."""
+    cells: dict[tuple[int, str], tuple[float, float]] = {}
+    for motor in sorted({int(r["motor"]) for r in rows}):
+        for factor in FACTORS:
+            for onset in ONSETS:
+                mine = [r for r in rows if int(r["motor"]) == motor and float(r["factor"]) == factor
+                        and r["onset"] == onset and int(r["records"]) > 0]
+                if mine:
+                    inside = sum(float(r["coverage"]) * int(r["records"]) for r in mine)
+                    cells[motor, f"x{factor:g} {onset}"] = (inside / sum(int(r["records"]) for r in mine),
+                                                           min(float(r["coverage"]) for r in mine))
+    columns = [f"x{f:g} {o}" for o in ONSETS for f in FACTORS]
+    lines = ["| motor | " + " | ".join(columns) + " |", "|---|" + "---:|" * len(columns)]
+    for motor in sorted({m for m, _ in cells}):
+        lines.append(f"| {motor} | " + " | ".join(
+            f"{cells[motor, c][0]:.2f} ({cells[motor, c][1]:.2f})" if (motor, c) in cells else "-" for c in columns)
+            + " |")
+    return "\n".join(lines) + "\n"

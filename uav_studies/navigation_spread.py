@@ -1,4 +1,4 @@
-"""How wide the cloud's prediction is against the flights it predicts (issue 17): the navigation error's
+"""How wide the cloud's prediction is against the flights it predicts: the navigation error's
 spread, with the SPKF's variance of the moment held over the horizon and converging to a floor
 (cloud_planner_node.prediction, ``navigation_floor``).
 

@@ -1,4 +1,4 @@
-"""The estimator on the shipped scenarios, against the simulator's truth (issue 3's must-show figures)."""
+"""The estimator on the shipped scenarios, against the simulator's truth (the must-show figures)."""
 from __future__ import annotations
 
 import numpy as np

@@ -1,4 +1,4 @@
-"""Bags hold what was published (issue 14): in real time from the first estimate on, with each topic's QoS
+"""Bags hold what was published: in real time from the first estimate on, with each topic's QoS
 in the metadata, and a recorder killed with SIGKILL once 6 s of flight are on disk leaves a bag that
 repair_bag.py reads."""
 from __future__ import annotations

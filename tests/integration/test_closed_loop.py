@@ -1,4 +1,4 @@
-"""The closed loop of paper 6: the cloud replans and the vehicle flies the new plan (issue 5)."""
+"""The closed loop of paper 6: the cloud replans and the vehicle flies the new plan."""
 from __future__ import annotations
 
 import json

@@ -1,4 +1,4 @@
-"""Link and process faults on the node graph (issue 7): a slow, lossy link through the relay, and the
+"""Link and process faults on the node graph: a slow, lossy link through the relay, and the
 cloud and the estimator processes killed mid-mission, in one flight (the vehicle alone: test_mission_graph.py; the link cut for good and
 motor_fault through a lossy link, on the cores: tests/uav_direct/test_link_loop.py)."""
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Ctrl-C loses no message (issue 7): interrupted mid-flight, the runner stops stepping, drains what is in
+"""Ctrl-C loses no message: interrupted mid-flight, the runner stops stepping, drains what is in
 flight, and closes the bag with every message the graph published."""
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""A rogue node on the vehicle's domain throws over a thousand hostile plans at one mission (issue 14).
+"""A rogue node on the vehicle's domain throws over a thousand hostile plans at one mission.
 
 low_battery is flown in-process twice on the same seed: first undisturbed (flight A, whose genuine plan 1
 from 5.5 s the rogue keeps), then with the rogue (flight B). The rogue learns flight B's nonce from the

@@ -1,5 +1,5 @@
 """Every bad command line or input file stops ``scripts/run_mission.py`` with one line naming the field or the
-file, exit code 2, no traceback, and nothing written (issue 14)."""
+file, exit code 2, no traceback, and nothing written."""
 from __future__ import annotations
 
 import json

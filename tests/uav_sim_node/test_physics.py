@@ -40,7 +40,7 @@ def test_hover_holds_altitude_within_20cm_in_still_air(params):
 
 
 def test_hover_operating_point_matches_hand_calculation(params):
-    """The figures of uav_sim_node/README.md "Hover check", computed by hand from DESIGN.md's numbers."""
+    """The figures of the vehicle page's hover check (docs/vehicle.md), computed by hand from the airframe's published figures."""
     m = params.motors
     s = hover(params, 30.0)
     speed = s.motor_speed[0]

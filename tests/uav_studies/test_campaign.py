@@ -1,4 +1,4 @@
-"""The campaign (issue 6): the direct loop reproduces the graph's closed-loop outcomes, a campaign writes
+"""The campaign: the direct loop reproduces the graph's closed-loop outcomes, a campaign writes
 a row per flight that reruns it, resumes where it stopped, and reports intervals that are right."""
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-# Tarot T18 octocopter: public figures of the authors' earlier testbed (DESIGN.md).
+# Tarot T18 octocopter: public figures of the authors' earlier testbed (docs/design.md).
 # SI units throughout; body frame base_link is FLU (x forward, y left, z up), world frame map is ENU.
 # The hover operating point and endurance that follow from these numbers are checked in
 # uav_sim_node/README.md ("Hover check") and by tests/uav_sim_node/test_physics.py.
