@@ -12,6 +12,7 @@ nav:
   - Getting started: getting-started.md
   - Fly your own scenario: scenarios.md
   - The paper's experiments: experiments.md
+  - Bring your own planner: tutorial.md
   - The method:
       - The vehicle: vehicle.md
       - The onboard estimator: estimator.md

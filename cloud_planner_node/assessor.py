@@ -23,7 +23,8 @@ from uav_model.trajectory import plan_trajectory
 
 from .prediction import (MEASURED_HEIGHT_HOLD, NAVIGATION_TIME_CONSTANT, RECORD_EVERY, STEP, TRIM_TIME, Belief,
                          PlanReference, Prediction, Predictor, WindBelief, predicted_end)
-from .risk import Assessment, Thresholds, assess
+from .risk import Assessment, Thresholds
+from .risk_metrics import RISK_METRICS
 from .traffic import Traffic
 
 
@@ -60,6 +61,8 @@ class AssessorConfig:
                                  f"degradation (prediction.py; {TRIM_TIME:g} matches the flights); 0: the integrals "
                                  "start empty", "s",
                                  low=0.0, high=60.0)
+    risk_metric: str = parameter("paper", "how a prediction becomes the risks decided on, by name (cloud_planner_node/"
+                                          "risk_metrics): paper, eq 16-24", choices=tuple(sorted(RISK_METRICS)))
     threads: int = parameter(0, "threads the samples are flown on (the same prediction for any number); 0: one "
                                 "per core", low=0, high=256)
 
@@ -115,6 +118,7 @@ class MissionAssessor:
         ``plan`` is (thresholds_for) or by ``thresholds``, with the other vehicles of ``traffic`` as moving
         obstacles, and how the samples end (prediction.predicted_end)."""
         f_traffic = traffic.probability(prediction, index) if traffic else None
-        result = assess(prediction, self.mission.city, thresholds or self.thresholds_for(plan),
+        metric = RISK_METRICS[self.config.risk_metric]
+        result = metric(prediction, self.mission.city, thresholds or self.thresholds_for(plan),
                         self.params.battery.cutoff_voltage, self.config.vertex_distance, index, f_traffic)
         return dataclasses.replace(result, end=predicted_end(prediction, self.mission.landing_spots, index))

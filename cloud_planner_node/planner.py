@@ -8,9 +8,8 @@ it was sent: then it is presumed lost on the link and the assessment goes on (pl
 late copy can never replace a newer plan). While the newest estimate is older than ``stale_after`` the
 link is taken to be down and nothing is assessed; the loop resumes with the first fresh estimate. Above tau_fail it replans (``replan``): against the collision
 by Differential Evolution (collision_replan), against the battery by the roadmap to the nearest landing
-spot (battery_replan); the new plan takes over ``plan_delay`` after it is sent. A DE replan that predicts
-no better than the active plan is not sent; nor is a roadmap replan that predicts no better than the
-emergency landing already under way (no churn between equally doomed landings). The node
+spot (battery_replan), or by the replanner the ``replanner`` parameter names (cloud_planner_node.replanners); the
+new plan takes over ``plan_delay`` after it is sent. The node
 (cloud_planner_node.node) and the direct loop of the campaign (uav_direct.loop) both drive this class.
 """
 from __future__ import annotations
@@ -23,15 +22,14 @@ import numpy as np
 
 from uav_interfaces.contract import CLOUD_LATENCY
 from uav_model.parameters import parameter
-from uav_model.plan import REASON_BATTERY_RISK, Plan, emergency_landing
+from uav_model.plan import Plan
 
 from .assessor import MissionAssessor
-from .battery_replan import POLICIES, replan_battery
-from .collision_replan import CollisionReplanConfig, replan_collision
-from .de import DEConfig
+from .battery_replan import POLICIES
 from .prediction import Belief, PlanReference, Prediction, WindBelief
 from .prm import Roadmap
-from .risk import REPLAN_BATTERY, REPLAN_COLLISION, Assessment
+from .replanners import REPLANNERS, Kept, Replanned, ReplanRequest
+from .risk import REPLAN_COLLISION, Assessment
 from .traffic import Traffic, at_rest_by
 
 
@@ -76,18 +74,12 @@ class PlannerConfig:
                                              "as the pack keeps the SoC floor, then divert; nearest, the paper's "
                                              "nearest spot from where it takes over (battery_replan)",
                                     choices=POLICIES)
+    replanner: str = parameter("paper", "what answers an assessment above tau_fail, by name (cloud_planner_node/"
+                                        "replanners): paper, DE against a collision and the roadmap to a "
+                                        "landing spot against the battery", choices=tuple(sorted(REPLANNERS)))
     yield_target: float = parameter(0.05, "the F_c^max down to which a DE replan that gives way to another vehicle "
                                           "searches (its DE target; tau_safe against buildings alone)", low=0.0,
                                     high=1.0)
-
-
-@dataclass(frozen=True)
-class Replanned:
-    plan: Plan
-    reference: PlanReference          # the plan as the vehicle will fly it
-    assessment: Assessment            # of the new plan
-    seconds: float                    # compute time of the replan
-    summary: str                      # one line for the log
 
 
 @dataclass(frozen=True)
@@ -240,38 +232,12 @@ class CloudPlanner:
                                 held=True)
         plan_id = max(plan.plan_id, self.last_sent) + 1
         seed = self.config.seed + 1000 * plan_id
-        t_apply = now + self.config.plan_delay
-        if result.decision == REPLAN_COLLISION and not blocked:
-            target = self.config.yield_target if other >= 0 else self.assessor.thresholds.tau_safe
-            config = CollisionReplanConfig(de=DEConfig(target=target), at_risk_point=other >= 0)
-            replan = replan_collision(self.assessor, belief, wind, plan, active, result, t_apply,
-                                      plan_id, seed, config, deterministic=self.config.deterministic_budget,
-                                      traffic=traffic)
-            s, a = replan.search, replan.assessment
-            summary = (f"DE replan {plan_id}: F_c^max {result.fc_max:.3f} -> {a.fc_max:.3f} (search {s.value:.3f}), "
-                       f"{s.generations} generations, {s.seconds:.2f} s, "
-                       f"{'reached' if s.reached_target else 'missed'} {target:g}")
-            if a.f_mfail >= result.f_mfail:
-                return Decision(belief.t, result, seconds, note=f"{summary}; nothing better than plan "
-                                                                f"{plan.plan_id}, kept")
-            done = Replanned(replan.plan, replan.reference, a, s.seconds, summary)
-        elif result.decision == REPLAN_BATTERY or blocked:
-            t0 = time.perf_counter()
-            route = None if emergency_landing(active) else active  # an emergency landing has none
-            landing = replan_battery(self.assessor, self.roadmap, belief, wind, plan, t_apply, plan_id, seed,
-                                    policy=self.config.battery_policy, plan=route, traffic=traffic)
-            a = landing.assessment
-            kept = (f"after {landing.waypoints_kept} more route waypoints (F_rul to the SoC floor "
-                    f"{landing.floor_risk:.3f}), " if landing.waypoints_kept else "")
-            clear = f"clear of {against}, at rest at {result.fc_max_time:.0f} s, " if blocked else ""
-            summary = (f"PRM replan {plan_id}: land at {landing.spot or 'the take-over point'} ({clear}{kept}{landing.length:.0f} m, "
-                       f"{landing.candidates} spots reachable{', fallback: ' + landing.fallback if landing.fallback else ''}"
-                       f"), F_c^max {a.fc_max:.3f}, F_rul to cut-off {a.frul_max:.3f}")
-            if active.reason == REASON_BATTERY_RISK and a.f_mfail >= result.f_mfail:
-                return Decision(belief.t, result, seconds, note=f"{summary}; no better than the emergency "
-                                                                f"landing {plan.plan_id} under way, kept")
-            done = Replanned(landing.plan, landing.reference, a, time.perf_counter() - t0, summary)
-        else:
-            return Decision(belief.t, result, seconds)
+        target = self.config.yield_target if other >= 0 else self.assessor.thresholds.tau_safe
+        request = ReplanRequest(self.assessor, self.roadmap, belief, wind, plan, active, result,
+                                now + self.config.plan_delay, plan_id, seed, blocked, traffic,
+                                self.config.battery_policy, self.config.deterministic_budget, target)
+        done = REPLANNERS[self.config.replanner](request)
+        if isinstance(done, Kept):
+            return Decision(belief.t, result, seconds, note=done.note)
         self.pending_plan, self.pending_since, self.last_sent, self.sent = plan_id, now, plan_id, done.reference
         return Decision(belief.t, result, seconds, done)

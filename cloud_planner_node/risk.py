@@ -213,9 +213,19 @@ def assess(prediction: Prediction, city: City, thresholds: Thresholds, cutoff_vo
         fc, building = np.maximum(fc, ft), np.where(vehicle >= 0, -1, building)
     frul = battery_risk(prediction, thresholds.soc_floor, cutoff_voltage, plan)
     n_max = int(fc.argmax())
-    fc_max, frul_max = float(fc[n_max]), float(frul[-1])
     if by_path[n_max] and vehicle[n_max] < 0:  # the path's risk sets F_c^max: it stands at the median breach
         n_max = n_path
+    return judged(prediction, thresholds, fc, building, frul, float(f.mean()) if f.size else 0.0, n_max, vehicle,
+                  plan)
+
+
+def judged(prediction: Prediction, thresholds: Thresholds, fc: np.ndarray, building: np.ndarray, frul: np.ndarray,
+           risk_tot: float, n_max: int, vehicle: np.ndarray, plan: int | None = None) -> Assessment:
+    """The assessment of profiles F_c(n) (its building per record, -1 none) and F_rul(n): F_c^max (eq 20),
+    placed (its time, building and vehicle) at record ``n_max``, f_mfail (eq 16), the decision against tau_fail
+    and T_avail (eq 28); ``vehicle`` (R,) the other vehicle of F_c where one sets it, -1 elsewhere. A risk metric of its own (risk_metrics) ends here."""
+    times = prediction.times
+    fc_max, frul_max = float(fc.max()), float(frul[-1])
     f_mfail = max(fc_max, frul_max)
     decision = CONTINUE
     if f_mfail > thresholds.tau_fail:
@@ -224,9 +234,9 @@ def assess(prediction: Prediction, city: City, thresholds: Thresholds, cutoff_vo
     t_avail = float(times[over[0]] - prediction.t0 - thresholds.link_latency) if over.size else np.inf
     samples = int(prediction.kept(plan).sum())
     mean, band = predicted_path(prediction, plan)
-    return Assessment(times, fc, building, frul, float(f.mean()) if f.size else 0.0, fc_max, float(times[n_max]),
-                      int(building[n_max]), frul_max, f_mfail, decision, t_avail, samples, path_mean=mean,
-                      path_band=band, fc_vehicle=vehicle, fc_max_vehicle=int(vehicle[n_max]))
+    return Assessment(times, fc, building, frul, risk_tot, fc_max, float(times[n_max]), int(building[n_max]),
+                      frul_max, f_mfail, decision, t_avail, samples, path_mean=mean, path_band=band,
+                      fc_vehicle=vehicle, fc_max_vehicle=int(vehicle[n_max]))
 
 
 def _with_path(fc: np.ndarray, building: np.ndarray, collision: CollisionProbability):

@@ -41,6 +41,8 @@
     height_hold_sd: 0.0
     # each sample first flies its plan this long up to the belief, and starts with the attitude integrals that leave it, which make up for its motors' degradation (prediction.py; 5 matches the flights); 0: the integrals start empty ([s]; range 0 .. 60)
     trim_time: 0.0
+    # how a prediction becomes the risks decided on, by name (cloud_planner_node/risk_metrics): paper, eq 16-24 (one of paper)
+    risk_metric: paper
     # threads the samples are flown on (the same prediction for any number); 0: one per core (range 0 .. 256)
     threads: 0
     # -- PlannerConfig (cloud_planner_node.planner)
@@ -62,6 +64,8 @@
     stale_after: 10.0
     # where a battery replan lands: route, fly on along the route as far as the pack keeps the SoC floor, then divert; nearest, the paper's nearest spot from where it takes over (battery_replan) (one of route, nearest)
     battery_policy: route
+    # what answers an assessment above tau_fail, by name (cloud_planner_node/replanners): paper, DE against a collision and the roadmap to a landing spot against the battery (one of paper, straight_to_spot)
+    replanner: paper
     # the F_c^max down to which a DE replan that gives way to another vehicle searches (its DE target; tau_safe against buildings alone) (range 0 .. 1)
     yield_target: 0.05
     # -- RoadmapConfig (cloud_planner_node.prm)

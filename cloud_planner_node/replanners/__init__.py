@@ -1,0 +1,88 @@
+"""Replanners by name: what the cloud does with an assessment above tau_fail (paper 5.4).
+
+A replanner is a function of one :class:`ReplanRequest` (the belief, the active plan as it is flown and as
+it was sent, the assessment that asked for a replan, when the new plan would take over, its id and seed)
+that returns a :class:`Replanned` plan, or :class:`Kept` to send nothing, with the reason. The cloud's
+``replanner`` parameter (config/cloud_planner.yaml) chooses one by name from :data:`REPLANNERS`:
+
+- ``paper``: the paper's, Differential Evolution against a collision and the roadmap to a landing spot
+  against the battery (``paper.py``);
+- ``straight_to_spot``: the tutorial's toy, a straight line to the nearest landing spot (``straight_to_spot.py``).
+
+To bring your own, copy ``_template.py`` to a module of this package and give it a name with
+:func:`register`: every module here whose name does not begin with ``_`` is imported, and so registered,
+when the cloud starts. A plan must pass the vehicle's own validation (``uav_model.route_rules.route_error``,
+what ``uav_sim_node.flight.Flight.validate`` checks): a plan the vehicle refuses is no replan.
+"""
+from __future__ import annotations
+
+import importlib
+import pkgutil
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from uav_model.plan import Plan
+
+from ..assessor import MissionAssessor
+from ..prediction import Belief, PlanReference, WindBelief
+from ..prm import Roadmap
+from ..risk import Assessment
+from ..traffic import Traffic
+
+
+@dataclass(frozen=True)
+class ReplanRequest:
+    """What a replanner is asked with."""
+
+    assessor: MissionAssessor      # the mission, the vehicle model and the prediction, to score candidates
+    roadmap: Roadmap               # the city's free space at flight altitude (prm.py)
+    belief: Belief                 # the estimates the assessment started from
+    wind: WindBelief
+    plan: PlanReference            # the active plan as the vehicle flies it
+    active: Plan                   # the active plan as it was sent (its waypoints, reason, planner)
+    assessment: Assessment         # of the active plan: why a replan is asked for (its decision)
+    t_apply: float                 # [s] when the new plan would take over
+    plan_id: int                   # the new plan's id
+    seed: int                      # of the replan's own predictions
+    blocked: bool = False          # a fleet: the collision is with a vehicle at rest on the way; land clear of it
+    traffic: Traffic | None = None  # a fleet: the other vehicles' predicted flights
+    battery_policy: str = "route"  # PlannerConfig.battery_policy
+    deterministic: bool = True     # PlannerConfig.deterministic_budget: a fixed search, not one sized to T_avail
+    target: float = 0.6            # the F_c^max a search may stop at (tau_safe, or the fleet's yield target)
+
+
+@dataclass(frozen=True)
+class Replanned:
+    """A plan to send."""
+
+    plan: Plan
+    reference: PlanReference          # the plan as the vehicle will fly it
+    assessment: Assessment            # of the new plan
+    seconds: float                    # compute time of the replan
+    summary: str                      # one line for the log
+
+
+@dataclass(frozen=True)
+class Kept:
+    """Nothing to send: the active plan stays, for ``note``'s reason."""
+
+    note: str
+
+
+Replanner = Callable[[ReplanRequest], "Replanned | Kept"]
+REPLANNERS: dict[str, Replanner] = {}
+
+
+def register(name: str) -> Callable[[Replanner], Replanner]:
+    """Make the decorated function the replanner called ``name``."""
+    def add(replanner: Replanner) -> Replanner:
+        if name in REPLANNERS and REPLANNERS[name] is not replanner:
+            raise ValueError(f"two replanners are called {name!r}")
+        REPLANNERS[name] = replanner
+        return replanner
+    return add
+
+
+for _module in pkgutil.iter_modules(__path__):
+    if not _module.name.startswith("_"):
+        importlib.import_module(f"{__name__}.{_module.name}")
