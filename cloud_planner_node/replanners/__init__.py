@@ -16,8 +16,6 @@ what ``uav_sim_node.flight.Flight.validate`` checks): a plan the vehicle refuses
 """
 from __future__ import annotations
 
-import importlib
-import pkgutil
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -26,6 +24,7 @@ from uav_model.plan import Plan
 from ..assessor import MissionAssessor
 from ..prediction import Belief, PlanReference, WindBelief
 from ..prm import Roadmap
+from ..registry import Registry
 from ..risk import Assessment
 from ..traffic import Traffic
 
@@ -70,19 +69,6 @@ class Kept:
 
 
 Replanner = Callable[[ReplanRequest], "Replanned | Kept"]
-REPLANNERS: dict[str, Replanner] = {}
-
-
-def register(name: str) -> Callable[[Replanner], Replanner]:
-    """Make the decorated function the replanner called ``name``."""
-    def add(replanner: Replanner) -> Replanner:
-        if name in REPLANNERS and REPLANNERS[name] is not replanner:
-            raise ValueError(f"two replanners are called {name!r}")
-        REPLANNERS[name] = replanner
-        return replanner
-    return add
-
-
-for _module in pkgutil.iter_modules(__path__):
-    if not _module.name.startswith("_"):
-        importlib.import_module(f"{__name__}.{_module.name}")
+REPLANNERS: Registry[Replanner] = Registry("replanners")
+register = REPLANNERS.register  # @register("name") makes a function the replanner of that name
+REPLANNERS.discover(__name__, __path__)

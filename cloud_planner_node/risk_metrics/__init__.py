@@ -14,26 +14,12 @@ whose name does not begin with ``_`` is imported, and so registered, when the cl
 """
 from __future__ import annotations
 
-import importlib
-import pkgutil
 from collections.abc import Callable
 
+from ..registry import Registry
 from ..risk import Assessment
 
 RiskMetric = Callable[..., Assessment]
-RISK_METRICS: dict[str, RiskMetric] = {}
-
-
-def register(name: str) -> Callable[[RiskMetric], RiskMetric]:
-    """Make the decorated function the risk metric called ``name``."""
-    def add(metric: RiskMetric) -> RiskMetric:
-        if name in RISK_METRICS and RISK_METRICS[name] is not metric:
-            raise ValueError(f"two risk metrics are called {name!r}")
-        RISK_METRICS[name] = metric
-        return metric
-    return add
-
-
-for _module in pkgutil.iter_modules(__path__):
-    if not _module.name.startswith("_"):
-        importlib.import_module(f"{__name__}.{_module.name}")
+RISK_METRICS: Registry[RiskMetric] = Registry("risk metrics")
+register = RISK_METRICS.register  # @register("name") makes a function the risk metric of that name
+RISK_METRICS.discover(__name__, __path__)

@@ -4,6 +4,8 @@ through the graph."""
 from __future__ import annotations
 
 import dataclasses
+import subprocess
+import sys
 
 import pytest
 import yaml
@@ -17,13 +19,15 @@ from uav_model.parameters import parameter_fields
 
 @pytest.mark.fast
 def test_the_shipped_replanners_and_metrics_are_registered_and_the_templates_are_not():
-    assert {"paper", "straight_to_spot"} <= set(replanners.REPLANNERS) and "my_planner" not in replanners.REPLANNERS
-    assert "paper" in risk_metrics.RISK_METRICS and "my_metric" not in risk_metrics.RISK_METRICS
+    # in a fresh interpreter: a test of this run may have imported the templates (every module imports)
+    found = subprocess.run([sys.executable, "-c", "from cloud_planner_node import replanners, risk_metrics; "
+                            "print(sorted(replanners.REPLANNERS), sorted(risk_metrics.RISK_METRICS))"],
+                           capture_output=True, text=True, timeout=120)
+    assert found.stdout.split("\n")[0] == "['paper', 'straight_to_spot'] ['paper']", found.stderr[-2000:]
     assert risk_metrics.RISK_METRICS["paper"] is assess
     specs = {f.name: spec for f, spec in parameter_fields(PlannerConfig)} | dict(
         (f.name, spec) for f, spec in parameter_fields(AssessorConfig))
-    assert set(specs["replanner"].choices) == set(replanners.REPLANNERS)
-    assert set(specs["risk_metric"].choices) == set(risk_metrics.RISK_METRICS)
+    assert specs["replanner"].choices == ("paper", "straight_to_spot") and specs["risk_metric"].choices == ("paper",)
 
 
 @pytest.mark.fast
