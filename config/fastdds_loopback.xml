@@ -9,12 +9,18 @@
      The UDP sockets' buffers hold several seconds of a fleet's sensor streams (best effort), which the
      simulator may send up to the recorder's lock-step window ahead of a process the machine has not yet
      scheduled: the kernel's default (about 208 kB) overflowed on a loaded machine and lost some. The
-     kernel caps them at net.core.rmem_max / wmem_max. A two-host run's profiles take them from here. -->
+     kernel caps them at net.core.rmem_max / wmem_max. A two-host run's profiles take them from here.
+     The initial peer 127.0.0.1 names no port, so Fast DDS sends discovery to the ports of the first
+     maxInitialPeersRange participants of the domain on this machine (its default, 4): with two ROS tools
+     already open (ros2 topic echo, a bridge), the cloud and the estimator took slots 4 and 5 (counted from 0)
+     and never found each other. 64 slots hold a ten-vehicle fleet's processes and a desk of tools (a
+     domain's ports have room for about 120 participants). -->
 <profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <transport_descriptors>
     <transport_descriptor>
       <transport_id>loopback_udp</transport_id>
       <type>UDPv4</type>
+      <maxInitialPeersRange>64</maxInitialPeersRange>
       <sendBufferSize>4194304</sendBufferSize>
       <receiveBufferSize>4194304</receiveBufferSize>
       <interfaceWhiteList>

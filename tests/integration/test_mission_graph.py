@@ -17,9 +17,10 @@ import pytest
 
 from uav_graph.run_config import MissionConfig
 from uav_graph.runner import run_mission
-from uav_interfaces.contract import TOPICS
+from uav_interfaces.contract import GPS_FIX, IMU, TOPICS
 
 from .foxglove_client import protobuf_class, watch
+from .idle_nodes import idle_nodes
 
 pytestmark = [pytest.mark.ros, pytest.mark.mission]
 ROOT = Path(__file__).resolve().parents[2]
@@ -238,6 +239,24 @@ def test_separate_processes_give_the_same_summary_and_bind_only_loopback(in_proc
         assert a[topic] and a[topic] == b[topic], topic
 
 
+def test_three_ros_tools_open_before_the_run_change_nothing(in_process_run, tmp_path, domain_id):
+    """Three idle rclpy nodes on the run's domain, with the project's profile, started before it (what a
+    user's ros2 topic echo or bridge is): the graph's processes take the participant slots after them, and
+    still find each other; the flight is the one flown without them."""
+    from uav_setup import env
+
+    tools = idle_nodes(3, env.ros_environment(domain_id=domain_id))
+    try:
+        summary = run_mission(MissionConfig("nominal", tmp_path, domain_id=domain_id))
+    finally:
+        for tool in tools:
+            tool.kill()
+            tool.wait()
+    volatile = {"wall_time_s", "work_s", "scenario_file", "processes", "taken_messages"}  # as the test above
+    alone = {key: value for key, value in in_process_run[1].items() if key not in volatile}
+    assert {key: value for key, value in summary.items() if key not in volatile} == alone
+
+
 def test_estimates_in_the_bag_track_the_recorded_truth(in_process_run):
     from uav_studies.evaluation import navigation_metrics, trace_from_bag
 
@@ -274,7 +293,7 @@ def test_replay_republishes_every_recorded_sensor_message(in_process_run, tmp_pa
     rclpy.init(context=context, domain_id=domain_id)
     try:
         executor = StaticSingleThreadedExecutor(context=context)
-        recorder = RecorderNode(str(tmp_path / "rebag"), "/uav1", sensors, expect=("imu", "gps/fix"),
+        recorder = RecorderNode(str(tmp_path / "rebag"), "/uav1", sensors, expect=(IMU, GPS_FIX),
                                 context=context)
         replay = ReplayNode(out / "bag", "/uav1", peers=("/uav1/recorder",), context=context)
         executor.add_node(recorder)
