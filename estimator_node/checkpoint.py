@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from uav_model import airframe
+from uav_model.mission import MAX_TIMEOUT
 
 from .battery import BatteryFilter, BatteryNoise
 from .estimator import Estimator, EstimatorConfig
@@ -33,6 +34,7 @@ from .spkf import SigmaPointFilter
 
 FORMAT = "uav-risk estimator checkpoint"
 VERSION = 3
+MAX_TIME = MAX_TIMEOUT  # [s] the latest sim time a checkpoint may stand at: a flight's longest
 _DTYPES = ("<f8", "<i8", "|b1")
 _CLASSES = {cls.__name__: cls for cls in (
     Estimator, EstimatorConfig, HealthRecord, NavigationFilter, NavigationNoise, BatteryFilter, BatteryNoise,
@@ -65,18 +67,23 @@ def load(path: Path, params, vehicle: str) -> Checkpoint:
         data = json.loads(Path(path).read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
         raise CheckpointError(f"checkpoint {path}: unreadable ({exc})") from None
+    except RecursionError:
+        raise CheckpointError(f"checkpoint {path}: nested too deeply") from None
     header = data if isinstance(data, dict) else {}
     if header.get("format") != FORMAT or header.get("version") != VERSION:
         found = (header.get("format"), header.get("version")) if header else type(data).__name__
         raise CheckpointError(f"checkpoint {path}: format {found!r}, expected {(FORMAT, VERSION)!r}")
     if header.get("vehicle") != vehicle:
         raise CheckpointError(f"checkpoint {path}: written for vehicle {header.get('vehicle')!r}, not {vehicle!r}")
-    if not isinstance(header.get("time"), float):
-        raise CheckpointError(f"checkpoint {path}: time {header.get('time')!r} is not a number")
+    t = header.get("time")
+    if not (isinstance(t, float) and 0.0 <= t <= MAX_TIME):
+        raise CheckpointError(f"checkpoint {path}: time {t!r} is not a sim time in [0, {MAX_TIME:g}] s")
     try:
         estimator = _decode(header.get("estimator"))
     except (TypeError, ValueError, KeyError) as exc:
         raise CheckpointError(f"checkpoint {path}: malformed ({exc})") from None
+    except RecursionError:
+        raise CheckpointError(f"checkpoint {path}: nested too deeply") from None
     if not isinstance(estimator, Estimator):
         raise CheckpointError(f"checkpoint {path}: estimator is {type(estimator).__name__}, expected Estimator")
     if not _equal(estimator.params, params):
@@ -127,6 +134,8 @@ def _decode(data):
     if "dict" in data:
         return {_hashable(_decode(k)): _decode(v) for k, v in data["dict"]}
     if "object" in data:
+        if not isinstance(data.get("state"), dict):
+            raise ValueError(f"the state of a {data['object']!r} is a {type(data.get('state')).__name__}")
         cls = _CLASSES[data["object"]]
         obj = object.__new__(cls)
         obj.__dict__.update({str(k): _decode(v) for k, v in data["state"].items()})

@@ -12,6 +12,7 @@ motor parameters from the RLS estimates of the motors that ran.
 from __future__ import annotations
 
 import json
+import reprlib
 import os
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -55,19 +56,21 @@ class HealthRecord:
             record = cls(**raw) if isinstance(raw, dict) else None
         except (OSError, UnicodeDecodeError, json.JSONDecodeError, TypeError) as exc:
             raise ValueError(f"health record {path}: {exc}") from None
+        except RecursionError:
+            raise ValueError(f"health record {path}: nested too deeply") from None
         if record is None:
             raise ValueError(f"health record {path}: must be a JSON object, got {type(raw).__name__}")
         n = params.motors.count
         for name in ("motor_resistance", "motor_resistance_std", "motor_friction", "motor_friction_std"):
             values = getattr(record, name)
             if not (isinstance(values, list) and len(values) == n and all(_positive(v) for v in values)):
-                raise ValueError(f"health record {path}: {name} must be {n} positive numbers, got {values!r}")
+                raise ValueError(f"health record {path}: {name} must be {n} positive numbers, got {reprlib.repr(values)}")
         for name in ("capacity", "capacity_std", "r0", "r0_std"):
             value = getattr(record, name)
             if not _positive(value):
-                raise ValueError(f"health record {path}: {name} must be a positive number, got {value!r}")
+                raise ValueError(f"health record {path}: {name} must be a positive number, got {reprlib.repr(value)}")
         if not (isinstance(record.missions, int) and record.missions >= 0):
-            raise ValueError(f"health record {path}: missions must be a count, got {record.missions!r}")
+            raise ValueError(f"health record {path}: missions must be a count, got {reprlib.repr(record.missions)}")
         return record
 
     def save(self, path: str | Path) -> None:

@@ -4,13 +4,15 @@ from __future__ import annotations
 
 import os
 import socket
+import tempfile
 from pathlib import Path
 
 import yaml
 
 from uav_interfaces.contract import NAMESPACE, vehicle_id
 from uav_interfaces.plan_auth import PlanKeyError, load_key
-from uav_model.fleet import Fleet
+from uav_model.fleet import Fleet, load_fleet
+from uav_model.mission import ScenarioError
 from uav_setup import env
 from uav_setup.node_config import parameter_error
 from uav_view.channels import HOST
@@ -24,7 +26,7 @@ def check_inputs(args, fleet: Fleet) -> str:
     if out.exists() and not out.is_dir():
         return f"--out {out}: exists and is not a folder"
     existing = next(p for p in [out, *out.resolve().parents] if p.exists())
-    if not existing.is_dir() or not os.access(existing, os.W_OK | os.X_OK):
+    if not existing.is_dir() or not _writable(existing):
         return f"--out {out}: cannot write in {existing}"
     if args.domain_id is not None and not 0 <= args.domain_id <= env.MAX_DOMAIN_ID:
         return f"--domain-id {args.domain_id}: must be in [0, {env.MAX_DOMAIN_ID}] (Fast DDS refuses larger ids)"
@@ -60,6 +62,18 @@ def check_inputs(args, fleet: Fleet) -> str:
     return ""
 
 
+def _writable(folder: Path) -> bool:
+    """Whether a folder can be made in ``folder``: tried and removed at once, since permissions alone do not
+    say it (root may write anywhere by its mode, yet not make a folder in /proc)."""
+    if not os.access(folder, os.W_OK | os.X_OK):
+        return False
+    try:
+        os.rmdir(tempfile.mkdtemp(dir=folder, prefix=".uav_out_probe_"))
+    except OSError:
+        return False
+    return True
+
+
 def _port_error(port: int) -> str:
     """Why the live view cannot serve on its host's ``port``, or ""."""
     if not 0 <= port <= 65535:
@@ -88,7 +102,33 @@ def _params_file_error(path: Path) -> str:
         if not isinstance(entry, dict) or not isinstance(entry.get("ros__parameters"), dict):
             return f"node {node!r} must hold a 'ros__parameters' mapping, got {entry!r}"
         for name, value in entry["ros__parameters"].items():
-            reason = parameter_error(str(node), str(name), value)
+            reason = parameter_error(str(node), str(name), value) or _named_file_error(str(node), str(name), value)
             if reason:
                 return reason
+    return ""
+
+
+def _named_file_error(node: str, name: str, value) -> str:
+    """Why the file a node's parameter names cannot be used, as the command line's own checks of the same
+    file would say, or "": a plan key, a scenario, a health record, an estimator checkpoint."""
+    if not isinstance(value, str) or not value:
+        return ""
+    parts = node.strip("/").split("/")
+    vehicle = parts[0] if len(parts) > 1 and "*" not in parts[0] else vehicle_id(NAMESPACE)
+    try:
+        if name == "plan_key_file":
+            load_key(vehicle, value)
+        elif name == "scenario":
+            load_fleet(value)
+        elif name in ("health_record", "checkpoint") and Path(value).exists():
+            from estimator_node import checkpoint
+            from estimator_node.health_record import HealthRecord
+            from uav_model.airframe import load_params
+
+            if name == "health_record":
+                HealthRecord.load(value, load_params())
+            else:
+                checkpoint.load(Path(value), load_params(), vehicle)
+    except (PlanKeyError, ScenarioError, ValueError) as exc:
+        return f"{node}: {name}: {exc}"
     return ""

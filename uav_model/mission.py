@@ -25,6 +25,8 @@ from .wind import W20_PRESETS
 SHIPPED = Path(__file__).with_name("scenarios")
 MAX_FILE_BYTES = 1 << 18   # a scenario is a few kB (2000 buildings: 120 kB); the parse cost stays under a second
 MAX_BUILDINGS = 2000
+MAX_VALUES = 100_000        # values a scenario's YAML may stand for, its aliases expanded (2000 buildings: 26 000)
+MAX_TIMEOUT = 86400.0       # [s] a day: longer than any pack lasts
 THRESHOLD_DEFAULTS = {"dsafe": 1.0, "tau_fail": 0.8, "tau_safe": 0.6, "min_clearance": 2.0, "soc_floor": 0.1}
 # the paper's tau_safe / tau_fail (0.6 / 0.8), kept when a study sweeps tau_fail
 TAU_SAFE_RATIO = THRESHOLD_DEFAULTS["tau_safe"] / THRESHOLD_DEFAULTS["tau_fail"]
@@ -243,7 +245,7 @@ def parse_mission(data, source: str = "<scenario>", radius: float | None = None)
     th = root.child("thresholds", {})
     thresholds = {k: th.number(k, v, low=0.0) for k, v in THRESHOLD_DEFAULTS.items()}
     th.finish()
-    timeout = root.number("timeout", 900.0, low=1.0, strict_low=True)
+    timeout = root.number("timeout", 900.0, low=1.0, high=MAX_TIMEOUT, strict_low=True)
     root.finish(ignore=WORLD_FIELDS)
     return Mission(name, description, origin, city, tuple(spots), start, float(start_yaw), altitude, cruise,
                    np.array(waypoints), wind, float(w20), thresholds, timeout, source)
@@ -293,6 +295,8 @@ def parse_yaml(text: str, source: str):
         return yaml.load(text, Loader=_UniqueKeyLoader)
     except yaml.YAMLError as exc:
         raise ScenarioError(f"{source}: not valid YAML: {' '.join(str(exc).split())}") from None
+    except RecursionError:
+        raise ScenarioError(f"{source}: not a scenario: nested too deeply") from None
 
 
 def split_fleet(data, source: str) -> tuple[str, str, list[tuple[str, dict, str]]] | None:
@@ -346,7 +350,13 @@ def load_mission(name_or_path: str | Path, radius: float | None = None) -> Missi
 
 
 class _UniqueKeyLoader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):  # type: ignore[misc]
-    """SafeLoader that refuses a mapping with the same key twice (plain YAML keeps the last silently)."""
+    """SafeLoader that refuses a mapping with the same key twice (plain YAML keeps the last silently), and
+    a document that its aliases expand to more than ``MAX_VALUES`` values or that refers to itself (a
+    "billion laughs": a few hundred bytes that every reader of the mapping would walk for hours)."""
+
+    def construct_document(self, node):
+        _expanded_size(node, {})
+        return super().construct_document(node)
 
     def construct_mapping(self, node, deep=False):
         seen = set()
@@ -357,6 +367,25 @@ class _UniqueKeyLoader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):  # type: 
                     None, None, f"duplicate key {key!r} (line {key_node.start_mark.line + 1})", key_node.start_mark)
             seen.add(key)
         return super().construct_mapping(node, deep)
+
+
+def _expanded_size(node, sizes: dict[int, int | None]) -> int:
+    """How many values ``node`` stands for with every alias expanded (``sizes``: by node, None while it is
+    being counted); a YAMLError past MAX_VALUES or on a node within itself."""
+    key = id(node)
+    if key in sizes:
+        known = sizes[key]
+        if known is None:
+            raise yaml.YAMLError(f"line {node.start_mark.line + 1}: an alias refers to the value it is in")
+        return known
+    sizes[key] = None
+    children = node.value if isinstance(node, yaml.SequenceNode) else (
+        [n for pair in node.value for n in pair] if isinstance(node, yaml.MappingNode) else [])
+    size = 1 + sum(_expanded_size(child, sizes) for child in children)
+    if size > MAX_VALUES:
+        raise yaml.YAMLError(f"its aliases expand to more than {MAX_VALUES} values (line {node.start_mark.line + 1})")
+    sizes[key] = size
+    return size
 
 
 @lru_cache(maxsize=1)

@@ -47,6 +47,22 @@ def _record(tmp: Path, **change) -> str:
     return _write(tmp, "health.json", json.dumps(record | change))
 
 
+def _params(tmp: Path, node: str, name: str, value: str) -> str:
+    return _write(tmp, "p.yaml", yaml.safe_dump({node: {"ros__parameters": {name: value}}}))
+
+
+def _checkpoint(tmp: Path, time=1.0, state="{}") -> str:
+    """A checkpoint file whose header holds and whose estimator is ``state`` (JSON text) at ``time``."""
+    from estimator_node.checkpoint import FORMAT, VERSION
+
+    header = json.dumps({"format": FORMAT, "version": VERSION, "vehicle": "uav1", "time": time})
+    return _write(tmp, "checkpoint.json", header[:-1] + f', "estimator": {{"object": "Estimator", "state": {state}}}}}')
+
+
+LAUGHS = "a: &a [lol, lol, lol, lol, lol, lol, lol, lol, lol]\n" + "".join(
+    f"{c}: &{c} [{', '.join(['*' + p] * 9)}]\n" for p, c in zip("abcdefgh", "bcdefghi"))
+DEEP = "[" * 100_000 + "]" * 100_000
+
 _TAKEN = socket.socket()  # a port the live view cannot take
 _TAKEN.bind(("127.0.0.1", 0))
 _TAKEN.listen()
@@ -64,7 +80,10 @@ CASES = [
         waypoints=[[40.5, 40.0], [94, 48]]))], None, "mission.waypoints[0]' [40.5, 40.0, 10.0] lies within 0.9 m"),
     ("leg through a block", lambda t: ["--scenario", _scenario(t, lambda d: d["mission"].update(
         waypoints=[[94, 48], [94, 0], [0, 25]]))], None, "field 'mission.waypoints[2]': the leg to it"),
+    ("billion laughs", lambda t: ["--scenario", _write(t, "laughs.yaml", LAUGHS)], None,
+     "its aliases expand to more than 100000 values"),
     ("out is a file", lambda t: ["--out", _write(t, "taken", "x")], None, "exists and is not a folder"),
+    ("out under /proc", lambda t: ["--out", "/proc/x/out"], None, "--out /proc/x/out: cannot write in /proc"),
     ("out unwritable", lambda t: ["--out", "/proc/1/uav_out"], None, "--out /proc/1/uav_out: cannot write"),
     ("domain id", lambda t: ["--domain-id", "300"], None, "--domain-id 300: must be in [0, 232]"),
     ("negative seed", lambda t: ["--seed", "-1"], None, "--seed -1"),
@@ -83,6 +102,25 @@ CASES = [
     ("param unknown", lambda t: ["--params-file", _write(t, "p.yaml", "/uav1/estimator: {ros__parameters: "
                                                                       "{odometry_hz: 50.0}}\n")], None,
      "estimator has no parameter 'odometry_hz'"),
+    ("params readable key", lambda t: ["--params-file", _params(t, "/uav1/uav_sim", "plan_key_file", _write(
+        t, "k.key", RANDOM_KEY, 0o644))], None, "plan_key_file: plan key"),
+    ("params scenario by a wall", lambda t: ["--params-file", _params(t, "/uav1/uav_sim", "scenario", _scenario(
+        t, lambda d: d["mission"].update(waypoints=[[40.5, 40.0], [94, 48]])))], None,
+     "/uav1/uav_sim: scenario: "),
+    ("params deep record", lambda t: ["--params-file", _params(t, "/uav1/estimator", "health_record", _write(
+        t, "rec.json", '{"capacity": ' + DEEP + "}"))], None, "nested too deeply"),
+    ("checkpoint state a list", lambda t: ["--params-file", _params(t, "/uav1/estimator", "checkpoint", _checkpoint(
+        t, state="[1, 2]"))], None, "the state of a 'Estimator' is a list"),
+    ("checkpoint state an int", lambda t: ["--params-file", _params(t, "/uav1/estimator", "checkpoint", _checkpoint(
+        t, state="3"))], None, "the state of a 'Estimator' is a int"),
+    ("checkpoint nested", lambda t: ["--params-file", _params(t, "/uav1/estimator", "checkpoint", _checkpoint(
+        t, state=DEEP))], None, "nested too deeply"),
+    ("checkpoint time 1e9", lambda t: ["--params-file", _params(t, "/uav1/estimator", "checkpoint", _checkpoint(
+        t, time=1e9))], None, "time 1000000000.0 is not a sim time"),
+    ("checkpoint time inf", lambda t: ["--params-file", _params(t, "/uav1/estimator", "checkpoint", _checkpoint(
+        t, time=float("inf")))], None, "time inf is not a sim time"),
+    ("checkpoint time nan", lambda t: ["--params-file", _params(t, "/uav1/estimator", "checkpoint", _checkpoint(
+        t, time=float("nan")))], None, "time nan is not a sim time"),
     ("no key", lambda t: [], lambda t: {"UAV_KEY_DIR": str(t / "nokeys")}, "uav1.key: no such file"),
     ("readable key", lambda t: [], lambda t: _keys(t, RANDOM_KEY, 0o644), "mode 0644 lets others read it"),
     ("zero key", lambda t: [], lambda t: _keys(t, "0" * 64, 0o600), "weak (1 distinct bytes"),
@@ -93,6 +131,8 @@ CASES = [
      "capacity must be a positive number, got 'full'"),
     ("binary record", lambda t: ["--health-record", _write(t, "rec.json", b"\x80\x04\x95 pickle")], None,
      "rec.json"),
+    ("deep record", lambda t: ["--health-record", _write(t, "rec.json", '{"capacity": ' + DEEP + "}")], None,
+     "nested too deeply"),
     ("unknown flag", lambda t: ["--fly-faster"], None, "unrecognized arguments: --fly-faster"),
     ("kill what", lambda t: ["--kill", "simulator", "3"], None, "--kill: process 'simulator'"),
     ("kill a cloud not flown", lambda t: ["--no-cloud", "--kill", "cloud", "3"], None,
