@@ -19,6 +19,7 @@ from uav_model.airframe import VehicleParams
 from uav_model.plan import REASON_INITIAL, Plan, emergency_landing
 from uav_model.mission import Mission
 from uav_model.parameters import parameter
+from uav_model.route_rules import route_error
 from uav_model.trajectory import plan_trajectory
 
 from .prediction import (MEASURED_HEIGHT_HOLD, NAVIGATION_TIME_CONSTANT, RECORD_EVERY, STEP, TRIM_TIME, Belief,
@@ -99,6 +100,12 @@ class MissionAssessor:
                                      land=plan.ends_with_landing, v_start=v_start)
         return PlanReference(plan.plan_id, trajectory, start, plan.ends_with_landing, emergency_landing(plan),
                              plan.cruise_speed)
+
+    def refusal(self, waypoints, cruise_speed: float) -> tuple[str, str] | None:
+        """Why the vehicle would refuse a plan of ``waypoints`` at ``cruise_speed``, or None: the route rules
+        of its onboard check (uav_model.route_rules.route_error, as uav_sim_node.flight.Flight.validate
+        calls it), with the vehicle's radius."""
+        return route_error(waypoints, cruise_speed, self.mission.city, self.params.frame.radius)
 
     def thresholds_for(self, plan: PlanReference) -> Thresholds:
         """An emergency landing is judged against the pack's cut-off; any other plan against the SoC floor."""

@@ -69,7 +69,8 @@ class _Diversion:
 
 def _diversion(assessor: MissionAssessor, roadmap: Roadmap, route: np.ndarray, spot: LandingSpot) -> _Diversion | None:
     """Fly ``route`` (the take-over point, then the waypoints kept) and then the roadmap to ``spot``; None
-    when the roadmap has no way or the diversion's curve comes closer than dsafe to a building."""
+    when the roadmap has no way, the diversion's curve comes closer than dsafe to a building, or the vehicle
+    would refuse it (its route rules, MissionAssessor.refusal)."""
     sc, th = assessor.mission, assessor.thresholds
     path = roadmap.shortest_path(route[-1, :2], spot.xy)
     if path is None:
@@ -79,8 +80,11 @@ def _diversion(assessor: MissionAssessor, roadmap: Roadmap, route: np.ndarray, s
     curve = bspline_path(leg, assessor.params.trajectory.corner_radius)
     if len(sc.city.rectangles) and sc.city.distance(curve[:, :2]).min() < th.radius + th.dsafe:
         return None
+    waypoints = np.vstack([route[:-1], leg])
+    if assessor.refusal(waypoints, sc.cruise_speed):
+        return None
     length = float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
-    return _Diversion(length, spot.name, np.vstack([route[:-1], leg]), len(route) - 1)
+    return _Diversion(length, spot.name, waypoints, len(route) - 1)
 
 
 def replan_battery(assessor: MissionAssessor, roadmap: Roadmap, belief: Belief, wind: WindBelief,

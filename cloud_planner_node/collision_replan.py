@@ -11,7 +11,12 @@ its F_c^max from the batched predictor (all candidates x ``samples`` in one run)
 push F_rul^max over tau_fail (a new plan must not trade one failure for another), plus one when its
 predicted mean path passes a building closer than the scenario's ``min_clearance`` (the paper keeps the
 trajectory that "does not violate the minimum separation distance", 5.3.1; 2 m, its introduction). The
-mean path, not the reference: it holds the drift of a degraded vehicle. In a fleet the other vehicles'
+mean path, not the reference: it holds the drift of a degraded vehicle. The vehicle's own route rules
+(uav_model.route_rules) are a constraint of the search: a candidate the vehicle would refuse, such as one
+whose straight leg cuts a building's corner that the smoothed curve clears, costs ``REFUSED`` plus how far
+it comes inside the vehicle's radius (route_rules.clearance_shortfall), more than any candidate the vehicle
+flies, so that the search climbs out of the rules' way; when every candidate breaks them the replan says
+why (``Replan.refusal``) and is not sent. In a fleet the other vehicles'
 predicted flights count as obstacles in F_c (cloud_planner_node.traffic), so a vehicle that yields plans
 around the plans the others fly; and since two vehicles may meet anywhere along a leg, not only near a
 waypoint, a replan against a vehicle (``at_risk_point``) adds the reference's point at the risky time to
@@ -25,12 +30,16 @@ import numpy as np
 
 from uav_model.plan import REASON_COLLISION_RISK, Plan
 from uav_model.route_progress import ROUTE_CORRIDOR
+from uav_model.route_rules import clearance_shortfall
 
 from .assessor import MissionAssessor
 from .de import DEConfig, DEResult, differential_evolution
 from .prediction import Belief, PlanReference, WindBelief
 from .risk import Assessment
 from .traffic import Traffic
+
+
+REFUSED = 3.0  # the cost of a candidate the vehicle would refuse, above the 0-3 of any it flies
 
 
 @dataclass(frozen=True)
@@ -48,6 +57,7 @@ class Replan:
     reference: PlanReference
     assessment: Assessment        # of the chosen plan with the full sample count
     search: DEResult
+    refusal: tuple[str, str] | None = None  # why the vehicle would refuse the plan (route_rules), or None
 
 
 def candidate_waypoints(start: np.ndarray, points: np.ndarray, rest: np.ndarray) -> np.ndarray:
@@ -82,23 +92,24 @@ def replan_collision(assessor: MissionAssessor, belief: Belief, wind: WindBelief
                               np.minimum(place.ravel() + config.half_width, high)])
     altitude = assessor.mission.altitude
 
-    def plans_of(x: np.ndarray) -> list[PlanReference]:
-        refs = []
-        for row in np.atleast_2d(x):
-            pts = np.column_stack([row.reshape(c, 2), np.full(c, altitude)])
-            w = candidate_waypoints(start, pts, rest)
-            candidate = Plan(plan_id, REASON_COLLISION_RISK, "de", w, plan.cruise_speed, plan.ends_with_landing)
-            refs.append(assessor.reference(candidate, t_apply, speed))
-        return refs
+    def plans_of(x: np.ndarray) -> list[Plan]:
+        return [Plan(plan_id, REASON_COLLISION_RISK, "de",
+                     candidate_waypoints(start, np.column_stack([row.reshape(c, 2), np.full(c, altitude)]), rest),
+                     plan.cruise_speed, plan.ends_with_landing) for row in np.atleast_2d(x)]
 
     city, min_clearance = assessor.mission.city, assessor.mission.thresholds["min_clearance"]
+    radius = assessor.params.frame.radius
 
     def objective(x: np.ndarray) -> np.ndarray:
-        refs = plans_of(x)
+        candidates = plans_of(x)
+        refs = [assessor.reference(p, t_apply, speed) for p in candidates]
         pred = assessor.predictor.predict(belief, wind, refs, config.samples, int(rng.integers(2**31)))
         th = assessor.thresholds
         cost = np.empty(len(refs))
-        for i, ref in enumerate(refs):
+        for i, (p, ref) in enumerate(zip(candidates, refs)):
+            if assessor.refusal(p.waypoints, p.cruise_speed):
+                cost[i] = REFUSED + clearance_shortfall(p.waypoints, city, radius)
+                continue
             r = assessor.judge(pred, ref, i, traffic=traffic)
             mean_path = pred.position[pred.plan_index == i].mean(axis=0)
             cost[i] = r.fc_max + (r.frul_max > th.tau_fail) + (city.clearance(mean_path).min() < min_clearance)
@@ -106,9 +117,7 @@ def replan_collision(assessor: MissionAssessor, belief: Belief, wind: WindBelief
 
     budget = np.inf if deterministic else config.budget_fraction * max(risky.t_avail, 0.0)
     search = differential_evolution(objective, bounds, config.de, rng, budget, x0=place.ravel())
-    pts = np.column_stack([search.x.reshape(c, 2), np.full(c, altitude)])
-    chosen = Plan(plan_id, REASON_COLLISION_RISK, "de", candidate_waypoints(start, pts, rest),
-                  plan.cruise_speed, plan.ends_with_landing)
+    (chosen,) = plans_of(search.x)
     reference = assessor.reference(chosen, t_apply, speed)
     final, _, _ = assessor.assess(belief, wind, reference, seed + 1, traffic=traffic)
-    return Replan(chosen, reference, final, search)
+    return Replan(chosen, reference, final, search, assessor.refusal(chosen.waypoints, chosen.cruise_speed))

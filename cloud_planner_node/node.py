@@ -312,8 +312,9 @@ class CloudVehicle:
         """Assessments published, plans sent, and what was not assessed or was refused (1 Hz of sim time)."""
         p = self.planner
         values = {"assessments": self.pub_risk.count, "plans_sent": self.pub_plan.count, "failures": p.failures,
-                  "stale_estimates": p.stale, "forged_active_plans": self.forged_active_plans}
+                  "stale_estimates": p.stale, "unflyable_replans": p.unflyable,
+                  "forged_active_plans": self.forged_active_plans}
         name = self.node.get_fully_qualified_name()
         return diagnostics(t, name if not self.tag else f"{name}: {self.vehicle_id}", self.vehicle_id,
                            f"{self.pub_risk.count} assessments, {self.pub_plan.count} plans sent",
-                           values, warn=bool(p.failures or self.forged_active_plans))
+                           values, warn=bool(p.failures or p.unflyable or self.forged_active_plans))

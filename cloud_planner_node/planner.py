@@ -9,7 +9,9 @@ late copy can never replace a newer plan). While the newest estimate is older th
 link is taken to be down and nothing is assessed; the loop resumes with the first fresh estimate. Above tau_fail it replans (``replan``): against the collision
 by Differential Evolution (collision_replan), against the battery by the roadmap to the nearest landing
 spot (battery_replan), or by the replanner the ``replanner`` parameter names (cloud_planner_node.replanners); the
-new plan takes over ``plan_delay`` after it is sent. The node
+new plan takes over ``plan_delay`` after it is sent, if the vehicle's own route rules let it fly it
+(MissionAssessor.refusal): a plan the vehicle would refuse is held back and counted, whatever replanner
+made it. The node
 (cloud_planner_node.node) and the direct loop of the campaign (uav_direct.loop) both drive this class.
 """
 from __future__ import annotations
@@ -109,6 +111,7 @@ class CloudPlanner:
         self.assessments = 0
         self.failures = 0
         self.stale = 0
+        self.unflyable = 0  # replans held back because the vehicle would refuse them
         self._faults: tuple[bool, ...] = ()
 
     # -- what the vehicle reports ----------------------------------------------------------------------
@@ -239,5 +242,10 @@ class CloudPlanner:
         done = REPLANNERS[self.config.replanner](request)
         if isinstance(done, Kept):
             return Decision(belief.t, result, seconds, note=done.note)
+        refusal = self.assessor.refusal(done.plan.waypoints, done.plan.cruise_speed)
+        if refusal:  # whatever the replanner: the vehicle's own check first
+            self.unflyable += 1
+            return Decision(belief.t, result, seconds, note=f"{done.summary}; not sent, the vehicle would refuse "
+                                                            f"it: {' '.join(refusal)} ({self.unflyable} so far)")
         self.pending_plan, self.pending_since, self.last_sent, self.sent = plan_id, now, plan_id, done.reference
         return Decision(belief.t, result, seconds, done)

@@ -96,6 +96,7 @@ class Vehicle:
                 replan["taken_over_at"] = round(event.time, 3)
                 self.report_plan()
             else:
+                replan["rejected"] = f"{event.reason}: {event.detail}"
                 self.up.send(flight.time, ("rejected", plan.plan_id))
         with self.work.timed("step"):
             flight.step()
@@ -147,7 +148,7 @@ class Vehicle:
                              "planner": plan.planner, "compute_s": round(d.replanned.seconds, 3),
                              "risk_before": round(a.f_mfail, 4),
                              "risk_after": round(d.replanned.assessment.f_mfail, 4), "accepted": False,
-                             "taken_over_at": None,
+                             "taken_over_at": None, "rejected": None,
                              "from_plan": plan_id, **replan_budget(d.replanned.seconds, a.t_avail)})
 
     def summary(self, config: DirectConfig, planner: CloudPlanner | None, wall_s: float, cloud: WorkTimes) -> dict:
@@ -168,6 +169,7 @@ class Vehicle:
             "max_risk": None if worst is None else {"f_mfail": worst["f_mfail"], "time": worst["time"]},
             "first_assessment": self.risks[0][0] if self.risks else None, "risk_assessments": len(self.risks),
             "alarms": sum(alarm for _, _, alarm in self.risks), "replans": self.replans, "predicted_ends": self.ends,
+            "unflyable_replans": planner.unflyable if planner else 0,
             "link": {"sent": up.sent + down.sent, "lost": up.lost + down.lost, "plans_lost": down.lost,
                      "plans_presumed_lost": planner.lost_plans if planner else 0},
             "wall_time_s": round(wall_s, 3),

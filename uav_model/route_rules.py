@@ -37,12 +37,12 @@ def route_error(waypoints, cruise_speed: float, city: City, radius: float) -> tu
     if out_of_air.any():
         i = int(np.argmax(out_of_air))
         return f"waypoints[{i}]", f"altitude {w[i, 2]:g} m is not in [0, {MAX_ALTITUDE:g}] m"
-    inside = city.clearance(w) < radius
+    points, legs = _clearances(w, city)
+    inside = points < radius
     if inside.any():
         i = int(np.argmax(inside))
         return f"waypoints[{i}]", f"{w[i].round(2).tolist()} lies within {radius:g} m of building '{_nearest(city, w[i])}'"
-    if len(w) > 1 and len(city.heights):
-        legs = city.segment_clearance(w[:-1], w[1:])       # (W - 1, K)
+    if legs.size:
         close = legs.min(axis=1) < radius
         if close.any():
             i = int(np.argmax(close))
@@ -53,6 +53,20 @@ def route_error(waypoints, cruise_speed: float, city: City, radius: float) -> tu
     if not (np.isfinite(cruise_speed) and low <= cruise_speed <= high):
         return "cruise_speed", f"{cruise_speed} is not in [{low:g}, {high:g}] m/s"
     return None
+
+
+def clearance_shortfall(waypoints, city: City, radius: float) -> float:
+    """[m] the sum over the waypoints and the straight legs between them of how far each comes inside
+    ``radius`` of a building: 0 when the route keeps route_error's clearance rules."""
+    points, legs = _clearances(np.asarray(waypoints, dtype=float), city)
+    short = np.maximum(radius - points, 0.0).sum()
+    return float(short + (np.maximum(radius - legs.min(axis=1), 0.0).sum() if legs.size else 0.0))
+
+
+def _clearances(w: np.ndarray, city: City) -> tuple[np.ndarray, np.ndarray]:
+    """The clearance of each waypoint (W,) and of each straight leg to each building (W - 1, K)."""
+    legs = city.segment_clearance(w[:-1], w[1:]) if len(w) > 1 and len(city.heights) else np.empty((0, 0))
+    return city.clearance(w), legs
 
 
 def _nearest(city: City, point: np.ndarray) -> str:

@@ -36,7 +36,7 @@ from uav_studies.statistics import mean_interval, wilson
 
 FIELDS = ["mission_seed", "framework", "outcome", "collided", "crashed", "completed", "emergency_landed",
           "min_clearance_m", "final_soc", "route_progress", "flight_time_s", "replans", "diverted",
-          "replan_latency_s", "max_risk", "alarms", "first_time", "first_fmfail", "first_fc", "first_frul", "fault",
+          "replan_latency_s", "rejected_plans", "unflyable_replans", "max_risk", "alarms", "first_time", "first_fmfail", "first_fc", "first_frul", "fault",
           "initial_soc", "scenario_file", "wall_s"]
 
 
@@ -106,6 +106,8 @@ def fly(job: CampaignFlight) -> dict:
             "diverted": int(any(r["accepted"] and r["reason"] == REASON_NAMES[REASON_BATTERY_RISK]
                                 for r in s["replans"])),
             "replan_latency_s": round(float(np.mean(latency)), 3) if latency else "",
+            "rejected_plans": sum(r["rejected"] is not None for r in s["replans"]),
+            "unflyable_replans": s["unflyable_replans"],
             "max_risk": "" if s["max_risk"] is None else s["max_risk"]["f_mfail"],
             "alarms": s["alarms"], "first_time": first.get("time", ""), "first_fmfail": first.get("f_mfail", ""),
             "first_fc": first.get("fc_max", ""), "first_frul": first.get("frul_max", ""),
@@ -220,8 +222,21 @@ def summarise(rows: list[dict]) -> str:
         lines.append(f"| {label} | {cells[0]} | {cells[1]} |")
     lost_on, lost_off, p = paired_losses(rows)
     lines += ["", f"Paired by mission (each flown both ways): lost (collision or crash) with the framework only "
-                  f"{lost_on}, without it only {lost_off}; exact McNemar p = {p:.2g}.", "", detector.table(rows)]
+                  f"{lost_on}, without it only {lost_off}; exact McNemar p = {p:.2g}.", *refusals(by["on"]), "",
+              detector.table(rows)]
     return "\n".join(lines)
+
+
+def refusals(rows: list[dict]) -> list[str]:
+    """The lines on the plans the vehicle refused, which should be none (every planner keeps its route
+    rules), and on the replans the cloud held back because the vehicle would have refused them; none for a
+    table older than these columns."""
+    if not rows or "rejected_plans" not in rows[0]:
+        return []
+    refused = [int(r["rejected_plans"]) for r in rows]
+    held = sum(int(r["unflyable_replans"]) for r in rows)
+    return ["", f"Plans the vehicle refused: {sum(refused)}, in {sum(map(bool, refused))} of {len(rows)} flights; "
+                f"replans the cloud held back because the vehicle would refuse them: {held}."]
 
 
 def paired_losses(rows: list[dict]) -> tuple[int, int, float]:
