@@ -3,6 +3,7 @@ before anything starts; nothing is created."""
 from __future__ import annotations
 
 import os
+import re
 import socket
 import tempfile
 from pathlib import Path
@@ -17,7 +18,7 @@ from uav_setup import env
 from uav_setup.node_config import parameter_error
 from uav_view.channels import HOST
 
-from uav_graph.run_config import Layout
+from uav_graph.run_config import Layout, MissionConfig, node_parameters
 
 
 def check_inputs(args, fleet: Fleet) -> str:
@@ -60,6 +61,30 @@ def check_inputs(args, fleet: Fleet) -> str:
                 except ValueError as exc:
                     return f"--health-record: {exc}"
     return ""
+
+
+def shadowed_setting(cfg: MissionConfig, fleet: Fleet) -> str:
+    """A ``--params-file`` setting, under a wildcard node name (``/**/uav_sim``), of a parameter the run sets
+    for that node by its own name (run_config.node_parameters), as one line, or "": ROS gives the node's own
+    name precedence, so the setting would be lost without a word."""
+    ours = node_parameters(cfg, fleet, cfg.seed)
+    for path in cfg.params_files:
+        for pattern, entry in yaml.safe_load(Path(path).read_text(encoding="utf-8")).items():
+            if "*" not in str(pattern):
+                continue
+            for node, mine in ours.items():
+                lost = sorted(set(entry["ros__parameters"]) & set(mine["ros__parameters"]))
+                if lost and _matches(str(pattern), node):
+                    return (f"--params-file {path}: {pattern!r} sets {lost[0]!r}, which the run sets for {node} "
+                            f"from its own options, so this would be lost; set it under '{node}'")
+    return ""
+
+
+def _matches(pattern: str, node: str) -> bool:
+    """Whether a parameter file's node name ``pattern`` (``*`` one name, ``**`` any number) covers ``node``."""
+    parts = ("(/[^/]+)*" if part == "**" else "/" + re.escape(part).replace(r"\*", "[^/]*")
+             for part in pattern.strip("/").split("/"))
+    return re.fullmatch("".join(parts), node) is not None
 
 
 def _writable(folder: Path) -> bool:

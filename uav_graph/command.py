@@ -23,7 +23,7 @@ from uav_setup.cli import OneLineParser
 from uav_view.channels import DEFAULT_PORT, HOST
 from uav_view.node import ViewError
 
-from uav_graph.checks import check_inputs
+from uav_graph.checks import check_inputs, shadowed_setting
 from uav_graph.hosts import HostPair
 from uav_graph.hosts import available as hosts_available
 from uav_graph.run_config import WALL_TIMEOUT_PER_VEHICLE, Layout, MissionConfig, processes
@@ -121,6 +121,9 @@ def main(argv: list[str] | None = None) -> int:
                             wall_timeout=args.wall_timeout or WALL_TIMEOUT_PER_VEHICLE * len(fleet))
     except ValueError as exc:
         cli.error(str(exc))
+    shadowed = shadowed_setting(cfg, fleet)
+    if shadowed:
+        cli.error(shadowed)
     try:
         summary = run_mission(cfg)
     except ViewError as exc:  # the port was taken between the check and the start

@@ -99,6 +99,9 @@ CASES = [
     ("param choice", lambda t: ["--params-file", _write(t, "p.yaml", "/uav1/uav_sim: {ros__parameters: "
                                                                      "{navigation_source: gps}}\n")], None,
      "parameter 'navigation_source' must be one of ['estimate', 'truth'], got 'gps'"),
+    ("param shadowed", lambda t: ["--params-file", _write(t, "p.yaml", "/**/uav_sim: {ros__parameters: "
+                                                                       "{seed: 5}}\n")], None,
+     "'/**/uav_sim' sets 'seed', which the run sets for /uav1/uav_sim from its own options"),
     ("param unknown", lambda t: ["--params-file", _write(t, "p.yaml", "/uav1/estimator: {ros__parameters: "
                                                                       "{odometry_hz: 50.0}}\n")], None,
      "estimator has no parameter 'odometry_hz'"),
