@@ -12,7 +12,10 @@ What it writes, each from the one place its content is defined:
 - ``docs/campaign*/table.md`` and ``docs/fleet*/table.md``: each campaign's table from its committed
   ``flights.csv``, for the missions its command (the table's first line) flew;
 - ``docs/tau_sweep/table.md``: the closed loop at each threshold, from its campaigns' CSVs;
-- ``docs/fault_study/*.md``: each fault study's coverage per case, pooled over its seeds, from its CSV.
+- ``docs/fault_study/*.md``: each fault study's coverage per case, pooled over its seeds, from its CSV;
+- ``docs/generated/studies/*.md``: the other tables of the study pages, each from its CSV in
+  ``docs/studies/tables/`` (the figures as the command its page names printed them; a column of numbers is
+  right-aligned).
 
 ``scripts/docs.sh`` runs this, then builds (or serves) the site; the test command checks it and builds the
 site strictly, so a stale table or a broken link fails it.
@@ -112,6 +115,22 @@ def fault_table(csv_path: Path) -> str:
     return coverage_table(read_rows(csv_path))
 
 
+NUMBER = re.compile(r"\**[-+]?(\d[\d,]*\.?\d*|\.\d+)(e[-+]?\d+)?\s*(%|x)?\**")
+
+
+def study_table(csv_path: Path) -> str:
+    """The markdown table of a study's CSV: its first row the header."""
+    import csv
+
+    with csv_path.open(newline="") as f:
+        header, *body = list(csv.reader(f))
+    align = ["---:" if all(NUMBER.fullmatch(r[c]) for r in body if r[c]) and any(r[c] for r in body) else "---"
+             for c in range(len(header))]
+    rows = [header, *body]
+    return "\n".join(["| " + " | ".join(rows[0]) + " |", "|" + "|".join(align) + "|",
+                      *("| " + " | ".join(r) + " |" for r in rows[1:])]) + "\n"
+
+
 def generated() -> dict[Path, str]:
     """Every generated file and the text it should hold."""
     files = {DOCS / "generated" / "topics.md": topics(), DOCS / "generated" / "parameters.md": parameters()}
@@ -123,6 +142,8 @@ def generated() -> dict[Path, str]:
     files[DOCS / "tau_sweep" / "table.md"] = tau_sweep_table(DOCS / "tau_sweep")
     for study in sorted((DOCS / "fault_study").glob("*.csv")):
         files[study.with_suffix(".md")] = fault_table(study)
+    for table in sorted((DOCS / "studies" / "tables").glob("*.csv")):
+        files[DOCS / "generated" / "studies" / f"{table.stem}.md"] = study_table(table)
     return files
 
 

@@ -59,6 +59,12 @@ def test_no_file_of_the_repository_points_outside_it():
     assert hits == []
 
 
+@pytest.mark.parametrize("page", sorted((ROOT / "docs" / "studies").glob("*.md")), ids=lambda p: p.stem)
+def test_a_study_page_types_no_table(page):
+    """Its tables come from CSVs (scripts/docs.py): from a campaign's flights, or docs/studies/tables/."""
+    assert [line for line in page.read_text().splitlines() if line.startswith("|")] == []
+
+
 def test_the_generated_tables_are_current_and_the_site_builds_strictly(tmp_path):
     check = subprocess.run([sys.executable, str(ROOT / "scripts" / "docs.py"), "--check"], cwd=ROOT,
                            capture_output=True, text=True, timeout=600)
