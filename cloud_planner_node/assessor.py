@@ -62,6 +62,11 @@ class AssessorConfig:
                                  f"degradation (prediction.py; {TRIM_TIME:g} matches the flights); 0: the integrals "
                                  "start empty", "s",
                                  low=0.0, high=60.0)
+    risk_budget: float = parameter(0.0, "the acceptable probability of losing the vehicle over the rest of the "
+                                        "flight, f_mfail (eq 16): above it the cloud replans, and it searches for "
+                                        "plans predicted at or under it (tau_fail = tau_safe = the budget); 0: the "
+                                        "scenario's risk_budget, or without one the paper's tau_fail and tau_safe",
+                                   low=0.0, high=1.0)
     risk_metric: str = parameter("paper", "how a prediction becomes the risks decided on, by name (cloud_planner_node/"
                                           "risk_metrics): paper, eq 16-24", choices=tuple(sorted(RISK_METRICS)))
     threads: int = parameter(0, "threads the samples are flown on (the same prediction for any number); 0: one "
@@ -70,9 +75,12 @@ class AssessorConfig:
 
 def thresholds_of(mission_thresholds: dict, params: VehicleParams, config: AssessorConfig) -> Thresholds:
     """The thresholds a mission is judged by: its scenario's (uav_model.mission), D from the hull or not, the
-    path's risk or not."""
+    path's risk or not. Under a risk budget (``config.risk_budget``, else the scenario's), the budget is both
+    tau_fail and tau_safe: the cloud replans once f_mfail exceeds it and searches for plans at or under it."""
     th = mission_thresholds
-    return Thresholds(th["dsafe"], th["tau_fail"], th["tau_safe"], th["soc_floor"], config.link_latency,
+    budget = config.risk_budget or th.get("risk_budget", 0.0)
+    tau_fail, tau_safe = (budget, budget) if budget else (th["tau_fail"], th["tau_safe"])
+    return Thresholds(th["dsafe"], tau_fail, tau_safe, th["soc_floor"], config.link_latency,
                       params.frame.radius if config.dsafe_from_hull else 0.0, config.path_risk)
 
 

@@ -41,6 +41,8 @@
     height_hold_sd: 0.0
     # each sample first flies its plan this long up to the belief, and starts with the attitude integrals that leave it, which make up for its motors' degradation (prediction.py; 5 matches the flights); 0: the integrals start empty ([s]; range 0 .. 60)
     trim_time: 0.0
+    # the acceptable probability of losing the vehicle over the rest of the flight, f_mfail (eq 16): above it the cloud replans, and it searches for plans predicted at or under it (tau_fail = tau_safe = the budget); 0: the scenario's risk_budget, or without one the paper's tau_fail and tau_safe (range 0 .. 1)
+    risk_budget: 0.0
     # how a prediction becomes the risks decided on, by name (cloud_planner_node/risk_metrics): paper, eq 16-24 (one of paper)
     risk_metric: paper
     # threads the samples are flown on (the same prediction for any number); 0: one per core (range 0 .. 256)

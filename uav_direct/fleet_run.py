@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
+from cloud_planner_node.assessor import AssessorConfig
 from cloud_planner_node.planner import PlannerConfig
 from uav_model.fleet import Fleet
 from uav_model.airframe import load_params
@@ -36,10 +37,11 @@ def unsupported(args) -> str:
 
 
 def run_fleet(fleet: Fleet, out: Path, seed: int | None, *, cloud: bool = True, replan: bool = True,
-              link: LinkConfig | None = None, dynamic_bound: bool = False) -> dict:
-    """Fly ``fleet`` and write its summaries under ``out``; returns the fleet's summary."""
+              link: LinkConfig | None = None, dynamic_bound: bool = False, risk_budget: float = 0.0) -> dict:
+    """Fly ``fleet`` and write its summaries under ``out`` (``risk_budget``: AssessorConfig's); returns the
+    fleet's summary."""
     config = DirectConfig(cloud=cloud, planner=PlannerConfig(replan=replan), link=link or LinkConfig(),
-                          dynamic_bound=dynamic_bound)
+                          dynamic_bound=dynamic_bound, assessor=AssessorConfig(risk_budget=risk_budget))
     line = ProgressLine() if sys.stderr.isatty() else None
     summary = fly_fleet(fleet, load_params(), fleet_seeds(fleet, seed), config, progress=line)
     if line is not None:

@@ -75,6 +75,10 @@ def parser() -> OneLineParser:
     parser.add_argument("--scheduler", default=None, metavar="ADDRESS",
                         help="a fleet: the Dask scheduler (tcp://HOST:8786) whose workers predict the cloud's "
                              "rounds (default: in the cloud's process)")
+    parser.add_argument("--risk-budget", type=float, default=0.0, metavar="P",
+                        help="the acceptable probability of losing the vehicle over the rest of the flight: the "
+                             "cloud replans above it and searches for plans at or under it (docs: Replanning); "
+                             "default 0: the scenario's risk_budget, or the paper's tau_fail and tau_safe")
     parser.add_argument("--dynamic-bound", action="store_true",
                         help="a fleet: dsafe between vehicles grows with their closing speed, the gusts and the "
                              "link latency (cloud_planner_node/traffic.py) instead of the static dsafe")
@@ -95,7 +99,7 @@ def main(argv: list[str] | None = None) -> int:
     fleet, link = _checked(cli, args)
     if args.direct:
         summary = fleet_run.run_fleet(fleet, args.out, args.seed, cloud=not args.no_cloud, replan=not args.no_replan,
-                                      link=link, dynamic_bound=args.dynamic_bound)
+                                      link=link, dynamic_bound=args.dynamic_bound, risk_budget=args.risk_budget)
         print(json.dumps(fleet_run.headline(summary), indent=2))
         return 0
     kill = []
@@ -117,7 +121,7 @@ def main(argv: list[str] | None = None) -> int:
                             tuple(args.params_file), health_record=args.health_record, replan=not args.no_replan,
                             cloud=not args.no_cloud, kill=tuple(kill), link=link, two_host=args.two_host,
                             cloud_latency=args.cloud_latency, view=args.view, dynamic_bound=args.dynamic_bound,
-                            scheduler=args.scheduler or "",
+                            scheduler=args.scheduler or "", risk_budget=args.risk_budget,
                             wall_timeout=args.wall_timeout or WALL_TIMEOUT_PER_VEHICLE * len(fleet))
     except ValueError as exc:
         cli.error(str(exc))
@@ -152,6 +156,8 @@ def _checked(parser: OneLineParser, args) -> tuple[Fleet, LinkConfig | None]:
         parser.error(f"--realtime must be >= 0, got {args.realtime}")
     if args.wall_timeout is not None and not args.wall_timeout > 0:
         parser.error(f"--wall-timeout must be > 0 s, got {args.wall_timeout}")
+    if not 0.0 <= args.risk_budget < 1.0:
+        parser.error(f"--risk-budget must be a probability in [0, 1), got {args.risk_budget}")
     if not 0.01 <= args.cloud_latency <= 10.0:
         parser.error(f"--cloud-latency must be within [0.01, 10] s, got {args.cloud_latency}")
     try:

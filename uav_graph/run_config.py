@@ -50,6 +50,7 @@ class MissionConfig:
     view: int | None = None            # serve the live view on this port (0: any free one; uav_view)
     dynamic_bound: bool = False        # a fleet: the dynamic safety bound between vehicles (cloud_planner_node.traffic)
     scheduler: str = ""                # a fleet: the Dask scheduler the cloud's predictions run on (distributed.py)
+    risk_budget: float = 0.0           # the cloud's risk budget (AssessorConfig.risk_budget); 0: the scenario's
 
     def __post_init__(self) -> None:
         if self.two_host and self.view is not None:
@@ -136,6 +137,8 @@ def node_parameters(cfg: MissionConfig, fleet: Fleet, seed: int | None, layout: 
         cloud["dynamic_bound"] = True
     if cfg.scheduler:
         cloud["prediction_scheduler"] = cfg.scheduler
+    if cfg.risk_budget:
+        cloud["risk_budget"] = float(cfg.risk_budget)
     if cfg.link is not None:  # the cloud waits out the uplink and counts it in T_avail
         assessor, planner = over_link(AssessorConfig(), PlannerConfig(), cfg.link.latency)
         cloud.update(input_delay=planner.input_delay, link_latency=assessor.link_latency)

@@ -244,6 +244,7 @@ def parse_mission(data, source: str = "<scenario>", radius: float | None = None)
 
     th = root.child("thresholds", {})
     thresholds = {k: th.number(k, v, low=0.0) for k, v in THRESHOLD_DEFAULTS.items()}
+    thresholds["risk_budget"] = th.number("risk_budget", 0.0, low=0.0, high=1.0)  # 0: the paper's profile
     th.finish()
     timeout = root.number("timeout", 900.0, low=1.0, high=MAX_TIMEOUT, strict_low=True)
     root.finish(ignore=WORLD_FIELDS)

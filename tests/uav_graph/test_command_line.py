@@ -141,6 +141,7 @@ CASES = [
     ("kill a cloud not flown", lambda t: ["--no-cloud", "--kill", "cloud", "3"], None,
      "--kill: process 'cloud' is not one of ['estimator']"),
     ("link drop", lambda t: ["--link-drop", "1.5"], None, "link drop must be a probability"),
+    ("risk budget", lambda t: ["--risk-budget", "1.5"], None, "--risk-budget must be a probability in [0, 1), got 1.5"),
     ("view port", lambda t: ["--view", "70000"], None, "--view 70000: a port must be in [0, 65535]"),
     ("view port taken", lambda t: ["--view", str(_TAKEN.getsockname()[1])], None,
      f"--view {_TAKEN.getsockname()[1]}: cannot serve on 127.0.0.1:{_TAKEN.getsockname()[1]}"),
