@@ -223,7 +223,8 @@ def judged(prediction: Prediction, thresholds: Thresholds, fc: np.ndarray, build
            risk_tot: float, n_max: int, vehicle: np.ndarray, plan: int | None = None) -> Assessment:
     """The assessment of profiles F_c(n) (its building per record, -1 none) and F_rul(n): F_c^max (eq 20),
     placed (its time, building and vehicle) at record ``n_max``, f_mfail (eq 16), the decision against tau_fail
-    and T_avail (eq 28); ``vehicle`` (R,) the other vehicle of F_c where one sets it, -1 elsewhere. A risk metric of its own (risk_metrics) ends here."""
+    and T_avail (eq 28); ``vehicle`` (R,) the other vehicle of F_c where one sets it, -1 elsewhere. A risk
+    metric of its own (risk_metrics) ends here."""
     times = prediction.times
     fc_max, frul_max = float(fc.max()), float(frul[-1])
     f_mfail = max(fc_max, frul_max)

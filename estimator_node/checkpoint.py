@@ -34,7 +34,6 @@ from .spkf import SigmaPointFilter
 
 FORMAT = "uav-risk estimator checkpoint"
 VERSION = 3
-MAX_TIME = MAX_TIMEOUT  # [s] the latest sim time a checkpoint may stand at: a flight's longest
 _DTYPES = ("<f8", "<i8", "|b1")
 _CLASSES = {cls.__name__: cls for cls in (
     Estimator, EstimatorConfig, HealthRecord, NavigationFilter, NavigationNoise, BatteryFilter, BatteryNoise,
@@ -76,8 +75,8 @@ def load(path: Path, params, vehicle: str) -> Checkpoint:
     if header.get("vehicle") != vehicle:
         raise CheckpointError(f"checkpoint {path}: written for vehicle {header.get('vehicle')!r}, not {vehicle!r}")
     t = header.get("time")
-    if not (isinstance(t, float) and 0.0 <= t <= MAX_TIME):
-        raise CheckpointError(f"checkpoint {path}: time {t!r} is not a sim time in [0, {MAX_TIME:g}] s")
+    if not (isinstance(t, float) and 0.0 <= t <= MAX_TIMEOUT):  # a flight's longest
+        raise CheckpointError(f"checkpoint {path}: time {t!r} is not a sim time in [0, {MAX_TIMEOUT:g}] s")
     try:
         estimator = _decode(header.get("estimator"))
     except (TypeError, ValueError, KeyError) as exc:

@@ -12,8 +12,8 @@ motor parameters from the RLS estimates of the motors that ran.
 from __future__ import annotations
 
 import json
-import reprlib
 import os
+import reprlib
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 

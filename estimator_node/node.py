@@ -118,12 +118,12 @@ class EstimatorNode(Node):
         self._logged: dict[tuple[str, str], int] = {}
         self.processed_until = -np.inf
         self.work = WorkTimes()  # "estimate": the filters
-        self.checkpoint_refused = ""  # why the checkpoint found at start was not resumed from
+        self.checkpoints_refused = 0  # a checkpoint found at start and not resumed from
         if self.checkpoint_path is not None and self.checkpoint_path.exists():
             try:
                 self._resume(checkpoint.load(self.checkpoint_path, self.params, self.vehicle_id))
             except checkpoint.CheckpointError as exc:  # a cold start loses the warm state, not the flight
-                self.checkpoint_refused = str(exc)
+                self.checkpoints_refused += 1
                 self.get_logger().error(f"{exc}: not resumed from, starting cold")
 
         def counting(msg_type, topic: Topic) -> CountingPublisher:
@@ -295,7 +295,7 @@ class EstimatorNode(Node):
         values = {f"accepted/{k}": v for k, v in sorted(e.accepted.items())}
         values |= {f"rejected/{s}/{r}": v for (s, r), v in sorted(e.rejected.items())}
         values["imu_gaps"] = e.gaps
-        values["checkpoints_refused"] = int(bool(self.checkpoint_refused))
+        values["checkpoints_refused"] = self.checkpoints_refused
         rejected = sum(e.rejected.values())
         self.pub_diag.publish(diagnostics(t, self.get_fully_qualified_name(), self.vehicle_id,
                                           f"{rejected} readings rejected", values, warn=rejected > 0))

@@ -126,9 +126,8 @@ def study_table(csv_path: Path) -> str:
         header, *body = list(csv.reader(f))
     align = ["---:" if all(NUMBER.fullmatch(r[c]) for r in body if r[c]) and any(r[c] for r in body) else "---"
              for c in range(len(header))]
-    rows = [header, *body]
-    return "\n".join(["| " + " | ".join(rows[0]) + " |", "|" + "|".join(align) + "|",
-                      *("| " + " | ".join(r) + " |" for r in rows[1:])]) + "\n"
+    return "\n".join(["| " + " | ".join(header) + " |", "|" + "|".join(align) + "|",
+                      *("| " + " | ".join(r) + " |" for r in body)]) + "\n"
 
 
 def generated() -> dict[Path, str]:

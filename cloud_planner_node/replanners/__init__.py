@@ -11,14 +11,15 @@ that returns a :class:`Replanned` plan, or :class:`Kept` to send nothing, with t
 
 To bring your own, copy ``_template.py`` to a module of this package and give it a name with
 :func:`register`: every module here whose name does not begin with ``_`` is imported, and so registered,
-when the cloud starts. A plan must pass the vehicle's own validation (``uav_model.route_rules.route_error``,
-what ``uav_sim_node.flight.Flight.validate`` checks): a plan the vehicle refuses is no replan.
+when the cloud starts. A plan must pass the vehicle's own validation (``MissionAssessor.refusal``, the route rules
+``uav_sim_node.flight.Flight.validate`` checks): the cloud holds back a plan the vehicle would refuse.
 """
 from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
 
+from uav_model.mission import THRESHOLD_DEFAULTS
 from uav_model.plan import Plan
 
 from ..assessor import MissionAssessor
@@ -47,7 +48,7 @@ class ReplanRequest:
     traffic: Traffic | None = None  # a fleet: the other vehicles' predicted flights
     battery_policy: str = "route"  # PlannerConfig.battery_policy
     deterministic: bool = True     # PlannerConfig.deterministic_budget: a fixed search, not one sized to T_avail
-    target: float = 0.6            # the F_c^max a search may stop at (tau_safe, or the fleet's yield target)
+    target: float = THRESHOLD_DEFAULTS["tau_safe"]  # the F_c^max a search may stop at (tau_safe, or the fleet's yield target)
 
 
 @dataclass(frozen=True)

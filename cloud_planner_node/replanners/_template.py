@@ -12,7 +12,6 @@ from __future__ import annotations
 import numpy as np
 
 from uav_model.plan import REASON_COLLISION_RISK, Plan
-from uav_model.route_rules import route_error
 
 from . import Kept, Replanned, ReplanRequest, register
 
@@ -23,7 +22,7 @@ def my_planner(r: ReplanRequest) -> Replanned | Kept:
     p, v, _ = r.plan.trajectory.sample(np.array([r.t_apply - r.plan.t0]))  # where the new plan takes over
     waypoints = np.array([p[0], *np.asarray(r.active.waypoints)[-1:]])    # your route, (W, 3), at the altitude
     plan = Plan(r.plan_id, REASON_COLLISION_RISK, "my_planner", waypoints, mission.cruise_speed, False)
-    if route_error(plan.waypoints, plan.cruise_speed, mission.city, r.assessor.params.frame.radius):
+    if r.assessor.refusal(plan.waypoints, plan.cruise_speed):
         return Kept("my_planner: the route breaks the vehicle's rules")  # it would refuse the plan
     reference = r.assessor.reference(plan, r.t_apply, float(np.linalg.norm(v[0])))
     assessment, _, seconds = r.assessor.assess(r.belief, r.wind, reference, r.seed, traffic=r.traffic)

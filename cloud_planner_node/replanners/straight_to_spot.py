@@ -12,7 +12,6 @@ import time
 import numpy as np
 
 from uav_model.plan import REASON_BATTERY_RISK, REASON_COLLISION_RISK, Plan
-from uav_model.route_rules import route_error
 
 from ..risk import REPLAN_COLLISION
 from . import Kept, Replanned, ReplanRequest, register
@@ -25,11 +24,10 @@ def straight_to_spot(r: ReplanRequest) -> Replanned | Kept:
     p, v, _ = r.plan.trajectory.sample(np.array([r.t_apply - r.plan.t0]))  # where the vehicle takes it over
     start, speed = p[0], float(np.linalg.norm(v[0]))
     reason = REASON_COLLISION_RISK if r.assessment.decision == REPLAN_COLLISION else REASON_BATTERY_RISK
-    radius = r.assessor.params.frame.radius
     plans = []
     for spot in sorted(mission.landing_spots, key=lambda s: float(np.linalg.norm(s.xy - start[:2]))):
         waypoints = np.array([start, [*spot.xy, mission.altitude]])
-        if route_error(waypoints, mission.cruise_speed, mission.city, radius) is None:  # the vehicle's own rules
+        if r.assessor.refusal(waypoints, mission.cruise_speed) is None:  # the vehicle's own rules
             plans.append((spot.name, Plan(r.plan_id, reason, "straight_to_spot", waypoints, mission.cruise_speed,
                                           True)))
     if not plans:
