@@ -73,12 +73,18 @@ class AssessorConfig:
                                 "per core", low=0, high=256)
 
 
+def budget_of(mission_thresholds: dict, config: AssessorConfig) -> float:
+    """The risk budget a mission is flown under: the cloud's ``config.risk_budget``, else the scenario's; 0:
+    none, the paper's profile."""
+    return config.risk_budget or mission_thresholds.get("risk_budget", 0.0)
+
+
 def thresholds_of(mission_thresholds: dict, params: VehicleParams, config: AssessorConfig) -> Thresholds:
     """The thresholds a mission is judged by: its scenario's (uav_model.mission), D from the hull or not, the
     path's risk or not. Under a risk budget (``config.risk_budget``, else the scenario's), the budget is both
     tau_fail and tau_safe: the cloud replans once f_mfail exceeds it and searches for plans at or under it."""
     th = mission_thresholds
-    budget = config.risk_budget or th.get("risk_budget", 0.0)
+    budget = budget_of(th, config)
     tau_fail, tau_safe = (budget, budget) if budget else (th["tau_fail"], th["tau_safe"])
     return Thresholds(th["dsafe"], tau_fail, tau_safe, th["soc_floor"], config.link_latency,
                       params.frame.radius if config.dsafe_from_hull else 0.0, config.path_risk)
@@ -92,6 +98,7 @@ class MissionAssessor:
         self.params = params
         self.config = config
         self.thresholds = thresholds_of(mission.thresholds, params, config)
+        self.budget = budget_of(mission.thresholds, config)  # 0: the paper's profile
         self.predictor = Predictor(params, mission.altitude, config.dt, config.record_every,
                                    navigation_time_constant=config.navigation_time_constant,
                                    navigation_floor=config.navigation_floor,

@@ -34,12 +34,12 @@ import numpy as np
 from uav_model.mission import LandingSpot
 from uav_model.plan import REASON_BATTERY_RISK, Plan
 from uav_model.route_progress import ROUTE_CORRIDOR
-from uav_model.trajectory import bspline_path
 
 from .assessor import MissionAssessor
 from .prediction import Belief, PlanReference, WindBelief
-from .prm import Roadmap, shortcut
+from .prm import Roadmap
 from .risk import Assessment
+from .route_search import flyable_route
 from .traffic import Traffic
 
 GOAL = "mission goal"
@@ -69,21 +69,13 @@ class _Diversion:
 
 def _diversion(assessor: MissionAssessor, roadmap: Roadmap, route: np.ndarray, spot: LandingSpot) -> _Diversion | None:
     """Fly ``route`` (the take-over point, then the waypoints kept) and then the roadmap to ``spot``; None
-    when the roadmap has no way, the diversion's curve comes closer than dsafe to a building, or the vehicle
-    would refuse it (its route rules, MissionAssessor.refusal)."""
-    sc, th = assessor.mission, assessor.thresholds
+    when the roadmap has no way, or none that is flown clear of the buildings and that the vehicle would
+    fly (route_search.flyable_route)."""
     path = roadmap.shortest_path(route[-1, :2], spot.xy)
-    if path is None:
+    waypoints = None if path is None else flyable_route(assessor, roadmap, route, path)
+    if waypoints is None:
         return None
-    path = shortcut(sc.city, path, roadmap.config.preferred_clearance, roadmap.config.check_step)
-    leg = np.vstack([route[-1:], np.column_stack([path[1:], np.full(len(path) - 1, sc.altitude)])])
-    curve = bspline_path(leg, assessor.params.trajectory.corner_radius)
-    if len(sc.city.rectangles) and sc.city.distance(curve[:, :2]).min() < th.radius + th.dsafe:
-        return None
-    waypoints = np.vstack([route[:-1], leg])
-    if assessor.refusal(waypoints, sc.cruise_speed):
-        return None
-    length = float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
+    length = float(np.linalg.norm(np.diff(waypoints[len(route) - 1:, :2], axis=0), axis=1).sum())
     return _Diversion(length, spot.name, waypoints, len(route) - 1)
 
 

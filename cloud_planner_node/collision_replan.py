@@ -77,8 +77,7 @@ def replan_collision(assessor: MissionAssessor, belief: Belief, wind: WindBelief
     passed = tr.waypoint_times <= t_apply - active.t0
     remaining = np.asarray(plan.waypoints)[~passed]
     times = tr.waypoint_times[~passed]
-    over = np.flatnonzero(risky.fc > assessor.thresholds.tau_fail)
-    t_risky = risky.times[over[0]] if over.size else risky.fc_max_time  # the nearest risky segment first
+    t_risky, _ = risky.risky_segment(assessor.thresholds.tau_fail)  # the nearest risky segment first
     safe = min(int(np.searchsorted(times, t_risky - active.t0)), len(remaining) - 1)
     rest = remaining[safe:]
     place = remaining[:safe, :2] if safe else 0.5 * (start[None, :2] + rest[:1, :2])  # (C, 2)

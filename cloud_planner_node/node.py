@@ -77,7 +77,7 @@ def _risk_message(t: float, plan_id: int, result: Assessment, compute_time: floa
                           profile_fc=result.fc.tolist(), profile_frul=result.frul.tolist(), decision=result.decision,
                           compute_time=compute_time, end_outcome=e.outcome.name, end_outcome_share=e.share,
                           end_failsafe_tier=e.tier, end_landing_spot=e.spot, end_landing_share=e.spot_share,
-                          end_time=e.time)
+                          end_time=e.time, end_soc=e.soc)
 
 
 def _keep(history: StampedHistory, msg) -> float:

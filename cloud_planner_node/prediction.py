@@ -156,7 +156,7 @@ class Prediction:
 
 @dataclass(frozen=True)
 class PredictedEnd:
-    """How most predicted samples of a plan end: outcome, failsafe tier, landing spot, time."""
+    """How most predicted samples of a plan end: outcome, failsafe tier, landing spot, time and charge."""
 
     outcome: Outcome        # the outcome most samples end with
     share: float            # the share of samples that end so
@@ -164,6 +164,7 @@ class PredictedEnd:
     spot: str               # the landing spot most landed samples end on (within LANDED_SPOT_RADIUS), "" none
     spot_share: float       # the share of all samples landed on it
     time: float             # median sim time of the samples' ends [s]
+    soc: float              # median state of charge at the samples' ends
 
 
 def predicted_end(prediction: Prediction, landing_spots: tuple[LandingSpot, ...],
@@ -186,7 +187,8 @@ def predicted_end(prediction: Prediction, landing_spots: tuple[LandingSpot, ...]
         if best >= 0:
             spot, spot_share = landing_spots[best].name, float((on == best).sum()) / s
     return PredictedEnd(Outcome(int(outcomes[counts.argmax()])), float(counts.max()) / s,
-                        int(tiers[tier_counts.argmax()]), spot, spot_share, float(np.median(end_time)))
+                        int(tiers[tier_counts.argmax()]), spot, spot_share, float(np.median(end_time)),
+                        float(np.median(prediction.soc[keep, prediction.end_index[keep]])))
 
 
 MIN_SAMPLES_PER_THREAD = 64  # fewer are not worth a thread's start

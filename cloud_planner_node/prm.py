@@ -13,6 +13,7 @@ to that factor (a vehicle drifting after a fault, on a 3 m GPS, needs the margin
 """
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import json
 from dataclasses import asdict, dataclass
@@ -68,8 +69,31 @@ class Roadmap:
         self.graph.add_nodes_from(range(len(nodes)))
         self.graph.add_edges_from((int(a), int(b), {"weight": float(wab), "clearance": float(c)})
                                   for a, b, wab, c in zip(i, j, w, clearances))
-        self.adjacency = csr_matrix((np.r_[w, w], (np.r_[i, j], np.r_[j, i])), shape=(len(nodes), len(nodes)))
+        self._i, self._j, self._w = i, j, w
+        self.adjacency = self._adjacency(np.ones(len(w)))
         self.tree = cKDTree(nodes)
+        self._preferring: dict[RoadmapConfig, Roadmap] = {}
+
+    def preferring(self, preferred_clearance: float, clearance_weight: float) -> "Roadmap":
+        """This roadmap's nodes and edges, their weights stretched by another preference for clearance (one
+        built per preference, and kept)."""
+        config = dataclasses.replace(self.config, preferred_clearance=preferred_clearance,
+                                     clearance_weight=clearance_weight)
+        if config == self.config:
+            return self
+        if config not in self._preferring:
+            self._preferring[config] = Roadmap(self.city, config, self.nodes, *self.edges())
+        return self._preferring[config]
+
+    def edges(self) -> tuple[np.ndarray, np.ndarray]:
+        """The edges (E, 2), as node index pairs, and their clearances (E,) [m]."""
+        edges = np.array(list(self.graph.edges), dtype=int).reshape(-1, 2)
+        return edges, np.array([self.graph.edges[i, j]["clearance"] for i, j in edges])
+
+    def _adjacency(self, stretch: np.ndarray) -> csr_matrix:
+        """The sparse adjacency of the edges, each weight times ``stretch`` (E,)."""
+        w, n = self._w * stretch, len(self.nodes)
+        return csr_matrix((np.r_[w, w], (np.r_[self._i, self._j], np.r_[self._j, self._i])), shape=(n, n))
 
     def _weight(self, a: np.ndarray, b: np.ndarray, clearance: float) -> float:
         """Length of the edge a-b, stretched for the ``clearance`` it lacks (module docstring)."""
@@ -114,8 +138,7 @@ class Roadmap:
         roadmap = cls.build(city, config)
         path.parent.mkdir(parents=True, exist_ok=True)
         tmp = path.with_suffix(".tmp.npz")
-        edges = np.array(list(roadmap.graph.edges), dtype=int).reshape(-1, 2)
-        clearances = np.array([roadmap.graph.edges[i, j]["clearance"] for i, j in edges])
+        edges, clearances = roadmap.edges()
         np.savez(tmp, nodes=roadmap.nodes, edges=edges, clearances=clearances)
         tmp.replace(path)
         return roadmap
@@ -127,30 +150,61 @@ class Roadmap:
         joined = [(int(j), w) for j in np.atleast_1d(near) if (w := self._edge(xy, self.nodes[j])) is not None]
         return np.array([j for j, _ in joined], dtype=int), np.array([w for _, w in joined])
 
+    def _search(self, start: np.ndarray, goal: np.ndarray, adjacency: csr_matrix) -> tuple[float, list[int]]:
+        """The least weight from ``start`` to ``goal`` over ``adjacency`` (the roadmap's, or a stretched copy
+        of it) and the roadmap nodes of that way (none: straight), or (inf, []) when there is no way."""
+        (from_start, w_start), (to_goal, w_goal) = self._visible(start), self._visible(goal)
+        if not (len(from_start) and len(to_goal)):
+            return np.inf, []
+        a, n = adjacency, len(self.nodes)  # the start: row n, with an edge to each node it sees
+        augmented = csr_matrix((np.r_[a.data, w_start], np.r_[a.indices, from_start],
+                                np.r_[a.indptr, a.indptr[-1] + len(from_start)]), shape=(n + 1, n + 1))
+        dist, before = dijkstra(augmented, indices=n, return_predecessors=True)
+        total = dist[to_goal] + w_goal
+        last = int(np.argmin(total))
+        route, j = [], int(to_goal[last])
+        while np.isfinite(total[last]) and j != n:
+            route.append(j)
+            j = int(before[j])
+        return float(total[last]), route[::-1]
+
     def shortest_path(self, start: np.ndarray, goal: np.ndarray) -> np.ndarray | None:
         """The shortest roadmap path from ``start`` to ``goal`` (x-y), as points (P, 2), or None."""
         start, goal = np.asarray(start, float)[:2], np.asarray(goal, float)[:2]
         direct = self._edge(start, goal)
-        route: list[int] | None
-        best, route = (np.inf, None) if direct is None else (direct, [])
-        (from_start, w_start), (to_goal, w_goal) = self._visible(start), self._visible(goal)
-        if len(from_start) and len(to_goal):
-            a, n = self.adjacency, len(self.nodes)  # the start: row n, with an edge to each node it sees
-            augmented = csr_matrix((np.r_[a.data, w_start], np.r_[a.indices, from_start],
-                                    np.r_[a.indptr, a.indptr[-1] + len(from_start)]), shape=(n + 1, n + 1))
-            dist, before = dijkstra(augmented, indices=n, return_predecessors=True)
-            total = dist[to_goal] + w_goal
-            last = int(np.argmin(total))
-            if total[last] < best:
-                best, route, j = total[last], [], int(to_goal[last])
-                while j != n:
-                    route.append(j)
-                    j = int(before[j])
-                route.reverse()
-        if route is None:
-            return None
-        return np.array([start, *self.nodes[route], goal])
+        best, route = self._search(start, goal, self.adjacency)
+        if direct is not None and direct <= best:
+            return np.array([start, goal])
+        return None if not np.isfinite(best) else np.array([start, *self.nodes[route], goal])
 
+    def alternative_paths(self, start: np.ndarray, goal: np.ndarray, k: int, penalty: float,
+                          width: float) -> list[np.ndarray]:
+        """Up to ``k`` distinct roadmap paths from ``start`` to ``goal`` (x-y), the shortest first, by the
+        penalty method: after each path is found, every edge whose midpoint lies within ``width`` of it is
+        stretched by ``penalty``, so that the next search prefers another street over the same one."""
+        start, goal = np.asarray(start, float)[:2], np.asarray(goal, float)[:2]
+        shortest = self.shortest_path(start, goal)
+        if shortest is None:
+            return []
+        paths = [shortest]
+        midpoints = 0.5 * (self.nodes[self._i] + self.nodes[self._j])
+        stretch = np.ones(len(self._w))
+        for _ in range(2 * k):  # a bounded number of tries: a stretched search may find a path again
+            if len(paths) >= k:
+                break
+            path = paths[-1]
+            spacing = max(int(np.ceil(np.linalg.norm(np.diff(path, axis=0), axis=1).sum() / width)), 1) * 4
+            along = np.concatenate([a + (b - a) * np.linspace(0.0, 1.0, spacing)[:, None]
+                                    for a, b in zip(path[:-1], path[1:])])
+            near = cKDTree(along).query(midpoints, distance_upper_bound=width)[0] < width
+            stretch[near] *= penalty
+            weight, route = self._search(start, goal, self._adjacency(stretch))
+            if not np.isfinite(weight):
+                break
+            found = np.array([start, *self.nodes[route], goal])
+            if not any(len(p) == len(found) and np.allclose(p, found) for p in paths):
+                paths.append(found)
+        return paths
 
 def shortcut(city: City, path: np.ndarray, clearance: float, step: float = 0.25) -> np.ndarray:
     """Drop every roadmap node the path can skip in a straight line (greedy) that keeps ``clearance``, or,

@@ -7,12 +7,13 @@ from uav_model.flight_rules import TIER_NAMES
 
 
 def predicted_end_entry(time: float, plan_id: int, outcome: str, share: float, tier: int, spot: str,
-                        spot_share: float, end_time: float) -> dict:
+                        spot_share: float, end_time: float, end_soc: float) -> dict:
     """How an assessment at sim ``time`` predicted plan ``plan_id`` to end (cloud_planner_node.prediction.
-    PredictedEnd): outcome and its share of the samples, the failsafe tier, landing spot and share, end time."""
+    PredictedEnd): outcome and its share of the samples, the failsafe tier, landing spot and share, end time
+    and charge."""
     return {"time": round(time, 3), "plan_id": int(plan_id), "outcome": outcome.lower(), "share": round(share, 3),
             "failsafe": TIER_NAMES.get(tier, "none"), "spot": spot or None, "spot_share": round(spot_share, 3),
-            "end_time": round(end_time, 2)}
+            "end_time": round(end_time, 2), "end_soc": round(end_soc, 4)}
 
 
 REASSESSMENTS = 3  # of a replan's plan, reported beside the risk it was claimed at

@@ -78,6 +78,16 @@ class Assessment:
     #                        fc where one is its maximum (cloud_planner_node.traffic), -1 where a building is
     fc_max_vehicle: int = -1  # the other vehicle of fc_max, -1: a building (or nothing)
 
+    def risky_segment(self, tau: float) -> tuple[float, float]:
+        """[s] the nearest risky segment: from the first record whose F_c exceeds ``tau`` to the last of that
+        run of records over it; where none does, the time of F_c^max."""
+        over = self.fc > tau
+        if not over.any():
+            return self.fc_max_time, self.fc_max_time
+        first = int(np.argmax(over))
+        last = first + (int(np.argmin(over[first:])) if not over[first:].all() else len(over) - first) - 1
+        return float(self.times[first]), float(self.times[last])
+
 
 @dataclass(frozen=True)
 class CollisionProbability:

@@ -27,6 +27,7 @@ from cloud_planner_node.prediction import Belief, WindBelief
 from cloud_planner_node.risk import CONTINUE, Assessment
 from cloud_planner_node.prm import Roadmap, RoadmapConfig
 from cloud_planner_node.report import assessment_entry, predicted_end_entry, reassessed, replan_budget
+from cloud_planner_node.route_search import assessed_cost
 from estimator_node.estimator import (BatteryEstimateOut, Estimator, EstimatorConfig, HealthEstimateOut,
                                       NavigationEstimate)
 from estimator_node.health_record import HealthRecord
@@ -137,7 +138,7 @@ class Vehicle:
                            a.decision != CONTINUE))
         if (e := a.end) is not None:
             self.ends.append(predicted_end_entry(d.belief_time, plan_id, e.outcome.name, e.share, e.tier, e.spot,
-                                                 e.spot_share, e.time))
+                                                 e.spot_share, e.time, e.soc))
         if d.replanned is None:
             return
         p = d.replanned.plan
@@ -149,7 +150,9 @@ class Vehicle:
                              "risk_before": round(a.f_mfail, 4),
                              "risk_after": round(d.replanned.assessment.f_mfail, 4), "accepted": False,
                              "taken_over_at": None, "rejected": None,
-                             "from_plan": plan_id, **replan_budget(d.replanned.seconds, a.t_avail)})
+                             "from_plan": plan_id, **replan_budget(d.replanned.seconds, a.t_avail),
+                             "cost": assessed_cost(p.waypoints, d.replanned.assessment, plan.start_time).entry(),
+                             "scored": list(d.replanned.scored)})
 
     def summary(self, config: DirectConfig, planner: CloudPlanner | None, wall_s: float, cloud: WorkTimes) -> dict:
         """The vehicle's summary; ``cloud``: the cloud's work, for the whole fleet."""

@@ -12,9 +12,11 @@ from pathlib import Path
 import numpy as np
 
 from cloud_planner_node.report import assessment_entry, predicted_end_entry, reassessed, replan_budget
+from cloud_planner_node.route_search import plan_cost
 from uav_direct.loop import separation_summary
 from uav_interfaces.contract import ACTIVE_PLAN, DIAGNOSTICS, NAMESPACE, PLAN, RISK, SIM_NODE, qualified, vehicle_id
 from uav_interfaces.plan_auth import announced_by, authenticate
+from uav_interfaces.plan_codec import plan_from_msg
 from uav_model.events import FlightResult
 from uav_model.plan import REASON_NAMES
 from uav_model.route_rules import MAX_WAYPOINTS
@@ -92,12 +94,14 @@ def risk_summary(bag: Path, key: bytes, namespace: str = NAMESPACE) -> dict:
                         "taken_over_at": taken_over.get((p.plan_id, p.planner)),
                         **reassessed([m.f_mfail for m in of_plan[1:]]),
                         **replan_budget(after.compute_time if after else None,
-                                        before[-1].t_avail if before else None)})
+                                        before[-1].t_avail if before else None),
+                        "cost": plan_cost((q := plan_from_msg(p)).waypoints, after.end_time, after.end_soc,
+                                          q.start_time).entry() if after else None})
     summary = {"count": len(risk), "max_risk": None, "first": None, "decisions": [], "replans": replans,
                "plans": _plan_counts(diagnostics, namespace),
                "predicted_ends": [predicted_end_entry(t(m), m.plan_id, m.end_outcome, m.end_outcome_share,
                                                       m.end_failsafe_tier, m.end_landing_spot, m.end_landing_share,
-                                                      m.end_time) for m in risk]}
+                                                      m.end_time, m.end_soc) for m in risk]}
     if not risk:
         return summary
     worst = max(risk, key=lambda m: m.f_mfail)

@@ -5,9 +5,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-REASON_INITIAL, REASON_COLLISION_RISK, REASON_BATTERY_RISK, REASON_FAILSAFE = 0, 1, 2, 3  # uav_msgs/MissionPlan REASON_*
+REASON_INITIAL, REASON_COLLISION_RISK, REASON_BATTERY_RISK, REASON_FAILSAFE, REASON_ROUTE = 0, 1, 2, 3, 4  # uav_msgs/MissionPlan REASON_*
 REASON_NAMES = {REASON_INITIAL: "initial", REASON_COLLISION_RISK: "collision_risk", REASON_BATTERY_RISK: "battery_risk",
-                REASON_FAILSAFE: "failsafe"}
+                REASON_FAILSAFE: "failsafe", REASON_ROUTE: "route"}
 
 
 @dataclass(frozen=True)

@@ -60,6 +60,7 @@ class Replanned:
     assessment: Assessment            # of the new plan
     seconds: float                    # compute time of the replan
     summary: str                      # one line for the log
+    scored: tuple[dict, ...] = ()     # under a risk budget: each candidate scored, its planner, f_mfail and cost
 
 
 @dataclass(frozen=True)

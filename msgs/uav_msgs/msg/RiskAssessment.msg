@@ -24,3 +24,4 @@ uint8 end_failsafe_tier         # the onboard failsafe tier most samples reach: 
 string end_landing_spot         # the landing spot most samples land on, "" none
 float64 end_landing_share       # share of the samples landed on it, [0, 1]
 float64 end_time                # median sim time of the samples' ends [s]
+float64 end_soc                 # median state of charge at the samples' ends, [0, 1]
