@@ -36,8 +36,8 @@ from uav_studies.statistics import mean_interval, wilson
 
 FIELDS = ["mission_seed", "framework", "outcome", "collided", "crashed", "completed", "emergency_landed",
           "min_clearance_m", "final_soc", "route_progress", "flight_time_s", "replans", "diverted",
-          "replan_latency_s", "rejected_plans", "unflyable_replans", "max_risk", "alarms", "first_time", "first_fmfail", "first_fc", "first_frul", "fault",
-          "initial_soc", "scenario_file", "wall_s"]
+          "replan_latency_s", "rejected_plans", "unflyable_replans", "max_risk", "accepted_risk", "alarms", "first_time",
+          "first_fmfail", "first_fc", "first_frul", "fault", "initial_soc", "scenario_file", "wall_s"]
 
 
 class CampaignError(ValueError):
@@ -98,6 +98,7 @@ def fly(job: CampaignFlight) -> dict:
                                 planner=PlannerConfig(battery_policy=job.battery_policy)))
     latency = [r["compute_s"] for r in s["replans"]]
     first = s["first_assessment"] or {}
+    taken = [r for r in s["replans"] if r["accepted"]]
     return {"mission_seed": job.mission_seed, "framework": job.framework, "outcome": s["outcome"],
             "collided": int(s["collided"]), "crashed": int(s["outcome"] == FlightResult.CRASHED),
             "completed": int(s["outcome"] == FlightResult.COMPLETED), "emergency_landed": int(s["outcome"] == FlightResult.EMERGENCY_LANDED),
@@ -109,6 +110,7 @@ def fly(job: CampaignFlight) -> dict:
             "rejected_plans": sum(r["rejected"] is not None for r in s["replans"]),
             "unflyable_replans": s["unflyable_replans"],
             "max_risk": "" if s["max_risk"] is None else s["max_risk"]["f_mfail"],
+            "accepted_risk": taken[-1]["risk_after"] if taken else first.get("f_mfail", ""),
             "alarms": s["alarms"], "first_time": first.get("time", ""), "first_fmfail": first.get("f_mfail", ""),
             "first_fc": first.get("fc_max", ""), "first_frul": first.get("frul_max", ""),
             "fault": int(bool(scenario.faults)), "initial_soc": scenario.initial_soc,
