@@ -89,6 +89,7 @@ class FleetPlanner:
         out = []
         for i in vehicles:
             if i not in beliefs:
+                self.planners[i].no_estimates(due)
                 continue
             others = [j for j in present if j != i]
             d = self.planners[i].decide(beliefs[i], winds[i], now, fleet.without(self.names[i]), predictions.get(i),

@@ -26,11 +26,11 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Header
 from visualization_msgs.msg import MarkerArray
-from uav_msgs.msg import (BatteryEstimate, HealthEstimate, MissionPlan, MissionStatus, RiskAssessment, SyncAck,
+from uav_msgs.msg import (BatteryEstimate, Clearance, HealthEstimate, MissionPlan, MissionStatus, RiskAssessment, SyncAck,
                           WindForecast)
 
 from uav_interfaces import viz
-from uav_interfaces.contract import (ACTIVE_PLAN, CLOCK, CLOUD_NODE, DIAGNOSTICS, DIAGNOSTICS_RATE, ESTIMATE_BATTERY,
+from uav_interfaces.contract import (ACTIVE_PLAN, CLEARANCE, CLOCK, CLOUD_NODE, DIAGNOSTICS, DIAGNOSTICS_RATE, ESTIMATE_BATTERY,
                                      ESTIMATE_HEALTH, ESTIMATE_ODOMETRY, PLAN, RISK, STATUS, SYNC_ACK, VIZ_PREDICTED_PATH,
                                      VIZ_PREDICTION_BAND, WIND, Topic, qualified, vehicle_id, vehicle_places)
 from uav_interfaces.lockstep import AckSchedule
@@ -207,7 +207,8 @@ class CloudVehicle:
 
         self.pub_risk, self.pub_plan = pub(RiskAssessment, RISK), pub(MissionPlan, PLAN)
         self.pub_path, self.pub_band = pub(Path, VIZ_PREDICTED_PATH), pub(MarkerArray, VIZ_PREDICTION_BAND)
-        self.publishers = [self.pub_risk, self.pub_plan, self.pub_path, self.pub_band]
+        self.pub_clearance = pub(Clearance, CLEARANCE)
+        self.publishers = [self.pub_risk, self.pub_plan, self.pub_path, self.pub_band, self.pub_clearance]
 
         def sub(kind, topic: Topic, callback, depth: int | None = None) -> None:
             subscription(node, kind, qualified(namespace, topic.name), callback, topic_qos(topic, depth))
@@ -282,6 +283,12 @@ class CloudVehicle:
             return
         r = d.assessment
         self._publish_assessment(d.belief_time, plan_id, r, d.seconds)
+        if (c := d.clearance) is not None:
+            msg = Clearance(header=Header(stamp=stamp(now), frame_id="map"), plan_id=plan_id, cleared=c.cleared,
+                            f_mfail=c.f_mfail, reason=c.reason, vehicle_id=self.vehicle_id,
+                            flight_nonce=self.flight_nonce)
+            self.pub_clearance.publish(sign(msg, self.plan_key))
+            self.log(f"on the pad: {'cleared' if c.cleared else 'held, ' + c.reason}", "info" if c.cleared else "warning")
         text = (f"t={d.belief_time:.2f} s plan {plan_id}: f_mfail {r.f_mfail:.3f} (F_c {r.fc_max:.3f} "
                 f"at {r.fc_max_time:.1f} s, F_rul {r.frul_max:.3f}), T_avail {r.t_avail:.1f} s, {d.seconds:.2f} s")
         if not r.decision:

@@ -17,6 +17,7 @@ made it. The node
 from __future__ import annotations
 
 import bisect
+import dataclasses
 import time
 from dataclasses import dataclass
 
@@ -79,9 +80,28 @@ class PlannerConfig:
     replanner: str = parameter("paper", "what answers an assessment above tau_fail, by name (cloud_planner_node/"
                                         "replanners): paper, DE against a collision and the roadmap to a "
                                         "landing spot against the battery", choices=tuple(sorted(REPLANNERS)))
+    check_before_takeoff: bool = parameter(True, "under a risk budget, assess the mission on the pad and answer "
+                                                 "before take-off: clear it, send a safer route, or hold the "
+                                                 "vehicle on the pad (not_flown); the vehicle waits for the answer")
+    pad_position_sd: float = parameter(1.5, "on the pad the cloud assesses once the estimate's horizontal position "
+                                            "sd is at most this: the navigation filter has converged, as an "
+                                            "autopilot's pre-arm check asks (the vehicle waits on the pad)", "m",
+                                       low=0.01, high=100.0)
     yield_target: float = parameter(0.05, "the F_c^max down to which a DE replan that gives way to another vehicle "
                                           "searches (its DE target; tau_safe against buildings alone)", low=0.0,
                                     high=1.0)
+
+
+PAD_RETRY = 0.1  # [s] on the pad, before the first answer: how soon an assessment without estimates is tried again
+
+
+@dataclass(frozen=True)
+class Clearance:
+    """The answer to the check before take-off: take off on the plan assessed, or stay on the pad."""
+
+    cleared: bool
+    f_mfail: float
+    reason: str = ""  # why the vehicle is held
 
 
 @dataclass(frozen=True)
@@ -93,6 +113,7 @@ class Decision:
     note: str = ""                    # why a replan was not sent
     error: str = ""
     held: bool = False                # a collision risk left to the other vehicle, which gives way (a fleet)
+    clearance: Clearance | None = None  # the answer on the pad, when it is not a safer route (``replanned``)
 
 
 class CloudPlanner:
@@ -112,6 +133,7 @@ class CloudPlanner:
         self.failures = 0
         self.stale = 0
         self.unflyable = 0  # replans held back because the vehicle would refuse them
+        self.on_pad = config.check_before_takeoff and assessor.budget > 0  # the vehicle waits for the first answer
         self._faults: tuple[bool, ...] = ()
 
     # -- what the vehicle reports ----------------------------------------------------------------------
@@ -145,6 +167,12 @@ class CloudPlanner:
     def start_at(self, t: float) -> None:
         """The schedule begins at ``t``: a cloud (re)started mid-mission does not work off the dues it missed."""
         self.next_due = max(self.next_due, t)
+
+    def no_estimates(self, due: float) -> None:
+        """The assessment due at ``due`` found no estimates: on the pad, before the first answer, it is tried
+        again ``PAD_RETRY`` later, so that the vehicle waits no longer than the estimator takes to start."""
+        if self.on_pad:
+            self.next_due = min(self.next_due, due + PAD_RETRY)
 
     def due_now(self, t: float) -> bool:
         """Bring the next assessment forward to ``t``; False when one is due by then anyway."""
@@ -206,6 +234,11 @@ class CloudPlanner:
             self.stale += 1
             return Decision(belief.t, None, 0.0, note=f"newest estimate {now - belief.t:.1f} s old (link down?): "
                                                       f"not assessed ({self.stale} so far)")
+        if self.on_pad and (sd := float(np.sqrt(np.linalg.eigvalsh(belief.position_cov[:2, :2]).max()))) > \
+                self.config.pad_position_sd:
+            self.next_due = min(self.next_due, belief.t + PAD_RETRY)
+            return Decision(belief.t, None, 0.0, note=f"on the pad: the estimate's position sd {sd:.2f} m is over "
+                                                      f"{self.config.pad_position_sd:g} m, not yet assessed")
         try:
             if prediction is None:
                 result, _, seconds = self.assessor.assess(belief, wind, plan, self.config.seed + self.assessments,
@@ -218,8 +251,10 @@ class CloudPlanner:
             self.failures += 1
             return Decision(belief.t, None, 0.0, error=repr(exc))
         self.assessments += 1
+        on_pad, self.on_pad = self.on_pad, False
+        cleared = Clearance(True, result.f_mfail) if on_pad else None
         if not (self.config.replan and result.decision):
-            return Decision(belief.t, result, seconds)
+            return Decision(belief.t, result, seconds, clearance=cleared)
         other, blocked = result.fc_max_vehicle, False
         against = traffic.names[other] if traffic is not None and other >= 0 else ""
         if result.decision == REPLAN_COLLISION and traffic is not None and other >= 0:
@@ -232,20 +267,33 @@ class CloudPlanner:
             if holds:
                 return Decision(belief.t, result, seconds, note=f"F_c^max {result.fc_max:.3f} against "
                                                                 f"{against}, which gives way: course held",
-                                held=True)
+                                held=True, clearance=cleared)
         plan_id = max(plan.plan_id, self.last_sent) + 1
         seed = self.config.seed + 1000 * plan_id
         target = self.config.yield_target if other >= 0 else self.assessor.thresholds.tau_safe
         request = ReplanRequest(self.assessor, self.roadmap, belief, wind, plan, active, result,
                                 now + self.config.plan_delay, plan_id, seed, blocked, traffic,
-                                self.config.battery_policy, self.config.deterministic_budget, target)
+                                self.config.battery_policy, self.config.deterministic_budget, target, on_pad)
         done = REPLANNERS[self.config.replanner](request)
         if isinstance(done, Kept):
-            return Decision(belief.t, result, seconds, note=done.note)
+            return self._on_pad(Decision(belief.t, result, seconds, note=done.note), on_pad)
         refusal = self.assessor.refusal(done.plan.waypoints, done.plan.cruise_speed)
         if refusal:  # whatever the replanner: the vehicle's own check first
             self.unflyable += 1
-            return Decision(belief.t, result, seconds, note=f"{done.summary}; not sent, the vehicle would refuse "
-                                                            f"it: {' '.join(refusal)} ({self.unflyable} so far)")
+            return self._on_pad(Decision(belief.t, result, seconds,
+                                         note=f"{done.summary}; not sent, the vehicle would refuse it: "
+                                              f"{' '.join(refusal)} ({self.unflyable} so far)"), on_pad)
+        if on_pad and done.assessment.f_mfail > self.assessor.thresholds.tau_fail:
+            return self._on_pad(Decision(belief.t, result, seconds, note=f"{done.summary}; over the budget, not "
+                                                                          f"flown"), on_pad)
         self.pending_plan, self.pending_since, self.last_sent, self.sent = plan_id, now, plan_id, done.reference
         return Decision(belief.t, result, seconds, done)
+
+    def _on_pad(self, d: Decision, on_pad: bool) -> Decision:
+        """``d``, a decision that sends no plan, with the vehicle held on the pad when it was the answer to the
+        check before take-off: no plan found within the budget."""
+        if not on_pad or d.assessment is None:
+            return d
+        reason = (f"f_mfail {d.assessment.f_mfail:.3f} over the risk budget {self.assessor.budget:g}, and no plan "
+                  f"found within it: {d.note}")
+        return dataclasses.replace(d, clearance=Clearance(False, d.assessment.f_mfail, reason))

@@ -68,6 +68,10 @@
     battery_policy: route
     # what answers an assessment above tau_fail, by name (cloud_planner_node/replanners): paper, DE against a collision and the roadmap to a landing spot against the battery (one of paper, straight_to_spot)
     replanner: paper
+    # under a risk budget, assess the mission on the pad and answer before take-off: clear it, send a safer route, or hold the vehicle on the pad (not_flown); the vehicle waits for the answer
+    check_before_takeoff: true
+    # on the pad the cloud assesses once the estimate's horizontal position sd is at most this: the navigation filter has converged, as an autopilot's pre-arm check asks (the vehicle waits on the pad) ([m]; range 0.01 .. 100)
+    pad_position_sd: 1.5
     # the F_c^max down to which a DE replan that gives way to another vehicle searches (its DE target; tau_safe against buildings alone) (range 0 .. 1)
     yield_target: 0.05
     # -- RoadmapConfig (cloud_planner_node.prm)

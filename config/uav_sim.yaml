@@ -24,5 +24,7 @@
     plan_max_age: 10.0
     # what the flight controller's position loops close on (one of estimate, truth)
     navigation_source: estimate
+    # wait on the pad, at most this long after arming, for the cloud's check before take-off (mission/clearance, or a safer plan); 0: no check, take off after arming ([s]; range 0 .. 600)
+    clearance_timeout: 0.0
     # plan rejections reported one by one per second of sim time (burst: twice as many) ([1/s]; range 0 .. 1000)
     plan_report_rate: 10.0

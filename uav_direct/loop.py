@@ -22,7 +22,7 @@ import numpy as np
 from cloud_planner_node.assessor import AssessorConfig
 from cloud_planner_node.cloud import assemble, over_link
 from cloud_planner_node.fleet_planner import PredictRound, predict_here
-from cloud_planner_node.planner import CloudPlanner, Decision, PlannerConfig, StampedHistory
+from cloud_planner_node.planner import Clearance, CloudPlanner, Decision, PlannerConfig, StampedHistory
 from cloud_planner_node.prediction import Belief, WindBelief
 from cloud_planner_node.risk import CONTINUE, Assessment
 from cloud_planner_node.prm import Roadmap, RoadmapConfig
@@ -31,6 +31,7 @@ from cloud_planner_node.route_search import assessed_cost
 from estimator_node.estimator import (BatteryEstimateOut, Estimator, EstimatorConfig, HealthEstimateOut,
                                       NavigationEstimate)
 from estimator_node.health_record import HealthRecord
+from uav_interfaces.contract import CLEARANCE_TIMEOUT
 from uav_interfaces.work import WorkTimes
 from uav_model.events import EventKind
 from uav_model.fleet import DEFAULT_NAME, Fleet
@@ -74,20 +75,27 @@ class Vehicle:
         self.replans: list[dict] = []
         self.risks: list[tuple[dict, int, bool]] = []
         self.ends: list[dict] = []
-        self.reported = flight.plan
+        self.reported = (flight.plan, flight.plan_start)
         self.work = WorkTimes()
+        self.clearance: dict | None = None  # the cloud's answer on the pad (PlannerConfig.check_before_takeoff)
 
     def report_plan(self) -> None:
         """Tell the cloud about a plan the vehicle took over (the cloud's, or its failsafe's)."""
-        if self.flight.plan is not self.reported:
-            self.reported = self.flight.plan
-            self.up.send(self.flight.time, ("active", self.reported, self.flight.plan_start, self.flight.time))
+        flown = (self.flight.plan, self.flight.plan_start)  # a plan cleared on the pad late starts later
+        if self.flight.awaiting_clearance:  # its start is the answer's: the cloud assesses it from arming on
+            return
+        if flown[0] is not self.reported[0] or flown[1] != self.reported[1]:
+            self.reported = flown
+            self.up.send(self.flight.time, ("active", *flown, self.flight.time))
 
     def step(self) -> None:
         """Take over the plans due, step the flight and feed its readings to the estimator and the link."""
         flight = self.flight
-        for plan in self.down.deliver(flight.time):  # takes over at its start time, or on arrival if later
-            self.pending.append((max(plan.start_time, flight.time), plan))
+        for message in self.down.deliver(flight.time):
+            if isinstance(message, Clearance):  # the answer on the pad
+                flight.clear() if message.cleared else flight.hold(message.reason)
+            else:  # a plan takes over at its start time, or on arrival if later
+                self.pending.append((max(message.start_time, flight.time), message))
         while self.pending and self.pending[0][0] <= flight.time + 1e-9:
             _, plan = self.pending.pop(0)
             event = flight.accept(plan)
@@ -139,6 +147,10 @@ class Vehicle:
         if (e := a.end) is not None:
             self.ends.append(predicted_end_entry(d.belief_time, plan_id, e.outcome.name, e.share, e.tier, e.spot,
                                                  e.spot_share, e.time, e.soc))
+        if d.clearance is not None:
+            self.down.send(now, d.clearance)
+            self.clearance = {"time": round(now, 3), "cleared": d.clearance.cleared,
+                              "f_mfail": round(d.clearance.f_mfail, 4), "reason": d.clearance.reason or None}
         if d.replanned is None:
             return
         p = d.replanned.plan
@@ -171,7 +183,8 @@ class Vehicle:
             "landing_spot": o.landing_spot or None,
             "max_risk": None if worst is None else {"f_mfail": worst["f_mfail"], "time": worst["time"]},
             "first_assessment": self.risks[0][0] if self.risks else None, "risk_assessments": len(self.risks),
-            "alarms": sum(alarm for _, _, alarm in self.risks), "replans": self.replans, "predicted_ends": self.ends,
+            "alarms": sum(alarm for _, _, alarm in self.risks), "clearance": self.clearance, "replans": self.replans,
+            "predicted_ends": self.ends,
             "unflyable_replans": planner.unflyable if planner else 0,
             "link": {"sent": up.sent + down.sent, "lost": up.lost + down.lost, "plans_lost": down.lost,
                      "plans_presumed_lost": planner.lost_plans if planner else 0},
@@ -207,6 +220,8 @@ def fly_fleet(fleet: Fleet, params: VehicleParams, seeds: tuple[int, ...], confi
                                  roadmap, seeds, config.dynamic_bound, predict_round)
         for p, flight in zip(fleet_planner.planners, world.flights):
             p.activate(flight.plan, flight.plan_start, 0.0)
+            if p.on_pad:  # the cloud checks the mission before take-off: the vehicle waits for its answer
+                flight.await_clearance(CLEARANCE_TIMEOUT)
     winds = [WindBelief(np.asarray(s.wind_nominal, dtype=float), s.turbulence_w20, f.reference_airspeed)
              for s, f in zip(fleet.scenarios, world.flights)]
     cloud_work = WorkTimes()

@@ -3,7 +3,7 @@
 With a relay in the run (``run_mission.py --link-latency S --link-drop P [--link-cut FROM UNTIL]``) the cloud
 talks to ``link/<topic>`` instead of ``<topic>`` (remapped at its start), and this node, in the vehicle's
 namespace (one per vehicle of a fleet, each its own link), carries each message across: up (onboard to cloud) the estimates, the active plan and the mission status; down the
-plans. Every message goes through a :class:`uav_model.link.Link` on sim time: it is republished, bytes
+plans and the answer on the pad. Every message goes through a :class:`uav_model.link.Link` on sim time: it is republished, bytes
 unchanged (signatures hold), ``latency`` after it was received, unless the link loses it. The relay is
 a lock-step peer, so the vehicle cannot outrun it; the take-over of a relayed plan still depends on when
 its message is taken in, so runs through a relay agree within one lock-step window, not bit for bit.
@@ -14,12 +14,12 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from uav_msgs.msg import SyncAck
 
-from uav_interfaces.contract import CLOCK, PLAN, RELAY_NODE, SYNC_ACK, UPLINK, qualified
+from uav_interfaces.contract import CLEARANCE, CLOCK, PLAN, RELAY_NODE, SYNC_ACK, UPLINK, qualified
 from uav_interfaces.ros import message_class, publisher, qos, seconds, subscription, sync_ack, topic_qos
 
 from uav_model.link import Link, LinkConfig
 
-DOWNLINK = (PLAN,)  # what the link carries from the cloud to the vehicle (UPLINK: the other way)
+DOWNLINK = (PLAN, CLEARANCE)  # what the link carries from the cloud to the vehicle (UPLINK: the other way)
 PREFIX = "link/"
 
 

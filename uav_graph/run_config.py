@@ -15,7 +15,7 @@ from pathlib import Path
 from cloud_planner_node.assessor import AssessorConfig
 from cloud_planner_node.cloud import over_link
 from cloud_planner_node.planner import PlannerConfig
-from uav_interfaces.contract import (CLOUD_LATENCY, CLOUD_NODE, ESTIMATOR_NODE, NAMESPACE, RECORDER_NODE, RELAY_NODE,
+from uav_interfaces.contract import (CLEARANCE_TIMEOUT, CLOUD_LATENCY, CLOUD_NODE, ESTIMATOR_NODE, NAMESPACE, RECORDER_NODE, RELAY_NODE,
                                      SIM_NODE, qualified, vehicle_places)
 from uav_model.fleet import Fleet
 from uav_model.link import LinkConfig
@@ -146,6 +146,9 @@ def node_parameters(cfg: MissionConfig, fleet: Fleet, seed: int | None, layout: 
         "scenario": fleet.source, "seed": -1 if seed is None else seed, "realtime_factor": float(cfg.realtime),
         "lockstep_peers": list(windows), "lockstep_windows": list(windows.values()),
         "lockstep_window": cfg.lockstep_window}}}
+    budget = cfg.risk_budget or max(s.thresholds.get("risk_budget", 0.0) for s in fleet.scenarios)
+    if cfg.cloud and cfg.replan and budget:  # the cloud checks the mission before take-off: the vehicle waits
+        params[layout.node(SIM_NODE)]["ros__parameters"]["clearance_timeout"] = CLEARANCE_TIMEOUT
     for i, (estimator, scenario) in enumerate(zip(estimators, fleet.scenarios)):
         params[estimator] = {"ros__parameters": {
             "map_origin": [float(v) for v in scenario.origin],

@@ -33,6 +33,9 @@ QOS_KINDS: dict[str, tuple[str, str, int]] = {
 # (uav_interfaces/lockstep.py). The simulator lets the cloud fall this far behind, so that its compute
 # overlaps the flight; the cloud plans the take-over this much after it sends.
 CLOUD_LATENCY = 1.0  # [s]
+# Under a risk budget the vehicle waits on the pad for the cloud's check before take-off, at most this long
+# after arming: then it flies as it would alone (uav_sim_node.flight.Flight.await_clearance).
+CLEARANCE_TIMEOUT = 10.0  # [s] of sim time
 
 # REP-105 frames. The estimate is map -> odom -> base_link: the filter fuses GPS, so its pose is continuous
 # and already global, and odom coincides with map (a static identity on /tf_static). The true pose is its
@@ -72,6 +75,7 @@ ESTIMATE_BATTERY = Topic("estimate/battery", "uav_msgs/msg/BatteryEstimate", "re
 ESTIMATE_HEALTH = Topic("estimate/health", "uav_msgs/msg/HealthEstimate", "latched")
 PLAN = Topic("plan", "uav_msgs/msg/MissionPlan", "latched")
 ACTIVE_PLAN = Topic("mission/active_plan", "uav_msgs/msg/MissionPlan", "latched")
+CLEARANCE = Topic("mission/clearance", "uav_msgs/msg/Clearance", "latched")
 RISK = Topic("risk", "uav_msgs/msg/RiskAssessment", "reliable")
 STATUS = Topic("mission/status", "uav_msgs/msg/MissionStatus", "events")
 SCENARIO = Topic("mission/scenario", "std_msgs/msg/String", "latched")
@@ -89,7 +93,7 @@ TF = Topic("/tf", "tf2_msgs/msg/TFMessage", "reliable")
 TF_STATIC = Topic("/tf_static", "tf2_msgs/msg/TFMessage", "latched")
 
 TOPICS: dict[str, Topic] = {t.name: t for t in (
-    IMU, MAG, GPS_FIX, GPS_VEL, BATTERY, ESC, WIND, ESTIMATE_ODOMETRY, ESTIMATE_BATTERY, ESTIMATE_HEALTH, PLAN, ACTIVE_PLAN, RISK, STATUS, SCENARIO, TRUTH_ODOMETRY, TRUTH_STATE, OUTCOME, VIZ_CITY, VIZ_PLAN, VIZ_FLOWN_PATH, VIZ_PREDICTED_PATH, VIZ_PREDICTION_BAND, DIAGNOSTICS, TF, TF_STATIC)}
+    IMU, MAG, GPS_FIX, GPS_VEL, BATTERY, ESC, WIND, ESTIMATE_ODOMETRY, ESTIMATE_BATTERY, ESTIMATE_HEALTH, PLAN, ACTIVE_PLAN, CLEARANCE, RISK, STATUS, SCENARIO, TRUTH_ODOMETRY, TRUTH_STATE, OUTCOME, VIZ_CITY, VIZ_PLAN, VIZ_FLOWN_PATH, VIZ_PREDICTED_PATH, VIZ_PREDICTION_BAND, DIAGNOSTICS, TF, TF_STATIC)}
 
 # The topic lists the nodes and tools share.
 SENSORS = (IMU, MAG, GPS_FIX, GPS_VEL, BATTERY, ESC)  # the onboard sensors, which the estimator fuses

@@ -1,4 +1,4 @@
-"""Authenticated plans, bound to one vehicle and one flight (the Fast DDS wheel has no security plugins).
+"""Authenticated plans (and the cloud's answer on the pad, uav_msgs/Clearance), bound to one vehicle and one flight (the Fast DDS wheel has no security plugins).
 
 The scheme follows MAVLink 2 message signing: a secret key per vehicle shared with its ground side,
 made out of band (``scripts/setup.sh``), and a truncation-free HMAC-SHA256 over every field of the
@@ -102,7 +102,10 @@ def _text(value: str) -> bytes:
 
 
 def canonical(msg) -> bytes:
-    """The signed content of a uav_msgs/MissionPlan: every field but the signature, in a fixed little-endian encoding."""
+    """The signed content of a uav_msgs/MissionPlan or Clearance: every field but the signature, in a fixed
+    little-endian encoding."""
+    if not hasattr(msg, "waypoints"):
+        return _clearance(msg)
     h, s = msg.header, msg.start_time
     nonce = bytes(msg.flight_nonce)
     out = [struct.pack("<iI", h.stamp.sec, h.stamp.nanosec), _text(h.frame_id),
@@ -112,6 +115,14 @@ def canonical(msg) -> bytes:
     out += [struct.pack("<d?", msg.cruise_speed, msg.ends_with_landing), _text(msg.issuer), _text(msg.vehicle_id),
             struct.pack("<I", len(nonce)), nonce]
     return b"".join(out)
+
+
+def _clearance(msg) -> bytes:
+    """The signed content of a uav_msgs/Clearance, the cloud's answer on the pad."""
+    h, nonce = msg.header, bytes(msg.flight_nonce)
+    return b"".join([struct.pack("<iI", h.stamp.sec, h.stamp.nanosec), _text(h.frame_id),
+                     struct.pack("<Q?d", msg.plan_id, msg.cleared, msg.f_mfail), _text(msg.reason),
+                     _text(msg.vehicle_id), struct.pack("<I", len(nonce)), nonce])
 
 
 def _mac(msg, key: bytes) -> bytes:

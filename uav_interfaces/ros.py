@@ -138,7 +138,7 @@ def odometry_transform(odometry, parent: str) -> TransformStamped:
 STATUS_CODES = {k.lower(): v for k, v in vars(MissionStatus).items() if k.isupper() and isinstance(v, int)}
 STATUS_NAMES = {v: k for k, v in STATUS_CODES.items()}
 END_EVENTS = frozenset({MissionStatus.LANDED, MissionStatus.CRASHED, MissionStatus.COLLIDED,
-                        MissionStatus.TIMEOUT})  # the mission/status events that end a flight
+                        MissionStatus.TIMEOUT, MissionStatus.HELD_ON_PAD})  # the mission/status events that end a flight
 
 
 def sync_ack(node, processed: float, clock: float):

@@ -22,11 +22,12 @@ class EventKind(StrEnum):
     TIMEOUT = "timeout"
     FAULT_INJECTED = "fault_injected"
     FAILSAFE = "failsafe"  # the onboard battery failsafe reached a tier
+    HELD_ON_PAD = "held_on_pad"  # the cloud refused the flight before take-off (detail: why)
 
 
 # the events an operator is warned of: the vehicle's log, the live view's events
 WARNINGS = frozenset({EventKind.PLAN_REJECTED, EventKind.COLLIDED, EventKind.CRASHED, EventKind.TIMEOUT,
-                      EventKind.FAULT_INJECTED, EventKind.FAILSAFE})
+                      EventKind.FAULT_INJECTED, EventKind.FAILSAFE, EventKind.HELD_ON_PAD})
 
 
 class FlightResult(StrEnum):
@@ -36,6 +37,7 @@ class FlightResult(StrEnum):
     EMERGENCY_LANDED = "emergency_landed"  # landed anywhere else (a landing spot, or where the failsafe put it)
     CRASHED = "crashed"                    # a collision, a hard landing, lost control or power
     TIMEOUT = "timeout"                    # still flying at the scenario's timeout
+    NOT_FLOWN = "not_flown"                # held on the pad: the cloud's check before take-off refused the flight
     INTERRUPTED = "interrupted"            # the run stopped (Ctrl-C, the wall timeout) before the outcome came
 
 

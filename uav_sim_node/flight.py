@@ -91,6 +91,7 @@ the faults, the sensors, the estimates the navigation solution takes and the pla
                                  scenario.cruise_speed, True)
         self.events: list[Event] = []
         self.progress = RouteProgress(self.initial_plan.waypoints)
+        self.awaiting_clearance = False
         first = self.accept(self.initial_plan)
         if first.kind == EventKind.PLAN_REJECTED:  # a vehicle larger than the one scenario.py checked the route for
             raise ScenarioError(f"{scenario.source}: the mission cannot be flown by this vehicle: {first.detail}")
@@ -211,8 +212,33 @@ the faults, the sensors, the estimates the navigation solution takes and the pla
             return self._event(EventKind.PLAN_REJECTED, plan.plan_id, detail=detail, reason=reason)
         return self._fly(plan)
 
+    def await_clearance(self, timeout: float) -> None:
+        """Wait on the pad for the cloud's check before take-off (:meth:`clear`, :meth:`hold`, or a plan it
+        accepts), at most ``timeout`` after arming: then it flies as it would alone. Called before the first step."""
+        self.awaiting_clearance = True
+        self._start_reference(self.params.trajectory.arming_delay + timeout)
+
+    def clear(self) -> None:
+        """The cloud cleared the plan on the pad: take off on it, once armed."""
+        if self.awaiting_clearance:
+            self.awaiting_clearance = False
+            self._start_reference(max(self.time, self.params.trajectory.arming_delay))
+
+    def hold(self, reason: str) -> Event | None:
+        """The cloud refused the flight on the pad: it ends here, not flown (``reason``: why); the event, or
+        None when the vehicle no longer waits for the answer."""
+        if not self.awaiting_clearance or self.done:
+            return None
+        self.awaiting_clearance = False
+        event = self._event(EventKind.HELD_ON_PAD, self.plan.plan_id, detail=reason)
+        self._finish(FlightResult.NOT_FLOWN, "")
+        return event
+
     def _fly(self, plan: Plan) -> Event:
         t0 = plan.start_time if 0.0 < plan.start_time <= self.time else self.time
+        if self.awaiting_clearance:  # a safer route, the cloud's answer on the pad: take off on it once armed
+            self.awaiting_clearance = False
+            t0 = max(t0, self.params.trajectory.arming_delay)
         takeoff = None if self._airborne else np.array([*self.state.position[0, :2], 0.0])
         v_start = 0.0
         if self._trajectory is not None:
@@ -250,6 +276,8 @@ the faults, the sensors, the estimates the navigation solution takes and the pla
             self.batch.navigation.error[0] = self.navigation.error[_HORIZONTAL]
         self.batch.run(self.steps + 1)
         self.steps += 1
+        if self.awaiting_clearance and self.time >= self._plan_t0:  # no answer in time: it flies as alone
+            self.awaiting_clearance = False
         self.sensors.accumulate(self.state, self.last_output)
         self.navigation.record(self.steps, self.state.position[0], self.state.velocity[0])
         if self.due(PROGRESS_RATE):

@@ -25,17 +25,19 @@ from sensor_msgs.msg import BatteryState, Imu, MagneticField, NavSatFix, NavSatS
 from std_msgs.msg import Header, String
 from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import MarkerArray
-from uav_msgs.msg import EscTelemetry, MissionOutcome, MissionPlan, MissionStatus, SyncAck, TruthState, WindForecast
+from uav_msgs.msg import (Clearance, EscTelemetry, MissionOutcome, MissionPlan, MissionStatus, SyncAck, TruthState,
+                          WindForecast)
 
 from uav_interfaces import viz
-from uav_interfaces.contract import (ACTIVE_PLAN, BASE_FRAME, BATTERY, CLOCK, DIAGNOSTICS, DIAGNOSTICS_RATE, ESC,
+from uav_interfaces.contract import (ACTIVE_PLAN, BASE_FRAME, BATTERY, CLEARANCE, CLOCK, DIAGNOSTICS,
+                                     DIAGNOSTICS_RATE, ESC,
                                      ESTIMATE_ODOMETRY, GPS_FIX, GPS_FRAME, GPS_VEL, IMU, IMU_FRAME, MAG, MAG_FRAME,
                                      MAP_FRAME, OUTCOME, PLAN, SCENARIO, SIM_NODE, SIM_PUBLISHED, STATUS, SYNC_ACK, TF,
                                      TF_STATIC, TRUTH_FRAME, TRUTH_ODOMETRY, TRUTH_STATE, VIZ_CITY, VIZ_FLOWN_PATH,
                                      VIZ_PLAN, WIND, qualified, vehicle_frame, vehicle_id, vehicle_places)
 from uav_interfaces.lockstep import LockstepBarrier
 from uav_interfaces.odometry import state_from_odometry
-from uav_interfaces.plan_auth import authenticate, load_key, new_nonce, sign, stale
+from uav_interfaces.plan_auth import authenticate, load_key, new_nonce, sign, stale, verify
 from uav_interfaces.plan_codec import plan_from_msg, plan_to_msg
 from uav_interfaces.ros import (STATUS_CODES, CountingPublisher, declare_config, diagnostics, identity_transform,
                                 message_class, odometry_transform, published_counts, publisher, qos,
@@ -83,6 +85,9 @@ class SimNodeConfig:
                                     low=0.1, high=3600.0)
     navigation_source: str = parameter("estimate", "what the flight controller's position loops close on",
                                        choices=("estimate", "truth"))
+    clearance_timeout: float = parameter(0.0, "wait on the pad, at most this long after arming, for the cloud's "
+                                              "check before take-off (mission/clearance, or a safer plan); 0: no "
+                                              "check, take off after arming", "s", low=0.0, high=600.0)
     plan_report_rate: float = parameter(10.0, "plan rejections reported one by one per second of sim time "
                                               "(burst: twice as many)", "1/s", low=0.0, high=1000.0)
 
@@ -223,7 +228,12 @@ class VehiclePort:
         # the scenario file itself, so that a bag alone is enough to draw the map (scripts/plot_mission.py)
         self.pub[SCENARIO].publish(String(data=scenario_text))
         self._flown = viz.path(flight.time, np.zeros((0, 3)))  # grows by the true position each publication
-        self._announce(flight.plan, 0.0)
+        self._announce(flight.plan, 0.0)  # from arming on: the cloud assesses it so, on the pad too
+        if cfg.clearance_timeout > 0:
+            flight.await_clearance(cfg.clearance_timeout)
+            subscription(node, Clearance, qualified(namespace, CLEARANCE.name), self._on_clearance,
+                         topic_qos(CLEARANCE))
+        self.forged_clearances = 0
         self._publish_wind()
 
     def frame(self, name: str) -> str:
@@ -260,6 +270,20 @@ class VehiclePort:
         self._pending.append((self.node.take_over_at(seconds(msg.header.stamp), msg.issuer, now), plan_from_msg(msg)))
         self._pending.sort(key=lambda item: (item[0], item[1].plan_id))
 
+    def _on_clearance(self, msg: Clearance) -> None:
+        """The cloud's answer on the pad, if it is this flight's (its key, vehicle and nonce): take off, or stay."""
+        if not (verify(msg, self.plan_key) and msg.vehicle_id == self.vehicle_id and bytes(msg.flight_nonce) == self.nonce):
+            self.forged_clearances += 1
+            self.log(f"mission/clearance refused: not signed for this flight ({self.forged_clearances} so far)", warn=True)
+            return
+        f = self.flight
+        if msg.cleared:
+            f.clear()
+            self.log(f"cleared on the pad (f_mfail {msg.f_mfail:.3f})")
+        elif (event := f.hold(msg.reason)) is not None:
+            self._publish_events([event])
+            self.log(f"held on the pad: {msg.reason}", warn=True)
+
     def _reject(self, event: Event) -> None:
         """Count a rejected plan; report it on mission/status unless a flood has used up the report rate."""
         if self.plans.reject(event.reason, event.time):
@@ -272,6 +296,7 @@ class VehiclePort:
     def _announce(self, plan: Plan, t: float) -> None:
         """Publish the plan being flown on mission/active_plan, with this flight's nonce, signed."""
         msg = plan_to_msg(plan, t, self.flight.plan_start)
+        self._announced_start = self.flight.plan_start
         msg.vehicle_id, msg.flight_nonce = self.vehicle_id, list(self.nonce)
         self.pub[ACTIVE_PLAN].publish(sign(msg, self.plan_key))
         self.pub[VIZ_PLAN].publish(viz.path(t, plan.waypoints))
@@ -293,7 +318,8 @@ class VehiclePort:
     def publish_step(self, flown: Plan, readings: list, events: list[Event]) -> None:
         """After a step: the plan the onboard failsafe took over, the readings, the events, the reports due."""
         f = self.flight
-        if f.plan is not flown:  # the onboard failsafe took over
+        late = f.plan_start != self._announced_start and not f.awaiting_clearance  # cleared after arming
+        if f.plan is not flown or late:  # the onboard failsafe took over, or the plan starts later
             self._announce(f.plan, f.time)
         self._publish_sensors(f.time, readings)
         self._publish_events(events)
@@ -403,7 +429,8 @@ class VehiclePort:
         self.pub[DIAGNOSTICS].publish(diagnostics(
             t, f"{qualified(self.namespace, self.node.get_name())}: plans", self.vehicle_id,
             f"plans received {p.received}, flown {p.flown}, rejected {p.rejected_total}",
-            p.counts() | {"estimates_rejected": self.rejected_estimates}, warn=p.rejected_total > 0))
+            p.counts() | {"estimates_rejected": self.rejected_estimates, "clearances_refused": self.forged_clearances},
+            warn=p.rejected_total > 0 or self.forged_clearances > 0))
 
     def publish_outcome(self, others: list[str], separations: list[float]) -> None:
         """Announce how the flight ended on truth/outcome (latched), with the closest the hull came to each

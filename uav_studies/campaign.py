@@ -207,10 +207,10 @@ def summarise(rows: list[dict]) -> str:
     by = {fw: [r for r in rows if r["framework"] == fw] for fw in ("on", "off")}
     lines = [f"| per flight | framework on (n = {len(by['on'])}) | framework off (n = {len(by['off'])}) |",
              "|---|---|---|"]
-    for label, key in RATES:
+    for label, key in [*RATES, ("not flown (held on the pad)", FlightResult.NOT_FLOWN)]:
         cells = []
         for fw in ("on", "off"):
-            hits = [int(r[key]) for r in by[fw]]
+            hits = [int(r["outcome"] == key) if key == FlightResult.NOT_FLOWN else int(r[key]) for r in by[fw]]
             lo, hi = wilson(sum(hits), len(hits))
             cells.append(f"{sum(hits)}/{len(hits)} = {sum(hits) / max(len(hits), 1):.1%} [{lo:.1%}, {hi:.1%}]")
         lines.append(f"| {label} | {cells[0]} | {cells[1]} |")

@@ -49,6 +49,7 @@ class ReplanRequest:
     battery_policy: str = "route"  # PlannerConfig.battery_policy
     deterministic: bool = True     # PlannerConfig.deterministic_budget: a fixed search, not one sized to T_avail
     target: float = THRESHOLD_DEFAULTS["tau_safe"]  # the F_c^max a search may stop at (tau_safe, or the fleet's yield target)
+    on_pad: bool = False           # the check before take-off: the answer to no safe plan is to stay, not to land elsewhere
 
 
 @dataclass(frozen=True)

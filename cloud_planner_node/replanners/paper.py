@@ -14,7 +14,7 @@ that gives it up, one that flies the route's remaining waypoints before a shortc
 shorter predicted flight before a longer one. The candidates are scored
 cheapest first, and a dearer search runs only while none keeps the budget: the route search's other ways
 to the goal and back to the route (route_search, one batched prediction), then the DE against a collision,
-then the landing. Where none keeps the budget, the one predicted safest is sent, if it is better than the
+then the landing (not on the pad, before take-off: there the answer is to stay). Where none keeps the budget, the one predicted safest is sent, if it is better than the
 active plan, and the log says so.
 """
 from __future__ import annotations
@@ -129,12 +129,14 @@ def _within_budget(r: ReplanRequest) -> Replanned | Kept:
             options.append(_option(r, de))
             scored += ({"planner": "de", "f_mfail": round(de.assessment.f_mfail, 4),
                         **assessed_cost(de.plan.waypoints, de.assessment, r.t_apply).entry()},)
-    if not any(map(keeps_budget, options)):
+    if not any(map(keeps_budget, options)) and not r.on_pad:
         landing = _landing(r)
         lines.append(landing.summary)
         options.append(_option(r, landing))
         scored += ({"planner": "prm", "f_mfail": round(landing.assessment.f_mfail, 4),
                     **assessed_cost(landing.plan.waypoints, landing.assessment, r.t_apply).entry()},)
+    if not options:
+        return Kept(f"{'; '.join(lines)}; nothing found")
     within = [o for o in options if keeps_budget(o)]
     best = (min(within, key=lambda o: o.cost) if within
             else min(options, key=lambda o: o.replanned.assessment.f_mfail))

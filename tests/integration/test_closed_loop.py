@@ -74,3 +74,21 @@ def test_low_battery_lands_at_the_nearest_reachable_spot_above_cutoff(low_batter
             for key in ("compute_s", "over_budget"):  # wall time: the machine's, not the flight's
                 item.pop(key, None)
     assert again == summary
+
+
+def test_under_a_budget_the_graph_holds_on_the_pad_a_mission_no_plan_flies_within_it(tmp_path, domain_id):
+    """The check before take-off over DDS: the simulator waits on the pad, the cloud's signed answer on
+    mission/clearance holds the vehicle there, and the flight ends not flown, having never taken off."""
+    from uav_graph.run_config import MissionConfig
+    from uav_graph.runner import run_mission
+
+    scenario = ROOT / "tests" / "cloud_planner_node" / "scenarios" / "dead_end.yaml"
+    out = tmp_path / "dead_end"
+    run_mission(MissionConfig(str(scenario), out, in_process=True, domain_id=domain_id, risk_budget=0.01))
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["outcome"] == "not_flown" and summary["route_progress"] == 0.0 and not summary["replans"]
+    topics = read_messages(out / "bag", ["/uav1/mission/clearance", "/uav1/mission/status"])
+    (clearance,) = topics["/uav1/mission/clearance"]
+    assert not clearance.cleared and "over the risk budget 0.01" in clearance.reason and len(clearance.signature) == 32
+    events = [m.event for m in topics["/uav1/mission/status"]]
+    assert 10 in events and 0 not in events  # held_on_pad, and no take-off

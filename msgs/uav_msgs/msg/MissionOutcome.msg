@@ -1,6 +1,6 @@
 # Final result of a flight, from ground truth (published once, transient local).
 std_msgs/Header header
-string outcome                  # completed | emergency_landed | crashed | timeout
+string outcome                  # completed | emergency_landed | crashed | timeout | not_flown
 bool collided
 float64 min_obstacle_distance   # smallest horizontal distance to a building [m]
 float64 final_soc               # [0, 1]
