@@ -65,7 +65,9 @@ def battery_failed(r: dict, thresholds: Thresholds = CLOUD) -> bool:
 OUTCOMES = {
     "misses": lambda on, off: lost(off) and (lost(on) or int(on["alarms"]) == 0),
     "saves": lambda on, off: lost(off) and not lost(on),
-    "false alarms": lambda on, off: bool(int(on["diverted"])) and safely_completed(off),
+    # a diversion, or a hold on the pad (the check before take-off), of a flight that would have completed
+    "false alarms": lambda on, off: (bool(int(on["diverted"])) or on.get("outcome") == "not_flown") and
+                                     safely_completed(off),
     "needless losses": lambda on, off: lost(on) and not lost(off),
 }
 FORECASTS = {  # column of the first assessment, and the event of the off-flight it forecasts

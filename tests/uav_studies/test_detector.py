@@ -26,6 +26,12 @@ def test_each_mission_is_a_miss_a_save_a_false_alarm_or_a_needless_loss_by_its_p
     assert counts == {"misses": (2, 6), "saves": (2, 6), "false alarms": (1, 6), "needless losses": (1, 6)}
 
 
+def test_a_flight_held_on_the_pad_that_would_have_completed_is_a_false_alarm():
+    held = dict(row(1, "on", completed=0), outcome="not_flown")
+    rows = [row(1, "off"), held, row(2, "off", completed=0, soc=0.05), dict(row(2, "on", completed=0), outcome="not_flown")]
+    assert detector.outcome_counts(rows)["false alarms"] == (1, 2)  # mission 2 would have ended under the floor
+
+
 def test_a_calibrated_forecast_has_the_event_at_its_rate_and_a_low_brier_score():
     rng = np.random.default_rng(3)
     p = rng.uniform(0.0, 1.0, 2000)
