@@ -38,14 +38,15 @@ def test_a_budget_that_is_no_probability_names_the_field():
 
 def test_under_a_budget_of_005_motor_fault_is_replanned_before_its_fault(params):
     """The tight pass by b2 is predicted at 0.36 from the first assessment on, before the fault (25 s): under
-    the paper's tau_fail 0.8 the cloud waits for the fault; under a budget of 0.05 it takes at once a way to
-    the goal through the middle of the street (the route search), which keeps the budget after the fault too."""
+    the paper's tau_fail 0.8 the cloud waits for the fault; under a budget of 0.05 it takes, on the pad, a way
+    to the goal west of b1 (the route search), and after the fault a DE replan keeps that way within the budget."""
     from uav_direct.loop import DirectConfig, fly_direct
     from uav_model.scenario import load_scenario
 
     sc = load_scenario("motor_fault")
     s = fly_direct(sc, params, sc.seed, DirectConfig(assessor=dataclasses.replace(AssessorConfig(), risk_budget=0.05)))
-    (first,) = s["replans"]
-    assert first["time"] < 25.0 and first["risk_before"] > 0.3 and first["risk_after"] <= 0.05 and first["accepted"]
-    assert first["planner"] == "route" and max(first["reassessed"]) <= 0.05
+    first, *after = s["replans"]
+    assert first["time"] < 10.0 and first["risk_before"] > 0.3 and first["risk_after"] <= 0.05 and first["accepted"]
+    assert first["planner"] == "route" and s["clearance"] is None  # the route is the answer on the pad
+    assert after and all(r["time"] > 25.0 and r["risk_after"] <= 0.05 and r["accepted"] for r in after)
     assert s["outcome"] == "completed" and not s["collided"] and s["min_obstacle_distance_m"] > 3.0
