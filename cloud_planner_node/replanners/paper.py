@@ -11,11 +11,11 @@ already under way is not sent either, so that equally doomed landings do not chu
 Under a risk budget (AssessorConfig.risk_budget) the choice is the operator's: the plan predicted at or
 under the budget at the least cost: a plan that keeps the mission (it lands at the goal) comes before one
 that gives it up, one that flies the route's remaining waypoints before a shortcut that skips some, and a
-shorter predicted flight before a longer one. The candidates are scored
-cheapest first, and a dearer search runs only while none keeps the budget: the route search's other ways
-to the goal and back to the route (route_search, one batched prediction), then the DE against a collision,
-then the landing (not on the pad, before take-off: there the answer is to stay). Where none keeps the budget, the one predicted safest is sent, if it is better than the
-active plan, and the log says so.
+shorter predicted flight before a longer one. The candidates are scored cheapest first, and a dearer search
+runs only while none keeps the budget: the route search's other ways to the goal and back to the route
+(route_search, one batched prediction), then the DE against a collision, then the landing (not on the pad,
+before take-off: there the answer is to stay). Where none keeps the budget, the one predicted safest is
+sent, if it is better than the active plan, and the log says so.
 """
 from __future__ import annotations
 
@@ -28,7 +28,7 @@ from ..battery_replan import replan_battery
 from ..collision_replan import CollisionReplanConfig, replan_collision
 from ..de import DEConfig
 from ..risk import REPLAN_BATTERY, REPLAN_COLLISION
-from ..route_search import assessed_cost, search_routes
+from ..route_search import PlanCost, assessed_cost, search_routes
 from . import Kept, Replanned, ReplanRequest, register
 
 
@@ -91,19 +91,26 @@ def paper(r: ReplanRequest) -> Replanned | Kept:
 @dataclass(frozen=True)
 class _Option:
     replanned: Replanned
+    cost: PlanCost          # from the take-over
     keeps_mission: bool     # it lands at the goal (a route, the DE's), not at a landing spot
-    skipped: int            # the route's waypoints past the risk it does not fly
-    flight_time: float      # [s] predicted, from the take-over
+    skipped: int = 0        # the route's waypoints past the risk it does not fly
+    target: str = ""        # a route's: the goal, or the waypoint it rejoins
 
     @property
-    def cost(self) -> tuple:
+    def order(self) -> tuple:
         """The order of the options that keep the budget: the mission kept, its waypoints, a short flight."""
-        return not self.keeps_mission, self.skipped, self.flight_time
+        return not self.keeps_mission, self.skipped, self.cost.flight_time
+
+    def entry(self) -> dict:
+        """The summary's account of it, among those ``scored``."""
+        route = {"target": self.target, "skipped": self.skipped} if self.replanned.plan.planner == "route" else {}
+        return {"planner": self.replanned.plan.planner, **route,
+                "f_mfail": round(self.replanned.assessment.f_mfail, 4), **self.cost.entry()}
 
 
 def _option(r: ReplanRequest, replanned: Replanned) -> _Option:
     cost = assessed_cost(replanned.plan.waypoints, replanned.assessment, r.t_apply)
-    return _Option(replanned, not emergency_landing(replanned.plan), 0, cost.flight_time)
+    return _Option(replanned, cost, not emergency_landing(replanned.plan))
 
 
 def _within_budget(r: ReplanRequest) -> Replanned | Kept:
@@ -113,11 +120,9 @@ def _within_budget(r: ReplanRequest) -> Replanned | Kept:
     routes = search_routes(r.assessor, r.roadmap, r.belief, r.wind, r.plan, r.active, result, r.t_apply, r.plan_id,
                            r.seed + 1, traffic=r.traffic)
     seconds = time.perf_counter() - t0
-    scored = tuple({"planner": "route", "target": x.target, "skipped": x.skipped,
-                    "f_mfail": round(x.assessment.f_mfail, 4), **x.cost.entry()} for x in routes)
     lines = [f"route search: {len(routes)} alternatives scored in {seconds:.2f} s"]
-    options = [_Option(Replanned(x.plan, x.reference, x.assessment, seconds, ""), True, x.skipped,
-                       x.cost.flight_time) for x in routes]
+    options = [_Option(Replanned(x.plan, x.reference, x.assessment, seconds, ""), x.cost, True, x.skipped, x.target)
+               for x in routes]
 
     def keeps_budget(o: _Option) -> bool:
         return o.replanned.assessment.f_mfail <= budget
@@ -127,18 +132,14 @@ def _within_budget(r: ReplanRequest) -> Replanned | Kept:
         lines.append(line)
         if de is not None:
             options.append(_option(r, de))
-            scored += ({"planner": "de", "f_mfail": round(de.assessment.f_mfail, 4),
-                        **assessed_cost(de.plan.waypoints, de.assessment, r.t_apply).entry()},)
     if not any(map(keeps_budget, options)) and not r.on_pad:
         landing = _landing(r)
         lines.append(landing.summary)
         options.append(_option(r, landing))
-        scored += ({"planner": "prm", "f_mfail": round(landing.assessment.f_mfail, 4),
-                    **assessed_cost(landing.plan.waypoints, landing.assessment, r.t_apply).entry()},)
     if not options:
         return Kept(f"{'; '.join(lines)}; nothing found")
     within = [o for o in options if keeps_budget(o)]
-    best = (min(within, key=lambda o: o.cost) if within
+    best = (min(within, key=lambda o: o.order) if within
             else min(options, key=lambda o: o.replanned.assessment.f_mfail))
     chosen = best.replanned
     summary = (f"{'; '.join(lines)}; budget {budget:g}: {chosen.plan.planner} plan {r.plan_id}, f_mfail "
@@ -146,4 +147,5 @@ def _within_budget(r: ReplanRequest) -> Replanned | Kept:
                f"{'' if within else ', over the budget: the safest found'}")
     if chosen.assessment.f_mfail >= result.f_mfail:
         return Kept(f"{summary}; nothing better than plan {r.plan.plan_id}, kept")
-    return Replanned(chosen.plan, chosen.reference, chosen.assessment, time.perf_counter() - t0, summary, scored)
+    return Replanned(chosen.plan, chosen.reference, chosen.assessment, time.perf_counter() - t0, summary,
+                     tuple(o.entry() for o in options))
