@@ -35,7 +35,7 @@ from uav_interfaces.contract import (ACTIVE_PLAN, CLEARANCE, CLOCK, CLOUD_NODE, 
                                      VIZ_PREDICTION_BAND, WIND, Topic, qualified, vehicle_id, vehicle_places)
 from uav_interfaces.lockstep import AckSchedule
 from uav_interfaces.odometry import state_from_odometry
-from uav_interfaces.plan_auth import announced_by, load_key, sign
+from uav_interfaces.plan_auth import announced_by, load_key, sign, unsealed
 from uav_interfaces.plan_codec import plan_from_msg, plan_to_msg
 from uav_interfaces.ros import (END_EVENTS, CountingPublisher, declare_config, diagnostics, published_counts, publisher,
                                 qos, seconds, stamp, subscription, sync_ack, topic_qos)
@@ -64,6 +64,9 @@ def belief_from_messages(odom: Odometry, battery: BatteryEstimate, health: Healt
                   np.array(health.motor_friction), np.array(health.motor_friction_std),
                   health.battery_capacity, health.battery_capacity_std, health.battery_r0, health.battery_r0_std,
                   battery.onboard_soc)
+
+
+EARLY_STATUS = 100  # mission/status messages kept until the flight nonce is known
 
 
 def _risk_message(t: float, plan_id: int, result: Assessment, compute_time: float) -> RiskAssessment:
@@ -198,6 +201,9 @@ class CloudVehicle:
         self.plan_key = load_key(self.vehicle_id, key_file or None)
         self.flight_nonce: list[int] = []  # from the vehicle's signed active plan (uav_interfaces/plan_auth.py)
         self.forged_active_plans = 0
+        self.forged_status: dict[str, int] = {}  # mission/status messages refused, by reason (plan_auth.unsealed)
+        self.status_sequence = 0  # of the last one taken
+        self._early_status: list[MissionStatus] = []
         self.odometry, self.battery, self.health = StampedHistory(), StampedHistory(), StampedHistory()
         self.wind: WindBelief | None = None
         self.end_time = math.inf  # of the flight: no tick after it is assessed
@@ -252,11 +258,29 @@ class CloudVehicle:
                          f"({self.forged_active_plans} so far)", "warning")
             return
         self.flight_nonce = list(msg.flight_nonce)
+        early, self._early_status = self._early_status, []
+        for status in early:  # sent before the nonce that seals them was known here
+            self._on_status(status)
         t = seconds(msg.header.stamp)
         if self.planner.activate(plan_from_msg(msg), seconds(msg.start_time), t):
             self.log(f"assessment at t={t:.2f} s: plan {msg.plan_id} active")
 
     def _on_status(self, msg: MissionStatus) -> None:
+        """The vehicle's events, when its simulator sealed them in this flight, each newer than the last (those
+        that come before its signed active plan wait for the nonce, a bounded few)."""
+        if not self.flight_nonce and len(self._early_status) < EARLY_STATUS:
+            self._early_status.append(msg)
+            return
+        refused = unsealed(msg, self.plan_key, self.vehicle_id, bytes(self.flight_nonce))
+        if not refused and msg.sequence <= self.status_sequence:
+            refused = "sequence"
+        if refused:
+            self.forged_status[refused] = self.forged_status.get(refused, 0) + 1
+            if sum(self.forged_status.values()) % 100 == 1:
+                self.log(f"mission/status ignored ({refused}): not this flight's simulator's, or a replay "
+                         f"({self.forged_status} so far)", "warning")
+            return
+        self.status_sequence = msg.sequence
         if msg.event in END_EVENTS:
             self.end_time = min(self.end_time, seconds(msg.header.stamp))
         if msg.event == MissionStatus.PLAN_REJECTED and self.planner.rejected(msg.plan_id):
@@ -320,8 +344,9 @@ class CloudVehicle:
         p = self.planner
         values = {"assessments": self.pub_risk.count, "plans_sent": self.pub_plan.count, "failures": p.failures,
                   "stale_estimates": p.stale, "unflyable_replans": p.unflyable,
-                  "forged_active_plans": self.forged_active_plans}
+                  "forged_active_plans": self.forged_active_plans,
+                  **{f"status_refused_{reason}": n for reason, n in sorted(self.forged_status.items())}}
         name = self.node.get_fully_qualified_name()
         return diagnostics(t, name if not self.tag else f"{name}: {self.vehicle_id}", self.vehicle_id,
                            f"{self.pub_risk.count} assessments, {self.pub_plan.count} plans sent",
-                           values, warn=bool(p.failures or p.unflyable or self.forged_active_plans))
+                           values, warn=bool(p.failures or p.unflyable or self.forged_active_plans or self.forged_status))

@@ -79,6 +79,17 @@ def read_messages(path: str | Path, topics: list[str]) -> dict[str, list]:
             for topic, items in _read(path, topics).items()}
 
 
+def read_ros_messages(path: str | Path, topics: list[str]) -> dict[str, list]:
+    """Every message of ``topics`` in the bag at ``path``, deserialized by rclpy, in bag order: as the nodes
+    received them, for what checks a seal (uav_interfaces.plan_auth works on rclpy's messages)."""
+    from rclpy.serialization import deserialize_message
+
+    from uav_interfaces.ros import message_class
+
+    return {topic: [deserialize_message(raw, message_class(msgtype)) for msgtype, raw in items]
+            for topic, items in _read(path, topics).items()}
+
+
 def _read(path: str | Path, topics: list[str]) -> dict[str, list[tuple[str, bytes]]]:
     from rosbags.highlevel import AnyReader
 

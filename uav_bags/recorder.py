@@ -3,17 +3,22 @@
 Messages are time-stamped with the sim time of the latest /clock (the bag is on sim time). As a lock-step
 peer it acknowledges the /clock (every tick, or every ``ack_period`` of sim time for a clock source that
 gives it a wider window) only once all the contract topics it expects have a publisher, so that the
-simulator does not run ahead of it and nothing is missed.
+simulator does not run ahead of it and nothing is missed. It records everything that comes, but takes a
+vehicle's outcome, which ends the run, only from that vehicle's simulator in this flight: sealed with the
+vehicle's key (``keys``; none: no outcome is taken) and the flight nonce of its signed active plan (uav_interfaces.plan_auth); anything
+else on truth/outcome is counted in ``refused_outcomes``, by reason.
 """
 from __future__ import annotations
 
 from rclpy.node import Node
 from rclpy.serialization import deserialize_message
 from rosgraph_msgs.msg import Clock
-from uav_msgs.msg import MissionOutcome, SyncAck
+from uav_msgs.msg import MissionOutcome, MissionPlan, SyncAck
 
-from uav_interfaces.contract import CLOCK, NAMESPACE, OUTCOME, SYNC_ACK, TOPICS, Topic, qualified
+from uav_interfaces.contract import (ACTIVE_PLAN, CLOCK, NAMESPACE, OUTCOME, SYNC_ACK, TOPICS, Topic, qualified,
+                                     vehicle_id)
 from uav_interfaces.lockstep import AckSchedule
+from uav_interfaces.plan_auth import announced_by, unsealed
 from uav_interfaces.ros import message_class, publisher, qos, subscription, sync_ack, topic_qos
 from uav_interfaces.work import WorkTimes
 
@@ -29,7 +34,7 @@ class RecorderNode(Node):
 
     def __init__(self, bag_path: str, namespace: str = NAMESPACE, topics: list[Topic] | None = None,
                  expect: tuple[Topic, ...] = (), name: str = "recorder", ack_period: float = 0.0,
-                 vehicles: tuple[str, ...] = (), **kwargs):
+                 vehicles: tuple[str, ...] = (), keys: dict[str, bytes] | None = None, **kwargs):
         super().__init__(name, namespace=namespace, **kwargs)
         self.vehicles = vehicles or (namespace,)
         self.bag = BagWriter(bag_path)
@@ -37,6 +42,9 @@ class RecorderNode(Node):
         self.work = WorkTimes()  # "record": writing the bag
         self._next_flush = int(FLUSH_PERIOD * 1e9)
         self.outcomes: dict[str, MissionOutcome] = {}  # by vehicle namespace
+        self.keys = keys or {}  # by vehicle namespace; without its key a vehicle's outcome is not taken
+        self.nonces: dict[str, bytes] = {}  # by vehicle namespace, from its signed active plan
+        self.refused_outcomes: dict[str, int] = {}  # by reason (plan_auth.unsealed)
         self.expect = sorted({qualified(ns, t.name) for ns in self.vehicles for t in expect})
         self._ready = not self.expect
         self._acks = AckSchedule(ack_period)
@@ -57,9 +65,24 @@ class RecorderNode(Node):
         def callback(data: bytes) -> None:
             with self.work.timed("record"):
                 self.bag.write(full, topic.type, data, self.sim_time_ns)
-            if topic == OUTCOME:
-                self.outcomes[full.removesuffix("/" + topic.name)] = deserialize_message(data, MissionOutcome)
+            namespace = full.removesuffix("/" + topic.name)
+            if topic == ACTIVE_PLAN and namespace in self.keys and namespace not in self.nonces:
+                msg = deserialize_message(data, MissionPlan)
+                if announced_by(msg, self.keys[namespace], vehicle_id(namespace)):
+                    self.nonces[namespace] = bytes(msg.flight_nonce)
+            elif topic == OUTCOME:
+                self._outcome(namespace, deserialize_message(data, MissionOutcome))
         return callback
+
+    def _outcome(self, namespace: str, msg: MissionOutcome) -> None:
+        if namespace not in self.keys:
+            return
+        refused = unsealed(msg, self.keys[namespace], vehicle_id(namespace), self.nonces.get(namespace, b""))
+        if refused:
+            self.refused_outcomes[refused] = self.refused_outcomes.get(refused, 0) + 1
+            self.get_logger().warning(f"{namespace}/{OUTCOME.name} ignored ({refused}): not this flight's simulator's")
+        else:
+            self.outcomes.setdefault(namespace, msg)
 
     def _on_clock(self, data: bytes) -> None:
         clock = deserialize_message(data, Clock)

@@ -145,7 +145,7 @@ class GraphRun:
             self._add_view()
         # the recorder holds the clock until it has found the publishers it must not miss, the cloud's among them
         expect = ONBOARD_TOPICS + (CLOUD_TOPICS if self.cfg.cloud else ())
-        self.recorder = RecorderNode(str(self.out / "bag"), self.layout.node_namespace, expect=expect,
+        self.recorder = RecorderNode(str(self.out / "bag"), self.layout.node_namespace, expect=expect, keys=self.keys,
                                      ack_period=RECORDER_ACK_PERIOD, vehicles=self.layout.namespaces, context=context)
         self.executor.add_node(self.recorder)
         if sys.stderr.isatty():  # the progress line, only on a terminal
@@ -303,7 +303,7 @@ class GraphRun:
                    "cut": self.cut and [self.cut.cut_at, self.cut.restored_at],
                    **{h.name: {"address": h.address, **hosts.counters(h)} for h in hosts.hosts}},
                "mode": "realtime" if cfg.realtime else "deterministic", "realtime_factor": cfg.realtime or None,
-               "stopped": stopped}
+               "stopped": stopped, "refused_outcomes": dict(self.recorder.refused_outcomes)}
         seeds = fleet_seeds(fleet, cfg.seed)
         vehicles = {}
         for i, (name, ns, scenario) in enumerate(zip(layout.names, layout.namespaces, fleet.scenarios)):

@@ -21,7 +21,7 @@ from uav_model.events import FlightResult
 from uav_model.plan import REASON_NAMES
 from uav_model.route_rules import MAX_WAYPOINTS
 
-from uav_bags.bag import read_messages
+from uav_bags.bag import read_ros_messages
 
 
 def vehicle_outcome(o, sim_time: float) -> dict:
@@ -66,7 +66,7 @@ def risk_summary(bag: Path, key: bytes, namespace: str = NAMESPACE) -> dict:
     """
     vehicle = vehicle_id(namespace)
     names = [qualified(namespace, t.name) for t in (RISK, PLAN, ACTIVE_PLAN, DIAGNOSTICS)]
-    msgs = read_messages(bag, names)
+    msgs = read_ros_messages(bag, names)
     risk, plans, active, diagnostics = (msgs[name] for name in names)
 
     def t(m) -> float:

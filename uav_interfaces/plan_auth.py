@@ -1,4 +1,5 @@
-"""Authenticated plans (and the cloud's answer on the pad, uav_msgs/Clearance), bound to one vehicle and one flight (the Fast DDS wheel has no security plugins).
+"""Authenticated plans, and everything else the vehicle's side and the cloud decide on, bound to one vehicle
+and one flight (the Fast DDS wheel has no security plugins).
 
 The scheme follows MAVLink 2 message signing: a secret key per vehicle shared with its ground side,
 made out of band (``scripts/setup.sh``), and a truncation-free HMAC-SHA256 over every field of the
@@ -12,6 +13,9 @@ starts and announces on its own plan, ``mission/active_plan``, which it signs wi
   within ``max_age`` of sim time, and its id is newer than the active plan's (a plan replayed within the
   flight is refused, uav_sim_node.flight.Flight.validate). The oversized are refused before any hashing.
 - The cloud takes the nonce only from an active plan whose signature matches.
+- What the vehicle's side reports (its status with a sequence number, its outcome) is sealed the same
+  way (:func:`seal`): its key, its id and the flight nonce; a receiver names why it refuses one
+  (:func:`unsealed`).
 - Not protected against: someone who holds the key file (it is the trust anchor, like MAVLink's secret
   key); reading the traffic (nothing is encrypted); denial of service (a flood costs the vehicle one
   HMAC per plan and is counted; an active plan replayed from an earlier flight can make the cloud sign
@@ -32,8 +36,12 @@ import secrets
 import stat
 import struct
 import sys
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
+
+import numpy as np
 
 KEY_BYTES = 32
 NONCE_BYTES = 16
@@ -96,33 +104,53 @@ def new_nonce() -> bytes:
     return secrets.token_bytes(NONCE_BYTES)
 
 
+_NUMBERS = {"boolean": "?", "octet": "u1", "char": "u1", "uint8": "u1", "int8": "i1", "int16": "<i2",
+            "uint16": "<u2", "int32": "<i4", "uint32": "<u4", "int64": "<i8", "uint64": "<u8", "float": "<f4",
+            "double": "<f8"}  # rosidl field type -> its little-endian numpy dtype
+
+
 def _text(value: str) -> bytes:
     raw = value.encode()
     return struct.pack("<I", len(raw)) + raw
 
 
+def _encoder(field_type: str):
+    """How to encode one field of ``field_type`` (a rosidl type string: ``double``, ``string<=8``,
+    ``sequence<uint8>``, ``double[36]``, ``std_msgs/Header``, ...) into bytes of a fixed layout."""
+    sequence = field_type.startswith("sequence<")
+    inner = field_type[len("sequence<"):-1].split(",")[0] if sequence else field_type.split("[")[0]
+    counted = sequence or "[" in field_type  # every array carries its length: no two layouts share bytes
+    one: Callable[[Any], bytes]
+    if inner.startswith(("string", "wstring")):
+        one = _text
+    elif inner in _NUMBERS:
+        dtype = np.dtype(_NUMBERS[inner])
+        if counted:
+            return lambda value: struct.pack("<I", len(value)) + np.asarray(value, dtype).tobytes()
+        return lambda value: np.asarray(value, dtype).tobytes()
+    else:
+        one = canonical
+    if counted:
+        return lambda value: struct.pack("<I", len(value)) + b"".join(one(v) for v in value)
+    return one
+
+
+_LAYOUTS: dict[type, tuple] = {}  # by message class: (field name, its encoder), the signature left out
+
+
+def _layout(cls: type) -> tuple:
+    if cls not in _LAYOUTS:
+        fields = getattr(cls, "get_fields_and_field_types")().items()  # every rclpy message class has it
+        _LAYOUTS[cls] = tuple((name, _encoder(t)) for name, t in fields if name != "signature")
+    return _LAYOUTS[cls]
+
+
 def canonical(msg) -> bytes:
-    """The signed content of a uav_msgs/MissionPlan or Clearance: every field but the signature, in a fixed
-    little-endian encoding."""
-    if not hasattr(msg, "waypoints"):
-        return _clearance(msg)
-    h, s = msg.header, msg.start_time
-    nonce = bytes(msg.flight_nonce)
-    out = [struct.pack("<iI", h.stamp.sec, h.stamp.nanosec), _text(h.frame_id),
-           struct.pack("<QB", msg.plan_id, msg.reason), _text(msg.planner), struct.pack("<iI", s.sec, s.nanosec),
-           struct.pack("<I", len(msg.waypoints))]
-    out += [struct.pack("<4d", w.position.x, w.position.y, w.position.z, w.arrival_time) for w in msg.waypoints]
-    out += [struct.pack("<d?", msg.cruise_speed, msg.ends_with_landing), _text(msg.issuer), _text(msg.vehicle_id),
-            struct.pack("<I", len(nonce)), nonce]
-    return b"".join(out)
-
-
-def _clearance(msg) -> bytes:
-    """The signed content of a uav_msgs/Clearance, the cloud's answer on the pad."""
-    h, nonce = msg.header, bytes(msg.flight_nonce)
-    return b"".join([struct.pack("<iI", h.stamp.sec, h.stamp.nanosec), _text(h.frame_id),
-                     struct.pack("<Q?d", msg.plan_id, msg.cleared, msg.f_mfail), _text(msg.reason),
-                     _text(msg.vehicle_id), struct.pack("<I", len(nonce)), nonce])
+    """The signed content of any ROS message: every field but ``signature``, in declaration order and a fixed
+    little-endian encoding (strings and arrays with their lengths; numbers as their wire type, so a value
+    reads back the same on the far side). Not the CDR bytes rclpy serializes: their alignment padding is
+    left uninitialised, and differs from one serialization of the same message to the next."""
+    return b"".join(encode(getattr(msg, name)) for name, encode in _layout(type(msg)))
 
 
 def _mac(msg, key: bytes) -> bytes:
@@ -137,6 +165,23 @@ def sign(msg, key: bytes):
 
 def verify(msg, key: bytes) -> bool:
     return hmac.compare_digest(bytes(msg.signature), _mac(msg, key))
+
+
+def seal(msg, key: bytes, vehicle_id: str, nonce: bytes):
+    """``msg`` (a message with ``vehicle_id``, ``flight_nonce`` and ``signature`` fields) bound to this vehicle
+    and flight and signed (in place, and returned): one function for everything the vehicle's side reports."""
+    msg.vehicle_id, msg.flight_nonce = vehicle_id, list(nonce)
+    return sign(msg, key)
+
+
+def unsealed(msg, key: bytes, vehicle_id: str, nonce: bytes) -> str:
+    """Why ``msg`` is not sealed (:func:`seal`) for this vehicle in this flight: ``signature``, ``vehicle``
+    or ``nonce``; "" when it is."""
+    if not verify(msg, key):
+        return "signature"
+    if msg.vehicle_id != vehicle_id:
+        return "vehicle"
+    return "" if bytes(msg.flight_nonce) == nonce and nonce else "nonce"
 
 
 def announced_by(msg, key: bytes, vehicle_id: str) -> bool:

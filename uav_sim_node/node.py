@@ -37,7 +37,7 @@ from uav_interfaces.contract import (ACTIVE_PLAN, BASE_FRAME, BATTERY, CLEARANCE
                                      VIZ_PLAN, WIND, qualified, vehicle_frame, vehicle_id, vehicle_places)
 from uav_interfaces.lockstep import LockstepBarrier
 from uav_interfaces.odometry import state_from_odometry
-from uav_interfaces.plan_auth import authenticate, load_key, new_nonce, sign, stale, verify
+from uav_interfaces.plan_auth import authenticate, load_key, new_nonce, seal, sign, stale, verify
 from uav_interfaces.plan_codec import plan_from_msg, plan_to_msg
 from uav_interfaces.ros import (STATUS_CODES, CountingPublisher, declare_config, diagnostics, identity_transform,
                                 message_class, odometry_transform, published_counts, publisher, qos,
@@ -224,6 +224,7 @@ class VehiclePort:
                          topic_qos(ESTIMATE_ODOMETRY, 1000))
         self._pending: list[tuple[float, Plan]] = []
         self._unreported_logged = 0
+        self._status_sequence = 0  # mission/status messages sealed so far (plan_auth.seal)
         self._publish_events(flight.events)
         # the scenario file itself, so that a bag alone is enough to draw the map (scripts/plot_mission.py)
         self.pub[SCENARIO].publish(String(data=scenario_text))
@@ -420,9 +421,11 @@ class VehiclePort:
         for e in events:
             text = f"t={e.time:.2f} s {e.kind} plan {e.plan_id} {e.detail}".rstrip()
             self.log(text, warn=e.kind in WARNINGS)
-            self.pub[STATUS].publish(MissionStatus(
+            self._status_sequence += 1
+            self.pub[STATUS].publish(seal(MissionStatus(
                 header=self._header(e.time, MAP_FRAME), event=STATUS_CODES[e.kind], plan_id=e.plan_id,
-                waypoint_index=e.waypoint_index, detail=e.detail))
+                waypoint_index=e.waypoint_index, detail=e.detail, sequence=self._status_sequence),
+                self.plan_key, self.vehicle_id, self.nonce))
 
     def _publish_diagnostics(self, t: float) -> None:
         p = self.plans
@@ -436,11 +439,11 @@ class VehiclePort:
         """Announce how the flight ended on truth/outcome (latched), with the closest the hull came to each
         of the ``others`` of a fleet."""
         o = self.flight.ended()
-        self.pub[OUTCOME].publish(MissionOutcome(
+        self.pub[OUTCOME].publish(seal(MissionOutcome(
             header=self._header(o.sim_time, MAP_FRAME), outcome=o.outcome, collided=o.collided,
             min_obstacle_distance=o.min_obstacle_distance, final_soc=o.final_soc, sim_time=o.sim_time,
             landing_spot=o.landing_spot, route_progress=o.route_progress, vehicles=others,
-            vehicle_separation=separations))
+            vehicle_separation=separations), self.plan_key, self.vehicle_id, self.nonce))
         self.log(f"outcome {o.outcome} at t={o.sim_time:.2f} s")
 
 

@@ -9,3 +9,6 @@ string landing_spot             # name of the spot landed on, empty if none
 float64 route_progress          # share of the mission route's length flown, [0, 1] (uav_model/route_progress.py)
 string[] vehicles               # in a fleet: every other vehicle, in the fleet's order (empty: flown alone)
 float64[] vehicle_separation    # the closest this vehicle's hull came to each of them [m] (< 0: they touched)
+string vehicle_id               # the vehicle whose simulator reports it
+uint8[] flight_nonce            # this flight's nonce, as on the vehicle's signed active plan
+uint8[] signature               # HMAC-SHA256 with the vehicle's key over the message serialized with this empty (plan_auth.seal)
