@@ -21,22 +21,22 @@ from dataclasses import dataclass
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
-from nav_msgs.msg import Odometry, Path
+from nav_msgs.msg import Path
 from rclpy.node import Node
-from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Header
 from visualization_msgs.msg import MarkerArray
-from uav_msgs.msg import (BatteryEstimate, Clearance, HealthEstimate, MissionPlan, MissionStatus, RiskAssessment, SyncAck,
-                          WindForecast)
+from uav_msgs.msg import (BatteryEstimate, Clearance, HealthEstimate, MissionPlan, MissionStatus, RiskAssessment,
+                          SealedOdometry, SyncAck, SyncTick, WindForecast)
 
 from uav_interfaces import viz
-from uav_interfaces.contract import (ACTIVE_PLAN, CLEARANCE, CLOCK, CLOUD_NODE, DIAGNOSTICS, DIAGNOSTICS_RATE, ESTIMATE_BATTERY,
-                                     ESTIMATE_HEALTH, ESTIMATE_ODOMETRY, PLAN, RISK, STATUS, SYNC_ACK, VIZ_PREDICTED_PATH,
+from uav_interfaces.contract import (ACTIVE_PLAN, CLEARANCE, CLOUD_NODE, SYNC_TICK, DIAGNOSTICS, DIAGNOSTICS_RATE, ESTIMATE_BATTERY,
+                                     ESTIMATE_HEALTH, ESTIMATE_SEALED_ODOMETRY, PLAN, RISK, STATUS, SYNC_ACK, VIZ_PREDICTED_PATH,
                                      VIZ_PREDICTION_BAND, WIND, Topic, qualified, vehicle_id, vehicle_places)
 from uav_interfaces.lockstep import AckSchedule
 from uav_interfaces.odometry import state_from_odometry
-from uav_interfaces.plan_auth import announced_by, load_key, sign, unsealed
+from uav_interfaces.plan_auth import announced_by, load_key
 from uav_interfaces.plan_codec import plan_from_msg, plan_to_msg
+from uav_interfaces.seals import Sealer, SealCheck
 from uav_interfaces.ros import (END_EVENTS, CountingPublisher, declare_config, diagnostics, published_counts, publisher,
                                 qos, seconds, stamp, subscription, sync_ack, topic_qos)
 from uav_interfaces.work import WorkTimes
@@ -55,7 +55,7 @@ from .risk import Assessment
 
 
 
-def belief_from_messages(odom: Odometry, battery: BatteryEstimate, health: HealthEstimate) -> Belief:
+def belief_from_messages(odom: SealedOdometry, battery: BatteryEstimate, health: HealthEstimate) -> Belief:
     """The cloud's Belief from the estimator's messages (twist rotated from base_link to map)."""
     x, p = state_from_odometry(odom)
     return Belief(seconds(odom.header.stamp), x[:3], p[:3, :3], x[3:6], p[3:6, 3:6], x[6:9], p[6:9, 6:9],
@@ -64,9 +64,6 @@ def belief_from_messages(odom: Odometry, battery: BatteryEstimate, health: Healt
                   np.array(health.motor_friction), np.array(health.motor_friction_std),
                   health.battery_capacity, health.battery_capacity_std, health.battery_r0, health.battery_r0_std,
                   battery.onboard_soc)
-
-
-EARLY_STATUS = 100  # mission/status messages kept until the flight nonce is known
 
 
 def _risk_message(t: float, plan_id: int, result: Assessment, compute_time: float) -> RiskAssessment:
@@ -153,7 +150,8 @@ class CloudPlannerNode(Node):
         self._next_diagnostics = math.inf  # from the first /clock tick on
         self.pub_ack = publisher(self, SyncAck, SYNC_ACK.name, qos(SYNC_ACK.qos))
         self.acks = AckSchedule(p.ack_period)
-        subscription(self, Clock, CLOCK.name, self._on_clock, topic_qos(CLOCK, 1000))
+        self._take_tick = self.vehicles[0].check.taking(SYNC_TICK.name, self._on_clock)
+        subscription(self, SyncTick, SYNC_TICK.name, self._on_tick, topic_qos(SYNC_TICK, 1000))
         self.get_logger().info(f"scenario '{p.scenario}', vehicles {places}, {assessor_config.samples} samples, "
                                f"every {planner_config.period:g} s, "
                                f"replanning {'on' if planner_config.replan else 'off'}")
@@ -168,7 +166,15 @@ class CloudPlannerNode(Node):
         super().destroy_node()
 
     # -- assessment ----------------------------------------------------------------------------------------
-    def _on_clock(self, msg: Clock) -> None:
+    def _on_tick(self, msg: SyncTick) -> None:
+        """The clock's tick, sealed by the first vehicle's simulator, whose key seals the acknowledgements: its
+        flight is known from the first tick (behind a link the active plan comes a latency later)."""
+        lead = self.vehicles[0]
+        if not lead.seal.nonce and lead.check.vouches(msg):
+            lead.flight(bytes(msg.flight_nonce))
+        self._take_tick(msg)
+
+    def _on_clock(self, msg: SyncTick) -> None:
         now = seconds(msg.clock)
         if not self.clocked:  # started (or restarted) mid-mission: the schedule begins now
             self.clocked = True
@@ -187,7 +193,7 @@ class CloudPlannerNode(Node):
             for v in self.vehicles:
                 self.pub_diag.publish(v.diagnostics(now))
         if self.acks.due(now, bool(decisions)):
-            self.pub_ack.publish(sync_ack(self, now, now))
+            self.pub_ack.publish(self.vehicles[0].seal(SYNC_ACK.name, sync_ack(self, now, now)))  # a fleet: the first's key
 
 
 class CloudVehicle:
@@ -199,11 +205,11 @@ class CloudVehicle:
         self.vehicle_id = vehicle_id(namespace)
         self.tag = f"{self.vehicle_id}: " if tag else ""  # a fleet's log lines name the vehicle
         self.plan_key = load_key(self.vehicle_id, key_file or None)
-        self.flight_nonce: list[int] = []  # from the vehicle's signed active plan (uav_interfaces/plan_auth.py)
+        # the plans, the clearance and the assessments it sends, sealed to the flight nonce of the vehicle's signed
+        # active plan; and what it takes from the vehicle's side, only as sealed so (uav_interfaces.seals)
+        self.seal = Sealer(self.plan_key, self.vehicle_id)
+        self.check = SealCheck(self.plan_key, self.vehicle_id, lambda text: self.log(text, "warning"))
         self.forged_active_plans = 0
-        self.forged_status: dict[str, int] = {}  # mission/status messages refused, by reason (plan_auth.unsealed)
-        self.status_sequence = 0  # of the last one taken
-        self._early_status: list[MissionStatus] = []
         self.odometry, self.battery, self.health = StampedHistory(), StampedHistory(), StampedHistory()
         self.wind: WindBelief | None = None
         self.end_time = math.inf  # of the flight: no tick after it is assessed
@@ -219,12 +225,15 @@ class CloudVehicle:
         def sub(kind, topic: Topic, callback, depth: int | None = None) -> None:
             subscription(node, kind, qualified(namespace, topic.name), callback, topic_qos(topic, depth))
 
-        sub(Odometry, ESTIMATE_ODOMETRY, lambda m: _keep(self.odometry, m), 1000)
-        sub(BatteryEstimate, ESTIMATE_BATTERY, lambda m: _keep(self.battery, m), 1000)
-        sub(HealthEstimate, ESTIMATE_HEALTH, self._on_health, 100)
+        def sealed(kind, topic: Topic, callback, depth: int | None = None) -> None:
+            sub(kind, topic, self.check.taking(topic.name, callback), depth)
+
+        sealed(SealedOdometry, ESTIMATE_SEALED_ODOMETRY, lambda m: _keep(self.odometry, m), 1000)
+        sealed(BatteryEstimate, ESTIMATE_BATTERY, lambda m: _keep(self.battery, m), 1000)
+        sealed(HealthEstimate, ESTIMATE_HEALTH, self._on_health, 100)
+        sealed(MissionStatus, STATUS, self._on_status)
         sub(WindForecast, WIND, self._on_wind)
         sub(MissionPlan, ACTIVE_PLAN, self._on_plan, 100)
-        sub(MissionStatus, STATUS, self._on_status)
 
     def log(self, text: str, level: str = "info") -> None:
         logger = self.node.get_logger()
@@ -257,30 +266,17 @@ class CloudVehicle:
                 self.log(f"mission/active_plan {msg.plan_id} ignored: not signed by vehicle {self.vehicle_id} "
                          f"({self.forged_active_plans} so far)", "warning")
             return
-        self.flight_nonce = list(msg.flight_nonce)
-        early, self._early_status = self._early_status, []
-        for status in early:  # sent before the nonce that seals them was known here
-            self._on_status(status)
+        self.flight(bytes(msg.flight_nonce))
         t = seconds(msg.header.stamp)
         if self.planner.activate(plan_from_msg(msg), seconds(msg.start_time), t):
             self.log(f"assessment at t={t:.2f} s: plan {msg.plan_id} active")
 
+    def flight(self, nonce: bytes) -> None:
+        """The vehicle's flight: what the cloud seals with, and takes only if sealed with."""
+        self.seal.nonce = nonce
+        self.check.know(nonce)
+
     def _on_status(self, msg: MissionStatus) -> None:
-        """The vehicle's events, when its simulator sealed them in this flight, each newer than the last (those
-        that come before its signed active plan wait for the nonce, a bounded few)."""
-        if not self.flight_nonce and len(self._early_status) < EARLY_STATUS:
-            self._early_status.append(msg)
-            return
-        refused = unsealed(msg, self.plan_key, self.vehicle_id, bytes(self.flight_nonce))
-        if not refused and msg.sequence <= self.status_sequence:
-            refused = "sequence"
-        if refused:
-            self.forged_status[refused] = self.forged_status.get(refused, 0) + 1
-            if sum(self.forged_status.values()) % 100 == 1:
-                self.log(f"mission/status ignored ({refused}): not this flight's simulator's, or a replay "
-                         f"({self.forged_status} so far)", "warning")
-            return
-        self.status_sequence = msg.sequence
         if msg.event in END_EVENTS:
             self.end_time = min(self.end_time, seconds(msg.header.stamp))
         if msg.event == MissionStatus.PLAN_REJECTED and self.planner.rejected(msg.plan_id):
@@ -308,10 +304,9 @@ class CloudVehicle:
         r = d.assessment
         self._publish_assessment(d.belief_time, plan_id, r, d.seconds)
         if (c := d.clearance) is not None:
-            msg = Clearance(header=Header(stamp=stamp(now), frame_id="map"), plan_id=plan_id, cleared=c.cleared,
-                            f_mfail=c.f_mfail, reason=c.reason, vehicle_id=self.vehicle_id,
-                            flight_nonce=self.flight_nonce)
-            self.pub_clearance.publish(sign(msg, self.plan_key))
+            self.pub_clearance.publish(self.seal(CLEARANCE.name, Clearance(
+                header=Header(stamp=stamp(now), frame_id="map"), plan_id=plan_id, cleared=c.cleared,
+                f_mfail=c.f_mfail, reason=c.reason)))
             self.log(f"on the pad: {'cleared' if c.cleared else 'held, ' + c.reason}", "info" if c.cleared else "warning")
         text = (f"t={d.belief_time:.2f} s plan {plan_id}: f_mfail {r.f_mfail:.3f} (F_c {r.fc_max:.3f} "
                 f"at {r.fc_max_time:.1f} s, F_rul {r.frul_max:.3f}), T_avail {r.t_avail:.1f} s, {d.seconds:.2f} s")
@@ -327,14 +322,13 @@ class CloudVehicle:
 
     def _send(self, plan, now: float, t_belief: float, assessment: Assessment, seconds_taken: float) -> None:
         msg = plan_to_msg(plan, now, now + self.planner.config.plan_delay)  # start_time: the assumed take-over
-        msg.issuer, msg.vehicle_id, msg.flight_nonce = (self.node.get_fully_qualified_name(), self.vehicle_id,
-                                                        self.flight_nonce)
-        self.pub_plan.publish(sign(msg, self.plan_key))
+        msg.issuer = self.node.get_fully_qualified_name()
+        self.pub_plan.publish(self.seal(PLAN.name, msg))
         self._publish_assessment(t_belief, plan.plan_id, assessment, seconds_taken)
 
     def _publish_assessment(self, t: float, plan_id: int, result: Assessment, seconds_taken: float) -> None:
         """The assessment on ``risk``, and its predicted mean path and 95 % band for the viewers."""
-        self.pub_risk.publish(_risk_message(t, plan_id, result, seconds_taken))
+        self.pub_risk.publish(self.seal(RISK.name, _risk_message(t, plan_id, result, seconds_taken)))
         flying = np.isfinite(result.path_mean[:, 0])
         self.pub_path.publish(viz.path(t, result.path_mean[flying], result.times[flying]))
         self.pub_band.publish(viz.band_markers(t, result.path_mean[flying], result.path_band[flying]))
@@ -344,9 +338,8 @@ class CloudVehicle:
         p = self.planner
         values = {"assessments": self.pub_risk.count, "plans_sent": self.pub_plan.count, "failures": p.failures,
                   "stale_estimates": p.stale, "unflyable_replans": p.unflyable,
-                  "forged_active_plans": self.forged_active_plans,
-                  **{f"status_refused_{reason}": n for reason, n in sorted(self.forged_status.items())}}
+                  "forged_active_plans": self.forged_active_plans, **self.check.counts()}
         name = self.node.get_fully_qualified_name()
         return diagnostics(t, name if not self.tag else f"{name}: {self.vehicle_id}", self.vehicle_id,
                            f"{self.pub_risk.count} assessments, {self.pub_plan.count} plans sent",
-                           values, warn=bool(p.failures or p.unflyable or self.forged_active_plans or self.forged_status))
+                           values, warn=bool(p.failures or p.unflyable or self.forged_active_plans or self.check.refused))

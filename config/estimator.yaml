@@ -22,6 +22,8 @@
     checkpoint_period: 0.1
     # prefix of this vehicle's frames but map (a fleet's vehicle: its name and a slash, 'uav2/')
     frame_prefix: ''
+    # the vehicle's plan key; empty: ~/.config/uav_risk/keys/<vehicle>.key (UAV_KEY_DIR)
+    plan_key_file: ''
     # -- EstimatorConfig (estimator_node.estimator)
     # rate of the navigation estimates ([Hz]; range 0.1 .. 1000)
     odometry_rate: 50.0

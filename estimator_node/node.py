@@ -28,23 +28,26 @@ from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import TwistWithCovarianceStamped
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
-from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import BatteryState, Imu, MagneticField, NavSatFix, NavSatStatus
 from std_msgs.msg import Header
 from tf2_msgs.msg import TFMessage
-from uav_msgs.msg import BatteryEstimate, EscTelemetry, HealthEstimate, MissionStatus, SyncAck
+from uav_msgs.msg import (BatteryEstimate, EscTelemetry, HealthEstimate, MissionPlan, MissionStatus, SealedOdometry,
+                          SyncAck, SyncTick)
 
-from uav_interfaces.contract import (BASE_FRAME, BATTERY, CLOCK, DIAGNOSTICS, DIAGNOSTICS_RATE, ESC, ESTIMATE_BATTERY,
-                                     ESTIMATE_HEALTH, ESTIMATE_ODOMETRY, ESTIMATOR_NODE, GPS_FIX, GPS_VEL, IMU, MAG,
+from uav_interfaces.contract import (ACTIVE_PLAN, BASE_FRAME, BATTERY, DIAGNOSTICS, SYNC_TICK, DIAGNOSTICS_RATE, ESC,
+                                     ESTIMATE_BATTERY, ESTIMATE_HEALTH, ESTIMATE_ODOMETRY, ESTIMATE_SEALED_ODOMETRY,
+                                     ESTIMATOR_NODE, GPS_FIX, GPS_VEL, IMU, MAG,
                                      MAP_FRAME, ODOM_FRAME, STATUS, SYNC_ACK, TF, TF_STATIC, Topic, vehicle_frame,
                                      vehicle_id)
 from uav_interfaces.odometry import POSE_STATES
+from uav_interfaces.plan_auth import announced_by, load_key
 from uav_interfaces.ros import (END_EVENTS, CountingPublisher, declare_config, diagnostics, identity_transform,
                                 odometry_transform, published_counts, publisher, qos, quaternion_from_euler, seconds,
                                 stamp, subscription, sync_ack, topic_qos)
+from uav_interfaces.seals import Sealer, SealCheck
 from uav_interfaces.work import WorkTimes
 from uav_model.geo import geodetic_to_enu
-from uav_model.parameters import parameter, vehicle_params_parameter
+from uav_model.parameters import parameter, plan_key_parameter, vehicle_params_parameter
 from uav_model.airframe import DEFAULT_PARAMS, load_params
 from uav_model.readings import BatteryReading, EscReading, GpsReading, ImuReading, MagReading, Reading
 from uav_model.vehicle import rotation_matrix
@@ -76,6 +79,7 @@ class EstimatorNodeConfig:
     checkpoint_period: float = parameter(0.1, "sim time between checkpoints", "s", low=0.001, high=3600.0)
     frame_prefix: str = parameter("", "prefix of this vehicle's frames but map (a fleet's vehicle: its name and "
                                       "a slash, 'uav2/')")
+    plan_key_file: str = plan_key_parameter()
 
 
 PARAMETER_GROUPS = (("", EstimatorNodeConfig), ("", EstimatorConfig), ("motor_health_", MotorHealthConfig))
@@ -102,6 +106,11 @@ class EstimatorNode(Node):
         self.diagnostics_period = 1.0 / p.diagnostics_rate
         self.checkpoint_path = Path(p.checkpoint) if p.checkpoint else None
         self.vehicle_id = vehicle_id(self.get_namespace())
+        # the estimates are sealed to the flight the vehicle announces (uav_interfaces.seals): until it is known,
+        # nothing is estimated and the clock is not acknowledged
+        key = load_key(self.vehicle_id, p.plan_key_file or None)
+        self.seal = Sealer(key, self.vehicle_id)
+        self.check = SealCheck(key, self.vehicle_id, self.get_logger().warning)  # the clock it steps on
         self.frame_prefix = p.frame_prefix
         self.checkpoint_period = p.checkpoint_period
         if self.checkpoint_period <= 0:
@@ -129,6 +138,7 @@ class EstimatorNode(Node):
         def counting(msg_type, topic: Topic) -> CountingPublisher:
             return CountingPublisher(publisher(self, msg_type, topic.name, topic_qos(topic)))
         self.pub_odom = counting(Odometry, ESTIMATE_ODOMETRY)
+        self.pub_sealed_odom = counting(SealedOdometry, ESTIMATE_SEALED_ODOMETRY)
         self.pub_battery = counting(BatteryEstimate, ESTIMATE_BATTERY)
         self.pub_health = counting(HealthEstimate, ESTIMATE_HEALTH)
         self.pub_diag = counting(DiagnosticArray, DIAGNOSTICS)
@@ -141,7 +151,9 @@ class EstimatorNode(Node):
                                       (BatteryState, BATTERY, self._on_battery), (EscTelemetry, ESC, self._on_esc)):
             subscription(self, kind, topic.name, callback, topic_qos(topic, 1000))
         subscription(self, MissionStatus, STATUS.name, self._on_status, topic_qos(STATUS))
-        subscription(self, Clock, CLOCK.name, self._on_clock, topic_qos(CLOCK, 1000))
+        subscription(self, MissionPlan, ACTIVE_PLAN.name, self._on_active_plan, topic_qos(ACTIVE_PLAN, 100))
+        subscription(self, SyncTick, SYNC_TICK.name, self.check.taking(SYNC_TICK.name, self._on_clock),
+                     topic_qos(SYNC_TICK, 1000))
         self._imu_topic = self.resolve_topic_name(IMU.name)
         self._sensors_found = False
         if self.warm_start is None:
@@ -203,17 +215,23 @@ class EstimatorNode(Node):
         self._push(EscReading(seconds(m.header.stamp), np.array(m.voltage_command), np.array(m.current),
                               np.array(m.speed)))
 
+    def _on_active_plan(self, m: MissionPlan) -> None:
+        """The flight's nonce, from the vehicle's own signed announcement (the first: it is the flight's)."""
+        if not self.seal.nonce and announced_by(m, self.seal.key, self.vehicle_id):
+            self.seal.nonce = bytes(m.flight_nonce)
+            self.check.know(self.seal.nonce)
+
     def _on_status(self, m: MissionStatus) -> None:
         if m.event in END_EVENTS:
             self.finish()
 
     # -- processing --------------------------------------------------------------------------------------
-    def _on_clock(self, m: Clock) -> None:
+    def _on_clock(self, m: SyncTick) -> None:
         until = seconds(m.clock) - self.delay
         self.process_until(until)
         self._sensors_found = self._sensors_found or self.count_publishers(self._imu_topic) > 0
         if self._sensors_found:
-            self.pub_ack.publish(sync_ack(self, max(until, 0.0), seconds(m.clock)))
+            self.pub_ack.publish(self.seal(SYNC_ACK.name, sync_ack(self, max(until, 0.0), seconds(m.clock))))
 
     def process_until(self, until: float) -> None:
         """Run the filters over every buffered reading stamped up to ``until`` and publish the results."""
@@ -253,19 +271,22 @@ class EstimatorNode(Node):
         if isinstance(out, NavigationEstimate):
             odometry = self._odometry(out)
             self.pub_odom.publish(odometry)
+            self.pub_sealed_odom.publish(self.seal(ESTIMATE_SEALED_ODOMETRY.name, SealedOdometry(
+                header=odometry.header, child_frame_id=odometry.child_frame_id, pose=odometry.pose,
+                twist=odometry.twist)))
             self.pub_tf.publish(TFMessage(transforms=[odometry_transform(odometry, self.frame(ODOM_FRAME))]))
         elif isinstance(out, BatteryEstimateOut):
-            self.pub_battery.publish(BatteryEstimate(
+            self.pub_battery.publish(self.seal(ESTIMATE_BATTERY.name, BatteryEstimate(
                 header=Header(stamp=stamp(out.t), frame_id=self.frame(BASE_FRAME)), soc=out.soc, soc_variance=out.soc_variance,
                 diffusion_current=out.diffusion_current, diffusion_current_variance=out.diffusion_current_variance,
-                voltage=out.voltage, current=out.current, onboard_soc=out.onboard_soc))
+                voltage=out.voltage, current=out.current, onboard_soc=out.onboard_soc)))
         elif isinstance(out, HealthEstimateOut):
-            self.pub_health.publish(HealthEstimate(
+            self.pub_health.publish(self.seal(ESTIMATE_HEALTH.name, HealthEstimate(
                 header=Header(stamp=stamp(out.t), frame_id=self.frame(BASE_FRAME)),
                 motor_resistance=out.motor_resistance.tolist(), motor_resistance_std=out.motor_resistance_std.tolist(),
                 motor_friction=out.motor_friction.tolist(), motor_friction_std=out.motor_friction_std.tolist(),
                 motor_fault=[bool(f) for f in out.motor_fault], battery_capacity=out.capacity,
-                battery_capacity_std=out.capacity_std, battery_r0=out.r0, battery_r0_std=out.r0_std))
+                battery_capacity_std=out.capacity_std, battery_r0=out.r0, battery_r0_std=out.r0_std)))
             if out.motor_fault.any():
                 self.get_logger().warning(f"motor fault: motors {[int(i) + 1 for i in np.flatnonzero(out.motor_fault)]}"
                                           f", R_eq {np.round(out.motor_resistance, 3).tolist()} ohm", once=True)
@@ -303,7 +324,7 @@ class EstimatorNode(Node):
     # -- end ---------------------------------------------------------------------------------------------
     def published(self) -> dict[str, int]:
         """Messages published per topic."""
-        return published_counts([self.pub_odom, self.pub_battery, self.pub_health, self.pub_diag, self.pub_tf,
+        return published_counts([self.pub_odom, self.pub_sealed_odom, self.pub_battery, self.pub_health, self.pub_diag, self.pub_tf,
                                  self.pub_tf_static])
 
     def finish(self) -> None:

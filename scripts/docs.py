@@ -35,11 +35,11 @@ DOCS = ROOT / "docs"
 
 
 def topics() -> str:
-    from uav_interfaces.contract import CLOCK, NAMESPACE, QOS_KINDS, SYNC_ACK, TOPICS
+    from uav_interfaces.contract import CLOCK, NAMESPACE, QOS_KINDS, SYNC_ACK, SYNC_TICK, TOPICS
 
     lines = [f"| topic (relative: in the vehicle's namespace, `{NAMESPACE}` alone) | type | QoS (reliability, "
              "durability, depth) | recorded sensor stream |", "|---|---|---|---|"]
-    for t in (CLOCK, SYNC_ACK, *TOPICS.values()):
+    for t in (CLOCK, SYNC_TICK, SYNC_ACK, *TOPICS.values()):
         reliability, durability, depth = QOS_KINDS[t.qos]
         lines.append(f"| `{t.name}` | `{t.type}` | {t.qos}: {reliability}, {durability}, {depth} | "
                      f"{'yes' if t.sensor else ''} |")

@@ -1,4 +1,6 @@
-"""Replay node: republish a recorded flight's sensor topics (and /clock) on sim time.
+"""Replay node: republish a recorded flight's sensor topics, the vehicle's announcements of its active plan
+(which carry the flight nonce the estimates are sealed to, uav_interfaces.seals) and its sealed clock ticks
+(each also on /clock), on sim time.
 
 Downstream nodes run with ``use_sim_time`` and see the flight as the vehicle sent it. Messages go out in
 the order the simulator published them: by header stamp, /clock after the readings of its own stamp
@@ -12,11 +14,13 @@ import struct
 import time as wallclock
 from pathlib import Path
 
+from builtin_interfaces.msg import Time
 from rclpy.node import Node
+from rosgraph_msgs.msg import Clock
 from rosbags.highlevel import AnyReader
 from uav_msgs.msg import SyncAck
 
-from uav_interfaces.contract import CLOCK, NAMESPACE, SYNC_ACK, TOPICS, qualified
+from uav_interfaces.contract import ACTIVE_PLAN, CLOCK, NAMESPACE, SYNC_ACK, SYNC_TICK, TOPICS, qualified
 from uav_interfaces.lockstep import LockstepBarrier
 from uav_interfaces.ros import message_class, publisher, qos, seconds, subscription, topic_qos
 
@@ -38,14 +42,17 @@ class ReplayNode(Node):
         self.rate = rate
         self.barrier = LockstepBarrier(dict.fromkeys(peers, window))
         wanted = {qualified(namespace, n): t for n, t in TOPICS.items() if t.sensor}
-        wanted[CLOCK.name] = CLOCK
+        wanted[qualified(namespace, ACTIVE_PLAN.name)] = ACTIVE_PLAN
+        self._tick = qualified(namespace, SYNC_TICK.name)
+        wanted[self._tick] = SYNC_TICK
         self._reader = AnyReader([Path(bag)])
         self._reader.open()
         conns = [c for c in self._reader.connections if c.topic in wanted]
         self.pub = {c.topic: publisher(self, message_class(c.msgtype), c.topic, topic_qos(wanted[c.topic]))
                     for c in conns}
+        self.pub[CLOCK.name] = publisher(self, Clock, CLOCK.name, topic_qos(CLOCK))
         recorded = [(conn, raw) for conn, _, raw in self._reader.messages(connections=conns)]
-        recorded.sort(key=lambda item: (header_stamp_ns(item[1]), item[0].topic == CLOCK.name))
+        recorded.sort(key=lambda item: (header_stamp_ns(item[1]), item[0].topic == self._tick))
         self._messages = iter([(conn, header_stamp_ns(raw), raw) for conn, raw in recorded])
         self._next = next(self._messages, None)
         self.published: dict[str, int] = {}
@@ -77,6 +84,9 @@ class ReplayNode(Node):
             conn, _, raw = self._next
             self.pub[conn.topic].publish(bytes(raw))
             self.published[conn.topic] = self.published.get(conn.topic, 0) + 1
+            if conn.topic == self._tick:  # and on /clock, for use_sim_time
+                self.pub[CLOCK.name].publish(Clock(clock=Time(sec=t_ns // 1_000_000_000, nanosec=t_ns % 1_000_000_000)))
+                self.published[CLOCK.name] = self.published.get(CLOCK.name, 0) + 1
             self._next = next(self._messages, None)
         self.time = t_ns * 1e-9
 

@@ -42,7 +42,7 @@ from uav_sim_node.world import fleet_seeds
 from uav_graph.hosts import HostPair, LinkCut
 from uav_graph.process import PUBLISHED_DIR, Reports, collect, published_by, work_by
 from uav_graph.run_config import CHECKPOINT, RECORDER_ACK_PERIOD, Layout, MissionConfig, node_parameters, processes
-from uav_graph.summary import cloud_summary, fleet_separation, vehicle_outcome
+from uav_graph.summary import cloud_summary, fleet_separation, refused_messages, vehicle_outcome
 from uav_graph.supervisor import Supervisor
 
 if TYPE_CHECKING:
@@ -193,7 +193,8 @@ class GraphRun:
             link = None if link.perfect else link
         if link is None:
             return []
-        self.relays = [LinkRelayNode(replace(link, seed=link.seed + k), namespace=ns, context=self.context)
+        self.relays = [LinkRelayNode(replace(link, seed=link.seed + k), self.keys[ns], namespace=ns,
+                                     context=self.context)
                        for k, ns in enumerate(self.layout.namespaces)]
         for relay in self.relays:
             self.executor.add_node(relay)
@@ -303,13 +304,14 @@ class GraphRun:
                    "cut": self.cut and [self.cut.cut_at, self.cut.restored_at],
                    **{h.name: {"address": h.address, **hosts.counters(h)} for h in hosts.hosts}},
                "mode": "realtime" if cfg.realtime else "deterministic", "realtime_factor": cfg.realtime or None,
-               "stopped": stopped, "refused_outcomes": dict(self.recorder.refused_outcomes)}
+               "stopped": stopped}
         seeds = fleet_seeds(fleet, cfg.seed)
         vehicles = {}
         for i, (name, ns, scenario) in enumerate(zip(layout.names, layout.namespaces, fleet.scenarios)):
             vehicles[name] = {"scenario": scenario.name, "scenario_file": scenario.source, "seed": seeds[i],
                               **vehicle_outcome(self.recorder.outcomes.get(ns), self.sim_time),
-                              **cloud_summary(self.out / "bag", self.keys[ns], ns)}
+                              **cloud_summary(self.out / "bag", self.keys[ns], ns),
+                              "refused": refused_messages(self.out / "bag", self.keys[ns], ns)}
         if layout.single:
             return vehicles[layout.names[0]] | run | messages
         for i, (name, entry) in enumerate(vehicles.items()):

@@ -60,8 +60,9 @@ DIAGNOSTICS_RATE = 1.0  # [Hz] of every node's /diagnostics report (the estimato
 
 CLOCK = Topic("/clock", "rosgraph_msgs/msg/Clock", "reliable")
 SYNC_ACK = Topic("sync/ack", "uav_msgs/msg/SyncAck", "reliable")
+SYNC_TICK = Topic("sync/tick", "uav_msgs/msg/SyncTick", "reliable")  # /clock, sealed: what the peers step on
 
-# Every topic of the graph but the clock and the lock-step acks (above); a name without a leading slash is
+# Every topic of the graph but the clock, its ticks and the lock-step acks (above); a name without a leading slash is
 # relative to the vehicle's namespace.
 IMU = Topic("imu", "sensor_msgs/msg/Imu", "sensor", True)
 MAG = Topic("mag", "sensor_msgs/msg/MagneticField", "sensor", True)
@@ -70,7 +71,8 @@ GPS_VEL = Topic("gps/vel", "geometry_msgs/msg/TwistWithCovarianceStamped", "sens
 BATTERY = Topic("battery", "sensor_msgs/msg/BatteryState", "sensor", True)
 ESC = Topic("esc", "uav_msgs/msg/EscTelemetry", "sensor", True)
 WIND = Topic("weather/wind", "uav_msgs/msg/WindForecast", "latched", True)
-ESTIMATE_ODOMETRY = Topic("estimate/odometry", "nav_msgs/msg/Odometry", "reliable")
+ESTIMATE_ODOMETRY = Topic("estimate/odometry", "nav_msgs/msg/Odometry", "reliable")  # for tools
+ESTIMATE_SEALED_ODOMETRY = Topic("estimate/sealed_odometry", "uav_msgs/msg/SealedOdometry", "reliable")  # decided on
 ESTIMATE_BATTERY = Topic("estimate/battery", "uav_msgs/msg/BatteryEstimate", "reliable")
 ESTIMATE_HEALTH = Topic("estimate/health", "uav_msgs/msg/HealthEstimate", "latched")
 PLAN = Topic("plan", "uav_msgs/msg/MissionPlan", "latched")
@@ -93,11 +95,11 @@ TF = Topic("/tf", "tf2_msgs/msg/TFMessage", "reliable")
 TF_STATIC = Topic("/tf_static", "tf2_msgs/msg/TFMessage", "latched")
 
 TOPICS: dict[str, Topic] = {t.name: t for t in (
-    IMU, MAG, GPS_FIX, GPS_VEL, BATTERY, ESC, WIND, ESTIMATE_ODOMETRY, ESTIMATE_BATTERY, ESTIMATE_HEALTH, PLAN, ACTIVE_PLAN, CLEARANCE, RISK, STATUS, SCENARIO, TRUTH_ODOMETRY, TRUTH_STATE, OUTCOME, VIZ_CITY, VIZ_PLAN, VIZ_FLOWN_PATH, VIZ_PREDICTED_PATH, VIZ_PREDICTION_BAND, DIAGNOSTICS, TF, TF_STATIC)}
+    IMU, MAG, GPS_FIX, GPS_VEL, BATTERY, ESC, WIND, ESTIMATE_ODOMETRY, ESTIMATE_SEALED_ODOMETRY, ESTIMATE_BATTERY, ESTIMATE_HEALTH, PLAN, ACTIVE_PLAN, CLEARANCE, RISK, STATUS, SCENARIO, TRUTH_ODOMETRY, TRUTH_STATE, OUTCOME, VIZ_CITY, VIZ_PLAN, VIZ_FLOWN_PATH, VIZ_PREDICTED_PATH, VIZ_PREDICTION_BAND, DIAGNOSTICS, TF, TF_STATIC)}
 
 # The topic lists the nodes and tools share.
 SENSORS = (IMU, MAG, GPS_FIX, GPS_VEL, BATTERY, ESC)  # the onboard sensors, which the estimator fuses
-ESTIMATES = (ESTIMATE_ODOMETRY, ESTIMATE_BATTERY, ESTIMATE_HEALTH)  # the estimator's, which the cloud decides on
+ESTIMATES = (ESTIMATE_ODOMETRY, ESTIMATE_SEALED_ODOMETRY, ESTIMATE_BATTERY, ESTIMATE_HEALTH)  # the estimator's
 SIM_PUBLISHED = (*SENSORS, WIND, STATUS, SCENARIO, ACTIVE_PLAN, TRUTH_ODOMETRY, TRUTH_STATE, OUTCOME, DIAGNOSTICS, TF,
                  VIZ_PLAN, VIZ_FLOWN_PATH)  # the simulator's, per vehicle (and /viz/city, /tf_static once)
 UPLINK = (*ESTIMATES, ACTIVE_PLAN, STATUS)  # what the link carries from the vehicle to the cloud (the plan comes down)
@@ -135,5 +137,7 @@ def qos_kind(full_name: str) -> str | None:
     """The QoS kind of a fully qualified contract topic (``/uav1/imu``, ``/clock``), or None for another."""
     if full_name == CLOCK.name:
         return CLOCK.qos
+    if full_name.endswith("/" + SYNC_TICK.name):
+        return SYNC_TICK.qos
     found = [t for name, t in TOPICS.items() if full_name == name or full_name.endswith("/" + name)]
     return max(found, key=lambda t: len(t.name)).qos if found else None

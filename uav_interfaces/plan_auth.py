@@ -13,9 +13,7 @@ starts and announces on its own plan, ``mission/active_plan``, which it signs wi
   within ``max_age`` of sim time, and its id is newer than the active plan's (a plan replayed within the
   flight is refused, uav_sim_node.flight.Flight.validate). The oversized are refused before any hashing.
 - The cloud takes the nonce only from an active plan whose signature matches.
-- What the vehicle's side reports (its status with a sequence number, its outcome) is sealed the same
-  way (:func:`seal`): its key, its id and the flight nonce; a receiver names why it refuses one
-  (:func:`unsealed`).
+- Everything else that a flight or a decision turns on is sealed the same way (uav_interfaces.seals).
 - Not protected against: someone who holds the key file (it is the trust anchor, like MAVLink's secret
   key); reading the traffic (nothing is encrypted); denial of service (a flood costs the vehicle one
   HMAC per plan and is counted; an active plan replayed from an earlier flight can make the cloud sign
@@ -125,9 +123,12 @@ def _encoder(field_type: str):
         one = _text
     elif inner in _NUMBERS:
         dtype = np.dtype(_NUMBERS[inner])
+
+        def numbers(value) -> bytes:  # rclpy gives bytes (an octet, a byte array), or numbers
+            return bytes(value) if isinstance(value, bytes | bytearray) else np.asarray(value, dtype).tobytes()
         if counted:
-            return lambda value: struct.pack("<I", len(value)) + np.asarray(value, dtype).tobytes()
-        return lambda value: np.asarray(value, dtype).tobytes()
+            return lambda value: struct.pack("<I", len(value)) + numbers(value)
+        return numbers
     else:
         one = canonical
     if counted:
@@ -165,23 +166,6 @@ def sign(msg, key: bytes):
 
 def verify(msg, key: bytes) -> bool:
     return hmac.compare_digest(bytes(msg.signature), _mac(msg, key))
-
-
-def seal(msg, key: bytes, vehicle_id: str, nonce: bytes):
-    """``msg`` (a message with ``vehicle_id``, ``flight_nonce`` and ``signature`` fields) bound to this vehicle
-    and flight and signed (in place, and returned): one function for everything the vehicle's side reports."""
-    msg.vehicle_id, msg.flight_nonce = vehicle_id, list(nonce)
-    return sign(msg, key)
-
-
-def unsealed(msg, key: bytes, vehicle_id: str, nonce: bytes) -> str:
-    """Why ``msg`` is not sealed (:func:`seal`) for this vehicle in this flight: ``signature``, ``vehicle``
-    or ``nonce``; "" when it is."""
-    if not verify(msg, key):
-        return "signature"
-    if msg.vehicle_id != vehicle_id:
-        return "vehicle"
-    return "" if bytes(msg.flight_nonce) == nonce and nonce else "nonce"
 
 
 def announced_by(msg, key: bytes, vehicle_id: str) -> bool:

@@ -25,20 +25,21 @@ from sensor_msgs.msg import BatteryState, Imu, MagneticField, NavSatFix, NavSatS
 from std_msgs.msg import Header, String
 from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import MarkerArray
-from uav_msgs.msg import (Clearance, EscTelemetry, MissionOutcome, MissionPlan, MissionStatus, SyncAck, TruthState,
-                          WindForecast)
+from uav_msgs.msg import (Clearance, EscTelemetry, MissionOutcome, MissionPlan, MissionStatus, SealedOdometry, SyncAck, SyncTick,
+                          TruthState, WindForecast)
 
 from uav_interfaces import viz
-from uav_interfaces.contract import (ACTIVE_PLAN, BASE_FRAME, BATTERY, CLEARANCE, CLOCK, DIAGNOSTICS,
+from uav_interfaces.contract import (ACTIVE_PLAN, BASE_FRAME, BATTERY, CLEARANCE, CLOCK, DIAGNOSTICS, SYNC_TICK,
                                      DIAGNOSTICS_RATE, ESC,
-                                     ESTIMATE_ODOMETRY, GPS_FIX, GPS_FRAME, GPS_VEL, IMU, IMU_FRAME, MAG, MAG_FRAME,
+                                     ESTIMATE_SEALED_ODOMETRY, GPS_FIX, GPS_FRAME, GPS_VEL, IMU, IMU_FRAME, MAG, MAG_FRAME,
                                      MAP_FRAME, OUTCOME, PLAN, SCENARIO, SIM_NODE, SIM_PUBLISHED, STATUS, SYNC_ACK, TF,
                                      TF_STATIC, TRUTH_FRAME, TRUTH_ODOMETRY, TRUTH_STATE, VIZ_CITY, VIZ_FLOWN_PATH,
                                      VIZ_PLAN, WIND, qualified, vehicle_frame, vehicle_id, vehicle_places)
 from uav_interfaces.lockstep import LockstepBarrier
 from uav_interfaces.odometry import state_from_odometry
-from uav_interfaces.plan_auth import authenticate, load_key, new_nonce, seal, sign, stale, verify
+from uav_interfaces.plan_auth import authenticate, load_key, new_nonce, sign, stale, verify
 from uav_interfaces.plan_codec import plan_from_msg, plan_to_msg
+from uav_interfaces.seals import Sealer, SealCheck
 from uav_interfaces.ros import (STATUS_CODES, CountingPublisher, declare_config, diagnostics, identity_transform,
                                 message_class, odometry_transform, published_counts, publisher, qos,
                                 quaternion_from_euler, seconds, stamp, subscription, topic_qos)
@@ -126,8 +127,15 @@ class UavSimNode(Node):
         self.clock_pub = publisher(self, Clock, CLOCK.name, topic_qos(CLOCK))
         self.pub_city = CountingPublisher(publisher(self, MarkerArray, VIZ_CITY.name, topic_qos(VIZ_CITY)))
         self.pub_tf_static = CountingPublisher(publisher(self, TFMessage, TF_STATIC.name, topic_qos(TF_STATIC)))
-        for namespace in {own, *(v.namespace for v in self.vehicles)}:  # each peer acknowledges in its namespace
-            subscription(self, SyncAck, qualified(namespace, SYNC_ACK.name), self._on_ack, qos(SYNC_ACK.qos))
+        # each peer acknowledges in its namespace, sealed with that vehicle's key (a node serving a fleet, in the
+        # node's own: the first vehicle's)
+        checks = {v.namespace: v.check for v in self.vehicles}
+        seals = {v.namespace: v.seal for v in self.vehicles}
+        self.tick_pubs = [(publisher(self, SyncTick, qualified(ns, SYNC_TICK.name), topic_qos(SYNC_TICK)),
+                           seals.get(ns, self.vehicles[0].seal)) for ns in sorted({own, *seals})]
+        for namespace in {own, *checks}:
+            subscription(self, SyncAck, qualified(namespace, SYNC_ACK.name),
+                         self._on_ack(checks.get(namespace, self.vehicles[0].check)), qos(SYNC_ACK.qos))
         first = fleet.scenarios[0]
         self.pub_city.publish(viz.city_markers(first.city, first.landing_spots))
         self.pub_tf_static.publish(TFMessage(transforms=[
@@ -141,8 +149,11 @@ class UavSimNode(Node):
     def done(self) -> bool:
         return self.world.done
 
-    def _on_ack(self, msg: SyncAck) -> None:
-        self.barrier.ack(msg.node, seconds(msg.stamp), seconds(msg.clock))
+    def _on_ack(self, check: SealCheck):
+        def take(msg: SyncAck) -> None:
+            if check.admits(SYNC_ACK.name, msg, msg.node):
+                self.barrier.ack(msg.node, seconds(msg.stamp), seconds(msg.clock))
+        return take
 
     def take_over_at(self, issued: float, issuer: str, now: float) -> float:
         """When a plan stamped ``issued`` by ``issuer`` takes over: at once in real time, else after the
@@ -180,7 +191,7 @@ class UavSimNode(Node):
         t = lead.time
         if lead.due(CLOCK_RATE):
             self.clock_time = t
-            self.clock_pub.publish(Clock(clock=stamp(t)))
+            self.publish_clock()
         for v, go, was, found, raised in zip(self.vehicles, stepping, flown, readings, events):
             if go:
                 v.publish_step(was, found, raised)
@@ -190,9 +201,12 @@ class UavSimNode(Node):
         return published_counts([self.pub_city, self.pub_tf_static, *(p for v in self.vehicles for p in v.pub.values())])
 
     def publish_clock(self) -> None:
-        """Re-announce the last clock tick (while waiting for peers, so that they can acknowledge it): the
-        same time again, never a new one, so the ticks a peer sees do not depend on how long it took."""
+        """Announce the clock tick on /clock and, sealed, on each namespace's sync/tick; again while waiting for
+        peers, so that they can acknowledge it: the same time again, never a new one, so the ticks a peer sees
+        do not depend on how long it took."""
         self.clock_pub.publish(Clock(clock=stamp(self.clock_time)))
+        for pub, seal in self.tick_pubs:
+            pub.publish(seal(SYNC_TICK.name, SyncTick(clock=stamp(self.clock_time))))
 
     def publish_outcome(self) -> None:
         """Announce how each flight ended on its truth/outcome (latched): the runner stops the graph on them."""
@@ -212,6 +226,8 @@ class VehiclePort:
         self.tag = f"{self.vehicle_id}: " if frame_prefix else ""  # a fleet's log lines name the vehicle
         self.plan_key = load_key(self.vehicle_id, cfg.plan_key_file or None)
         self.nonce = new_nonce()
+        self.seal = Sealer(self.plan_key, self.vehicle_id, self.nonce)  # its status and outcome (uav_interfaces.seals)
+        self.check = SealCheck(self.plan_key, self.vehicle_id, lambda text: self.log(text, warn=True), self.nonce)
         self.plans = PlanIntake(cfg.plan_report_rate)
         self.plan_max_age = cfg.plan_max_age
         self.rejected_estimates = 0
@@ -220,11 +236,11 @@ class VehiclePort:
         subscription(node, MissionPlan, qualified(namespace, PLAN.name), self._on_plan,
                      topic_qos(PLAN, keep_all=True))
         if node.flies_on_estimate:
-            subscription(node, Odometry, qualified(namespace, ESTIMATE_ODOMETRY.name), self._on_estimate,
-                         topic_qos(ESTIMATE_ODOMETRY, 1000))
+            topic = ESTIMATE_SEALED_ODOMETRY
+            subscription(node, SealedOdometry, qualified(namespace, topic.name),
+                         self.check.taking(topic.name, self._on_estimate), topic_qos(topic, 1000))
         self._pending: list[tuple[float, Plan]] = []
         self._unreported_logged = 0
-        self._status_sequence = 0  # mission/status messages sealed so far (plan_auth.seal)
         self._publish_events(flight.events)
         # the scenario file itself, so that a bag alone is enough to draw the map (scripts/plot_mission.py)
         self.pub[SCENARIO].publish(String(data=scenario_text))
@@ -249,7 +265,7 @@ class VehiclePort:
             logger.info(self.tag + text)
 
     # -- inputs --------------------------------------------------------------------------------------
-    def _on_estimate(self, msg: Odometry) -> None:
+    def _on_estimate(self, msg: SealedOdometry) -> None:
         x, _ = state_from_odometry(msg)
         reason = self.flight.navigation.push(seconds(msg.header.stamp), x[:3], x[3:6])
         if reason:
@@ -421,29 +437,27 @@ class VehiclePort:
         for e in events:
             text = f"t={e.time:.2f} s {e.kind} plan {e.plan_id} {e.detail}".rstrip()
             self.log(text, warn=e.kind in WARNINGS)
-            self._status_sequence += 1
-            self.pub[STATUS].publish(seal(MissionStatus(
+            self.pub[STATUS].publish(self.seal(STATUS.name, MissionStatus(
                 header=self._header(e.time, MAP_FRAME), event=STATUS_CODES[e.kind], plan_id=e.plan_id,
-                waypoint_index=e.waypoint_index, detail=e.detail, sequence=self._status_sequence),
-                self.plan_key, self.vehicle_id, self.nonce))
+                waypoint_index=e.waypoint_index, detail=e.detail)))
 
     def _publish_diagnostics(self, t: float) -> None:
         p = self.plans
-        self.pub[DIAGNOSTICS].publish(diagnostics(
+        self.pub[DIAGNOSTICS].publish(self.seal.diagnostics(diagnostics(
             t, f"{qualified(self.namespace, self.node.get_name())}: plans", self.vehicle_id,
             f"plans received {p.received}, flown {p.flown}, rejected {p.rejected_total}",
-            p.counts() | {"estimates_rejected": self.rejected_estimates, "clearances_refused": self.forged_clearances},
-            warn=p.rejected_total > 0 or self.forged_clearances > 0))
+            p.counts() | {"estimates_rejected": self.rejected_estimates, "clearances_refused": self.forged_clearances}
+            | self.check.counts(), warn=p.rejected_total > 0 or self.forged_clearances > 0 or bool(self.check.refused))))
 
     def publish_outcome(self, others: list[str], separations: list[float]) -> None:
         """Announce how the flight ended on truth/outcome (latched), with the closest the hull came to each
         of the ``others`` of a fleet."""
         o = self.flight.ended()
-        self.pub[OUTCOME].publish(seal(MissionOutcome(
+        self.pub[OUTCOME].publish(self.seal(OUTCOME.name, MissionOutcome(
             header=self._header(o.sim_time, MAP_FRAME), outcome=o.outcome, collided=o.collided,
             min_obstacle_distance=o.min_obstacle_distance, final_soc=o.final_soc, sim_time=o.sim_time,
             landing_spot=o.landing_spot, route_progress=o.route_progress, vehicles=others,
-            vehicle_separation=separations), self.plan_key, self.vehicle_id, self.nonce))
+            vehicle_separation=separations)))
         self.log(f"outcome {o.outcome} at t={o.sim_time:.2f} s")
 
 

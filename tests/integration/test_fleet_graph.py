@@ -100,7 +100,7 @@ def test_one_bag_holds_each_vehicle_under_its_namespace_and_its_frames_under_its
     short = {t: (n, recorded.get(t, 0)) for t, n in published.items() if recorded.get(t, 0) < n}
     assert not short, short  # (published, recorded)
     kept = [t for t in published if t.startswith("/uav2/estimate/") or t.endswith(("/imu", "/truth/odometry"))]
-    assert len(kept) == 7 and {t: recorded[t] for t in kept} == {t: published[t] for t in kept}
+    assert len(kept) == 8 and {t: recorded[t] for t in kept} == {t: published[t] for t in kept}
     assert 0 < published["/uav1/estimate/odometry"] < recorded["/uav1/estimate/odometry"]
     with AnyReader([root / "on" / "bag"]) as reader:
         topics = {c.topic for c in reader.connections}

@@ -230,13 +230,21 @@ def test_separate_processes_give_the_same_summary_and_bind_only_loopback(in_proc
         first.pop(key, None)
         second.pop(key, None)
     assert second == first  # the published counts too: every process reported its own as it stopped
-    # and the onboard estimator computed exactly the same estimates in the other process layout
-    from uav_bags.bag import read_raw
+    # and the onboard estimator computed exactly the same estimates in the other process layout (sealed to
+    # another flight: the same fields but the nonce and the seal)
+    from uav_bags.bag import read_ros_messages
+    from uav_interfaces.plan_auth import canonical
 
-    topics = ["/uav1/estimate/odometry", "/uav1/estimate/battery", "/uav1/estimate/health"]
-    a, b = read_raw(in_process_run[0] / "bag", topics), read_raw(out / "bag", topics)
+    def content(msg) -> bytes:
+        if hasattr(msg, "flight_nonce"):
+            msg.flight_nonce = []
+        return canonical(msg)
+
+    topics = ["/uav1/estimate/odometry", "/uav1/estimate/sealed_odometry", "/uav1/estimate/battery",
+              "/uav1/estimate/health"]
+    a, b = read_ros_messages(in_process_run[0] / "bag", topics), read_ros_messages(out / "bag", topics)
     for topic in topics:
-        assert a[topic] and a[topic] == b[topic], topic
+        assert a[topic] and [content(m) for m in a[topic]] == [content(m) for m in b[topic]], topic
 
 
 def test_three_ros_tools_open_before_the_run_change_nothing(in_process_run, tmp_path, domain_id):
@@ -288,7 +296,7 @@ def test_replay_republishes_every_recorded_sensor_message(in_process_run, tmp_pa
     from uav_interfaces.executor import StaticSingleThreadedExecutor
 
     out, _ = in_process_run
-    sensors = [t for t in TOPICS.values() if t.sensor]
+    sensors = [t for t in TOPICS.values() if t.sensor] + [TOPICS["mission/active_plan"]]  # and the announcements
     context = rclpy.Context()
     rclpy.init(context=context, domain_id=domain_id)
     try:
@@ -312,7 +320,7 @@ def test_replay_republishes_every_recorded_sensor_message(in_process_run, tmp_pa
         stamps = [t for _, t, _ in again.messages(connections=first_imu)]
     assert want and all(replay.published[t] == n for t, n in want.items())
     for topic, n in want.items():
-        if topic != "/clock":
+        if topic not in ("/clock", "/uav1/sync/tick"):  # the clock: the recorder's own
             assert got[topic] == n, topic
     assert stamps == sorted(stamps) and stamps[-1] > 100e9  # recorded on the replayed sim time
 

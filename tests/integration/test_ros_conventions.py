@@ -20,6 +20,7 @@ def test_every_node_has_use_sim_time_and_its_ros_clock_follows_the_simulators_cl
     from uav_model.link import LinkConfig
     from uav_bags.recorder import RecorderNode
     from uav_graph.relay import LinkRelayNode
+    from uav_interfaces.plan_auth import load_key
     from uav_interfaces.executor import StaticSingleThreadedExecutor
     from uav_sim_node.node import UavSimNode
 
@@ -30,7 +31,7 @@ def test_every_node_has_use_sim_time_and_its_ros_clock_follows_the_simulators_cl
         nodes = [sim, EstimatorNode(namespace="/uav1", context=context),
                  CloudPlannerNode(namespace="/uav1", context=context),
                  RecorderNode(str(tmp_path / "bag"), "/uav1", context=context),
-                 LinkRelayNode(LinkConfig(latency=0.1), namespace="/uav1", context=context)]
+                 LinkRelayNode(LinkConfig(latency=0.1), load_key("uav1"), namespace="/uav1", context=context)]
         executor = StaticSingleThreadedExecutor(context=context)
         for node in nodes:
             executor.add_node(node)

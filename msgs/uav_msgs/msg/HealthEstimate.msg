@@ -9,3 +9,7 @@ float64 battery_capacity        # Q [A s]
 float64 battery_capacity_std    # [A s]
 float64 battery_r0              # R0 [ohm]
 float64 battery_r0_std          # [ohm]
+uint64 sequence                 # counts this flight's messages on the topic from 1: a replay is not newer
+string vehicle_id               # the vehicle it is about
+uint8[] flight_nonce            # this flight's nonce, as on the vehicle's signed active plan
+uint8[] signature               # HMAC-SHA256 with the vehicle's key over every other field (uav_interfaces/seals.py)

@@ -11,4 +11,4 @@ string[] vehicles               # in a fleet: every other vehicle, in the fleet'
 float64[] vehicle_separation    # the closest this vehicle's hull came to each of them [m] (< 0: they touched)
 string vehicle_id               # the vehicle whose simulator reports it
 uint8[] flight_nonce            # this flight's nonce, as on the vehicle's signed active plan
-uint8[] signature               # HMAC-SHA256 with the vehicle's key over the message serialized with this empty (plan_auth.seal)
+uint8[] signature               # HMAC-SHA256 with the vehicle's key over every other field (uav_interfaces/seals.py)

@@ -19,4 +19,4 @@ string detail                   # human-readable reason or description
 uint64 sequence                 # counts this flight's status messages from 1: a replay is not newer
 string vehicle_id               # the vehicle whose simulator reports it
 uint8[] flight_nonce            # this flight's nonce, as on the vehicle's signed active plan
-uint8[] signature               # HMAC-SHA256 with the vehicle's key over the message serialized with this empty (plan_auth.seal)
+uint8[] signature               # HMAC-SHA256 with the vehicle's key over every other field (uav_interfaces/seals.py)

@@ -25,3 +25,7 @@ string end_landing_spot         # the landing spot most samples land on, "" none
 float64 end_landing_share       # share of the samples landed on it, [0, 1]
 float64 end_time                # median sim time of the samples' ends [s]
 float64 end_soc                 # median state of charge at the samples' ends, [0, 1]
+uint64 sequence                 # counts this flight's messages on the topic from 1: a replay is not newer
+string vehicle_id               # the vehicle it is about
+uint8[] flight_nonce            # this flight's nonce, as on the vehicle's signed active plan
+uint8[] signature               # HMAC-SHA256 with the vehicle's key over every other field (uav_interfaces/seals.py)
