@@ -21,10 +21,10 @@ and every fake is counted by topic and reason.
 from __future__ import annotations
 
 import copy
-import threading
-from collections import Counter
 
 import pytest
+
+from .rogue import RogueNode
 
 pytestmark = [pytest.mark.ros, pytest.mark.mission]
 
@@ -33,39 +33,18 @@ NOT_COMPARED = {"refused", "wall_time_s", "work_s", "recorded_messages", "taken_
 RISKS = 500
 
 
-class Rogue(threading.Thread):
-    """A node of its own (own context) on /uav1's topics, with no key."""
+class Rogue(RogueNode):
+    """Every attack on /uav1's topics, one after the other in flight order."""
 
-    def __init__(self, domain_id: int):
-        super().__init__(daemon=True)
-        self.domain_id = domain_id
-        self.sent: Counter[str] = Counter()
-        self.stop = threading.Event()
-        self.error: BaseException | None = None
-
-    def run(self) -> None:
-        try:
-            self._attack()
-        except BaseException as exc:  # noqa: BLE001  (reported by the test)
-            self.error = exc
-
-    def _attack(self) -> None:  # noqa: PLR0915  (one attack after the other, in flight order)
-        import rclpy
+    def attack(self, node) -> None:  # noqa: PLR0915  (one attack after the other, in flight order)
         from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
         from rosgraph_msgs.msg import Clock
         from uav_msgs.msg import (BatteryEstimate, MissionOutcome, MissionStatus, RiskAssessment, SealedOdometry,
                                   SyncAck)
 
         from uav_interfaces.contract import TOPICS
-        from uav_interfaces.executor import StaticSingleThreadedExecutor
         from uav_interfaces.ros import qos, seconds, stamp, topic_qos
         from uav_interfaces.seals import seal
-
-        context = rclpy.Context()
-        rclpy.init(context=context, domain_id=self.domain_id)
-        node = rclpy.create_node("rogue", namespace="/uav1", context=context)
-        executor = StaticSingleThreadedExecutor(context=context)
-        executor.add_node(node)
 
         def pub(kind, name: str):
             return node.create_publisher(kind, name, topic_qos(TOPICS[name]))
@@ -86,58 +65,52 @@ class Rogue(threading.Thread):
         keep("odometry", SealedOdometry, "estimate/sealed_odometry")
         keep("battery", BatteryEstimate, "estimate/battery")
 
-        def spin(until) -> None:
-            while not until() and not self.stop.is_set():
-                executor.spin_once(timeout_sec=0.01)
+        spin = self.spin
 
         def fake_outcome() -> MissionOutcome:
             return MissionOutcome(outcome="completed", collided=False, min_obstacle_distance=42.0, final_soc=0.9,
                                   sim_time=seen["now"], route_progress=1.0, vehicle_id="uav1")
 
-        try:
-            spin(lambda: seen["now"] > 2.0 and seen["status"] is not None and seen["battery"] is not None)
-            landed = MissionStatus(event=MissionStatus.LANDED, plan_id=0, detail="rogue", sequence=10**6,
-                                   vehicle_id="uav1")
-            landed.header.stamp = stamp(seen["now"])
-            status.publish(landed)
-            status.publish(seen["status"])  # the vehicle's own, sealed, again
-            self.sent["status"] += 2
-            low = copy.deepcopy(seen["battery"])
-            low.soc, low.onboard_soc, low.sequence = 0.05, 0.05, low.sequence + 10**6  # altered: the seal breaks
-            battery.publish(low)
-            battery.publish(seen["battery"])  # a genuine one again: not newer
-            self.sent["battery"] += 2
-            spin(lambda: seen["now"] > 3.0)
-            clock.publish(Clock(clock=stamp(1e6)))
-            self.sent["clock"] += 1
-            for _ in range(20):
-                ack.publish(SyncAck(node="/uav1/cloud_planner", stamp=stamp(1e6), clock=stamp(1e6), sequence=10**6,
-                                    vehicle_id="uav1"))
-            self.sent["ack"] += 20
-            for i in range(RISKS):
-                risk.publish(RiskAssessment(plan_id=0, f_mfail=0.99, fc_max=0.99, decision=1, vehicle_id="uav1",
-                                            sequence=10**6 + i))
-            self.sent["risk"] += RISKS
-            report = DiagnosticStatus(name="/uav1/uav_sim: plans", hardware_id="uav1", values=[
-                KeyValue(key=k, value="999") for k in ("received", "flown", "queued", "unreported")])
-            diag.publish(DiagnosticArray(status=[report]))
-            self.sent["diagnostics"] += 1
-            spin(lambda: seen["now"] > 15.0)
-            while seen["now"] < 40.0 and not self.stop.is_set():  # 12 m north, 123 us later
-                fake = copy.deepcopy(seen["odometry"])
-                fake.header.stamp = stamp(seconds(fake.header.stamp) + 123e-6)
-                fake.pose.pose.position.y += 12.0
-                fake.sequence += 1
-                odometry.publish(fake)
-                self.sent["odometry"] += 1
-                spin(lambda now=seen["now"]: seen["now"] > now + 0.1)
-            outcome.publish(fake_outcome())
-            outcome.publish(seal(fake_outcome(), bytes(range(32)), "uav1", bytes(seen["status"].flight_nonce)))
-            self.sent["outcome"] += 2
-            spin(lambda: False)
-        finally:
-            node.destroy_node()
-            rclpy.try_shutdown(context=context)
+        spin(lambda: seen["now"] > 2.0 and seen["status"] is not None and seen["battery"] is not None)
+        landed = MissionStatus(event=MissionStatus.LANDED, plan_id=0, detail="rogue", sequence=10**6,
+                               vehicle_id="uav1")
+        landed.header.stamp = stamp(seen["now"])
+        status.publish(landed)
+        status.publish(seen["status"])  # the vehicle's own, sealed, again
+        self.sent["status"] += 2
+        low = copy.deepcopy(seen["battery"])
+        low.soc, low.onboard_soc, low.sequence = 0.05, 0.05, low.sequence + 10**6  # altered: the seal breaks
+        battery.publish(low)
+        battery.publish(seen["battery"])  # a genuine one again: not newer
+        self.sent["battery"] += 2
+        spin(lambda: seen["now"] > 3.0)
+        clock.publish(Clock(clock=stamp(1e6)))
+        self.sent["clock"] += 1
+        for _ in range(20):
+            ack.publish(SyncAck(node="/uav1/cloud_planner", stamp=stamp(1e6), clock=stamp(1e6), sequence=10**6,
+                                vehicle_id="uav1"))
+        self.sent["ack"] += 20
+        for i in range(RISKS):
+            risk.publish(RiskAssessment(plan_id=0, f_mfail=0.99, fc_max=0.99, decision=1, vehicle_id="uav1",
+                                        sequence=10**6 + i))
+        self.sent["risk"] += RISKS
+        report = DiagnosticStatus(name="/uav1/uav_sim: plans", hardware_id="uav1", values=[
+            KeyValue(key=k, value="999") for k in ("received", "flown", "queued", "unreported")])
+        diag.publish(DiagnosticArray(status=[report]))
+        self.sent["diagnostics"] += 1
+        spin(lambda: seen["now"] > 15.0)
+        while seen["now"] < 40.0 and not self.stop.is_set():  # 12 m north, 123 us later
+            fake = copy.deepcopy(seen["odometry"])
+            fake.header.stamp = stamp(seconds(fake.header.stamp) + 123e-6)
+            fake.pose.pose.position.y += 12.0
+            fake.sequence += 1
+            odometry.publish(fake)
+            self.sent["odometry"] += 1
+            spin(lambda now=seen["now"]: seen["now"] > now + 0.1)
+        outcome.publish(fake_outcome())
+        outcome.publish(seal(fake_outcome(), bytes(range(32)), "uav1", bytes(seen["status"].flight_nonce)))
+        self.sent["outcome"] += 2
+        spin(lambda: False)
 
 
 @pytest.fixture(scope="module")

@@ -13,12 +13,12 @@ the cloud's replan (the same as in flight A) flies, and the flight ends as the u
 from __future__ import annotations
 
 import copy
-import threading
 import time
-from collections import Counter
 
 import numpy as np
 import pytest
+
+from .rogue import RogueNode
 
 
 pytestmark = [pytest.mark.ros, pytest.mark.mission]
@@ -26,40 +26,24 @@ pytestmark = [pytest.mark.ros, pytest.mark.mission]
 FLOOD = 1000
 
 
-class Rogue(threading.Thread):
-    """A node of its own (own context) that attacks the plan topic of /uav1 as the flight goes."""
+class Rogue(RogueNode):
+    """Attacks the plan topic of /uav1 as the flight goes."""
 
     def __init__(self, domain_id: int, earlier_plan):
-        super().__init__(daemon=True)
-        self.domain_id, self.earlier_plan = domain_id, earlier_plan
-        self.sent: Counter[str] = Counter()   # what was sent, by the reason the vehicle must give
-        self.stop = threading.Event()
-        self.error: BaseException | None = None
+        super().__init__(domain_id)
+        self.earlier_plan = earlier_plan
 
-    def run(self) -> None:
-        try:
-            self._attack()
-        except BaseException as exc:  # noqa: BLE001  (reported by the test)
-            self.error = exc
-
-    def _attack(self) -> None:
-        import rclpy
+    def attack(self, node) -> None:
         from rclpy.qos import HistoryPolicy
         from rosgraph_msgs.msg import Clock
         from uav_msgs.msg import MissionPlan
 
         from uav_interfaces.contract import TOPICS
-        from uav_interfaces.executor import StaticSingleThreadedExecutor
         from uav_interfaces.plan_auth import load_key, sign
         from uav_interfaces.plan_codec import plan_to_msg
         from uav_interfaces.ros import seconds, topic_qos
         from uav_model.plan import REASON_COLLISION_RISK, Plan
 
-        context = rclpy.Context()
-        rclpy.init(context=context, domain_id=self.domain_id)
-        node = rclpy.create_node("rogue", namespace="/uav1", context=context)
-        executor = StaticSingleThreadedExecutor(context=context)
-        executor.add_node(node)
         qos = topic_qos(TOPICS["plan"], 5000)
         qos.history = HistoryPolicy.KEEP_LAST
         pub = node.create_publisher(MissionPlan, "plan", qos)
@@ -74,10 +58,7 @@ class Rogue(threading.Thread):
         node.create_subscription(Clock, "/clock", lambda m: seen.update(now=seconds(m.clock)), 10)
         key, other_key = load_key("uav1"), bytes(range(32))
         serial = iter(range(10**6, 10**7))
-
-        def spin(until) -> None:
-            while not until() and not self.stop.is_set():
-                executor.spin_once(timeout_sec=0.01)
+        spin = self.spin
 
         def plan(waypoints, nonce) -> MissionPlan:
             msg = plan_to_msg(Plan(next(serial), REASON_COLLISION_RISK, "rogue", np.asarray(waypoints, float), 1.0, True,
@@ -89,43 +70,39 @@ class Rogue(threading.Thread):
             pub.publish(msg)
             self.sent[reason] += 1
 
-        try:
-            spin(lambda: seen["active"] is not None and seen["now"] > 1.0)
-            nonce, route = bytes(seen["active"].flight_nonce), [[w.position.x, w.position.y, w.position.z]
-                                                                 for w in seen["active"].waypoints]
-            send(self.earlier_plan, "nonce")                                       # flight A's genuine plan
-            send(plan(route, nonce), "signature")                                  # unsigned
-            send(sign(plan(route, nonce), other_key), "signature")                 # another key
-            send(sign(plan(route, b"\0" * 16), key), "nonce")                      # the right key, no flight's nonce
-            nan = np.array(route)
-            nan[1, 0] = np.nan
-            send(sign(plan(nan, nonce), key), "content")                           # absurd, validly signed
-            send(sign(plan(np.array(route) + [1e9, 0, 0], nonce), key), "content")
-            empty = plan(route, nonce)
-            empty.waypoints = []
-            send(sign(empty, key), "content")
-            send(sign(plan(np.tile(route[0], (100_000, 1)), nonce), key), "oversized")
-            ahead = plan(route, nonce)
-            ahead.header.stamp.sec += 30  # stamped 30 s ahead of the vehicle's clock
-            send(sign(ahead, key), "stale")
-            spin(lambda: seen["now"] > 4.0)  # the flood, at 1 kHz, across the cloud's replan (about 5 s)
-            start = time.monotonic()
-            for i in range(FLOOD):
-                msg = plan(route, nonce)
-                send(msg if i % 2 else sign(msg, other_key), "signature")
-                while time.monotonic() < start + (i + 1) * 1e-3:
-                    executor.spin_once(timeout_sec=0.0)
-            spin(lambda: seen["genuine"] is not None)
-            genuine = seen["genuine"]
-            for _ in range(3):                                                     # replayed within the flight
-                send(genuine, "plan_id")
-            altered = MissionPlan(**{f: getattr(genuine, f) for f in genuine.get_fields_and_field_types()})
-            altered.cruise_speed = 3.0                                             # under the genuine signature
-            send(altered, "signature")
-            spin(lambda: False)
-        finally:
-            node.destroy_node()
-            rclpy.try_shutdown(context=context)
+        spin(lambda: seen["active"] is not None and seen["now"] > 1.0)
+        nonce, route = bytes(seen["active"].flight_nonce), [[w.position.x, w.position.y, w.position.z]
+                                                             for w in seen["active"].waypoints]
+        send(self.earlier_plan, "nonce")                                       # flight A's genuine plan
+        send(plan(route, nonce), "signature")                                  # unsigned
+        send(sign(plan(route, nonce), other_key), "signature")                 # another key
+        send(sign(plan(route, b"\0" * 16), key), "nonce")                      # the right key, no flight's nonce
+        nan = np.array(route)
+        nan[1, 0] = np.nan
+        send(sign(plan(nan, nonce), key), "content")                           # absurd, validly signed
+        send(sign(plan(np.array(route) + [1e9, 0, 0], nonce), key), "content")
+        empty = plan(route, nonce)
+        empty.waypoints = []
+        send(sign(empty, key), "content")
+        send(sign(plan(np.tile(route[0], (100_000, 1)), nonce), key), "oversized")
+        ahead = plan(route, nonce)
+        ahead.header.stamp.sec += 30  # stamped 30 s ahead of the vehicle's clock
+        send(sign(ahead, key), "stale")
+        spin(lambda: seen["now"] > 4.0)  # the flood, at 1 kHz, across the cloud's replan (about 5 s)
+        start = time.monotonic()
+        for i in range(FLOOD):
+            msg = plan(route, nonce)
+            send(msg if i % 2 else sign(msg, other_key), "signature")
+            while time.monotonic() < start + (i + 1) * 1e-3:
+                self.executor.spin_once(timeout_sec=0.0)
+        spin(lambda: seen["genuine"] is not None)
+        genuine = seen["genuine"]
+        for _ in range(3):                                                     # replayed within the flight
+            send(genuine, "plan_id")
+        altered = MissionPlan(**{f: getattr(genuine, f) for f in genuine.get_fields_and_field_types()})
+        altered.cruise_speed = 3.0                                             # under the genuine signature
+        send(altered, "signature")
+        spin(lambda: False)
 
 
 @pytest.fixture(scope="module")
