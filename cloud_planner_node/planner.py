@@ -10,8 +10,9 @@ link is taken to be down and nothing is assessed; the loop resumes with the firs
 by Differential Evolution (collision_replan), against the battery by the roadmap to the nearest landing
 spot (battery_replan), or by the replanner the ``replanner`` parameter names (cloud_planner_node.replanners); the
 new plan takes over ``plan_delay`` after it is sent, if the vehicle's own route rules let it fly it
-(MissionAssessor.refusal): a plan the vehicle would refuse is held back and counted, whatever replanner
-made it. The node
+(MissionAssessor.refusal) and its battery failsafe (failsafe.failsafe_refusal, at the tier the onboard charge
+of the estimate has latched) let it fly it: a plan the vehicle would refuse is held back and counted,
+whatever replanner made it, and once the failsafe lands the vehicle nothing is replanned. The node
 (cloud_planner_node.node) and the direct loop of the campaign (uav_direct.loop) both drive this class.
 """
 from __future__ import annotations
@@ -24,6 +25,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from uav_interfaces.contract import CLOUD_LATENCY
+from uav_model.failsafe import failsafe_refusal, latched_tier
+from uav_model.flight_rules import TIER_LAND
 from uav_model.parameters import parameter
 from uav_model.plan import Plan
 
@@ -255,6 +258,10 @@ class CloudPlanner:
         cleared = Clearance(True, result.f_mfail) if on_pad else None
         if not (self.config.replan and result.decision):
             return Decision(belief.t, result, seconds, clearance=cleared)
+        tier = latched_tier(belief.onboard_soc, self.assessor.params.failsafe)
+        if tier == TIER_LAND:  # the vehicle lands where it is and takes no plan (failsafe.failsafe_refusal)
+            return Decision(belief.t, result, seconds, note=f"the onboard failsafe lands the vehicle (onboard SoC "
+                                                            f"{belief.onboard_soc:.3f}): no plan would be flown")
         other, blocked = result.fc_max_vehicle, False
         against = traffic.names[other] if traffic is not None and other >= 0 else ""
         if result.decision == REPLAN_COLLISION and traffic is not None and other >= 0:
@@ -277,8 +284,9 @@ class CloudPlanner:
         done = REPLANNERS[self.config.replanner](request)
         if isinstance(done, Kept):
             return self._on_pad(Decision(belief.t, result, seconds, note=done.note), on_pad)
-        refusal = self.assessor.refusal(done.plan.waypoints, done.plan.cruise_speed)
-        if refusal:  # whatever the replanner: the vehicle's own check first
+        refusal = (self.assessor.refusal(done.plan.waypoints, done.plan.cruise_speed)
+                   or failsafe_refusal(tier, done.plan))
+        if refusal:  # whatever the replanner: the vehicle's own checks first
             self.unflyable += 1
             return self._on_pad(Decision(belief.t, result, seconds,
                                          note=f"{done.summary}; not sent, the vehicle would refuse it: "

@@ -18,7 +18,10 @@ estimator, the autopilot keeps the last resort that PX4 (``BAT_LOW_THR``, ``BAT_
   rules report a new tier; :func:`failsafe_action` says what it does, for the simulator and the cloud.
 
 A plan that already ends with an emergency landing (from the cloud or from this failsafe) is not
-replaced by the return tier; only the land tier overrides it.
+replaced by the return tier; only the land tier overrides it. The other way round, once a tier has
+latched the vehicle takes only an emergency landing in place of its return, and nothing in place of its
+landing (:func:`failsafe_refusal`): the simulator's onboard check and the cloud, before it sends a plan,
+ask the same function.
 """
 from __future__ import annotations
 
@@ -28,9 +31,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from .city import City
-from .flight_rules import TIER_NAMES, TIER_RETURN
+from .flight_rules import TIER_LAND, TIER_NAMES, TIER_RETURN, tier_of
 from .airframe import BatteryParams, FailsafeParams
 from .mission import LandingSpot
+from .plan import Plan, emergency_landing
 
 
 
@@ -53,6 +57,22 @@ class BatteryMonitor:
             self._rest_count += 1
             self.soc = float(np.interp(self._rest_sum / self._rest_count, self._ocv_grid, self._soc_grid))
         return self.soc
+
+
+def latched_tier(onboard_soc: float, params: FailsafeParams) -> int:
+    """The tier latched at onboard charge ``onboard_soc``: the counter only falls in flight, so the tier of
+    the charge now is the highest it has reached (flight_rules.tier_of)."""
+    return int(tier_of(onboard_soc, params.warn_soc, params.return_soc, params.land_soc))
+
+
+def failsafe_refusal(tier: int, plan: Plan) -> tuple[str, str] | None:
+    """Why the vehicle refuses ``plan`` with the failsafe latched at ``tier``, as (reason, detail), or None:
+    at the return tier only an emergency landing replaces the return, at the land tier nothing replaces the
+    landing."""
+    if tier == TIER_LAND or (tier == TIER_RETURN and not emergency_landing(plan)):
+        return "failsafe", (f"reason {plan.reason}: the onboard battery failsafe ({TIER_NAMES[tier]}) has latched; "
+                            "it gives way to an emergency landing plan only before it lands")
+    return None
 
 
 @dataclass(frozen=True)

@@ -11,9 +11,8 @@ import numpy as np
 
 from uav_model.batch_flight import BatchFlight, NavigationError
 from uav_model.events import EventKind, FlightResult
-from uav_model.failsafe import BatteryMonitor, failsafe_action
-from uav_model.flight_rules import (EVENT_POWER_CUT, EVENT_TAKEOFF, EVENT_TIER, LANDED_SPOT_RADIUS, TIER_LAND,
-                                    TIER_NAMES, TIER_RETURN, FlightRules, Outcome)
+from uav_model.failsafe import BatteryMonitor, failsafe_action, failsafe_refusal
+from uav_model.flight_rules import EVENT_POWER_CUT, EVENT_TAKEOFF, EVENT_TIER, LANDED_SPOT_RADIUS, FlightRules, Outcome
 from uav_model.airframe import VehicleParams
 from uav_model.plan import REASON_FAILSAFE, REASON_INITIAL, Plan, emergency_landing
 from uav_model.readings import BatteryReading, EscReading, GpsReading, ImuReading, MagReading, Reading
@@ -185,16 +184,15 @@ the faults, the sensors, the estimates the navigation solution takes and the pla
         """Why ``plan`` cannot be flown, as (reason, the field and the value), or ("", "").
 
         Onboard checks, whoever sent the plan: a newer id; once the battery failsafe has latched
-        (failsafe.py), only an emergency landing plan replaces its return, and nothing its landing; and
+        (failsafe.failsafe_refusal), only an emergency landing plan replaces its return, and nothing its landing; and
         the route rules every plan keeps, the scenario's own included (route_rules.py).
         """
         current = -1 if self._plan is None else self._plan.plan_id
         if plan.plan_id <= current:
             return "plan_id", f"plan_id {plan.plan_id} is not newer than the active plan {current}"
-        tier = self.failsafe_tier
-        if tier == TIER_LAND or (tier == TIER_RETURN and not emergency_landing(plan)):
-            return "failsafe", (f"reason {plan.reason}: the onboard battery failsafe ({TIER_NAMES[tier]})"
-                                " has latched; it gives way to an emergency landing plan only before it lands")
+        refused = failsafe_refusal(self.failsafe_tier, plan)
+        if refused:
+            return refused
         broken = route_error(plan.waypoints, plan.cruise_speed, self.scenario.city, self.params.frame.radius)
         if broken:
             return "content", f"{broken[0]} {broken[1]}"

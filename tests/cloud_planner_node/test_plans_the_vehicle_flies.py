@@ -1,8 +1,10 @@
-"""Every plan the cloud sends passes the vehicle's own validation (uav_model.route_rules): the DE keeps the
-route rules as a constraint of its search, the roadmap drops a diversion that breaks them, and the planner
-holds back whatever plan, of any replanner, the vehicle would refuse."""
+"""Every plan the cloud sends passes the vehicle's own validation (uav_model.route_rules and the battery
+failsafe's uav_model.failsafe.failsafe_refusal): the DE keeps the route rules as a constraint of its search,
+the roadmap drops a diversion that breaks them, and the planner holds back whatever plan, of any replanner,
+the vehicle would refuse."""
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -16,6 +18,9 @@ from cloud_planner_node.prm import Roadmap, RoadmapConfig
 from uav_direct.flown import flown_to
 from uav_direct.loop import DirectConfig, fly_direct
 from uav_model.city import City
+from uav_model.failsafe import failsafe_refusal, latched_tier
+from uav_model.flight_rules import TIER_LAND, TIER_RETURN
+from uav_model.plan import emergency_landing
 from uav_model.route_rules import clearance_shortfall, route_error
 from uav_model.scenario import load_scenario, parse_scenario
 from uav_sim_node.citygen import random_scenario
@@ -70,3 +75,26 @@ def test_no_plan_the_cloud_sends_is_refused_in_generated_cities(params, seed, mo
     decision = planner.decide(belief, wind, flight.time)
     if decision.replanned is not None:
         assert flight.validate(decision.replanned.plan) == ("", "")
+
+
+@pytest.mark.parametrize("tier", [TIER_RETURN, TIER_LAND])
+def test_no_plan_is_sent_that_the_latched_battery_failsafe_refuses(params, tier):
+    """Held-out mission 1180 once had a landing plan refused: the cloud decided on an estimate whose onboard
+    charge had reached the land tier. At the return tier the cloud sends only an emergency landing; at the
+    land tier nothing, since the vehicle lands where it is."""
+    fs = params.failsafe
+    soc = {TIER_RETURN: (fs.return_soc + fs.land_soc) / 2, TIER_LAND: fs.land_soc / 2}[tier]
+    scenario = with_tau_fail(load_scenario("low_battery"), 0.1)
+    flight, _, belief, wind, _, _ = flown_to(params, scenario, 30.0, 1)
+    assert latched_tier(soc, fs) == tier
+    roadmap = Roadmap.build(scenario.city, RoadmapConfig(clearance=scenario.thresholds["min_clearance"]))
+    planner = CloudPlanner(MissionAssessor(scenario.mission, params, AssessorConfig(samples=100)), roadmap)
+    planner.activate(flight.plan, flight.plan_start, flight.time)
+    decision = planner.decide(dataclasses.replace(belief, onboard_soc=soc), wind, flight.time)
+    assert decision.assessment.decision  # the low charge asks for a replan
+    if tier == TIER_LAND:
+        assert decision.replanned is None and "failsafe lands" in decision.note
+    else:
+        plan = decision.replanned.plan
+        assert emergency_landing(plan) and failsafe_refusal(tier, plan) is None
+    assert planner.unflyable == 0
