@@ -14,7 +14,8 @@ counting that disagrees with the voltage over a larger span of charge. Keeping b
 than fixed parameters) is what keeps the SoC variance honest when the pack is not what the record says.
 Process noise on SoC: the current sensor's noise through eq 7; the walks ``r0_walk`` and
 ``capacity_walk`` per sqrt(s). Measurement noise: the voltage sensor's plus the current sensor's times
-R0 (the input noise seen at the output).
+R0 (the input noise seen at the output). A change test on the voltage innovations (battery_change.py)
+lets R0 walk faster while it flags a cell going bad.
 """
 from __future__ import annotations
 
@@ -24,6 +25,7 @@ import numpy as np
 
 from uav_model.airframe import BatteryParams
 
+from .battery_change import BatteryChange, BatteryChangeConfig
 from .spkf import Innovation, SigmaPointFilter
 
 
@@ -43,8 +45,9 @@ def ocv_inverse(pack: BatteryParams, voltage: float) -> float:
 
 class BatteryFilter:
     def __init__(self, pack: BatteryParams, soc: float, soc_std: float, capacity: float, capacity_std: float,
-                 r0: float, r0_std: float, noise: BatteryNoise):
+                 r0: float, r0_std: float, noise: BatteryNoise, change: BatteryChangeConfig = BatteryChangeConfig()):
         self.pack = pack
+        self.change = BatteryChange(change)
         self.capacity = capacity  # the record's Q [A s]; the state's c scales it
         self.noise = noise
         self.spkf = SigmaPointFilter(np.array([soc, 0.0, r0, 1.0]),
@@ -86,7 +89,10 @@ class BatteryFilter:
         if dt > 0.0:
             var_soc = (n.current * dt / self.capacity) ** 2
             var_id = (n.current * dt / self.decay_time) ** 2
-            q = np.diag([var_soc, var_id, n.r0_walk**2 * dt, n.capacity_walk**2 * dt])
+            r0_walk = self.change.config.fault_r0_walk if self.change.flagged else n.r0_walk
+            q = np.diag([var_soc, var_id, r0_walk**2 * dt, n.capacity_walk**2 * dt])
             self.spkf.predict(self._propagate, q, current, dt)
         r = np.array([[n.voltage**2 + (self.spkf.x[2] * n.current) ** 2]])
-        return self.spkf.update(np.array([voltage]), self._voltage, r, current)
+        innovation = self.spkf.update(np.array([voltage]), self._voltage, r, current)
+        self.change.update(float(innovation.residual[0] / np.sqrt(innovation.covariance[0, 0])))
+        return innovation

@@ -2,7 +2,8 @@
 
 A crashed estimator process that started cold would re-initialise the navigation filter at the next GPS
 fix (level attitude, biases unknown), the battery filter from a voltage under load, and forget what the
-motor-health RLS and the battery filter had learned this flight (capacity, R0, a motor fault). Instead
+motor-health RLS and the battery filter had learned this flight (capacity, R0 and its change test, a motor
+fault). Instead
 the node writes its :class:`~estimator_node.estimator.Estimator` every ``checkpoint_period`` of sim time,
 atomically (a temporary file renamed over the last one), and a restarted node resumes from it: the
 readings between the checkpoint and the restart are bridged as a gap by the filters' next prediction.
@@ -26,6 +27,7 @@ from uav_model import airframe
 from uav_model.mission import MAX_TIMEOUT
 
 from .battery import BatteryFilter, BatteryNoise
+from .battery_change import BatteryChange, BatteryChangeConfig
 from .estimator import Estimator, EstimatorConfig
 from .health_record import HealthRecord
 from .motor_health import MotorHealthConfig, MotorHealthEstimator, ScalarRls
@@ -33,11 +35,11 @@ from .navigation import NavigationFilter, NavigationNoise
 from .spkf import SigmaPointFilter
 
 FORMAT = "uav-risk estimator checkpoint"
-VERSION = 3
+VERSION = 4
 _DTYPES = ("<f8", "<i8", "|b1")
 _CLASSES = {cls.__name__: cls for cls in (
     Estimator, EstimatorConfig, HealthRecord, NavigationFilter, NavigationNoise, BatteryFilter, BatteryNoise,
-    SigmaPointFilter, MotorHealthEstimator, MotorHealthConfig, ScalarRls,
+    BatteryChange, BatteryChangeConfig, SigmaPointFilter, MotorHealthEstimator, MotorHealthConfig, ScalarRls,
     *(c for c in vars(airframe).values() if isinstance(c, type) and is_dataclass(c)))}
 
 

@@ -20,6 +20,7 @@ from uav_model.airframe import VehicleParams
 from uav_model.readings import BatteryReading, EscReading, GpsReading, ImuReading, MagReading, Reading
 
 from .battery import BatteryFilter, BatteryNoise, ocv_inverse
+from .battery_change import BatteryChangeConfig
 from .health_record import HealthRecord
 from .motor_health import MotorHealthConfig, MotorHealthEstimator
 from .navigation import NavigationFilter, NavigationNoise, yaw_from_magnetometer
@@ -44,6 +45,7 @@ class EstimatorConfig:
     initial_soc_std: float = parameter(0.2, "its standard deviation, when initial_soc is given", low=1e-6, high=1.0)
     map_bounds: tuple[float, float, float, float] | None = None  # x_min, x_max, y_min, y_max [m]
     motor_health: MotorHealthConfig = MotorHealthConfig()          # the fault detector (motor_health.py)
+    battery_change: BatteryChangeConfig = BatteryChangeConfig()    # the pack's change test (battery_change.py)
     max_altitude: float = 500.0     # [m]
 
 
@@ -214,7 +216,7 @@ class Estimator:
             else:  # the voltage with the R0 drop added back is the open-circuit voltage
                 soc, std = ocv_inverse(b, r.voltage + rec.r0 * r.current), 0.05
             self.battery = BatteryFilter(b, soc, std, rec.capacity, rec.capacity_std, rec.r0, rec.r0_std,
-                                         self.battery_noise)
+                                         self.battery_noise, c.battery_change)
             self._battery_t = r.t
         self._gated("battery", self.battery.step(r.voltage, r.current, r.t - self._battery_t).accepted)
         self._battery_t = r.t

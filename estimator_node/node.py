@@ -55,6 +55,7 @@ from uav_model.vehicle import rotation_matrix
 from . import checkpoint
 from .estimator import BatteryEstimateOut, Estimator, EstimatorConfig, HealthEstimateOut, NavigationEstimate, Output
 from .health_record import HealthRecord
+from .battery_change import BatteryChangeConfig
 from .motor_health import MotorHealthConfig
 
 # Same-stamp readings are processed IMU first (the prediction to t), then the corrections.
@@ -82,7 +83,8 @@ class EstimatorNodeConfig:
     plan_key_file: str = plan_key_parameter()
 
 
-PARAMETER_GROUPS = (("", EstimatorNodeConfig), ("", EstimatorConfig), ("motor_health_", MotorHealthConfig))
+PARAMETER_GROUPS = (("", EstimatorNodeConfig), ("", EstimatorConfig), ("motor_health_", MotorHealthConfig),
+                    ("battery_change_", BatteryChangeConfig))
 
 
 class EstimatorNode(Node):
@@ -97,7 +99,8 @@ class EstimatorNode(Node):
                              f"and {list(bounds)}")
         config = dataclasses.replace(declare_config(self, EstimatorConfig),
                                      map_bounds=bounds if bounds[1] > bounds[0] else None,
-                                     motor_health=declare_config(self, MotorHealthConfig, "motor_health_"))
+                                     motor_health=declare_config(self, MotorHealthConfig, "motor_health_"),
+                                     battery_change=declare_config(self, BatteryChangeConfig, "battery_change_"))
         self.record_path = Path(p.health_record) if p.health_record else None
         record = (HealthRecord.load(self.record_path, self.params) if self.record_path
                   else HealthRecord.new_vehicle(self.params))

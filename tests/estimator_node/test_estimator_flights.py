@@ -49,6 +49,12 @@ def test_soc_tracks_the_truth(flown):
     assert np.mean(z < 3.0) > 0.9, name
 
 
+def test_no_change_of_the_pack_flagged_on_the_shipped_scenarios(flown):
+    """None of them has a battery fault: the change test (battery_change.py) stays silent."""
+    name, estimator, _ = flown
+    assert estimator.battery.change.flags == 0, name
+
+
 def test_no_false_motor_fault_and_resistances_near_nominal(flown, params):
     name, estimator, trace = flown
     last = trace.health[-1]

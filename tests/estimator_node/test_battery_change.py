@@ -1,0 +1,80 @@
+"""The pack's change test (estimator_node.battery_change): silent on white innovations, quick on a fall, and
+in flight a filter that follows a cell going bad instead of pushing its voltage into the capacity."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from estimator_node.battery_change import BatteryChange, BatteryChangeConfig
+from estimator_node.estimator import Estimator, EstimatorConfig
+from estimator_node.health_record import HealthRecord
+from uav_direct.flown import fly
+from uav_direct.loop import DirectConfig, fly_direct
+from uav_model.scenario import load_scenario
+from uav_sim_node.flight import Flight
+
+BAD_CELL = Path(__file__).parent / "scenarios" / "bad_cell.yaml"
+
+
+@pytest.mark.fast
+def test_white_innovations_raise_no_flag_and_a_fall_raises_one_at_once():
+    rng = np.random.default_rng(0)
+    test = BatteryChange()
+    assert not any(test.update(z) for z in rng.normal(size=20_000))  # over half an hour of readings at 10 Hz
+    config = test.config
+    fall = 2.0  # standard deviations
+    readings = next(k for k in range(1, 100) if test.update(-fall))
+    assert readings <= int(np.ceil(config.threshold / (fall - config.drift))) + 1
+    assert test.flags == 1
+    while test.update(0.0):  # back to white: the sum drains at the drift and the flag drops
+        pass
+    assert test.sum == 0.0 and not test.flagged
+
+
+@pytest.mark.fast
+def test_a_rise_is_no_change_of_the_resistance():
+    test = BatteryChange(BatteryChangeConfig(threshold=5.0))
+    assert not any(test.update(3.0) for _ in range(100))
+
+
+def fly_bad_cell(params, **change):
+    scenario = load_scenario(BAD_CELL)
+    estimator = Estimator(params, HealthRecord.new_vehicle(params),
+                          EstimatorConfig(map_bounds=tuple(scenario.city.bounds),
+                                          battery_change=BatteryChangeConfig(**change)))
+    flight = Flight(scenario, params, scenario.seed)
+    states = {}
+    for t in (60.0, 90.0, 120.0, 200.0, 400.0):
+        fly(flight, estimator, until=t)
+        b = estimator.battery
+        states[t] = (b.soc, flight.state.soc[0], b.r0_estimate[0], flight.degradation.r0[0],
+                     b.capacity_estimate[0] / flight.degradation.capacity[0])
+    return estimator, states
+
+
+def test_the_filter_follows_a_cell_going_bad(params):
+    """bad_cell: r0 to x4 from 60 s to 120 s on a pack at 55 % of its capacity. The test flags it, R0 follows
+    within 10 %, the charge within 0.01 and the capacity within 10 %; with the test off (an unreachable
+    threshold) the capacity ratio leaves [0.2, 5] and the charge is off by more than 0.05."""
+    estimator, states = fly_bad_cell(params)
+    assert estimator.battery.change.flags >= 1
+    for t, (soc, soc_true, r0, r0_true, capacity_ratio) in states.items():
+        assert abs(soc - soc_true) < 0.01, t
+        assert abs(r0 / r0_true - 1.0) < 0.1, t
+        assert abs(capacity_ratio - 1.0) < 0.1, t
+    _, blind = fly_bad_cell(params, threshold=1e6)
+    assert any(not 0.2 < ratio < 5.0 or abs(soc - soc_true) > 0.05 for soc, soc_true, _, _, ratio in blind.values())
+
+
+def test_with_the_framework_the_bad_cell_flight_completes_without_a_diversion(params):
+    """The false alarm this test was built against: the cloud predicted a hard landing in 99.8 % of its samples
+    ten seconds into the ramp and diverted a flight that alone completes with more than 40 % left."""
+    scenario = load_scenario(BAD_CELL)
+    alone = fly_direct(scenario, params, scenario.seed, DirectConfig(cloud=False))
+    assert alone["outcome"] == "completed" and alone["final_soc"] > 0.4
+    framed = fly_direct(scenario, params, scenario.seed, DirectConfig(cloud=True))
+    assert framed["outcome"] == "completed" and not framed["replans"]
+    assert framed["final_soc"] == pytest.approx(alone["final_soc"], abs=1e-6)
+    assert framed["max_risk"]["f_mfail"] < scenario.thresholds["tau_fail"]
