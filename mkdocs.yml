@@ -27,6 +27,7 @@ nav:
       - The campaign: studies/campaign.md
       - The risk as a detector: studies/detector.md
       - The fault study: studies/fault-study.md
+      - The battery fault study: studies/battery-fault-study.md
       - A fleet: studies/fleet.md
       - Reliability and security: studies/reliability.md
       - Performance: studies/performance.md

@@ -50,6 +50,6 @@
     # CUSUM drift: the share of a standard deviation of voltage innovation a healthy pack may fall by per reading without adding to the test (range 0 .. 100)
     battery_change_drift: 0.5
     # CUSUM threshold: the sum of those falls that flags a change of the pack's internal resistance (range 0.1 .. 1e+06)
-    battery_change_threshold: 10.0
+    battery_change_threshold: 15.0
     # random walk of R0 while a change is flagged ([ohm/sqrt(s)]; range 0 .. 1)
     battery_change_fault_r0_walk: 0.001

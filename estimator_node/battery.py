@@ -26,7 +26,7 @@ import numpy as np
 from uav_model.airframe import BatteryParams
 
 from .battery_change import BatteryChange, BatteryChangeConfig
-from .spkf import Innovation, SigmaPointFilter
+from .spkf import Innovation, SigmaPointFilter, scaled_by_nis
 
 
 @dataclass(frozen=True)
@@ -83,6 +83,16 @@ class BatteryFilter:
     def _voltage(self, sigmas: np.ndarray, current: float) -> np.ndarray:
         return (self.ocv(sigmas[:, 0]) - self.pack.rd * sigmas[:, 1] - sigmas[:, 2] * current)[:, None]
 
+    def _reopen(self, p: np.ndarray, residual: np.ndarray, s: np.ndarray, current: float) -> np.ndarray:
+        """After a change of the pack is flagged, the filter reopens R0 alone, by the change that explains the
+        voltage residual at this current: a step of the resistance shows in one reading, and inflating the
+        charge as well (spkf.scaled_by_nis) once moved the estimate 0.4 off the truth. Otherwise, every state."""
+        if not self.change.flagged:
+            return scaled_by_nis(p, residual, s)
+        out = p.copy()
+        out[2, 2] += (float(residual[0]) / max(abs(current), 1.0)) ** 2
+        return out
+
     def step(self, voltage: float, current: float, dt: float) -> Innovation:
         """Predict over ``dt`` with the current held, then correct with the voltage measured at its end."""
         n = self.noise
@@ -93,6 +103,6 @@ class BatteryFilter:
             q = np.diag([var_soc, var_id, r0_walk**2 * dt, n.capacity_walk**2 * dt])
             self.spkf.predict(self._propagate, q, current, dt)
         r = np.array([[n.voltage**2 + (self.spkf.x[2] * n.current) ** 2]])
-        innovation = self.spkf.update(np.array([voltage]), self._voltage, r, current)
+        innovation = self.spkf.update(np.array([voltage]), self._voltage, r, current, reopen=self._reopen)
         self.change.update(float(innovation.residual[0] / np.sqrt(innovation.covariance[0, 0])))
         return innovation

@@ -30,7 +30,7 @@ class BatteryChangeConfig:
 
     drift: float = parameter(0.5, "CUSUM drift: the share of a standard deviation of voltage innovation a healthy "
                                   "pack may fall by per reading without adding to the test", low=0.0, high=100.0)
-    threshold: float = parameter(10.0, "CUSUM threshold: the sum of those falls that flags a change of the pack's "
+    threshold: float = parameter(15.0, "CUSUM threshold: the sum of those falls that flags a change of the pack's "
                                        "internal resistance", low=0.1, high=1e6)
     fault_r0_walk: float = parameter(1e-3, "random walk of R0 while a change is flagged", "ohm/sqrt(s)",
                                      low=0.0, high=1.0)

@@ -11,9 +11,10 @@ noise blocks Q and R of the augmented covariance (eq 10).
 Each update gates its innovation by the normalised innovation squared (NIS) against a chi-square
 quantile: a measurement far outside what the filter believes is rejected, counted, and changes nothing.
 A filter that is confidently wrong would reject every measurement from then on; so after
-``max_rejections`` rejections in a row the covariance is inflated by NIS / dim (about what puts the
-latest innovation at one sigma) and that measurement is applied: the filter reopens instead of locking
-itself out.
+``max_rejections`` rejections in a row the covariance is reopened and that measurement is applied: the
+filter reopens instead of locking itself out. By default the whole covariance is inflated by NIS / dim
+(about what puts the latest innovation at one sigma, :func:`scaled_by_nis`); a filter that knows which of
+its states has changed reopens only those (``update``'s ``reopen``: the battery's R0 after a change).
 """
 from __future__ import annotations
 
@@ -28,6 +29,12 @@ from scipy.stats import chi2
 from uav_model.vehicle import FAST, wrap_angle
 
 Model = Callable[..., np.ndarray]
+Reopen = Callable[..., np.ndarray]  # (P, residual, S, *the measurement model's args) -> the reopened P
+
+
+def scaled_by_nis(p: np.ndarray, residual: np.ndarray, s: np.ndarray, *args) -> np.ndarray:
+    """P inflated by NIS / dim: the latest innovation at about one sigma, every state alike."""
+    return p * (float(residual @ np.linalg.solve(s, residual)) / len(residual))
 
 
 def wrap(angle: np.ndarray) -> np.ndarray:
@@ -160,8 +167,10 @@ class SigmaPointFilter:
         self.x, self.P = predicted_moments(np.ascontiguousarray(fx(self.sigma_points(), *args), dtype=float),
                                            self.wm, self.wc, self.angles, np.ascontiguousarray(q, dtype=float))
 
-    def update(self, z: np.ndarray, hx: Model, r: np.ndarray, *args, gate: bool = True) -> Innovation:
-        """Correct with measurement ``z`` of model ``hx(sigmas, *args)`` and noise covariance ``r``."""
+    def update(self, z: np.ndarray, hx: Model, r: np.ndarray, *args, gate: bool = True,
+               reopen: Reopen = scaled_by_nis) -> Innovation:
+        """Correct with measurement ``z`` of model ``hx(sigmas, *args)`` and noise covariance ``r``; after
+        ``max_rejections`` in a row, ``reopen(P, residual, S, *args)`` reopens the covariance."""
         sigmas = self.sigma_points()
         z_mean, s, pxz = measurement_moments(sigmas, np.ascontiguousarray(hx(sigmas, *args), dtype=float), self.x,
                                              self.wm, self.wc, self.angles, np.ascontiguousarray(r, dtype=float))
@@ -172,7 +181,7 @@ class SigmaPointFilter:
             self.rejections_in_a_row += 1
             if self.rejections_in_a_row < self.max_rejections or not np.isfinite(nis):
                 return Innovation(residual, s, nis, False)
-            self.P = self.P * (nis / len(residual))
+            self.P = reopen(self.P, residual, s, *args)
             self.reopened += 1
             self.rejections_in_a_row = 0
             return self.update(z, hx, r, *args, gate=False)

@@ -2,7 +2,7 @@
 in flight a filter that follows a cell going bad instead of pushing its voltage into the capacity."""
 from __future__ import annotations
 
-from pathlib import Path
+import dataclasses
 
 import numpy as np
 import pytest
@@ -12,10 +12,9 @@ from estimator_node.estimator import Estimator, EstimatorConfig
 from estimator_node.health_record import HealthRecord
 from uav_direct.flown import fly
 from uav_direct.loop import DirectConfig, fly_direct
-from uav_model.scenario import load_scenario
+from uav_model.scenario import Fault, load_scenario
 from uav_sim_node.flight import Flight
 
-BAD_CELL = Path(__file__).parent / "scenarios" / "bad_cell.yaml"
 
 
 @pytest.mark.fast
@@ -40,7 +39,7 @@ def test_a_rise_is_no_change_of_the_resistance():
 
 
 def fly_bad_cell(params, **change):
-    scenario = load_scenario(BAD_CELL)
+    scenario = load_scenario("bad_cell")
     estimator = Estimator(params, HealthRecord.new_vehicle(params),
                           EstimatorConfig(map_bounds=tuple(scenario.city.bounds),
                                           battery_change=BatteryChangeConfig(**change)))
@@ -71,10 +70,25 @@ def test_the_filter_follows_a_cell_going_bad(params):
 def test_with_the_framework_the_bad_cell_flight_completes_without_a_diversion(params):
     """The false alarm this test was built against: the cloud predicted a hard landing in 99.8 % of its samples
     ten seconds into the ramp and diverted a flight that alone completes with more than 40 % left."""
-    scenario = load_scenario(BAD_CELL)
+    scenario = load_scenario("bad_cell")
     alone = fly_direct(scenario, params, scenario.seed, DirectConfig(cloud=False))
     assert alone["outcome"] == "completed" and alone["final_soc"] > 0.4
     framed = fly_direct(scenario, params, scenario.seed, DirectConfig(cloud=True))
     assert framed["outcome"] == "completed" and not framed["replans"]
     assert framed["final_soc"] == pytest.approx(alone["final_soc"], abs=1e-6)
     assert framed["max_risk"]["f_mfail"] < scenario.thresholds["tau_fail"]
+
+
+def test_a_step_of_the_resistance_reopens_r0_alone(params):
+    """r0 to x4 in one step at 60 s: its readings are gated out, and the filter reopens R0 alone, not the
+    charge (reopening every state put the SoC 0.44 off the truth)."""
+    scenario = dataclasses.replace(load_scenario("bad_cell"),
+                                   faults=(Fault(60.0, "battery", -1, "r0", 4.0, 0.0),))
+    estimator = Estimator(params, HealthRecord.new_vehicle(params),
+                          EstimatorConfig(map_bounds=tuple(scenario.city.bounds)))
+    flight = Flight(scenario, params, scenario.seed)
+    trace = fly(flight, estimator, until=90.0)
+    t = np.asarray(trace.battery_t)
+    assert np.abs(np.asarray(trace.soc) - trace.soc_true)[t >= 60.0].max() < 0.02
+    assert estimator.battery.spkf.reopened >= 1 and estimator.battery.change.flags >= 1
+    assert abs(estimator.battery.r0_estimate[0] / flight.degradation.r0[0] - 1.0) < 0.1

@@ -53,6 +53,24 @@ def test_a_confidently_wrong_filter_reopens_after_repeated_rejections():
     assert ukf.reopened == 1 and ukf.x[0] > 0.4
 
 
+def test_a_filter_may_reopen_only_the_states_it_knows_can_jump():
+    """The battery's way (battery.py): the reopening ``reopen`` returns is the covariance the update uses."""
+    seen = []
+
+    def reopen_second(p, residual, s, *args):
+        seen.append(args)
+        out = p.copy()
+        out[1, 1] += float(residual[0]) ** 2
+        return out
+
+    ukf = SigmaPointFilter(np.zeros(2), np.eye(2) * 1e-4, max_rejections=3)
+    h, r = (lambda sig, k: sig[:, 1:] * k), np.eye(1) * 0.01
+    for _ in range(3):
+        ukf.update(np.array([1.0]), h, r, 1.0, reopen=reopen_second)
+    assert ukf.reopened == 1 and seen == [(1.0,)]
+    assert ukf.x[1] > 0.4 and ukf.x[0] == 0.0 and ukf.P[0, 0] == pytest.approx(1e-4)
+
+
 def test_the_compiled_transform_is_filterpys_on_the_navigation_model(params):
     """The compiled sigma points and moments (eq 10) give filterpy's UKF to rounding, on the nonlinear
     model of eq 11-13 and the magnetometer's: one predict and one update from a tilted, biased state."""

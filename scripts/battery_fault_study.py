@@ -1,0 +1,96 @@
+#!/usr/bin/env python3
+"""The battery fault study (uav_studies/battery_fault_study.py): r0 steps and ramps and capacity steps on the
+bad_cell mission; the estimator against the truth, and the cloud's prediction against the flown end.
+
+    python3 scripts/battery_fault_study.py [--seeds 1 2 ...] [--samples M] [--workers 2]
+                                           [--out out/battery_fault_study.csv] [--table TABLE.csv]
+
+Writes a row per case and flight seed as CSV (--out) and, with --table, the cases pooled over the seeds as
+the study page's table: the change test's median delay, the estimator's largest SoC error, the coverage of
+the true SoC and terminal voltage by the samples' 95 % (records pooled), and how often the flown landing
+SoC lies inside the predicted band.
+"""
+from __future__ import annotations
+
+import _bootstrap  # noqa: F401  (re-executes this script in .venv with the ROS environment)
+import argparse
+import csv
+import dataclasses
+import multiprocessing
+from pathlib import Path
+
+import numpy as np
+
+from cloud_planner_node.assessor import AssessorConfig
+from uav_model.airframe import load_params
+from uav_setup.cli import OneLineParser
+from uav_studies import battery_fault_study as study
+
+FIELDS = [f.name for f in dataclasses.fields(study.BatteryResult) if f.name != "case"]
+
+
+def one(args: tuple[study.BatteryCase, int, int | None]) -> study.BatteryResult:
+    case, samples, seed = args
+    return study.run_case(case, load_params(), samples, seed)
+
+
+def pooled(rows: list[dict]) -> list[list[str]]:
+    """The table: one row per case over its seeds (the rows of the study's CSV)."""
+    table = [["case", "flights", "flagged after [s] (median)", "SoC error, largest", "SoC coverage",
+              "voltage coverage", "landing SoC inside the band", "landing SoC flown / predicted (mean)",
+              "onboard minus estimated SoC (mean)"]]
+    for name in dict.fromkeys(r["case"] for r in rows):
+        mine = [r for r in rows if r["case"] == name]
+        scored = [r for r in mine if int(r["records"]) > 0]
+        records = sum(int(r["records"]) for r in scored)
+
+        def share(key: str) -> str:
+            return f"{sum(float(r[key]) * int(r['records']) for r in scored) / records:.2f}" if records else "-"
+
+        delays = [float(r["flagged_at"]) - study.ONSETS[name.split()[-1]] for r in mine
+                  if np.isfinite(float(r["flagged_at"]))]
+        inside = sum(float(r["end_soc_low"]) <= float(r["end_soc_flown"]) <= float(r["end_soc_high"]) for r in scored)
+        table.append([name, str(len(mine)), f"{np.median(delays):.1f} ({len(delays)}/{len(mine)})" if delays else
+                      f"none (0/{len(mine)})", f"{max(float(r['soc_error_max']) for r in mine):.3f}",
+                      share("soc_coverage"), share("voltage_coverage"), f"{inside}/{len(scored)}",
+                      f"{np.mean([float(r['end_soc_flown']) for r in scored]):.3f} / "
+                      f"{np.mean([float(r['end_soc_predicted']) for r in scored]):.3f}" if scored else "-",
+                      f"{np.mean([float(r['onboard_minus_soc']) for r in scored]):+.3f}" if scored else "-"])
+    return table
+
+
+def main() -> int:
+    parser = OneLineParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--seeds", type=int, nargs="+", default=None,
+                        help="flight seeds of each case (default: the mission's own)")
+    parser.add_argument("--samples", type=int, default=AssessorConfig().samples)
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--out", type=Path, default=Path("out/battery_fault_study.csv"))
+    parser.add_argument("--table", type=Path, default=None, help="also write the pooled table as CSV here")
+    args = parser.parse_args()
+    if args.samples < 10 or args.workers < 1:
+        parser.error("--samples must be >= 10 and --workers >= 1")
+    seeds = args.seeds or [None]
+    runs = [(case, args.samples, seed) for case in study.cases() for seed in seeds]
+    with multiprocessing.get_context("spawn").Pool(args.workers) as pool:
+        results = pool.map(one, runs)
+    rows = [{"case": r.case.name, "seed": "" if seed is None else seed, **{k: getattr(r, k) for k in FIELDS}}
+            for (_, _, seed), r in zip(runs, results)]
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    with args.out.open("w", newline="") as f:
+        writer = csv.DictWriter(f, ["case", "seed", *FIELDS])
+        writer.writeheader()
+        writer.writerows(rows)
+    table = pooled([{k: str(v) for k, v in r.items()} for r in rows])
+    if args.table:
+        args.table.parent.mkdir(parents=True, exist_ok=True)
+        with args.table.open("w", newline="") as f:
+            csv.writer(f).writerows(table)
+    for line in table:
+        print("| " + " | ".join(line) + " |")
+    print(f"\n{args.out}" + (f", {args.table}" if args.table else ""))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

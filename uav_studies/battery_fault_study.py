@@ -1,0 +1,155 @@
+"""The battery fault study: is a pack that fails in flight predicted as it flies?
+
+The motor fault study's counterpart for the pack (fault_study.py). One flight per case: the ``bad_cell``
+mission (a 418 m loop, a pack at 55 % of its rated capacity, charged full) with one battery fault in
+place of its own: the internal resistance r0 raised by a factor as a step or as a ramp over
+``RAMP_DURATION``, or the capacity cut by a factor as a step, at an onset early or late in the loop. The
+vehicle flies its mission plan to the end with the onboard estimator in the loop, and nothing replans.
+``PREDICT_AFTER`` after the onset the cloud predicts the rest of the flight from the estimator's belief
+(M samples, the node's assessor), and the flight goes on. Measured against the flown truth:
+
+- **the estimator**: its largest SoC error from the onset on, and its R0 and capacity at the prediction
+  against the truth's; the change test's first flag after the onset (battery_change.py);
+- **coverage**: the share of the records, while the vehicle still flies, at which the true SoC and the
+  true terminal voltage lie inside the samples' central 95 % (their 2.5 and 97.5 percentiles);
+- **the end**: the samples' median landing SoC and its 95 % band against the flown one, and the samples'
+  median end time against the flown;
+- **the onboard failsafe and the cloud**: the autopilot's coulomb-counted charge against the estimator's at
+  the prediction (failsafe.py counts against the rated capacity, so a worn pack reads fuller onboard).
+"""
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+import numpy as np
+
+from cloud_planner_node.assessor import AssessorConfig, MissionAssessor
+from cloud_planner_node.prediction import WindBelief
+from estimator_node.battery import BatteryFilter
+from estimator_node.estimator import Estimator, EstimatorConfig
+from estimator_node.health_record import HealthRecord
+from uav_direct.flown import belief_of, fly
+from uav_model.airframe import VehicleParams
+from uav_model.scenario import Fault, load_scenario
+from uav_sim_node.flight import Flight
+
+MISSION = "bad_cell"
+R0_FACTORS = (1.5, 2.0, 3.0, 4.0)
+CAPACITY_FACTORS = (0.8, 0.6)
+ONSETS = {"early": 60.0, "late": 200.0}   # [s]: on the first leg, and half way round the loop
+RAMP_DURATION = 60.0                      # [s]
+PREDICT_AFTER = 10.0                      # [s] after the onset: where the cloud once diverted bad_cell
+
+
+@dataclass(frozen=True)
+class BatteryCase:
+    parameter: str  # r0 | capacity
+    kind: str       # step | ramp
+    factor: float
+    onset: str      # a key of ONSETS
+
+    @property
+    def name(self) -> str:
+        return f"{self.parameter} {self.kind} x{self.factor:g} {self.onset}"
+
+    def fault(self) -> Fault:
+        return Fault(ONSETS[self.onset], "battery", -1, self.parameter, self.factor,
+                     RAMP_DURATION if self.kind == "ramp" else 0.0)
+
+
+@dataclass(frozen=True)
+class BatteryResult:
+    case: BatteryCase
+    flagged_at: float           # [s] the change test's first flag after the onset; nan if none
+    soc_error_max: float        # the estimator's largest |SoC - true| from the onset to the end
+    r0_ratio: float             # estimated / true R0 at the prediction
+    capacity_ratio: float       # estimated / true capacity at the prediction
+    onboard_minus_soc: float    # the autopilot's charge minus the estimator's, at the prediction
+    soc_coverage: float         # share of the records with the true SoC inside the samples' 95 %
+    voltage_coverage: float     # the same for the terminal voltage
+    records: int                # records compared (the vehicle still flying)
+    end_soc_flown: float
+    end_soc_predicted: float    # the samples' median SoC at their end
+    end_soc_low: float          # their 2.5 percentile
+    end_soc_high: float         # their 97.5 percentile
+    end_time_flown: float       # [s]
+    end_time_predicted: float   # [s] the samples' median
+    outcome: str
+
+
+def cases(factors=R0_FACTORS, capacity_factors=CAPACITY_FACTORS, onsets=tuple(ONSETS)) -> list[BatteryCase]:
+    """The study's cases: r0 steps and ramps by factor, then capacity steps, each early and late."""
+    return ([BatteryCase("r0", kind, f, o) for o in onsets for kind in ("step", "ramp") for f in factors]
+            + [BatteryCase("capacity", "step", f, o) for o in onsets for f in capacity_factors])
+
+
+def run_case(case: BatteryCase, params: VehicleParams, samples: int = AssessorConfig().samples,
+             seed: int | None = None, assessor: AssessorConfig = AssessorConfig()) -> BatteryResult:
+    """Fly one case and measure the estimator and the prediction against the truth (module docstring)."""
+    base = load_scenario(MISSION)
+    scenario = dataclasses.replace(base, faults=(case.fault(),))
+    seed = base.seed if seed is None else seed
+    flight = Flight(scenario, params, seed)
+    estimator = Estimator(params, HealthRecord.new_vehicle(params),
+                          EstimatorConfig(map_bounds=tuple(scenario.city.bounds)))
+    onset = ONSETS[case.onset]
+    soc_error, flagged = 0.0, np.nan
+
+    def watch(until: float) -> None:
+        nonlocal soc_error, flagged
+        trace = fly(flight, estimator, until)
+        t = np.asarray(trace.battery_t)
+        after = t >= onset
+        if after.any():
+            soc_error = max(soc_error, float(np.abs(np.asarray(trace.soc) - trace.soc_true)[after].max()))
+        if np.isnan(flagged) and flight.time >= onset and _battery(estimator).change.flagged:
+            flagged = flight.time
+
+    while not flight.done and flight.time < onset + PREDICT_AFTER - 1e-9:
+        watch(min(flight.time + 0.1, onset + PREDICT_AFTER))
+    nan = float("nan")
+    if flight.done:
+        return BatteryResult(case, flagged, soc_error, nan, nan, nan, nan, nan, 0, float(flight.ended().final_soc),
+                             nan, nan, nan, flight.time, nan, flight.ended().outcome)
+    b, d = _battery(estimator), flight.degradation
+    r0_ratio = b.r0_estimate[0] / float(d.r0[0])
+    capacity_ratio = b.capacity_estimate[0] / float(d.capacity[0])
+    onboard_minus = flight.onboard_soc - b.soc
+    cloud = MissionAssessor(scenario.mission, params, dataclasses.replace(assessor, samples=samples))
+    plan = cloud.reference(flight.plan, flight.plan_start)
+    wind = WindBelief(np.asarray(scenario.wind_nominal, float), scenario.turbulence_w20, flight.reference_airspeed)
+    _, prediction, _ = cloud.assess(belief_of(estimator, flight.time, flight.onboard_soc), wind, plan, seed)
+    times, active = prediction.times, prediction.active()
+    soc_in, volt_in = [], []
+    for k, t in enumerate(times):
+        watch(t)
+        if flight.done:
+            break
+        flying = active[:, k]
+        if flying.sum() < 10:
+            continue
+        soc_in.append(_inside(prediction.soc[flying, k], float(flight.state.soc[0])))
+        volt_in.append(_inside(prediction.voltage[flying, k], float(flight.state.terminal_voltage[0])))
+    watch(np.inf)  # to its end
+    end_index = prediction.end_index
+    end_soc = prediction.soc[np.arange(len(end_index)), end_index]
+    o = flight.ended()
+    return BatteryResult(case, flagged, soc_error, r0_ratio, capacity_ratio, onboard_minus,
+                         float(np.mean(soc_in)) if soc_in else nan, float(np.mean(volt_in)) if volt_in else nan,
+                         len(soc_in), float(o.final_soc), float(np.median(end_soc)),
+                         float(np.percentile(end_soc, 2.5)), float(np.percentile(end_soc, 97.5)), float(o.sim_time),
+                         float(np.median(prediction.end_time)), o.outcome)
+
+
+def _battery(estimator: Estimator) -> BatteryFilter:
+    """The estimator's battery filter, which its first battery reading (before take-off) starts."""
+    if estimator.battery is None:
+        raise ValueError("no battery reading yet: the battery filter has not started")
+    return estimator.battery
+
+
+def _inside(samples: np.ndarray, truth: float) -> bool:
+    """Whether ``truth`` lies within the samples' central 95 %."""
+    low, high = np.percentile(samples, [2.5, 97.5])
+    return bool(low <= truth <= high)
