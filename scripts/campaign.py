@@ -37,6 +37,9 @@ def main() -> int:
                         help="a cloud_planner assessment parameter other than the node's default (config/"
                              "cloud_planner.yaml: navigation_floor=0.6, path_risk=true, dsafe_from_hull=true); "
                              "repeatable")
+    parser.add_argument("--battery-faults", action="store_true",
+                        help="a battery fault in flight in a quarter of the missions besides "
+                             "(uav_sim_node/citygen.py; their outcomes reported apart)")
     parser.add_argument("--out", type=Path, required=True, help="output folder (flights.csv, table.md, missions/)")
     args = parser.parse_args()
     if args.missions < 1 or args.workers < 1 or args.samples < 2:
@@ -47,7 +50,7 @@ def main() -> int:
                                {"samples": "--samples", "threads": "--workers"})
     try:
         rows = campaign.run(args.missions, args.seed, args.out, args.workers, args.samples, args.battery_policy,
-                            args.tau_fail, args.scheduler, assessor)
+                            args.tau_fail, args.scheduler, assessor, args.battery_faults)
     except (campaign.CampaignError, cluster.ClusterError) as e:
         print(f"campaign.py: error: {e}", file=sys.stderr)
         return 2
@@ -57,6 +60,7 @@ def main() -> int:
     command = (f"scripts/campaign.py --missions {args.missions} --seed {args.seed} --workers {args.workers}"
                f" --samples {args.samples} --battery-policy {args.battery_policy}"
                + (f" --tau-fail {args.tau_fail}" if args.tau_fail is not None else "")
+               + (" --battery-faults" if args.battery_faults else "")
                + "".join(f" --assessor {name}={str(value).lower() if isinstance(value, bool) else value}"
                          for name, value in sorted(assessor.items()))
                + f" --out {args.out}")

@@ -6,7 +6,10 @@ measure: in ``NARROW_PASS_P`` of them one building beside the route juts into th
 pass of ``NARROW_PASS_M`` metres (the motor_fault experiment's tight pass: a healthy vehicle clears it,
 one drifting after a motor fault may not); half of them get a motor fault of random size, motor and time;
 and the pack holds ``ENDURANCE`` times the charge the route needs above the cloud's SoC floor (less
-than one: it cannot finish the route), with the route's need estimated from ``SOC_PER_SECOND``.
+than one: it cannot finish the route), with the route's need estimated from ``SOC_PER_SECOND``. With
+``battery_faults``, ``BATTERY_FAULT_P`` of them also get a battery fault in flight (the battery fault
+study's kinds: an r0 ramp or a capacity step, of random size and time), drawn from a stream of its own, so
+that every mission is otherwise the one it is without them.
 
 :func:`random_scenario` returns the mapping a scenario YAML file holds, so that every generated mission
 can be written out, read back through the same validation and rerun alone from its file and seed.
@@ -24,11 +27,14 @@ ENDURANCE = (0.0, 1.5)        # pack charge above the floor over the route's nee
 SOC_FLOOR = THRESHOLD_DEFAULTS["soc_floor"]  # the cloud's floor, as scenarios default it
 SOC_PER_SECOND = 5.6e-4       # charge a new pack spends per second at 1 m/s cruise, measured on generated flights
 CLIMB_AND_LAND_S = 30.0       # take-off to 10 m, landing and arming [s]
+BATTERY_FAULT_P = 0.25        # share of the missions with a battery fault, when asked for
+BATTERY_STREAM = 1            # the battery faults' random stream: numpy's seed sequence (seed, BATTERY_STREAM)
 
 
-def random_scenario(seed: int, *, faults: bool = True, healthy: bool = False) -> dict:
+def random_scenario(seed: int, *, faults: bool = True, healthy: bool = False, battery_faults: bool = False) -> dict:
     """The scenario mapping of ``seed``; ``faults`` false: no motor fault; ``healthy``: the same city and
-    route with a full new pack, no wear and no fault. Coordinates are rounded to centimetres."""
+    route with a full new pack, no wear and no fault; ``battery_faults``: a battery fault in
+    ``BATTERY_FAULT_P`` of the missions besides. Coordinates are rounded to centimetres."""
     rng = np.random.default_rng(seed)
     buildings, spots, corners, xs, ys, street = _grid_city(rng, (2, 5), (6.0, 14.0))
     a, b = rng.choice(len(corners), size=2, replace=False)
@@ -63,6 +69,9 @@ def random_scenario(seed: int, *, faults: bool = True, healthy: bool = False) ->
         return scenario
     if faults and rng.random() < 0.5:
         scenario["faults"] = [_motor_fault(rng, length)]
+    battery = np.random.default_rng((seed, BATTERY_STREAM))
+    if battery_faults and battery.random() < BATTERY_FAULT_P:
+        scenario["faults"] = [*scenario.get("faults", []), _battery_fault(battery, length)]
     return scenario
 
 
@@ -135,6 +144,17 @@ def _motor_fault(rng: np.random.Generator, length: float) -> dict:
     return {"time": round(float(rng.uniform(10.0, 10.0 + length)), 1), "component": "motor",
             "motor": int(rng.integers(1, 9)), "parameter": "resistance",
             "factor": round(float(rng.uniform(1.5, 3.5)), 2), "kind": "step"}
+
+
+def _battery_fault(rng: np.random.Generator, length: float) -> dict:
+    """A battery fault at a random time of a route of ``length`` metres: half of them r0 ramping to x1.5-4
+    over 20-90 s (a cell going bad), half a step of the capacity to x0.6-0.9 (a cell lost)."""
+    time = round(float(rng.uniform(10.0, 10.0 + length)), 1)
+    if rng.random() < 0.5:
+        return {"time": time, "component": "battery", "parameter": "r0", "factor": round(float(rng.uniform(1.5, 4.0)), 2),
+                "kind": "ramp", "duration": round(float(rng.uniform(20.0, 90.0)), 1)}
+    return {"time": time, "component": "battery", "parameter": "capacity",
+            "factor": round(float(rng.uniform(0.6, 0.9)), 2), "kind": "step"}
 
 
 def _map(buildings: list[dict], xs: list[float], ys: list[float]) -> dict:

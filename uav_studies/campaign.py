@@ -2,7 +2,8 @@
 
 Mission k of a campaign with seed S is ``uav_sim_node.citygen.random_scenario(S + k)`` (city, route,
 wind, turbulence, a narrow pass, a short or worn pack, a motor fault of random size, motor and time in
-half of them), written to ``missions/random_<seed>.yaml``. It is flown by the direct loop
+half of them; with ``battery_faults`` a battery fault in flight in a quarter besides), written to
+``missions/random_<seed>.yaml`` (``random_<seed>_battery_faults.yaml``). It is flown by the direct loop
 (uav_direct.loop) twice: framework on (estimator and cloud: assessment and replanning) and off (the plan
 is never changed; the vehicle has only its onboard battery failsafe). Each
 flight is a CSV row, appended as soon as it lands, so an interrupted campaign resumes where it stopped;
@@ -37,7 +38,7 @@ from uav_studies.statistics import mean_interval, wilson
 FIELDS = ["mission_seed", "framework", "outcome", "collided", "crashed", "completed", "emergency_landed",
           "min_clearance_m", "final_soc", "route_progress", "flight_time_s", "replans", "diverted",
           "replan_latency_s", "rejected_plans", "unflyable_replans", "max_risk", "accepted_risk", "alarms", "first_time",
-          "first_fmfail", "first_fc", "first_frul", "fault", "initial_soc", "scenario_file", "wall_s"]
+          "first_fmfail", "first_fc", "first_frul", "fault", "battery_fault", "initial_soc", "scenario_file", "wall_s"]
 
 
 class CampaignError(ValueError):
@@ -68,14 +69,15 @@ def with_tau_fail(scenario, tau_fail: float | None):
     return dataclasses.replace(scenario, thresholds=th)
 
 
-def mission_file(out: Path, seed: int) -> Path:
-    """Write (once) and return the scenario file of mission ``seed``."""
+def mission_file(out: Path, seed: int, battery_faults: bool = False) -> Path:
+    """Write (once) and return the scenario file of mission ``seed``, with the generator's battery faults
+    (``battery_faults``: a file of its own name, so that a folder never mixes the two)."""
     from uav_model.scenario import parse_scenario
     from uav_sim_node.citygen import random_scenario
 
-    path = out / "missions" / f"random_{seed}.yaml"
+    path = out / "missions" / f"random_{seed}{'_battery_faults' if battery_faults else ''}.yaml"
     if not path.exists():
-        data = random_scenario(seed)
+        data = random_scenario(seed, battery_faults=battery_faults)
         parse_scenario(data, path.stem)  # what is written reads back
         path.parent.mkdir(parents=True, exist_ok=True)
         path.write_text(yaml.safe_dump(data, sort_keys=False))
@@ -113,7 +115,9 @@ def fly(job: CampaignFlight) -> dict:
             "accepted_risk": taken[-1]["risk_after"] if taken else first.get("f_mfail", ""),
             "alarms": s["alarms"], "first_time": first.get("time", ""), "first_fmfail": first.get("f_mfail", ""),
             "first_fc": first.get("fc_max", ""), "first_frul": first.get("frul_max", ""),
-            "fault": int(bool(scenario.faults)), "initial_soc": scenario.initial_soc,
+            "fault": int(bool(scenario.faults)),
+            "battery_fault": int(any(f.component == "battery" for f in scenario.faults)),
+            "initial_soc": scenario.initial_soc,
             "scenario_file": job.scenario_file, "wall_s": s["wall_time_s"]}
 
 
@@ -126,10 +130,11 @@ def read_rows(path: Path) -> list[dict]:
 
 def run(missions: int, seed: int, out: Path, workers: int = 1, samples: int | None = None,
         battery_policy: str | None = None, tau_fail: float | None = None, scheduler: str | None = None,
-        assessor: dict | None = None) -> list[dict]:
+        assessor: dict | None = None, battery_faults: bool = False) -> list[dict]:
     """Fly what the CSV does not hold yet (``samples`` per assessment, ``battery_policy``, the AssessorConfig
-    fields ``assessor`` sets; None: the cloud node's; ``tau_fail``: None, the missions') on Dask
-    (uav_studies.cluster: a LocalCluster of ``workers``, or the cluster at ``scheduler``); returns every row."""
+    fields ``assessor`` sets; None: the cloud node's; ``tau_fail``: None, the missions'; ``battery_faults``:
+    the generator's) on Dask (uav_studies.cluster: a LocalCluster of ``workers``, or the cluster at
+    ``scheduler``); returns every row."""
     from cloud_planner_node.assessor import AssessorConfig
     from cloud_planner_node.planner import PlannerConfig
 
@@ -138,7 +143,7 @@ def run(missions: int, seed: int, out: Path, workers: int = 1, samples: int | No
     table = flights_table(out, FIELDS)
     done = {(int(r["mission_seed"]), r["framework"]) for r in read_rows(table)}
     threads = cluster.flight_threads(workers, scheduler)
-    files = {k: mission_file(out, seed + k) for k in range(missions)}
+    files = {k: mission_file(out, seed + k, battery_faults) for k in range(missions)}
     jobs = [CampaignFlight(seed + k, fw, str(files[k]), samples, battery_policy, threads, tau_fail, files[k].read_text(),
                    tuple(sorted((assessor or {}).items())))
             for k in range(missions) for fw in ("on", "off") if (seed + k, fw) not in done]
@@ -224,9 +229,23 @@ def summarise(rows: list[dict]) -> str:
         lines.append(f"| {label} | {cells[0]} | {cells[1]} |")
     lost_on, lost_off, p = paired_losses(rows)
     lines += ["", f"Paired by mission (each flown both ways): lost (collision or crash) with the framework only "
-                  f"{lost_on}, without it only {lost_off}; exact McNemar p = {p:.2g}.", *refusals(by["on"]), "",
-              detector.table(rows)]
+                  f"{lost_on}, without it only {lost_off}; exact McNemar p = {p:.2g}.", *refusals(by["on"]),
+              *battery_faults(rows), "", detector.table(rows)]
     return "\n".join(lines)
+
+
+def battery_faults(rows: list[dict]) -> list[str]:
+    """The detector's outcomes of the missions with a battery fault in flight, apart from the others; none
+    for a campaign without them (or a table older than the column)."""
+    from uav_studies import detector
+
+    if not rows or not any(int(r.get("battery_fault") or 0) for r in rows):
+        return []
+    lines = [""]
+    for label, faulted in (("with a battery fault", True), ("without one", False)):
+        counts = detector.outcome_counts([r for r in rows if bool(int(r["battery_fault"])) == faulted])
+        lines.append(f"Missions {label}: " + ", ".join(f"{name} {k}/{n}" for name, (k, n) in counts.items()) + ".")
+    return lines
 
 
 def refusals(rows: list[dict]) -> list[str]:

@@ -122,6 +122,25 @@ def test_generated_missions_carry_the_hazards_at_their_rates():
     assert 0.4 < narrow <= citygen.NARROW_PASS_P + 0.07 and 0.4 < faults < 0.6
 
 
+def test_battery_faults_come_in_a_quarter_of_the_missions_and_change_nothing_else():
+    """The campaign's --battery-faults: a stream of their own, so each mission is otherwise the one flown
+    without them (the committed campaigns' missions stay as they were)."""
+    from uav_sim_node import citygen
+
+    with_them = [citygen.random_scenario(seed, battery_faults=True) for seed in range(400)]
+    battery = [[f for f in m.get("faults", []) if f["component"] == "battery"] for m in with_them]
+    assert abs(np.mean([bool(b) for b in battery]) - citygen.BATTERY_FAULT_P) < 0.06
+    kinds = {(f["parameter"], f["kind"]) for b in battery for f in b}
+    assert kinds == {("r0", "ramp"), ("capacity", "step")}
+    for seed, (m, b) in enumerate(zip(with_them, battery)):
+        plain = citygen.random_scenario(seed)
+        others = [f for f in m.get("faults", []) if f["component"] != "battery"]
+        assert {k: v for k, v in m.items() if k != "faults"} == {k: v for k, v in plain.items() if k != "faults"}
+        assert others == plain.get("faults", [])
+        if b:
+            parse_scenario(copy.deepcopy(m), f"random_{seed}")  # what a campaign writes reads back
+
+
 @pytest.mark.parametrize("change, reason", [
     (lambda w, p: (w, dict(plan_id=0)), "not newer"),
     (lambda w, p: (np.vstack([w] * 100), {}), "1 <= W <= 200"),

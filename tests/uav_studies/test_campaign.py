@@ -64,6 +64,21 @@ def test_a_campaign_writes_a_row_per_flight_and_resumes(tmp_path):
     assert "collision or crash" in text and "(n = 1)" in text
 
 
+@pytest.mark.fast
+def test_battery_fault_missions_are_reported_apart():
+    def row(seed, fw, battery, crashed=0, diverted=0, completed=1):
+        return {"mission_seed": seed, "framework": fw, "battery_fault": int(battery), "crashed": crashed,
+                "collided": crashed, "alarms": diverted, "diverted": diverted, "outcome": "completed",
+                "completed": completed, "final_soc": 0.3}
+    rows = [row(1, "on", True, diverted=1, completed=0), row(1, "off", True),       # a false alarm
+            row(2, "on", True, diverted=1, completed=0), row(2, "off", True, crashed=1, completed=0),  # a save
+            row(3, "on", False), row(3, "off", False)]
+    lines = campaign.battery_faults(rows)
+    assert "with a battery fault: misses 0/2, saves 1/2, false alarms 1/2, needless losses 0/2" in lines[1]
+    assert "without one: misses 0/1, saves 0/1, false alarms 0/1" in lines[2]
+    assert campaign.battery_faults([{**r, "battery_fault": 0} for r in rows]) == []
+
+
 def test_paired_losses_count_the_discordant_missions_and_test_them_exactly():
     rows = [{"mission_seed": s, "framework": fw, "crashed": int(c)}
             for s, (on, off) in enumerate([(0, 1)] * 6 + [(1, 0)] + [(1, 1)] * 3 + [(0, 0)] * 10)
