@@ -86,7 +86,7 @@ class BatteryFilter:
     def _reopen(self, p: np.ndarray, residual: np.ndarray, s: np.ndarray, current: float) -> np.ndarray:
         """After a change of the pack is flagged, the filter reopens R0 alone, by the change that explains the
         voltage residual at this current: a step of the resistance shows in one reading, and inflating the
-        charge as well (spkf.scaled_by_nis) once moved the estimate 0.4 off the truth. Otherwise, every state."""
+        charge as well (spkf.scaled_by_nis) once moved the estimate 0.44 off the truth. Otherwise, every state."""
         if not self.change.flagged:
             return scaled_by_nis(p, residual, s)
         out = p.copy()

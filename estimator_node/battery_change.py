@@ -2,9 +2,9 @@
 
 The battery SPKF (battery.py) lets R0 walk as a pack ages (paper 4.5), at ``r0_walk``: far too slowly to
 follow a cell that fails in flight. Left alone, the filter explains the voltage's extra fall by the two
-states it can move, the charge and the capacity; on an r0 ramp to x4 over a minute its capacity ratio
-fell from 0.59 to 0.06 and the cloud predicted a pack that would run out (f_mfail 0.96 on a flight that
-ended with 63 % left).
+states it can move, the charge and the capacity; on an r0 ramp to x4 over a minute (bad_cell) its
+capacity ratio went from 0.59 through zero within 10 s, the filter diverged, and the cloud predicted a
+pack that would run out (f_mfail 0.96 on a flight that ended with 63 % left).
 
 A one-sided CUSUM (Page 1954) on the standardised innovation z = (V_measured - V_predicted) / sqrt(S)
 watches for that fall:

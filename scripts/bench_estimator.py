@@ -17,11 +17,9 @@ import numpy as np
 from filterpy.kalman import MerweScaledSigmaPoints, UnscentedKalmanFilter
 
 from estimator_node.battery import BatteryFilter, BatteryNoise
-from estimator_node.estimator import Estimator, EstimatorConfig
-from estimator_node.health_record import HealthRecord
 from estimator_node.motor_health import MotorHealthEstimator
 from estimator_node.navigation import NavigationFilter, NavigationNoise, gps_model, propagate
-from uav_direct.flown import fly
+from uav_direct.flown import fly, new_estimator
 from uav_model.airframe import load_params
 from uav_model.scenario import load_scenario
 from uav_sim_node.flight import Flight
@@ -81,7 +79,7 @@ def main() -> int:
     print(f"\nsum of the updates at their rates: {budget:.1%} of real time -> {1 / budget:.0f} x real time")
 
     sc = load_scenario("nominal")
-    estimator = Estimator(params, HealthRecord.new_vehicle(params), EstimatorConfig(map_bounds=tuple(sc.city.bounds)))
+    estimator = new_estimator(params, sc)
     trace = fly(Flight(sc, params, 1), estimator, until=args.flight)
     print(f"estimator over {trace.sim_time:.0f} s of the nominal flight (every reading, validation included): "
           f"**{trace.sim_time / trace.estimator_seconds:.0f} x real time**")

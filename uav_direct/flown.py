@@ -90,14 +90,25 @@ def belief_of(estimator: Estimator, t: float, onboard_soc: float = float("nan"))
                   h.capacity_std, h.r0, h.r0_std, onboard_soc)
 
 
+def new_estimator(params, scenario: Scenario) -> Estimator:
+    """The onboard estimator of a new vehicle (a fresh health record) in ``scenario``'s map."""
+    return Estimator(params, HealthRecord.new_vehicle(params), EstimatorConfig(map_bounds=tuple(scenario.city.bounds)))
+
+
+def forecast_wind(scenario: Scenario, flight: Flight) -> WindBelief:
+    """The cloud's wind: ``scenario``'s forecast, with the Dryden reference airspeed ``flight`` flies."""
+    return WindBelief(np.asarray(scenario.wind_nominal, dtype=float), scenario.turbulence_w20,
+                      flight.reference_airspeed)
+
+
 def flown_to(params, scenario: str | Scenario, t: float, seed: int | None = None):
     """A scenario (shipped name or one vehicle's of a fleet) flown with its onboard estimator to sim time
     ``t``, for the cloud's tests and benchmarks: (flight, estimator, belief, wind, assessor, plan reference)."""
     sc = load_scenario(scenario) if isinstance(scenario, str) else scenario
     flight = Flight(sc, params, sc.seed if seed is None else seed)
-    estimator = Estimator(params, HealthRecord.new_vehicle(params), EstimatorConfig(map_bounds=tuple(sc.city.bounds)))
+    estimator = new_estimator(params, sc)
     fly(flight, estimator, until=t)
     assessor = MissionAssessor(sc.mission, params)
     plan = assessor.reference(flight.plan, flight.plan_start)
-    wind = WindBelief(np.asarray(sc.wind_nominal, float), sc.turbulence_w20, flight.reference_airspeed)
-    return flight, estimator, belief_of(estimator, flight.time, flight.onboard_soc), wind, assessor, plan
+    return flight, estimator, belief_of(estimator, flight.time, flight.onboard_soc), forecast_wind(sc, flight), \
+        assessor, plan

@@ -23,14 +23,12 @@ from cloud_planner_node.assessor import AssessorConfig
 from cloud_planner_node.cloud import assemble, over_link
 from cloud_planner_node.fleet_planner import PredictRound, predict_here
 from cloud_planner_node.planner import Clearance, CloudPlanner, Decision, PlannerConfig, StampedHistory
-from cloud_planner_node.prediction import Belief, WindBelief
+from cloud_planner_node.prediction import Belief
 from cloud_planner_node.risk import CONTINUE, Assessment
 from cloud_planner_node.prm import Roadmap, RoadmapConfig
 from cloud_planner_node.report import assessment_entry, predicted_end_entry, reassessed, replan_budget
 from cloud_planner_node.route_search import assessed_cost
-from estimator_node.estimator import (BatteryEstimateOut, Estimator, EstimatorConfig, HealthEstimateOut,
-                                      NavigationEstimate)
-from estimator_node.health_record import HealthRecord
+from estimator_node.estimator import BatteryEstimateOut, HealthEstimateOut, NavigationEstimate
 from uav_interfaces.contract import CLEARANCE_TIMEOUT
 from uav_interfaces.work import WorkTimes
 from uav_model.events import EventKind
@@ -41,6 +39,8 @@ from uav_model.plan import REASON_NAMES, Plan
 from uav_model.scenario import Scenario
 from uav_sim_node.flight import Flight
 from uav_sim_node.world import World
+
+from uav_direct.flown import forecast_wind, new_estimator
 
 
 @dataclass(frozen=True)
@@ -67,8 +67,7 @@ class Vehicle:
 
     def __init__(self, flight: Flight, seed: int, params: VehicleParams, link: LinkConfig):
         self.flight, self.seed = flight, seed
-        self.estimator = Estimator(params, HealthRecord.new_vehicle(params),
-                                   EstimatorConfig(map_bounds=tuple(flight.scenario.city.bounds)))
+        self.estimator = new_estimator(params, flight.scenario)
         self.nav, self.battery, self.health = StampedHistory(), StampedHistory(), StampedHistory()
         self.up, self.down = Link(link, "up"), Link(link, "down")
         self.pending: list[tuple[float, Plan]] = []
@@ -222,8 +221,7 @@ def fly_fleet(fleet: Fleet, params: VehicleParams, seeds: tuple[int, ...], confi
             p.activate(flight.plan, flight.plan_start, 0.0)
             if p.on_pad:  # the cloud checks the mission before take-off: the vehicle waits for its answer
                 flight.await_clearance(CLEARANCE_TIMEOUT)
-    winds = [WindBelief(np.asarray(s.wind_nominal, dtype=float), s.turbulence_w20, f.reference_airspeed)
-             for s, f in zip(fleet.scenarios, world.flights)]
+    winds = [forecast_wind(s, f) for s, f in zip(fleet.scenarios, world.flights)]
     cloud_work = WorkTimes()
     second = 0
     while not world.done:

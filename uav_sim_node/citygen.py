@@ -69,8 +69,7 @@ def random_scenario(seed: int, *, faults: bool = True, healthy: bool = False, ba
         return scenario
     if faults and rng.random() < 0.5:
         scenario["faults"] = [_motor_fault(rng, length)]
-    battery = np.random.default_rng((seed, BATTERY_STREAM))
-    if battery_faults and battery.random() < BATTERY_FAULT_P:
+    if battery_faults and (battery := np.random.default_rng((seed, BATTERY_STREAM))).random() < BATTERY_FAULT_P:
         scenario["faults"] = [*scenario.get("faults", []), _battery_fault(battery, length)]
     return scenario
 

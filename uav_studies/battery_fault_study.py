@@ -25,11 +25,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from cloud_planner_node.assessor import AssessorConfig, MissionAssessor
-from cloud_planner_node.prediction import WindBelief
 from estimator_node.battery import BatteryFilter
-from estimator_node.estimator import Estimator, EstimatorConfig
-from estimator_node.health_record import HealthRecord
-from uav_direct.flown import belief_of, fly
+from estimator_node.estimator import Estimator
+from uav_direct.flown import belief_of, fly, forecast_wind, new_estimator
 from uav_model.airframe import VehicleParams
 from uav_model.scenario import Fault, load_scenario
 from uav_sim_node.flight import Flight
@@ -91,8 +89,7 @@ def run_case(case: BatteryCase, params: VehicleParams, samples: int = AssessorCo
     scenario = dataclasses.replace(base, faults=(case.fault(),))
     seed = base.seed if seed is None else seed
     flight = Flight(scenario, params, seed)
-    estimator = Estimator(params, HealthRecord.new_vehicle(params),
-                          EstimatorConfig(map_bounds=tuple(scenario.city.bounds)))
+    estimator = new_estimator(params, scenario)
     onset = ONSETS[case.onset]
     soc_error, flagged = 0.0, np.nan
 
@@ -118,7 +115,7 @@ def run_case(case: BatteryCase, params: VehicleParams, samples: int = AssessorCo
     onboard_minus = flight.onboard_soc - b.soc
     cloud = MissionAssessor(scenario.mission, params, dataclasses.replace(assessor, samples=samples))
     plan = cloud.reference(flight.plan, flight.plan_start)
-    wind = WindBelief(np.asarray(scenario.wind_nominal, float), scenario.turbulence_w20, flight.reference_airspeed)
+    wind = forecast_wind(scenario, flight)
     _, prediction, _ = cloud.assess(belief_of(estimator, flight.time, flight.onboard_soc), wind, plan, seed)
     times, active = prediction.times, prediction.active()
     soc_in, volt_in = [], []

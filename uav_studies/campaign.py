@@ -230,11 +230,11 @@ def summarise(rows: list[dict]) -> str:
     lost_on, lost_off, p = paired_losses(rows)
     lines += ["", f"Paired by mission (each flown both ways): lost (collision or crash) with the framework only "
                   f"{lost_on}, without it only {lost_off}; exact McNemar p = {p:.2g}.", *refusals(by["on"]),
-              *battery_faults(rows), "", detector.table(rows)]
+              *battery_fault_outcomes(rows), "", detector.table(rows)]
     return "\n".join(lines)
 
 
-def battery_faults(rows: list[dict]) -> list[str]:
+def battery_fault_outcomes(rows: list[dict]) -> list[str]:
     """The detector's outcomes of the missions with a battery fault in flight, apart from the others; none
     for a campaign without them (or a table older than the column)."""
     from uav_studies import detector

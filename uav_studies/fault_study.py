@@ -22,14 +22,10 @@ import numpy as np
 from scipy.stats import chi2
 
 from cloud_planner_node.assessor import AssessorConfig, MissionAssessor
-from cloud_planner_node.prediction import WindBelief
-from estimator_node.estimator import Estimator, EstimatorConfig
-from estimator_node.health_record import HealthRecord
+from uav_direct.flown import belief_of, fly, forecast_wind, new_estimator
 from uav_model.airframe import VehicleParams
 from uav_model.scenario import Fault, load_scenario
 from uav_sim_node.flight import Flight
-
-from uav_direct.flown import belief_of, fly
 
 MOTORS = tuple(range(8))                   # 0-based; reported 1-8
 FACTORS = (1.5, 2.0, 3.0, 3.5)
@@ -72,8 +68,7 @@ def run_case(case: FaultCase, params: VehicleParams, samples: int = AssessorConf
     scenario = dataclasses.replace(base, faults=(fault,))
     seed = base.seed if seed is None else seed
     flight = Flight(scenario, params, seed)
-    estimator = Estimator(params, HealthRecord.new_vehicle(params),
-                          EstimatorConfig(map_bounds=tuple(scenario.city.bounds)))
+    estimator = new_estimator(params, scenario)
     reported = np.nan
     while not flight.done:
         trace = fly(flight, estimator, until=flight.time + 0.1)
@@ -86,7 +81,7 @@ def run_case(case: FaultCase, params: VehicleParams, samples: int = AssessorConf
                            flight.ended().outcome)
     cloud = MissionAssessor(scenario.mission, params, dataclasses.replace(assessor, samples=samples))
     plan = cloud.reference(flight.plan, flight.plan_start)
-    wind = WindBelief(np.asarray(scenario.wind_nominal, float), scenario.turbulence_w20, flight.reference_airspeed)
+    wind = forecast_wind(scenario, flight)
     belief = belief_of(estimator, flight.time, flight.onboard_soc)
     _, prediction, _ = cloud.assess(belief, wind, plan, seed)
     times = prediction.times

@@ -73,10 +73,10 @@ def test_battery_fault_missions_are_reported_apart():
     rows = [row(1, "on", True, diverted=1, completed=0), row(1, "off", True),       # a false alarm
             row(2, "on", True, diverted=1, completed=0), row(2, "off", True, crashed=1, completed=0),  # a save
             row(3, "on", False), row(3, "off", False)]
-    lines = campaign.battery_faults(rows)
+    lines = campaign.battery_fault_outcomes(rows)
     assert "with a battery fault: misses 0/2, saves 1/2, false alarms 1/2, needless losses 0/2" in lines[1]
     assert "without one: misses 0/1, saves 0/1, false alarms 0/1" in lines[2]
-    assert campaign.battery_faults([{**r, "battery_fault": 0} for r in rows]) == []
+    assert campaign.battery_fault_outcomes([{**r, "battery_fault": 0} for r in rows]) == []
 
 
 def test_paired_losses_count_the_discordant_missions_and_test_them_exactly():
