@@ -28,6 +28,7 @@ nav:
       - The risk as a detector: studies/detector.md
       - The fault study: studies/fault-study.md
       - The battery fault study: studies/battery-fault-study.md
+      - The wind sweep: studies/wind-sweep.md
       - A fleet: studies/fleet.md
       - Reliability and security: studies/reliability.md
       - Performance: studies/performance.md

@@ -115,7 +115,8 @@ def replan_collision(assessor: MissionAssessor, belief: Belief, wind: WindBelief
         return cost
 
     budget = np.inf if deterministic else config.budget_fraction * max(risky.t_avail, 0.0)
-    search = differential_evolution(objective, bounds, config.de, rng, budget, x0=place.ravel())
+    # the chosen plan's assessment below predicts fewer samples than a generation (M against P x samples)
+    search = differential_evolution(objective, bounds, config.de, rng, budget, x0=place.ravel(), reserve=1)
     (chosen,) = plans_of(search.x)
     reference = assessor.reference(chosen, t_apply, speed)
     final, _, _ = assessor.assess(belief, wind, reference, seed + 1, traffic=traffic)

@@ -46,6 +46,10 @@
     motor_health_fault_sigma: 4.0
     # a departure that large must last this long in a row before the motor is flagged faulty ([s]; range 0 .. 600)
     motor_health_persistence: 1.0
+    # the change test's CUSUM threshold on the log-likelihood ratio of a resistance fault_fraction above the health record's (motor_change.py; 20 reports a step on its first sample); 0: the test is off (range 0 .. 1e+09)
+    motor_health_change_threshold: 0.0
+    # spread of the change test's resistance samples beyond the ESC's noise (its speed and current not sampled at one instant) ([ohm]; range 0 .. 10)
+    motor_health_change_sigma: 0.005
     # -- BatteryChangeConfig (estimator_node.battery_change)
     # CUSUM drift: the share of a standard deviation of voltage innovation a healthy pack may fall by per reading without adding to the test (range 0 .. 100)
     battery_change_drift: 0.5

@@ -30,16 +30,18 @@ from .battery import BatteryFilter, BatteryNoise
 from .battery_change import BatteryChange, BatteryChangeConfig
 from .estimator import Estimator, EstimatorConfig
 from .health_record import HealthRecord
+from .motor_change import MotorChange
 from .motor_health import MotorHealthConfig, MotorHealthEstimator, ScalarRls
 from .navigation import NavigationFilter, NavigationNoise
 from .spkf import SigmaPointFilter
 
 FORMAT = "uav-risk estimator checkpoint"
-VERSION = 4
+VERSION = 5
 _DTYPES = ("<f8", "<i8", "|b1")
 _CLASSES = {cls.__name__: cls for cls in (
     Estimator, EstimatorConfig, HealthRecord, NavigationFilter, NavigationNoise, BatteryFilter, BatteryNoise,
     BatteryChange, BatteryChangeConfig, SigmaPointFilter, MotorHealthEstimator, MotorHealthConfig, ScalarRls,
+    MotorChange,
     *(c for c in vars(airframe).values() if isinstance(c, type) and is_dataclass(c)))}
 
 

@@ -96,7 +96,8 @@ class Estimator:
         self.nav: NavigationFilter | None = None
         self.battery: BatteryFilter | None = None
         self.motors = MotorHealthEstimator(params.motors, np.array(record.motor_resistance),
-                                           np.array(record.motor_friction), s.esc_rate, config.motor_health)
+                                           np.array(record.motor_friction), s.esc_rate,
+                                           (s.esc_current_noise, s.esc_speed_noise), config.motor_health)
         self.rejected: Counter[tuple[str, str]] = Counter()
         self.accepted: Counter[str] = Counter()
         self.gaps = 0

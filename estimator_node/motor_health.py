@@ -22,6 +22,12 @@ resistance triples, at its flag, it estimates 0.64 ohm for the true 0.81, 4 stan
 standard deviation of a regression that lags does not hold its lag), and the cloud's prediction from it
 gives 40 % of the drift the vehicle flies (scripts/fault_study.py). The departure's ``persistence`` runs on
 through the restart, so the flag comes as soon as without it, on the fresh estimate.
+
+Beside the regression a change test can watch the relation's every sample (motor_change.py, off by default:
+``change_threshold``) and flag a winding fault on its first sample. Its flag restarts the regression as a departure does, from that
+sample on, and the fault is reported as soon as the fresh regression has a standard deviation (its third
+sample, 0.1 s later at 20 Hz): a report that carried the estimate from before the change would have the
+cloud predict a healthy motor.
 """
 from __future__ import annotations
 
@@ -31,6 +37,8 @@ import numpy as np
 
 from uav_model.parameters import parameter
 from uav_model.airframe import MotorParams
+
+from .motor_change import MotorChange
 
 
 class ScalarRls:
@@ -81,11 +89,19 @@ class MotorHealthConfig:
                                    low=0.0, high=100.0)
     persistence: float = parameter(1.0, "a departure that large must last this long in a row before the motor is "
                                         "flagged faulty", "s", low=0.0, high=600.0)
+    change_threshold: float = parameter(0.0, "the change test's CUSUM threshold on the log-likelihood ratio of a "
+                                             "resistance fault_fraction above the health record's (motor_change.py; "
+                                             "20 reports a step on its first sample); 0: the test is off",
+                                        low=0.0, high=1e9)
+    change_sigma: float = parameter(0.005, "spread of the change test's resistance samples beyond the ESC's noise "
+                                           "(its speed and current not sampled at one instant)", "ohm",
+                                    low=0.0, high=10.0)
 
 
 class MotorHealthEstimator:
     def __init__(self, motors: MotorParams, resistance: np.ndarray, friction: np.ndarray, rate_hz: float,
-                 config: MotorHealthConfig = MotorHealthConfig()):
+                 esc_noise: tuple[float, float], config: MotorHealthConfig = MotorHealthConfig()):
+        """``esc_noise``: the ESC's current [A] and speed [rad/s] noise, what the change test expects."""
         self.m = motors
         self.config = config
         lam = 1.0 - 1.0 / (config.window * rate_hz)
@@ -96,12 +112,27 @@ class MotorHealthEstimator:
         self.fault_time = np.full(motors.count, np.nan)
         self._over_since = np.full(motors.count, np.nan)
         self._restarted = np.zeros(motors.count, dtype=bool)  # a change seen and re-estimated since
+        self._awaiting = np.zeros(motors.count, dtype=bool)   # flagged by the change test, not yet re-estimated
         self._last: tuple[float, np.ndarray] | None = None
+        self.change = MotorChange(motors, self.reference, config.fault_fraction, *esc_noise, config.change_sigma,
+                                  config.change_threshold)
 
     def update(self, t: float, voltage: np.ndarray, current: np.ndarray, speed: np.ndarray) -> None:
         m, c = self.m, self.config
         use = (current > c.min_current) & (current < m.current_limit - c.limit_margin)
+        changed = self.change.update(voltage, current, speed, use) & ~self.fault & ~self._awaiting
+        if changed.any():  # the regression starts afresh from this sample, its own resistance
+            self.resistance.restart(changed)
+            sample = (voltage - m.back_emf * speed) / np.where(use, current, 1.0)
+            self.resistance.theta = np.where(changed, sample, self.resistance.theta)
+            self._restarted |= changed
+            self._awaiting |= changed
         self.resistance.update(voltage - m.back_emf * speed, current, use)
+        ready = self._awaiting & np.isfinite(self.resistance.std)
+        if ready.any():  # reported with an estimate from the samples after the change
+            self.fault_time = np.where(ready, t, self.fault_time)
+            self.fault |= ready
+            self._awaiting &= ~ready
         if self._last is not None and t > self._last[0]:
             accel = (speed - self._last[1]) / (t - self._last[0])
             torque = m.back_emf * current - m.load_torque(speed) - m.static_friction - m.inertia * accel

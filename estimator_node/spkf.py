@@ -15,6 +15,12 @@ A filter that is confidently wrong would reject every measurement from then on; 
 filter reopens instead of locking itself out. By default the whole covariance is inflated by NIS / dim
 (about what puts the latest innovation at one sigma, :func:`scaled_by_nis`); a filter that knows which of
 its states has changed reopens only those (``update``'s ``reopen``: the battery's R0 after a change).
+
+The unscented transform's covariance is a weighted sum with a negative centre weight, so under a strong
+nonlinearity (a vehicle tumbling in a gale) rounding can leave it with a negative eigenvalue, which no
+Cholesky factor has. The filter then repairs it to the nearest positive definite matrix (its eigenvalues
+raised to a floor, :func:`nearest_positive_definite`), counts it, and goes on: an onboard filter must not
+stop.
 """
 from __future__ import annotations
 
@@ -35,6 +41,13 @@ Reopen = Callable[..., np.ndarray]  # (P, residual, S, *the measurement model's 
 def scaled_by_nis(p: np.ndarray, residual: np.ndarray, s: np.ndarray, *args) -> np.ndarray:
     """P inflated by NIS / dim: the latest innovation at about one sigma, every state alike."""
     return p * (float(residual @ np.linalg.solve(s, residual)) / len(residual))
+
+
+def nearest_positive_definite(p: np.ndarray, floor: float = 1e-9) -> np.ndarray:
+    """The symmetric ``p`` with its eigenvalues raised to ``floor`` times the largest (and at least 1e-12)."""
+    values, vectors = np.linalg.eigh(0.5 * (p + p.T))
+    lowest = max(floor * float(np.abs(values).max(initial=0.0)), 1e-12)
+    return (vectors * np.maximum(values, lowest)) @ vectors.T
 
 
 def wrap(angle: np.ndarray) -> np.ndarray:
@@ -154,12 +167,19 @@ class SigmaPointFilter:
         self.max_rejections = max_rejections
         self.rejections_in_a_row = 0
         self.reopened = 0
+        self.repaired = 0   # covariances that had lost positive definiteness (module docstring)
         self._gates: dict[int, float] = {}
 
     # -- unscented transform -----------------------------------------------------------------------
     def sigma_points(self) -> np.ndarray:
-        """The 2n+1 sigma points of eq 10 for the current (x, P), shape (2n+1, n)."""
-        return sigma_points(self.x, self.P, self.spread, self.angles)
+        """The 2n+1 sigma points of eq 10 for the current (x, P), shape (2n+1, n); a P that is no longer
+        positive definite is repaired first."""
+        try:
+            return sigma_points(self.x, self.P, self.spread, self.angles)
+        except np.linalg.LinAlgError:
+            self.P = nearest_positive_definite(self.P)
+            self.repaired += 1
+            return sigma_points(self.x, self.P, self.spread, self.angles)
 
     # -- steps -------------------------------------------------------------------------------------
     def predict(self, fx: Model, q: np.ndarray, *args) -> None:

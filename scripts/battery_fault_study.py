@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import _bootstrap  # noqa: F401  (re-executes this script in .venv with the ROS environment)
 import argparse
-import csv
 import dataclasses
 import multiprocessing
 from pathlib import Path
@@ -25,6 +24,7 @@ from cloud_planner_node.assessor import AssessorConfig
 from uav_model.airframe import load_params
 from uav_setup.cli import OneLineParser
 from uav_studies import battery_fault_study as study
+from uav_studies.study_files import write_rows, write_table
 
 FIELDS = [f.name for f in dataclasses.fields(study.BatteryResult) if f.name != "case"]
 
@@ -76,18 +76,8 @@ def main() -> int:
         results = pool.map(one, runs)
     rows = [{"case": r.case.name, "seed": "" if seed is None else seed, **{k: getattr(r, k) for k in FIELDS}}
             for (_, _, seed), r in zip(runs, results)]
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    with args.out.open("w", newline="") as f:
-        writer = csv.DictWriter(f, ["case", "seed", *FIELDS])
-        writer.writeheader()
-        writer.writerows(rows)
-    table = pooled([{k: str(v) for k, v in r.items()} for r in rows])
-    if args.table:
-        args.table.parent.mkdir(parents=True, exist_ok=True)
-        with args.table.open("w", newline="") as f:
-            csv.writer(f).writerows(table)
-    for line in table:
-        print("| " + " | ".join(line) + " |")
+    write_rows(args.out, rows)
+    write_table(args.table, pooled([{k: str(v) for k, v in r.items()} for r in rows]))
     print(f"\n{args.out}" + (f", {args.table}" if args.table else ""))
     return 0
 

@@ -56,7 +56,8 @@ def main() -> int:
     battery = BatteryFilter(b, 0.9, 0.05, b.capacity, 0.1 * b.capacity, b.r0, 0.3 * b.r0,
                             BatteryNoise(s.battery_voltage_noise, s.battery_current_noise))
     motors = MotorHealthEstimator(params.motors, np.full(8, params.motors.resistance),
-                                  np.full(8, params.motors.viscous_friction), s.esc_rate)
+                                  np.full(8, params.motors.viscous_friction), s.esc_rate,
+                                  (s.esc_current_noise, s.esc_speed_noise))
     esc = (np.full(8, 12.0), np.full(8, 9.0), np.full(8, 360.0))
     clock = iter(range(10**9))
     field = np.array(s.mag_field)

@@ -6,12 +6,19 @@ beside the networkx query it replaced, in the same run and on the same roadmap.
 DE: the same objective (F_c^max of each candidate by the batched predictor, 40 samples each), the same
 population (20), mutation (0.6), crossover (0.9), bounds and generation budget, both from a random first
 population (no member seeded with the current plan), stopping at tau_safe = 0.6; several seeds each.
+
+Budget (``--parts budget``): the whole motor_fault replan as the real-time cloud runs it, its DE within a
+wall-time budget (``--budgets``, default half of the risky assessment's T_avail) and the chosen plan's
+assessment after it; each seed's total against the budget, to be run on a machine kept busy (beside the
+test suite) as well as on a quiet one. ``--target 0`` keeps the DE searching until its budget stops it.
 """
 from __future__ import annotations
 
 import _bootstrap  # noqa: F401  (re-executes this script in .venv with the ROS environment)
+import dataclasses
 import sys
 import time
+from pathlib import Path
 
 import networkx as nx
 import numpy as np
@@ -26,6 +33,7 @@ from cloud_planner_node.prm import Roadmap, RoadmapConfig
 from uav_model.airframe import load_params
 from uav_model.scenario import load_scenario
 from uav_setup.cli import OneLineParser
+from uav_studies.study_files import write_table
 
 
 def best_of(query, repeat: int = 7) -> tuple[tuple[float, float], object]:
@@ -59,13 +67,43 @@ def main() -> int:
     parser = OneLineParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, default=3)
     parser.add_argument("--generations", type=int, default=8)
-    parser.add_argument("--parts", nargs="+", choices=("de", "prm"), default=["de", "prm"])
+    parser.add_argument("--parts", nargs="+", choices=("de", "prm", "budget"), default=["de", "prm"])
+    parser.add_argument("--budgets", type=float, nargs="+", default=None,
+                        help="[s] the replan's budgets (default: T_avail / 2)")
+    parser.add_argument("--target", type=float, default=None,
+                        help="budget: the DE's stop value (default: tau_safe; 0 searches to the budget)")
+    parser.add_argument("--csv", type=Path, default=None, help="budget: also write its table as CSV here")
     args = parser.parse_args()
+    if args.seeds < 1 or any(not b > 0.0 for b in args.budgets or ()):
+        parser.error(f"--seeds must be >= 1 and every --budgets value > 0 s, got {args.seeds} and {args.budgets}")
     if "de" in args.parts:
         bench_de(args)
     if "prm" in args.parts:
         bench_prm()
+    if "budget" in args.parts:
+        bench_budget(args)
     return 0
+
+
+def bench_budget(args) -> None:
+    params = load_params()
+    flight, _, belief, wind, assessor, plan = flown_to(params, "motor_fault", 32.0)
+    risky, _, _ = assessor.assess(belief, wind, plan, 1)
+    default = collision_replan.CollisionReplanConfig()
+    print(f"\nmotor_fault at t = {belief.t:.1f} s: T_avail {risky.t_avail:.1f} s, DE target "
+          f"{default.de.target if args.target is None else args.target}\n")
+    table = [["budget [s]", "seed", "generations", "DE [s]", "total [s]", "total / budget", "F_c^max of the plan"]]
+    for budget in args.budgets or [default.budget_fraction * risky.t_avail]:
+        de = default.de if args.target is None else dataclasses.replace(default.de, target=args.target)
+        config = dataclasses.replace(default, budget_fraction=budget / risky.t_avail, de=de)
+        for seed in range(args.seeds):
+            t0 = time.perf_counter()
+            replan = collision_replan.replan_collision(assessor, belief, wind, plan, flight.plan, risky,
+                                                       flight.time + 0.05, 1, seed, config, deterministic=False)
+            total = time.perf_counter() - t0
+            table.append([f"{budget:.2f}", str(seed), str(replan.search.generations), f"{replan.search.seconds:.2f}",
+                          f"{total:.2f}", f"{total / budget:.2f}", f"{replan.assessment.fc_max:.3f}"])
+    write_table(args.csv, table)
 
 
 def bench_de(args) -> None:

@@ -8,6 +8,7 @@ the cloud's view of that moment (its Belief, wind and assessor) to whoever asses
 """
 from __future__ import annotations
 
+import dataclasses
 import time
 from dataclasses import dataclass, field, fields
 
@@ -90,9 +91,11 @@ def belief_of(estimator: Estimator, t: float, onboard_soc: float = float("nan"))
                   h.capacity_std, h.r0, h.r0_std, onboard_soc)
 
 
-def new_estimator(params, scenario: Scenario) -> Estimator:
-    """The onboard estimator of a new vehicle (a fresh health record) in ``scenario``'s map."""
-    return Estimator(params, HealthRecord.new_vehicle(params), EstimatorConfig(map_bounds=tuple(scenario.city.bounds)))
+def new_estimator(params, scenario: Scenario, config: EstimatorConfig = EstimatorConfig()) -> Estimator:
+    """The onboard estimator of a new vehicle (a fresh health record) in ``scenario``'s map, configured by
+    ``config`` (its map bounds replaced by the scenario's)."""
+    return Estimator(params, HealthRecord.new_vehicle(params),
+                     dataclasses.replace(config, map_bounds=tuple(scenario.city.bounds)))
 
 
 def forecast_wind(scenario: Scenario, flight: Flight) -> WindBelief:

@@ -28,7 +28,7 @@ from cloud_planner_node.risk import CONTINUE, Assessment
 from cloud_planner_node.prm import Roadmap, RoadmapConfig
 from cloud_planner_node.report import assessment_entry, predicted_end_entry, reassessed, replan_budget
 from cloud_planner_node.route_search import assessed_cost
-from estimator_node.estimator import BatteryEstimateOut, HealthEstimateOut, NavigationEstimate
+from estimator_node.estimator import BatteryEstimateOut, EstimatorConfig, HealthEstimateOut, NavigationEstimate
 from uav_interfaces.contract import CLEARANCE_TIMEOUT
 from uav_interfaces.work import WorkTimes
 from uav_model.events import EventKind
@@ -49,6 +49,7 @@ class DirectConfig:
     assessor: AssessorConfig = AssessorConfig()  # the cloud node's own configs (config/cloud_planner.yaml)
     planner: PlannerConfig = PlannerConfig()     # its seed is the flight's
     link: LinkConfig = LinkConfig()
+    estimator: EstimatorConfig = EstimatorConfig()  # the estimator node's (config/estimator.yaml)
     dynamic_bound: bool = False                  # between vehicles: the dynamic safety bound (traffic.SafetyBound)
 
 
@@ -65,9 +66,10 @@ class Vehicle:
     """One vehicle of the direct loop: its flight in the world, its onboard estimator, its two links and
     what its cloud planner has of it (the estimates by stamp, the plans it sent, the risks it found)."""
 
-    def __init__(self, flight: Flight, seed: int, params: VehicleParams, link: LinkConfig):
+    def __init__(self, flight: Flight, seed: int, params: VehicleParams, link: LinkConfig,
+                 estimator: EstimatorConfig = EstimatorConfig()):
         self.flight, self.seed = flight, seed
-        self.estimator = new_estimator(params, flight.scenario)
+        self.estimator = new_estimator(params, flight.scenario, estimator)
         self.nav, self.battery, self.health = StampedHistory(), StampedHistory(), StampedHistory()
         self.up, self.down = Link(link, "up"), Link(link, "down")
         self.pending: list[tuple[float, Plan]] = []
@@ -209,7 +211,7 @@ def fly_fleet(fleet: Fleet, params: VehicleParams, seeds: tuple[int, ...], confi
     (cloud_planner_node.fleet_planner)."""
     wall0 = time.perf_counter()
     world = World(fleet, params, seeds)
-    vehicles = [Vehicle(flight, seed, params, config.link) for flight, seed in zip(world.flights, seeds)]
+    vehicles = [Vehicle(flight, seed, params, config.link, config.estimator) for flight, seed in zip(world.flights, seeds)]
     first = fleet.scenarios[0]
     fleet_planner = None
     if config.cloud:

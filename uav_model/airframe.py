@@ -43,6 +43,23 @@ class MotorParams:
         a, b = self.load_torque_rpm
         return np.maximum((a * rpm + b) * rpm, 0.0)
 
+    def max_speed(self, voltage: float) -> float:
+        """The fastest a nominal motor turns on ``voltage`` [V], within ``current_limit`` [rad/s].
+
+        The steady state of eq 5-6, K_e i = T_load(w) + D_f w + T_f and v = R i + K_e w, is quadratic in w
+        (T_load's polynomial in rpm); so is the speed at which the current reaches its limit.
+        """
+        a, b = self.load_torque_rpm
+        quad, lin = a * RPM_PER_RAD_S**2, b * RPM_PER_RAD_S + self.viscous_friction
+        r, k = self.resistance, self.back_emf
+
+        def root(qa: float, qb: float, qc: float) -> float:
+            return (-qb + np.sqrt(qb * qb - 4.0 * qa * qc)) / (2.0 * qa)
+
+        by_voltage = root(r * quad / k, r * lin / k + k, r * self.static_friction / k - voltage)
+        by_current = root(quad, lin, self.static_friction - k * self.current_limit)
+        return float(min(by_voltage, by_current))
+
     def load_torque_slope(self, omega: np.ndarray) -> np.ndarray:
         """d T_load / d omega [N m s/rad]."""
         a, b = self.load_torque_rpm
@@ -94,6 +111,8 @@ class ControlParams:
     altitude_kd: float
     altitude_ki: float
     max_tilt_deg: float
+    tilt_thrust_share: float
+    anti_windup: bool
     max_climb_accel: float
     attitude_kp: np.ndarray
     attitude_kd: np.ndarray
@@ -176,9 +195,30 @@ def _build(cls, raw: dict, section: str):
     return cls(**values)
 
 
+def read_airframe(path: str | Path) -> dict:
+    """The sections of a vehicle parameter file. A file may start from another (``base``: a path relative
+    to it) and set only what differs: each of its sections' keys replaces the base's."""
+    path = Path(path)
+    raw = yaml.safe_load(path.read_text())
+    if not isinstance(raw, dict):
+        raise ValueError(f"vehicle parameters {path}: expected a mapping of sections, got {type(raw).__name__}")
+    if "base" not in raw:
+        return raw
+    base_path = path.parent / str(raw.pop("base"))
+    if not base_path.is_file():
+        raise ValueError(f"vehicle parameters {path}: base {base_path} is not a file")
+    merged = read_airframe(base_path)
+    for section, values in raw.items():
+        if not isinstance(values, dict) or not isinstance(merged.get(section), dict):
+            raise ValueError(f"vehicle parameters {path}: [{section}] is not a section of its base {base_path.name}")
+        merged[section] = {**merged[section], **values}
+    return merged
+
+
 def load_params(path: str | Path = DEFAULT_PARAMS) -> VehicleParams:
-    """Read a vehicle parameter file; a missing or unknown key raises ValueError naming it."""
-    raw = yaml.safe_load(Path(path).read_text())
+    """Read a vehicle parameter file (:func:`read_airframe`); a missing or unknown key raises ValueError
+    naming it."""
+    raw = read_airframe(path)
     return VehicleParams(
         frame=_build(FrameParams, raw["frame"], "frame"),
         motors=_build(MotorParams, raw["motors"], "motors"),

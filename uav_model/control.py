@@ -1,11 +1,21 @@
 """Cascaded control of Fig. 2, batched: position and altitude loops, attitude PIDs, control allocation.
 
 The altitude PID sets the collective thrust, the position controller turns the horizontal acceleration
-demand into roll and pitch references saturated at ``max_tilt_deg`` (which keeps the Euler angles far
-from gimbal lock, paper 7), three attitude PIDs give the body torques, and the allocation maps thrust
-and torques to per-motor speeds and then to motor voltages by the *nominal* motor model (eq 5-6 in
-steady state), limited by the pack voltage. The controller does not know the degradation: a motor whose
-winding resistance has grown delivers less speed for the same voltage, and the loops must make up for it.
+demand into roll and pitch references saturated at the tilt limit (which keeps the Euler angles far from
+gimbal lock and the pitch references smooth, paper 7), three attitude PIDs give the body torques, and the
+allocation maps thrust and torques to per-motor speeds and then to motor voltages by the *nominal* motor
+model (eq 5-6 in steady state), limited by the pack voltage. The controller does not know the
+degradation: a motor whose winding resistance has grown delivers less speed for the same voltage, and the
+loops must make up for it.
+
+The position loops can hold a vehicle in a steady wind (airframes/tarot_t18_wind.yaml): an integral with
+the authority to carry the wind's drag (eq 3) leaves no standing offset, and with ``anti_windup`` it is
+integrated conditionally (it does not grow while the demand it adds to is saturated and the error pushes
+further), so that a gust or a long transient does not wind it up; the paper's tuning integrates
+throughout. The tilt limit follows from the airframe's thrust margin rather than a fixed angle: at full
+tilt the collective that holds the height may take ``tilt_thrust_share`` of the thrust the motors give on
+a pack at its cut-off voltage, the rest is left to the attitude loops and the climb; ``max_tilt_deg`` caps
+it (PX4's default in position mode, 45 degrees).
 """
 from __future__ import annotations
 
@@ -17,11 +27,19 @@ from .vehicle import FAST, VehicleState, attitude_trig, wrap_angle
 
 
 @numba.njit(cache=True, fastmath=FAST)
-def _pid(pos, vel, integ, p_ref, v_ref, a_ref, n, k, dt, kp, kd, ki, i_lim) -> float:
+def _demand(pos, vel, integ, p_ref, v_ref, a_ref, n, k, kp, kd, ki) -> float:
     """Acceleration demand on axis k: PID on the position error plus the reference's feed-forward."""
+    return a_ref[n, k] + kp[k] * (p_ref[n, k] - pos[n, k]) + kd[k] * (v_ref[n, k] - vel[n, k]) + ki[k] * integ[n, k]
+
+
+@numba.njit(cache=True, fastmath=FAST)
+def _integrate(pos, p_ref, integ, n, k, dt, i_lim, demand, saturated) -> None:
+    """The position error's integral on axis k, conditionally (anti-windup): it is held while the demand is
+    saturated and the error would drive it further out."""
     e = p_ref[n, k] - pos[n, k]
+    if saturated and e * demand > 0.0:
+        return
     integ[n, k] = min(max(integ[n, k] + e * dt, -i_lim[k]), i_lim[k])
-    return a_ref[n, k] + kp[k] * e + kd[k] * (v_ref[n, k] - vel[n, k]) + ki[k] * integ[n, k]
 
 
 @numba.njit(cache=True, fastmath=FAST)
@@ -33,7 +51,7 @@ def _attitude_pid(e, rates, integ, n, k, dt, i_lim, kp, ki, kd, inertia) -> floa
 
 @numba.njit(cache=True, fastmath=FAST)
 def control_batch(pos, vel, eul, trig, rates, integ, v_term, p_ref, v_ref, a_ref, yaw_ref, dt, out, active,
-                  kp, kd, ki, i_lim, max_acc_xy, max_acc_z, tan_tilt, att_kp, att_ki, att_kd,
+                  kp, kd, ki, i_lim, anti_windup, max_acc_xy, max_acc_z, tan_tilt, att_kp, att_ki, att_kd,
                   inertia, mass, g, allocation, max_thrust, c_t, k_e, r_nom, d_f, t_f, lt_a, lt_b, rpm):
     """Motor voltages of the vehicles whose ``active`` is set into ``out``; ``trig`` holds their attitude's
     cosines and sines (vehicle.attitude_trig); the constants are ``CascadedController.constants``."""
@@ -42,10 +60,18 @@ def control_batch(pos, vel, eul, trig, rates, integ, v_term, p_ref, v_ref, a_ref
         if not active[n]:
             continue
         # Position and altitude PID to an acceleration demand, the horizontal part saturated.
-        ax = _pid(pos, vel, integ, p_ref, v_ref, a_ref, n, 0, dt, kp, kd, ki, i_lim)
-        ay = _pid(pos, vel, integ, p_ref, v_ref, a_ref, n, 1, dt, kp, kd, ki, i_lim)
-        az = _pid(pos, vel, integ, p_ref, v_ref, a_ref, n, 2, dt, kp, kd, ki, i_lim)
-        scale = min(1.0, max_acc_xy / max(np.sqrt(ax * ax + ay * ay), 1e-9))
+        if not anti_windup:  # the integral always grows (within its limit), then the demand
+            for k in range(3):
+                _integrate(pos, p_ref, integ, n, k, dt, i_lim, 0.0, False)
+        ax = _demand(pos, vel, integ, p_ref, v_ref, a_ref, n, 0, kp, kd, ki)
+        ay = _demand(pos, vel, integ, p_ref, v_ref, a_ref, n, 1, kp, kd, ki)
+        az = _demand(pos, vel, integ, p_ref, v_ref, a_ref, n, 2, kp, kd, ki)
+        horizontal = np.sqrt(ax * ax + ay * ay)
+        if anti_windup:
+            _integrate(pos, p_ref, integ, n, 0, dt, i_lim, ax, horizontal > max_acc_xy)
+            _integrate(pos, p_ref, integ, n, 1, dt, i_lim, ay, horizontal > max_acc_xy)
+            _integrate(pos, p_ref, integ, n, 2, dt, i_lim, az, abs(az) > max_acc_z)
+        scale = min(1.0, max_acc_xy / max(horizontal, 1e-9))
         ax, ay = ax * scale, ay * scale
         az = min(max(az, -max_acc_z), max_acc_z)
 
@@ -87,7 +113,17 @@ class CascadedController:
         self.allocation = np.ascontiguousarray(np.linalg.pinv(mixer))  # (8, 4): [T, tau] -> rotor thrusts
         if not 0.0 < c.max_climb_accel < f.gravity:
             raise ValueError(f"control.max_climb_accel must lie in (0, g), got {c.max_climb_accel}")
-        self.max_tilt = np.deg2rad(c.max_tilt_deg)
+        if not 0.0 < c.tilt_thrust_share <= 1.0:
+            raise ValueError(f"control.tilt_thrust_share must lie in (0, 1], got {c.tilt_thrust_share}")
+        if not 0.0 < c.max_tilt_deg < 90.0:
+            raise ValueError(f"control.max_tilt_deg must lie in (0, 90) degrees, got {c.max_tilt_deg}")
+        self.max_rotor_speed = m.max_speed(params.battery.cutoff_voltage)
+        usable = c.tilt_thrust_share * m.count * m.thrust_coefficient * self.max_rotor_speed**2
+        if usable <= f.mass * f.gravity:
+            raise ValueError(f"control.tilt_thrust_share {c.tilt_thrust_share} of the thrust at cut-off voltage "
+                             f"({usable / c.tilt_thrust_share:.1f} N) does not lift the vehicle's weight "
+                             f"({f.mass * f.gravity:.1f} N)")
+        self.max_tilt = min(np.deg2rad(c.max_tilt_deg), float(np.arccos(f.mass * f.gravity / usable)))
         self.max_horizontal_accel = f.gravity * np.tan(self.max_tilt)
         self.kp_pos = np.array([c.position_kp, c.position_kp, c.altitude_kp])
         self.kd_pos = np.array([c.position_kd, c.position_kd, c.altitude_kd])
@@ -96,7 +132,8 @@ class CascadedController:
         self.max_rotor_thrust = m.thrust_coefficient * (2.5 * self.hover_speed) ** 2
         lt_a, lt_b = m.load_torque_rpm
         # the trailing arguments of control_batch, in its order
-        self.constants = (self.kp_pos, self.kd_pos, self.ki_pos, self.integrator_limit, float(self.max_horizontal_accel),
+        self.constants = (self.kp_pos, self.kd_pos, self.ki_pos, self.integrator_limit, bool(c.anti_windup),
+                          float(self.max_horizontal_accel),
                           float(c.max_climb_accel), float(np.tan(self.max_tilt)), np.asarray(c.attitude_kp, dtype=float),
                           np.asarray(c.attitude_ki, dtype=float), np.asarray(c.attitude_kd, dtype=float),
                           np.asarray(f.inertia, dtype=float), float(f.mass), float(f.gravity), self.allocation,

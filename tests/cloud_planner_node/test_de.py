@@ -30,12 +30,41 @@ def test_de_stops_at_the_target_and_keeps_x0():
     assert result.generations == 0 and result.value == 0.0  # x0 is already below the target
 
 
+class LoadedMachine:
+    """A clock that an objective advances by its cost: 0.02 s a generation, 0.05 s from the fourth on (the
+    host got busy halfway), so the test is about the budget's arithmetic, not this machine's speed."""
+
+    def __init__(self):
+        self.now, self.calls = 0.0, 0
+
+    def clock(self) -> float:
+        return self.now
+
+    def objective(self, x: np.ndarray) -> np.ndarray:
+        self.calls += 1
+        self.now += 0.02 if self.calls <= 3 else 0.05
+        return (x**2).sum(axis=1)
+
+
 @pytest.mark.fast
-def test_de_sizes_its_generations_to_the_budget():
-    slow = lambda x: (__import__("time").sleep(0.02), (x**2).sum(axis=1))[1]  # noqa: E731
-    result = differential_evolution(slow, np.array([[-5.0, 5.0]] * 2), DEConfig(target=-1.0, max_generations=100),
-                                    np.random.default_rng(0), budget=0.2)
-    assert 3 <= result.generations <= 9  # about budget / (time of the first generation) - 1
+def test_de_stops_within_its_budget_when_the_machine_slows_down_and_keeps_its_best():
+    machine = LoadedMachine()
+    result = differential_evolution(machine.objective, np.array([[-5.0, 5.0]] * 2),
+                                    DEConfig(target=-1.0, max_generations=100), np.random.default_rng(0),
+                                    budget=0.4, clock=machine.clock)
+    # sized by the first generation's 0.02 s it would have run 19 generations, 0.02 * 3 + 0.05 * 17 = 0.91 s
+    # the first population and two generations take 0.06 s, six more 0.30 s: at 0.36 s one more would end at 0.41
+    assert result.seconds <= 0.4 and result.generations == 8
+    assert result.value == min(result.history) and result.history == sorted(result.history, reverse=True)
+
+
+@pytest.mark.fast
+def test_de_keeps_the_reserve_of_its_budget_for_what_follows():
+    machine = LoadedMachine()
+    result = differential_evolution(machine.objective, np.array([[-5.0, 5.0]] * 2),
+                                    DEConfig(target=-1.0, max_generations=100), np.random.default_rng(0),
+                                    budget=0.4, reserve=1, clock=machine.clock)
+    assert result.seconds + 0.05 <= 0.4 and result.generations == 7  # at 0.31 s, 0.31 + 2 x 0.05 > 0.4
 
 
 def _motor_fault_replan(params):

@@ -53,6 +53,15 @@ def test_a_confidently_wrong_filter_reopens_after_repeated_rejections():
     assert ukf.reopened == 1 and ukf.x[0] > 0.4
 
 
+def test_a_covariance_that_lost_positive_definiteness_is_repaired_and_the_filter_goes_on():
+    """A negative eigenvalue (rounding in a tumbling vehicle's transform) has no Cholesky factor: the filter
+    raises it to a floor, keeps the rest of P, counts the repair and predicts on."""
+    ukf = SigmaPointFilter(np.zeros(2), np.array([[1.0, 0.0], [0.0, -1e-6]]))
+    ukf.predict(lambda s: s, np.eye(2) * 1e-4)
+    assert ukf.repaired == 1
+    assert np.all(np.linalg.eigvalsh(ukf.P) > 0) and ukf.P[0, 0] == pytest.approx(1.0 + 1e-4)
+
+
 def test_a_filter_may_reopen_only_the_states_it_knows_can_jump():
     """The battery's way (battery.py): the reopening ``reopen`` returns is the covariance the update uses."""
     seen = []

@@ -43,7 +43,9 @@ battery:
   ocv_voltage: [3.00, 3.45, 3.68, 3.70, 3.73, 3.75, 3.77, 3.79, 3.80, 3.82, 3.84, 3.85, 3.87, 3.91, 3.95, 3.98, 4.02, 4.08, 4.11, 4.15, 4.20]
   ocv_degree: 9
 
-# Cascaded control of Fig. 2.
+# Cascaded control of Fig. 2, the paper's tuning: its weak position integral leaves a steady wind, or a weak
+# motor, a standing offset (tarot_t18_wind.yaml holds the route; docs/vehicle.md). The thrust margin would
+# allow 44.5 degrees of tilt; max_tilt_deg caps it at 15.
 control:
   position_kp: 1.2                # [1/s^2]
   position_kd: 2.0                # [1/s]
@@ -51,12 +53,14 @@ control:
   altitude_kp: 4.0
   altitude_kd: 4.0
   altitude_ki: 1.0
-  max_tilt_deg: 15.0              # roll/pitch reference saturation
+  max_tilt_deg: 15.0              # cap of the roll/pitch reference saturation [deg]
+  tilt_thrust_share: 0.8          # at the tilt limit the collective takes this share of the thrust at cut-off voltage
   max_climb_accel: 3.0            # |a_z| reference limit [m/s^2]
   attitude_kp: [64.0, 64.0, 16.0] # roll, pitch, yaw [1/s^2]
   attitude_kd: [14.4, 14.4, 8.0]  # [1/s]
   attitude_ki: [8.0, 8.0, 2.0]    # [1/s^3]
   integrator_limit: [2.0, 2.0, 1.0, 0.3, 0.3, 0.3]  # |integral| of x, y, z [m s], roll, pitch, yaw [rad s]
+  anti_windup: false              # true: the position integral is held while its demand is saturated
   navigation_delay: 0.1           # the position and velocity loops fly on the onboard estimate this old [s]
 
 # Reference trajectory: cubic B-spline through the plan at cruise speed.

@@ -1,0 +1,99 @@
+#!/usr/bin/env python3
+"""How soon the estimator reports a motor fault, and its false flags (uav_studies/fault_report.py): the
+resistance regression alone against the regression with the change test beside it.
+
+    python3 scripts/fault_report.py delays [--seeds 1 2 ...] [--factors ...] [--workers 2]
+                                           [--out out/fault_report_delays.csv] [--table TABLE.csv]
+    python3 scripts/fault_report.py healthy [--missions 200] [--seed 1001] [--workers 2]
+                                            [--out out/fault_report_healthy.csv] [--table TABLE.csv]
+
+``delays`` flies the fault study's cases (8 motors, each factor, both onsets) per seed and detector, and
+tabulates the delay from the onset to the report per factor: median, 90th percentile and largest, and how
+many were reported. ``healthy`` flies campaign missions ``--seed`` on without their motor fault and
+tabulates the flights each detector flagged.
+"""
+from __future__ import annotations
+
+import _bootstrap  # noqa: F401  (re-executes this script in .venv with the ROS environment)
+import argparse
+import dataclasses
+import multiprocessing
+from pathlib import Path
+
+import numpy as np
+
+from uav_model.airframe import load_params
+from uav_setup.cli import OneLineParser
+from uav_studies import fault_report as study
+from uav_studies import fault_study
+from uav_studies.study_files import write_rows, write_table
+
+
+def one_delay(args: tuple[fault_study.FaultCase, int, str]) -> dict:
+    case, seed, detector = args
+    r = study.report_delay(case, load_params(), seed, detector)
+    return {"motor": case.motor + 1, "factor": case.factor, "onset": case.onset, "seed": seed, "detector": detector,
+            "delay": r.delay, "motor_right": r.motor_right}
+
+
+def one_healthy(args: tuple[int, str]) -> dict:
+    seed, detector = args
+    return dataclasses.asdict(study.healthy_flight(seed, load_params(), detector))
+
+
+def delay_table(rows: list[dict]) -> list[list[str]]:
+    table = [["factor", "detector", "reported", "delay median [s]", "90th percentile [s]", "largest [s]",
+              "the right motor alone"]]
+    for factor in sorted({float(r["factor"]) for r in rows}):
+        for detector in study.DETECTORS:
+            mine = [r for r in rows if float(r["factor"]) == factor and r["detector"] == detector]
+            d = np.array([float(r["delay"]) for r in mine])
+            seen = d[np.isfinite(d)]
+            right = sum(str(r["motor_right"]) == "True" for r in mine)
+            table.append([f"x{factor:g}", detector, f"{len(seen)} / {len(mine)}",
+                          *((f"{np.median(seen):.2f}", f"{np.percentile(seen, 90):.2f}", f"{seen.max():.2f}")
+                            if len(seen) else ("-", "-", "-")), f"{right} / {len(mine)}"])
+    return table
+
+
+def healthy_table(rows: list[dict]) -> list[list[str]]:
+    table = [["detector", "healthy flights", "flagged", "motors flagged", "flight time [h]"]]
+    for detector in study.DETECTORS:
+        mine = [r for r in rows if r["detector"] == detector]
+        table.append([detector, str(len(mine)), str(sum(int(r["flagged"]) > 0 for r in mine)),
+                      str(sum(int(r["flagged"]) for r in mine)), f"{sum(float(r['sim_time']) for r in mine) / 3600:.1f}"])
+    return table
+
+
+def main() -> int:
+    parser = OneLineParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("what", choices=("delays", "healthy"))
+    parser.add_argument("--seeds", type=int, nargs="+", default=[1], help="delays: flight seeds of each case")
+    parser.add_argument("--factors", type=float, nargs="+", default=list(fault_study.FACTORS))
+    parser.add_argument("--missions", type=int, default=200, help="healthy: campaign missions flown")
+    parser.add_argument("--seed", type=int, default=1001, help="healthy: the first campaign mission's seed")
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--out", type=Path, default=None, help="default: out/fault_report_<what>.csv")
+    parser.add_argument("--table", type=Path, default=None, help="also write the table as CSV here")
+    args = parser.parse_args()
+    if args.workers < 1 or args.missions < 1 or any(not 1.0 < f <= 20.0 for f in args.factors):
+        parser.error(f"--workers and --missions must be >= 1 and every --factors value in (1, 20], got "
+                     f"{args.workers}, {args.missions}, {args.factors}")
+    out = args.out or Path(f"out/fault_report_{args.what}.csv")
+    if args.what == "delays":
+        runs = [(case, seed, detector) for case in fault_study.cases(factors=tuple(args.factors))
+                for seed in args.seeds for detector in study.DETECTORS]
+        work, tabulate = one_delay, delay_table
+    else:
+        runs = [(seed, detector) for seed in range(args.seed, args.seed + args.missions) for detector in study.DETECTORS]
+        work, tabulate = one_healthy, healthy_table
+    with multiprocessing.get_context("spawn").Pool(args.workers) as pool:
+        rows = pool.map(work, runs)
+    write_rows(out, rows)
+    write_table(args.table, tabulate([{k: str(v) for k, v in r.items()} for r in rows]))
+    print(f"\n{out}" + (f", {args.table}" if args.table else ""))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
