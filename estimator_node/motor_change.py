@@ -41,14 +41,18 @@ class MotorChange:
         self.threshold = threshold
         self.sum = np.zeros_like(self.reference)
         self.flagged = np.zeros(self.reference.shape, dtype=bool)
+        self.sample = self.reference.copy()  # the latest sample's resistance x
 
     def update(self, voltage: np.ndarray, current: np.ndarray, speed: np.ndarray, use: np.ndarray) -> np.ndarray:
-        """Take one ESC sample per motor (``use``: where eq 6 holds); returns the motors flagged by it."""
+        """Take one ESC sample per motor (``use``: where eq 6 holds); returns the motors flagged by it (none
+        while the threshold is 0: the test is off)."""
+        if self.threshold <= 0.0:
+            return np.zeros(self.flagged.shape, dtype=bool)
         i = np.where(use, current, 1.0)
-        x = (voltage - self.back_emf * speed) / i
+        x = self.sample = (voltage - self.back_emf * speed) / i
         var = ((self.back_emf * self.speed_noise) ** 2 + (x * self.current_noise) ** 2) / i**2 + self.model_sigma**2
         step = self.separation / var * (x - self.fault_resistance)
         self.sum = np.where(use, np.maximum(self.sum + step, 0.0), self.sum)
-        newly = (self.sum > self.threshold) & ~self.flagged & (self.threshold > 0.0)  # 0: the test is off
+        newly = (self.sum > self.threshold) & ~self.flagged
         self.flagged |= newly
         return newly

@@ -23,11 +23,11 @@ standard deviation of a regression that lags does not hold its lag), and the clo
 gives 40 % of the drift the vehicle flies (scripts/fault_study.py). The departure's ``persistence`` runs on
 through the restart, so the flag comes as soon as without it, on the fresh estimate.
 
-Beside the regression a change test can watch the relation's every sample (motor_change.py, off by default:
-``change_threshold``) and flag a winding fault on its first sample. Its flag restarts the regression as a departure does, from that
-sample on, and the fault is reported as soon as the fresh regression has a standard deviation (its third
-sample, 0.1 s later at 20 Hz): a report that carried the estimate from before the change would have the
-cloud predict a healthy motor.
+Beside the regression a change test can watch the relation's every sample (motor_change.py, off by
+default: ``change_threshold``) and flag a winding fault on its first sample. Its flag restarts the
+regression as a departure does, from that sample on, and the fault is reported as soon as the fresh
+regression has a standard deviation (its third sample, 0.1 s later at 20 Hz): a report that carried the
+estimate from before the change would have the cloud predict a healthy motor.
 """
 from __future__ import annotations
 
@@ -123,8 +123,7 @@ class MotorHealthEstimator:
         changed = self.change.update(voltage, current, speed, use) & ~self.fault & ~self._awaiting
         if changed.any():  # the regression starts afresh from this sample, its own resistance
             self.resistance.restart(changed)
-            sample = (voltage - m.back_emf * speed) / np.where(use, current, 1.0)
-            self.resistance.theta = np.where(changed, sample, self.resistance.theta)
+            self.resistance.theta = np.where(changed, self.change.sample, self.resistance.theta)
             self._restarted |= changed
             self._awaiting |= changed
         self.resistance.update(voltage - m.back_emf * speed, current, use)

@@ -25,11 +25,11 @@ from estimator_node.estimator import EstimatorConfig
 from estimator_node.motor_health import MotorHealthConfig
 from uav_direct.flown import fly, new_estimator
 from uav_model.airframe import VehicleParams
-from uav_model.scenario import Fault, load_scenario, parse_scenario
+from uav_model.scenario import parse_scenario
 from uav_sim_node.citygen import random_scenario
 from uav_sim_node.flight import Flight
 
-from .fault_study import ONSETS, FaultCase
+from .fault_study import ONSETS, FaultCase, scenario_of
 
 REPORT_WINDOW = 10.0  # [s] after the onset
 CHANGE_THRESHOLD = 20.0  # the change test's, where it is on
@@ -53,9 +53,7 @@ class ReportResult:
 
 def report_delay(case: FaultCase, params: VehicleParams, seed: int, detector: str) -> ReportResult:
     """Fly one fault case with ``detector`` until its report, or REPORT_WINDOW after the onset."""
-    base = load_scenario("motor_fault")
-    onset = ONSETS[case.onset]
-    scenario = dataclasses.replace(base, faults=(Fault(onset, "motor", case.motor, "resistance", case.factor, 0.0),))
+    onset, scenario = ONSETS[case.onset], scenario_of(case)
     flight = Flight(scenario, params, seed)
     estimator = new_estimator(params, scenario, estimator_config(detector))
     while not flight.done and flight.time < onset + REPORT_WINDOW:

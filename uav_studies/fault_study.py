@@ -24,7 +24,7 @@ from scipy.stats import chi2
 from cloud_planner_node.assessor import AssessorConfig, MissionAssessor
 from uav_direct.flown import belief_of, fly, forecast_wind, new_estimator
 from uav_model.airframe import VehicleParams
-from uav_model.scenario import Fault, load_scenario
+from uav_model.scenario import Fault, Scenario, load_scenario
 from uav_sim_node.flight import Flight
 
 MOTORS = tuple(range(8))                   # 0-based; reported 1-8
@@ -59,14 +59,18 @@ def cases(motors=MOTORS, factors=FACTORS, onsets=tuple(ONSETS)) -> list[FaultCas
     return [FaultCase(m, f, o) for o in onsets for f in factors for m in motors]
 
 
+def scenario_of(case: FaultCase) -> Scenario:
+    """motor_fault's mission with the case's fault in place of its own."""
+    fault = Fault(ONSETS[case.onset], "motor", case.motor, "resistance", case.factor, 0.0)
+    return dataclasses.replace(load_scenario("motor_fault"), faults=(fault,))
+
+
 def run_case(case: FaultCase, params: VehicleParams, samples: int = AssessorConfig().samples, seed: int | None = None,
              delay: float = 0.0, assessor: AssessorConfig = AssessorConfig()) -> FaultResult:
     """Fly one fault case and measure its prediction (module docstring), made ``delay`` after the report by
     the cloud's ``assessor`` (its ``samples`` replaced by ``samples``)."""
-    base = load_scenario("motor_fault")
-    fault = Fault(ONSETS[case.onset], "motor", case.motor, "resistance", case.factor, 0.0)
-    scenario = dataclasses.replace(base, faults=(fault,))
-    seed = base.seed if seed is None else seed
+    scenario = scenario_of(case)
+    seed = scenario.seed if seed is None else seed
     flight = Flight(scenario, params, seed)
     estimator = new_estimator(params, scenario)
     reported = np.nan
