@@ -8,7 +8,10 @@ realisation, and is flown by the simulator's own vehicle, controller and flight 
 (uav_model.batch_flight, the kernel the simulator runs with N = 1) to its end or the horizon. The onboard
 battery failsafe is part of those rules: each sample counts the autopilot's charge on from the one the
 vehicle reports (``Belief.onboard_soc``), and at a return or land tier flies the failsafe's own plan
-(uav_model.failsafe.failsafe_action) from where it is, as the vehicle would.
+(uav_model.failsafe.failsafe_action) from where it is, as the vehicle would. So is the vehicle's reflex
+on its own fault report: every sample's allocation takes the estimated resistance of the motors the
+vehicle reports faulty (``Belief.motor_fault``; uav_model.control.CascadedController.reconfigured), as the
+vehicle's own took it on the report.
 
 The vehicle flies on its estimate (uav_sim_node.navigation_solution), so every sample starts with the
 navigation error e = estimate - sample (each sample's controller sees the one estimate the vehicle has)
@@ -52,7 +55,7 @@ from __future__ import annotations
 
 import os
 from concurrent.futures import ThreadPoolExecutor
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -103,6 +106,7 @@ class Belief:
     r0: float                      # [ohm]
     r0_std: float
     onboard_soc: float = float("nan")  # the autopilot's own charge (failsafe.py); nan: unknown, no failsafe
+    motor_fault: np.ndarray = field(default_factory=lambda: np.zeros(8, dtype=bool))  # (8,) reported faulty onboard
 
 
 @dataclass(frozen=True)
@@ -276,6 +280,7 @@ class Predictor:
                             np.full(n, b.onboard_soc), np.full(n, not on_ground), self.timeout - b.t,
                             self.model, self.controller)
         batch.yaw = np.full(n, b.euler[2] if self.heading is None else self.heading)
+        batch.feedforward[:] = self.controller.reconfigured(b.motor_resistance, b.motor_fault)  # as the vehicle's
         plan_index = np.repeat(np.arange(len(plans)), samples)
         if self.trim_time > 0.0 and not on_ground:
             self._trim(batch, plans, plan_index, b.t)

@@ -16,6 +16,7 @@ from cloud_planner_node.planner import PlannerConfig
 from uav_model.mission import TAU_SAFE_RATIO
 from uav_studies import campaign
 from uav_studies import cluster
+from uav_studies.fault_report import DETECTORS
 from uav_setup.cli import OneLineParser
 
 
@@ -40,17 +41,24 @@ def main() -> int:
     parser.add_argument("--battery-faults", action="store_true",
                         help="a battery fault in flight in a quarter of the missions besides "
                              "(uav_sim_node/citygen.py; their outcomes reported apart)")
+    parser.add_argument("--vehicle-params", default="", metavar="FILE",
+                        help="the vehicle's parameter file (default: uav_model/airframes/tarot_t18.yaml)")
+    parser.add_argument("--detector", choices=tuple(DETECTORS), default="regression",
+                        help="the estimator's motor fault detector (uav_studies/fault_report.py)")
     parser.add_argument("--out", type=Path, required=True, help="output folder (flights.csv, table.md, missions/)")
     args = parser.parse_args()
     if args.missions < 1 or args.workers < 1 or args.samples < 2:
         parser.error("--missions and --workers must be >= 1, --samples >= 2")
     if args.tau_fail is not None and not 0.0 < args.tau_fail < 1.0:
         parser.error(f"--tau-fail must lie in (0, 1), got {args.tau_fail}")
+    if args.vehicle_params:
+        parser.vehicle_params("--vehicle-params", args.vehicle_params)
     assessor = parser.settings(AssessorConfig, "--assessor", args.assessor,
                                {"samples": "--samples", "threads": "--workers"})
     try:
         rows = campaign.run(args.missions, args.seed, args.out, args.workers, args.samples, args.battery_policy,
-                            args.tau_fail, args.scheduler, assessor, args.battery_faults)
+                            args.tau_fail, args.scheduler, assessor, args.battery_faults, args.vehicle_params,
+                            args.detector)
     except (campaign.CampaignError, cluster.ClusterError) as e:
         print(f"campaign.py: error: {e}", file=sys.stderr)
         return 2
@@ -61,6 +69,8 @@ def main() -> int:
                f" --samples {args.samples} --battery-policy {args.battery_policy}"
                + (f" --tau-fail {args.tau_fail}" if args.tau_fail is not None else "")
                + (" --battery-faults" if args.battery_faults else "")
+               + (f" --vehicle-params {args.vehicle_params}" if args.vehicle_params else "")
+               + (f" --detector '{args.detector}'" if args.detector != "regression" else "")
                + "".join(f" --assessor {name}={str(value).lower() if isinstance(value, bool) else value}"
                          for name, value in sorted(assessor.items()))
                + f" --out {args.out}")

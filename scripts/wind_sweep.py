@@ -108,10 +108,7 @@ def main() -> int:
         parser.error(f"--seeds must be >= 0, got {args.seeds}")
     if args.pad_samples < 0:
         parser.error(f"--pad-samples must be >= 0, got {args.pad_samples}")
-    try:
-        load_params(args.vehicle_params)
-    except (OSError, ValueError, KeyError) as e:
-        parser.error(f"--vehicle-params {args.vehicle_params}: {e}")
+    parser.vehicle_params("--vehicle-params", args.vehicle_params)
     runs = [(case, args.pad_samples, args.vehicle_params) for case in study.cases(tuple(args.speeds), tuple(args.seeds))]
     with multiprocessing.get_context("spawn").Pool(args.workers) as pool:
         results = pool.map(one, runs)

@@ -49,7 +49,8 @@ class Trace:
 
 def fly(flight: Flight, estimator: Estimator, until: float = np.inf) -> Trace:
     """Fly ``flight`` to its end (or ``until``), feeding every reading to ``estimator`` and every navigation
-    estimate back to the vehicle's flight controller (as estimate/odometry does); record against truth."""
+    estimate and health estimate back to the vehicle (as estimate/odometry and estimate/health do); record
+    against truth."""
     trace = Trace()
     while not flight.done and flight.time < until:
         flight.step()
@@ -73,6 +74,7 @@ def fly(flight: Flight, estimator: Estimator, until: float = np.inf) -> Trace:
                     trace.voltage_est.append(o.voltage)
                     trace.voltage_true.append(float(s.terminal_voltage[0]))
                 elif isinstance(o, HealthEstimateOut):
+                    flight.report_health(o.motor_resistance, o.motor_fault)  # the vehicle's own fault report
                     trace.health.append(o)
     trace.sim_time = flight.time
     return trace
@@ -88,7 +90,7 @@ def belief_of(estimator: Estimator, t: float, onboard_soc: float = float("nan"))
     h = estimator.health(t)
     return Belief(t, x[:3], p[:3, :3], x[3:6], p[3:6, 3:6], x[6:9], p[6:9, 6:9], bx[0], bp[0, 0], bx[1], bp[1, 1],
                   h.motor_resistance, h.motor_resistance_std, h.motor_friction, h.motor_friction_std, h.capacity,
-                  h.capacity_std, h.r0, h.r0_std, onboard_soc)
+                  h.capacity_std, h.r0, h.r0_std, onboard_soc, np.asarray(h.motor_fault, dtype=bool))
 
 
 def new_estimator(params, scenario: Scenario, config: EstimatorConfig = EstimatorConfig()) -> Estimator:

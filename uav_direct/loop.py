@@ -59,7 +59,7 @@ def belief_from_estimates(nav: NavigationEstimate, battery: BatteryEstimateOut, 
                   battery.soc_variance, battery.diffusion_current, battery.diffusion_current_variance,
                   health.motor_resistance, health.motor_resistance_std, health.motor_friction,
                   health.motor_friction_std, health.capacity, health.capacity_std, health.r0, health.r0_std,
-                  battery.onboard_soc)
+                  battery.onboard_soc, np.asarray(health.motor_fault, dtype=bool))
 
 
 class Vehicle:
@@ -118,6 +118,8 @@ class Vehicle:
             for out in outputs:
                 if isinstance(out, NavigationEstimate):
                     flight.navigation.push(out.t, out.x[:3], out.x[3:6])
+                elif isinstance(out, HealthEstimateOut):  # the vehicle's own fault report
+                    flight.report_health(out.motor_resistance, out.motor_fault)
                 self.up.send(out.t, out)
 
     def receive(self, planner: CloudPlanner, now: float) -> None:

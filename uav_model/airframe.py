@@ -113,6 +113,7 @@ class ControlParams:
     max_tilt_deg: float
     tilt_thrust_share: float
     anti_windup: bool
+    fault_reconfiguration: bool
     max_climb_accel: float
     attitude_kp: np.ndarray
     attitude_kd: np.ndarray

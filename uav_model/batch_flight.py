@@ -40,7 +40,7 @@ from .wind import DrydenTurbulence, gust_one
 
 
 @numba.njit(cache=True, fastmath=FAST, nogil=True)
-def fly(k_stop, pause_on_tier, state, degradation, reference, turbulence, navigation, progress, outputs,
+def fly(k_stop, pause_on_tier, state, degradation, feedforward, reference, turbulence, navigation, progress, outputs,
         recording, rules, model_c, control_c):
     """Step every vehicle from its ``progress`` step to ``k_stop``, its end or (``pause_on_tier``) a tier.
 
@@ -109,8 +109,8 @@ def fly(k_stop, pause_on_tier, state, degradation, reference, turbulence, naviga
             k = later
             continue
         attitude_trig(eul, active, trig)
-        control_batch(nav_pos, nav_vel, eul, trig, rates, integ, v_term, p_ref, v_ref, a_ref, yaw_ref, dt, u, active,
-                      *control_c)
+        control_batch(nav_pos, nav_vel, eul, trig, rates, integ, v_term, feedforward, p_ref, v_ref, a_ref, yaw_ref,
+                      dt, u, active, *control_c)
         for n in range(n_vehicles):
             if not active[n]:
                 continue
@@ -191,7 +191,8 @@ def held(a: np.ndarray, records: int) -> np.ndarray:
     return np.concatenate([a, np.repeat(a[:, -1:], max(records - a.shape[1], 0), axis=1)], axis=1)
 
 
-_PER_VEHICLE = ("samples", "step", "below", "powered", "airborne", "onboard_soc", "tier", "outcome", "events",
+_PER_VEHICLE = ("samples", "feedforward", "step", "below", "powered", "airborne", "onboard_soc", "tier", "outcome",
+                "events",
                 "min_clearance", "collided_at", "wind", "index", "t_start", "lands", "yaw")
 _NO_RECORDING = Recording(0, 0, np.zeros((0, 0, 3)), np.zeros((0, 0)), np.zeros((0, 0)))
 
@@ -231,6 +232,9 @@ class BatchFlight:
         self.output = StepOutput(np.tile([0.0, 0.0, params.frame.gravity], (n, 1)), np.zeros((n, params.motors.count)),
                                  np.zeros((n, params.motors.count)), np.zeros(n))
         self.wind = np.tile(self.wind_nominal, (n, 1))
+        # the winding resistances each controller's allocation assumes (control.control_batch): the nominal
+        # motor's until the vehicle reconfigures on its own fault report (uav_model.reflex)
+        self.feedforward = self.controller.nominal_resistance(n)
         self.timeout = timeout
         self.bank: ReferenceBank | None = None  # what fly_references gives each vehicle to fly:
         self.index, self.t_start = np.zeros(n, dtype=np.int64), np.zeros(n)
@@ -253,7 +257,7 @@ class BatchFlight:
         fly(int(k_stop), pause_on_tier,
             (s.position, s.velocity, s.euler, s.rates, s.motor_speed, s.soc, s.diffusion_current,
              s.terminal_voltage, s.pack_current, s.charge_drawn, s.integrator),
-            (d.motor_resistance, d.motor_viscous, d.motor_static, d.capacity, d.r0),
+            (d.motor_resistance, d.motor_viscous, d.motor_static, d.capacity, d.r0), self.feedforward,
             (b.table, float(b.dt), b.offset, b.length, b.duration, self.index, self.t_start, self.yaw, self.lands),
             (w.state, w.ad, w.noise, w.to_enu, self.wind_nominal, int(w.seed), self.samples),
             self.navigation.arrays(),

@@ -3,10 +3,19 @@
 The altitude PID sets the collective thrust, the position controller turns the horizontal acceleration
 demand into roll and pitch references saturated at the tilt limit (which keeps the Euler angles far from
 gimbal lock and the pitch references smooth, paper 7), three attitude PIDs give the body torques, and the
-allocation maps thrust and torques to per-motor speeds and then to motor voltages by the *nominal* motor
-model (eq 5-6 in steady state), limited by the pack voltage. The controller does not know the
-degradation: a motor whose winding resistance has grown delivers less speed for the same voltage, and the
-loops must make up for it.
+allocation maps thrust and torques to per-motor speeds and then to motor voltages by the motor model
+(eq 5-6 in steady state, v = R i + K_e w), limited by the pack voltage.
+
+The allocation's winding resistance R is the nominal motor's. A motor whose resistance has grown then
+delivers less speed for the same voltage, and only the attitude integrators make up for it: under a step
+to 3.5 times its resistance they saturate (``integrator_limit``) and the vehicle tilts away, into the
+building beside it 2-5 s after the onset. With ``fault_reconfiguration`` (airframes/tarot_t18_reflex.yaml)
+the vehicle reconfigures on its own estimator's report, over no link: the voltage of a motor reported
+faulty follows from its estimated resistance (:meth:`CascadedController.reconfigured`), so that it gives
+the speed asked of it again while the pack has the voltage (a winding at 3.5 times 0.27 ohm needs 17.9 V
+at hover, under the pack's 22 V). Of the reflexes measured (stopping, slowing, landing and this one;
+docs/studies/fault-report.md) it is the one that keeps these vehicles in the air. The cloud's prediction
+flies it too. The paper's vehicle (tarot_t18.yaml) does not reconfigure.
 
 The position loops can hold a vehicle in a steady wind (airframes/tarot_t18_wind.yaml): an integral with
 the authority to carry the wind's drag (eq 3) leaves no standing offset, and with ``anti_windup`` it is
@@ -50,11 +59,12 @@ def _attitude_pid(e, rates, integ, n, k, dt, i_lim, kp, ki, kd, inertia) -> floa
 
 
 @numba.njit(cache=True, fastmath=FAST)
-def control_batch(pos, vel, eul, trig, rates, integ, v_term, p_ref, v_ref, a_ref, yaw_ref, dt, out, active,
+def control_batch(pos, vel, eul, trig, rates, integ, v_term, r_ff, p_ref, v_ref, a_ref, yaw_ref, dt, out, active,
                   kp, kd, ki, i_lim, anti_windup, max_acc_xy, max_acc_z, tan_tilt, att_kp, att_ki, att_kd,
-                  inertia, mass, g, allocation, max_thrust, c_t, k_e, r_nom, d_f, t_f, lt_a, lt_b, rpm):
+                  inertia, mass, g, allocation, max_thrust, c_t, k_e, d_f, t_f, lt_a, lt_b, rpm):
     """Motor voltages of the vehicles whose ``active`` is set into ``out``; ``trig`` holds their attitude's
-    cosines and sines (vehicle.attitude_trig); the constants are ``CascadedController.constants``."""
+    cosines and sines (vehicle.attitude_trig), ``r_ff`` (N, 8) the winding resistances their allocation
+    assumes; the constants are ``CascadedController.constants``."""
     n_motors = allocation.shape[0]
     for n in range(pos.shape[0]):
         if not active[n]:
@@ -98,7 +108,7 @@ def control_batch(pos, vel, eul, trig, rates, integ, v_term, p_ref, v_ref, a_ref
             w = np.sqrt(min(max(thrust, 0.0), max_thrust) / c_t)
             load = max((lt_a * w * rpm + lt_b) * w * rpm, 0.0)
             current = (load + d_f * w + t_f) / k_e
-            out[n, i] = min(r_nom * current + k_e * w, v_term[n])
+            out[n, i] = min(r_ff[n, i] * current + k_e * w, v_term[n])
 
 
 class CascadedController:
@@ -138,17 +148,37 @@ class CascadedController:
                           np.asarray(c.attitude_ki, dtype=float), np.asarray(c.attitude_kd, dtype=float),
                           np.asarray(f.inertia, dtype=float), float(f.mass), float(f.gravity), self.allocation,
                           float(self.max_rotor_thrust), float(m.thrust_coefficient), float(m.back_emf),
-                          float(m.resistance), float(m.viscous_friction), float(m.static_friction), float(lt_a),
+                          float(m.viscous_friction), float(m.static_friction), float(lt_a),
                           float(lt_b), RPM_PER_RAD_S)
+
+    def nominal_resistance(self, n: int) -> np.ndarray:
+        """The allocation's winding resistances (n, 8) of an unreconfigured controller: the nominal motor's."""
+        return np.full((n, self.params.motors.count), self.params.motors.resistance)
+
+    def reconfigured(self, estimate: np.ndarray, fault: np.ndarray) -> np.ndarray:
+        """The allocation's winding resistances (8,) once the onboard estimator reports the motors ``fault``
+        (8,) faulty with resistances ``estimate`` (8,): theirs for those motors, the nominal for the others;
+        the nominal throughout without ``control.fault_reconfiguration``.
+
+        The vehicle's reflex on its own fault report (module docstring), the same rule for the simulator
+        (uav_sim_node.flight.Flight.report_health) and for the cloud's samples (cloud_planner_node.prediction).
+        """
+        nominal = self.nominal_resistance(1)[0]
+        if not self.params.control.fault_reconfiguration:
+            return nominal
+        fault = np.asarray(fault, dtype=bool)
+        return np.where(fault, np.asarray(estimate, dtype=float), nominal)
 
     def __call__(self, state: VehicleState, p_ref: np.ndarray, v_ref: np.ndarray, a_ref: np.ndarray,
                  yaw_ref: np.ndarray | float, dt: float,
-                 navigation: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
+                 navigation: tuple[np.ndarray, np.ndarray] | None = None,
+                 feedforward: np.ndarray | None = None) -> np.ndarray:
         """Motor voltage commands (N, 8) [V]; updates the integrators in ``state``.
 
         ``navigation``: the (position, velocity) the outer loops close on, the vehicle's navigation
         solution (uav_sim_node.navigation_solution); the true state's when omitted. The attitude loops
         always use the true attitude and rates (the gyro-driven attitude estimate of a flight controller).
+        ``feedforward``: the winding resistances (N, 8) the allocation assumes; the nominal when omitted.
         """
         n = len(state)
 
@@ -160,7 +190,8 @@ class CascadedController:
         position, velocity = (state.position, state.velocity) if navigation is None else navigation
         active, trig = np.ones(n, dtype=np.bool_), np.empty((n, 6))
         attitude_trig(state.euler, active, trig)
+        r_ff = self.nominal_resistance(n) if feedforward is None else np.ascontiguousarray(feedforward, dtype=float)
         control_batch(rows(position, 3), rows(velocity, 3), state.euler, trig, state.rates, state.integrator,
-                      state.terminal_voltage, rows(p_ref, 3), rows(v_ref, 3), rows(a_ref, 3), rows(yaw_ref, 0),
+                      state.terminal_voltage, r_ff, rows(p_ref, 3), rows(v_ref, 3), rows(a_ref, 3), rows(yaw_ref, 0),
                       float(dt), out, active, *self.constants)
         return out

@@ -23,11 +23,13 @@ class EventKind(StrEnum):
     FAULT_INJECTED = "fault_injected"
     FAILSAFE = "failsafe"  # the onboard battery failsafe reached a tier
     HELD_ON_PAD = "held_on_pad"  # the cloud refused the flight before take-off (detail: why)
+    RECONFIGURED = "reconfigured"  # the allocation took the estimator's motor fault report (detail: which motors)
 
 
 # the events an operator is warned of: the vehicle's log, the live view's events
 WARNINGS = frozenset({EventKind.PLAN_REJECTED, EventKind.COLLIDED, EventKind.CRASHED, EventKind.TIMEOUT,
-                      EventKind.FAULT_INJECTED, EventKind.FAILSAFE, EventKind.HELD_ON_PAD})
+                      EventKind.FAULT_INJECTED, EventKind.FAILSAFE, EventKind.HELD_ON_PAD,
+                      EventKind.RECONFIGURED})
 
 
 class FlightResult(StrEnum):

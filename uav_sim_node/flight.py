@@ -254,6 +254,11 @@ the faults, the sensors, the estimates the navigation solution takes and the pla
                                   np.full(1, self.plan.ends_with_landing), np.full(1, self.scenario.start_yaw))
 
     @property
+    def next_waypoint(self) -> int:
+        """The index of the active plan's next waypoint: the ones before it have been reached."""
+        return self._next_waypoint
+
+    @property
     def plan_start(self) -> float:
         """Sim time at which the active plan's reference trajectory starts [s]."""
         return self._plan_t0
@@ -261,6 +266,23 @@ the faults, the sensors, the estimates the navigation solution takes and the pla
     def reference(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         p, v, a = self.trajectory.sample(np.array([self.time - self._plan_t0]))
         return p[0], v[0], a[0]
+
+    def report_health(self, resistance: np.ndarray, fault: np.ndarray) -> Event | None:
+        """The onboard estimator's health estimate (estimate/health): the winding resistances (8,) [ohm] and
+        the motors it reports faulty (8,). The allocation takes the reported motors' estimates at once
+        (uav_model.control.CascadedController.reconfigured), over no link; the ``reconfigured`` event when
+        that changes which motors it takes, else None."""
+        if self.done:
+            return None
+        before = self.batch.feedforward[0].copy()
+        after = self.batch.controller.reconfigured(resistance, fault)
+        self.batch.feedforward[0] = after
+        nominal = self.batch.controller.nominal_resistance(1)[0]
+        if np.array_equal(before != nominal, after != nominal):
+            return None
+        motors = ", ".join(f"motor {i + 1} {after[i]:.3f} ohm" for i in np.flatnonzero(after != nominal))
+        return self._event(EventKind.RECONFIGURED, self.plan.plan_id,
+                           detail=f"allocation on the estimate: {motors or 'all motors nominal'}")
 
     # -- stepping ------------------------------------------------------------------------------------
     def step(self) -> list[Event]:

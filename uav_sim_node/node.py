@@ -25,13 +25,13 @@ from sensor_msgs.msg import BatteryState, Imu, MagneticField, NavSatFix, NavSatS
 from std_msgs.msg import Header, String
 from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import MarkerArray
-from uav_msgs.msg import (Clearance, EscTelemetry, MissionOutcome, MissionPlan, MissionStatus, SealedOdometry, SyncAck, SyncTick,
+from uav_msgs.msg import (Clearance, EscTelemetry, HealthEstimate, MissionOutcome, MissionPlan, MissionStatus, SealedOdometry, SyncAck, SyncTick,
                           TruthState, WindForecast)
 
 from uav_interfaces import viz
 from uav_interfaces.contract import (ACTIVE_PLAN, BASE_FRAME, BATTERY, CLEARANCE, CLOCK, DIAGNOSTICS, SYNC_TICK,
                                      DIAGNOSTICS_RATE, ESC,
-                                     ESTIMATE_SEALED_ODOMETRY, GPS_FIX, GPS_FRAME, GPS_VEL, IMU, IMU_FRAME, MAG, MAG_FRAME,
+                                     ESTIMATE_HEALTH, ESTIMATE_SEALED_ODOMETRY, GPS_FIX, GPS_FRAME, GPS_VEL, IMU, IMU_FRAME, MAG, MAG_FRAME,
                                      MAP_FRAME, OUTCOME, PLAN, SCENARIO, SIM_NODE, SIM_PUBLISHED, STATUS, SYNC_ACK, TF,
                                      TF_STATIC, TRUTH_FRAME, TRUTH_ODOMETRY, TRUTH_STATE, VIZ_CITY, VIZ_FLOWN_PATH,
                                      VIZ_PLAN, WIND, qualified, vehicle_frame, vehicle_id, vehicle_places)
@@ -239,6 +239,10 @@ class VehiclePort:
             topic = ESTIMATE_SEALED_ODOMETRY
             subscription(node, SealedOdometry, qualified(namespace, topic.name),
                          self.check.taking(topic.name, self._on_estimate), topic_qos(topic, 1000))
+        topic = ESTIMATE_HEALTH  # the vehicle's own fault report: its allocation takes it (Flight.report_health)
+        subscription(node, HealthEstimate, qualified(namespace, topic.name),
+                     self.check.taking(topic.name, self._on_health), topic_qos(topic, 100))
+        self.rejected_health = 0
         self._pending: list[tuple[float, Plan]] = []
         self._unreported_logged = 0
         self._publish_events(flight.events)
@@ -272,6 +276,21 @@ class VehiclePort:
             self.rejected_estimates += 1
             if self.rejected_estimates % 100 == 1:
                 self.log(f"estimate/odometry rejected: {reason} ({self.rejected_estimates} so far)", warn=True)
+
+    def _on_health(self, msg: HealthEstimate) -> None:
+        """The onboard estimator's health estimate, sealed for this flight: the allocation takes the motors it
+        reports faulty at once (Flight.report_health); one whose arrays do not describe this vehicle's motors
+        with positive finite resistances is rejected, logged and counted."""
+        count = self.node.params.motors.count
+        resistance, fault = np.asarray(msg.motor_resistance, dtype=float), np.asarray(msg.motor_fault, dtype=bool)
+        if len(resistance) != count or len(fault) != count or not np.all(np.isfinite(resistance) & (resistance > 0)):
+            self.rejected_health += 1
+            self.log(f"estimate/health rejected: motor_resistance {resistance.round(4).tolist()} and motor_fault "
+                     f"{fault.tolist()} are not {count} positive resistances and flags ({self.rejected_health} so far)",
+                     warn=True)
+            return
+        if (event := self.flight.report_health(resistance, fault)) is not None:
+            self._publish_events([event])
 
     def _on_plan(self, msg: MissionPlan) -> None:
         """Count every plan (the subscription keeps all: a flood waits, it pushes no plan out unseen); queue an
@@ -446,7 +465,8 @@ class VehiclePort:
         self.pub[DIAGNOSTICS].publish(self.seal.diagnostics(diagnostics(
             t, f"{qualified(self.namespace, self.node.get_name())}: plans", self.vehicle_id,
             f"plans received {p.received}, flown {p.flown}, rejected {p.rejected_total}",
-            p.counts() | {"estimates_rejected": self.rejected_estimates, "clearances_refused": self.forged_clearances}
+            p.counts() | {"estimates_rejected": self.rejected_estimates, "health_rejected": self.rejected_health,
+                          "clearances_refused": self.forged_clearances}
             | self.check.counts(), warn=p.rejected_total > 0 or self.forged_clearances > 0 or bool(self.check.refused))))
 
     def publish_outcome(self, others: list[str], separations: list[float]) -> None:

@@ -58,6 +58,8 @@ class CampaignFlight:
     tau_fail: float | None = None  # None: the mission's; else tau_safe keeps the paper's ratio to it (TAU_SAFE_RATIO)
     scenario_text: str = ""  # the file's text, for a worker that does not share the disk ("": read the file)
     assessor: tuple[tuple[str, Any], ...] = ()  # AssessorConfig fields set other than the node's defaults
+    vehicle_params: str = ""  # the vehicle's parameter file ("": uav_model.airframe.DEFAULT_PARAMS)
+    detector: str = "regression"  # the estimator's motor fault detector (uav_studies.fault_report.DETECTORS)
 
 
 
@@ -90,14 +92,16 @@ def fly(job: CampaignFlight) -> dict:
     from cloud_planner_node.planner import PlannerConfig
     from uav_direct.loop import DirectConfig, fly_direct
     from uav_model.fleet import load_fleet
-    from uav_model.airframe import load_params
+    from uav_model.airframe import DEFAULT_PARAMS, load_params
     from uav_model.plan import REASON_BATTERY_RISK, REASON_NAMES
+    from uav_studies.fault_report import estimator_config
     (scenario,) = load_fleet(job.scenario_file, text=job.scenario_text).scenarios  # a fleet of one
     scenario = with_tau_fail(scenario, job.tau_fail)
     assessor = dataclasses.replace(AssessorConfig(samples=job.samples, threads=job.threads), **dict(job.assessor))
-    s = fly_direct(scenario, load_params(), job.mission_seed,
+    s = fly_direct(scenario, load_params(job.vehicle_params or DEFAULT_PARAMS), job.mission_seed,
                    DirectConfig(cloud=job.framework == "on", assessor=assessor,
-                                planner=PlannerConfig(battery_policy=job.battery_policy)))
+                                planner=PlannerConfig(battery_policy=job.battery_policy),
+                                estimator=estimator_config(job.detector)))
     latency = [r["compute_s"] for r in s["replans"]]
     first = s["first_assessment"] or {}
     taken = [r for r in s["replans"] if r["accepted"]]
@@ -130,10 +134,11 @@ def read_rows(path: Path) -> list[dict]:
 
 def run(missions: int, seed: int, out: Path, workers: int = 1, samples: int | None = None,
         battery_policy: str | None = None, tau_fail: float | None = None, scheduler: str | None = None,
-        assessor: dict | None = None, battery_faults: bool = False) -> list[dict]:
+        assessor: dict | None = None, battery_faults: bool = False, vehicle_params: str = "",
+        detector: str = "regression") -> list[dict]:
     """Fly what the CSV does not hold yet (``samples`` per assessment, ``battery_policy``, the AssessorConfig
     fields ``assessor`` sets; None: the cloud node's; ``tau_fail``: None, the missions'; ``battery_faults``:
-    the generator's) on Dask (uav_studies.cluster: a LocalCluster of ``workers``, or the cluster at
+    the generator's; the vehicle of ``vehicle_params`` with the estimator's ``detector``) on Dask (uav_studies.cluster: a LocalCluster of ``workers``, or the cluster at
     ``scheduler``); returns every row."""
     from cloud_planner_node.assessor import AssessorConfig
     from cloud_planner_node.planner import PlannerConfig
@@ -145,7 +150,7 @@ def run(missions: int, seed: int, out: Path, workers: int = 1, samples: int | No
     threads = cluster.flight_threads(workers, scheduler)
     files = {k: mission_file(out, seed + k, battery_faults) for k in range(missions)}
     jobs = [CampaignFlight(seed + k, fw, str(files[k]), samples, battery_policy, threads, tau_fail, files[k].read_text(),
-                   tuple(sorted((assessor or {}).items())))
+                   tuple(sorted((assessor or {}).items())), vehicle_params, detector)
             for k in range(missions) for fw in ("on", "off") if (seed + k, fw) not in done]
     finished = sum(seed <= s < seed + missions for s, _ in done)  # of this run's flights (a table may hold more)
 

@@ -39,8 +39,8 @@ class Rogue(RogueNode):
     def attack(self, node) -> None:  # noqa: PLR0915  (one attack after the other, in flight order)
         from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
         from rosgraph_msgs.msg import Clock
-        from uav_msgs.msg import (BatteryEstimate, MissionOutcome, MissionStatus, RiskAssessment, SealedOdometry,
-                                  SyncAck)
+        from uav_msgs.msg import (BatteryEstimate, HealthEstimate, MissionOutcome, MissionStatus, RiskAssessment,
+                                  SealedOdometry, SyncAck)
 
         from uav_interfaces.contract import TOPICS
         from uav_interfaces.ros import qos, seconds, stamp, topic_qos
@@ -51,10 +51,11 @@ class Rogue(RogueNode):
 
         status, outcome = pub(MissionStatus, "mission/status"), pub(MissionOutcome, "truth/outcome")
         odometry, battery = pub(SealedOdometry, "estimate/sealed_odometry"), pub(BatteryEstimate, "estimate/battery")
+        health = pub(HealthEstimate, "estimate/health")
         risk, diag = pub(RiskAssessment, "risk"), pub(DiagnosticArray, "/diagnostics")
         clock = node.create_publisher(Clock, "/clock", 10)
         ack = node.create_publisher(SyncAck, "sync/ack", qos("reliable"))
-        seen = {"now": 0.0, "status": None, "odometry": None, "battery": None}
+        seen = {"now": 0.0, "status": None, "odometry": None, "battery": None, "health": None}
         node.create_subscription(Clock, "/clock", lambda m: seen.update(now=max(seen["now"], seconds(m.clock))
                                                                         if seconds(m.clock) < 1e5 else seen["now"]), 10)
 
@@ -64,6 +65,7 @@ class Rogue(RogueNode):
         keep("status", MissionStatus, "mission/status")
         keep("odometry", SealedOdometry, "estimate/sealed_odometry")
         keep("battery", BatteryEstimate, "estimate/battery")
+        keep("health", HealthEstimate, "estimate/health")
 
         spin = self.spin
 
@@ -71,7 +73,7 @@ class Rogue(RogueNode):
             return MissionOutcome(outcome="completed", collided=False, min_obstacle_distance=42.0, final_soc=0.9,
                                   sim_time=seen["now"], route_progress=1.0, vehicle_id="uav1")
 
-        spin(lambda: seen["now"] > 2.0 and seen["status"] is not None and seen["battery"] is not None)
+        spin(lambda: seen["now"] > 2.0 and all(seen[k] is not None for k in ("status", "battery", "health")))
         landed = MissionStatus(event=MissionStatus.LANDED, plan_id=0, detail="rogue", sequence=10**6,
                                vehicle_id="uav1")
         landed.header.stamp = stamp(seen["now"])
@@ -83,6 +85,11 @@ class Rogue(RogueNode):
         battery.publish(low)
         battery.publish(seen["battery"])  # a genuine one again: not newer
         self.sent["battery"] += 2
+        sick = copy.deepcopy(seen["health"])  # every motor failing, for a vehicle that reconfigures on the report
+        sick.motor_fault, sick.motor_resistance = [True] * 8, [5.0] * 8
+        sick.sequence += 10**6
+        health.publish(sick)
+        self.sent["health"] += 1
         spin(lambda: seen["now"] > 3.0)
         clock.publish(Clock(clock=stamp(1e6)))
         self.sent["clock"] += 1
@@ -144,7 +151,7 @@ def sim_report(out) -> dict:
 
 def test_the_rogue_made_every_attack(flights):
     *_, sent, _ = flights
-    assert sent == {"status": 2, "battery": 2, "clock": 1, "ack": 20, "risk": RISKS, "diagnostics": 1,
+    assert sent == {"status": 2, "battery": 2, "health": 1, "clock": 1, "ack": 20, "risk": RISKS, "diagnostics": 1,
                     "outcome": 2, "odometry": sent["odometry"]} and sent["odometry"] > 100
 
 
@@ -209,3 +216,9 @@ def test_fake_acks_are_refused_and_counted(flights):
 def test_fake_battery_estimates_are_refused_and_counted(flights):
     _, b, *_ = flights
     assert b["refused"]["estimate/battery"] == {"signature": 1}  # the genuine one again changes nothing
+
+
+def test_a_fake_fault_report_is_refused_and_counted_by_the_vehicle_and_the_cloud(flights):
+    _, b, _, out = flights
+    assert b["refused"]["estimate/health"] == {"signature": 1}
+    assert sim_report(out)["refused/estimate/health/signature"] == "1"

@@ -45,7 +45,9 @@ battery:
 
 # Cascaded control of Fig. 2, the paper's tuning: its weak position integral leaves a steady wind, or a weak
 # motor, a standing offset (tarot_t18_wind.yaml holds the route; docs/vehicle.md). The thrust margin would
-# allow 44.5 degrees of tilt; max_tilt_deg caps it at 15.
+# allow 44.5 degrees of tilt; max_tilt_deg caps it at 15. The paper's vehicle does not reconfigure on its
+# own fault report: with it, motor_fault flies its tight pass as a healthy vehicle does, at a risk the
+# paper's tau_fail accepts (docs/vehicle.md, "Reconfiguring on a fault report").
 control:
   position_kp: 1.2                # [1/s^2]
   position_kd: 2.0                # [1/s]
@@ -61,6 +63,7 @@ control:
   attitude_ki: [8.0, 8.0, 2.0]    # [1/s^3]
   integrator_limit: [2.0, 2.0, 1.0, 0.3, 0.3, 0.3]  # |integral| of x, y, z [m s], roll, pitch, yaw [rad s]
   anti_windup: false              # true: the position integral is held while its demand is saturated
+  fault_reconfiguration: false    # true: a motor the onboard estimator reports faulty has the allocation take its estimate
   navigation_delay: 0.1           # the position and velocity loops fly on the onboard estimate this old [s]
 
 # Reference trajectory: cubic B-spline through the plan at cruise speed.

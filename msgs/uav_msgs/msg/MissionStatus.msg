@@ -10,6 +10,7 @@ uint8 TIMEOUT=7
 uint8 FAULT_INJECTED=8
 uint8 FAILSAFE=9                # the onboard battery failsafe reached a tier (detail: which and what it does)
 uint8 HELD_ON_PAD=10            # the cloud refused the flight before take-off (detail: why)
+uint8 RECONFIGURED=11           # the allocation took the estimator's motor fault report (detail: which motors)
 
 std_msgs/Header header          # stamp: sim time of the event
 uint8 event                     # one of the constants above
