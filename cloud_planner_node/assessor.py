@@ -41,6 +41,9 @@ class AssessorConfig:
     path_risk: bool = parameter(False, "F_c is also the share of the samples whose path comes within dsafe of a "
                                        "building anywhere, where that exceeds the worst step's eq 19-20 "
                                        "probability (risk.py); false: the paper's per-step F_c^max")
+    rule_losses: bool = parameter(False, "F_c is also the share of the samples the flight rules end lost by then, a "
+                                         "hard landing or lost control, which eq 16-24 do not name (risk.py); "
+                                         "false: the paper's collision and battery terms alone")
     vertex_distance: bool = parameter(False, "the paper's closest-vertex distance to a building instead of the "
                                              "true point-to-rectangle distance (5.3.1)")
     navigation_time_constant: float = parameter(NAVIGATION_TIME_CONSTANT,
@@ -87,7 +90,7 @@ def thresholds_of(mission_thresholds: dict, params: VehicleParams, config: Asses
     budget = budget_of(th, config)
     tau_fail, tau_safe = (budget, budget) if budget else (th["tau_fail"], th["tau_safe"])
     return Thresholds(th["dsafe"], tau_fail, tau_safe, th["soc_floor"], config.link_latency,
-                      params.frame.radius if config.dsafe_from_hull else 0.0, config.path_risk)
+                      params.frame.radius if config.dsafe_from_hull else 0.0, config.path_risk, config.rule_losses)
 
 
 class MissionAssessor:

@@ -18,6 +18,12 @@ within dsafe of a building by step n (the Monte Carlo estimate of p(min_{m <= n}
 19's per-step normal does not give), and F_c(n) = max(f(n), F_path(n)), so that F_c^max is at least the
 share of the samples that come within dsafe anywhere.
 
+The flight rules lose a vehicle in two more ways than a building: a hard landing (a gust or a weak motor
+sinks it into the ground) and lost control (its tilt beyond the rules' limit; uav_model.flight_rules).
+Eq 16-24 name neither, so a vehicle blown to the ground in a wind beyond its limit is predicted at the
+risk of the buildings it never reaches. With ``Thresholds.rule_losses`` the profile counts them too:
+F_rules(n), the share of the samples the rules have ended so by step n, and F_c(n) = max(f(n), F_rules(n)).
+
 Battery (5.3.2). A sample reaches its end of life EOL at the first step where the performance constraint
 fails (eq 22-23: SoC below ``soc_floor``, or the pack's cut-off); RUL_n = (EOL - n) dt (eq 21). The mission
 fails on the battery when the EOL comes before the sample's end of mission, RUL_0 < t_end (eq 24); the
@@ -36,6 +42,7 @@ import numpy as np
 from scipy.special import ndtr
 
 from uav_model.city import City, rectangle_distance2, vertex_distance2
+from uav_model.flight_rules import Outcome
 from uav_model.mission import THRESHOLD_DEFAULTS
 
 from .prediction import PredictedEnd, Prediction
@@ -54,6 +61,7 @@ class Thresholds:
     link_latency: float = 0.5  # [s], subtracted from T_avail
     radius: float = 0.0        # [m] D is measured from the hull, this far from the centre (0: from the centre)
     path: bool = False         # F_c is also the share of samples whose path comes within dsafe (F_path)
+    rule_losses: bool = False  # F_c is also the share of samples lost to a hard landing or lost control (F_rules)
 
 
 @dataclass(frozen=True)
@@ -195,6 +203,15 @@ def end_of_life(prediction: Prediction, soc_floor: float, cutoff_voltage: float)
     return np.where(fails.any(axis=1), fails.argmax(axis=1), never)
 
 
+def rule_losses(prediction: Prediction, plan: int | None = None) -> np.ndarray:
+    """The F_rules profile (R,): the share of the samples that a hard landing or lost control (the flight
+    rules' losses besides a collision) has ended by each record (module docstring)."""
+    keep = prediction.kept(plan)
+    lost = np.isin(prediction.status[keep], (Outcome.HARD_LANDING, Outcome.LOST_CONTROL))
+    records = np.arange(prediction.soc.shape[1])
+    return (lost[:, None] & (prediction.end_index[keep][:, None] <= records[None, :])).mean(axis=0)
+
+
 def battery_risk(prediction: Prediction, soc_floor: float, cutoff_voltage: float,
                  plan: int | None = None) -> np.ndarray:
     """The F_rul profile (R,) of eq 24."""
@@ -216,6 +233,9 @@ def assess(prediction: Prediction, city: City, thresholds: Thresholds, cutoff_vo
     by_path, n_path = np.zeros(len(times), dtype=bool), -1
     if thresholds.path:
         fc, building, by_path, n_path = _with_path(fc, building, collision)
+    if thresholds.rule_losses:
+        lost = rule_losses(prediction, plan)
+        fc, building = np.maximum(fc, lost), np.where(lost > fc, -1, building)
     vehicle = np.full(len(times), -1)
     if traffic is not None and traffic.shape[1]:
         ft = traffic.max(axis=1)

@@ -31,6 +31,8 @@
     dsafe_from_hull: false
     # F_c is also the share of the samples whose path comes within dsafe of a building anywhere, where that exceeds the worst step's eq 19-20 probability (risk.py); false: the paper's per-step F_c^max
     path_risk: false
+    # F_c is also the share of the samples the flight rules end lost by then, a hard landing or lost control, which eq 16-24 do not name (risk.py); false: the paper's collision and battery terms alone
+    rule_losses: false
     # the paper's closest-vertex distance to a building instead of the true point-to-rectangle distance (5.3.1)
     vertex_distance: false
     # correlation time of the estimator's error (prediction.py) ([s]; range 0.01 .. 10000)

@@ -23,6 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
+from cloud_planner_node.assessor import AssessorConfig
 from uav_model.airframe import DEFAULT_PARAMS, load_params
 from uav_setup.cli import OneLineParser
 from uav_studies import wind_sweep as study
@@ -31,9 +32,9 @@ from uav_studies.study_files import write_rows, write_table
 FIELDS = [f.name for f in dataclasses.fields(study.WindResult) if f.name != "case"]
 
 
-def one(args: tuple[study.WindCase, int, Path]) -> study.WindResult:
-    case, pad_samples, vehicle = args
-    return study.run_case(case, load_params(vehicle), pad_samples)
+def one(args: tuple[study.WindCase, int, Path, dict]) -> study.WindResult:
+    case, pad_samples, vehicle, assessor = args
+    return study.run_case(case, load_params(vehicle), pad_samples, AssessorConfig(**assessor))
 
 
 def read(path: Path) -> list[dict[str, str]]:
@@ -94,6 +95,9 @@ def main() -> int:
                         help="samples of the cloud's prediction on the pad in the turbulent cases (0: none)")
     parser.add_argument("--vehicle-params", type=Path, default=DEFAULT_PARAMS,
                         help="the vehicle parameter file flown (default: the Tarot T18's)")
+    parser.add_argument("--assessor", action="append", default=[], metavar="NAME=VALUE",
+                        help="a cloud parameter of the pad's prediction (config/cloud_planner.yaml), e.g. "
+                             "rule_losses=true; repeatable")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--out", type=Path, default=Path("out/wind_sweep.csv"))
     parser.add_argument("--before", type=Path, default=None, help="an earlier sweep's CSV to set beside this one")
@@ -109,7 +113,8 @@ def main() -> int:
     if args.pad_samples < 0:
         parser.error(f"--pad-samples must be >= 0, got {args.pad_samples}")
     parser.vehicle_params("--vehicle-params", args.vehicle_params)
-    runs = [(case, args.pad_samples, args.vehicle_params) for case in study.cases(tuple(args.speeds), tuple(args.seeds))]
+    assessor = parser.settings(AssessorConfig, "--assessor", args.assessor, {"samples": "--pad-samples"})
+    runs = [(case, args.pad_samples, args.vehicle_params, assessor) for case in study.cases(tuple(args.speeds), tuple(args.seeds))]
     with multiprocessing.get_context("spawn").Pool(args.workers) as pool:
         results = pool.map(one, runs)
     write_rows(args.out, [{"case": r.case.name, "seed": r.case.seed, **{k: getattr(r, k) for k in FIELDS}}

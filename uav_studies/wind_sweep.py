@@ -79,16 +79,17 @@ def scenario_of(case: WindCase) -> Scenario:
                                turbulence_w20=W20_PRESETS[GUSTS[case.gusts]])
 
 
-def run_case(case: WindCase, params: VehicleParams, pad_samples: int = 0) -> WindResult:
+def run_case(case: WindCase, params: VehicleParams, pad_samples: int = 0,
+             assessor: AssessorConfig = AssessorConfig()) -> WindResult:
     """Fly one case to its end and measure it (module docstring); with the estimator in the loop and
-    ``pad_samples``, the cloud's f_mfail on the pad from that many samples too."""
+    ``pad_samples``, the f_mfail of the cloud's ``assessor`` on the pad from that many samples too."""
     scenario = scenario_of(case)
     flight = Flight(scenario, params, case.seed)
     estimator = new_estimator(params, scenario) if case.gusts == "turbulent" else None
     pad_f_mfail = float("nan")
     if estimator is not None and pad_samples:
         fly(flight, estimator, PAD_TIME)
-        cloud = MissionAssessor(scenario.mission, params, dataclasses.replace(AssessorConfig(), samples=pad_samples))
+        cloud = MissionAssessor(scenario.mission, params, dataclasses.replace(assessor, samples=pad_samples))
         assessment, _, _ = cloud.assess(belief_of(estimator, flight.time, flight.onboard_soc),
                                         forecast_wind(scenario, flight), cloud.reference(flight.plan, flight.plan_start),
                                         case.seed)

@@ -141,6 +141,24 @@ def test_the_cloud_parameters_choose_where_d_is_measured_from_and_the_paths_risk
 
     params = load_params()
     paper = thresholds_of(THRESHOLD_DEFAULTS, params, AssessorConfig())
-    assert (paper.radius, paper.path) == (0.0, False) and paper.dsafe == THRESHOLD_DEFAULTS["dsafe"]
-    hull = thresholds_of(THRESHOLD_DEFAULTS, params, AssessorConfig(dsafe_from_hull=True, path_risk=True))
-    assert (hull.radius, hull.path) == (params.frame.radius, True)
+    assert (paper.radius, paper.path, paper.rule_losses) == (0.0, False, False)
+    assert paper.dsafe == THRESHOLD_DEFAULTS["dsafe"]
+    hull = thresholds_of(THRESHOLD_DEFAULTS, params, AssessorConfig(dsafe_from_hull=True, path_risk=True,
+                                                                    rule_losses=True))
+    assert (hull.radius, hull.path, hull.rule_losses) == (params.frame.radius, True, True)
+
+
+def test_the_flight_rules_losses_count_from_where_they_end_the_samples():
+    """A quarter of the samples hit the ground at record 20 and another at 30, far from the wall: the paper's
+    F_c does not see them; with the rules' losses F_c is their share from those records on."""
+    from uav_model.flight_rules import Outcome
+
+    prediction, _ = straight_pass(400, 0.1, 8.0)  # 8 m off the wall: f ~ 0
+    prediction.status[:100], prediction.end_index[:100] = Outcome.HARD_LANDING, 20
+    prediction.status[100:200], prediction.end_index[100:200] = Outcome.LOST_CONTROL, 30
+    paper = assess(prediction, WALL, Thresholds(), 17.0)
+    assert paper.fc_max < 1e-6 and paper.decision == CONTINUE
+    rules = assess(prediction, WALL, Thresholds(tau_fail=0.4, rule_losses=True), 17.0)
+    assert rules.fc[19] < 1e-6 and rules.fc[20] == 0.25 and rules.fc[29] == 0.25 and rules.fc[30] == 0.5
+    assert rules.fc_max == rules.f_mfail == 0.5 and rules.fc_max_building == -1
+    assert rules.decision == REPLAN_COLLISION and rules.t_avail == pytest.approx(30.0 - 0.5)
