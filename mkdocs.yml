@@ -27,6 +27,7 @@ nav:
       - The campaign: studies/campaign.md
       - The risk as a detector: studies/detector.md
       - The fault study: studies/fault-study.md
+      - The fault report and the reflex: studies/fault-report.md
       - The battery fault study: studies/battery-fault-study.md
       - The wind sweep: studies/wind-sweep.md
       - A fleet: studies/fleet.md
