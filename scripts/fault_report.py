@@ -131,22 +131,17 @@ def main() -> int:
         parser.error(f"--workers and --missions must be >= 1 and every --factors value in (1, 20], got "
                      f"{args.workers}, {args.missions}, {args.factors}")
     out = args.out or Path(f"out/fault_report_{args.what}.csv")
-    if args.what == "delays":
+    work, tabulate = {"delays": (one_delay, delay_table), "healthy": (one_healthy, healthy_table),
+                      "reflex": (one_reflex, reflex_table), "heldout": (one_heldout, heldout_table)}[args.what]
+    if args.what in ("delays", "reflex"):  # the fault study's cases
         runs = [(case, seed, detector) for case in fault_study.cases(factors=tuple(args.factors))
                 for seed in args.seeds for detector in study.DETECTORS]
-        work, tabulate = one_delay, delay_table
     elif args.what == "heldout":
         if not args.missions_of:
             parser.error("heldout: --missions-of names the campaign missions to fly")
         runs = [(seed, on, detector) for seed in args.missions_of for on in (False, True) for detector in study.DETECTORS]
-        work, tabulate = one_heldout, heldout_table
-    elif args.what == "reflex":
-        runs = [(case, seed, detector) for case in fault_study.cases(factors=tuple(args.factors))
-                for seed in args.seeds for detector in study.DETECTORS]
-        work, tabulate = one_reflex, reflex_table
     else:
         runs = [(seed, detector) for seed in range(args.seed, args.seed + args.missions) for detector in study.DETECTORS]
-        work, tabulate = one_healthy, healthy_table
     with multiprocessing.get_context("spawn").Pool(args.workers) as pool:
         flown = pool.map(work, runs)
     rows = [row for rows in flown for row in rows] if args.what == "reflex" else flown

@@ -192,8 +192,7 @@ def held(a: np.ndarray, records: int) -> np.ndarray:
 
 
 _PER_VEHICLE = ("samples", "feedforward", "step", "below", "powered", "airborne", "onboard_soc", "tier", "outcome",
-                "events",
-                "min_clearance", "collided_at", "wind", "index", "t_start", "lands", "yaw")
+                "events", "min_clearance", "collided_at", "wind", "index", "t_start", "lands", "yaw")
 _NO_RECORDING = Recording(0, 0, np.zeros((0, 0, 3)), np.zeros((0, 0)), np.zeros((0, 0)))
 
 
@@ -233,7 +232,7 @@ class BatchFlight:
                                  np.zeros((n, params.motors.count)), np.zeros(n))
         self.wind = np.tile(self.wind_nominal, (n, 1))
         # the winding resistances each controller's allocation assumes (control.control_batch): the nominal
-        # motor's until the vehicle reconfigures on its own fault report (uav_model.reflex)
+        # motor's until the vehicle reconfigures on its own fault report (control.CascadedController.reconfigured)
         self.feedforward = self.controller.nominal_resistance(n)
         self.timeout = timeout
         self.bank: ReferenceBank | None = None  # what fly_references gives each vehicle to fly:

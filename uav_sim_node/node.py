@@ -25,13 +25,14 @@ from sensor_msgs.msg import BatteryState, Imu, MagneticField, NavSatFix, NavSatS
 from std_msgs.msg import Header, String
 from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import MarkerArray
-from uav_msgs.msg import (Clearance, EscTelemetry, HealthEstimate, MissionOutcome, MissionPlan, MissionStatus, SealedOdometry, SyncAck, SyncTick,
-                          TruthState, WindForecast)
+from uav_msgs.msg import (Clearance, EscTelemetry, HealthEstimate, MissionOutcome, MissionPlan, MissionStatus,
+                          SealedOdometry, SyncAck, SyncTick, TruthState, WindForecast)
 
 from uav_interfaces import viz
 from uav_interfaces.contract import (ACTIVE_PLAN, BASE_FRAME, BATTERY, CLEARANCE, CLOCK, DIAGNOSTICS, SYNC_TICK,
                                      DIAGNOSTICS_RATE, ESC,
-                                     ESTIMATE_HEALTH, ESTIMATE_SEALED_ODOMETRY, GPS_FIX, GPS_FRAME, GPS_VEL, IMU, IMU_FRAME, MAG, MAG_FRAME,
+                                     ESTIMATE_HEALTH, ESTIMATE_SEALED_ODOMETRY, GPS_FIX, GPS_FRAME, GPS_VEL, IMU,
+                                     IMU_FRAME, MAG, MAG_FRAME,
                                      MAP_FRAME, OUTCOME, PLAN, SCENARIO, SIM_NODE, SIM_PUBLISHED, STATUS, SYNC_ACK, TF,
                                      TF_STATIC, TRUTH_FRAME, TRUTH_ODOMETRY, TRUTH_STATE, VIZ_CITY, VIZ_FLOWN_PATH,
                                      VIZ_PLAN, WIND, qualified, vehicle_frame, vehicle_id, vehicle_places)

@@ -138,8 +138,8 @@ def run(missions: int, seed: int, out: Path, workers: int = 1, samples: int | No
         detector: str = "regression") -> list[dict]:
     """Fly what the CSV does not hold yet (``samples`` per assessment, ``battery_policy``, the AssessorConfig
     fields ``assessor`` sets; None: the cloud node's; ``tau_fail``: None, the missions'; ``battery_faults``:
-    the generator's; the vehicle of ``vehicle_params`` with the estimator's ``detector``) on Dask (uav_studies.cluster: a LocalCluster of ``workers``, or the cluster at
-    ``scheduler``); returns every row."""
+    the generator's; the vehicle of ``vehicle_params`` with the estimator's ``detector``) on Dask
+    (uav_studies.cluster: a LocalCluster of ``workers``, or the cluster at ``scheduler``); returns every row."""
     from cloud_planner_node.assessor import AssessorConfig
     from cloud_planner_node.planner import PlannerConfig
 
