@@ -63,7 +63,8 @@ def belief_from_messages(odom: SealedOdometry, battery: BatteryEstimate, health:
                   np.array(health.motor_resistance), np.array(health.motor_resistance_std),
                   np.array(health.motor_friction), np.array(health.motor_friction_std),
                   health.battery_capacity, health.battery_capacity_std, health.battery_r0, health.battery_r0_std,
-                  battery.onboard_soc, np.array(health.motor_fault, dtype=bool))
+                  battery.onboard_soc, np.array(health.motor_fault, dtype=bool), health.battery_r0_rate,
+                  health.battery_r0_rate_std)
 
 
 def _risk_message(t: float, plan_id: int, result: Assessment, compute_time: float) -> RiskAssessment:

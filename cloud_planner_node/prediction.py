@@ -47,6 +47,13 @@ moment of the belief, from the reference's state without gusts or navigation err
 attitude integrals that left it (the position integrals, which hold the history of the navigation error,
 start empty). 0: every integral starts empty.
 
+A pack failing in flight raises its internal resistance R0 for a while. The estimator learns the rate it rises
+at (estimator_node.battery's rho) and the samples fly that rise on: each draws a rate from the belief's
+(negative draws cut to no rise) and keeps rising for an exponential time of mean ``r0_rise_time`` (the pack's
+parameter, the one the estimator's rate decays by), since nobody knows how long a cell goes on failing.
+Holding R0 where it is put the predicted terminal voltage a volt above the flown one once a ramp to x4 had
+run its course (docs/studies/battery-fault-study.md).
+
 The predictor steps at ``dt`` (default 0.05 s, ten times the simulator's 5 ms; the motors are integrated
 by exponential Euler, exact for their 13 ms time constant at any step, and the Dryden filters are
 discretised exactly; tests/cloud_planner_node shows what the coarser step costs in accuracy).
@@ -79,6 +86,7 @@ TRIM_TIME = 5.0  # [s] the trim that matches the flight: past the 2 s a weak mot
 STEP = 0.05                      # [s]
 RECORD_EVERY = 0.2               # [s]
 NAVIGATION_TIME_CONSTANT = 30.0  # [s] the estimator's error correlation time (measured in tests/cloud_planner_node)
+RISE_STREAM = 1  # the r0 rise's draws come from a stream of their own: a healthy pack's prediction keeps its others
 NO_CITY = City(np.zeros((0, 4)), np.zeros(0), (), np.array([-np.inf, np.inf, -np.inf, np.inf]))
 
 
@@ -107,6 +115,8 @@ class Belief:
     r0_std: float
     onboard_soc: float = float("nan")  # the autopilot's own charge (failsafe.py); nan: unknown, no failsafe
     motor_fault: np.ndarray = field(default_factory=lambda: np.zeros(8, dtype=bool))  # (8,) reported faulty onboard
+    r0_rate: float = 0.0           # [ohm/s] the rate R0 rises at: a cell going bad in the air
+    r0_rate_std: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -271,7 +281,7 @@ class Predictor:
             np.maximum(rng.normal(b.motor_friction, b.motor_friction_std, (n, m)), 0.1 * p.motors.viscous_friction),
             np.full((n, m), p.motors.static_friction),
             np.maximum(rng.normal(b.capacity, b.capacity_std, n), 0.2 * p.battery.capacity),
-            np.maximum(rng.normal(b.r0, b.r0_std, n), 0.2 * p.battery.r0))
+            np.maximum(rng.normal(b.r0, b.r0_std, n), 0.2 * p.battery.r0), *self.r0_rise(b, n, seed))
         nav_err = np.concatenate([b.position[:2] - pos[:, :2], b.velocity[:2] - vel[:, :2]], axis=1)
         decay, drive, scale = self._navigation_process(b)
         turbulence = DrydenTurbulence.of_wind(self.altitude, wind.w20, wind.nominal, wind.airspeed, self.dt, n, rng)
@@ -291,6 +301,13 @@ class Predictor:
         with ThreadPoolExecutor(len(parts)) as pool:
             flown = list(pool.map(lambda idx: self.fly(batch.take(idx), plans, plan_index[idx], b.t), parts))
         return joined(flown)
+
+    def r0_rise(self, b: Belief, n: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
+        """Each sample's rate of rise of R0 (the belief's, drawn and cut at 0) and the kernel time it stops
+        at (an exponential of mean ``r0_rise_time``), from a stream of their own (module docstring)."""
+        rng = np.random.default_rng([seed, RISE_STREAM])
+        rate = np.maximum(rng.normal(b.r0_rate, b.r0_rate_std, n), 0.0)
+        return rate, rng.exponential(self.params.battery.r0_rise_time, n)
 
     def start_position(self, b: Belief, plan: PlanReference) -> tuple[np.ndarray, np.ndarray]:
         """Mean and covariance of the position the samples of ``plan`` start from: the SPKF's, conditioned on

@@ -57,3 +57,5 @@
     battery_change_threshold: 15.0
     # random walk of R0 while a change is flagged ([ohm/sqrt(s)]; range 0 .. 1)
     battery_change_fault_r0_walk: 0.001
+    # stationary standard deviation of the rate R0 rises at while a change is flagged ([ohm/s]; range 0 .. 1)
+    battery_change_fault_r0_rate: 0.001

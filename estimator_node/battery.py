@@ -1,11 +1,13 @@
 """Battery SPKF of paper 5.1.3 on the equivalent circuit of eq 7-9, with R0 and Q tracked as slow states.
 
-x = [SoC, i_d, R0, c] with c the ratio of the capacity to the health record's Q; input the measured
-pack current I (positive discharging), output the measured terminal voltage:
+x = [SoC, i_d, R0, c, rho] with c the ratio of the capacity to the health record's Q and rho the rate at
+which R0 rises; input the measured pack current I (positive discharging), output the measured terminal
+voltage:
 
     SoC+ = SoC - I dt / (c Q)                             (eq 7, coulomb counting)
     i_d+ = i_d + (I - i_d) (1 - exp(-dt / (R_d C_d)))     (eq 8, exact for I held over dt)
-    R0+  = R0 + w_R0,   c+ = c + w_c                      (random walks: the pack ages, paper 4.5)
+    R0+  = R0 + rho T (1 - exp(-dt / T)) + w_R0,   c+ = c + w_c   (random walks: the pack ages, paper 4.5)
+    rho+ = rho exp(-dt / T) + w_rho                       (a rise that ends at a memoryless time of mean T)
     V    = V_ocv(SoC) - R_d i_d - R0 I                    (eq 9)
 
 R0 and c start from the health record with its uncertainty. At take-off the current steps from zero
@@ -16,6 +18,12 @@ Process noise on SoC: the current sensor's noise through eq 7; the walks ``r0_wa
 ``capacity_walk`` per sqrt(s). Measurement noise: the voltage sensor's plus the current sensor's times
 R0 (the input noise seen at the output). A change test on the voltage innovations (battery_change.py)
 lets R0 walk faster while it flags a cell going bad.
+
+rho is a first-order Gauss-Markov process of time constant T (the pack's ``r0_rise_time``): the expected
+rate of a rise decays as the chance that it still goes on, for an end that comes at a memoryless time. Its
+stationary sd is ``r0_rate`` for a healthy pack, so small that R0 only walks, and the change test's
+``fault_r0_rate`` while it flags: the filter then learns how fast the resistance rises, and the cloud
+flies that rise on (cloud_planner_node.prediction) instead of holding R0 where it is.
 """
 from __future__ import annotations
 
@@ -29,12 +37,16 @@ from .battery_change import BatteryChange, BatteryChangeConfig
 from .spkf import Innovation, SigmaPointFilter, scaled_by_nis
 
 
+RISING_SIGMAS = 3.0  # R0 is believed to rise while its rate's mean stands this many sds above nil
+
+
 @dataclass(frozen=True)
 class BatteryNoise:
     voltage: float        # [V]
     current: float        # [A]
     r0_walk: float = 2e-5          # [ohm / sqrt(s)]
     capacity_walk: float = 1e-5    # [1 / sqrt(s)], relative
+    r0_rate: float = 1e-6          # [ohm / s] the stationary sd of a healthy pack's rise rate
 
 
 def ocv_inverse(pack: BatteryParams, voltage: float) -> float:
@@ -50,9 +62,11 @@ class BatteryFilter:
         self.change = BatteryChange(change)
         self.capacity = capacity  # the record's Q [A s]; the state's c scales it
         self.noise = noise
-        self.spkf = SigmaPointFilter(np.array([soc, 0.0, r0, 1.0]),
-                                     np.diag([soc_std**2, 1.0, r0_std**2, (capacity_std / capacity) ** 2]))
+        self.spkf = SigmaPointFilter(np.array([soc, 0.0, r0, 1.0, 0.0]),
+                                     np.diag([soc_std**2, 1.0, r0_std**2, (capacity_std / capacity) ** 2,
+                                              noise.r0_rate**2]))
         self.decay_time = pack.rd * pack.cd
+        self.rise_time = pack.r0_rise_time
 
     @property
     def soc(self) -> float:
@@ -67,10 +81,17 @@ class BatteryFilter:
     def r0_estimate(self) -> tuple[float, float]:
         return float(self.spkf.x[2]), float(np.sqrt(self.spkf.P[2, 2]))
 
+    @property
+    def r0_rate_estimate(self) -> tuple[float, float]:
+        """rho, the rate R0 rises at, and its standard deviation [ohm/s]."""
+        return float(self.spkf.x[4]), float(np.sqrt(self.spkf.P[4, 4]))
+
     def _propagate(self, sigmas: np.ndarray, current: float, dt: float) -> np.ndarray:
         out = sigmas.copy()
         out[:, 0] -= current * dt / (self.capacity * sigmas[:, 3])
         out[:, 1] += (current - sigmas[:, 1]) * -np.expm1(-dt / self.decay_time)
+        out[:, 2] += sigmas[:, 4] * self.rise_time * -np.expm1(-dt / self.rise_time)
+        out[:, 4] *= np.exp(-dt / self.rise_time)
         return out
 
     def ocv(self, soc: np.ndarray) -> np.ndarray:
@@ -99,10 +120,15 @@ class BatteryFilter:
         if dt > 0.0:
             var_soc = (n.current * dt / self.capacity) ** 2
             var_id = (n.current * dt / self.decay_time) ** 2
-            r0_walk = self.change.config.fault_r0_walk if self.change.flagged else n.r0_walk
-            q = np.diag([var_soc, var_id, r0_walk**2 * dt, n.capacity_walk**2 * dt])
+            change = self.change.config
+            r0_walk, rate = (change.fault_r0_walk, change.fault_r0_rate) if self.change.flagged \
+                else (n.r0_walk, n.r0_rate)
+            q = np.diag([var_soc, var_id, r0_walk**2 * dt, n.capacity_walk**2 * dt,
+                         rate**2 * -np.expm1(-2.0 * dt / self.rise_time)])
             self.spkf.predict(self._propagate, q, current, dt)
         r = np.array([[n.voltage**2 + (self.spkf.x[2] * n.current) ** 2]])
         innovation = self.spkf.update(np.array([voltage]), self._voltage, r, current, reopen=self._reopen)
-        self.change.update(float(innovation.residual[0] / np.sqrt(innovation.covariance[0, 0])))
+        rate, rate_sd = self.r0_rate_estimate
+        self.change.update(float(innovation.residual[0] / np.sqrt(innovation.covariance[0, 0])),
+                           rising=rate > RISING_SIGMAS * rate_sd)
         return innovation

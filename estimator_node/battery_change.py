@@ -11,11 +11,18 @@ watches for that fall:
 
     g <- max(0, g - z - drift)          flagged once g > threshold, until g is back at 0
 
-While flagged, R0 walks at ``fault_r0_walk`` instead: the filter then follows the resistance, whose
-change shows at once in how the voltage answers the current, and leaves the charge, which the current
-counts, and the capacity to what they were. A healthy pack's innovations are white at unit variance, so
+While flagged, R0 walks at ``fault_r0_walk`` instead, and the rate it rises at may be up to about
+``fault_r0_rate``: the filter then follows the resistance, whose change shows at once in how the voltage
+answers the current, learns how fast it rises, and leaves the charge, which the current counts, and the
+capacity to what they were. A healthy pack's innovations are white at unit variance, so
 g drifts back to 0 at ``drift`` per reading; ``threshold`` / (|z| - drift) readings of a fall of |z|
 standard deviations raise the flag.
+
+A rise ends, and then the voltage stands above what a resistance still rising predicts: the filter, which
+holds its rate as long as nothing contradicts it, would push the charge and the capacity up instead (SoC
+0.04 over the truth 40 s after bad_cell's ramp ended). So while the filter believes R0 rises, a second
+CUSUM watches for the voltage standing high, h <- max(0, h + z - drift), and flags the end of the rise
+alike. Only then: a healthy pack, whose rate is nil, never runs it.
 """
 from __future__ import annotations
 
@@ -34,24 +41,30 @@ class BatteryChangeConfig:
                                        "internal resistance", low=0.1, high=1e6)
     fault_r0_walk: float = parameter(1e-3, "random walk of R0 while a change is flagged", "ohm/sqrt(s)",
                                      low=0.0, high=1.0)
+    fault_r0_rate: float = parameter(1e-3, "stationary standard deviation of the rate R0 rises at while a change is "
+                                           "flagged", "ohm/s", low=0.0, high=1.0)
 
 
 class BatteryChange:
-    """The CUSUM of the voltage innovations' falls, and whether a change of R0 is flagged."""
+    """The CUSUMs of the voltage innovations' falls and, while R0 rises, of their stands above; whether a
+    change of R0 is flagged."""
 
     def __init__(self, config: BatteryChangeConfig = BatteryChangeConfig()):
         self.config = config
-        self.sum = 0.0
+        self.sum = 0.0       # g, of the falls
+        self.rise_sum = 0.0  # h, of the stands above while R0 rises
         self.flagged = False
         self.flags = 0  # changes flagged so far
 
-    def update(self, z: float) -> bool:
-        """Take one standardised innovation ``z``; returns whether a change is flagged after it."""
+    def update(self, z: float, rising: bool = False) -> bool:
+        """Take one standardised innovation ``z``, and whether the filter believes R0 is rising; returns
+        whether a change is flagged after it."""
         c = self.config
         self.sum = max(0.0, self.sum - z - c.drift)
-        if not self.flagged and self.sum > c.threshold:
+        self.rise_sum = max(0.0, self.rise_sum + z - c.drift) if rising else 0.0
+        if not self.flagged and max(self.sum, self.rise_sum) > c.threshold:
             self.flagged = True
             self.flags += 1
-        elif self.flagged and self.sum == 0.0:
+        elif self.flagged and self.sum == 0.0 and self.rise_sum == 0.0:
             self.flagged = False
         return self.flagged

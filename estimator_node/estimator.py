@@ -80,6 +80,8 @@ class HealthEstimateOut:
     capacity_std: float
     r0: float
     r0_std: float
+    r0_rate: float = 0.0      # [ohm/s] the rate R0 rises at (battery.py's rho)
+    r0_rate_std: float = 0.0  # [ohm/s]
 
 
 Output = NavigationEstimate | BatteryEstimateOut | HealthEstimateOut
@@ -246,10 +248,12 @@ class Estimator:
         m, rec = self.motors, self.record
         r_std = np.where(np.isfinite(m.resistance.std), m.resistance.std, rec.motor_resistance_std)
         f_std = np.where(np.isfinite(m.friction.std), m.friction.std, rec.motor_friction_std)
-        (q, q_std), (r0, r0_std) = ((rec.capacity, rec.capacity_std), (rec.r0, rec.r0_std)) if self.battery is None \
-            else (self.battery.capacity_estimate, self.battery.r0_estimate)
+        (q, q_std), (r0, r0_std), rate = \
+            ((rec.capacity, rec.capacity_std), (rec.r0, rec.r0_std), (0.0, self.battery_noise.r0_rate)) \
+            if self.battery is None else \
+            (self.battery.capacity_estimate, self.battery.r0_estimate, self.battery.r0_rate_estimate)
         return HealthEstimateOut(t, m.resistance.theta.copy(), r_std, m.friction.theta.copy(), f_std,
-                                 m.fault.copy(), q, q_std, r0, r0_std)
+                                 m.fault.copy(), q, q_std, r0, r0_std, *rate)
 
     def finish(self) -> HealthRecord:
         """Fold what this mission learned into the health record (the caller saves it)."""

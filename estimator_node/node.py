@@ -289,7 +289,8 @@ class EstimatorNode(Node):
                 motor_resistance=out.motor_resistance.tolist(), motor_resistance_std=out.motor_resistance_std.tolist(),
                 motor_friction=out.motor_friction.tolist(), motor_friction_std=out.motor_friction_std.tolist(),
                 motor_fault=[bool(f) for f in out.motor_fault], battery_capacity=out.capacity,
-                battery_capacity_std=out.capacity_std, battery_r0=out.r0, battery_r0_std=out.r0_std)))
+                battery_capacity_std=out.capacity_std, battery_r0=out.r0, battery_r0_std=out.r0_std,
+                battery_r0_rate=out.r0_rate, battery_r0_rate_std=out.r0_rate_std)))
             if out.motor_fault.any():
                 self.get_logger().warning(f"motor fault: motors {[int(i) + 1 for i in np.flatnonzero(out.motor_fault)]}"
                                           f", R_eq {np.round(out.motor_resistance, 3).tolist()} ohm", once=True)

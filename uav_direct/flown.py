@@ -90,7 +90,8 @@ def belief_of(estimator: Estimator, t: float, onboard_soc: float = float("nan"))
     h = estimator.health(t)
     return Belief(t, x[:3], p[:3, :3], x[3:6], p[3:6, 3:6], x[6:9], p[6:9, 6:9], bx[0], bp[0, 0], bx[1], bp[1, 1],
                   h.motor_resistance, h.motor_resistance_std, h.motor_friction, h.motor_friction_std, h.capacity,
-                  h.capacity_std, h.r0, h.r0_std, onboard_soc, np.asarray(h.motor_fault, dtype=bool))
+                  h.capacity_std, h.r0, h.r0_std, onboard_soc, np.asarray(h.motor_fault, dtype=bool), h.r0_rate,
+                  h.r0_rate_std)
 
 
 def new_estimator(params, scenario: Scenario, config: EstimatorConfig = EstimatorConfig()) -> Estimator:

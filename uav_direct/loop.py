@@ -59,7 +59,7 @@ def belief_from_estimates(nav: NavigationEstimate, battery: BatteryEstimateOut, 
                   battery.soc_variance, battery.diffusion_current, battery.diffusion_current_variance,
                   health.motor_resistance, health.motor_resistance_std, health.motor_friction,
                   health.motor_friction_std, health.capacity, health.capacity_std, health.r0, health.r0_std,
-                  battery.onboard_soc, np.asarray(health.motor_fault, dtype=bool))
+                  battery.onboard_soc, np.asarray(health.motor_fault, dtype=bool), health.r0_rate, health.r0_rate_std)
 
 
 class Vehicle:

@@ -75,6 +75,7 @@ class BatteryParams:
     r0: float
     rd: float
     cd: float
+    r0_rise_time: float  # [s] how long a rise of r0 seen in flight lasts on, on average (a memoryless end)
     ocv_soc: np.ndarray
     ocv_voltage: np.ndarray
     ocv_degree: int

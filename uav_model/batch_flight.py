@@ -12,7 +12,8 @@ vehicle:
    the first-order Gauss-Markov process of the prediction every ``stride`` steps;
 3. the cascaded controller of Fig. 2 (control.control_batch), the motors cut while disarmed, without
    power or landed;
-4. the Dryden gusts of eq 4 (wind.gust_one) and the octocopter of eq 1-9 (vehicle.step_batch);
+4. the Dryden gusts of eq 4 (wind.gust_one) and the octocopter of eq 1-9 (vehicle.step_batch), its pack's r0
+   rising where its Degradation says so;
 5. the flight rules (flight_rules.apply_rules).
 
 A vehicle stops at its end (an :class:`~uav_model.flight_rules.Outcome`), at ``k_stop``, or, when asked,
@@ -48,7 +49,7 @@ def fly(k_stop, pause_on_tier, state, degradation, feedforward, reference, turbu
     model and rules (``active``), and a vehicle resumed from a pause joins them when k reaches its step.
     """
     pos, vel, eul, rates, omega, soc, i_d, v_term, i_pack, q_drawn, integ = state
-    r_eq, d_f, t_f, capacity, r0 = degradation
+    r_eq, d_f, t_f, capacity, r0, r0_rate, r0_rise_end = degradation
     table, table_dt, offset, length, duration, traj_index, t_start, yaw_ref, lands = reference
     gust, gust_ad, gust_noise, gust_out, wind_nominal, gust_seed, sample = turbulence
     nav_err, nav_decay, nav_drive, nav_seed, nav_stride, nav_scale = navigation
@@ -124,6 +125,9 @@ def fly(k_stop, pause_on_tier, state, degradation, feedforward, reference, turbu
             step[n] = k + 1
         step_batch(pos, vel, eul, rates, omega, soc, i_d, v_term, i_pack, q_drawn, r_eq, d_f, t_f, capacity, r0, u,
                    wind, trig, dt, f_spec, v_out, i_out, touchdown, active, *model_c)
+        for n in range(n_vehicles):
+            if active[n] and k * dt < r0_rise_end[n]:
+                r0[n] += r0_rate[n] * dt
         apply_rules(active, k + 1, armed, at_end, pos, vel, eul, v_term, i_pack, touchdown, below, powered, airborne,
                     onboard_soc, tier, min_clearance, collided_at, outcome, events, *rules)
         if pause_on_tier:
@@ -256,7 +260,8 @@ class BatchFlight:
         fly(int(k_stop), pause_on_tier,
             (s.position, s.velocity, s.euler, s.rates, s.motor_speed, s.soc, s.diffusion_current,
              s.terminal_voltage, s.pack_current, s.charge_drawn, s.integrator),
-            (d.motor_resistance, d.motor_viscous, d.motor_static, d.capacity, d.r0), self.feedforward,
+            (d.motor_resistance, d.motor_viscous, d.motor_static, d.capacity, d.r0, d.r0_rate, d.r0_rise_end),
+            self.feedforward,
             (b.table, float(b.dt), b.offset, b.length, b.duration, self.index, self.t_start, self.yaw, self.lands),
             (w.state, w.ad, w.noise, w.to_enu, self.wind_nominal, int(w.seed), self.samples),
             self.navigation.arrays(),

@@ -29,13 +29,27 @@ FAST = {"nsz", "arcp", "contract", "afn", "reassoc"}
 
 @dataclass
 class Degradation:
-    """Component parameters that degrade (paper 4.5), per vehicle."""
+    """Component parameters that degrade (paper 4.5), per vehicle.
+
+    ``r0`` rises by ``r0_rate`` while the kernel's time is before ``r0_rise_end`` (batch_flight.fly): the
+    cloud's samples fly on a rise of the pack's resistance the estimator sees (cloud_planner_node.prediction).
+    The simulator's truth changes its parameters from outside instead (uav_model.scenario's faults), with
+    no rise.
+    """
 
     motor_resistance: np.ndarray  # (N, 8) R_eq [ohm]
     motor_viscous: np.ndarray     # (N, 8) D_f [N m s/rad]
     motor_static: np.ndarray      # (N, 8) T_f [N m]
     capacity: np.ndarray          # (N,) Q [A s]
     r0: np.ndarray                # (N,) [ohm]
+    r0_rate: np.ndarray | None = None      # (N,) [ohm/s]; None: zeros
+    r0_rise_end: np.ndarray | None = None  # (N,) kernel time the rise stops at [s]; None: zeros
+
+    def __post_init__(self) -> None:
+        n = len(self.r0)
+        self.r0_rate = np.zeros(n) if self.r0_rate is None else np.ascontiguousarray(self.r0_rate, dtype=float)
+        self.r0_rise_end = (np.zeros(n) if self.r0_rise_end is None
+                            else np.ascontiguousarray(self.r0_rise_end, dtype=float))
 
     @classmethod
     def nominal(cls, params: VehicleParams, n: int) -> "Degradation":

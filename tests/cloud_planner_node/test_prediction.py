@@ -209,6 +209,30 @@ def test_hover_discharge_end_of_life_is_what_the_pack_gives(params):
     assert a.frul_max == 1.0 and a.decision == 2
 
 
+def test_the_samples_fly_a_rise_of_the_pack_resistance_on_for_an_exponential_time(params):
+    """A belief whose R0 rises at rho (a cell going bad): hovering at a current I, each sample's terminal voltage
+    stands below the same sample's without the rise (the rise's draws are a stream of their own, so the
+    rest is drawn alike) by rho min(t, T_n) I, T_n exponential of mean r0_rise_time: on average
+    rho T (1 - exp(-t / T)) I, within 10 % at t = 120 s."""
+    _, _, belief, wind, assessor, plan = flown_to(params, "nominal", 20.0)
+    hover = assessor.reference(flight_plan_hover(belief.position), belief.t)
+    steady = dataclasses.replace(belief, soc=0.6, soc_var=1e-8, capacity_std=1e-6)
+    rho, rise_time = 7.5e-4, params.battery.r0_rise_time  # [ohm/s]: bad_cell's ramp, x4 over 60 s
+    calm = dataclasses.replace(wind, w20=0.0)
+    predictor = Predictor(params, 10.0, horizon=150.0, settle=150.0)
+    held, rising = (predictor.predict(dataclasses.replace(steady, r0_rate=r, r0_rate_std=0.0), calm, [hover], 200,
+                                      seed=2) for r in (0.0, rho))
+    assert np.array_equal(held.position[:, 0], rising.position[:, 0])  # the same draws
+    k, t = 600, 600 * held.dt_record  # 120 s on
+    current = (held.soc[:, k - 50] - held.soc[:, k + 50]).mean() / (100 * held.dt_record) * steady.capacity
+    gap = (held.voltage[:, k] - rising.voltage[:, k]).mean()
+    expected = rho * rise_time * -np.expm1(-t / rise_time) * current
+    print(f"voltage below the held resistance's at {t:.0f} s: {gap:.3f} V, expected {expected:.3f} V "
+          f"(I = {current:.1f} A)")
+    assert gap == pytest.approx(expected, rel=0.1)
+    assert (held.voltage[:, k] - rising.voltage[:, k]).min() >= 0.0
+
+
 def flight_plan_hover(position):
     from uav_model.plan import REASON_COLLISION_RISK, Plan
 

@@ -33,9 +33,16 @@ def test_white_innovations_raise_no_flag_and_a_fall_raises_one_at_once():
 
 
 @pytest.mark.fast
-def test_a_rise_is_no_change_of_the_resistance():
+def test_a_rise_is_no_change_of_the_resistance_unless_the_resistance_is_rising():
+    """A healthy pack's voltage standing high raises no flag; while R0 rises, it flags the end of the rise."""
     test = BatteryChange(BatteryChangeConfig(threshold=5.0))
     assert not any(test.update(3.0) for _ in range(100))
+    config = test.config
+    readings = next(k for k in range(1, 100) if test.update(3.0, rising=True))
+    assert readings <= int(np.ceil(config.threshold / (3.0 - config.drift))) + 1
+    while test.update(0.0, rising=True):
+        pass
+    assert test.rise_sum == 0.0 and test.flags == 1
 
 
 def fly_bad_cell(params, **change):
@@ -49,22 +56,26 @@ def fly_bad_cell(params, **change):
         fly(flight, estimator, until=t)
         b = estimator.battery
         states[t] = (b.soc, flight.state.soc[0], b.r0_estimate[0], flight.degradation.r0[0],
-                     b.capacity_estimate[0] / flight.degradation.capacity[0])
+                     b.capacity_estimate[0] / flight.degradation.capacity[0], b.r0_rate_estimate[0])
     return estimator, states
 
 
 def test_the_filter_follows_a_cell_going_bad(params):
     """bad_cell: r0 to x4 from 60 s to 120 s on a pack at 55 % of its capacity. The test flags it, R0 follows
     within 10 %, the charge within 0.01 and the capacity within 10 %; with the test off (an unreachable
-    threshold) the capacity ratio leaves [0.2, 5] and the charge is off by more than 0.05."""
+    threshold) the capacity ratio leaves [0.2, 5] and the charge is off by more than 0.05. The rate R0 rises at
+    is learnt within a third in the ramp (0.045 ohm over 60 s; the filter, which expects a rise to end, reads it
+    low), and back to nil after it: the end of the rise
+    flagged, the charge stays within 0.01 (it went 0.04 over with a rate held on)."""
     estimator, states = fly_bad_cell(params)
-    assert estimator.battery.change.flags >= 1
-    for t, (soc, soc_true, r0, r0_true, capacity_ratio) in states.items():
+    assert estimator.battery.change.flags >= 2  # the ramp, and its end
+    for t, (soc, soc_true, r0, r0_true, capacity_ratio, rate) in states.items():
         assert abs(soc - soc_true) < 0.01, t
         assert abs(r0 / r0_true - 1.0) < 0.1, t
         assert abs(capacity_ratio - 1.0) < 0.1, t
+        assert abs(rate - (0.045 / 60.0 if 60.0 < t <= 120.0 else 0.0)) < 0.045 / 60.0 / 3.0, t
     _, blind = fly_bad_cell(params, threshold=1e6)
-    assert any(not 0.2 < ratio < 5.0 or abs(soc - soc_true) > 0.05 for soc, soc_true, _, _, ratio in blind.values())
+    assert any(not 0.2 < ratio < 5.0 or abs(soc - soc_true) > 0.05 for soc, soc_true, _, _, ratio, _ in blind.values())
 
 
 def test_with_the_framework_the_bad_cell_flight_completes_without_a_diversion(params):

@@ -36,6 +36,10 @@ battery:
   r0: 0.015                       # internal resistance [ohm]; 2.5 mOhm per cell, typical of 22 Ah packs
   rd: 0.010                       # diffusion resistance R_d [ohm]
   cd: 3000.0                      # diffusion capacitance C_d [F] (time constant 30 s)
+  # A cell going bad in the air raises r0 for a while, and nobody onboard knows for how long. The estimator
+  # lets a rise it sees decay at this time constant, and the cloud's samples fly it on for an exponential
+  # time of this mean (docs/prediction.md, "A pack failing in flight").
+  r0_rise_time: 30.0              # [s]
   # Cell open-circuit voltage against SoC (Fig. 4 shape): the resting-voltage curve of a Li-Po cell as
   # published in hobby-industry charts (4.20 V full, 3.7 V plateau near 15 %), extended from 3.45 V at
   # 5 % to 3.0 V at 0 %. The model fits ocv_degree's least-squares polynomial to these points.

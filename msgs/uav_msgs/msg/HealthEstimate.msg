@@ -9,6 +9,8 @@ float64 battery_capacity        # Q [A s]
 float64 battery_capacity_std    # [A s]
 float64 battery_r0              # R0 [ohm]
 float64 battery_r0_std          # [ohm]
+float64 battery_r0_rate         # the rate R0 rises at [ohm/s]: a cell going bad in the air
+float64 battery_r0_rate_std     # [ohm/s]
 uint64 sequence                 # counts this flight's messages on the topic from 1: a replay is not newer
 string vehicle_id               # the vehicle it is about
 uint8[] flight_nonce            # this flight's nonce, as on the vehicle's signed active plan
