@@ -3,12 +3,13 @@
 bad_cell mission; the estimator against the truth, and the cloud's prediction against the flown end.
 
     python3 scripts/battery_fault_study.py [--seeds 1 2 ...] [--samples M] [--workers 2]
-                                           [--out out/battery_fault_study.csv] [--table TABLE.csv]
+                                           [--out out/battery_fault_study.csv] [--table TABLE.csv] [--track]
 
 Writes a row per case and flight seed as CSV (--out) and, with --table, the cases pooled over the seeds as
 the study page's table: the change test's median delay, the estimator's largest SoC error, the coverage of
 the true SoC and terminal voltage by the samples' 95 % (records pooled), and how often the flown landing
-SoC lies inside the predicted band.
+SoC lies inside the predicted band. With --track, nothing is predicted: a row per case, seed and moment
+(10, 60 and 120 s after the onset) of the estimator against the truth.
 """
 from __future__ import annotations
 
@@ -59,6 +60,11 @@ def pooled(rows: list[dict]) -> list[list[str]]:
     return table
 
 
+def tracked(args: tuple[study.BatteryCase, int | None]) -> list[study.TrackPoint]:
+    case, seed = args
+    return study.track(case, load_params(), seed)
+
+
 def main() -> int:
     parser = OneLineParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--seeds", type=int, nargs="+", default=None,
@@ -67,10 +73,21 @@ def main() -> int:
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--out", type=Path, default=Path("out/battery_fault_study.csv"))
     parser.add_argument("--table", type=Path, default=None, help="also write the pooled table as CSV here")
+    parser.add_argument("--track", action="store_true",
+                        help="instead, the estimator alone against the truth 10, 60 and 120 s after each onset")
     args = parser.parse_args()
     if args.samples < 10 or args.workers < 1:
         parser.error("--samples must be >= 10 and --workers >= 1")
     seeds = args.seeds or [None]
+    if args.track:
+        jobs = [(case, seed) for case in study.cases() for seed in seeds]
+        with multiprocessing.get_context("spawn").Pool(args.workers) as pool:
+            tracks = pool.map(tracked, jobs)
+        write_rows(args.out, [{"case": case.name, "seed": "" if seed is None else seed, **{
+            f.name: getattr(p, f.name) for f in dataclasses.fields(p) if f.name != "case"}}
+            for (case, seed), points in zip(jobs, tracks) for p in points])
+        print(f"\n{args.out}")
+        return 0
     runs = [(case, args.samples, seed) for case in study.cases() for seed in seeds]
     with multiprocessing.get_context("spawn").Pool(args.workers) as pool:
         results = pool.map(one, runs)

@@ -16,6 +16,9 @@ vehicle flies its mission plan to the end with the onboard estimator in the loop
   median end time against the flown;
 - **the onboard failsafe and the cloud**: the autopilot's coulomb-counted charge against the estimator's at
   the prediction (failsafe.py counts against the rated capacity, so a worn pack reads fuller onboard).
+
+:func:`track` reads the estimator alone at ``TRACK_AFTER`` past the onset: how soon, if ever, it learns
+what the fault did.
 """
 from __future__ import annotations
 
@@ -137,6 +140,46 @@ def run_case(case: BatteryCase, params: VehicleParams, samples: int = AssessorCo
                          len(soc_in), float(o.final_soc), float(np.median(end_soc)),
                          float(np.percentile(end_soc, 2.5)), float(np.percentile(end_soc, 97.5)), float(o.sim_time),
                          float(np.median(prediction.end_time)), o.outcome)
+
+
+TRACK_AFTER = (10.0, 60.0, 120.0)  # [s] after the onset: the prediction's moment, and how the estimator goes on
+
+
+@dataclass(frozen=True)
+class TrackPoint:
+    """The estimator against the truth at ``after`` seconds past a case's onset (nothing predicted)."""
+
+    case: BatteryCase
+    after: float
+    soc: float
+    soc_true: float
+    ocv_gap: float          # V_ocv(estimated SoC) - V_ocv(true SoC) [V]: what the voltage shows of the error
+    capacity_ratio: float   # estimated / true capacity
+    capacity_sd: float      # the estimate's sd, relative to it
+    r0_ratio: float         # estimated / true R0
+    flagged: bool           # the change test's flag at that moment
+
+
+def track(case: BatteryCase, params: VehicleParams, seed: int | None = None,
+          after: tuple[float, ...] = TRACK_AFTER) -> list[TrackPoint]:
+    """Fly one case with the estimator in the loop and nothing replanning, and read the estimator against the
+    truth ``after`` each of those times past the onset (fewer if the flight ends first)."""
+    base = load_scenario(MISSION)
+    scenario = dataclasses.replace(base, faults=(case.fault(),))
+    flight = Flight(scenario, params, base.seed if seed is None else seed)
+    estimator = new_estimator(params, scenario)
+    points = []
+    for a in after:
+        fly(flight, estimator, ONSETS[case.onset] + a)
+        if flight.done:
+            break
+        b, d, ocv = _battery(estimator), flight.degradation, params.battery.ocv
+        q, q_sd = b.capacity_estimate
+        soc_true = float(flight.state.soc[0])
+        points.append(TrackPoint(case, a, b.soc, soc_true, float(ocv(np.array(b.soc)) - ocv(np.array(soc_true))),
+                                 q / float(d.capacity[0]), q_sd / q, b.r0_estimate[0] / float(d.r0[0]),
+                                 b.change.flagged))
+    return points
 
 
 def _battery(estimator: Estimator) -> BatteryFilter:
