@@ -3,13 +3,15 @@
 bad_cell mission; the estimator against the truth, and the cloud's prediction against the flown end.
 
     python3 scripts/battery_fault_study.py [--seeds 1 2 ...] [--samples M] [--workers 2]
-                                           [--out out/battery_fault_study.csv] [--table TABLE.csv] [--track]
+                                           [--out out/battery_fault_study.csv] [--table TABLE.csv]
+                                           [--track | --healthy FIRST COUNT]
 
 Writes a row per case and flight seed as CSV (--out) and, with --table, the cases pooled over the seeds as
 the study page's table: the change test's median delay, the estimator's largest SoC error, the coverage of
 the true SoC and terminal voltage by the samples' 95 % (records pooled), and how often the flown landing
 SoC lies inside the predicted band. With --track, nothing is predicted: a row per case, seed and moment
-(10, 60 and 120 s after the onset) of the estimator against the truth.
+(10, 60 and 120 s after the onset) of the estimator against the truth. With --healthy FIRST COUNT, a row
+per random mission (the campaign's, no battery fault in flight) flown alone: the change test's flags.
 """
 from __future__ import annotations
 
@@ -65,6 +67,10 @@ def tracked(args: tuple[study.BatteryCase, int | None]) -> list[study.TrackPoint
     return study.track(case, load_params(), seed)
 
 
+def healthy(mission_seed: int) -> study.HealthyPack:
+    return study.healthy_pack(mission_seed, load_params())
+
+
 def main() -> int:
     parser = OneLineParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--seeds", type=int, nargs="+", default=None,
@@ -75,10 +81,22 @@ def main() -> int:
     parser.add_argument("--table", type=Path, default=None, help="also write the pooled table as CSV here")
     parser.add_argument("--track", action="store_true",
                         help="instead, the estimator alone against the truth 10, 60 and 120 s after each onset")
+    parser.add_argument("--healthy", type=int, nargs=2, default=None, metavar=("FIRST", "COUNT"),
+                        help="instead, the change test's flags on COUNT random missions from seed FIRST, no "
+                             "battery fault in flight")
     args = parser.parse_args()
     if args.samples < 10 or args.workers < 1:
         parser.error("--samples must be >= 10 and --workers >= 1")
     seeds = args.seeds or [None]
+    if args.healthy:
+        first, count = args.healthy
+        with multiprocessing.get_context("spawn").Pool(args.workers) as pool:
+            packs = pool.map(healthy, range(first, first + count))
+        write_rows(args.out, [dataclasses.asdict(p) for p in packs])
+        flagged = [p.mission_seed for p in packs if p.flags]
+        print(f"\n{args.out}: {len(flagged)} of {len(packs)} healthy packs flagged {flagged}; largest sums "
+              f"{max(p.largest_sum for p in packs):.1f} (falls), {max(p.largest_rise_sum for p in packs):.1f} (rises)")
+        return 0
     if args.track:
         jobs = [(case, seed) for case in study.cases() for seed in seeds]
         with multiprocessing.get_context("spawn").Pool(args.workers) as pool:

@@ -182,6 +182,40 @@ def track(case: BatteryCase, params: VehicleParams, seed: int | None = None,
     return points
 
 
+@dataclass(frozen=True)
+class HealthyPack:
+    """One random mission's pack, no battery fault in flight, flown alone to its end: the change test's flags."""
+
+    mission_seed: int
+    flags: int          # changes flagged over the flight (falls, and ends of a rise)
+    largest_sum: float  # the largest CUSUM of the falls, read every READ_EVERY
+    largest_rise_sum: float  # the same of the stands above while R0 was believed rising
+    flight_time: float  # [s]
+
+
+READ_EVERY = 0.1  # [s]: the battery's reading interval, so that no sum between readings is missed
+
+
+def healthy_pack(mission_seed: int, params: VehicleParams) -> HealthyPack:
+    """Fly the campaign's random mission ``mission_seed`` (uav_sim_node.citygen.random_scenario, without a battery
+    fault in flight: worn packs, short charges and motor faults as the campaign's) with the estimator and no
+    cloud, and count the change test's flags: a healthy pack must raise none."""
+    from uav_model.scenario import parse_scenario
+    from uav_sim_node.citygen import random_scenario
+
+    scenario = parse_scenario(random_scenario(mission_seed), f"mission_{mission_seed}")
+    flight = Flight(scenario, params, scenario.seed)
+    estimator = new_estimator(params, scenario)
+    largest, largest_rise = 0.0, 0.0
+    while not flight.done:
+        fly(flight, estimator, flight.time + READ_EVERY)
+        if estimator.battery is not None:
+            change = estimator.battery.change
+            largest, largest_rise = max(largest, change.sum), max(largest_rise, change.rise_sum)
+    flags = 0 if estimator.battery is None else estimator.battery.change.flags
+    return HealthyPack(mission_seed, flags, largest, largest_rise, flight.time)
+
+
 def _battery(estimator: Estimator) -> BatteryFilter:
     """The estimator's battery filter, which its first battery reading (before take-off) starts."""
     if estimator.battery is None:

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from uav_studies.battery_fault_study import BatteryCase, track
+from uav_studies.battery_fault_study import BatteryCase, healthy_pack, track
 
 
 def test_the_track_reads_the_estimator_against_the_truth_after_the_onset(params):
@@ -15,3 +15,14 @@ def test_the_track_reads_the_estimator_against_the_truth_after_the_onset(params)
     ocv = params.battery.ocv
     assert point.ocv_gap == float(ocv(np.array(point.soc)) - ocv(np.array(point.soc_true)))
     assert 0.0 < point.capacity_sd < 0.2 and abs(point.capacity_ratio - 1.0) < 0.2
+
+
+def test_the_held_out_sets_worst_healthy_pack_raises_no_flag(params):
+    """Mission 1039, the held-out set's pack with the largest sum of falls (10.8 of the threshold's 15 over
+    its 284 s; docs/battery_fault_study/healthy_1001-1200.csv): no flag, and the stands above are never
+    watched, since its resistance never rises."""
+    from estimator_node.battery_change import BatteryChangeConfig
+
+    pack = healthy_pack(1039, params)
+    assert pack.flags == 0 and pack.largest_rise_sum == 0.0
+    assert 5.0 < pack.largest_sum < BatteryChangeConfig().threshold and pack.flight_time > 250.0
