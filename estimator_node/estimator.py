@@ -248,10 +248,12 @@ class Estimator:
         m, rec = self.motors, self.record
         r_std = np.where(np.isfinite(m.resistance.std), m.resistance.std, rec.motor_resistance_std)
         f_std = np.where(np.isfinite(m.friction.std), m.friction.std, rec.motor_friction_std)
-        (q, q_std), (r0, r0_std), rate = \
-            ((rec.capacity, rec.capacity_std), (rec.r0, rec.r0_std), (0.0, self.battery_noise.r0_rate)) \
-            if self.battery is None else \
-            (self.battery.capacity_estimate, self.battery.r0_estimate, self.battery.r0_rate_estimate)
+        if self.battery is None:  # no battery reading yet: the record's, and a healthy pack's rate of rise
+            (q, q_std), (r0, r0_std), rate = (rec.capacity, rec.capacity_std), (rec.r0, rec.r0_std), \
+                (0.0, self.battery_noise.r0_rate)
+        else:
+            b = self.battery
+            (q, q_std), (r0, r0_std), rate = b.capacity_estimate, b.r0_estimate, b.r0_rate_estimate
         return HealthEstimateOut(t, m.resistance.theta.copy(), r_std, m.friction.theta.copy(), f_std,
                                  m.fault.copy(), q, q_std, r0, r0_std, *rate)
 

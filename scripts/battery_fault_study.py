@@ -62,6 +62,12 @@ def pooled(rows: list[dict]) -> list[list[str]]:
     return table
 
 
+def on_workers(work, jobs, workers: int) -> list:
+    """``work`` of every job, on ``workers`` processes of their own (spawned: no state of this one)."""
+    with multiprocessing.get_context("spawn").Pool(workers) as pool:
+        return pool.map(work, jobs)
+
+
 def tracked(args: tuple[study.BatteryCase, int | None]) -> list[study.TrackPoint]:
     case, seed = args
     return study.track(case, load_params(), seed)
@@ -90,8 +96,7 @@ def main() -> int:
     seeds = args.seeds or [None]
     if args.healthy:
         first, count = args.healthy
-        with multiprocessing.get_context("spawn").Pool(args.workers) as pool:
-            packs = pool.map(healthy, range(first, first + count))
+        packs = on_workers(healthy, range(first, first + count), args.workers)
         write_rows(args.out, [dataclasses.asdict(p) for p in packs])
         flagged = [p.mission_seed for p in packs if p.flags]
         print(f"\n{args.out}: {len(flagged)} of {len(packs)} healthy packs flagged {flagged}; largest sums "
@@ -99,16 +104,14 @@ def main() -> int:
         return 0
     if args.track:
         jobs = [(case, seed) for case in study.cases() for seed in seeds]
-        with multiprocessing.get_context("spawn").Pool(args.workers) as pool:
-            tracks = pool.map(tracked, jobs)
+        tracks = on_workers(tracked, jobs, args.workers)
         write_rows(args.out, [{"case": case.name, "seed": "" if seed is None else seed, **{
             f.name: getattr(p, f.name) for f in dataclasses.fields(p) if f.name != "case"}}
             for (case, seed), points in zip(jobs, tracks) for p in points])
         print(f"\n{args.out}")
         return 0
     runs = [(case, args.samples, seed) for case in study.cases() for seed in seeds]
-    with multiprocessing.get_context("spawn").Pool(args.workers) as pool:
-        results = pool.map(one, runs)
+    results = on_workers(one, runs, args.workers)
     rows = [{"case": r.case.name, "seed": "" if seed is None else seed, **{k: getattr(r, k) for k in FIELDS}}
             for (_, _, seed), r in zip(runs, results)]
     write_rows(args.out, rows)

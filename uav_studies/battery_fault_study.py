@@ -32,7 +32,7 @@ from estimator_node.battery import BatteryFilter
 from estimator_node.estimator import Estimator
 from uav_direct.flown import belief_of, fly, forecast_wind, new_estimator
 from uav_model.airframe import VehicleParams
-from uav_model.scenario import Fault, load_scenario
+from uav_model.scenario import Fault, Scenario, load_scenario
 from uav_sim_node.flight import Flight
 
 MISSION = "bad_cell"
@@ -88,11 +88,7 @@ def cases(factors=R0_FACTORS, capacity_factors=CAPACITY_FACTORS, onsets=tuple(ON
 def run_case(case: BatteryCase, params: VehicleParams, samples: int = AssessorConfig().samples,
              seed: int | None = None, assessor: AssessorConfig = AssessorConfig()) -> BatteryResult:
     """Fly one case and measure the estimator and the prediction against the truth (module docstring)."""
-    base = load_scenario(MISSION)
-    scenario = dataclasses.replace(base, faults=(case.fault(),))
-    seed = base.seed if seed is None else seed
-    flight = Flight(scenario, params, seed)
-    estimator = new_estimator(params, scenario)
+    scenario, seed, flight, estimator = _on_the_pad(case, params, seed)
     onset = ONSETS[case.onset]
     soc_error, flagged = 0.0, np.nan
 
@@ -164,10 +160,7 @@ def track(case: BatteryCase, params: VehicleParams, seed: int | None = None,
           after: tuple[float, ...] = TRACK_AFTER) -> list[TrackPoint]:
     """Fly one case with the estimator in the loop and nothing replanning, and read the estimator against the
     truth ``after`` each of those times past the onset (fewer if the flight ends first)."""
-    base = load_scenario(MISSION)
-    scenario = dataclasses.replace(base, faults=(case.fault(),))
-    flight = Flight(scenario, params, base.seed if seed is None else seed)
-    estimator = new_estimator(params, scenario)
+    _, _, flight, estimator = _on_the_pad(case, params, seed)
     points = []
     for a in after:
         fly(flight, estimator, ONSETS[case.onset] + a)
@@ -214,6 +207,16 @@ def healthy_pack(mission_seed: int, params: VehicleParams) -> HealthyPack:
             largest, largest_rise = max(largest, change.sum), max(largest_rise, change.rise_sum)
     flags = 0 if estimator.battery is None else estimator.battery.change.flags
     return HealthyPack(mission_seed, flags, largest, largest_rise, flight.time)
+
+
+def _on_the_pad(case: BatteryCase, params: VehicleParams,
+                seed: int | None) -> tuple[Scenario, int, Flight, Estimator]:
+    """MISSION with ``case``'s fault in place of its own, its flight seed (the mission's own for None), and the
+    flight and its estimator on the pad."""
+    base = load_scenario(MISSION)
+    scenario = dataclasses.replace(base, faults=(case.fault(),))
+    seed = base.seed if seed is None else seed
+    return scenario, seed, Flight(scenario, params, seed), new_estimator(params, scenario)
 
 
 def _battery(estimator: Estimator) -> BatteryFilter:

@@ -76,12 +76,12 @@ def test_a_bad_setting_names_the_parameter_and_the_value(text, message):
 @pytest.mark.parametrize("args, message", [
     (["--assessor", "path_risk=maybe"], "--assessor: parameter 'path_risk' takes a bool (true or false), got 'maybe'"),
     (["--assessor", "samples=40"], "--assessor samples=40: samples is the script's own (--samples)"),
-    (["--vehicle-params", "no_such_vehicle.yaml"], "--vehicle-params no_such_vehicle.yaml: "),
-    (["--detector", "hunch"], "argument --detector: invalid choice: 'hunch'")])
+    (["--vehicle-params", "no_such_vehicle.yaml"],
+     "--vehicle-params no_such_vehicle.yaml: [Errno 2] No such file or directory: 'no_such_vehicle.yaml'"),
+    (["--detector", "hunch"], "argument --detector: invalid choice: 'hunch' (choose from 'regression', 'change test')")])
 def test_the_campaign_refuses_a_bad_setting_in_one_line(tmp_path, args, message):
     out = tmp_path / "campaign"
     run = subprocess.run([sys.executable, str(ROOT / "scripts" / "campaign.py"), "--missions", "1", "--out", str(out),
                           *args], capture_output=True, text=True, timeout=120)
-    lines = run.stderr.strip().splitlines()
-    assert run.returncode == 2 and len(lines) == 1 and lines[0].startswith(f"campaign.py: error: {message}"), run.stderr
+    assert run.returncode == 2 and run.stderr.strip().splitlines() == [f"campaign.py: error: {message}"], run.stderr
     assert "Traceback" not in run.stderr and not out.exists()
