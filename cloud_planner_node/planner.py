@@ -11,7 +11,8 @@ by Differential Evolution (collision_replan), against the battery by the roadmap
 spot (battery_replan), or by the replanner the ``replanner`` parameter names (cloud_planner_node.replanners); the
 new plan takes over ``plan_delay`` after it is sent, if the vehicle's own route rules let it fly it
 (MissionAssessor.refusal) and its battery failsafe (failsafe.failsafe_refusal, at the tier the onboard charge
-of the estimate has latched) let it fly it: a plan the vehicle would refuse is held back and counted,
+will have latched at the take-over: the estimate's, or a higher one most of the active plan's samples latch
+by then, Prediction.tier_by) let it fly it: a plan the vehicle would refuse is held back and counted,
 whatever replanner made it, and once the failsafe lands the vehicle nothing is replanned. The node
 (cloud_planner_node.node) and the direct loop of the campaign (uav_direct.loop) both drive this class.
 """
@@ -244,8 +245,8 @@ class CloudPlanner:
                                                       f"{self.config.pad_position_sd:g} m, not yet assessed")
         try:
             if prediction is None:
-                result, _, seconds = self.assessor.assess(belief, wind, plan, self.config.seed + self.assessments,
-                                                          traffic=traffic)
+                result, prediction, seconds = self.assessor.assess(belief, wind, plan,
+                                                                   self.config.seed + self.assessments, traffic=traffic)
             else:
                 t0 = time.perf_counter()
                 result = self.assessor.judge(prediction, plan, traffic=traffic)
@@ -258,10 +259,13 @@ class CloudPlanner:
         cleared = Clearance(True, result.f_mfail) if on_pad else None
         if not (self.config.replan and result.decision):
             return Decision(belief.t, result, seconds, clearance=cleared)
-        tier = latched_tier(belief.onboard_soc, self.assessor.params.failsafe)
+        take_over = now + self.config.plan_delay
+        tier = max(latched_tier(belief.onboard_soc, self.assessor.params.failsafe), prediction.tier_by(take_over))
         if tier == TIER_LAND:  # the vehicle lands where it is and takes no plan (failsafe.failsafe_refusal)
-            return Decision(belief.t, result, seconds, note=f"the onboard failsafe lands the vehicle (onboard SoC "
-                                                            f"{belief.onboard_soc:.3f}): no plan would be flown")
+            return Decision(belief.t, result, seconds, note=f"the onboard failsafe lands the vehicle by the take-over "
+                                                            f"at {take_over:.2f} s (onboard SoC "
+                                                            f"{belief.onboard_soc:.3f} at {belief.t:.2f} s): no plan "
+                                                            f"would be flown")
         other, blocked = result.fc_max_vehicle, False
         against = traffic.names[other] if traffic is not None and other >= 0 else ""
         if result.decision == REPLAN_COLLISION and traffic is not None and other >= 0:
@@ -279,7 +283,7 @@ class CloudPlanner:
         seed = self.config.seed + 1000 * plan_id
         target = self.config.yield_target if other >= 0 else self.assessor.thresholds.tau_safe
         request = ReplanRequest(self.assessor, self.roadmap, belief, wind, plan, active, result,
-                                now + self.config.plan_delay, plan_id, seed, blocked, traffic,
+                                take_over, plan_id, seed, blocked, traffic,
                                 self.config.battery_policy, self.config.deterministic_budget, target, on_pad)
         done = REPLANNERS[self.config.replanner](request)
         if isinstance(done, Kept):

@@ -70,7 +70,7 @@ from uav_model.batch_flight import BatchFlight, NavigationError, Recording, held
 from uav_model.city import City
 from uav_model.control import CascadedController
 from uav_model.failsafe import failsafe_action
-from uav_model.flight_rules import LANDED_SPOT_RADIUS, FlightRules, Outcome
+from uav_model.flight_rules import LANDED_SPOT_RADIUS, TIER_LAND, TIER_NONE, TIER_RETURN, FlightRules, Outcome
 from uav_model.noise import draw_seed
 from uav_model.airframe import VehicleParams
 from uav_model.route_rules import MAX_ALTITUDE
@@ -154,6 +154,8 @@ class Prediction:
     end_time: np.ndarray      # (S,) sim time of each sample's end, or of its hitting a building [s]
     tier: np.ndarray          # (S,) the failsafe tier each sample reached (flight_rules.TIER_*)
     failsafe: np.ndarray      # (S,) whether the failsafe's plan took over the sample
+    latched_at: np.ndarray    # (S, 2) sim time each sample latched the return and the land tier [s] (inf: not
+    #                           within the prediction; a tier latched before t0 is the belief's, not here)
 
     @property
     def times(self) -> np.ndarray:
@@ -166,6 +168,13 @@ class Prediction:
     def active(self) -> np.ndarray:
         """(S, R): the sample is still flying at that record."""
         return np.arange(self.position.shape[1])[None, :] <= self.end_index[:, None]
+
+    def tier_by(self, t: float, plan: int | None = None) -> int:
+        """The failsafe tier that most samples (of plan ``plan``) have latched by sim time ``t``, of those it
+        latches within the prediction (TIER_NONE: neither the return nor the land tier)."""
+        latched = self.latched_at[self.kept(plan)] <= t
+        return TIER_LAND if latched[:, 1].mean() > 0.5 else TIER_RETURN if latched.any(axis=1).mean() > 0.5 \
+            else TIER_NONE
 
 
 @dataclass(frozen=True)
@@ -216,7 +225,8 @@ def joined(parts: list[Prediction]) -> Prediction:
     return Prediction(parts[0].t0, parts[0].dt_record, np.concatenate([held(p.position, records) for p in parts]),
                       np.concatenate([held(p.soc, records) for p in parts]),
                       np.concatenate([held(p.voltage, records) for p in parts]),
-                      *(each(name) for name in ("status", "end_index", "plan_index", "end_time", "tier", "failsafe")))
+                      *(each(name) for name in ("status", "end_index", "plan_index", "end_time", "tier", "failsafe",
+                                                  "latched_at")))
 
 
 class Predictor:
@@ -330,7 +340,8 @@ class Predictor:
         zero = np.zeros(samples, dtype=int)
         return Prediction(belief.t, self.dt * self.stride, position[:, None, :], np.full((samples, 1), belief.soc),
                           np.zeros((samples, 1)), np.full(samples, Outcome.LANDED), zero, zero,
-                          np.full(samples, belief.t), zero.copy(), np.zeros(samples, dtype=bool))
+                          np.full(samples, belief.t), zero.copy(), np.zeros(samples, dtype=bool),
+                          np.full((samples, 2), np.inf))
 
     def fly(self, batch: BatchFlight, plans: list[PlanReference], plan_index: np.ndarray, t0: float) -> Prediction:
         """Fly ``batch`` (kernel step 0 at sim time ``t0``) on from its step, sample n on ``plans[plan_index[n]]``.
@@ -344,14 +355,14 @@ class Predictor:
         remaining = max(plan.trajectory.duration - (t_now - plan.t0) for plan in plans)
         steps = k0 + int(np.ceil(min(max(remaining, 0.0) + self.settle, self.horizon) / self.dt))
         recording = Recording.empty(len(plan_index), (steps - k0) // self.stride + 1, k0, self.stride)
-        failsafe, recording = self._fly(batch, plans, plan_index, t0, k0, steps, recording)
+        failsafe, latched_at, recording = self._fly(batch, plans, plan_index, t0, k0, steps, recording)
         hit = batch.collided_at >= 0
         status = np.where(hit, Outcome.COLLIDED, np.where(batch.outcome == Outcome.FLYING, Outcome.HORIZON,
                                                           batch.outcome))
         end_index = np.minimum((batch.step - k0) // self.stride, recording.soc.shape[1] - 1)
         end_time = t0 + np.where(hit, batch.collided_at, batch.step) * self.dt
         return Prediction(t_now, self.dt * self.stride, recording.position, recording.soc, recording.voltage, status,
-                          end_index, plan_index, end_time, batch.tier.copy(), failsafe)
+                          end_index, plan_index, end_time, batch.tier.copy(), failsafe, latched_at)
 
     def _trim(self, batch: BatchFlight, plans: list[PlanReference], plan_index: np.ndarray, t0: float) -> None:
         """Set the samples' attitude integrals to those a copy of each leaves after flying its plan for
@@ -372,11 +383,12 @@ class Predictor:
         batch.state.integrator[:, 3:] = trim.state.integrator[:, 3:]
 
     def _fly(self, batch: BatchFlight, plans: list[PlanReference], plan_index: np.ndarray, t0: float, k0: int,
-             steps: int, recording: Recording) -> tuple[np.ndarray, Recording]:
+             steps: int, recording: Recording) -> tuple[np.ndarray, np.ndarray, Recording]:
         """Fly ``batch`` to ``steps``, giving each sample that reaches a return or land tier the failsafe's plan.
 
         A failsafe plan that lasts beyond ``steps`` lengthens the prediction to its end (within the horizon).
-        Returns which samples flew a failsafe plan, and the recording.
+        Returns which samples flew a failsafe plan, when each latched the return and the land tier
+        (Prediction.latched_at), and the recording.
         """
         bank = ReferenceBank([plan.trajectory for plan in plans])
         index, t_start = plan_index.copy(), np.array([t0 - plans[i].t0 for i in plan_index])
@@ -384,6 +396,7 @@ class Predictor:
         landing = np.array([plans[i].emergency for i in plan_index])
         cruise = np.array([plans[i].cruise_speed for i in plan_index])
         failsafe = np.zeros(len(index), dtype=bool)
+        latched_at = np.full((len(index), 2), np.inf)
         yaw = batch.yaw
         limit = k0 + int(np.ceil(self.horizon / self.dt))
         while True:
@@ -391,9 +404,10 @@ class Predictor:
             batch.run(steps, pause_on_tier=True, recording=recording)
             pending = [n for n in batch.paused() if batch.step[n] < steps]
             if not pending:
-                return failsafe, recording
+                return failsafe, latched_at, recording
             added: list[Trajectory] = []
             for n in pending:
+                latched_at[n, int(batch.tier[n]) - TIER_RETURN] = t0 + batch.step[n] * self.dt
                 here = batch.state.position[n].copy()
                 action = failsafe_action(int(batch.tier[n]), float(batch.onboard_soc[n]), bool(batch.airborne[n]),
                                          bool(batch.powered[n]), bool(landing[n]), float(cruise[n]), here, self.city,

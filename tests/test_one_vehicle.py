@@ -18,6 +18,7 @@ import pytest
 
 from cloud_planner_node.prediction import PlanReference, Predictor
 from uav_model.batch_flight import NavigationError
+from uav_model.events import EventKind
 from uav_model.flight_rules import TIER_LAND, TIER_NONE, TIER_RETURN, Outcome
 from uav_model.plan import emergency_landing
 from uav_model.scenario import Fault, load_scenario
@@ -43,12 +44,14 @@ def _split(params, scenario: str, t_split: float, seed: int = 4):
                          emergency_landing(flight.plan), flight.plan.cruise_speed)
     # three copies of the vehicle, all sample 0: the same draws, so each must fly as the flight does
     prediction = predictor.fly(flight.batch.take(np.zeros(3, dtype=int)), [plan], np.zeros(3, dtype=np.int64), 0.0)
-    k0, path = flight.steps, []
+    k0, path, latched = flight.steps, [], np.full(2, np.inf)
     while not flight.done:
         flight.readings()
-        flight.step()
+        for event in flight.step():
+            if event.kind == EventKind.FAILSAFE and flight.failsafe_tier >= TIER_RETURN:
+                latched[flight.failsafe_tier - TIER_RETURN] = event.time
         path.append(flight.state.position[0].copy())
-    return flight, prediction, k0, np.array(path)
+    return flight, prediction, k0, np.array(path), latched
 
 
 @pytest.mark.parametrize("scenario, t_split, ended, tier", [
@@ -57,19 +60,20 @@ def _split(params, scenario: str, t_split: float, seed: int = 4):
     ("low_battery", 60.0, Outcome.LANDED, TIER_LAND),  # warn, return to a spot, then land in place
 ])
 def test_flight_and_prediction_end_alike(params, scenario, t_split, ended, tier):
-    flight, prediction, k0, path = _split(params, scenario, t_split)
+    flight, prediction, k0, path, latched = _split(params, scenario, t_split)
     flown = Outcome(flight.batch.outcome[0])
     assert ended is None or flown == ended
     assert np.all(prediction.status == flown)
     assert np.all(prediction.end_time == flight.time)  # the same step
     assert np.all(prediction.tier == flight.failsafe_tier) and flight.failsafe_tier == tier
     assert np.all(prediction.failsafe == (tier >= TIER_RETURN))
+    assert np.all(prediction.latched_at == latched)  # the same steps: what the cloud's refusal check reads
     n = len(path)
     assert np.abs(prediction.position[:, 1:n + 1] - path).max() < 1e-6
 
 
 def test_a_flight_the_failsafe_returns_lands_on_the_predicted_spot(params):
-    flight, prediction, _, _ = _split(params, "low_battery", 120.0)
+    flight, prediction, _, _, _ = _split(params, "low_battery", 120.0)
     spots = {s.name: s.xy for s in flight.scenario.landing_spots}
     end = prediction.position[0, prediction.end_index[0], :2]
     assert flight.outcome.outcome == "emergency_landed"

@@ -77,20 +77,25 @@ def test_no_plan_the_cloud_sends_is_refused_in_generated_cities(params, seed, mo
         assert flight.validate(decision.replanned.plan) == ("", "")
 
 
-@pytest.mark.parametrize("tier", [TIER_RETURN, TIER_LAND])
-def test_no_plan_is_sent_that_the_latched_battery_failsafe_refuses(params, tier):
+@pytest.mark.parametrize("tier, latched", [(TIER_RETURN, True), (TIER_LAND, True), (TIER_LAND, False)])
+def test_no_plan_is_sent_that_the_latched_battery_failsafe_refuses(params, tier, latched):
     """Held-out mission 1180 once had a landing plan refused: the cloud decided on an estimate whose onboard
-    charge had reached the land tier. At the return tier the cloud sends only an emergency landing; at the
-    land tier nothing, since the vehicle lands where it is."""
+    charge had reached the land tier, and later on one whose charge reached it before the plan's take-over.
+    At the return tier the cloud sends only an emergency landing; at the land tier, latched or latched by the
+    take-over (``latched`` False: the charge, onboard and estimated, 1e-4 above it, under a second of
+    hover), nothing, since the vehicle lands where it is."""
     fs = params.failsafe
-    soc = {TIER_RETURN: (fs.return_soc + fs.land_soc) / 2, TIER_LAND: fs.land_soc / 2}[tier]
+    soc = {TIER_RETURN: (fs.return_soc + fs.land_soc) / 2, TIER_LAND: fs.land_soc / 2}[tier] if latched \
+        else fs.land_soc + 1e-4
     scenario = with_tau_fail(load_scenario("low_battery"), 0.1)
     flight, _, belief, wind, _, _ = flown_to(params, scenario, 30.0, 1)
-    assert latched_tier(soc, fs) == tier
+    assert latched_tier(soc, fs) == (tier if latched else TIER_RETURN)
     roadmap = Roadmap.build(scenario.city, RoadmapConfig(clearance=scenario.thresholds["min_clearance"]))
     planner = CloudPlanner(MissionAssessor(scenario.mission, params, AssessorConfig(samples=100)), roadmap)
     planner.activate(flight.plan, flight.plan_start, flight.time)
-    decision = planner.decide(dataclasses.replace(belief, onboard_soc=soc), wind, flight.time)
+    belief = dataclasses.replace(belief, onboard_soc=soc) if latched else \
+        dataclasses.replace(belief, onboard_soc=soc, soc=soc)  # landing in place below the floor: a battery risk
+    decision = planner.decide(belief, wind, flight.time)
     assert decision.assessment.decision  # the low charge asks for a replan
     if tier == TIER_LAND:
         assert decision.replanned is None and "failsafe lands" in decision.note

@@ -24,9 +24,10 @@ def belief(position_var: float = 0.0, soc: float = 0.9) -> Belief:
                   0.015, 0.001)
 
 
-def ends(samples: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Every sample's end time, failsafe tier and failsafe flag, for predictions whose statistics ignore them."""
-    return np.zeros(samples), np.zeros(samples, dtype=int), np.zeros(samples, dtype=bool)
+def ends(samples: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Every sample's end time, failsafe tier, failsafe flag and tier times, for predictions whose statistics
+    ignore them."""
+    return np.zeros(samples), np.zeros(samples, dtype=int), np.zeros(samples, dtype=bool), np.full((samples, 2), np.inf)
 
 
 def straight_pass(samples: int, lateral_sd: float, gap: float, records: int = 50):

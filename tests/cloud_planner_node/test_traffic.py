@@ -21,7 +21,8 @@ def _prediction(x: np.ndarray, t0: float = 0.0, dt: float = 0.2, end: np.ndarray
     position = np.stack([x, np.zeros_like(x), np.full_like(x, 10.0)], axis=2)
     end_index = np.full(s, r - 1) if end is None else end
     return Prediction(t0, dt, position, np.ones((s, r)), np.full((s, r), 24.0), np.zeros(s, dtype=int), end_index,
-                      np.zeros(s, dtype=int), np.zeros(s), np.zeros(s, dtype=int), np.zeros(s, dtype=bool))
+                      np.zeros(s, dtype=int), np.zeros(s), np.zeros(s, dtype=int), np.zeros(s, dtype=bool),
+                      np.full((s, 2), np.inf))
 
 
 def _pair(m: int, gap: float, sd_a: float, sd_b: float, records: int = 5, seed: int = 1):
