@@ -143,7 +143,11 @@ class CloudPlanner:
     # -- what the vehicle reports ----------------------------------------------------------------------
     def activate(self, plan: Plan, start: float, stamp: float) -> bool:
         """``plan`` became active at ``stamp``, its reference started at ``start``: rebuilt as the vehicle did
-        (from the old reference's speed). True when that brought the next assessment forward."""
+        (from the old reference's speed). True when that brought the next assessment forward. The vehicle
+        repeats its announcement (contract.ANNOUNCE_RATE); a repeat of the active plan changes nothing."""
+        a, flown = self.active_plan, self.plan
+        if a is not None and flown is not None and (plan.plan_id, plan.reason, start) == (a.plan_id, a.reason, flown.t0):
+            return False
         v_start = 0.0
         if self.plan is not None:
             v_start = float(np.linalg.norm(self.plan.trajectory.sample(np.array([start - self.plan.t0]))[1][0]))

@@ -29,7 +29,7 @@ from cloud_planner_node.prm import Roadmap, RoadmapConfig
 from cloud_planner_node.report import assessment_entry, predicted_end_entry, reassessed, replan_budget
 from cloud_planner_node.route_search import assessed_cost
 from estimator_node.estimator import BatteryEstimateOut, EstimatorConfig, HealthEstimateOut, NavigationEstimate
-from uav_interfaces.contract import CLEARANCE_TIMEOUT
+from uav_interfaces.contract import ANNOUNCE_RATE, CLEARANCE_TIMEOUT
 from uav_interfaces.work import WorkTimes
 from uav_model.events import EventKind
 from uav_model.fleet import DEFAULT_NAME, Fleet
@@ -77,17 +77,22 @@ class Vehicle:
         self.risks: list[tuple[dict, int, bool]] = []
         self.ends: list[dict] = []
         self.reported = (flight.plan, flight.plan_start)
+        self.announcement = ("active", flight.plan, flight.plan_start, 0.0)  # the cloud is given plan 0 at the start
         self.work = WorkTimes()
         self.clearance: dict | None = None  # the cloud's answer on the pad (PlannerConfig.check_before_takeoff)
 
-    def report_plan(self) -> None:
-        """Tell the cloud about a plan the vehicle took over (the cloud's, or its failsafe's)."""
+    def report_plan(self, repeat: bool = False) -> None:
+        """Tell the cloud about a plan the vehicle took over (the cloud's, or its failsafe's); with ``repeat``,
+        on a step due at ANNOUNCE_RATE, tell it again, as the node does (uav_sim_node.node)."""
         flown = (self.flight.plan, self.flight.plan_start)  # a plan cleared on the pad late starts later
         if self.flight.awaiting_clearance:  # its start is the answer's: the cloud assesses it from arming on
             return
         if flown[0] is not self.reported[0] or flown[1] != self.reported[1]:
             self.reported = flown
-            self.up.send(self.flight.time, ("active", *flown, self.flight.time))
+            self.announcement = ("active", *flown, self.flight.time)
+        elif not (repeat and self.flight.due(ANNOUNCE_RATE)):
+            return
+        self.up.send(self.flight.time, self.announcement, "active")
 
     def step(self) -> None:
         """Take over the plans due, step the flight and feed its readings to the estimator and the link."""
@@ -107,11 +112,11 @@ class Vehicle:
                 self.report_plan()
             else:
                 replan["rejected"] = f"{event.reason}: {event.detail}"
-                self.up.send(flight.time, ("rejected", plan.plan_id))
+                self.up.send(flight.time, ("rejected", plan.plan_id), "rejected")
         with self.work.timed("step"):
             flight.step()
             readings = flight.readings()
-        self.report_plan()
+        self.report_plan(repeat=True)
         for reading in readings:
             with self.work.timed("estimate"):
                 outputs = self.estimator.ingest(reading)
@@ -120,7 +125,7 @@ class Vehicle:
                     flight.navigation.push(out.t, out.x[:3], out.x[3:6])
                 elif isinstance(out, HealthEstimateOut):  # the vehicle's own fault report
                     flight.report_health(out.motor_resistance, out.motor_fault)
-                self.up.send(out.t, out)
+                self.up.send(out.t, out, type(out).__name__)
 
     def receive(self, planner: CloudPlanner, now: float) -> None:
         """What reached the cloud by ``now``: estimates into their histories, plan reports to the planner."""
@@ -151,7 +156,7 @@ class Vehicle:
             self.ends.append(predicted_end_entry(d.belief_time, plan_id, e.outcome.name, e.share, e.tier, e.spot,
                                                  e.spot_share, e.time, e.soc))
         if d.clearance is not None:
-            self.down.send(now, d.clearance)
+            self.down.send(now, d.clearance, "clearance")
             self.clearance = {"time": round(now, 3), "cleared": d.clearance.cleared,
                               "f_mfail": round(d.clearance.f_mfail, 4), "reason": d.clearance.reason or None}
         if d.replanned is None:
@@ -159,7 +164,7 @@ class Vehicle:
         p = d.replanned.plan
         plan = Plan(p.plan_id, p.reason, p.planner, p.waypoints, p.cruise_speed, p.ends_with_landing,
                     now + planner.config.plan_delay, "cloud")
-        self.down.send(now, plan)
+        self.down.send(now, plan, "plan")
         self.replans.append({"time": round(now, 3), "plan_id": plan.plan_id, "reason": REASON_NAMES[plan.reason],
                              "planner": plan.planner, "compute_s": round(d.replanned.seconds, 3),
                              "risk_before": round(a.f_mfail, 4),

@@ -59,7 +59,7 @@ class LinkRelayNode(Node):
 
     def _carry(self, direction: str, name: str):
         def callback(data: bytes) -> None:
-            self.links[direction].send(self.now, (name, bytes(data)))
+            self.links[direction].send(self.now, (name, bytes(data)), name)
             if name == ACTIVE_PLAN.name and not self.seal.nonce:
                 plan = deserialize_message(data, MissionPlan)
                 if announced_by(plan, self.seal.key, self.seal.vehicle_id):

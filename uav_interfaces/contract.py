@@ -56,6 +56,8 @@ def vehicle_frame(prefix: str, name: str) -> str:
 SIM_NODE, ESTIMATOR_NODE, CLOUD_NODE = "uav_sim", "estimator", "cloud_planner"
 RECORDER_NODE, RELAY_NODE, VIEW_NODE = "recorder", "link_relay", "live_view"
 
+ANNOUNCE_RATE = 1.0  # [Hz] the vehicle repeats its active plan's announcement (as MAVLink streams MISSION_CURRENT):
+#                      a lossy link that lost one cannot leave the cloud assessing a plan no longer flown
 DIAGNOSTICS_RATE = 1.0  # [Hz] of every node's /diagnostics report (the estimator's: its diagnostics_rate parameter)
 
 CLOCK = Topic("/clock", "rosgraph_msgs/msg/Clock", "reliable")

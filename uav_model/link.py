@@ -1,8 +1,9 @@
 """The onboard-cloud radio link as a model: latency, loss and outage, one direction at a time.
 
 Every message sent at sim time t arrives at t + ``latency``, unless it is lost: with probability ``drop``
-(independent per message, from a stream seeded by the link's seed and direction, so a seed fixes which
-messages are lost), or because the link is cut (``cut_from`` <= t < ``cut_until``). Messages keep their
+(independent per message: the n-th message of a stream, a topic, is lost by a counter-based draw of the
+link's seed, direction, stream and n, so a seed fixes which messages are lost however the streams
+interleave on their way to the link), or because the link is cut (``cut_from`` <= t < ``cut_until``). Messages keep their
 order. The direct loop (uav_direct.loop) puts one in each direction between the onboard cores and the
 cloud's; the relay node (uav_graph.relay) puts the same model on the ROS graph.
 """
@@ -11,9 +12,10 @@ from __future__ import annotations
 import heapq
 import math
 import zlib
+from collections import Counter
 from dataclasses import dataclass
 
-import numpy as np
+from .noise import uniform
 
 
 @dataclass(frozen=True)
@@ -42,15 +44,18 @@ class Link:
 
     def __init__(self, config: LinkConfig, direction: str):
         self.config = config
-        self._rng = np.random.default_rng([config.seed, zlib.crc32(direction.encode())])
+        self.direction = direction
         self._queue: list[tuple[float, int, object]] = []
+        self._streams: Counter[str] = Counter()  # messages sent so far per stream
         self.sent = self.lost = self.delivered = 0
 
-    def send(self, t: float, message) -> bool:
-        """Hand ``message`` to the link at sim time ``t``; False when it is lost."""
+    def send(self, t: float, message, stream: str = "") -> bool:
+        """Hand ``message``, the next of ``stream``, to the link at sim time ``t``; False when it is lost."""
         c = self.config
         self.sent += 1
-        lost = self._rng.random() < c.drop  # drawn for every message: the losses do not depend on the cut
+        self._streams[stream] += 1
+        key = zlib.crc32(f"{self.direction}/{stream}".encode())
+        lost = uniform(c.seed % 2**64, key, self._streams[stream]) < c.drop  # the losses do not depend on the cut
         if lost or c.cut_from <= t < c.cut_until:
             self.lost += 1
             return False

@@ -1,8 +1,10 @@
-"""Counter-based standard normals: the draw of (seed, sample, counter) is a pure function of the three.
+"""Counter-based draws: the draw of (seed, sample, counter) is a pure function of the three.
 
 The simulator and the cloud's predictor take their turbulence and navigation-error noise from here, so a
 predicted sample and a simulated flight started from the same state with the same seed meet the same
-gusts, and a sample's draws do not depend on how many others are flown beside it.
+gusts, and a sample's draws do not depend on how many others are flown beside it. The link's losses take
+their uniforms from here too (uav_model.link), so which message is lost does not depend on the order in
+which messages of different topics happen to reach it.
 """
 from __future__ import annotations
 
@@ -21,9 +23,21 @@ def _mix(z):
 
 
 @numba.njit(cache=True)
+def _key(seed, sample, counter):
+    """64 scrambled bits of (seed, sample, counter)."""
+    return _mix(np.uint64(seed) ^ _mix(np.uint64(sample) * _GOLDEN + np.uint64(counter)))
+
+
+@numba.njit(cache=True)
+def uniform(seed, sample, counter):
+    """A uniform on [0, 1) for (seed, sample, counter): 53 of its bits."""
+    return (_key(seed, sample, counter) >> np.uint64(11)) * (1.0 / 9007199254740992.0)
+
+
+@numba.njit(cache=True)
 def normal_pair(seed, sample, counter):
     """Two independent standard normals for (seed, sample, counter), by Box-Muller."""
-    base = _mix(np.uint64(seed) ^ _mix(np.uint64(sample) * _GOLDEN + np.uint64(counter)))
+    base = _key(seed, sample, counter)
     u1 = ((base >> np.uint64(11)) + np.uint64(1)) * (1.0 / 9007199254740993.0)
     u2 = (_mix(base) >> np.uint64(11)) * (1.0 / 9007199254740992.0)
     r = np.sqrt(-2.0 * np.log(u1))

@@ -29,7 +29,7 @@ from uav_msgs.msg import (Clearance, EscTelemetry, HealthEstimate, MissionOutcom
                           SealedOdometry, SyncAck, SyncTick, TruthState, WindForecast)
 
 from uav_interfaces import viz
-from uav_interfaces.contract import (ACTIVE_PLAN, BASE_FRAME, BATTERY, CLEARANCE, CLOCK, DIAGNOSTICS, SYNC_TICK,
+from uav_interfaces.contract import (ACTIVE_PLAN, ANNOUNCE_RATE, BASE_FRAME, BATTERY, CLEARANCE, CLOCK, DIAGNOSTICS, SYNC_TICK,
                                      DIAGNOSTICS_RATE, ESC,
                                      ESTIMATE_HEALTH, ESTIMATE_SEALED_ODOMETRY, GPS_FIX, GPS_FRAME, GPS_VEL, IMU,
                                      IMU_FRAME, MAG, MAG_FRAME,
@@ -331,11 +331,13 @@ class VehiclePort:
                      f"(at most {self.plans.report_rate:g}/s); {self.plans.counts()}", warn=True)
 
     def _announce(self, plan: Plan, t: float) -> None:
-        """Publish the plan being flown on mission/active_plan, with this flight's nonce, signed."""
+        """Publish the plan being flown on mission/active_plan, with this flight's nonce, signed; publish_step
+        repeats it at ANNOUNCE_RATE."""
         msg = plan_to_msg(plan, t, self.flight.plan_start)
         self._announced_start = self.flight.plan_start
         msg.vehicle_id, msg.flight_nonce = self.vehicle_id, list(self.nonce)
-        self.pub[ACTIVE_PLAN].publish(sign(msg, self.plan_key))
+        self._announcement = sign(msg, self.plan_key)
+        self.pub[ACTIVE_PLAN].publish(self._announcement)
         self.pub[VIZ_PLAN].publish(viz.path(t, plan.waypoints))
 
     # -- stepping ------------------------------------------------------------------------------------
@@ -358,6 +360,8 @@ class VehiclePort:
         late = f.plan_start != self._announced_start and not f.awaiting_clearance  # cleared after arming
         if f.plan is not flown or late:  # the onboard failsafe took over, or the plan starts later
             self._announce(f.plan, f.time)
+        elif f.due(ANNOUNCE_RATE):  # the same message again: the cloud takes a repeat as no news
+            self.pub[ACTIVE_PLAN].publish(self._announcement)
         self._publish_sensors(f.time, readings)
         self._publish_events(events)
         if f.due(DIAGNOSTICS_RATE) or f.done:

@@ -44,3 +44,20 @@ def test_low_battery_with_the_link_cut_after_take_off_lands_by_the_onboard_fails
     assert s["outcome"] == "emergency_landed" and s["landing_spot"] == "mid_street" and not s["collided"]
     assert not any(r["accepted"] for r in s["replans"]) and s["final_soc"] < 0.05
     assert s["risk_assessments"] < 10  # stale estimates are not assessed
+
+
+@pytest.mark.slow
+def test_an_announcement_the_link_lost_is_made_good_by_its_repeat(params):
+    """motor_fault with the link cut from 28.7 s, after the DE's plan 1 was sent and before the vehicle took
+    it over and announced it, to 36 s: the repeats of the announcement (contract.ANNOUNCE_RATE) tell the cloud
+    once the link is back, so it sends no plan built on plan 0, which the vehicle no longer flies (without
+    them it sent plan 3 from plan 0 at 38.2 s, and the vehicle took it over)."""
+    from uav_direct.loop import DirectConfig, fly_direct
+    from uav_model.scenario import load_scenario
+
+    sc = load_scenario("motor_fault")
+    s = fly_direct(sc, params, sc.seed, DirectConfig(link=LinkConfig(latency=0.5, cut_from=28.7, cut_until=36.0)))
+    (first, *later) = s["replans"]
+    assert first["accepted"] and 28.7 <= first["taken_over_at"] < 36.0  # announced inside the cut
+    assert all(r["from_plan"] >= first["plan_id"] for r in later if r["time"] >= 36.0)
+    assert s["outcome"] == "completed" and not s["collided"]

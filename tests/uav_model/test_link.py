@@ -28,6 +28,23 @@ def test_losses_follow_the_rate_and_the_seed():
     assert lost(1) == a and lost(2) != a and lost(1, "down") != a
 
 
+def test_which_message_of_a_stream_is_lost_does_not_depend_on_how_the_streams_interleave():
+    """The relay takes in the topics' messages in whatever order DDS hands them over; the n-th message of a
+    topic is lost or not whatever came before it on other topics."""
+    def lost(order):
+        link = Link(LinkConfig(drop=0.3, seed=4), "up")
+        counts = {"odometry": 0, "battery": 0}
+        out = set()
+        for stream in order:
+            counts[stream] += 1
+            if not link.send(0.0, None, stream):
+                out.add((stream, counts[stream]))
+        return out
+    one = lost(["odometry", "battery"] * 200)
+    assert one == lost(["odometry"] * 200 + ["battery"] * 200) == lost(["battery", "odometry"] * 200)
+    assert {n for s, n in one if s == "odometry"} != {n for s, n in one if s == "battery"}
+
+
 def test_an_outage_loses_everything_inside_it_only():
     link = Link(LinkConfig(cut_from=2.0, cut_until=5.0), "down")
     sent = [link.send(t, t) for t in (1.0, 2.0, 4.9, 5.0)]
