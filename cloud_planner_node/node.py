@@ -146,6 +146,7 @@ class CloudPlannerNode(Node):
         self.vehicles = [CloudVehicle(self, namespace, planner, p.plan_key_file, tag=len(names) > 1)
                          for namespace, planner in zip(places, self.fleet.planners)]
         self.clocked = False
+        self._heard = False  # every vehicle's estimator discovered (_hears_estimators)
         self.work = WorkTimes()  # "assess": the decision loop's compute, replans included
         self.pub_diag = CountingPublisher(publisher(self, DiagnosticArray, DIAGNOSTICS.name, topic_qos(DIAGNOSTICS)))
         self._next_diagnostics = math.inf  # from the first /clock tick on
@@ -175,6 +176,13 @@ class CloudPlannerNode(Node):
             lead.flight(bytes(msg.flight_nonce))
         self._take_tick(msg)
 
+    def _hears_estimators(self) -> bool:
+        """Whether every vehicle's estimates have a publisher: an acknowledgement before the estimator is
+        discovered would let the clock run past estimates that cannot arrive yet (the lock-step waits instead,
+        re-announcing its tick). Once true, it stays: a restarted estimator is caught up by the histories."""
+        self._heard = self._heard or all(v.hears_estimator() for v in self.vehicles)
+        return self._heard
+
     def _on_clock(self, msg: SyncTick) -> None:
         now = seconds(msg.clock)
         if not self.clocked:  # started (or restarted) mid-mission: the schedule begins now
@@ -193,7 +201,7 @@ class CloudPlannerNode(Node):
             self._next_diagnostics = now + 1.0 / DIAGNOSTICS_RATE
             for v in self.vehicles:
                 self.pub_diag.publish(v.diagnostics(now))
-        if self.acks.due(now, bool(decisions)):
+        if self._hears_estimators() and self.acks.due(now, bool(decisions)):
             self.pub_ack.publish(self.vehicles[0].seal(SYNC_ACK.name, sync_ack(self, now, now)))  # a fleet: the first's key
 
 
@@ -229,12 +237,18 @@ class CloudVehicle:
         def sealed(kind, topic: Topic, callback, depth: int | None = None) -> None:
             sub(kind, topic, self.check.taking(topic.name, callback), depth)
 
+        self.estimates = [qualified(namespace, t.name) for t in (ESTIMATE_SEALED_ODOMETRY, ESTIMATE_BATTERY,
+                                                                   ESTIMATE_HEALTH)]
         sealed(SealedOdometry, ESTIMATE_SEALED_ODOMETRY, lambda m: _keep(self.odometry, m), 1000)
         sealed(BatteryEstimate, ESTIMATE_BATTERY, lambda m: _keep(self.battery, m), 1000)
         sealed(HealthEstimate, ESTIMATE_HEALTH, self._on_health, 100)
         sealed(MissionStatus, STATUS, self._on_status)
         sub(WindForecast, WIND, self._on_wind)
         sub(MissionPlan, ACTIVE_PLAN, self._on_plan, 100)
+
+    def hears_estimator(self) -> bool:
+        """Whether each of the estimates the cloud decides on has a publisher on the graph."""
+        return all(self.node.count_publishers(topic) > 0 for topic in self.estimates)
 
     def log(self, text: str, level: str = "info") -> None:
         logger = self.node.get_logger()

@@ -149,15 +149,16 @@ class EstimatorNode(Node):
         self.pub_tf_static = counting(TFMessage, TF_STATIC)
         self.pub_tf_static.publish(TFMessage(transforms=[identity_transform(0.0, MAP_FRAME, self.frame(ODOM_FRAME))]))
         self.pub_ack = publisher(self, SyncAck, SYNC_ACK.name, qos(SYNC_ACK.qos))
-        for kind, topic, callback in ((Imu, IMU, self._on_imu), (MagneticField, MAG, self._on_mag),
-                                      (NavSatFix, GPS_FIX, self._on_fix), (TwistWithCovarianceStamped, GPS_VEL, self._on_vel),
-                                      (BatteryState, BATTERY, self._on_battery), (EscTelemetry, ESC, self._on_esc)):
+        sensors = ((Imu, IMU, self._on_imu), (MagneticField, MAG, self._on_mag),
+                   (NavSatFix, GPS_FIX, self._on_fix), (TwistWithCovarianceStamped, GPS_VEL, self._on_vel),
+                   (BatteryState, BATTERY, self._on_battery), (EscTelemetry, ESC, self._on_esc))
+        for kind, topic, callback in sensors:
             subscription(self, kind, topic.name, callback, topic_qos(topic, 1000))
         subscription(self, MissionStatus, STATUS.name, self._on_status, topic_qos(STATUS))
         subscription(self, MissionPlan, ACTIVE_PLAN.name, self._on_active_plan, topic_qos(ACTIVE_PLAN, 100))
         subscription(self, SyncTick, SYNC_TICK.name, self.check.taking(SYNC_TICK.name, self._on_clock),
                      topic_qos(SYNC_TICK, 1000))
-        self._imu_topic = self.resolve_topic_name(IMU.name)
+        self._sensor_topics = [self.resolve_topic_name(topic.name) for _, topic, _ in sensors]
         self._sensors_found = False
         if self.warm_start is None:
             self.get_logger().info(f"health record {self.record_path or '(none: new vehicle)'}, "
@@ -232,7 +233,9 @@ class EstimatorNode(Node):
     def _on_clock(self, m: SyncTick) -> None:
         until = seconds(m.clock) - self.delay
         self.process_until(until)
-        self._sensors_found = self._sensors_found or self.count_publishers(self._imu_topic) > 0
+        # acknowledged only once every sensor is discovered (and then for good): the clock must not run past
+        # readings that cannot arrive yet (a sensor matched a tick later loses what it sent before)
+        self._sensors_found = self._sensors_found or all(self.count_publishers(t) > 0 for t in self._sensor_topics)
         if self._sensors_found:
             self.pub_ack.publish(self.seal(SYNC_ACK.name, sync_ack(self, max(until, 0.0), seconds(m.clock))))
 
