@@ -3,9 +3,9 @@
 Every message sent at sim time t arrives at t + ``latency``, unless it is lost: with probability ``drop``
 (independent per message: the n-th message of a stream, a topic, is lost by a counter-based draw of the
 link's seed, direction, stream and n, so a seed fixes which messages are lost however the streams
-interleave on their way to the link), or because the link is cut (``cut_from`` <= t < ``cut_until``). Messages keep their
-order. The direct loop (uav_direct.loop) puts one in each direction between the onboard cores and the
-cloud's; the relay node (uav_graph.relay) puts the same model on the ROS graph.
+interleave on their way to the link), or because the link is cut (``cut_from`` <= t < ``cut_until``).
+Messages keep their order. The direct loop (uav_direct.loop) puts one in each direction between the
+onboard cores and the cloud's; the relay node (uav_graph.relay) puts the same model on the ROS graph.
 """
 from __future__ import annotations
 
