@@ -71,9 +71,12 @@ class FleetPlanner:
     def _round(self, due: float, vehicles: list[int], now: float, belief_at, winds: list[WindBelief],
                flying: list[bool]) -> list[FleetDecision]:
         beliefs = {i: b for i in range(len(self.planners)) if flying[i] and (b := belief_at(i, due)) is not None}
-        # a vehicle whose newest estimate is stale (its link down) is not assessed (CloudPlanner.decide), so it
-        # is predicted only as the traffic of one that is: predictions have no side effects, so none is lost
-        judged = [i for i in vehicles if i in beliefs and not self.planners[i].stale_at(beliefs[i], now)]
+        # a vehicle whose newest estimate is stale (its link down), or on the pad not yet converged, is not
+        # assessed (CloudPlanner.decide), so it is predicted only as the traffic of one that is: predictions
+        # have no side effects, so none is lost (on the pad, one thrown away every PAD_RETRY until the filter
+        # converged once took most of a campaign flight's compute)
+        judged = [i for i in vehicles if i in beliefs and not self.planners[i].stale_at(beliefs[i], now)
+                  and self.planners[i].unconverged_on_pad(beliefs[i]) is None]
         ids = sorted(i for i in beliefs if any(j != i for j in judged) or i in judged)
         t0 = time.perf_counter()
         predictions = dict(zip(ids, self.predict_round([self.planners[i] for i in ids],

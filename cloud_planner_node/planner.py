@@ -221,6 +221,14 @@ class CloudPlanner:
         (cloud_planner_node.fleet_planner)."""
         return self.assessor.predictor.predict(*self.prediction_request(belief, wind))
 
+    def unconverged_on_pad(self, belief: Belief) -> float | None:
+        """On the pad, before the first answer: the estimate's horizontal position sd while it is over
+        ``pad_position_sd`` (the filter has not converged, so nothing is assessed yet), else None."""
+        if not self.on_pad:
+            return None
+        sd = float(np.sqrt(np.linalg.eigvalsh(belief.position_cov[:2, :2]).max()))
+        return sd if sd > self.config.pad_position_sd else None
+
     def stale_at(self, belief: Belief, now: float) -> bool:
         """Whether ``belief`` is too old at ``now`` to assess (``stale_after``: the link is down)."""
         return now - belief.t > self.config.stale_after
@@ -242,8 +250,7 @@ class CloudPlanner:
             self.stale += 1
             return Decision(belief.t, None, 0.0, note=f"newest estimate {now - belief.t:.1f} s old (link down?): "
                                                       f"not assessed ({self.stale} so far)")
-        if self.on_pad and (sd := float(np.sqrt(np.linalg.eigvalsh(belief.position_cov[:2, :2]).max()))) > \
-                self.config.pad_position_sd:
+        if (sd := self.unconverged_on_pad(belief)) is not None:
             self.next_due = min(self.next_due, belief.t + PAD_RETRY)
             return Decision(belief.t, None, 0.0, note=f"on the pad: the estimate's position sd {sd:.2f} m is over "
                                                       f"{self.config.pad_position_sd:g} m, not yet assessed")
