@@ -14,10 +14,11 @@ from __future__ import annotations
 import numpy as np
 from scipy import stats
 
+from uav_studies.detector import safely_completed
 from uav_studies.statistics import mean_interval, wilson
 
 OFF = "off"
-FIELDS = ("profile", "flights", "lost", "completed", "not flown", "emergency landed", "route progress",
+FIELDS = ("profile", "flights", "lost", "completed above the floor", "not flown", "emergency landed", "route progress",
           "flight time [s]", "charge used", "lost here only / under the paper only (McNemar p)",
           "losses expected from the accepted risk", "losses")
 
@@ -52,8 +53,9 @@ def mcnemar(these: list[dict], paper: list[dict]) -> tuple[int, int, float]:
 
 def expected_losses(rows: list[dict]) -> tuple[float, float, float]:
     """The losses the accepted risks forecast (their sum) with its 95 % interval, over the flights that carry
-    one."""
-    p = np.array([float(r["accepted_risk"]) for r in rows if r.get("accepted_risk") not in ("", None)])
+    one; a flight held on the pad accepted none (its row's risk is the one it was held for)."""
+    p = np.array([float(r["accepted_risk"]) for r in rows
+                  if r.get("accepted_risk") not in ("", None) and r["outcome"] != "not_flown"])
     if not len(p):
         return np.nan, np.nan, np.nan
     total, sd = float(p.sum()), float(np.sqrt((p * (1 - p)).sum()))
@@ -63,7 +65,8 @@ def expected_losses(rows: list[dict]) -> tuple[float, float, float]:
 def row(label: str, rows: list[dict], paper: list[dict] | None) -> dict:
     """``label``'s row of the table, paired against the paper profile's on-flights ``paper`` (None: not)."""
     mine = flights(rows, label)
-    hit = {key: [int(r[key]) for r in mine] for key in ("crashed", "completed", "emergency_landed")}
+    hit = {key: [int(r[key]) for r in mine] for key in ("crashed", "emergency_landed")}
+    hit["completed"] = [int(safely_completed(r)) for r in mine]
     not_flown = [int(r["outcome"] == "not_flown") for r in mine]
     used = [float(r["initial_soc"]) - float(r["final_soc"]) for r in mine]
     paired = "-"
@@ -106,12 +109,12 @@ def plot(runs: dict[str, list[dict]], path) -> None:
     for i, (label, rows) in enumerate({OFF: first, **runs}.items()):
         mine = flights(rows, label)
         n = len(mine)
-        lost, done = (sum(int(r[k]) for r in mine) for k in ("crashed", "completed"))
+        lost, done = sum(int(r["crashed"]) for r in mine), sum(safely_completed(r) for r in mine)
         (l_lo, l_hi), (c_lo, c_hi) = wilson(lost, n), wilson(done, n)
         x, y = done / n, lost / n
         ax.errorbar(x, y, xerr=[[x - c_lo], [c_hi - x]], yerr=[[y - l_lo], [l_hi - y]], fmt="o", capsize=3)
         ax.annotate(label, (x, y), textcoords="offset points", xytext=(6, 6 + 9 * i), fontsize=8)  # apart where they meet
-    ax.set_xlabel("completed (share of the missions)")
+    ax.set_xlabel("completed above the floor (share of the missions)")
     ax.set_ylabel("lost: collision or crash (share)")
     ax.set_xlim(0, 1)
     ax.set_ylim(0, None)
