@@ -76,7 +76,6 @@ class Vehicle:
         self.replans: list[dict] = []
         self.risks: list[tuple[dict, int, bool]] = []
         self.ends: list[dict] = []
-        self.reported = (flight.plan, flight.plan_start)
         self.announcement = ("active", flight.plan, flight.plan_start, 0.0)  # the cloud is given plan 0 at the start
         self.work = WorkTimes()
         self.clearance: dict | None = None  # the cloud's answer on the pad (PlannerConfig.check_before_takeoff)
@@ -87,8 +86,8 @@ class Vehicle:
         flown = (self.flight.plan, self.flight.plan_start)  # a plan cleared on the pad late starts later
         if self.flight.awaiting_clearance:  # its start is the answer's: the cloud assesses it from arming on
             return
-        if flown[0] is not self.reported[0] or flown[1] != self.reported[1]:
-            self.reported = flown
+        _, plan, start, _ = self.announcement  # the plan last reported
+        if flown[0] is not plan or flown[1] != start:
             self.announcement = ("active", *flown, self.flight.time)
         elif not (repeat and self.flight.due(ANNOUNCE_RATE)):
             return

@@ -7,7 +7,9 @@ mission against the paper's profile, the missions lost under one of the two only
 test. And the whole loop read as a forecast: the risk the cloud accepted for each flight (``accepted_risk``:
 the f_mfail it predicted for the plan the flight ended on, when it committed to it; the first assessment's
 where it never replanned) summed over the flights is the number of losses it expected, beside the number it
-got; the interval is the Poisson-binomial one of the expected count (sd = sqrt(sum p (1 - p))).
+got; the interval is the Poisson-binomial one of the expected count (sd = sqrt(sum p (1 - p))). A flight held
+on the pad accepted no risk, and a completion counts only at the goal with the charge at or above the cloud's
+floor (uav_studies.detector.safely_completed).
 """
 from __future__ import annotations
 
@@ -62,11 +64,16 @@ def expected_losses(rows: list[dict]) -> tuple[float, float, float]:
     return total, max(total - 1.96 * sd, 0.0), total + 1.96 * sd
 
 
+def outcomes(mine: list[dict]) -> dict[str, list[int]]:
+    """Per flight of ``mine``: whether it was lost (crashed), completed above the floor, landed in an emergency."""
+    return {"crashed": [int(r["crashed"]) for r in mine], "completed": [int(safely_completed(r)) for r in mine],
+            "emergency_landed": [int(r["emergency_landed"]) for r in mine]}
+
+
 def row(label: str, rows: list[dict], paper: list[dict] | None) -> dict:
     """``label``'s row of the table, paired against the paper profile's on-flights ``paper`` (None: not)."""
     mine = flights(rows, label)
-    hit = {key: [int(r[key]) for r in mine] for key in ("crashed", "emergency_landed")}
-    hit["completed"] = [int(safely_completed(r)) for r in mine]
+    hit = outcomes(mine)
     not_flown = [int(r["outcome"] == "not_flown") for r in mine]
     used = [float(r["initial_soc"]) - float(r["final_soc"]) for r in mine]
     paired = "-"
@@ -108,8 +115,8 @@ def plot(runs: dict[str, list[dict]], path) -> None:
     first = next(iter(runs.values()))
     for i, (label, rows) in enumerate({OFF: first, **runs}.items()):
         mine = flights(rows, label)
-        n = len(mine)
-        lost, done = sum(int(r["crashed"]) for r in mine), sum(safely_completed(r) for r in mine)
+        n, hit = len(mine), outcomes(mine)
+        lost, done = sum(hit["crashed"]), sum(hit["completed"])
         (l_lo, l_hi), (c_lo, c_hi) = wilson(lost, n), wilson(done, n)
         x, y = done / n, lost / n
         ax.errorbar(x, y, xerr=[[x - c_lo], [c_hi - x]], yerr=[[y - l_lo], [l_hi - y]], fmt="o", capsize=3)
