@@ -113,14 +113,15 @@ def plot(runs: dict[str, list[dict]], path) -> None:
     fig, ax = plt.subplots(figsize=(5.5, 4.2))
     runs = common(runs)
     first = next(iter(runs.values()))
-    for i, (label, rows) in enumerate({OFF: first, **runs}.items()):
+    for label, rows in {OFF: first, **runs}.items():
         mine = flights(rows, label)
         n, hit = len(mine), outcomes(mine)
         lost, done = sum(hit["crashed"]), sum(hit["completed"])
         (l_lo, l_hi), (c_lo, c_hi) = wilson(lost, n), wilson(done, n)
         x, y = done / n, lost / n
-        ax.errorbar(x, y, xerr=[[x - c_lo], [c_hi - x]], yerr=[[y - l_lo], [l_hi - y]], fmt="o", capsize=3)
-        ax.annotate(label, (x, y), textcoords="offset points", xytext=(6, 6 + 9 * i), fontsize=8)  # apart where they meet
+        ax.errorbar(x, y, xerr=[[x - c_lo], [c_hi - x]], yerr=[[y - l_lo], [l_hi - y]], fmt="o", capsize=3,
+                    label=label)
+    ax.legend(fontsize=8)  # the budgets' points lie within each other's intervals: named apart
     ax.set_xlabel("completed above the floor (share of the missions)")
     ax.set_ylabel("lost: collision or crash (share)")
     ax.set_xlim(0, 1)
