@@ -24,6 +24,13 @@ rate of a rise decays as the chance that it still goes on, for an end that comes
 stationary sd is ``r0_rate`` for a healthy pack, so small that R0 only walks, and the change test's
 ``fault_r0_rate`` while it flags: the filter then learns how fast the resistance rises, and the cloud
 flies that rise on (cloud_planner_node.prediction) instead of holding R0 where it is.
+
+The flag comes some readings after the change began, and until then a healthy pack's R0 cannot follow:
+the charge takes the fall instead, most where the OCV is steep (0.019 of SoC in 4 s on a ramp to x3.1 near
+15 % charge, which put the cloud's landing under the floor for a flight that lands above it). So the
+filter keeps its state at the change test's last zero, the CUSUM's estimate of the change point (Page
+1954), with the readings since, and at the flag filters them again from there as a changing pack
+(:meth:`BatteryFilter._refilter`).
 """
 from __future__ import annotations
 
@@ -37,6 +44,7 @@ from .battery_change import BatteryChange, BatteryChangeConfig
 from .spkf import Innovation, SigmaPointFilter, scaled_by_nis
 
 
+CHANGE_POINT_READINGS = 600  # readings kept since the change test's last zero: a minute at 10 Hz
 RISING_SIGMAS = 3.0  # R0 is believed to rise while its rate's mean stands this many sds above nil
 
 
@@ -67,6 +75,8 @@ class BatteryFilter:
                                               noise.r0_rate**2]))
         self.decay_time = pack.rd * pack.cd
         self.rise_time = pack.r0_rise_time
+        self._change_point: tuple[np.ndarray, np.ndarray, int] | None = None  # (x, P, rejections) at the last zero
+        self._since_change_point: list[tuple[float, float, float]] = []  # (voltage, current, dt) since
 
     @property
     def soc(self) -> float:
@@ -115,20 +125,50 @@ class BatteryFilter:
         return out
 
     def step(self, voltage: float, current: float, dt: float) -> Innovation:
-        """Predict over ``dt`` with the current held, then correct with the voltage measured at its end."""
+        """Predict over ``dt`` with the current held, then correct with the voltage measured at its end; on a
+        change flagged, filter again from the change point (:meth:`_refilter`)."""
+        innovation = self._filter(voltage, current, dt, self.change.flagged)
+        was_flagged = self.change.flagged
+        rate, rate_sd = self.r0_rate_estimate
+        flagged = self.change.update(float(innovation.residual[0] / np.sqrt(innovation.covariance[0, 0])),
+                                     rising=rate > RISING_SIGMAS * rate_sd)
+        if flagged and not was_flagged:
+            return self._refilter(voltage, current, dt) or innovation
+        if max(self.change.sum, self.change.rise_sum) == 0.0:
+            self._change_point = (self.spkf.x.copy(), self.spkf.P.copy(), self.spkf.rejections_in_a_row)
+            self._since_change_point.clear()
+        elif self._change_point is not None:
+            self._since_change_point.append((voltage, current, dt))
+            if len(self._since_change_point) >= CHANGE_POINT_READINGS:
+                self._change_point = None
+                self._since_change_point.clear()
+        return innovation
+
+    def _refilter(self, voltage: float, current: float, dt: float) -> Innovation | None:
+        """The readings since the change test's last zero filtered again, from the state there, as a pack that
+        changes (module docstring); the last one's innovation, or None if the change point is too far back to
+        have been kept."""
+        if self._change_point is None:
+            return None
+        x, p, rejections = self._change_point
+        self.spkf.x, self.spkf.P, self.spkf.rejections_in_a_row = x.copy(), p.copy(), rejections
+        innovation = None
+        for reading in (*self._since_change_point, (voltage, current, dt)):
+            innovation = self._filter(*reading, True)
+        self._change_point = None
+        self._since_change_point.clear()
+        return innovation
+
+    def _filter(self, voltage: float, current: float, dt: float, changing: bool) -> Innovation:
+        """One predict and correct; ``changing``: R0 walks at a changing pack's pace, and its rate may be one's."""
         n = self.noise
         if dt > 0.0:
             var_soc = (n.current * dt / self.capacity) ** 2
             var_id = (n.current * dt / self.decay_time) ** 2
             change = self.change.config
-            r0_walk, rate = (change.fault_r0_walk, change.fault_r0_rate) if self.change.flagged \
-                else (n.r0_walk, n.r0_rate)
+            r0_walk, rate = (change.fault_r0_walk, change.fault_r0_rate) if changing else (n.r0_walk, n.r0_rate)
             q = np.diag([var_soc, var_id, r0_walk**2 * dt, n.capacity_walk**2 * dt,
                          rate**2 * -np.expm1(-2.0 * dt / self.rise_time)])
             self.spkf.predict(self._propagate, q, current, dt)
         r = np.array([[n.voltage**2 + (self.spkf.x[2] * n.current) ** 2]])
-        innovation = self.spkf.update(np.array([voltage]), self._voltage, r, current, reopen=self._reopen)
-        rate, rate_sd = self.r0_rate_estimate
-        self.change.update(float(innovation.residual[0] / np.sqrt(innovation.covariance[0, 0])),
-                           rising=rate > RISING_SIGMAS * rate_sd)
-        return innovation
+        return self.spkf.update(np.array([voltage]), self._voltage, r, current, reopen=self._reopen)

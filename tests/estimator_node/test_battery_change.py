@@ -7,12 +7,14 @@ import dataclasses
 import numpy as np
 import pytest
 
+from estimator_node.battery import BatteryFilter
 from estimator_node.battery_change import BatteryChange, BatteryChangeConfig
 from estimator_node.estimator import Estimator, EstimatorConfig
 from estimator_node.health_record import HealthRecord
-from uav_direct.flown import fly
+from uav_direct.flown import fly, new_estimator
 from uav_direct.loop import DirectConfig, fly_direct
-from uav_model.scenario import Fault, load_scenario
+from uav_model.scenario import Fault, load_scenario, parse_scenario
+from uav_sim_node.citygen import random_scenario
 from uav_sim_node.flight import Flight
 
 
@@ -103,3 +105,35 @@ def test_a_step_of_the_resistance_reopens_r0_alone(params):
     assert np.abs(np.asarray(trace.soc) - trace.soc_true)[t >= 60.0].max() < 0.02
     assert estimator.battery.spkf.reopened >= 1 and estimator.battery.change.flags >= 1
     assert abs(estimator.battery.r0_estimate[0] / flight.degradation.r0[0] - 1.0) < 0.1
+
+
+def fly_mission_1018(params):
+    """Held-out mission 1018 of the campaign with its battery faults (uav_sim_node.citygen): a pack at 80 % of
+    its rating charged to 17 %, its r0 ramping to x3.1 from 11 s over 52 s; flown alone, the estimator's
+    SoC error at every battery reading from 10 s after the onset on (the change test flags at 4 s)."""
+    scenario = parse_scenario(random_scenario(1018, battery_faults=True), "mission_1018")
+    flight = Flight(scenario, params, scenario.seed)
+    trace = fly(flight, new_estimator(params, scenario))
+    (fault,) = scenario.faults
+    return (np.asarray(trace.soc) - np.asarray(trace.soc_true))[np.asarray(trace.battery_t) >= fault.time + 10.0]
+
+
+def test_at_the_flag_the_fall_the_charge_took_goes_back_to_the_resistance(params, monkeypatch):
+    """On 1018's ramp the charge took 0.019 of SoC in the 4 s before the flag (the OCV is steep near 15 %);
+    filtered again from the change point at each flag, the estimate stays within 0.015 of the truth for the
+    rest of the flight (0.011 as the rate falls behind before the next flag), where without it it ends 0.04
+    under."""
+    assert np.abs(fly_mission_1018(params)).max() < 0.015
+    monkeypatch.setattr(BatteryFilter, "_refilter", lambda self, *reading: None)
+    assert np.abs(fly_mission_1018(params)).max() > 0.03
+
+
+def test_held_out_mission_1018_completes_with_the_framework(params):
+    """The campaign's false alarm: the cloud predicted the landing under the floor (F_rul 0.83) and flew the
+    roadmap to a landing spot, for a flight that alone completes above it."""
+    scenario = parse_scenario(random_scenario(1018, battery_faults=True), "mission_1018")
+    alone = fly_direct(scenario, params, scenario.seed, DirectConfig(cloud=False))
+    assert alone["outcome"] == "completed"
+    framed = fly_direct(scenario, params, scenario.seed, DirectConfig(cloud=True))
+    assert framed["outcome"] == "completed" and not framed["replans"]
+    assert framed["max_risk"]["f_mfail"] < scenario.thresholds["tau_fail"]
