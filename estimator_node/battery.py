@@ -76,7 +76,7 @@ class BatteryFilter:
         self.decay_time = pack.rd * pack.cd
         self.rise_time = pack.r0_rise_time
         self._change_point: tuple[np.ndarray, np.ndarray, int] | None = None  # (x, P, rejections) at the last zero
-        self._since_change_point: list[tuple[float, float, float]] = []  # (voltage, current, dt) since
+        self._since_change_point: list[tuple[float, float, float]] = []  # (voltage, current, dt) read since then
 
     @property
     def soc(self) -> float:
