@@ -107,11 +107,16 @@ def test_a_step_of_the_resistance_reopens_r0_alone(params):
     assert abs(estimator.battery.r0_estimate[0] / flight.degradation.r0[0] - 1.0) < 0.1
 
 
-def fly_mission_1018(params):
+def mission_1018():
     """Held-out mission 1018 of the campaign with its battery faults (uav_sim_node.citygen): a pack at 80 % of
-    its rating charged to 17 %, its r0 ramping to x3.1 from 11 s over 52 s; flown alone, the estimator's
-    SoC error at every battery reading from 10 s after the onset on (the change test flags at 4 s)."""
-    scenario = parse_scenario(random_scenario(1018, battery_faults=True), "mission_1018")
+    its rating charged to 17 %, its r0 ramping to x3.1 from 11 s over 52 s."""
+    return parse_scenario(random_scenario(1018, battery_faults=True), "mission_1018")
+
+
+def fly_mission_1018(params):
+    """Mission 1018 flown alone: the estimator's SoC error at every battery reading from 10 s after the onset
+    on (the change test flags at 4 s)."""
+    scenario = mission_1018()
     flight = Flight(scenario, params, scenario.seed)
     trace = fly(flight, new_estimator(params, scenario))
     (fault,) = scenario.faults
@@ -131,7 +136,7 @@ def test_at_the_flag_the_fall_the_charge_took_goes_back_to_the_resistance(params
 def test_held_out_mission_1018_completes_with_the_framework(params):
     """The campaign's false alarm: the cloud predicted the landing under the floor (F_rul 0.83) and flew the
     roadmap to a landing spot, for a flight that alone completes above it."""
-    scenario = parse_scenario(random_scenario(1018, battery_faults=True), "mission_1018")
+    scenario = mission_1018()
     alone = fly_direct(scenario, params, scenario.seed, DirectConfig(cloud=False))
     assert alone["outcome"] == "completed"
     framed = fly_direct(scenario, params, scenario.seed, DirectConfig(cloud=True))
