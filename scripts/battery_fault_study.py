@@ -4,12 +4,13 @@ bad_cell mission; the estimator against the truth, and the cloud's prediction ag
 
     python3 scripts/battery_fault_study.py [--seeds 1 2 ...] [--samples M] [--workers 2]
                                            [--out out/battery_fault_study.csv] [--table TABLE.csv]
-                                           [--track | --healthy FIRST COUNT]
+                                           [--record new|previous] [--track | --healthy FIRST COUNT]
 
 Writes a row per case and flight seed as CSV (--out) and, with --table, the cases pooled over the seeds as
 the study page's table: the change test's median delay, the estimator's largest SoC error, the coverage of
 the true SoC and terminal voltage by the samples' 95 % (records pooled), and how often the flown landing
-SoC lies inside the predicted band. With --track, nothing is predicted: a row per case, seed and moment
+SoC lies inside the predicted band. Every flight starts from a new vehicle's health record, or with --record
+previous from the one the pack's previous mission wrote (bad_cell flown without a fault). With --track, nothing is predicted: a row per case, seed and moment
 (10, 60 and 120 s after the onset) of the estimator against the truth. With --healthy FIRST COUNT, a row
 per random mission (the campaign's, no battery fault in flight) flown alone: the change test's flags.
 """
@@ -24,6 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from cloud_planner_node.assessor import AssessorConfig
+from estimator_node.health_record import HealthRecord
 from uav_model.airframe import load_params
 from uav_setup.cli import OneLineParser
 from uav_studies import battery_fault_study as study
@@ -32,9 +34,9 @@ from uav_studies.study_files import write_rows, write_table
 FIELDS = [f.name for f in dataclasses.fields(study.BatteryResult) if f.name != "case"]
 
 
-def one(args: tuple[study.BatteryCase, int, int | None]) -> study.BatteryResult:
-    case, samples, seed = args
-    return study.run_case(case, load_params(), samples, seed)
+def one(args: tuple[study.BatteryCase, int, int | None, HealthRecord | None]) -> study.BatteryResult:
+    case, samples, seed, record = args
+    return study.run_case(case, load_params(), samples, seed, record=record)
 
 
 def pooled(rows: list[dict]) -> list[list[str]]:
@@ -68,9 +70,13 @@ def on_workers(work, jobs, workers: int) -> list:
         return pool.map(work, jobs)
 
 
-def tracked(args: tuple[study.BatteryCase, int | None]) -> list[study.TrackPoint]:
-    case, seed = args
-    return study.track(case, load_params(), seed)
+def tracked(args: tuple[study.BatteryCase, int | None, HealthRecord | None]) -> list[study.TrackPoint]:
+    case, seed, record = args
+    return study.track(case, load_params(), seed, record=record)
+
+
+def previous(seed: int | None) -> HealthRecord:
+    return study.previous_mission_record(load_params(), seed)
 
 
 def healthy(mission_seed: int) -> study.HealthyPack:
@@ -85,6 +91,9 @@ def main() -> int:
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--out", type=Path, default=Path("out/battery_fault_study.csv"))
     parser.add_argument("--table", type=Path, default=None, help="also write the pooled table as CSV here")
+    parser.add_argument("--record", choices=("new", "previous"), default="new",
+                        help="the health record each flight starts from: a new vehicle's (default), or the one "
+                             "the pack's previous mission wrote")
     parser.add_argument("--track", action="store_true",
                         help="instead, the estimator alone against the truth 10, 60 and 120 s after each onset")
     parser.add_argument("--healthy", type=int, nargs=2, default=None, metavar=("FIRST", "COUNT"),
@@ -102,18 +111,20 @@ def main() -> int:
         print(f"\n{args.out}: {len(flagged)} of {len(packs)} healthy packs flagged {flagged}; largest sums "
               f"{max(p.largest_sum for p in packs):.1f} (falls), {max(p.largest_rise_sum for p in packs):.1f} (rises)")
         return 0
+    records = dict(zip(seeds, on_workers(previous, seeds, args.workers) if args.record == "previous"
+                       else [None] * len(seeds)))
     if args.track:
-        jobs = [(case, seed) for case in study.cases() for seed in seeds]
+        jobs = [(case, seed, records[seed]) for case in study.cases() for seed in seeds]
         tracks = on_workers(tracked, jobs, args.workers)
         write_rows(args.out, [{"case": case.name, "seed": "" if seed is None else seed, **{
             f.name: getattr(p, f.name) for f in dataclasses.fields(p) if f.name != "case"}}
-            for (case, seed), points in zip(jobs, tracks) for p in points])
+            for (case, seed, _), points in zip(jobs, tracks) for p in points])
         print(f"\n{args.out}")
         return 0
-    runs = [(case, args.samples, seed) for case in study.cases() for seed in seeds]
+    runs = [(case, args.samples, seed, records[seed]) for case in study.cases() for seed in seeds]
     results = on_workers(one, runs, args.workers)
     rows = [{"case": r.case.name, "seed": "" if seed is None else seed, **{k: getattr(r, k) for k in FIELDS}}
-            for (_, _, seed), r in zip(runs, results)]
+            for (_, _, seed, _), r in zip(runs, results)]
     write_rows(args.out, rows)
     write_table(args.table, pooled([{k: str(v) for k, v in r.items()} for r in rows]))
     print(f"\n{args.out}" + (f", {args.table}" if args.table else ""))

@@ -94,10 +94,11 @@ def belief_of(estimator: Estimator, t: float, onboard_soc: float = float("nan"))
                   h.r0_rate_std)
 
 
-def new_estimator(params, scenario: Scenario, config: EstimatorConfig = EstimatorConfig()) -> Estimator:
-    """The onboard estimator of a new vehicle (a fresh health record) in ``scenario``'s map, configured by
-    ``config`` (its map bounds replaced by the scenario's)."""
-    return Estimator(params, HealthRecord.new_vehicle(params),
+def new_estimator(params, scenario: Scenario, config: EstimatorConfig = EstimatorConfig(),
+                  record: HealthRecord | None = None) -> Estimator:
+    """The onboard estimator in ``scenario``'s map, configured by ``config`` (its map bounds replaced by the
+    scenario's), starting from the health ``record`` (None: a new vehicle's, as the estimator node without one)."""
+    return Estimator(params, HealthRecord.new_vehicle(params) if record is None else record,
                      dataclasses.replace(config, map_bounds=tuple(scenario.city.bounds)))
 
 

@@ -17,6 +17,11 @@ vehicle flies its mission plan to the end with the onboard estimator in the loop
 - **the onboard failsafe and the cloud**: the autopilot's coulomb-counted charge against the estimator's at
   the prediction (failsafe.py counts against the rated capacity, so a worn pack reads fuller onboard).
 
+The vehicle starts from a new vehicle's health record (the rated capacity, sd 10 %: 82 % over this pack, and
+4.5 of its sds), as the estimator node does without one, or from the record the pack's previous mission wrote
+(:func:`previous_mission_record`), as a fleet's vehicle does: the first measures the fault and the unlearning
+of a wrong record together, the second the fault alone.
+
 :func:`track` reads the estimator alone at ``TRACK_AFTER`` past the onset: how soon, if ever, it learns
 what the fault did.
 """
@@ -30,6 +35,7 @@ import numpy as np
 from cloud_planner_node.assessor import AssessorConfig, MissionAssessor
 from estimator_node.battery import BatteryFilter
 from estimator_node.estimator import Estimator
+from estimator_node.health_record import HealthRecord
 from uav_direct.flown import belief_of, fly, forecast_wind, new_estimator
 from uav_model.airframe import VehicleParams
 from uav_model.scenario import Fault, Scenario, load_scenario
@@ -41,6 +47,7 @@ CAPACITY_FACTORS = (0.8, 0.6)
 ONSETS = {"early": 60.0, "late": 200.0}   # [s]: on the first leg, and half way round the loop
 RAMP_DURATION = 60.0                      # [s]
 PREDICT_AFTER = 10.0                      # [s] after the onset: where the cloud once diverted bad_cell
+PREVIOUS_SEED = 1000                      # the previous mission flies the case's flight seed plus this
 
 
 @dataclass(frozen=True)
@@ -85,10 +92,23 @@ def cases(factors=R0_FACTORS, capacity_factors=CAPACITY_FACTORS, onsets=tuple(ON
             + [BatteryCase("capacity", "step", f, o) for o in onsets for f in capacity_factors])
 
 
+def previous_mission_record(params: VehicleParams, seed: int | None = None) -> HealthRecord:
+    """The health record the pack's previous mission wrote: MISSION flown to its end without a fault (flight
+    seed ``seed`` plus PREVIOUS_SEED, the mission's own for None) from a new vehicle's record, and folded in
+    at its end as the estimator node does (Estimator.finish; paper 3, 4.5)."""
+    base = load_scenario(MISSION)
+    flight = Flight(dataclasses.replace(base, faults=()), params, (base.seed if seed is None else seed) + PREVIOUS_SEED)
+    estimator = new_estimator(params, flight.scenario)
+    fly(flight, estimator, np.inf)
+    return estimator.finish()
+
+
 def run_case(case: BatteryCase, params: VehicleParams, samples: int = AssessorConfig().samples,
-             seed: int | None = None, assessor: AssessorConfig = AssessorConfig()) -> BatteryResult:
-    """Fly one case and measure the estimator and the prediction against the truth (module docstring)."""
-    scenario, seed, flight, estimator = _on_the_pad(case, params, seed)
+             seed: int | None = None, assessor: AssessorConfig = AssessorConfig(),
+             record: HealthRecord | None = None) -> BatteryResult:
+    """Fly one case from the health ``record`` (None: a new vehicle's) and measure the estimator and the
+    prediction against the truth (module docstring)."""
+    scenario, seed, flight, estimator = _on_the_pad(case, params, seed, record)
     onset = ONSETS[case.onset]
     soc_error, flagged = 0.0, np.nan
 
@@ -157,10 +177,11 @@ class TrackPoint:
 
 
 def track(case: BatteryCase, params: VehicleParams, seed: int | None = None,
-          after: tuple[float, ...] = TRACK_AFTER) -> list[TrackPoint]:
-    """Fly one case with the estimator in the loop and nothing replanning, and read the estimator against the
-    truth ``after`` each of those times past the onset (fewer if the flight ends first)."""
-    _, _, flight, estimator = _on_the_pad(case, params, seed)
+          after: tuple[float, ...] = TRACK_AFTER, record: HealthRecord | None = None) -> list[TrackPoint]:
+    """Fly one case from the health ``record`` (None: a new vehicle's) with the estimator in the loop and
+    nothing replanning, and read the estimator against the truth ``after`` each of those times past the
+    onset (fewer if the flight ends first)."""
+    _, _, flight, estimator = _on_the_pad(case, params, seed, record)
     points = []
     for a in after:
         fly(flight, estimator, ONSETS[case.onset] + a)
@@ -209,14 +230,14 @@ def healthy_pack(mission_seed: int, params: VehicleParams) -> HealthyPack:
     return HealthyPack(mission_seed, flags, largest, largest_rise, flight.time)
 
 
-def _on_the_pad(case: BatteryCase, params: VehicleParams,
-                seed: int | None) -> tuple[Scenario, int, Flight, Estimator]:
+def _on_the_pad(case: BatteryCase, params: VehicleParams, seed: int | None,
+                record: HealthRecord | None) -> tuple[Scenario, int, Flight, Estimator]:
     """MISSION with ``case``'s fault in place of its own, its flight seed (the mission's own for None), and the
-    flight and its estimator on the pad."""
+    flight and its estimator, from ``record``, on the pad."""
     base = load_scenario(MISSION)
     scenario = dataclasses.replace(base, faults=(case.fault(),))
     seed = base.seed if seed is None else seed
-    return scenario, seed, Flight(scenario, params, seed), new_estimator(params, scenario)
+    return scenario, seed, Flight(scenario, params, seed), new_estimator(params, scenario, record=record)
 
 
 def _battery(estimator: Estimator) -> BatteryFilter:

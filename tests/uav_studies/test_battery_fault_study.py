@@ -1,9 +1,10 @@
-"""The battery fault study's estimator track (uav_studies.battery_fault_study.track)."""
+"""The battery fault study (uav_studies.battery_fault_study): the estimator's track, the health record a
+previous mission writes, and a case predicted from it."""
 from __future__ import annotations
 
 import numpy as np
 
-from uav_studies.battery_fault_study import BatteryCase, healthy_pack, track
+from uav_studies.battery_fault_study import BatteryCase, healthy_pack, previous_mission_record, run_case, track
 
 
 def test_the_track_reads_the_estimator_against_the_truth_after_the_onset(params):
@@ -26,3 +27,18 @@ def test_the_held_out_sets_worst_healthy_pack_raises_no_flag(params):
     pack = healthy_pack(1039, params)
     assert pack.flags == 0 and pack.largest_rise_sum == 0.0
     assert 5.0 < pack.largest_sum < BatteryChangeConfig().threshold and pack.flight_time > 250.0
+
+
+def test_an_early_step_is_predicted_from_the_record_a_previous_mission_wrote(params):
+    """bad_cell's pack holds 55 % of its rating. A new vehicle's record (the rating, sd 10 %) still holds the
+    capacity 9 % over it ten seconds after an early r0 step (flight seed 3): the samples' SoC band misses the
+    flown charge (docs/battery_fault_study/seeds_1-3.csv: 0.08). The record the pack's previous mission wrote
+    knows the capacity, and the same flight is covered."""
+    record = previous_mission_record(params, 3)
+    assert record.missions == 1 and abs(record.capacity / (0.55 * params.battery.capacity) - 1.0) < 0.02
+    assert record.capacity_std < 0.03 * record.capacity
+    case = BatteryCase("r0", "step", 2.0, "early")
+    new, previous = (run_case(case, params, samples=200, seed=3, record=r) for r in (None, record))
+    assert new.capacity_ratio > 1.05 and new.soc_coverage < 0.5
+    assert abs(previous.capacity_ratio - 1.0) < 0.02 and previous.soc_coverage > 0.9
+    assert previous.end_soc_low <= previous.end_soc_flown <= previous.end_soc_high
