@@ -33,6 +33,8 @@
     initial_soc: -1.0
     # its standard deviation, when initial_soc is given (range 1e-06 .. 1)
     initial_soc_std: 0.2
+    # the battery filter sets the health record's capacity aside for the flight once the flight's data contradict it by more than this many standard deviations of the two (record_conflict.py); 0: never (range 0 .. 100)
+    record_conflict: 4.0
     # -- MotorHealthConfig (estimator_node.motor_health)
     # memory of the resistance and friction regressions (exponential forgetting) ([s]; range 0.05 .. 600)
     motor_health_window: 2.0

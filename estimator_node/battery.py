@@ -31,6 +31,12 @@ the charge takes the fall instead, most where the OCV is steep (0.019 of SoC in 
 filter keeps its state at the change test's last zero, the CUSUM's estimate of the change point (Page
 1954), with the readings since, and at the flag filters them again from there as a changing pack
 (:meth:`BatteryFilter._refilter`).
+
+A record that the pack contradicts, a worn pack on a new vehicle's record, is set aside for the flight once
+the data weigh at least as much as it and lie ``record_conflict`` sds from it (record_conflict.py): the
+filter then goes on from the data alone. A pack contradicts its record from the start, so the data's
+capacity must hold to its first estimate: one that moves is a change of the pack, not the record's error
+(on a held-out mission an r0 ramp too gentle for the change test moved it 4 sds from the record).
 """
 from __future__ import annotations
 
@@ -41,11 +47,14 @@ import numpy as np
 from uav_model.airframe import BatteryParams
 
 from .battery_change import BatteryChange, BatteryChangeConfig
+from .record_conflict import conflict, without_prior
 from .spkf import Innovation, SigmaPointFilter, scaled_by_nis
 
 
 CHANGE_POINT_READINGS = 600  # readings kept since the change test's last zero: a minute at 10 Hz
 RISING_SIGMAS = 3.0  # R0 is believed to rise while its rate's mean stands this many sds above nil
+CAPACITY = 3  # the state c, whose prior is the health record's capacity (mean 1)
+CHANGE_SIGMAS = 3.0  # the data's capacity moving this many sds from its first estimate is a change, not a conflict
 
 
 @dataclass(frozen=True)
@@ -65,7 +74,8 @@ def ocv_inverse(pack: BatteryParams, voltage: float) -> float:
 
 class BatteryFilter:
     def __init__(self, pack: BatteryParams, soc: float, soc_std: float, capacity: float, capacity_std: float,
-                 r0: float, r0_std: float, noise: BatteryNoise, change: BatteryChangeConfig = BatteryChangeConfig()):
+                 r0: float, r0_std: float, noise: BatteryNoise, change: BatteryChangeConfig = BatteryChangeConfig(),
+                 record_conflict: float = 0.0):
         self.pack = pack
         self.change = BatteryChange(change)
         self.capacity = capacity  # the record's Q [A s]; the state's c scales it
@@ -77,6 +87,11 @@ class BatteryFilter:
         self.rise_time = pack.r0_rise_time
         self._change_point: tuple[np.ndarray, np.ndarray, int] | None = None  # (x, P, rejections) at the last zero
         self._since_change_point: list[tuple[float, float, float]] = []  # (voltage, current, dt) read since then
+        self.record_conflict = record_conflict  # [sds]; 0: the record is never set aside
+        self._record_variance = (capacity_std / capacity) ** 2  # of c, whose prior mean is 1
+        self.record_set_aside: float | None = None  # the conflict's z when the record was set aside
+        self._first_data: tuple[float, float] | None = None  # the data's c and its variance, first weighed
+        self._record_tested = False  # the test is over: the record set aside, or the pack seen to change
 
     @property
     def soc(self) -> float:
@@ -128,6 +143,7 @@ class BatteryFilter:
         """Predict over ``dt`` with the current held, then correct with the voltage measured at its end; on a
         change flagged, filter again from the change point (:meth:`_refilter`)."""
         innovation = self._filter(voltage, current, dt, self.change.flagged)
+        self._check_record()
         was_flagged = self.change.flagged
         rate, rate_sd = self.r0_rate_estimate
         flagged = self.change.update(float(innovation.residual[0] / np.sqrt(innovation.covariance[0, 0])),
@@ -143,6 +159,45 @@ class BatteryFilter:
                 self._change_point = None
                 self._since_change_point.clear()
         return innovation
+
+    def data_against_record(self) -> tuple[np.ndarray, np.ndarray, float] | None:
+        """The data's estimate with the record's capacity divided out, and the conflict's z between the two
+        (record_conflict.py), once the data weigh at least as much as the record; None before, or once the
+        record is set aside."""
+        if self._record_tested:
+            return None
+        data = without_prior(self.spkf.x, self.spkf.P, CAPACITY, 1.0, self._record_variance)
+        if data is None or data[1][CAPACITY, CAPACITY] > self._record_variance:
+            return None
+        return *data, conflict(*data, CAPACITY, 1.0, self._record_variance)
+
+    def _check_record(self) -> None:
+        """Set the record's capacity aside for this flight once the data contradict it by more than
+        ``record_conflict`` sds (:meth:`data_against_record`), unless the data's capacity has moved since they
+        first weighed as much as the record by more than CHANGE_SIGMAS sds of what they learnt since: a pack
+        contradicts its record from the start, and a capacity that moves is a change of the pack (a fault the
+        change test has not flagged), for which the record is not to blame, and the test ends. The state kept at
+        the change point loses the record too, so that a refilter from there goes on without it."""
+        data = self.data_against_record() if self.record_conflict > 0.0 else None
+        if data is None:
+            return
+        x, p, z = data
+        c, v = float(x[CAPACITY]), float(p[CAPACITY, CAPACITY])
+        if self._first_data is None:
+            self._first_data = (c, v)
+        first, first_v = self._first_data
+        if abs(c - first) > CHANGE_SIGMAS * np.sqrt(max(first_v - v, 1e-12)):
+            self._record_tested = True
+            return
+        if abs(z) <= self.record_conflict:
+            return
+        self.spkf.x, self.spkf.P, self.record_set_aside, self._record_tested = x, p, z, True
+        if self._change_point is not None:
+            x, p, rejections = self._change_point
+            earlier = without_prior(x, p, CAPACITY, 1.0, self._record_variance)
+            self._change_point = None if earlier is None else (*earlier, rejections)
+            if earlier is None:
+                self._since_change_point.clear()
 
     def _refilter(self, voltage: float, current: float, dt: float) -> Innovation | None:
         """The readings since the change test's last zero filtered again, from the state there, as a pack that

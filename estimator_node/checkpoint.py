@@ -36,7 +36,7 @@ from .navigation import NavigationFilter, NavigationNoise
 from .spkf import SigmaPointFilter
 
 FORMAT = "uav-risk estimator checkpoint"
-VERSION = 7
+VERSION = 8
 _DTYPES = ("<f8", "<i8", "|b1")
 _CLASSES = {cls.__name__: cls for cls in (
     Estimator, EstimatorConfig, HealthRecord, NavigationFilter, NavigationNoise, BatteryFilter, BatteryNoise,

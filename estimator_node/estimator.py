@@ -43,6 +43,10 @@ class EstimatorConfig:
     initial_soc: float = parameter(-1.0, "initial state of charge; below 0: from the first voltage reading "
                                          "through the OCV curve", low=-1.0, high=1.0)
     initial_soc_std: float = parameter(0.2, "its standard deviation, when initial_soc is given", low=1e-6, high=1.0)
+    record_conflict: float = parameter(4.0, "the battery filter sets the health record's capacity aside for the "
+                                            "flight once the flight's data contradict it by more than this many "
+                                            "standard deviations of the two (record_conflict.py); 0: never",
+                                       low=0.0, high=100.0)
     map_bounds: tuple[float, float, float, float] | None = None  # x_min, x_max, y_min, y_max [m]
     motor_health: MotorHealthConfig = MotorHealthConfig()          # the fault detector (motor_health.py)
     battery_change: BatteryChangeConfig = BatteryChangeConfig()    # the pack's change test (battery_change.py)
@@ -219,7 +223,7 @@ class Estimator:
             else:  # the voltage with the R0 drop added back is the open-circuit voltage
                 soc, std = ocv_inverse(b, r.voltage + rec.r0 * r.current), 0.05
             self.battery = BatteryFilter(b, soc, std, rec.capacity, rec.capacity_std, rec.r0, rec.r0_std,
-                                         self.battery_noise, c.battery_change)
+                                         self.battery_noise, c.battery_change, c.record_conflict)
             self._battery_t = r.t
         self._gated("battery", self.battery.step(r.voltage, r.current, r.t - self._battery_t).accepted)
         self._battery_t = r.t

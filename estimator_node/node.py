@@ -297,6 +297,12 @@ class EstimatorNode(Node):
             if out.motor_fault.any():
                 self.get_logger().warning(f"motor fault: motors {[int(i) + 1 for i in np.flatnonzero(out.motor_fault)]}"
                                           f", R_eq {np.round(out.motor_resistance, 3).tolist()} ohm", once=True)
+            battery = self.estimator.battery
+            if battery is not None and battery.record_set_aside is not None:
+                self.get_logger().warning(f"the pack contradicts the health record's capacity by "
+                                          f"{battery.record_set_aside:+.1f} sds: the record is set aside, and the "
+                                          f"capacity ({out.capacity:.0f} +- {out.capacity_std:.0f} A s) is this "
+                                          "flight's", once=True)
 
     def _odometry(self, out: NavigationEstimate) -> Odometry:
         """Pose in map with the covariance of (x, y, z, roll, pitch, yaw); twist in base_link (REP-105)."""

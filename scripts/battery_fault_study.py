@@ -108,8 +108,11 @@ def main() -> int:
         packs = on_workers(healthy, range(first, first + count), args.workers)
         write_rows(args.out, [dataclasses.asdict(p) for p in packs])
         flagged = [p.mission_seed for p in packs if p.flags]
+        set_aside = [p.mission_seed for p in packs if p.record_set_aside]
         print(f"\n{args.out}: {len(flagged)} of {len(packs)} healthy packs flagged {flagged}; largest sums "
-              f"{max(p.largest_sum for p in packs):.1f} (falls), {max(p.largest_rise_sum for p in packs):.1f} (rises)")
+              f"{max(p.largest_sum for p in packs):.1f} (falls), {max(p.largest_rise_sum for p in packs):.1f} (rises); "
+              f"the record set aside on {len(set_aside)} {set_aside}, largest conflict "
+              f"{max(p.largest_record_conflict for p in packs):.2f} sds")
         return 0
     records = dict(zip(seeds, on_workers(previous, seeds, args.workers) if args.record == "previous"
                        else [None] * len(seeds)))

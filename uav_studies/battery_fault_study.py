@@ -34,7 +34,7 @@ import numpy as np
 
 from cloud_planner_node.assessor import AssessorConfig, MissionAssessor
 from estimator_node.battery import BatteryFilter
-from estimator_node.estimator import Estimator
+from estimator_node.estimator import Estimator, EstimatorConfig
 from estimator_node.health_record import HealthRecord
 from uav_direct.flown import belief_of, fly, forecast_wind, new_estimator
 from uav_model.airframe import VehicleParams
@@ -70,6 +70,7 @@ class BatteryCase:
 class BatteryResult:
     case: BatteryCase
     flagged_at: float           # [s] the change test's first flag after the onset; nan if none
+    record_set_aside_at: float  # [s] when the estimator set the record's capacity aside; nan if never
     soc_error_max: float        # the estimator's largest |SoC - true| from the onset to the end
     r0_ratio: float             # estimated / true R0 at the prediction
     capacity_ratio: float       # estimated / true capacity at the prediction
@@ -105,15 +106,15 @@ def previous_mission_record(params: VehicleParams, seed: int | None = None) -> H
 
 def run_case(case: BatteryCase, params: VehicleParams, samples: int = AssessorConfig().samples,
              seed: int | None = None, assessor: AssessorConfig = AssessorConfig(),
-             record: HealthRecord | None = None) -> BatteryResult:
-    """Fly one case from the health ``record`` (None: a new vehicle's) and measure the estimator and the
-    prediction against the truth (module docstring)."""
-    scenario, seed, flight, estimator = _on_the_pad(case, params, seed, record)
+             record: HealthRecord | None = None, config: EstimatorConfig = EstimatorConfig()) -> BatteryResult:
+    """Fly one case from the health ``record`` (None: a new vehicle's) with the estimator ``config``, and
+    measure the estimator and the prediction against the truth (module docstring)."""
+    scenario, seed, flight, estimator = _on_the_pad(case, params, seed, record, config)
     onset = ONSETS[case.onset]
-    soc_error, flagged = 0.0, np.nan
+    soc_error, flagged, set_aside = 0.0, np.nan, np.nan
 
     def watch(until: float) -> None:
-        nonlocal soc_error, flagged
+        nonlocal soc_error, flagged, set_aside
         trace = fly(flight, estimator, until)
         t = np.asarray(trace.battery_t)
         after = t >= onset
@@ -121,12 +122,14 @@ def run_case(case: BatteryCase, params: VehicleParams, samples: int = AssessorCo
             soc_error = max(soc_error, float(np.abs(np.asarray(trace.soc) - trace.soc_true)[after].max()))
         if np.isnan(flagged) and flight.time >= onset and _battery(estimator).change.flagged:
             flagged = flight.time
+        if np.isnan(set_aside) and _battery(estimator).record_set_aside is not None:
+            set_aside = flight.time
 
     while not flight.done and flight.time < onset + PREDICT_AFTER - 1e-9:
         watch(min(flight.time + 0.1, onset + PREDICT_AFTER))
     nan = float("nan")
     if flight.done:
-        return BatteryResult(case, flagged, soc_error, nan, nan, nan, nan, nan, 0, float(flight.ended().final_soc),
+        return BatteryResult(case, flagged, set_aside, soc_error, nan, nan, nan, nan, nan, 0, float(flight.ended().final_soc),
                              nan, nan, nan, flight.time, nan, flight.ended().outcome)
     b, d = _battery(estimator), flight.degradation
     r0_ratio = b.r0_estimate[0] / float(d.r0[0])
@@ -151,7 +154,7 @@ def run_case(case: BatteryCase, params: VehicleParams, samples: int = AssessorCo
     end_index = prediction.end_index
     end_soc = prediction.soc[np.arange(len(end_index)), end_index]
     o = flight.ended()
-    return BatteryResult(case, flagged, soc_error, r0_ratio, capacity_ratio, onboard_minus,
+    return BatteryResult(case, flagged, set_aside, soc_error, r0_ratio, capacity_ratio, onboard_minus,
                          float(np.mean(soc_in)) if soc_in else nan, float(np.mean(volt_in)) if volt_in else nan,
                          len(soc_in), float(o.final_soc), float(np.median(end_soc)),
                          float(np.percentile(end_soc, 2.5)), float(np.percentile(end_soc, 97.5)), float(o.sim_time),
@@ -177,11 +180,12 @@ class TrackPoint:
 
 
 def track(case: BatteryCase, params: VehicleParams, seed: int | None = None,
-          after: tuple[float, ...] = TRACK_AFTER, record: HealthRecord | None = None) -> list[TrackPoint]:
-    """Fly one case from the health ``record`` (None: a new vehicle's) with the estimator in the loop and
-    nothing replanning, and read the estimator against the truth ``after`` each of those times past the
-    onset (fewer if the flight ends first)."""
-    _, _, flight, estimator = _on_the_pad(case, params, seed, record)
+          after: tuple[float, ...] = TRACK_AFTER, record: HealthRecord | None = None,
+          config: EstimatorConfig = EstimatorConfig()) -> list[TrackPoint]:
+    """Fly one case from the health ``record`` (None: a new vehicle's) with the estimator ``config`` in the
+    loop and nothing replanning, and read the estimator against the truth ``after`` each of those times past
+    the onset (fewer if the flight ends first)."""
+    _, _, flight, estimator = _on_the_pad(case, params, seed, record, config)
     points = []
     for a in after:
         fly(flight, estimator, ONSETS[case.onset] + a)
@@ -204,6 +208,8 @@ class HealthyPack:
     flags: int          # changes flagged over the flight (falls, and ends of a rise)
     largest_sum: float  # the largest CUSUM of the falls, read every READ_EVERY
     largest_rise_sum: float  # the same of the stands above while R0 was believed rising
+    largest_record_conflict: float  # the largest |z| of the data against the record's capacity while it stood
+    record_set_aside: bool   # whether the estimator set the record aside (the largest |z| passed record_conflict)
     flight_time: float  # [s]
 
 
@@ -213,31 +219,35 @@ READ_EVERY = 0.1  # [s]: the battery's reading interval, so that no sum between 
 def healthy_pack(mission_seed: int, params: VehicleParams) -> HealthyPack:
     """Fly the campaign's random mission ``mission_seed`` (uav_sim_node.citygen.random_scenario, without a battery
     fault in flight: worn packs, short charges and motor faults as the campaign's) with the estimator and no
-    cloud, and count the change test's flags: a healthy pack must raise none."""
+    cloud, and count the change test's flags: a healthy pack must raise none. The campaign's packs hold 70-100 %
+    of their rating on a new vehicle's record (the rating, sd 10 %), so the record's conflict with the data
+    is read too: none may set the record aside."""
     from uav_model.scenario import parse_scenario
     from uav_sim_node.citygen import random_scenario
 
     scenario = parse_scenario(random_scenario(mission_seed), f"mission_{mission_seed}")
     flight = Flight(scenario, params, scenario.seed)
     estimator = new_estimator(params, scenario)
-    largest, largest_rise = 0.0, 0.0
+    largest, largest_rise, largest_conflict = 0.0, 0.0, 0.0
     while not flight.done:
         fly(flight, estimator, flight.time + READ_EVERY)
         if estimator.battery is not None:
-            change = estimator.battery.change
+            change, against = estimator.battery.change, estimator.battery.data_against_record()
             largest, largest_rise = max(largest, change.sum), max(largest_rise, change.rise_sum)
-    flags = 0 if estimator.battery is None else estimator.battery.change.flags
-    return HealthyPack(mission_seed, flags, largest, largest_rise, flight.time)
+            largest_conflict = max(largest_conflict, 0.0 if against is None else abs(against[2]))
+    b = estimator.battery
+    return HealthyPack(mission_seed, 0 if b is None else b.change.flags, largest, largest_rise, largest_conflict,
+                       b is not None and b.record_set_aside is not None, flight.time)
 
 
-def _on_the_pad(case: BatteryCase, params: VehicleParams, seed: int | None,
-                record: HealthRecord | None) -> tuple[Scenario, int, Flight, Estimator]:
+def _on_the_pad(case: BatteryCase, params: VehicleParams, seed: int | None, record: HealthRecord | None,
+                config: EstimatorConfig) -> tuple[Scenario, int, Flight, Estimator]:
     """MISSION with ``case``'s fault in place of its own, its flight seed (the mission's own for None), and the
-    flight and its estimator, from ``record``, on the pad."""
+    flight and its estimator (``config``, from ``record``) on the pad."""
     base = load_scenario(MISSION)
     scenario = dataclasses.replace(base, faults=(case.fault(),))
     seed = base.seed if seed is None else seed
-    return scenario, seed, Flight(scenario, params, seed), new_estimator(params, scenario, record=record)
+    return scenario, seed, Flight(scenario, params, seed), new_estimator(params, scenario, config, record)
 
 
 def _battery(estimator: Estimator) -> BatteryFilter:
