@@ -162,8 +162,8 @@ class BatteryFilter:
 
     def data_against_record(self) -> tuple[np.ndarray, np.ndarray, float] | None:
         """The data's estimate with the record's capacity divided out, and the conflict's z between the two
-        (record_conflict.py), once the data weigh at least as much as the record; None before, or once the
-        record is set aside."""
+        (record_conflict.py), once the data weigh at least as much as the record; None before, and once the
+        test is over (the record set aside, or the pack seen to change)."""
         if self._record_tested:
             return None
         data = without_prior(self.spkf.x, self.spkf.P, CAPACITY, 1.0, self._record_variance)

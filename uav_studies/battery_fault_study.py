@@ -19,8 +19,9 @@ vehicle flies its mission plan to the end with the onboard estimator in the loop
 
 The vehicle starts from a new vehicle's health record (the rated capacity, sd 10 %: 82 % over this pack, and
 4.5 of its sds), as the estimator node does without one, or from the record the pack's previous mission wrote
-(:func:`previous_mission_record`), as a fleet's vehicle does: the first measures the fault and the unlearning
-of a wrong record together, the second the fault alone.
+(:func:`previous_mission_record`), as a fleet's vehicle does: the first measures the fault from what the
+flight taught the estimator once it set the record aside (estimator_node/record_conflict.py), the second the
+fault alone.
 
 :func:`track` reads the estimator alone at ``TRACK_AFTER`` past the onset: how soon, if ever, it learns
 what the fault did.
