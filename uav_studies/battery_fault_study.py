@@ -209,8 +209,8 @@ class HealthyPack:
     flags: int          # changes flagged over the flight (falls, and ends of a rise)
     largest_sum: float  # the largest CUSUM of the falls, read every READ_EVERY
     largest_rise_sum: float  # the same of the stands above while R0 was believed rising
-    largest_record_conflict: float  # the largest |z| of the data against the record's capacity while it stood
-    record_set_aside: bool   # whether the estimator set the record aside (the largest |z| passed record_conflict)
+    largest_record_conflict: float  # the largest |z| of the data against the record's capacity while tested
+    record_set_aside: bool   # whether the estimator set the record aside (battery.BatteryFilter._check_record)
     flight_time: float  # [s]
 
 
